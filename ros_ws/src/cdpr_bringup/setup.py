@@ -1,0 +1,36 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+
+"""Setup script of the ament_python package cdpr_bringup."""
+
+from glob import glob
+import os
+
+from setuptools import find_packages, setup
+
+package_name = 'cdpr_bringup'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        (os.path.join('share', package_name), ['package.xml']),
+        (os.path.join('share', package_name, 'launch'), glob('launch/*.launch.py')),
+        (os.path.join('share', package_name, 'config'), glob('config/*.yaml')),
+        (os.path.join('share', package_name, 'rviz'), glob('rviz/*.rviz')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=False,
+    maintainer='CDPR maintainers',
+    maintainer_email='cdpr-maintainers@example.org',
+    description='Launch, configuration and the cdpr command-line tool of the Schoenflies CDPR.',
+    license='Apache-2.0',
+    extras_require={'test': ['pytest']},
+    entry_points={
+        'console_scripts': [
+            'cdpr = cdpr_bringup.cli:main',
+        ],
+    },
+)

@@ -1,0 +1,3 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""Kinematics, dynamics, tension distribution and dynamic feasible workspace of the Schoenflies CDPR (ROS-free cores) and the kinematics/planner node."""

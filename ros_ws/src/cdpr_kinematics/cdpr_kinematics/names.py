@@ -1,0 +1,46 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""Names shared by every part of the stack: joints, topics, frames, services.
+
+The offline simulation writes the same topic names and message types as the ROS
+graph, so the names live here, in the lowest package, with no ROS import.
+
+Joint order is the paper's actuated cable order, Eq. (8):
+``l = (l1, l2, l3, l4, l13, l23, l33, l43)``.
+"""
+
+#: Actuated cable lengths, Eq. (8); index k of every length-8 vector.
+JOINT_NAMES = (
+    'cable_1', 'cable_2', 'cable_3', 'cable_4',
+    'cable_13', 'cable_23', 'cable_33', 'cable_43',
+)
+
+#: The 12 physical cables l_ij, i in 1..4 (row), j in 1..3 (column).
+PHYSICAL_CABLE_NAMES = tuple(
+    'cable_%d%d' % (i, j) for i in range(1, 5) for j in range(1, 4))
+
+#: Pose coordinates of the Schoenflies platform (SI: m, m, m, rad, rad).
+POSE_COORDINATES = ('x', 'y', 'z', 'psi', 'theta')
+
+# Topics (relative names, so that a namespace can be pushed by launch).
+TOPIC_POSE_GOAL = 'cdpr/pose_goal'              # cdpr_msgs/PoseGoal
+TOPIC_GOAL_STATUS = 'cdpr/goal_status'          # cdpr_msgs/GoalStatus
+TOPIC_CABLE_TRAJECTORY = 'cdpr/cable_trajectory'  # trajectory_msgs/JointTrajectory
+TOPIC_DRIVE_COMMAND = 'cdpr/drive_command'      # cdpr_msgs/DriveCommand
+TOPIC_JOINT_STATES = 'cdpr/joint_states'        # sensor_msgs/JointState
+TOPIC_POSE = 'cdpr/pose'                        # cdpr_msgs/SchoenfliesPoseStamped (FK)
+TOPIC_DESIRED_POSE = 'cdpr/desired_pose'        # cdpr_msgs/SchoenfliesPoseStamped
+TOPIC_CABLE_TENSIONS = 'cdpr/cable_tensions'    # cdpr_msgs/CableTensions
+TOPIC_IMU = 'cdpr/imu'                          # sensor_msgs/Imu
+TOPIC_EE_ANGLE = 'cdpr/end_effector_angle'      # cdpr_msgs/EndEffectorAngle
+TOPIC_MARKERS = 'cdpr/markers'                  # visualization_msgs/MarkerArray
+TOPIC_DIAGNOSTICS = '/diagnostics'              # diagnostic_msgs/DiagnosticArray
+
+ACTION_MOVE_TO_POSE = 'cdpr/move_to_pose'       # cdpr_msgs/action/MoveToPose
+
+# Frames.
+FRAME_BASE = 'cdpr_base'            # T_A, at the centre O of the base cuboid
+FRAME_PLATFORM = 'cdpr_platform'    # T_B, at P, x on the bisectrix of theta
+FRAME_SUBPLATFORM_1 = 'cdpr_subplatform_1'  # T_p1, angle theta1
+FRAME_SUBPLATFORM_2 = 'cdpr_subplatform_2'  # T_p2, angle theta2
+FRAME_END_EFFECTOR = 'cdpr_end_effector'    # T_ee, angle phi

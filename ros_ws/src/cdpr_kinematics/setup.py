@@ -1,0 +1,35 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+
+"""Setup script of the ament_python package cdpr_kinematics."""
+
+from glob import glob
+import os
+
+from setuptools import find_packages, setup
+
+package_name = 'cdpr_kinematics'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        (os.path.join('share', package_name), ['package.xml']),
+        (os.path.join('share', package_name, 'config'),
+         glob(package_name + '/config/*.yaml')),
+    ],
+    package_data={package_name: ['config/*.yaml']},
+    install_requires=['setuptools'],
+    zip_safe=False,
+    maintainer='CDPR maintainers',
+    maintainer_email='cdpr-maintainers@example.org',
+    description='Kinematics, dynamics and workspace of the Schoenflies CDPR.',
+    license='Apache-2.0',
+    extras_require={'test': ['pytest']},
+    entry_points={
+        'console_scripts': [
+        ],
+    },
+)
