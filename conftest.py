@@ -1,6 +1,7 @@
 # Copyright 2026 The cdpr_schoenflies authors
 # SPDX-License-Identifier: Apache-2.0
-"""Root pytest configuration.
+"""
+Root pytest configuration.
 
 The ament linter tests of each package (test_flake8.py, test_pep257.py,
 test_copyright.py) lint the current directory, as ``colcon test`` runs them

@@ -1,6 +1,7 @@
 # Copyright 2026 The cdpr_schoenflies authors
 # SPDX-License-Identifier: Apache-2.0
-"""The ``cdpr`` command: one entry point, subcommands contributed by the packages.
+"""
+The ``cdpr`` command: one entry point, subcommands contributed by the packages.
 
 Each module listed in :data:`SUBCOMMAND_MODULES` exposes
 ``register(subparsers)``, which adds its subcommands with

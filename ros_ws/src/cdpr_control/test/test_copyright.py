@@ -1,7 +1,8 @@
 # Copyright 2026 The cdpr_schoenflies authors
 # SPDX-License-Identifier: Apache-2.0
 
-"""Copyright and licence header check (ROS convention).
+"""
+Copyright and licence header check (ROS convention).
 
 On a ROS 2 machine ``ament_copyright`` runs; it is not on PyPI, so elsewhere the
 same rule (a copyright line and the SPDX Apache-2.0 identifier in the first lines

@@ -1,6 +1,7 @@
 # Copyright 2026 The cdpr_schoenflies authors
 # SPDX-License-Identifier: Apache-2.0
-"""Names shared by every part of the stack: joints, topics, frames, services.
+"""
+Names shared by every part of the stack: joints, topics, frames, services.
 
 The offline simulation writes the same topic names and message types as the ROS
 graph, so the names live here, in the lowest package, with no ROS import.
