@@ -26,7 +26,7 @@ POSE_COORDINATES = ('x', 'y', 'z', 'psi', 'theta')
 # Topics (relative names, so that a namespace can be pushed by launch).
 TOPIC_POSE_GOAL = 'cdpr/pose_goal'              # cdpr_msgs/PoseGoal
 TOPIC_GOAL_STATUS = 'cdpr/goal_status'          # cdpr_msgs/GoalStatus
-TOPIC_CABLE_TRAJECTORY = 'cdpr/cable_trajectory'  # trajectory_msgs/JointTrajectory
+TOPIC_CABLE_TRAJECTORY = 'cdpr/cable_trajectory'  # trajectory_msgs/JointTrajectory (effort: N)
 TOPIC_DRIVE_COMMAND = 'cdpr/drive_command'      # cdpr_msgs/DriveCommand
 TOPIC_JOINT_STATES = 'cdpr/joint_states'        # sensor_msgs/JointState
 TOPIC_POSE = 'cdpr/pose'                        # cdpr_msgs/SchoenfliesPoseStamped (FK)
