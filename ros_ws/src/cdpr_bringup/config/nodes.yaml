@@ -1,0 +1,41 @@
+# Options of the node shells of the Schoenflies CDPR stack (ROS 2 parameter file).
+# The robot model itself (Table 1) comes from cdpr_kinematics/config/robot.yaml,
+# the controller gains from cdpr_control/config/controller.yaml, the CAN layout from
+# cdpr_hw_can/config/can.yaml: this file holds only rates, limits and options of the
+# nodes. Every double is written with a decimal point (parameters are statically typed).
+# SI units: m, rad, s, Hz.
+planner:
+  ros__parameters:
+    fk_rate: 100.0                   # [Hz] forward kinematics and pose/TF publication
+    marker_rate: 10.0                # [Hz] RViz markers (0 = off)
+    publish_tf: true                 # TF cdpr_base -> platform, sub-platforms, end-effector
+    max_linear_velocity: 0.2         # [m/s] default limit of a goal
+    max_angular_velocity: 0.5        # [rad/s]
+    max_linear_acceleration: 0.5     # [m/s^2]
+    max_angular_acceleration: 2.0    # [rad/s^2]
+    goal_tolerance: 0.002            # [m] final position error for success
+    settle_time: 0.5                 # [s] waiting after the planned end before judging
+    circle_duration: 5.0             # [s] the paper's circle, Eq. (65)
+controller:
+  ros__parameters:
+    rate: 1000.0                     # [Hz] control loop on its own thread
+    realtime: true                   # try SCHED_FIFO + mlockall, warn and carry on if refused
+    diagnostics_period: 1.0          # [s] loop statistics on /diagnostics
+sim_drive:
+  ros__parameters:
+    rate: 1000.0                     # [Hz] plant step and joint-state rate
+    tension_rate: 100.0              # [Hz] ground-truth cable tensions
+    imu_rate: 100.0                  # [Hz] simulated end-effector IMU
+    mismatch: default                # plant/model mismatch preset: none | default
+    seed: 0                          # noise seed of encoder and IMU
+    realtime: true                   # step on a RealtimeLoop thread (false: executor timer)
+drive_bridge:
+  ros__parameters:
+    diagnostics_period: 1.0          # [s] drive states and faults on /diagnostics
+    auto_activate: false             # configure + activate at start (needs a valid homing)
+imu_listener:
+  ros__parameters:
+    source: topic                    # topic | serial | can
+    input_topic: cdpr/imu            # sensor_msgs/Imu (sim drive; launch sets /openzen/data,
+                                     # the vendor driver, when sim is false)
+    publish_rate: 50.0               # [Hz] EndEffectorAngle publication

@@ -1,0 +1,106 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Launch the Schoenflies CDPR stack.
+
+    ros2 launch cdpr_bringup cdpr.launch.py [sim:=auto|true|false] [record:=true]
+        [rviz:=true] [config:=/path/robot.yaml] [can_config:=/path/can.yaml]
+        [nodes_config:=/path/nodes.yaml] [bag_dir:=/recordings]
+
+``sim:=auto`` starts the real drive bridge when every CAN interface of
+``can_config`` exists and is up, else the simulated drive
+(:mod:`cdpr_bringup.hardware_detect`). ``record:=true`` records the experiment
+topics with rosbag2 (MCAP storage) into ``<bag_dir>/cdpr_<UTC time>``.
+The robot YAML (Table 1) is the single source of the model parameters: every
+node gets the same file, by default the one installed with cdpr_kinematics.
+"""
+
+import datetime
+import os
+
+from ament_index_python.packages import get_package_share_directory
+from cdpr_bringup.hardware_detect import decide_drive
+from cdpr_bringup.recording import bag_record_command
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument, ExecuteProcess, LogInfo, OpaqueFunction
+from launch.conditions import IfCondition
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+#: sensor_msgs/Imu topic of the LP-Research (OpenZen) ROS 2 driver on the hardware.
+VENDOR_IMU_TOPIC = '/openzen/data'
+
+
+def _share(package, *parts):
+    return os.path.join(get_package_share_directory(package), *parts)
+
+
+def _node(package, executable, parameter_files):
+    return Node(package=package, executable=executable, name=executable.replace('_node', ''),
+                output='screen', emulate_tty=True, parameters=parameter_files)
+
+
+def _launch_setup(context):
+    sim = LaunchConfiguration('sim').perform(context)
+    robot_yaml = LaunchConfiguration('config').perform(context)
+    can_yaml = LaunchConfiguration('can_config').perform(context)
+    nodes_yaml = LaunchConfiguration('nodes_config').perform(context)
+    controller_yaml = _share('cdpr_control', 'config', 'controller.yaml')
+    simulation_yaml = _share('cdpr_control', 'config', 'simulation.yaml')
+    imu_yaml = _share('cdpr_hw_can', 'config', 'imu.yaml')
+    decision = decide_drive(sim, can_yaml)
+    package, drive_executable = decision.executable
+    actions = [LogInfo(msg='[cdpr] ' + decision.reason)]
+    if decision.warning:
+        actions.append(LogInfo(msg='[cdpr] WARNING: ' + decision.warning))
+    drive_files = [robot_yaml, nodes_yaml]
+    if decision.use_sim:
+        drive_files.insert(1, simulation_yaml)
+    else:
+        drive_files.insert(1, can_yaml)
+    actions += [
+        _node('cdpr_kinematics', 'planner_node', [robot_yaml, nodes_yaml]),
+        _node('cdpr_control', 'controller_node', [robot_yaml, controller_yaml, nodes_yaml]),
+        _node(package, drive_executable, drive_files),
+        _node('cdpr_hw_can', 'imu_listener_node', [robot_yaml, imu_yaml, nodes_yaml]
+              + ([] if decision.use_sim else [{'input_topic': VENDOR_IMU_TOPIC}])),
+    ]
+    if LaunchConfiguration('record').perform(context).lower() == 'true':
+        stamp = datetime.datetime.now(datetime.timezone.utc).strftime('%Y%m%d_%H%M%S')
+        bag = os.path.join(LaunchConfiguration('bag_dir').perform(context), 'cdpr_' + stamp)
+        actions.append(LogInfo(msg='[cdpr] recording to ' + bag))
+        actions.append(ExecuteProcess(
+            cmd=bag_record_command(bag), output='screen'))
+    return actions
+
+
+def generate_launch_description():
+    """Return the launch description of the whole stack."""
+    return LaunchDescription([
+        DeclareLaunchArgument(
+            'sim', default_value='auto',
+            description='auto: real drive bridge if the CAN interfaces of can_config are up, '
+                        'else the simulated drive; true: simulated drive; false: drive bridge'),
+        DeclareLaunchArgument(
+            'record', default_value='false',
+            description='true: record the experiment topics with rosbag2 (MCAP) into bag_dir'),
+        DeclareLaunchArgument(
+            'rviz', default_value='false',
+            description='true: open RViz with the shipped configuration'),
+        DeclareLaunchArgument(
+            'config', default_value=_share('cdpr_kinematics', 'config', 'robot.yaml'),
+            description='robot parameter file (Table 1), the single source for every node'),
+        DeclareLaunchArgument(
+            'can_config', default_value=_share('cdpr_hw_can', 'config', 'can.yaml'),
+            description='CAN parameter file of the drive bridge (buses, node ids, limits)'),
+        DeclareLaunchArgument(
+            'nodes_config', default_value=_share('cdpr_bringup', 'config', 'nodes.yaml'),
+            description='rates, limits and options of the node shells'),
+        DeclareLaunchArgument(
+            'bag_dir', default_value=os.environ.get('CDPR_RECORDINGS', 'recordings'),
+            description='folder that receives the timestamped rosbag2 recordings'),
+        OpaqueFunction(function=_launch_setup),
+        Node(package='rviz2', executable='rviz2', name='rviz2', output='screen',
+             arguments=['-d', _share('cdpr_bringup', 'rviz', 'cdpr.rviz')],
+             condition=IfCondition(LaunchConfiguration('rviz'))),
+    ])
