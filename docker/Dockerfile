@@ -1,0 +1,75 @@
+# Image of the Schoenflies CDPR stack for the industrial PC (and for CI machines
+# with Docker): the official ROS 2 Jazzy base (Ubuntu 24.04 "noble"), every
+# dependency, the workspace built with colcon.
+#
+#   docker build -f docker/Dockerfile -t cdpr:jazzy .        (from the repository root)
+#
+# Not built on the development machines (no Docker engine there).
+FROM ros:jazzy-ros-base
+
+SHELL ["/bin/bash", "-o", "pipefail", "-c"]
+ENV DEBIAN_FRONTEND=noninteractive \
+    ROS_DISTRO=jazzy \
+    CDPR_WS=/cdpr_ws \
+    CDPR_RECORDINGS=/recordings \
+    PYTHONUNBUFFERED=1
+
+# ROS packages the nodes, the launch file and the recorder use, plus CAN tools.
+# rviz2 is installed so that `rviz:=true` works on a PC with a display
+# (X11 forwarding, see compose.yaml); the stack itself runs headless.
+RUN apt-get update \
+ && apt-get install -y --no-install-recommends \
+    python3-pip \
+    python3-colcon-common-extensions \
+    python3-rosdep \
+    python3-numpy \
+    python3-scipy \
+    python3-yaml \
+    python3-matplotlib \
+    python3-can \
+    python3-serial \
+    python3-pytest \
+    can-utils \
+    iproute2 \
+    ros-jazzy-launch-ros \
+    ros-jazzy-ros2bag \
+    ros-jazzy-rosbag2-storage-mcap \
+    ros-jazzy-tf2-ros \
+    ros-jazzy-sensor-msgs \
+    ros-jazzy-trajectory-msgs \
+    ros-jazzy-diagnostic-msgs \
+    ros-jazzy-visualization-msgs \
+    ros-jazzy-std-srvs \
+    ros-jazzy-lifecycle-msgs \
+    ros-jazzy-ament-lint-auto \
+    ros-jazzy-ament-flake8 \
+    ros-jazzy-ament-pep257 \
+    ros-jazzy-ament-copyright \
+    ros-jazzy-rviz2 \
+ && rm -rf /var/lib/apt/lists/*
+
+# Python packages rosdep has no key for on noble: from PyPI. Ubuntu 24.04
+# marks the system Python as externally managed (PEP 668), hence the flag.
+RUN python3 -m pip install --no-cache-dir --break-system-packages \
+    'canopen>=2.2,<3' 'mcap>=1.1,<2' 'mcap-ros2-support>=0.5,<1'
+
+WORKDIR ${CDPR_WS}
+COPY ros_ws/src ${CDPR_WS}/src
+
+# Remaining system dependencies from the package.xml files; keys rosdep cannot
+# resolve on noble were installed by pip above.
+RUN apt-get update \
+ && (rosdep update --rosdistro ${ROS_DISTRO} || true) \
+ && rosdep install --from-paths src --ignore-src -y --rosdistro ${ROS_DISTRO} \
+    --skip-keys "python3-canopen python3-mcap python3-mcap-ros2-support" \
+ && rm -rf /var/lib/apt/lists/*
+
+RUN source /opt/ros/${ROS_DISTRO}/setup.bash \
+ && colcon build --symlink-install --event-handlers console_direct+
+
+COPY docker/entrypoint.sh /cdpr_entrypoint.sh
+COPY docker/colcon_test.sh /cdpr_colcon_test.sh
+RUN chmod +x /cdpr_entrypoint.sh /cdpr_colcon_test.sh && mkdir -p ${CDPR_RECORDINGS}
+
+ENTRYPOINT ["/cdpr_entrypoint.sh"]
+CMD ["ros2", "launch", "cdpr_bringup", "cdpr.launch.py", "sim:=auto"]

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Build (if needed) and test the workspace with the real ROS 2 tools: the ament
+# linters, the package tests and the interface generation of cdpr_msgs.
+# Results land in /recordings/test_results so they survive the container.
+set -e
+cd "${CDPR_WS:-/cdpr_ws}"
+source "/opt/ros/${ROS_DISTRO:-jazzy}/setup.bash"
+colcon build --symlink-install
+source install/setup.bash
+export ROS_PYTHON_CHECK_FIELDS=1   # typed message fields are checked at assignment
+set +e
+colcon test --event-handlers console_direct+ --return-code-on-test-failure \
+    --pytest-args -q "$@"
+status=$?
+set -e
+colcon test-result --verbose --all || true
+mkdir -p "${CDPR_RECORDINGS:-/recordings}/test_results"
+cp -r build/*/test_results "${CDPR_RECORDINGS:-/recordings}/test_results/" 2>/dev/null || true
+exit ${status}
