@@ -1,0 +1,7 @@
+# Source: ros2/common_interfaces, branch jazzy, geometry_msgs/msg/Quaternion.msg (fields and defaults exact).
+# This represents an orientation in free space in quaternion form.
+
+float64 x 0
+float64 y 0
+float64 z 0
+float64 w 1

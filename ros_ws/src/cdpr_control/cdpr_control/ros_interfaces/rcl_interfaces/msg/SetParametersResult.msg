@@ -1,0 +1,8 @@
+# Source: ros2/rcl_interfaces, branch jazzy, rcl_interfaces/msg/SetParametersResult.msg (fields exact).
+# A true value of the same index indicates that the parameter was set
+# successfully. A false value indicates the change was rejected.
+bool successful
+
+# Reason why the setting was either successful or a failure. This should only be
+# used for logging and user interfaces.
+string reason

@@ -1,0 +1,2 @@
+# Source: ros2/common_interfaces, branch jazzy, std_msgs/msg/String.msg (fields exact, comments shortened).
+string data
