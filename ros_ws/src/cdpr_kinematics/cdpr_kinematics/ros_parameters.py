@@ -1,0 +1,191 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Typed ROS 2 parameters of the nodes, declared from the cores' schemas.
+
+Every node declares the robot parameters (``robot.*``: the flat dict of
+:func:`cdpr_kinematics.params.robot_parameter_dict`, one source for all nodes,
+loaded from the shipped robot YAML by the launch file) plus its own options
+(:class:`OptionSpec`). Each declaration carries a ``ParameterDescriptor`` with
+the type, a description with the unit and, for scalars, a
+``FloatingPointRange``/``IntegerRange`` from the core's validator. The values
+are read back and validated by the core (:func:`params_from_parameter_dict`),
+so a parameter of the wrong type (``1`` for a double) or out of range stops
+the node at start with :class:`NodeParameterError` naming the key, the type
+and the range.
+
+rclpy is imported inside the functions (this module is imported by tests that
+have no ROS); the node passes itself.
+"""
+
+import dataclasses
+import math
+
+from cdpr_kinematics import params as robot_params
+
+
+class NodeParameterError(ValueError):
+    """A node parameter has the wrong type or is out of range (message names both)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class OptionSpec:
+    """
+    One node option (not a robot parameter).
+
+    Attributes
+    ----------
+    name : str
+        Parameter name.
+    default : bool, int, float, str or list
+        Default value; its Python type fixes the ROS parameter type.
+    description : str
+        Meaning and unit.
+    low, high : float, optional
+        Inclusive range of a number.
+    choices : tuple of str, optional
+        Allowed values of a string.
+
+    """
+
+    name: str
+    default: object
+    description: str
+    low: float = None
+    high: float = None
+    choices: tuple = ()
+
+    def check(self, value):
+        """Return ``value`` if it has the right type and range, else raise NodeParameterError."""
+        expected = type(self.default)
+        if expected is float and (isinstance(value, bool) or not isinstance(value, float)):
+            raise NodeParameterError('parameter %s must be a double (write %r with a decimal '
+                                     'point), got %r' % (self.name, self.default, value))
+        if expected is not float and not isinstance(value, expected):
+            raise NodeParameterError('parameter %s must be of type %s, got %r'
+                                     % (self.name, expected.__name__, value))
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            if not math.isfinite(value):
+                raise NodeParameterError('parameter %s must be finite, got %r'
+                                         % (self.name, value))
+            if (self.low is not None and value < self.low) or (
+                    self.high is not None and value > self.high):
+                raise NodeParameterError('parameter %s = %r is out of range [%g, %g]'
+                                         % (self.name, value, self.low, self.high))
+        if self.choices and value not in self.choices:
+            raise NodeParameterError('parameter %s = %r is not one of %s'
+                                     % (self.name, value, ', '.join(self.choices)))
+        return value
+
+
+def _parameter_type(value):
+    from rcl_interfaces.msg import ParameterType
+    if isinstance(value, bool):
+        return ParameterType.PARAMETER_BOOL
+    if isinstance(value, int):
+        return ParameterType.PARAMETER_INTEGER
+    if isinstance(value, float):
+        return ParameterType.PARAMETER_DOUBLE
+    if isinstance(value, str):
+        return ParameterType.PARAMETER_STRING
+    if isinstance(value, (list, tuple)) and value:
+        first = value[0]
+        if isinstance(first, bool):
+            return ParameterType.PARAMETER_BOOL_ARRAY
+        if isinstance(first, int):
+            return ParameterType.PARAMETER_INTEGER_ARRAY
+        if isinstance(first, float):
+            return ParameterType.PARAMETER_DOUBLE_ARRAY
+        return ParameterType.PARAMETER_STRING_ARRAY
+    raise NodeParameterError('cannot declare a parameter with default %r' % (value,))
+
+
+def descriptor(name, default, description, low=None, high=None, read_only=False):
+    """Return a ``rcl_interfaces/ParameterDescriptor`` with type, description and range."""
+    from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+    desc = ParameterDescriptor(name=name, type=_parameter_type(default),
+                               description=description, read_only=read_only)
+    if low is not None and high is not None:
+        if isinstance(default, float):
+            desc.floating_point_range = [FloatingPointRange(
+                from_value=float(low), to_value=float(high), step=0.0)]
+        elif isinstance(default, int) and not isinstance(default, bool):
+            desc.integer_range = [IntegerRange(
+                from_value=int(low), to_value=int(high), step=1)]
+    return desc
+
+
+def _declare(node, name, default, desc):
+    """Declare one parameter; turn rclpy's type/range exceptions into NodeParameterError."""
+    from rclpy import exceptions
+    try:
+        return node.declare_parameter(name, default, desc).value
+    except exceptions.InvalidParameterTypeException as error:
+        raise NodeParameterError(
+            'parameter %s has the wrong type (expected %s like %r): %s'
+            % (name, type(default).__name__, default, error)) from None
+    except exceptions.InvalidParameterValueException as error:
+        raise NodeParameterError('parameter %s is out of range (%s): %s'
+                                 % (name, desc.description, error)) from None
+
+
+def declare_robot_parameters(node):
+    """
+    Declare every ``robot.*`` parameter on ``node`` and return the validated model.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node; overrides come from its parameter files (the robot YAML).
+
+    Returns
+    -------
+    RobotParams
+        Built by the core's validation from the declared values.
+
+    Raises
+    ------
+    NodeParameterError
+        Wrong type or out-of-range value, with the key and the allowed range.
+
+    """
+    defaults = robot_params.robot_parameter_dict()
+    specs = {spec.name: spec for spec in robot_params.PARAMETER_SCHEMA}
+    values = {}
+    for name, default in defaults.items():
+        spec = specs.get(name)
+        if spec is None:
+            text, low, high = 'robot parameter', None, None
+        else:
+            text = '%s [%s], allowed %s' % (spec.description, spec.unit or '-',
+                                            spec.range_text())
+            low, high = (spec.low, spec.high) if spec.kind == 'scalar' else (None, None)
+        values[name] = _declare(node, name, default,
+                                descriptor(name, default, text, low, high, read_only=True))
+    try:
+        return robot_params.params_from_parameter_dict(values, allow_missing=False)
+    except robot_params.RobotParamsError as error:
+        raise NodeParameterError('robot parameters: %s' % error) from None
+
+
+def declare_options(node, specs):
+    """
+    Declare a node's options and return ``{name: value}`` after validation.
+
+    Raises
+    ------
+    NodeParameterError
+        Wrong type, out of range, or not one of the choices.
+
+    """
+    values = {}
+    for spec in specs:
+        text = spec.description
+        if spec.choices:
+            text += ' (one of: %s)' % ', '.join(spec.choices)
+        elif spec.low is not None:
+            text += ' (range [%g, %g])' % (spec.low, spec.high)
+        value = _declare(node, spec.name, spec.default,
+                         descriptor(spec.name, spec.default, text, spec.low, spec.high))
+        values[spec.name] = spec.check(value)
+    return values
