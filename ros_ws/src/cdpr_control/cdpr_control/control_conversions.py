@@ -1,0 +1,153 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Conversions between the controller core's arrays and ROS messages.
+
+Used by the controller node only. Message modules are imported inside the
+functions (this module imports without ROS); every float field gets a Python
+``float`` and fixed arrays exactly their declared length.
+
+The cable trajectory travels as ``trajectory_msgs/JointTrajectory``: joint
+names ``names.JOINT_NAMES``, positions [m], velocities [m/s], accelerations
+[m/s^2], effort = feedforward cable tension [N], one point per control period.
+"""
+
+import dataclasses
+
+from cdpr_kinematics import names
+from cdpr_kinematics.kinematics_conversions import (duration_seconds, floats, header,
+                                                    MessageConversionError)
+import numpy as np
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ReceivedTrajectory:
+    """
+    A cable trajectory as it arrives from the planner.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Time from start [s], uniform at ``rate``.
+    lengths, velocities, accelerations : ndarray, shape (N, 8)
+        Desired cable lengths [m], rates [m/s], accelerations [m/s^2].
+    tensions : ndarray, shape (N, 8)
+        Feedforward actuated cable tensions [N].
+    rate : float
+        Sample rate [Hz].
+
+    """
+
+    t: np.ndarray
+    lengths: np.ndarray
+    velocities: np.ndarray
+    accelerations: np.ndarray
+    tensions: np.ndarray
+    rate: float
+
+
+def trajectory_from_msg(msg, rate=1000.0):
+    """
+    Return the :class:`ReceivedTrajectory` of a JointTrajectory.
+
+    Joints are matched by name; every point must carry all four arrays of
+    length 8 and finite values, times must be uniform at ``rate`` from 0 s.
+
+    Raises
+    ------
+    MessageConversionError
+        Missing joints, wrong array lengths, non-finite values, wrong time base.
+
+    """
+    joint_names = list(msg.joint_names)
+    try:
+        index = [joint_names.index(joint) for joint in names.JOINT_NAMES]
+    except ValueError:
+        missing = sorted(set(names.JOINT_NAMES) - set(joint_names))
+        raise MessageConversionError('JointTrajectory lacks joints %s'
+                                     % ', '.join(missing)) from None
+    n = len(msg.points)
+    if n < 1:
+        raise MessageConversionError('JointTrajectory has no points')
+    width = len(joint_names)
+    arrays = {key: np.empty((n, width)) for key in
+              ('positions', 'velocities', 'accelerations', 'effort')}
+    t = np.empty(n)
+    for k, point in enumerate(msg.points):
+        for key, array in arrays.items():
+            values = getattr(point, key)
+            if len(values) != width:
+                raise MessageConversionError(
+                    'JointTrajectory point %d has %d %s for %d joints (all four arrays '
+                    'are required: positions, velocities, accelerations, effort)'
+                    % (k, len(values), key, width))
+            array[k] = values
+        t[k] = duration_seconds(point.time_from_start)
+    for key, array in arrays.items():
+        if not np.all(np.isfinite(array)):
+            raise MessageConversionError('JointTrajectory %s contain non-finite values' % key)
+    expected = np.arange(n) / float(rate)
+    if np.max(np.abs(t - expected)) > 1e-6:  # s; Duration carries whole nanoseconds
+        raise MessageConversionError('JointTrajectory points must be uniform at %g Hz from '
+                                     '0 s (time_from_start = k / rate)' % rate)
+    return ReceivedTrajectory(expected, arrays['positions'][:, index],
+                              arrays['velocities'][:, index],
+                              arrays['accelerations'][:, index],
+                              arrays['effort'][:, index], float(rate))
+
+
+def drive_command_msg(stamp, sequence, mode, torques):
+    """
+    Return a ``cdpr_msgs/DriveCommand``.
+
+    Parameters
+    ----------
+    stamp : builtin_interfaces/Time
+    sequence : int
+        Command counter (uint64).
+    mode : int
+        DriveCommand.MODE_* constant.
+    torques : array_like, shape (8,)
+        Motor torques [N m] in names.JOINT_NAMES order.
+
+    """
+    from cdpr_msgs.msg import DriveCommand
+    torque = floats(torques)
+    if len(torque) != len(names.JOINT_NAMES):
+        raise MessageConversionError('drive command needs 8 torques, got %d' % len(torque))
+    return DriveCommand(header=header(stamp), sequence=int(sequence), mode=int(mode),
+                        torque=torque)
+
+
+def key_values(values):
+    """Return ``diagnostic_msgs/KeyValue`` items of a mapping (values as text)."""
+    from diagnostic_msgs.msg import KeyValue
+    items = []
+    for key, value in values.items():
+        if isinstance(value, float):
+            text = '%.6g' % value
+        else:
+            text = str(value)
+        items.append(KeyValue(key=str(key), value=text))
+    return items
+
+
+def diagnostic_array_msg(stamp, statuses):
+    """
+    Return a ``diagnostic_msgs/DiagnosticArray``.
+
+    Parameters
+    ----------
+    stamp : builtin_interfaces/Time
+    statuses : iterable of (level, name, message, hardware_id, values)
+        ``level`` is a DiagnosticStatus level (OK=0, WARN=1, ERROR=2, STALE=3),
+        ``values`` a mapping of key -> value.
+
+    """
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+    status_list = []
+    for level, name, message, hardware_id, values in statuses:
+        status_list.append(DiagnosticStatus(
+            level=bytes([int(level)]), name=str(name), message=str(message),
+            hardware_id=str(hardware_id), values=key_values(values)))
+    return DiagnosticArray(header=header(stamp, ''), status=status_list)

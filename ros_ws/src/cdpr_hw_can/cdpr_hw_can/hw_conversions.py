@@ -1,0 +1,118 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Conversions between the drive-layer cores' arrays and ROS messages.
+
+Used by the simulated drive, drive bridge and IMU listener nodes. Message
+modules are imported inside the functions (this module imports without ROS);
+every float field gets a Python ``float``, fixed arrays their declared length.
+
+- ``sensor_msgs/JointState``: name = names.JOINT_NAMES, position = cable
+  length [m], velocity = cable rate [m/s], effort = motor torque [N m].
+- ``cdpr_msgs/CableTensions``: 12 physical tensions (i-major) and the 8
+  actuated ones (pairs summed, Eq. 33).
+- ``sensor_msgs/Imu``: orientation = rotation by the end-effector yaw about z;
+  angular velocity and linear acceleration marked unavailable (covariance[0] = -1).
+"""
+
+import math
+
+from cdpr_kinematics import names
+from cdpr_kinematics.kinematics_conversions import floats, header, MessageConversionError
+import numpy as np
+
+#: Index of the physical cables l_ij (i-major) in the actuated vector, Eq. (33).
+PHYSICAL_TO_ACTUATED = (0, 0, 4, 1, 1, 5, 2, 2, 6, 3, 3, 7)
+
+
+def actuated_tensions(physical):
+    """
+    Sum the physical tensions into the actuated ones, Eq. (33).
+
+    Parameters
+    ----------
+    physical : array_like, shape (12,)
+        Tensions f_ij [N], i-major (f11, f12, f13, f21, ...).
+
+    Returns
+    -------
+    ndarray, shape (8,)
+        f_c = (f11 + f12, f21 + f22, f31 + f32, f41 + f42, f13, f23, f33, f43) [N].
+
+    """
+    f = np.asarray(physical, dtype=float)
+    if f.shape != (12,):
+        raise MessageConversionError('physical tensions must have shape (12,), got %s'
+                                     % (f.shape,))
+    out = np.zeros(8)
+    np.add.at(out, list(PHYSICAL_TO_ACTUATED), f)
+    return out
+
+
+def joint_state_msg(stamp, lengths, velocities, torques):
+    """Return a ``sensor_msgs/JointState`` of the 8 cables (m, m/s, N m)."""
+    from sensor_msgs.msg import JointState
+    return JointState(header=header(stamp, ''), name=list(names.JOINT_NAMES),
+                      position=floats(lengths), velocity=floats(velocities),
+                      effort=floats(torques))
+
+
+def cable_tensions_msg(stamp, physical, estimated=False):
+    """Return a ``cdpr_msgs/CableTensions`` of the 12 physical tensions [N]."""
+    from cdpr_msgs.msg import CableTensions
+    return CableTensions(header=header(stamp), actuated=floats(actuated_tensions(physical)),
+                         physical=floats(physical), estimated=bool(estimated))
+
+
+def imu_msg(stamp, yaw, frame_id='imu', yaw_variance=1e-4):
+    """
+    Return a ``sensor_msgs/Imu`` carrying only the end-effector yaw.
+
+    Parameters
+    ----------
+    stamp : builtin_interfaces/Time
+    yaw : float
+        Rotation about z of the base [rad].
+    frame_id : str
+        Frame of the sensor.
+    yaw_variance : float
+        Variance of the yaw [rad^2] (orientation_covariance[8]).
+
+    """
+    from geometry_msgs.msg import Quaternion
+    from sensor_msgs.msg import Imu
+    half = 0.5 * float(yaw)
+    msg = Imu(header=header(stamp, frame_id),
+              orientation=Quaternion(x=0.0, y=0.0, z=math.sin(half), w=math.cos(half)))
+    covariance = [0.0] * 9
+    covariance[0] = covariance[4] = 1e-6
+    covariance[8] = float(yaw_variance)
+    msg.orientation_covariance = covariance
+    unavailable = [-1.0] + [0.0] * 8  # REP 145: covariance[0] = -1 -> not provided
+    msg.angular_velocity_covariance = list(unavailable)
+    msg.linear_acceleration_covariance = list(unavailable)
+    return msg
+
+
+def yaw_from_quaternion(x, y, z, w):
+    """Return the yaw [rad] in (-pi, pi] of a quaternion (ZYX Euler convention)."""
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def drive_command_arrays(msg):
+    """
+    Return ``(sequence, mode, torques (8,))`` of a ``cdpr_msgs/DriveCommand``.
+
+    Raises
+    ------
+    MessageConversionError
+        Torques of the wrong length or not finite (the drive layer then holds).
+
+    """
+    torque = np.asarray(msg.torque, dtype=float)
+    if torque.shape != (8,):
+        raise MessageConversionError('DriveCommand.torque must have 8 values, got %d'
+                                     % torque.size)
+    if not np.all(np.isfinite(torque)):
+        raise MessageConversionError('DriveCommand.torque is not finite')
+    return int(msg.sequence), int(msg.mode), torque
