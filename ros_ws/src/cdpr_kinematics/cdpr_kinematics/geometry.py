@@ -1,0 +1,255 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Geometry of the Schoenflies CDPR: attachment points and platform angles.
+
+Conventions (SI units):
+
+- Pose ``q = (x, y, z, psi, theta)`` [m, m, m, rad, rad], shape ``(..., 5)``.
+- Generalized coordinate ``X = (x, y, z, 0, 0, psi, theta)``, Eq. (7); the two
+  zeros are rotations about x and y, kept so that the model balances the
+  moments about x and y too.
+- ``a_ij``: base attachment points in T_A, Eq. (1); ``b_ij``: platform
+  attachment points relative to P, rotated into T_A, Eq. (2)-(3).
+  Index ``[i-1, j-1]`` for cable l_ij.
+- Sub-platform 1 carries i in {1, 3} (angle theta1), sub-platform 2 carries
+  i in {2, 4} (angle theta2).
+"""
+
+import math
+
+from cdpr_kinematics._validation import as_batch, ModelInputError
+import numpy as np
+
+__all__ = [
+    'ModelInputError', 'SUBPLATFORM_OF_CABLE', 'THETA_RATE_COEFFICIENT',
+    'actuated_cable_geometry', 'base_attachment_points', 'configuration_from_subplatform_angles',
+    'end_effector_angle', 'generalized_coordinates', 'platform_attachment_points',
+    'platform_attachment_points_local', 'rotation_z', 'subplatform_angles', 'wrap_angle',
+]
+
+#: Sub-platform (0: theta1, 1: theta2) of each actuated cable, names.JOINT_NAMES order.
+SUBPLATFORM_OF_CABLE = (0, 1, 0, 1, 0, 1, 0, 1)
+
+#: d(theta_sub)/d(theta) of each sub-platform, Eq. (4)-(5): theta1 = psi - theta/2.
+THETA_RATE_COEFFICIENT = (-0.5, 0.5)
+
+#: (i, j) index pairs (0-based) of the actuated cables; pairs use the midpoint of j = 1, 2.
+_ACTUATED = ((0, None), (1, None), (2, None), (3, None), (0, 2), (1, 2), (2, 2), (3, 2))
+
+
+def wrap_angle(angle):
+    """Return ``angle`` [rad] wrapped to [-pi, pi), any shape."""
+    return np.mod(np.asarray(angle, dtype=float) + math.pi, 2.0 * math.pi) - math.pi
+
+
+def base_attachment_points(params):
+    """
+    Return the base attachment points a_ij, Eq. (1).
+
+    Returns
+    -------
+    ndarray, shape (4, 3, 3)
+        ``a[i-1, j-1]`` in T_A [m].
+
+    """
+    hx, hy, hz = 0.5 * params.L_A1, 0.5 * params.L_A2, 0.5 * params.L_A3
+    lower1 = hz - params.L_B2                    # i in {1, 3}: a_i2
+    lower2 = hz - params.L_B2 + params.dL_B      # i in {2, 4}: a_i2
+    corners = ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy))
+    a = np.empty((4, 3, 3))
+    for i, (cx, cy) in enumerate(corners):
+        a[i, 0] = (cx, cy, hz)
+        a[i, 1] = (cx, cy, lower1 if i % 2 == 0 else lower2)
+    # Eq. (1): a_13 = a_32, a_23 = a_42, a_33 = a_12, a_43 = a_22.
+    a[0, 2] = a[2, 1]
+    a[1, 2] = a[3, 1]
+    a[2, 2] = a[0, 1]
+    a[3, 2] = a[1, 1]
+    return a
+
+
+def platform_attachment_points_local(params):
+    """
+    Return the platform attachment points 0b_ij in the sub-platform frames, Eq. (2).
+
+    Returns
+    -------
+    ndarray, shape (4, 3, 3)
+        ``b0[i-1, j-1]`` relative to P [m], before the rotation of Eq. (3).
+
+    """
+    hb1, hb2 = 0.5 * params.L_B1, 0.5 * params.L_B2
+    b = np.zeros((4, 3, 3))
+    for i in range(4):
+        bx = hb1 if i < 2 else -hb1
+        low = -hb2 if i % 2 == 0 else -hb2 + params.dL_B
+        b[i, 0] = (bx, 0.0, hb2)
+        b[i, 1] = (bx, 0.0, low)
+        b[i, 2] = (bx, 0.0, low)
+    return b
+
+
+def rotation_z(angle):
+    """
+    Return the rotation matrix about z, R_z(angle).
+
+    Parameters
+    ----------
+    angle : array_like, shape (...)
+        Angle [rad].
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+
+    """
+    angle = np.asarray(angle, dtype=float)
+    c, s = np.cos(angle), np.sin(angle)
+    out = np.zeros(angle.shape + (3, 3))
+    out[..., 0, 0] = c
+    out[..., 0, 1] = -s
+    out[..., 1, 0] = s
+    out[..., 1, 1] = c
+    out[..., 2, 2] = 1.0
+    return out
+
+
+def subplatform_angles(psi, theta):
+    """
+    Return the sub-platform angles (theta1, theta2) [rad], Eq. (4)-(5).
+
+    ``theta1 = psi - theta/2``, ``theta2 = psi + theta/2``; any broadcastable shapes.
+    """
+    psi = np.asarray(psi, dtype=float)
+    theta = np.asarray(theta, dtype=float)
+    return psi - 0.5 * theta, psi + 0.5 * theta
+
+
+def configuration_from_subplatform_angles(theta1, theta2):
+    """
+    Return (psi, theta) [rad] from the sub-platform angles, inverse of Eq. (4)-(5).
+
+    ``theta = theta2 - theta1`` and ``psi = theta1 + theta/2``, both wrapped
+    to [-pi, pi) so that angles from atan2 give the configuration modulo 2 pi.
+    """
+    theta = wrap_angle(np.asarray(theta2, dtype=float) - np.asarray(theta1, dtype=float))
+    psi = wrap_angle(np.asarray(theta1, dtype=float) + 0.5 * theta)
+    return psi, theta
+
+
+def end_effector_angle(psi, theta, params):
+    """
+    Return the end-effector angle phi [rad], Eq. (6).
+
+    ``phi = psi + (eta - 1/2) theta + (phi0 - theta10) - eta (theta20 - theta10)``.
+    """
+    offset = (params.phi0 - params.theta10) - params.eta * (params.theta20 - params.theta10)
+    return (np.asarray(psi, dtype=float) + (params.eta - 0.5) * np.asarray(theta, dtype=float)
+            + offset)
+
+
+def generalized_coordinates(q):
+    """
+    Return X = (x, y, z, 0, 0, psi, theta), Eq. (7).
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 5)
+        Pose [m, m, m, rad, rad].
+
+    Returns
+    -------
+    ndarray, shape (..., 7)
+
+    """
+    q = as_batch('pose q', q, (5,))
+    out = np.zeros(q.shape[:-1] + (7,))
+    out[..., :3] = q[..., :3]
+    out[..., 5:] = q[..., 3:]
+    return out
+
+
+def platform_attachment_points(q, params):
+    """
+    Return b_ij = R_z(theta_sub) 0b_ij relative to P in T_A orientation, Eq. (3).
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 5)
+        Pose [m, m, m, rad, rad].
+    params : RobotParams
+        Robot parameters.
+
+    Returns
+    -------
+    ndarray, shape (..., 4, 3, 3)
+        [m]. Add ``q[..., None, None, :3]`` for positions in T_A.
+
+    """
+    q = as_batch('pose q', q, (5,))
+    theta1, theta2 = subplatform_angles(q[..., 3], q[..., 4])
+    b0 = platform_attachment_points_local(params)
+    angles = np.stack([theta1, theta2, theta1, theta2], axis=-1)  # (..., 4) per i
+    c, s = np.cos(angles)[..., None], np.sin(angles)[..., None]
+    out = np.empty(q.shape[:-1] + (4, 3, 3))
+    out[..., 0] = c * b0[:, :, 0] - s * b0[:, :, 1]
+    out[..., 1] = s * b0[:, :, 0] + c * b0[:, :, 1]
+    out[..., 2] = b0[:, :, 2]
+    return out
+
+
+class ActuatedCableGeometry:
+    """
+    Constants of the 8 actuated cables, cached per parameter object.
+
+    For a parallel pair the midpoints ``a_i = (a_i1 + a_i2)/2`` and
+    ``b_i = (b_i1 + b_i2)/2`` are used (Eq. 30); since A_i1 A_i2 B_i2 B_i1 is a
+    parallelogram, ``|a_i - b_i - p| = l_i1 = l_i2`` for every Schoenflies pose.
+
+    Attributes
+    ----------
+    a : ndarray, shape (8, 3)
+        Base anchors [m]. b_local : ndarray, shape (8, 3), platform anchors
+        in the sub-platform frame [m] (y component is zero).
+    sub : ndarray of int, shape (8,)
+        Sub-platform index (0 or 1). sigma : ndarray, shape (8,),
+        d(theta_sub)/d(theta) (-1/2 or +1/2).
+
+    """
+
+    def __init__(self, params):
+        """Compute the constants from ``params``."""
+        a_all = base_attachment_points(params)
+        b_all = platform_attachment_points_local(params)
+        a = np.empty((8, 3))
+        b = np.empty((8, 3))
+        for k, (i, j) in enumerate(_ACTUATED):
+            if j is None:
+                a[k] = 0.5 * (a_all[i, 0] + a_all[i, 1])
+                b[k] = 0.5 * (b_all[i, 0] + b_all[i, 1])
+            else:
+                a[k] = a_all[i, j]
+                b[k] = b_all[i, j]
+        self.a = a
+        self.b_local = b
+        self.sub = np.array(SUBPLATFORM_OF_CABLE)
+        self.sigma = np.array([THETA_RATE_COEFFICIENT[s] for s in SUBPLATFORM_OF_CABLE])
+        self.a_all = a_all
+        self.b_all = b_all
+        # Plain-float tuples for the single-pose fast paths.
+        self.rows = tuple(
+            (float(a[k, 0]), float(a[k, 1]), float(a[k, 2]), float(b[k, 0]), float(b[k, 2]),
+             SUBPLATFORM_OF_CABLE[k], THETA_RATE_COEFFICIENT[SUBPLATFORM_OF_CABLE[k]])
+            for k in range(8))
+        for array in (self.a, self.b_local, self.sub, self.sigma, self.a_all, self.b_all):
+            array.setflags(write=False)
+
+
+def actuated_cable_geometry(params):
+    """Return the cached :class:`ActuatedCableGeometry` of ``params``."""
+    geometry = params.cache.get('actuated_cable_geometry')
+    if geometry is None:
+        geometry = ActuatedCableGeometry(params)
+        params.cache['actuated_cable_geometry'] = geometry
+    return geometry

@@ -1,0 +1,164 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Jacobian of the Schoenflies CDPR, Eq. (24)-(32), and its time derivative.
+
+``l_dot = J X_dot`` with ``X_dot = (x_dot, y_dot, z_dot, w_x, w_y, psi_dot, theta_dot)``
+(Eq. 24; w_x = w_y = 0 for Schoenflies motion, but the columns are kept).
+Row k of J, as printed in Eq. (32) with its leading minus::
+
+    J_k = -[ s_k^T, (b_k x s_k)^T, sigma_k (b_k x s_k) . z ]
+
+with ``sigma = -1/2`` on sub-platform 1 (i in {1, 3}) and ``+1/2`` on
+sub-platform 2 (Eq. 26-27), ``s_k`` pointing from the platform to the base.
+Hence the cable wrench on the platform is ``-J^T f`` (design notes, Sec. 4).
+
+Note: Eq. (30) prints ``(b_3 x s_4)`` in the row of l4; that is a typo for
+``(b_4 x s_4)`` (Eq. 32 has it right, and so does this code).
+"""
+
+import math
+
+from cdpr_kinematics._validation import as_batch
+from cdpr_kinematics.geometry import actuated_cable_geometry, platform_attachment_points
+from cdpr_kinematics.inverse_kinematics import actuated_cable_rates, actuated_cable_vectors
+import numpy as np
+
+__all__ = ['jacobian', 'jacobian_dot', 'pose_jacobian', 'physical_cable_jacobian',
+           'POSE_COLUMNS']
+
+#: Columns of X (Eq. 7) that are pose coordinates (x, y, z, psi, theta).
+POSE_COLUMNS = (0, 1, 2, 5, 6)
+
+
+def _jacobian_single(q, rows):
+    x, y, z, psi, theta = q
+    t1 = psi - 0.5 * theta
+    t2 = psi + 0.5 * theta
+    cs = ((math.cos(t1), math.sin(t1)), (math.cos(t2), math.sin(t2)))
+    out = []
+    for ax, ay, az, bx0, bz, sub, sigma in rows:
+        c, s = cs[sub]
+        bx = bx0 * c
+        by = bx0 * s
+        dx = ax - x - bx
+        dy = ay - y - by
+        dz = az - z - bz
+        inv = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
+        sx, sy, sz = dx * inv, dy * inv, dz * inv
+        mx = by * sz - bz * sy
+        my = bz * sx - bx * sz
+        mz = bx * sy - by * sx
+        out.append((-sx, -sy, -sz, -mx, -my, -mz, -sigma * mz))
+    return out
+
+
+def _rows_from_vectors(s, b, sigma):
+    m = np.cross(b, s)
+    out = np.empty(s.shape[:-1] + (7,))
+    out[..., 0:3] = -s
+    out[..., 3:6] = -m
+    out[..., 6] = -sigma * m[..., 2]
+    return out
+
+
+def jacobian(q, params):
+    """
+    Return the Jacobian J with l_dot = J X_dot, Eq. (32).
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 5)
+        Pose [m, m, m, rad, rad].
+    params : RobotParams
+        Robot parameters.
+
+    Returns
+    -------
+    ndarray, shape (..., 8, 7)
+        Rows in names.JOINT_NAMES order; columns (x, y, z, w_x, w_y, psi,
+        theta); [-] in the translational columns, [m] in the others.
+
+    """
+    q = as_batch('pose q', q, (5,))
+    geo = actuated_cable_geometry(params)
+    if q.ndim == 1:
+        return np.array(_jacobian_single(q.tolist(), geo.rows))
+    d, b = actuated_cable_vectors(q, params)
+    s = d / np.sqrt(np.sum(d * d, axis=-1, keepdims=True))
+    return _rows_from_vectors(s, b, geo.sigma)
+
+
+def pose_jacobian(q, params):
+    """
+    Return dl/dq, the columns of J for the pose coordinates (x, y, z, psi, theta).
+
+    Returns
+    -------
+    ndarray, shape (..., 8, 5)
+        ``l_dot = pose_jacobian(q) q_dot`` [-, m].
+
+    """
+    return jacobian(q, params)[..., POSE_COLUMNS]
+
+
+def jacobian_dot(q, qd, params):
+    """
+    Return the time derivative of J along the motion (q, qd).
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 5)
+        Pose [m, m, m, rad, rad].
+    qd : array_like, shape (..., 5)
+        Pose rates [m/s, m/s, m/s, rad/s, rad/s].
+    params : RobotParams
+        Robot parameters.
+
+    Returns
+    -------
+    ndarray, shape (..., 8, 7)
+        ``J_dot``, so that ``l_ddot = J X_ddot + J_dot X_dot`` [1/s, m/s].
+
+    """
+    q = as_batch('pose q', q, (5,))
+    qd = as_batch('pose rate qd', qd, (5,))
+    geo = actuated_cable_geometry(params)
+    _, b, length, s, ddot, bdot, _ = actuated_cable_rates(q, qd, params)
+    sdot = (ddot - s * np.sum(s * ddot, axis=-1, keepdims=True)) / length[..., None]
+    mdot = np.cross(bdot, s) + np.cross(b, sdot)
+    out = np.empty(s.shape[:-1] + (7,))
+    out[..., 0:3] = -sdot
+    out[..., 3:6] = -mdot
+    out[..., 6] = -geo.sigma * mdot[..., 2]
+    return out
+
+
+def physical_cable_jacobian(q, params):
+    """
+    Return the Jacobian of the 12 physical cable lengths, l_ij_dot = J12 X_dot.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 5)
+        Pose [m, m, m, rad, rad].
+    params : RobotParams
+        Robot parameters.
+
+    Returns
+    -------
+    ndarray, shape (..., 12, 7)
+        Rows l_11, l_12, l_13, l_21, ... (i-major, names.PHYSICAL_CABLE_NAMES);
+        row ``-[s_ij, b_ij x s_ij, sigma_i (b_ij x s_ij) . z]`` (Eq. 29-30 per cable).
+        For a simulator with per-cable tensions: the wrench is ``-J12^T f12``.
+
+    """
+    q = as_batch('pose q', q, (5,))
+    geo = actuated_cable_geometry(params)
+    b = platform_attachment_points(q, params)
+    d = geo.a_all - b - q[..., None, None, :3]
+    s = d / np.sqrt(np.sum(d * d, axis=-1, keepdims=True))
+    sigma = np.repeat(np.array([-0.5, 0.5, -0.5, 0.5]), 3)
+    rows = _rows_from_vectors(s.reshape(s.shape[:-3] + (12, 3)),
+                              b.reshape(b.shape[:-3] + (12, 3)), sigma)
+    return rows

@@ -1,0 +1,476 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Robot parameters of the Schoenflies CDPR (Table 1 of the paper), SI units.
+
+The parameters live in a ROS 2 parameter file (``config/robot.yaml``)::
+
+    /**:
+      ros__parameters:
+        robot:
+          base:
+            L_A1: 1.2
+            ...
+
+Nested names become dotted parameter names (``robot.base.L_A1``), exactly as
+rclpy declares them. :data:`PARAMETER_SCHEMA` lists every name with its
+field, shape, unit and allowed range; :func:`load_robot_params` validates
+every value and raises :class:`RobotParamsError` naming the key and the range.
+
+Values not given by the paper (winch radius, motor inertia, cable-length and
+internal-angle limits) are documented defaults, marked in the YAML file.
+"""
+
+from dataclasses import dataclass, field, fields
+import math
+import os
+
+import numpy as np
+import yaml
+
+__all__ = [
+    'DEFAULT_CONFIG_PATH', 'PARAMETER_SCHEMA', 'ParameterSpec', 'RobotParams',
+    'RobotParamsError', 'default_robot_params', 'load_robot_params',
+    'params_from_parameter_dict', 'robot_parameter_dict',
+]
+
+#: Path of the shipped default parameter file.
+DEFAULT_CONFIG_PATH = os.path.join(
+    os.path.dirname(os.path.abspath(__file__)), 'config', 'robot.yaml')
+
+#: Namespace of the robot parameters inside ``ros__parameters``.
+PARAMETER_PREFIX = 'robot'
+
+
+class RobotParamsError(ValueError):
+    """A robot parameter is missing, of the wrong type or out of range."""
+
+
+@dataclass(frozen=True)
+class ParameterSpec:
+    """
+    One robot parameter: dotted ROS name, RobotParams attribute, shape, range.
+
+    ``kind`` is ``'scalar'``, ``'vec3'``, ``'vec8'`` or ``'inertia'`` (six
+    values ``[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]`` giving a symmetric 3x3 matrix).
+    ``low``/``high`` bound every element; ``low_open``/``high_open`` make
+    the bound exclusive.
+    """
+
+    name: str
+    attr: str
+    kind: str
+    default: object
+    low: float
+    high: float
+    unit: str
+    description: str
+    low_open: bool = False
+    high_open: bool = False
+
+    def range_text(self):
+        """Return the allowed range as text, e.g. ``(0, 100] m``."""
+        left = '(' if self.low_open else '['
+        right = ')' if self.high_open else ']'
+        return '%s%g, %g%s %s' % (left, self.low, self.high, right, self.unit)
+
+    def length(self):
+        """Return the number of YAML values of this parameter (1, 3, 6 or 8)."""
+        return {'scalar': 1, 'vec3': 3, 'vec8': 8, 'inertia': 6}[self.kind]
+
+
+_PI = math.pi
+_KG_CM2 = 1e-4  # kg cm^2 -> kg m^2 (Table 1 gives inertias in kg cm^2)
+
+
+def _spec(name, attr, kind, default, low, high, unit, description, **kw):
+    return ParameterSpec(PARAMETER_PREFIX + '.' + name, attr, kind, default, low, high,
+                         unit, description, **kw)
+
+
+#: Every robot parameter, in file order. Defaults: Table 1 converted to SI.
+PARAMETER_SCHEMA = (
+    _spec('base.L_A1', 'L_A1', 'scalar', 1.2, 0.0, 100.0, 'm',
+          'length of the base cuboid (x)', low_open=True),
+    _spec('base.L_A2', 'L_A2', 'scalar', 1.2, 0.0, 100.0, 'm',
+          'width of the base cuboid (y)', low_open=True),
+    _spec('base.L_A3', 'L_A3', 'scalar', 0.8, 0.0, 100.0, 'm',
+          'height of the base cuboid (z)', low_open=True),
+    _spec('platform.L_B1', 'L_B1', 'scalar', 0.12, 0.0, 10.0, 'm',
+          'length of the moving platform', low_open=True),
+    _spec('platform.L_B2', 'L_B2', 'scalar', 0.12, 0.0, 10.0, 'm',
+          'height of the moving platform', low_open=True),
+    _spec('platform.dL_B', 'dL_B', 'scalar', 0.0175, 0.0, 10.0, 'm',
+          'offset of the moving platform height (must be < L_B2)'),
+    _spec('platform.eta', 'eta', 'scalar', 4.25, 0.0, 100.0, '',
+          'amplification ratio of the gearbox', low_open=True),
+    _spec('platform.theta10', 'theta10', 'scalar', -_PI / 4, -2 * _PI, 2 * _PI, 'rad',
+          'initial value of theta1'),
+    _spec('platform.theta20', 'theta20', 'scalar', _PI / 4, -2 * _PI, 2 * _PI, 'rad',
+          'initial value of theta2'),
+    _spec('platform.phi0', 'phi0', 'scalar', 0.0, -2 * _PI, 2 * _PI, 'rad',
+          'initial value of the end-effector angle phi'),
+    _spec('platform.theta_min', 'theta_min', 'scalar', math.radians(10.0), 0.0, _PI, 'rad',
+          'lower mechanical limit of the internal angle theta (not in the paper)',
+          low_open=True, high_open=True),
+    _spec('platform.theta_max', 'theta_max', 'scalar', math.radians(170.0), 0.0, _PI, 'rad',
+          'upper mechanical limit of the internal angle theta (not in the paper)',
+          low_open=True, high_open=True),
+    _spec('subplatform_1.mass', 'm_p1', 'scalar', 0.6, 0.0, 1000.0, 'kg',
+          'mass of sub-platform 1', low_open=True),
+    _spec('subplatform_1.com', 'c_p1', 'vec3', (0.0, 0.0, -0.075), -10.0, 10.0, 'm',
+          'centre of mass of sub-platform 1 in frame T_p1'),
+    _spec('subplatform_1.inertia', 'I_c1', 'inertia',
+          (1.2 * _KG_CM2, 2.5 * _KG_CM2, 4.4 * _KG_CM2, 0.0, 0.0, 0.0), -100.0, 100.0,
+          'kg m^2', 'inertia of sub-platform 1 about its COM in T_p1 [xx, yy, zz, xy, xz, yz]'),
+    _spec('subplatform_2.mass', 'm_p2', 'scalar', 0.35, 0.0, 1000.0, 'kg',
+          'mass of sub-platform 2', low_open=True),
+    _spec('subplatform_2.com', 'c_p2', 'vec3', (0.0, 0.0, -0.075), -10.0, 10.0, 'm',
+          'centre of mass of sub-platform 2 in frame T_p2'),
+    _spec('subplatform_2.inertia', 'I_c2', 'inertia',
+          (0.5 * _KG_CM2, 0.9 * _KG_CM2, 1.5 * _KG_CM2, 0.0, 0.0, 0.0), -100.0, 100.0,
+          'kg m^2', 'inertia of sub-platform 2 about its COM in T_p2 [xx, yy, zz, xy, xz, yz]'),
+    _spec('end_effector.mass', 'm_ee', 'scalar', 0.18, 0.0, 1000.0, 'kg',
+          'mass of the end-effector'),
+    _spec('end_effector.com', 'c_ee', 'vec3', (0.0, 0.0, -0.1), -10.0, 10.0, 'm',
+          'centre of mass of the end-effector in frame T_ee'),
+    _spec('end_effector.inertia', 'I_ce', 'inertia',
+          (0.1 * _KG_CM2, 0.1 * _KG_CM2, 0.2 * _KG_CM2, 0.0, 0.0, 0.0), -100.0, 100.0,
+          'kg m^2', 'inertia of the end-effector about its COM in T_ee [xx, yy, zz, xy, xz, yz]'),
+    _spec('gravity', 'g', 'vec3', (0.0, 0.0, -9.81), -100.0, 100.0, 'm/s^2',
+          'gravity vector in frame T_A'),
+    _spec('drive.winch_radius', 'r_w', 'vec8', (0.03,) * 8, 0.0, 1.0, 'm',
+          'winch radius per actuated cable (not in the paper)', low_open=True),
+    _spec('drive.motor_inertia', 'I_m', 'vec8', (1.2e-4,) * 4 + (7.0e-5,) * 4, 0.0, 10.0,
+          'kg m^2', 'inertia about the motor axis: rotor + winch(es) (not in the paper)'),
+    _spec('drive.coulomb_friction', 'K_c', 'vec8', (0.042,) * 8, 0.0, 100.0, 'N m',
+          'Coulomb friction torque of the drive unit, Eq. (60)'),
+    _spec('drive.viscous_friction', 'K_v', 'vec8', (5.3e-4,) * 8, 0.0, 100.0, 'N m s/rad',
+          'viscous friction coefficient of the drive unit, Eq. (60)'),
+    _spec('cables.f_min', 'f_min', 'vec8', (0.0,) * 8, 0.0, 1.0e5, 'N',
+          'lower tension bound per actuated cable (pairs: sum of both)'),
+    _spec('cables.f_max', 'f_max', 'vec8', (50.0,) * 8, 0.0, 1.0e5, 'N',
+          'upper tension bound per actuated cable (pairs: sum of both)', low_open=True),
+    _spec('cables.l_min', 'l_min', 'vec8', (0.05,) * 8, 0.0, 100.0, 'm',
+          'shortest admissible cable length (not in the paper)'),
+    _spec('cables.l_max', 'l_max', 'vec8', (2.0,) * 8, 0.0, 100.0, 'm',
+          'longest admissible cable length (not in the paper)', low_open=True),
+)
+
+_SPEC_BY_NAME = {spec.name: spec for spec in PARAMETER_SCHEMA}
+_SPEC_BY_FIELD = {spec.attr: spec for spec in PARAMETER_SCHEMA}
+
+
+def _inertia_matrix(values):
+    xx, yy, zz, xy, xz, yz = values
+    return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]], dtype=float)
+
+
+def _inertia_values(matrix):
+    m = np.asarray(matrix, dtype=float)
+    return (m[0, 0], m[1, 1], m[2, 2], m[0, 1], m[0, 2], m[1, 2])
+
+
+def _check_number(spec, value, where):
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating,
+                                                         np.integer)):
+        raise RobotParamsError('%s: %r is not a number (allowed range %s)'
+                               % (where, value, spec.range_text()))
+    value = float(value)
+    if not math.isfinite(value):
+        raise RobotParamsError('%s = %r is not finite (allowed range %s)'
+                               % (where, value, spec.range_text()))
+    too_low = value <= spec.low if spec.low_open else value < spec.low
+    too_high = value >= spec.high if spec.high_open else value > spec.high
+    if too_low or too_high:
+        raise RobotParamsError('%s = %r is out of range: allowed %s'
+                               % (where, value, spec.range_text()))
+    return value
+
+
+def _convert(spec, value):
+    """Return the validated field value (float or read-only array) of one parameter."""
+    n = spec.length()
+    if spec.kind == 'scalar':
+        return _check_number(spec, value, spec.name)
+    if spec.kind == 'inertia' and np.shape(value) == (3, 3):
+        value = _inertia_values(value)
+    if isinstance(value, (str, bytes)) or np.ndim(value) != 1 or len(value) != n:
+        raise RobotParamsError('%s must be a list of %d numbers, got %r'
+                               % (spec.name, n, value))
+    items = [_check_number(spec, v, '%s[%d]' % (spec.name, k)) for k, v in enumerate(value)]
+    if spec.kind == 'inertia':
+        array = _inertia_matrix(items)
+        # Only positive semi-definiteness is required: Table 1's own values
+        # (1.2, 2.5, 4.4 kg cm^2) violate the triangle inequality of rigid-body
+        # principal moments, so that check would reject the paper's robot.
+        principal = np.linalg.eigvalsh(array)
+        if principal[0] < 0.0:
+            raise RobotParamsError(
+                '%s = %r is not an inertia matrix: principal moments %s must be >= 0'
+                % (spec.name, items, principal))
+    else:
+        array = np.array(items, dtype=float)
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class RobotParams:
+    """
+    Kinematic, dynamic and drive parameters of the robot (SI units).
+
+    Attributes
+    ----------
+    L_A1, L_A2, L_A3 : float
+        Base cuboid length, width, height [m] (Table 1).
+    L_B1, L_B2, dL_B : float
+        Platform length, height and height offset [m].
+    eta : float
+        Gearbox amplification ratio [-].
+    theta10, theta20, phi0 : float
+        Initial values of theta1, theta2, phi [rad] (Eq. 6).
+    theta_min, theta_max : float
+        Mechanical range of the internal angle theta [rad] (not in the paper).
+    m_p1, m_p2, m_ee : float
+        Masses of sub-platform 1, sub-platform 2, end-effector [kg].
+    c_p1, c_p2, c_ee : ndarray, shape (3,)
+        Centres of mass in the body frames [m].
+    I_c1, I_c2, I_ce : ndarray, shape (3, 3)
+        Inertia matrices about the centres of mass in the body frames [kg m^2].
+    g : ndarray, shape (3,)
+        Gravity vector in T_A [m/s^2].
+    r_w : ndarray, shape (8,)
+        Winch radius [m]. I_m : ndarray, shape (8,), inertia about the motor
+        axis [kg m^2]. K_c : ndarray, shape (8,), Coulomb torque [N m].
+        K_v : ndarray, shape (8,), viscous coefficient [N m s/rad].
+    f_min, f_max : ndarray, shape (8,)
+        Tension bounds of the actuated cables [N].
+    l_min, l_max : ndarray, shape (8,)
+        Cable length bounds [m] (not in the paper).
+
+    """
+
+    L_A1: float = 1.2
+    L_A2: float = 1.2
+    L_A3: float = 0.8
+    L_B1: float = 0.12
+    L_B2: float = 0.12
+    dL_B: float = 0.0175
+    eta: float = 4.25
+    theta10: float = -_PI / 4
+    theta20: float = _PI / 4
+    phi0: float = 0.0
+    theta_min: float = math.radians(10.0)
+    theta_max: float = math.radians(170.0)
+    m_p1: float = 0.6
+    c_p1: np.ndarray = None
+    I_c1: np.ndarray = None
+    m_p2: float = 0.35
+    c_p2: np.ndarray = None
+    I_c2: np.ndarray = None
+    m_ee: float = 0.18
+    c_ee: np.ndarray = None
+    I_ce: np.ndarray = None
+    g: np.ndarray = None
+    r_w: np.ndarray = None
+    I_m: np.ndarray = None
+    K_c: np.ndarray = None
+    K_v: np.ndarray = None
+    f_min: np.ndarray = None
+    f_max: np.ndarray = None
+    l_min: np.ndarray = None
+    l_max: np.ndarray = None
+    #: Per-object memo of derived constants (filled by the model modules).
+    cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        """Validate every field (defaults from Table 1 where None)."""
+        for spec in PARAMETER_SCHEMA:
+            value = getattr(self, spec.attr)
+            if value is None:
+                value = spec.default
+            object.__setattr__(self, spec.attr, _convert(spec, value))
+        self._check_relations()
+
+    def _check_relations(self):
+        if self.dL_B >= self.L_B2:
+            raise RobotParamsError(
+                'robot.platform.dL_B = %r must be smaller than robot.platform.L_B2 = %r'
+                % (self.dL_B, self.L_B2))
+        if self.L_B2 >= self.L_A3:
+            raise RobotParamsError(
+                'robot.platform.L_B2 = %r must be smaller than robot.base.L_A3 = %r'
+                % (self.L_B2, self.L_A3))
+        if self.L_B1 >= math.hypot(self.L_A1, self.L_A2):
+            raise RobotParamsError(
+                'robot.platform.L_B1 = %r must be smaller than the base diagonal %r m'
+                % (self.L_B1, math.hypot(self.L_A1, self.L_A2)))
+        if self.theta_min >= self.theta_max:
+            raise RobotParamsError(
+                'robot.platform.theta_min = %r must be smaller than theta_max = %r'
+                % (self.theta_min, self.theta_max))
+        bad = np.nonzero(self.f_min >= self.f_max)[0]
+        if bad.size:
+            raise RobotParamsError(
+                'robot.cables.f_min[%d] = %r must be smaller than f_max[%d] = %r'
+                % (bad[0], self.f_min[bad[0]], bad[0], self.f_max[bad[0]]))
+        bad = np.nonzero(self.l_min >= self.l_max)[0]
+        if bad.size:
+            raise RobotParamsError(
+                'robot.cables.l_min[%d] = %r must be smaller than l_max[%d] = %r'
+                % (bad[0], self.l_min[bad[0]], bad[0], self.l_max[bad[0]]))
+        if not np.linalg.norm(self.g) > 0.0:
+            raise RobotParamsError('robot.gravity must not be zero for a suspended robot')
+
+    @property
+    def total_mass(self):
+        """Return the mass of the moving platform [kg]."""
+        return self.m_p1 + self.m_p2 + self.m_ee
+
+    def replace(self, **changes):
+        """
+        Return a validated copy with some fields changed (plant/model mismatch).
+
+        Raises
+        ------
+        RobotParamsError
+            For an unknown field name or an invalid value.
+
+        """
+        unknown = sorted(set(changes) - set(_SPEC_BY_FIELD))
+        if unknown:
+            raise RobotParamsError('unknown robot parameter field(s) %s; known: %s'
+                                   % (', '.join(unknown), ', '.join(_SPEC_BY_FIELD)))
+        values = {f.name: getattr(self, f.name) for f in fields(self) if f.init}
+        values.update(changes)
+        return RobotParams(**values)
+
+    def to_parameter_dict(self):
+        """Return the flat ``{dotted_name: value}`` dict of this object (see module doc)."""
+        result = {}
+        for spec in PARAMETER_SCHEMA:
+            value = getattr(self, spec.attr)
+            if spec.kind == 'scalar':
+                result[spec.name] = float(value)
+            elif spec.kind == 'inertia':
+                result[spec.name] = [float(v) for v in _inertia_values(value)]
+            else:
+                result[spec.name] = [float(v) for v in value]
+        return result
+
+
+def default_robot_params():
+    """Return the parameters of Table 1 (plus the documented drive defaults)."""
+    return RobotParams()
+
+
+def robot_parameter_dict(params=None):
+    """
+    Return the flat ``{dotted_name: value}`` parameter dict for node declaration.
+
+    Values are Python floats or lists of Python floats (rclpy parameter types
+    ``double`` and ``double_array``). ``params=None`` gives the defaults.
+    """
+    if params is None:
+        params = default_robot_params()
+    return params.to_parameter_dict()
+
+
+def params_from_parameter_dict(values, allow_missing=True):
+    """
+    Build :class:`RobotParams` from a flat ``{dotted_name: value}`` dict.
+
+    Parameters
+    ----------
+    values : dict
+        Dotted names (``robot.base.L_A1``) to values; names outside the
+        ``robot.`` namespace are ignored.
+    allow_missing : bool
+        If True, missing names take the default value.
+
+    Raises
+    ------
+    RobotParamsError
+        For an unknown ``robot.*`` name, a missing one (if not allowed), an
+        integer where a double is required, or an out-of-range value.
+
+    """
+    kwargs = {}
+    for name, value in values.items():
+        if not str(name).startswith(PARAMETER_PREFIX + '.'):
+            continue
+        spec = _SPEC_BY_NAME.get(name)
+        if spec is None:
+            raise RobotParamsError('unknown robot parameter %r; known: %s'
+                                   % (name, ', '.join(_SPEC_BY_NAME)))
+        items = value if isinstance(value, (list, tuple)) else [value]
+        for item in items:
+            if isinstance(item, int) and not isinstance(item, bool):
+                raise RobotParamsError(
+                    '%s: %r is an integer; write it as a double (e.g. %r) because '
+                    'rclpy parameters are statically typed' % (name, item, float(item)))
+        kwargs[spec.attr] = value
+    if not allow_missing:
+        missing = [spec.name for spec in PARAMETER_SCHEMA if spec.attr not in kwargs]
+        if missing:
+            raise RobotParamsError('missing robot parameter(s): %s' % ', '.join(missing))
+    return RobotParams(**kwargs)
+
+
+def _flatten(tree, prefix, out):
+    for key, value in tree.items():
+        name = '%s.%s' % (prefix, key) if prefix else str(key)
+        if isinstance(value, dict):
+            _flatten(value, name, out)
+        else:
+            out[name] = value
+    return out
+
+
+def load_robot_params(path=None, allow_missing=True):
+    """
+    Load and validate the robot parameters from a ROS 2 parameter file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike, optional
+        YAML file ``/**: ros__parameters: robot: ...`` (any node-name key is
+        accepted; ``/**`` is preferred). None: the shipped default file.
+    allow_missing : bool
+        If True, keys not in the file take the Table 1 defaults.
+
+    Returns
+    -------
+    RobotParams
+
+    Raises
+    ------
+    RobotParamsError
+        Malformed YAML, wrong layout, unknown key, integer for a double,
+        out-of-range value (the message names the key and the range).
+    OSError
+        If the file cannot be read.
+
+    """
+    if path is None:
+        path = DEFAULT_CONFIG_PATH
+    with open(path, 'r', encoding='utf-8') as stream:
+        text = stream.read()
+    try:
+        document = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise RobotParamsError('%s: invalid YAML: %s' % (path, error)) from error
+    if not isinstance(document, dict) or not document:
+        raise RobotParamsError('%s: expected a ROS 2 parameter file '
+                               '"/**: ros__parameters: ..."' % path)
+    node_key = '/**' if '/**' in document else next(iter(document))
+    node = document[node_key]
+    if not isinstance(node, dict) or not isinstance(node.get('ros__parameters'), dict):
+        raise RobotParamsError('%s: key %r has no "ros__parameters" mapping'
+                               % (path, node_key))
+    flat = _flatten(node['ros__parameters'], '', {})
+    try:
+        return params_from_parameter_dict(flat, allow_missing=allow_missing)
+    except RobotParamsError as error:
+        raise RobotParamsError('%s: %s' % (path, error)) from error
