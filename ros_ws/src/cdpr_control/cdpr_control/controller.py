@@ -1,0 +1,584 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Joint-space controller of the 8 actuated cable lengths at 1 kHz (Section 6).
+
+Per cycle, in the states that track a reference:
+
+    tau = clip_rate(clip(tau_ff + PID(l_d - l, l_dot_d - l_dot)))
+    tau_ff = I_m / r_w l_ddot_d + K_c tanh(l_dot_d / v) + K_v / r_w l_dot_d - r_w f_ff
+
+(Eq. 60; f_ff = feedforward tensions of the CableTrajectory, from the platform
+dynamics and the tension distribution). The tension guard recomputes from the
+commanded torque the tension it implies for the desired motion (Eq. 59) and faults
+outside [f_min - tol, f_max + tol] (below: the cable would go slack; above: overload).
+
+States (:class:`ControllerState`) and their output:
+
+- IDLE: zero torque, drives disabled.
+- HOLDING: PID around a fixed set point + gravity-holding torques -r_w f_static.
+  After a stop it is *latched*: new trajectories are refused until :meth:`resume`.
+- TRACKING: following a loaded CableTrajectory; at its end -> HOLDING at its end.
+- STOPPING: the reference time slows down linearly to zero over ``stop_ramp_time``
+  (the path is kept, so the reference stays in the workspace), while the tension
+  feedforward blends into the static tensions of the point where it will come to
+  rest; then -> HOLDING (latched).
+- QUICK_STOP (e-stop): immediately the holding torques of the current reference
+  pose without feedback (``estop_mode: hold``), or zero torque and a CiA 402 quick
+  stop of the drives (``estop_mode: zero``). Leave with :meth:`reset` (-> IDLE).
+- FAULT (feedback timeout, tension guard, bad measurement): the torque ramps from its
+  last value to the holding torques of the reference pose over ``fault_ramp_time``
+  and stays there, without feedback (the feedback may be what failed). Leave with
+  :meth:`reset` (-> IDLE).
+
+Requests from other threads (:meth:`load`, :meth:`stop`, :meth:`estop`,
+:meth:`resume`) are validated where they are made and queued; :meth:`update` applies
+them between cycles, so a trajectory is swapped in atomically.
+"""
+
+import collections
+import dataclasses
+import enum
+
+from cdpr_control.controller_config import ControllerConfig, EStopMode
+from cdpr_control.feedforward import DriveFeedforward, holding_torques
+from cdpr_control.pid import Pid
+from cdpr_kinematics.planning.cable_trajectory import CableTrajectory
+import numpy as np
+
+N_CABLES = 8
+
+
+class ControllerState(enum.IntEnum):
+    """States of the joint-space controller."""
+
+    IDLE = 0
+    HOLDING = 1
+    TRACKING = 2
+    STOPPING = 3
+    QUICK_STOP = 4
+    FAULT = 5
+
+
+class ControllerEvent(enum.IntEnum):
+    """Events that move the controller between states."""
+
+    ENGAGE = 0
+    START = 1              # a loaded trajectory starts
+    TRAJECTORY_DONE = 2
+    STOP = 3
+    STOP_DONE = 4
+    RESUME = 5
+    ESTOP = 6
+    FAULT = 7
+    RESET = 8
+
+
+class FaultKind(enum.IntEnum):
+    """Why the controller faulted."""
+
+    NONE = 0
+    FEEDBACK_TIMEOUT = 1
+    TENSION_LIMIT = 2
+    BAD_MEASUREMENT = 3
+
+
+class DriveMode(enum.IntEnum):
+    """Mode of the drive command; values of cdpr_msgs/DriveCommand MODE_*."""
+
+    TORQUE = 0
+    HOLD = 1
+    QUICK_STOP = 2
+    DISABLED = 3
+
+
+S, E = ControllerState, ControllerEvent
+#: (state, event) -> next state. A pair that is missing is refused.
+TRANSITIONS = {
+    (S.IDLE, E.ENGAGE): S.HOLDING,
+    (S.HOLDING, E.START): S.TRACKING,
+    (S.HOLDING, E.STOP): S.HOLDING,
+    (S.HOLDING, E.RESUME): S.HOLDING,
+    (S.TRACKING, E.TRAJECTORY_DONE): S.HOLDING,
+    (S.TRACKING, E.STOP): S.STOPPING,
+    (S.STOPPING, E.STOP_DONE): S.HOLDING,
+    (S.STOPPING, E.STOP): S.STOPPING,
+    (S.QUICK_STOP, E.RESET): S.IDLE,
+    (S.FAULT, E.RESET): S.IDLE,
+}
+for _state in (S.HOLDING, S.TRACKING, S.STOPPING):
+    TRANSITIONS[(_state, E.ESTOP)] = S.QUICK_STOP
+    TRANSITIONS[(_state, E.FAULT)] = S.FAULT
+TRANSITIONS[(S.IDLE, E.ESTOP)] = S.QUICK_STOP
+TRANSITIONS[(S.QUICK_STOP, E.ESTOP)] = S.QUICK_STOP
+TRANSITIONS[(S.FAULT, E.ESTOP)] = S.QUICK_STOP
+del S, E, _state
+
+
+class ControllerStateError(ValueError):
+    """A request that the current state does not allow (e.g. load while tracking)."""
+
+
+class ControllerInputError(ValueError):
+    """A request with invalid arguments (shapes, non-finite values, rate mismatch)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class EventRecord:
+    """
+    A state transition of the controller.
+
+    Attributes
+    ----------
+    time : float
+        Controller time [s].
+    event : ControllerEvent
+    previous, state : ControllerState
+        State before and after.
+    fault : FaultKind
+        Fault kind (NONE unless event is FAULT).
+    cable : int
+        Index of the offending cable, -1 if none.
+    message : str
+
+    """
+
+    time: float
+    event: ControllerEvent
+    previous: ControllerState
+    state: ControllerState
+    fault: FaultKind = FaultKind.NONE
+    cable: int = -1
+    message: str = ''
+
+
+def _vector(name, value):
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (N_CABLES,):
+        raise ControllerInputError('%s must have shape (8,), got %s' % (name, arr.shape))
+    if not np.all(np.isfinite(arr)):
+        raise ControllerInputError('%s must be finite' % name)
+    return arr
+
+
+class JointSpaceController:
+    """
+    PID + feedforward controller of the 8 actuated cable lengths.
+
+    Parameters
+    ----------
+    params : RobotParams
+        Model parameters (drive train, tension bounds).
+    config : ControllerConfig, optional
+        Gains and limits (default ``ControllerConfig()``).
+    holding : callable, optional
+        ``holding(q) -> torques (8,)`` gravity-holding torques at pose q [N m]
+        (default: -r_w f_static from the model, :func:`feedforward.holding_torques`).
+
+    """
+
+    def __init__(self, params, config=None, holding=None):
+        """Allocate every buffer used by :meth:`update`."""
+        self.params = params
+        self.config = ControllerConfig() if config is None else config
+        cfg = self.config
+        self.period = cfg.period
+        self._holding = holding if holding is not None else (
+            lambda q: holding_torques(q, params)[0])
+        self.pid = Pid(N_CABLES, self.period, cfg.kp, cfg.ki, cfg.kd,
+                       derivative_on=cfg.derivative_on,
+                       derivative_filter_time=cfg.derivative_filter_time,
+                       anti_windup=cfg.anti_windup, tracking_time=cfg.tracking_time,
+                       integral_limit=cfg.integral_limit)
+        self.drive = DriveFeedforward(params, cfg.friction_velocity)
+        self.r_w = np.array(params.r_w, dtype=float)
+        self.f_low = np.array(params.f_min, dtype=float) - cfg.tension_tolerance
+        self.f_high = np.array(params.f_max, dtype=float) + cfg.tension_tolerance
+        self._dtau = cfg.torque_rate_max * self.period
+        # Buffers.
+        self.torque = np.zeros(N_CABLES)          # output [N m]
+        self._previous_torque = np.zeros(N_CABLES)
+        self.reference_lengths = np.zeros(N_CABLES)
+        self.reference_velocities = np.zeros(N_CABLES)
+        self.reference_accelerations = np.zeros(N_CABLES)
+        self.reference_tensions = np.zeros(N_CABLES)
+        self.implied_tensions = np.zeros(N_CABLES)
+        self.reference_pose = np.zeros(5)
+        self._feedforward = np.zeros(N_CABLES)
+        self._drive = np.zeros(N_CABLES)
+        self._error = np.zeros(N_CABLES)
+        self._error_rate = np.zeros(N_CABLES)
+        self._lower = np.zeros(N_CABLES)
+        self._upper = np.zeros(N_CABLES)
+        self._tmp = np.zeros(N_CABLES)
+        self._lengths = np.zeros(N_CABLES)
+        self._velocities = np.zeros(N_CABLES)
+        self._hold_torque = np.zeros(N_CABLES)
+        self._hold_lengths = np.zeros(N_CABLES)
+        self._hold_tensions = np.zeros(N_CABLES)
+        self._ramp_start = np.zeros(N_CABLES)
+        # State.
+        self.state = ControllerState.IDLE
+        self.fault = FaultKind.NONE
+        self.stop_latched = False
+        self.events = collections.deque(maxlen=256)
+        self._requests = collections.deque()
+        self._trajectory = None
+        self._t0 = 0.0
+        self._virtual_time = 0.0
+        self._event_time = 0.0
+        self._stop_end_time = 0.0
+        self._last_time = None
+        self._stale = 0
+        self.time = 0.0
+
+    # ----------------------------------------------------------------- requests
+    def engage(self, pose, lengths):
+        """
+        IDLE -> HOLDING at the measured cable lengths and pose (call before the loop).
+
+        Parameters
+        ----------
+        pose : array_like, shape (5,)
+            Current pose (from FK) [m, m, m, rad, rad], for the holding torques.
+        lengths : array_like, shape (8,)
+            Measured cable lengths [m], the hold set point.
+
+        """
+        if self.state is not ControllerState.IDLE:
+            raise ControllerStateError('engage needs state IDLE, state is %s' % self.state.name)
+        pose = np.asarray(pose, dtype=float)
+        if pose.shape != (5,) or not np.all(np.isfinite(pose)):
+            raise ControllerInputError('pose must be finite with shape (5,)')
+        lengths = _vector('lengths', lengths)
+        hold = _vector('holding torques', self._holding(pose))
+        self.pid.reset()
+        self.reference_pose[:] = pose
+        self._set_hold(lengths, hold)
+        self._previous_torque[:] = hold
+        self.torque[:] = hold
+        self._stale = 0
+        self.stop_latched = False
+        self._transition(ControllerEvent.ENGAGE)
+
+    def load(self, trajectory):
+        """
+        Queue a trajectory; it starts at the next :meth:`update` (HOLDING only).
+
+        Raises
+        ------
+        ControllerStateError
+            Not HOLDING, stop latched, or a trajectory already queued.
+        ControllerInputError
+            Not a CableTrajectory, rate differs from the control rate, or its start
+            is farther than ``start_tolerance`` from the hold set point.
+
+        """
+        if not isinstance(trajectory, CableTrajectory):
+            raise ControllerInputError('load needs a CableTrajectory, got %s'
+                                       % type(trajectory).__name__)
+        if abs(trajectory.rate - self.config.rate) > 1e-9 * self.config.rate:
+            raise ControllerInputError('trajectory rate %g Hz differs from the control rate '
+                                       '%g Hz' % (trajectory.rate, self.config.rate))
+        if self.state is not ControllerState.HOLDING or self._requests:
+            raise ControllerStateError('load needs state HOLDING with no pending request, '
+                                       'state is %s' % self.state.name)
+        if self.stop_latched:
+            raise ControllerStateError('controller was stopped: call resume() first')
+        offset = np.abs(trajectory.lengths[0] - self._hold_lengths)
+        if np.max(offset) > self.config.start_tolerance:
+            k = int(np.argmax(offset))
+            raise ControllerInputError(
+                'trajectory starts %.4f m away from the hold set point on cable %d '
+                '(allowed %.4f m)' % (offset[k], k, self.config.start_tolerance))
+        self._requests.append((ControllerEvent.START, trajectory))
+
+    def stop(self):
+        """Request a stop: decelerate along the path and hold (latched until resume)."""
+        self._requests.append((ControllerEvent.STOP, None))
+
+    def estop(self):
+        """Request an emergency stop (QUICK_STOP at the next cycle)."""
+        self._requests.append((ControllerEvent.ESTOP, None))
+
+    def resume(self):
+        """Clear the stop latch (HOLDING only): trajectories are accepted again."""
+        if self.state is not ControllerState.HOLDING:
+            raise ControllerStateError('resume needs state HOLDING, state is %s'
+                                       % self.state.name)
+        self._requests.append((ControllerEvent.RESUME, None))
+
+    def reset(self):
+        """Leave FAULT or QUICK_STOP for IDLE (then :meth:`engage` again)."""
+        if self.state not in (ControllerState.FAULT, ControllerState.QUICK_STOP):
+            raise ControllerStateError('reset needs state FAULT or QUICK_STOP, state is %s'
+                                       % self.state.name)
+        self._transition(ControllerEvent.RESET)
+        self.fault = FaultKind.NONE
+        self._trajectory = None
+        self.torque[:] = 0.0
+        self._previous_torque[:] = 0.0
+
+    # -------------------------------------------------------------- properties
+    @property
+    def drive_mode(self):
+        """DriveMode matching the state (DriveCommand.mode)."""
+        if self.state is ControllerState.IDLE:
+            return DriveMode.DISABLED
+        if self.state is ControllerState.QUICK_STOP and \
+                self.config.estop_mode is EStopMode.ZERO:
+            return DriveMode.QUICK_STOP
+        return DriveMode.TORQUE
+
+    @property
+    def trajectory(self):
+        """The CableTrajectory being tracked (or stopped along), else None."""
+        return self._trajectory
+
+    @property
+    def progress(self):
+        """Fraction of the current trajectory done [0, 1] (1 without a trajectory)."""
+        traj = self._trajectory
+        if traj is None or traj.duration <= 0.0:
+            return 1.0
+        return min(1.0, max(0.0, self._virtual_time / traj.duration))
+
+    # ------------------------------------------------------------------ cycle
+    def update(self, t, measured_lengths, measured_velocities, stamp=None):
+        """
+        Run one control cycle.
+
+        Parameters
+        ----------
+        t : float
+            Controller time [s] (monotonic).
+        measured_lengths : ndarray, shape (8,) or None
+            Cable lengths from the encoders [m]; None = no new measurement.
+        measured_velocities : ndarray, shape (8,) or None
+            Cable rates [m/s].
+        stamp : float, optional
+            Time of the measurement [s] (default t); older than
+            ``feedback_timeout_periods`` periods counts as no new measurement.
+
+        Returns
+        -------
+        ndarray, shape (8,)
+            Motor torques [N m]. The same buffer is returned every cycle: copy it to
+            keep it.
+
+        """
+        self.time = t = float(t)
+        while self._requests:
+            event, payload = self._requests.popleft()
+            self._apply_request(t, event, payload)
+        state = self.state
+        if state is ControllerState.IDLE:
+            self.torque[:] = 0.0
+            return self.torque
+        if state is ControllerState.QUICK_STOP:
+            return self.torque
+        if state is ControllerState.FAULT:
+            self._ramp_to_hold(t)
+            return self.torque
+        if not self._read_measurement(t, measured_lengths, measured_velocities, stamp):
+            self._ramp_to_hold(t)
+            return self.torque
+        if state is ControllerState.TRACKING:
+            self._reference_tracking(t)
+        elif state is ControllerState.STOPPING:
+            self._reference_stopping(t)
+        self._control()
+        self._tension_guard(t)
+        return self.torque
+
+    def _read_measurement(self, t, lengths, velocities, stamp):
+        fresh = lengths is not None and velocities is not None and (
+            stamp is None or t - stamp <= self.config.feedback_timeout_periods * self.period)
+        if fresh:
+            self._lengths[:] = lengths
+            self._velocities[:] = velocities
+            if not (np.all(np.isfinite(self._lengths))
+                    and np.all(np.isfinite(self._velocities))):
+                self._fault(t, FaultKind.BAD_MEASUREMENT, -1, 'non-finite measurement')
+                return False
+            self._stale = 0
+            return True
+        self._stale += 1
+        if self._stale > self.config.feedback_timeout_periods:
+            self._fault(t, FaultKind.FEEDBACK_TIMEOUT, -1,
+                        'no new measurement for %d periods' % self._stale)
+            return False
+        return True     # keep the last measurement for a few periods
+
+    def _apply_request(self, t, event, payload):
+        key = (self.state, event)
+        if key not in TRANSITIONS:
+            return          # refused silently: e.g. STOP while IDLE
+        if event is ControllerEvent.START:
+            self._trajectory = payload
+            self._t0 = t
+            self._virtual_time = 0.0
+            self._transition(event)
+        elif event is ControllerEvent.STOP:
+            if self.state is ControllerState.TRACKING:
+                self._begin_stop(t)
+            self.stop_latched = True
+            self._transition(event)
+        elif event is ControllerEvent.RESUME:
+            self.stop_latched = False
+            self._transition(event)
+        elif event is ControllerEvent.ESTOP:
+            if self.config.estop_mode is EStopMode.HOLD and self.state is not ControllerState.IDLE:
+                self.torque[:] = self._safe_holding(self.reference_pose)
+            else:
+                self.torque[:] = 0.0
+            self._trajectory = None
+            self._transition(event, message='emergency stop')
+
+    def _transition(self, event, fault=FaultKind.NONE, cable=-1, message=''):
+        previous = self.state
+        self.state = TRANSITIONS[(previous, event)]
+        self._event_time = self.time
+        self.events.append(EventRecord(self.time, event, previous, self.state, fault, cable,
+                                       message))
+
+    def _fault(self, t, kind, cable, message):
+        if (self.state, ControllerEvent.FAULT) not in TRANSITIONS:
+            return
+        self.fault = kind
+        self._ramp_start[:] = self._previous_torque
+        self._hold_torque[:] = self._safe_holding(self.reference_pose)
+        self._trajectory = None
+        self._transition(ControllerEvent.FAULT, kind, cable, message)
+
+    def _safe_holding(self, pose):
+        torque = np.asarray(self._holding(pose), dtype=float)
+        if torque.shape != (N_CABLES,) or not np.all(np.isfinite(torque)):
+            return np.zeros(N_CABLES)
+        return np.clip(torque, -self.config.torque_max, self.config.torque_max)
+
+    def _set_hold(self, lengths, hold_torque):
+        self._hold_lengths[:] = lengths
+        self._hold_torque[:] = hold_torque
+        self._hold_tensions[:] = -hold_torque / self.r_w
+        self.reference_lengths[:] = lengths
+        self.reference_velocities[:] = 0.0
+        self.reference_accelerations[:] = 0.0
+        self.reference_tensions[:] = self._hold_tensions
+
+    def _ramp_to_hold(self, t):
+        ramp = self.config.fault_ramp_time
+        alpha = 1.0 if ramp <= 0.0 else min(1.0, (t - self._event_time) / ramp)
+        np.subtract(self._hold_torque, self._ramp_start, out=self.torque)
+        self.torque *= alpha
+        self.torque += self._ramp_start
+        self._previous_torque[:] = self.torque
+
+    def _sample(self, traj, virtual_time):
+        # Linear interpolation between the samples around virtual_time.
+        x = virtual_time * traj.rate
+        k = int(x)
+        last = len(traj) - 1
+        if k >= last:
+            k, frac = last, 0.0
+        else:
+            frac = x - k
+        j = min(k + 1, last)
+        for src, dst in ((traj.lengths, self.reference_lengths),
+                         (traj.velocities, self.reference_velocities),
+                         (traj.accelerations, self.reference_accelerations),
+                         (traj.tensions, self.reference_tensions)):
+            np.subtract(src[j], src[k], out=dst)
+            dst *= frac
+            dst += src[k]
+        self.reference_pose[:] = traj.q[k]
+        return k >= last
+
+    def _reference_tracking(self, t):
+        traj = self._trajectory
+        self._virtual_time = t - self._t0
+        if self._sample(traj, self._virtual_time):
+            # Last sample is at rest: its feedforward tensions are static ones.
+            self._set_hold(traj.lengths[-1], -self.r_w * traj.tensions[-1])
+            self._trajectory = None
+            self._virtual_time = traj.duration
+            self._transition(ControllerEvent.TRAJECTORY_DONE)
+
+    def _begin_stop(self, t):
+        traj = self._trajectory
+        ramp = self.config.stop_ramp_time
+        elapsed = t - self._t0
+        self._stop_start = elapsed
+        end = min(traj.duration, elapsed + 0.5 * ramp)
+        k_end = min(len(traj) - 1, int(round(end * traj.rate)))
+        self._stop_end_index = k_end
+        self._hold_torque[:] = self._safe_holding(traj.q[k_end])
+        self._hold_tensions[:] = -self._hold_torque / self.r_w
+        self._stop_t = t
+
+    def _reference_stopping(self, t):
+        traj = self._trajectory
+        ramp = self.config.stop_ramp_time
+        s = t - self._stop_t
+        if s >= ramp or traj is None:
+            k = self._stop_end_index if traj is not None else 0
+            lengths = traj.lengths[k] if traj is not None else self.reference_lengths.copy()
+            if traj is not None:
+                self.reference_pose[:] = traj.q[k]
+            self._set_hold(lengths, self._hold_torque.copy())
+            self._trajectory = None
+            self._transition(ControllerEvent.STOP_DONE)
+            return
+        rate = 1.0 - s / ramp                      # reference time rate 1 -> 0
+        self._virtual_time = min(traj.duration, self._stop_start + s - 0.5 * s * s / ramp)
+        self._sample(traj, self._virtual_time)
+        # d/dt of l(tau(t)): l_dot tau_dot, l_ddot tau_dot^2 + l_dot tau_ddot.
+        self.reference_accelerations *= rate * rate
+        np.multiply(self.reference_velocities, -1.0 / ramp, out=self._tmp)
+        self.reference_accelerations += self._tmp
+        self.reference_velocities *= rate
+        # Blend the tension feedforward into the static tensions at the rest point.
+        self.reference_tensions *= rate
+        np.multiply(self._hold_tensions, 1.0 - rate, out=self._tmp)
+        self.reference_tensions += self._tmp
+
+    def _control(self):
+        cfg = self.config
+        ff = self._feedforward
+        if self.state is ControllerState.HOLDING:
+            ff[:] = self._hold_torque
+            self._drive[:] = 0.0
+        else:
+            if cfg.drive_feedforward:
+                self.drive.drive_torques(self.reference_velocities,
+                                         self.reference_accelerations, self._drive)
+            else:
+                self._drive[:] = 0.0
+            ff[:] = self._drive
+            if cfg.tension_feedforward:
+                np.multiply(self.r_w, self.reference_tensions, out=self._tmp)
+                ff -= self._tmp
+        np.subtract(self.reference_lengths, self._lengths, out=self._error)
+        np.subtract(self.reference_velocities, self._velocities, out=self._error_rate)
+        # Torque bound and torque-rate bound around the previous output.
+        np.subtract(self._previous_torque, self._dtau, out=self._lower)
+        np.maximum(self._lower, -cfg.torque_max, out=self._lower)
+        np.add(self._previous_torque, self._dtau, out=self._upper)
+        np.minimum(self._upper, cfg.torque_max, out=self._upper)
+        self.pid.update(self._error, self._lengths, ff, self._lower, self._upper,
+                        error_rate=self._error_rate, measurement_rate=self._velocities,
+                        out=self.torque)
+        self._previous_torque[:] = self.torque
+
+    def _tension_guard(self, t):
+        # Eq. (59): f = (I_m/r_w l_ddot + K_c sgn + K_v/r_w l_dot - tau) / r_w, with the
+        # drive part of the desired motion (zero while holding).
+        np.subtract(self._drive, self.torque, out=self.implied_tensions)
+        self.implied_tensions /= self.r_w
+        low = self.implied_tensions < self.f_low
+        high = self.implied_tensions > self.f_high
+        if low.any() or high.any():
+            k = int(np.argmax(low | high))
+            self._fault(t, FaultKind.TENSION_LIMIT, k,
+                        'commanded torque implies %.2f N on cable %d, allowed [%.2f, %.2f] N'
+                        % (self.implied_tensions[k], k, self.f_low[k], self.f_high[k]))

@@ -1,0 +1,206 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Feedforward motor torques of the drive train, Eq. (60), and their inverse, Eq. (59).
+
+Eq. (60):  tau = I_m / r_w l_ddot + K_c sign(l_dot / r_w) + K_v / r_w l_dot - r_w f,
+
+with the motor angle theta_m = l / r_w (positive = paying cable out). The Coulomb
+sign is smoothed as ``tanh(l_dot / v_eps)`` so the feedforward is continuous through
+zero velocity (a hard sign would inject +-K_c steps at every reversal and chatter at
+rest); for |l_dot| >> v_eps it equals Eq. (60).
+
+Eq. (59) solved for the tension gives the tension a commanded torque implies for
+the desired motion (the tension guard of the controller):
+
+    f = (I_m / r_w l_ddot + K_c sgn(l_dot) + K_v / r_w l_dot - tau) / r_w.
+
+Holding torques at rest: tau_hold = -r_w f_static, with f_static the tensions that
+balance gravity at the pose (-J^T f = G, tension distribution of the model).
+"""
+
+from cdpr_kinematics import dynamics, jacobian, tension_distribution
+import numpy as np
+
+
+class FeedforwardError(ValueError):
+    """Invalid argument of a feedforward computation."""
+
+
+def smooth_sign(x, scale):
+    """
+    Return tanh(x / scale), a smooth sign [-].
+
+    Parameters
+    ----------
+    x : array_like, shape (...)
+        Argument (here a cable velocity [m/s]).
+    scale : float
+        Width of the transition (same unit as x), > 0.
+
+    """
+    if not scale > 0.0:
+        raise FeedforwardError('smooth_sign scale must be > 0, got %r' % scale)
+    return np.tanh(np.asarray(x, dtype=float) / scale)
+
+
+class DriveFeedforward:
+    """
+    Eq. (60) with precomputed coefficients and preallocated buffers (for the loop).
+
+    Parameters
+    ----------
+    params : RobotParams
+        r_w, I_m, K_c, K_v, each shape (8,).
+    friction_velocity : float
+        v_eps of the smoothed Coulomb sign [m/s].
+
+    """
+
+    def __init__(self, params, friction_velocity):
+        """Precompute I_m / r_w, K_v / r_w and allocate scratch arrays."""
+        self.friction_velocity = float(friction_velocity)
+        if not np.isfinite(self.friction_velocity) or self.friction_velocity <= 0.0:
+            raise FeedforwardError('friction_velocity must be finite and > 0 m/s, got %r'
+                                   % friction_velocity)
+        self.r_w = np.array(params.r_w, dtype=float)
+        self.inertia = np.array(params.I_m, dtype=float) / self.r_w     # [kg m]
+        self.coulomb = np.array(params.K_c, dtype=float)               # [N m]
+        self.viscous = np.array(params.K_v, dtype=float) / self.r_w     # [N s]
+        self._tmp = np.zeros_like(self.r_w)
+
+    def drive_torques(self, l_dot, l_ddot, out):
+        """
+        Winch inertia and friction part of Eq. (60) (no tension term), in place.
+
+        Parameters
+        ----------
+        l_dot, l_ddot : ndarray, shape (8,)
+            Cable rate [m/s] and acceleration [m/s^2].
+        out : ndarray, shape (8,)
+            Receives I_m / r_w l_ddot + K_c tanh(l_dot / v_eps) + K_v / r_w l_dot [N m].
+
+        """
+        tmp = self._tmp
+        np.multiply(self.inertia, l_ddot, out=out)
+        np.divide(l_dot, self.friction_velocity, out=tmp)
+        np.tanh(tmp, out=tmp)
+        tmp *= self.coulomb
+        out += tmp
+        np.multiply(self.viscous, l_dot, out=tmp)
+        out += tmp
+        return out
+
+    def torques(self, l_dot, l_ddot, tensions, out):
+        """
+        Full Eq. (60) in place: drive part - r_w f.
+
+        Parameters
+        ----------
+        l_dot, l_ddot : ndarray, shape (8,)
+            [m/s], [m/s^2].
+        tensions : ndarray, shape (8,)
+            Actuated cable tensions f_c [N].
+        out : ndarray, shape (8,)
+            Motor torques [N m].
+
+        """
+        self.drive_torques(l_dot, l_ddot, out)
+        np.multiply(self.r_w, tensions, out=self._tmp)
+        out -= self._tmp
+        return out
+
+
+def motor_torques_smooth(l_dot, l_ddot, tensions, params, friction_velocity):
+    """
+    Eq. (60) with the smoothed Coulomb sign, vectorised.
+
+    Parameters
+    ----------
+    l_dot, l_ddot, tensions : array_like, shape (..., 8)
+        [m/s], [m/s^2], [N].
+    params : RobotParams
+        Drive parameters.
+    friction_velocity : float
+        v_eps [m/s].
+
+    Returns
+    -------
+    ndarray, shape (..., 8)
+        Motor torques [N m].
+
+    """
+    l_dot = np.asarray(l_dot, dtype=float)
+    r_w = np.asarray(params.r_w, dtype=float)
+    return (np.asarray(params.I_m) / r_w * np.asarray(l_ddot, dtype=float)
+            + np.asarray(params.K_c) * smooth_sign(l_dot, friction_velocity)
+            + np.asarray(params.K_v) / r_w * l_dot - r_w * np.asarray(tensions, dtype=float))
+
+
+def implied_tensions(torques, l_dot, l_ddot, params, friction_velocity):
+    """
+    Tensions that motor torques imply for a motion, Eq. (59) solved for f_c.
+
+    Parameters
+    ----------
+    torques : array_like, shape (..., 8)
+        Motor torques [N m].
+    l_dot, l_ddot : array_like, shape (..., 8)
+        Cable rate [m/s] and acceleration [m/s^2] of the motion.
+    params : RobotParams
+        Drive parameters.
+    friction_velocity : float
+        v_eps [m/s].
+
+    Returns
+    -------
+    ndarray, shape (..., 8)
+        f_c [N].
+
+    """
+    drive = motor_torques_smooth(l_dot, l_ddot, 0.0, params, friction_velocity)
+    return (drive - np.asarray(torques, dtype=float)) / np.asarray(params.r_w)
+
+
+def static_tensions(q, params, f_ref=None):
+    """
+    Tensions holding the platform at rest at pose q.
+
+    Parameters
+    ----------
+    q : array_like, shape (5,)
+        Pose [m, m, m, rad, rad].
+    params : RobotParams
+        Model parameters.
+    f_ref : array_like, shape (8,), optional
+        Reference pretension [N].
+
+    Returns
+    -------
+    TensionSolution
+        Of -J^T f = G(q) (Eq. 58; zero velocity and acceleration).
+
+    """
+    q = np.asarray(q, dtype=float)
+    if q.shape != (5,) or not np.all(np.isfinite(q)):
+        raise FeedforwardError('holding pose must be finite with shape (5,), got %s' % (q,))
+    jac = jacobian.jacobian(q, params)
+    wrench = dynamics.gravity_vector(q, params)
+    return tension_distribution.distribute_tensions(jac, wrench, params.f_min, params.f_max,
+                                                    f_ref=f_ref)
+
+
+def holding_torques(q, params, f_ref=None):
+    """
+    Motor torques holding the platform at rest at pose q: -r_w f_static (Eq. 60).
+
+    Returns
+    -------
+    torques : ndarray, shape (8,)
+        [N m].
+    feasible : bool
+        Whether the static tensions are within [f_min, f_max].
+
+    """
+    solution = static_tensions(q, params, f_ref)
+    return -np.asarray(params.r_w) * solution.tensions, bool(solution.feasible)

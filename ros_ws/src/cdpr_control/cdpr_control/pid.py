@@ -1,0 +1,178 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Vectorised PID over n axes on preallocated arrays, with saturation-aware anti-windup.
+
+Per axis, with error e = r - y and a bias b (the feedforward):
+
+    u = b + kp e + I + kd d,        u_sat = clip(u, lower, upper)
+
+- D term: d is the first-order filtered derivative of e (``DerivativeOn.ERROR``) or
+  of -y (``DerivativeOn.MEASUREMENT``): d += dt / (T_f + dt) (raw - d) (backward
+  Euler of T_f d_dot + d = raw). The raw derivative is a supplied rate (exact, e.g.
+  from the drive's velocity) or a backward difference.
+- I term (kept in output units, so a gain change does not make it jump):
+  ``CONDITIONAL``: I += ki e dt unless the output is saturated and e pushes further
+  into saturation; ``BACK_CALCULATION``: I += (ki e + (u_sat - u) / T_t) dt.
+  I is always clamped to +-integral_limit.
+
+The bounds ``lower`` / ``upper`` are passed every cycle, so a torque-rate limit
+(tighter bounds around the previous output) is seen by the anti-windup too.
+"""
+
+from cdpr_control.controller_config import AntiWindup, DerivativeOn
+import numpy as np
+
+
+class PidError(ValueError):
+    """Invalid PID parameters or inputs of the wrong shape."""
+
+
+class Pid:
+    """
+    PID controller for ``n`` axes.
+
+    Parameters
+    ----------
+    n : int
+        Number of axes.
+    dt : float
+        Sample period [s].
+    kp, ki, kd : float or array_like, shape (n,)
+        Gains (output per error, per error*s, per error/s).
+    derivative_on : DerivativeOn
+        Differentiate the error or the measurement.
+    derivative_filter_time : float
+        T_f [s], 0 = unfiltered.
+    anti_windup : AntiWindup
+        Anti-windup scheme.
+    tracking_time : float
+        T_t of back-calculation [s].
+    integral_limit : float or array_like, shape (n,)
+        Bound of |I| [output units].
+
+    """
+
+    def __init__(self, n, dt, kp, ki, kd, derivative_on=DerivativeOn.ERROR,
+                 derivative_filter_time=0.0, anti_windup=AntiWindup.BACK_CALCULATION,
+                 tracking_time=0.02, integral_limit=np.inf):
+        """Validate the parameters and allocate the state."""
+        self.n = int(n)
+        if self.n < 1:
+            raise PidError('n must be >= 1, got %r' % n)
+        self.dt = float(dt)
+        if not np.isfinite(self.dt) or self.dt <= 0.0:
+            raise PidError('dt must be finite and > 0 s, got %r' % dt)
+        self.kp = self._gain('kp', kp)
+        self.ki = self._gain('ki', ki)
+        self.kd = self._gain('kd', kd)
+        self.integral_limit = self._gain('integral_limit', integral_limit, allow_inf=True)
+        self.derivative_on = DerivativeOn(derivative_on)
+        self.anti_windup = AntiWindup(anti_windup)
+        tf = float(derivative_filter_time)
+        tt = float(tracking_time)
+        if not np.isfinite(tf) or tf < 0.0:
+            raise PidError('derivative_filter_time must be finite and >= 0 s, got %r' % tf)
+        if not np.isfinite(tt) or tt <= 0.0:
+            raise PidError('tracking_time must be finite and > 0 s, got %r' % tt)
+        self._alpha = self.dt / (tf + self.dt)
+        self._inv_tt = 1.0 / tt
+        self.integral = np.zeros(self.n)
+        self.derivative = np.zeros(self.n)
+        self._previous = np.zeros(self.n)
+        self._have_previous = False
+        self._u = np.zeros(self.n)
+        self._tmp = np.zeros(self.n)
+        self._mask = np.zeros(self.n, dtype=bool)
+        self._mask2 = np.zeros(self.n, dtype=bool)
+
+    def _gain(self, name, value, allow_inf=False):
+        arr = np.array(np.broadcast_to(np.asarray(value, dtype=float), (self.n,)))
+        ok = np.all(arr >= 0.0) and (np.all(np.isfinite(arr)) or (
+            allow_inf and not np.any(np.isnan(arr))))
+        if not ok:
+            raise PidError('%s must be finite and >= 0, got %r' % (name, value))
+        return arr
+
+    def reset(self, integral=None):
+        """Clear the derivative memory and set the integral term (default 0)."""
+        self.integral[:] = 0.0 if integral is None else integral
+        self.derivative[:] = 0.0
+        self._have_previous = False
+
+    def update(self, error, measurement, bias, lower, upper, error_rate=None,
+               measurement_rate=None, out=None):
+        """
+        Run one PID step.
+
+        Parameters
+        ----------
+        error : ndarray, shape (n,)
+            e = reference - measurement.
+        measurement : ndarray, shape (n,)
+            y (used by a derivative on measurement without a measured rate).
+        bias : ndarray, shape (n,) or float
+            Feedforward added before saturation.
+        lower, upper : ndarray, shape (n,) or float
+            Saturation bounds of this cycle.
+        error_rate, measurement_rate : ndarray, shape (n,), optional
+            de/dt and dy/dt if known (else a backward difference).
+        out : ndarray, shape (n,), optional
+            Output buffer (a preallocated one is used otherwise).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Saturated output u_sat (``out`` or an internal buffer reused next cycle).
+
+        """
+        u = self._u if out is None else out
+        tmp = self._tmp
+        # Raw derivative of e (or of -y).
+        if self.derivative_on is DerivativeOn.ERROR:
+            signal, rate, sign = error, error_rate, 1.0
+        else:
+            signal, rate, sign = measurement, measurement_rate, -1.0
+        if rate is not None:
+            np.multiply(rate, sign, out=tmp)
+        elif self._have_previous:
+            np.subtract(signal, self._previous, out=tmp)
+            tmp *= sign / self.dt
+        else:
+            tmp[:] = 0.0
+        self._previous[:] = signal
+        self._have_previous = True
+        # First-order filter, backward Euler.
+        tmp -= self.derivative
+        tmp *= self._alpha
+        self.derivative += tmp
+        # Unsaturated output u = b + kp e + I + kd d.
+        np.multiply(self.kp, error, out=u)
+        u += self.integral
+        np.multiply(self.kd, self.derivative, out=tmp)
+        u += tmp
+        u += bias
+        # Saturation and anti-windup.
+        if self.anti_windup is AntiWindup.CONDITIONAL:
+            np.greater(u, upper, out=self._mask)
+            np.greater(error, 0.0, out=self._mask2)
+            self._mask &= self._mask2
+            np.less(u, lower, out=self._mask2)
+            np.clip(u, lower, upper, out=u)
+            np.multiply(self.ki, error, out=tmp)
+            tmp *= self.dt
+            tmp[self._mask] = 0.0
+            np.less(error, 0.0, out=self._mask)
+            self._mask &= self._mask2
+            tmp[self._mask] = 0.0
+            self.integral += tmp
+        else:
+            np.clip(u, lower, upper, out=tmp)
+            np.subtract(tmp, u, out=u)         # u_sat - u
+            u *= self._inv_tt
+            u += self.ki * error
+            u *= self.dt
+            self.integral += u
+            u[:] = tmp
+        np.clip(self.integral, -self.integral_limit, self.integral_limit, out=self.integral)
+        return u

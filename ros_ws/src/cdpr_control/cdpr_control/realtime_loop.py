@@ -1,0 +1,252 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+A periodic loop on a dedicated thread with absolute deadlines (ros2_control style).
+
+- Deadlines are absolute: the k-th cycle is due at ``t_start + k * period`` on
+  CLOCK_MONOTONIC, slept to with ``clock_nanosleep(TIMER_ABSTIME)`` where Python
+  offers it (``time.clock_nanosleep``, Python >= 3.?) or else a sleep-until on
+  ``time.monotonic_ns`` (a short sleep and a final spin of ``spin_ns``); errors of
+  one cycle never accumulate, unlike a chain of relative sleeps.
+- Overruns: when a cycle ends after the next deadline, the missed deadlines are
+  skipped (counted in ``overruns``), never run back to back.
+- Real time when the process may: ``sched_setscheduler(SCHED_FIFO, priority)`` on
+  the loop thread and ``mlockall(MCL_CURRENT | MCL_FUTURE)`` via ctypes; otherwise a
+  warning (``warnings`` list and the ``warn`` callback) and the loop carries on.
+- Garbage collection: ``gc.freeze()`` before the loop and ``gc.disable()`` while it
+  runs (restored at stop), so no collector pause lands in a cycle.
+- Statistics from a preallocated ring buffer of the last ``stats_window`` cycles:
+  period error (wake-up time minus deadline) percentiles, compute time, overruns.
+"""
+
+import ctypes
+import ctypes.util
+import gc
+import os
+import threading
+import time
+
+import numpy as np
+
+MCL_CURRENT = 1
+MCL_FUTURE = 2
+
+
+class RealtimeLoopError(ValueError):
+    """Invalid loop parameters."""
+
+
+def _sleep_until_factory(spin_ns):
+    clock_nanosleep = getattr(time, 'clock_nanosleep', None)
+    timer_abstime = getattr(time, 'TIMER_ABSTIME', None)
+    if clock_nanosleep is not None and timer_abstime is not None:
+        clock = time.CLOCK_MONOTONIC
+
+        def sleep_until(deadline_ns):
+            now = time.monotonic_ns()
+            if deadline_ns > now:
+                clock_nanosleep(clock, timer_abstime, deadline_ns / 1e9)
+        return sleep_until, 'clock_nanosleep'
+    libc = _libc()
+    if libc is not None and hasattr(libc, 'clock_nanosleep'):
+        class Timespec(ctypes.Structure):
+            _fields_ = [('tv_sec', ctypes.c_long), ('tv_nsec', ctypes.c_long)]
+        spec = Timespec()
+        clock_id = getattr(time, 'CLOCK_MONOTONIC', 1)
+        call = libc.clock_nanosleep
+
+        def sleep_until(deadline_ns):
+            spec.tv_sec, spec.tv_nsec = divmod(deadline_ns, 1_000_000_000)
+            call(clock_id, 1, ctypes.byref(spec), None)   # 1 = TIMER_ABSTIME
+        return sleep_until, 'libc clock_nanosleep'
+
+    def sleep_until(deadline_ns):
+        remaining = deadline_ns - time.monotonic_ns()
+        if remaining > spin_ns:
+            time.sleep((remaining - spin_ns) / 1e9)
+        while time.monotonic_ns() < deadline_ns:
+            pass
+    return sleep_until, 'sleep+spin'
+
+
+def _libc():
+    name = ctypes.util.find_library('c')
+    if name is None:
+        return None
+    try:
+        return ctypes.CDLL(name, use_errno=True)
+    except OSError:     # no libc to load: fall back to time.sleep
+        return None
+
+
+class RealtimeLoop:
+    """
+    Run ``callback(t, period_error)`` every ``period`` seconds on its own thread.
+
+    Parameters
+    ----------
+    callback : callable
+        ``callback(time_s, deadline_s)``: time_s is the wake-up time on the monotonic
+        clock [s], deadline_s the deadline of this cycle [s]. An exception stops the
+        loop; it is kept in ``error``.
+    period : float
+        Cycle period [s] (1e-3 for 1 kHz).
+    realtime : bool
+        Try SCHED_FIFO and mlockall.
+    priority : int
+        SCHED_FIFO priority (1..99).
+    stats_window : int
+        Number of cycles kept for the statistics.
+    warn : callable, optional
+        ``warn(message)`` for fallbacks (default: kept in ``warnings`` only).
+    name : str
+        Thread name.
+
+    """
+
+    def __init__(self, callback, period=1e-3, realtime=True, priority=80, stats_window=120000,
+                 warn=None, name='cdpr_rt_loop', spin_ns=50_000):
+        """Validate the parameters and allocate the statistics buffers."""
+        period = float(period)
+        if not np.isfinite(period) or not 1e-5 <= period <= 10.0:
+            raise RealtimeLoopError('period must be in [1e-5, 10] s, got %r' % period)
+        if not 1 <= int(priority) <= 99:
+            raise RealtimeLoopError('priority must be in 1..99, got %r' % priority)
+        if int(stats_window) < 10:
+            raise RealtimeLoopError('stats_window must be >= 10, got %r' % stats_window)
+        self.callback = callback
+        self.period = period
+        self.period_ns = int(round(period * 1e9))
+        self.realtime = bool(realtime)
+        self.priority = int(priority)
+        self.name = name
+        self.warnings = []
+        self._warn = warn
+        self._window = int(stats_window)
+        self._lateness = np.zeros(self._window)   # wake-up minus deadline [s]
+        self._compute = np.zeros(self._window)    # callback duration [s]
+        self._index = 0
+        self.cycles = 0
+        self.overruns = 0
+        self.error = None
+        self.sched_fifo = False
+        self.memory_locked = False
+        self._sleep_until, self.sleep_method = _sleep_until_factory(spin_ns)
+        self._running = threading.Event()
+        self._thread = None
+
+    # --------------------------------------------------------------- control
+    def start(self):
+        """Start the loop thread (once)."""
+        if self._thread is not None:
+            raise RuntimeError('RealtimeLoop already started')
+        self._running.set()
+        self._thread = threading.Thread(target=self._run, name=self.name, daemon=True)
+        self._thread.start()
+
+    def stop(self, timeout=2.0):
+        """Ask the loop to end after its current cycle and join the thread."""
+        self._running.clear()
+        if self._thread is not None:
+            self._thread.join(timeout)
+            if self._thread.is_alive():
+                raise RuntimeError('RealtimeLoop thread did not stop within %g s' % timeout)
+
+    @property
+    def running(self):
+        """Whether the loop thread is alive."""
+        return self._thread is not None and self._thread.is_alive()
+
+    def _note(self, message):
+        self.warnings.append(message)
+        if self._warn is not None:
+            self._warn(message)
+
+    def _enter_realtime(self):
+        if not self.realtime:
+            return
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(self.priority))
+            self.sched_fifo = True
+        except (AttributeError, OSError) as exc:
+            self._note('SCHED_FIFO not permitted (%s): running with normal priority' % exc)
+        libc = _libc()
+        if libc is None or not hasattr(libc, 'mlockall'):
+            self._note('mlockall not available: memory not locked')
+            return
+        if libc.mlockall(MCL_CURRENT | MCL_FUTURE) == 0:
+            self.memory_locked = True
+        else:
+            errno = ctypes.get_errno()
+            self._note('mlockall not permitted (%s): memory not locked' % os.strerror(errno))
+
+    # ------------------------------------------------------------------ loop
+    def _run(self):
+        self._enter_realtime()
+        gc_was_enabled = gc.isenabled()
+        gc.collect()
+        if hasattr(gc, 'freeze'):
+            gc.freeze()
+        gc.disable()
+        period_ns = self.period_ns
+        lateness, compute, window = self._lateness, self._compute, self._window
+        callback, sleep_until, now_ns = self.callback, self._sleep_until, time.monotonic_ns
+        deadline = now_ns() + period_ns
+        try:
+            while self._running.is_set():
+                sleep_until(deadline)
+                woke = now_ns()
+                try:
+                    callback(woke * 1e-9, deadline * 1e-9)
+                except BaseException as exc:   # noqa: B902 - kept, loop ends, caller reads it
+                    self.error = exc
+                    self._running.clear()
+                    break
+                done = now_ns()
+                i = self._index
+                lateness[i] = (woke - deadline) * 1e-9
+                compute[i] = (done - woke) * 1e-9
+                self._index = (i + 1) % window
+                self.cycles += 1
+                deadline += period_ns
+                if done >= deadline:
+                    # Skip the missed deadlines: next one strictly in the future.
+                    missed = (done - deadline) // period_ns + 1
+                    self.overruns += int(missed)
+                    deadline += int(missed) * period_ns
+        finally:
+            if gc_was_enabled:
+                gc.enable()
+            if hasattr(gc, 'unfreeze'):
+                gc.unfreeze()
+
+    # ----------------------------------------------------------------- stats
+    def stats(self):
+        """
+        Return a snapshot of the loop statistics (plain Python numbers, seconds).
+
+        Keys: cycles, overruns, overrun_ratio, period_error_p50/p99/p999/max (wake-up
+        minus deadline), compute_p50/p99/max, sched_fifo, memory_locked, sleep_method.
+        """
+        n = min(self.cycles, self._window)
+        out = {'cycles': int(self.cycles), 'overruns': int(self.overruns),
+               'overrun_ratio': (self.overruns / (self.cycles + self.overruns)
+                                 if self.cycles else 0.0),
+               'sched_fifo': self.sched_fifo, 'memory_locked': self.memory_locked,
+               'sleep_method': self.sleep_method}
+        if n == 0:
+            for key in ('period_error_p50', 'period_error_p99', 'period_error_p999',
+                        'period_error_max', 'compute_p50', 'compute_p99', 'compute_max'):
+                out[key] = 0.0
+            return out
+        late = np.array(self._lateness[:n]) if self.cycles < self._window else \
+            self._lateness.copy()
+        comp = np.array(self._compute[:n]) if self.cycles < self._window else \
+            self._compute.copy()
+        p = np.percentile(late, [50.0, 99.0, 99.9])
+        c = np.percentile(comp, [50.0, 99.0])
+        out.update(period_error_p50=float(p[0]), period_error_p99=float(p[1]),
+                   period_error_p999=float(p[2]), period_error_max=float(late.max()),
+                   compute_p50=float(c[0]), compute_p99=float(c[1]),
+                   compute_max=float(comp.max()))
+        return out

@@ -1,0 +1,16 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Pose trajectories of the Schoenflies CDPR and their 1 kHz cable-space samples.
+
+Modules:
+
+- :mod:`time_laws`: quintic time law of Eq. (65) and its minimum-time scaling.
+- :mod:`limits`: velocity / acceleration limits of a motion, cable-length limits.
+- :mod:`pose_trajectory`: the :class:`PoseTrajectory` type (q, q_dot, q_ddot at times).
+- :mod:`circle`: the paper's test circle, Eq. (65).
+- :mod:`point_to_point`: straight moves from the current pose to a goal.
+- :mod:`trajectory_file`: trajectories read from CSV or YAML files.
+- :mod:`cable_trajectory`: sampling at 1 kHz into cable lengths, rates and feedforward.
+- :mod:`goal_check`: validation of a goal before any motion (typed rejections).
+"""

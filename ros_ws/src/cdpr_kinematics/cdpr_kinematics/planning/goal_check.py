@@ -1,0 +1,287 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Validation of a goal and of its planned motion before anything moves.
+
+Order of the checks (the first failure is the reason of the rejection):
+
+1. numbers finite (``NOT_FINITE``) and in range (``OUT_OF_RANGE``): duration, limits,
+   psi, theta;
+2. goal position inside the base cuboid (``OUTSIDE_WORKSPACE``);
+3. after planning and sampling: cable lengths within [l_min, l_max] of the robot
+   parameters (``CABLE_LIMITS``);
+4. the dynamic feasible workspace condition of the workspace library
+   (:func:`cdpr_kinematics.workspace.is_feasible`) at path samples, for an
+   acceleration box around the planned acceleration (``OUTSIDE_WORKSPACE``);
+5. feedforward tensions within [f_min, f_max] at every sample (``TENSION_LIMITS``).
+
+:class:`Reason` mirrors the ``REASON_*`` constants of ``cdpr_msgs/GoalStatus`` (no
+ROS import here; a test compares the values with the .msg file).
+"""
+
+import dataclasses
+import enum
+import math
+
+from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
+from cdpr_kinematics.planning.limits import LimitsError, MotionLimits
+from cdpr_kinematics.planning.point_to_point import MAX_MOVE_DURATION, point_to_point
+from cdpr_kinematics.planning.pose_trajectory import TrajectoryError
+import numpy as np
+
+#: Allowed range of psi [rad]; theta is bounded by params.theta_min / theta_max.
+PSI_RANGE = (-math.pi, math.pi)
+#: Spacing of the workspace checks along a path [s].
+WORKSPACE_CHECK_PERIOD = 0.05
+#: Distance between the current pose and a trajectory's start accepted [m or rad].
+START_TOLERANCE = 2e-3
+
+
+class Reason(enum.IntEnum):
+    """Why a goal is rejected or aborted; values of cdpr_msgs/GoalStatus REASON_*."""
+
+    NONE = 0
+    NOT_FINITE = 1
+    OUT_OF_RANGE = 2
+    OUTSIDE_WORKSPACE = 3
+    CABLE_LIMITS = 4
+    TENSION_LIMITS = 5
+    BUSY = 6
+    FAULT = 7
+    NOT_HOMED = 8
+    TIMEOUT = 9
+
+
+class GoalRejected(ValueError):
+    """
+    A goal that must not be executed.
+
+    Attributes
+    ----------
+    reason : Reason
+        Reason code (GoalStatus REASON_*).
+    message : str
+        Human-readable explanation naming the offending value and the allowed range.
+    time : float or None
+        Time along the planned motion where the check failed [s].
+
+    """
+
+    def __init__(self, reason, message, time=None):
+        """Store the reason code, the message and the failing time."""
+        super().__init__('%s: %s' % (Reason(reason).name, message))
+        self.reason = Reason(reason)
+        self.message = str(message)
+        self.time = time
+
+
+@dataclasses.dataclass(frozen=True)
+class GoalRequest:
+    """
+    A pose goal as the planner receives it (PoseGoal / MoveToPose fields, SI).
+
+    ``duration`` and the four limits use 0 for "derive / configured default".
+    """
+
+    pose: tuple
+    duration: float = 0.0
+    max_linear_velocity: float = 0.0
+    max_angular_velocity: float = 0.0
+    max_linear_acceleration: float = 0.0
+    max_angular_acceleration: float = 0.0
+
+
+def check_request_numbers(request, params, base_limits=None):
+    """
+    Check finiteness and ranges of a goal request; return its MotionLimits.
+
+    Raises
+    ------
+    GoalRejected
+        NOT_FINITE, OUT_OF_RANGE.
+
+    """
+    base_limits = MotionLimits() if base_limits is None else base_limits
+    try:
+        pose = np.asarray(request.pose, dtype=float)
+    except (TypeError, ValueError):
+        raise GoalRejected(Reason.OUT_OF_RANGE, 'pose is not numeric') from None
+    if pose.shape != (5,):
+        raise GoalRejected(Reason.OUT_OF_RANGE,
+                           'pose must be (x, y, z, psi, theta), got shape %s' % (pose.shape,))
+    scalars = {
+        'duration': request.duration,
+        'max_linear_velocity': request.max_linear_velocity,
+        'max_angular_velocity': request.max_angular_velocity,
+        'max_linear_acceleration': request.max_linear_acceleration,
+        'max_angular_acceleration': request.max_angular_acceleration,
+    }
+    for label, value in zip(('x', 'y', 'z', 'psi', 'theta'), pose):
+        if not math.isfinite(value):
+            raise GoalRejected(Reason.NOT_FINITE, 'pose %s is %r' % (label, float(value)))
+    for label, value in scalars.items():
+        if not math.isfinite(float(value)):
+            raise GoalRejected(Reason.NOT_FINITE, '%s is %r' % (label, float(value)))
+        if float(value) < 0.0:
+            raise GoalRejected(Reason.OUT_OF_RANGE, '%s must be >= 0 (0 = default), got %g'
+                               % (label, float(value)))
+    if float(request.duration) > MAX_MOVE_DURATION:
+        raise GoalRejected(Reason.OUT_OF_RANGE, 'duration %g s outside [0, %g] s'
+                           % (float(request.duration), MAX_MOVE_DURATION))
+    if not PSI_RANGE[0] <= pose[3] <= PSI_RANGE[1]:
+        raise GoalRejected(Reason.OUT_OF_RANGE, 'psi %g rad outside [%g, %g] rad'
+                           % (pose[3], PSI_RANGE[0], PSI_RANGE[1]))
+    if not params.theta_min <= pose[4] <= params.theta_max:
+        raise GoalRejected(Reason.OUT_OF_RANGE, 'theta %g rad outside [%g, %g] rad'
+                           % (pose[4], params.theta_min, params.theta_max))
+    try:
+        return base_limits.with_overrides(
+            request.max_linear_velocity, request.max_angular_velocity,
+            request.max_linear_acceleration, request.max_angular_acceleration)
+    except LimitsError as exc:
+        raise GoalRejected(Reason.OUT_OF_RANGE, str(exc)) from None
+
+
+def check_inside_base(pose, params):
+    """
+    Reject a position outside the base cuboid L_A1 x L_A2 x L_A3 centred at O.
+
+    Raises
+    ------
+    GoalRejected
+        OUTSIDE_WORKSPACE.
+
+    """
+    half = 0.5 * np.array([params.L_A1, params.L_A2, params.L_A3])
+    position = np.asarray(pose, dtype=float)[:3]
+    outside = np.abs(position) > half
+    if np.any(outside):
+        k = int(np.argmax(outside))
+        raise GoalRejected(Reason.OUTSIDE_WORKSPACE, '%s = %.4f m outside the base [%.4f, %.4f] m'
+                           % ('xyz'[k], position[k], -half[k], half[k]))
+
+
+def _acceleration_box(qdd, margin):
+    # Imported here: the workspace package is the workspace engineer's and imports
+    # the model library; planning alone must stay importable for pure path tests.
+    from cdpr_kinematics.workspace import AccelerationBox
+    return AccelerationBox.from_pose_acceleration(qdd - margin, qdd + margin)
+
+
+def check_cable_trajectory(cable_trajectory, params, acceleration_margin=None,
+                           workspace_period=WORKSPACE_CHECK_PERIOD):
+    """
+    Check a sampled motion against cable limits, the workspace and tension limits.
+
+    Parameters
+    ----------
+    cable_trajectory : CableTrajectory
+        Planned motion.
+    params : RobotParams
+        Model parameters.
+    acceleration_margin : array_like, shape (5,), optional
+        Half-width of the acceleration box around the planned acceleration
+        [m/s^2, rad/s^2] (default 0: the planned acceleration only).
+    workspace_period : float
+        Spacing of the workspace checks along the path [s].
+
+    Raises
+    ------
+    GoalRejected
+        CABLE_LIMITS, OUTSIDE_WORKSPACE, TENSION_LIMITS.
+
+    """
+    from cdpr_kinematics.workspace import is_feasible
+    traj = cable_trajectory
+    lengths = traj.lengths
+    low = lengths < params.l_min
+    high = lengths > params.l_max
+    if np.any(low | high):
+        k, j = np.argwhere(low | high)[0]
+        raise GoalRejected(Reason.CABLE_LIMITS,
+                           'cable %d length %.4f m at t = %.3f s outside [%.3f, %.3f] m'
+                           % (j, lengths[k, j], traj.t[k], params.l_min[j], params.l_max[j]),
+                           time=float(traj.t[k]))
+    margin = np.zeros(5) if acceleration_margin is None else np.asarray(
+        acceleration_margin, dtype=float)
+    stride = max(1, int(round(workspace_period * traj.rate)))
+    indices = list(range(0, len(traj), stride))
+    if indices[-1] != len(traj) - 1:
+        indices.append(len(traj) - 1)
+    for k in indices:
+        result = is_feasible(traj.q[k], _acceleration_box(traj.qdd[k], margin), params,
+                             qd=traj.qd[k])
+        if not result.feasible:
+            raise GoalRejected(Reason.OUTSIDE_WORKSPACE,
+                               'pose %s at t = %.3f s is outside the dynamic feasible '
+                               'workspace (%s)' % (np.round(traj.q[k], 4).tolist(), traj.t[k],
+                                                   result.reason), time=float(traj.t[k]))
+    if not np.all(traj.tension_feasible):
+        k = int(np.argmin(traj.tension_feasible))
+        raise GoalRejected(Reason.TENSION_LIMITS,
+                           'no tensions within [f_min, f_max] at t = %.3f s (margin %.3g N)'
+                           % (traj.t[k], traj.tension_margin[k]), time=float(traj.t[k]))
+
+
+def check_start(trajectory, current_pose, tolerance=START_TOLERANCE):
+    """
+    Reject a trajectory that does not start at the current pose (within tolerance).
+
+    Raises
+    ------
+    GoalRejected
+        OUT_OF_RANGE.
+
+    """
+    error = np.abs(np.asarray(trajectory.start_pose) - np.asarray(current_pose, dtype=float))
+    if not np.all(error <= tolerance):
+        raise GoalRejected(Reason.OUT_OF_RANGE,
+                           'trajectory %r starts %.4g away from the current pose (allowed %g)'
+                           % (trajectory.name, float(np.max(error)), tolerance))
+
+
+def plan_checked_move(current_pose, request, params, base_limits=None, rate=1000.0,
+                      f_ref=None):
+    """
+    Plan, sample and check a point-to-point move; reject before any motion.
+
+    Parameters
+    ----------
+    current_pose : array_like, shape (5,)
+        Where the platform is [m, m, m, rad, rad].
+    request : GoalRequest
+        The goal (duration and limits: 0 = default).
+    params : RobotParams
+        Model parameters.
+    base_limits : MotionLimits, optional
+        Configured limits (the request may only lower them).
+    rate : float
+        Sample rate [Hz].
+    f_ref : array_like, shape (8,), optional
+        Reference pretension [N].
+
+    Returns
+    -------
+    CableTrajectory
+        The checked motion.
+
+    Raises
+    ------
+    GoalRejected
+        With the first failing check's reason.
+
+    """
+    limits = check_request_numbers(request, params, base_limits)
+    current = np.asarray(current_pose, dtype=float)
+    if current.shape != (5,) or not np.all(np.isfinite(current)):
+        raise GoalRejected(Reason.NOT_FINITE, 'current pose unknown or not finite: %s'
+                           % (current.tolist(),))
+    goal = np.asarray(request.pose, dtype=float)
+    check_inside_base(goal, params)
+    try:
+        trajectory = point_to_point(current, goal, limits, request.duration)
+    except TrajectoryError as exc:
+        raise GoalRejected(Reason.OUT_OF_RANGE, str(exc)) from None
+    cable_trajectory = sample_cable_trajectory(trajectory, params, rate=rate, f_ref=f_ref)
+    check_cable_trajectory(cable_trajectory, params)
+    return cable_trajectory

@@ -1,0 +1,81 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Limits that a planned motion must respect (SI units).
+
+:class:`MotionLimits` bounds the task-space rates of a motion: the linear limits
+apply to the Euclidean norm of (x_dot, y_dot, z_dot), the angular limits to each of
+psi_dot and theta_dot separately. The defaults keep a point-to-point move well
+inside the acceleration boxes of the paper's Scenario 2 / 3 (Eq. 64): 1.5 m/s^2 and
+150 rad/s^2.
+
+Cable-length and internal-angle limits are robot parameters (``params.l_min``,
+``l_max``, ``theta_min``, ``theta_max``).
+"""
+
+import dataclasses
+import math
+
+
+class LimitsError(ValueError):
+    """A limit is not finite or outside its allowed range."""
+
+
+def _check_positive(name, value, upper=math.inf):
+    value = float(value)
+    if not math.isfinite(value) or value <= 0.0 or value > upper:
+        raise LimitsError('%s must be finite and in (0, %g], got %r' % (name, upper, value))
+    return value
+
+
+@dataclasses.dataclass(frozen=True)
+class MotionLimits:
+    """
+    Velocity and acceleration limits of a task-space motion.
+
+    Attributes
+    ----------
+    linear_velocity : float
+        Limit of |(x_dot, y_dot, z_dot)| [m/s].
+    angular_velocity : float
+        Limit of |psi_dot| and |theta_dot| [rad/s].
+    linear_acceleration : float
+        Limit of |(x_ddot, y_ddot, z_ddot)| [m/s^2].
+    angular_acceleration : float
+        Limit of |psi_ddot| and |theta_ddot| [rad/s^2].
+
+    """
+
+    linear_velocity: float = 0.5
+    angular_velocity: float = 1.5
+    linear_acceleration: float = 1.0
+    angular_acceleration: float = 10.0
+
+    def __post_init__(self):
+        """Validate every limit (finite, > 0, below a physical sanity bound)."""
+        _check_positive('linear_velocity [m/s]', self.linear_velocity, 10.0)
+        _check_positive('angular_velocity [rad/s]', self.angular_velocity, 100.0)
+        _check_positive('linear_acceleration [m/s^2]', self.linear_acceleration, 100.0)
+        _check_positive('angular_acceleration [rad/s^2]', self.angular_acceleration, 1000.0)
+
+    def with_overrides(self, linear_velocity=0.0, angular_velocity=0.0,
+                       linear_acceleration=0.0, angular_acceleration=0.0):
+        """
+        Return a copy where every non-zero argument replaces the configured limit.
+
+        This is the PoseGoal / MoveToPose convention: 0 means "configured default".
+        A requested limit above the configured one is clamped to the configured one
+        (a goal may slow a motion down, never speed it up beyond the configuration).
+        """
+        changes = {}
+        for name, value in (('linear_velocity', linear_velocity),
+                            ('angular_velocity', angular_velocity),
+                            ('linear_acceleration', linear_acceleration),
+                            ('angular_acceleration', angular_acceleration)):
+            value = float(value)
+            if not math.isfinite(value) or value < 0.0:
+                raise LimitsError('%s must be finite and >= 0 (0 = default), got %r'
+                                  % (name, value))
+            if value > 0.0:
+                changes[name] = min(value, getattr(self, name))
+        return dataclasses.replace(self, **changes)

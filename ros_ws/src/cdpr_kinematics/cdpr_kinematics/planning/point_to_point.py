@@ -1,0 +1,98 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Point-to-point moves: a straight line in (x, y, z, psi, theta) with a quintic law.
+
+The duration is ``max(requested, T_min)`` where T_min is the shortest quintic
+duration that keeps the linear speed / acceleration (norm of the xyz part) and each
+angular rate / acceleration within :class:`MotionLimits` (see
+:func:`time_laws.quintic_min_duration`). Along a straight line every coordinate
+follows the same s(t), so the peaks of all coordinates are reached together and the
+limits are exact, not conservative.
+"""
+
+import math
+
+from cdpr_kinematics.planning.limits import MotionLimits
+from cdpr_kinematics.planning.pose_trajectory import check_pose, PathTrajectory
+from cdpr_kinematics.planning.pose_trajectory import TrajectoryError
+from cdpr_kinematics.planning.time_laws import quintic_min_duration
+import numpy as np
+
+#: Shortest duration of any move [s] (a zero-length move still lasts this long).
+MIN_MOVE_DURATION = 0.05
+#: Longest duration of a move [s].
+MAX_MOVE_DURATION = 600.0
+
+
+def min_move_duration(start, goal, limits):
+    """
+    Shortest quintic duration of the straight move from ``start`` to ``goal``.
+
+    Parameters
+    ----------
+    start, goal : array_like, shape (5,)
+        Poses [m, m, m, rad, rad].
+    limits : MotionLimits
+        Velocity and acceleration limits.
+
+    Returns
+    -------
+    float
+        T_min [s] (0 for identical poses).
+
+    """
+    start = check_pose(start, 'start pose')
+    goal = check_pose(goal, 'goal pose')
+    delta = goal - start
+    linear = float(np.linalg.norm(delta[:3]))
+    times = [quintic_min_duration(linear, limits.linear_velocity, limits.linear_acceleration)]
+    for angle in np.abs(delta[3:]):
+        times.append(quintic_min_duration(float(angle), limits.angular_velocity,
+                                          limits.angular_acceleration))
+    return max(times)
+
+
+def point_to_point(start, goal, limits=None, duration=0.0, name='point_to_point'):
+    """
+    Plan a straight quintic move from ``start`` to ``goal``.
+
+    Parameters
+    ----------
+    start, goal : array_like, shape (5,)
+        Current and goal pose (x, y, z, psi, theta) [m, m, m, rad, rad].
+    limits : MotionLimits, optional
+        Velocity / acceleration limits (default: ``MotionLimits()``).
+    duration : float
+        Requested duration [s]; 0 = as fast as the limits allow. A requested duration
+        shorter than the limits allow is lengthened (never a limit violation).
+    name : str
+        Name of the trajectory.
+
+    Returns
+    -------
+    PathTrajectory
+        q(s) = start + s (goal - start), s of Eq. (65)'s quintic law.
+
+    """
+    limits = MotionLimits() if limits is None else limits
+    start = check_pose(start, 'start pose')
+    goal = check_pose(goal, 'goal pose')
+    duration = float(duration)
+    if not math.isfinite(duration) or duration < 0.0 or duration > MAX_MOVE_DURATION:
+        raise TrajectoryError('requested duration must be in [0, %g] s (0 = from limits), '
+                              'got %r' % (MAX_MOVE_DURATION, duration))
+    t_min = min_move_duration(start, goal, limits)
+    total = max(duration, t_min, MIN_MOVE_DURATION)
+    if total > MAX_MOVE_DURATION:
+        raise TrajectoryError('move needs %.1f s under the limits, more than the allowed '
+                              '%g s' % (total, MAX_MOVE_DURATION))
+    delta = goal - start
+
+    def path(s):
+        s = np.asarray(s, dtype=float)[..., None]
+        q = start + s * delta
+        dq = np.broadcast_to(delta, q.shape).copy()
+        return q, dq, np.zeros_like(q)
+
+    return PathTrajectory(path, total, name=name)

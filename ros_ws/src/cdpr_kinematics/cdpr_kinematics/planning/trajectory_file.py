@@ -1,0 +1,246 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Pose trajectories read from files (CSV or YAML) for experiments.
+
+CSV: a header row naming the columns ``t, x, y, z, psi, theta``, each optionally
+followed by a unit in brackets (``t [s]``, ``x [mm]``, ``psi [deg]``; default SI),
+then one row per sample; ``#`` starts a comment line.
+
+YAML::
+
+    units: {time: s, length: mm, angle: deg}   # optional, default s / m / rad
+    points:                                    # rows of t, x, y, z, psi, theta
+      - [0.0, 0.0, 0.0, 100.0, 0.0, 90.0]
+      - [2.0, 100.0, 0.0, 100.0, 5.0, 90.0]
+
+(or ``t: [...]``, ``x: [...]``, ... as columns). Times must be finite and strictly
+increasing; they are shifted to start at 0. The samples are interpolated by a C2
+cubic spline with clamped ends (zero velocity at start and end), and the result is
+rejected if its speed or acceleration exceeds the :class:`MotionLimits`.
+"""
+
+import csv
+import math
+import pathlib
+import re
+
+from cdpr_kinematics.names import POSE_COORDINATES
+from cdpr_kinematics.planning.limits import MotionLimits
+from cdpr_kinematics.planning.pose_trajectory import SplineTrajectory, TrajectoryError
+import numpy as np
+from scipy.interpolate import CubicSpline
+import yaml
+
+COLUMNS = ('t',) + tuple(POSE_COORDINATES)
+TIME_UNITS = {'s': 1.0, 'ms': 1e-3}
+LENGTH_UNITS = {'m': 1.0, 'mm': 1e-3, 'cm': 1e-2}
+ANGLE_UNITS = {'rad': 1.0, 'deg': math.pi / 180.0}
+#: Longest file trajectory [s] and largest number of samples.
+MAX_DURATION = 3600.0
+MAX_SAMPLES = 1_000_000
+#: Resolution of the limit check [s].
+CHECK_PERIOD = 1e-3
+
+_HEADER = re.compile(r'^\s*([A-Za-z_]+)\s*(?:\[\s*([A-Za-z]+)\s*\])?\s*$')
+
+
+class TrajectoryFileError(TrajectoryError):
+    """A trajectory file is malformed, inconsistent or too fast for the limits."""
+
+
+def _unit_factor(column, unit):
+    table = TIME_UNITS if column == 't' else (
+        LENGTH_UNITS if column in ('x', 'y', 'z') else ANGLE_UNITS)
+    if unit is None:
+        return 1.0
+    if unit not in table:
+        raise TrajectoryFileError('unit %r of column %r not allowed (allowed: %s)'
+                                  % (unit, column, ', '.join(sorted(table))))
+    return table[unit]
+
+
+def _read_csv(path):
+    rows = []
+    with open(path, newline='', encoding='utf-8') as handle:
+        lines = [line for line in handle if line.strip() and not line.lstrip().startswith('#')]
+    reader = csv.reader(lines)
+    try:
+        header = next(reader)
+    except StopIteration:
+        raise TrajectoryFileError('%s: empty file' % path) from None
+    names, factors = [], []
+    for cell in header:
+        match = _HEADER.match(cell)
+        if match is None:
+            raise TrajectoryFileError('%s: bad header cell %r (want e.g. "x [mm]")'
+                                      % (path, cell))
+        names.append(match.group(1))
+        factors.append(match.group(2))
+    if sorted(names) != sorted(COLUMNS):
+        raise TrajectoryFileError('%s: columns must be %s (any order), got %s'
+                                  % (path, ', '.join(COLUMNS), ', '.join(names)))
+    for number, row in enumerate(reader, start=2):
+        if len(row) != len(names):
+            raise TrajectoryFileError('%s: row %d has %d values, expected %d'
+                                      % (path, number, len(row), len(names)))
+        try:
+            rows.append([float(v) for v in row])
+        except ValueError:
+            raise TrajectoryFileError('%s: row %d is not numeric: %r'
+                                      % (path, number, row)) from None
+    data = np.array(rows, dtype=float).reshape(-1, len(names))
+    order = [names.index(c) for c in COLUMNS]
+    scale = np.array([_unit_factor(names[k], factors[k]) for k in order])
+    return data[:, order] * scale
+
+
+def _read_yaml(path):
+    with open(path, encoding='utf-8') as handle:
+        try:
+            doc = yaml.safe_load(handle)
+        except yaml.YAMLError as exc:
+            raise TrajectoryFileError('%s: not valid YAML: %s' % (path, exc)) from None
+    if not isinstance(doc, dict):
+        raise TrajectoryFileError('%s: expected a mapping with "points" or columns' % path)
+    units = doc.get('units', {}) or {}
+    if not isinstance(units, dict) or set(units) - {'time', 'length', 'angle'}:
+        raise TrajectoryFileError('%s: "units" must map time/length/angle to a unit' % path)
+    try:
+        if 'points' in doc:
+            data = np.array(doc['points'], dtype=float)
+        else:
+            missing = [c for c in COLUMNS if c not in doc]
+            if missing:
+                raise TrajectoryFileError('%s: missing columns %s' % (path, missing))
+            data = np.stack([np.asarray(doc[c], dtype=float) for c in COLUMNS], axis=-1)
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, TrajectoryFileError):
+            raise
+        raise TrajectoryFileError('%s: samples are not numeric rows of %d values: %s'
+                                  % (path, len(COLUMNS), exc)) from None
+    if data.ndim != 2 or data.shape[1] != len(COLUMNS):
+        raise TrajectoryFileError('%s: samples must be rows of %d values (%s), got shape %s'
+                                  % (path, len(COLUMNS), ', '.join(COLUMNS), data.shape))
+    scale = np.array([_unit_factor('t', units.get('time'))]
+                     + [_unit_factor('x', units.get('length'))] * 3
+                     + [_unit_factor('psi', units.get('angle'))] * 2)
+    return data * scale
+
+
+def read_trajectory_samples(path):
+    """
+    Read and validate the samples of a trajectory file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        ``.csv``, ``.yaml`` or ``.yml`` file.
+
+    Returns
+    -------
+    t : ndarray, shape (N,)
+        Sample times [s], starting at 0, strictly increasing.
+    q : ndarray, shape (N, 5)
+        Poses [m, m, m, rad, rad].
+
+    """
+    path = pathlib.Path(path)
+    suffix = path.suffix.lower()
+    if suffix == '.csv':
+        data = _read_csv(path)
+    elif suffix in ('.yaml', '.yml'):
+        data = _read_yaml(path)
+    else:
+        raise TrajectoryFileError('%s: unknown trajectory file type %r (use .csv, .yaml)'
+                                  % (path, suffix))
+    if data.shape[0] < 2 or data.shape[0] > MAX_SAMPLES:
+        raise TrajectoryFileError('%s: need 2..%d samples, got %d'
+                                  % (path, MAX_SAMPLES, data.shape[0]))
+    if not np.all(np.isfinite(data)):
+        bad = int(np.argwhere(~np.all(np.isfinite(data), axis=1))[0, 0])
+        raise TrajectoryFileError('%s: sample %d is not finite' % (path, bad))
+    t = data[:, 0] - data[0, 0]
+    steps = np.diff(t)
+    if np.any(steps <= 0.0):
+        bad = int(np.argmax(steps <= 0.0))
+        raise TrajectoryFileError('%s: times must increase strictly (sample %d: %g s after '
+                                  '%g s)' % (path, bad + 1, data[bad + 1, 0], data[bad, 0]))
+    if t[-1] > MAX_DURATION:
+        raise TrajectoryFileError('%s: duration %g s exceeds %g s' % (path, t[-1], MAX_DURATION))
+    return t, data[:, 1:].copy()
+
+
+def trajectory_from_samples(t, q, limits=None, name='file'):
+    """
+    Interpolate samples by a clamped C2 cubic spline and check it against limits.
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        Strictly increasing times starting at 0 [s].
+    q : array_like, shape (N, 5)
+        Poses [m, m, m, rad, rad].
+    limits : MotionLimits, optional
+        Rejects the trajectory if exceeded (default ``MotionLimits()``).
+    name : str
+        Name of the trajectory.
+
+    Returns
+    -------
+    SplineTrajectory
+        Zero velocity at both ends (clamped spline).
+
+    """
+    limits = MotionLimits() if limits is None else limits
+    t = np.asarray(t, dtype=float)
+    q = np.asarray(q, dtype=float)
+    if t.ndim != 1 or q.shape != (t.size, 5) or t.size < 2:
+        raise TrajectoryFileError('samples must be t (N,) and q (N, 5) with N >= 2, got %s '
+                                  'and %s' % (t.shape, q.shape))
+    if abs(t[0]) > 0.0 or np.any(np.diff(t) <= 0.0):
+        raise TrajectoryFileError('sample times must start at 0 and increase strictly')
+    spline = CubicSpline(t, q, axis=0, bc_type='clamped')
+    trajectory = SplineTrajectory(spline, float(t[-1]), name=name)
+    check_rate_limits(trajectory, limits)
+    return trajectory
+
+
+def check_rate_limits(trajectory, limits, period=CHECK_PERIOD):
+    """
+    Raise TrajectoryFileError where a trajectory exceeds the motion limits.
+
+    The check samples the trajectory every ``period`` seconds [s].
+    """
+    n = int(math.ceil(trajectory.duration / period)) + 1
+    times = np.linspace(0.0, trajectory.duration, n)
+    _, qd, qdd = trajectory.evaluate(times)
+    checks = (
+        ('linear velocity', np.linalg.norm(qd[:, :3], axis=1), limits.linear_velocity, 'm/s'),
+        ('angular velocity', np.max(np.abs(qd[:, 3:]), axis=1), limits.angular_velocity,
+         'rad/s'),
+        ('linear acceleration', np.linalg.norm(qdd[:, :3], axis=1),
+         limits.linear_acceleration, 'm/s^2'),
+        ('angular acceleration', np.max(np.abs(qdd[:, 3:]), axis=1),
+         limits.angular_acceleration, 'rad/s^2'),
+    )
+    for label, values, limit, unit in checks:
+        k = int(np.argmax(values))
+        if values[k] > limit * (1.0 + 1e-9):
+            raise TrajectoryFileError('%s: %s %.3g %s at t = %.3f s exceeds the limit %.3g %s'
+                                      % (trajectory.name, label, values[k], unit, times[k],
+                                         limit, unit))
+
+
+def load_trajectory_file(path, limits=None):
+    """
+    Read, validate and interpolate a trajectory file (see module docstring).
+
+    Returns
+    -------
+    SplineTrajectory
+        Named after the file stem.
+
+    """
+    t, q = read_trajectory_samples(path)
+    return trajectory_from_samples(t, q, limits, name=pathlib.Path(path).stem)
