@@ -151,3 +151,50 @@ def diagnostic_array_msg(stamp, statuses):
             level=bytes([int(level)]), name=str(name), message=str(message),
             hardware_id=str(hardware_id), values=key_values(values)))
     return DiagnosticArray(header=header(stamp, ''), status=status_list)
+
+
+def cable_trajectory_from_received(received, pose_of_lengths, decimation=10):
+    """
+    Build the controller's CableTrajectory from a received trajectory.
+
+    The JointTrajectory carries cable space only; the controller also needs
+    the pose along the motion (for the gravity-holding torques of a stop or a
+    fault). It is recovered by forward kinematics of every ``decimation``-th
+    sample (and the last), linearly interpolated in between; rates and
+    accelerations of the pose by finite differences (``numpy.gradient``).
+    At 1 kHz and 10 the pose error of the interpolation is far below the FK
+    resolution that matters for holding torques.
+
+    Parameters
+    ----------
+    received : ReceivedTrajectory
+        The message contents.
+    pose_of_lengths : callable
+        ``pose_of_lengths(lengths (8,)) -> pose (5,)`` (forward kinematics).
+    decimation : int
+        FK every ``decimation`` samples (>= 1).
+
+    Returns
+    -------
+    CableTrajectory
+
+    """
+    from cdpr_kinematics.planning.cable_trajectory import CableTrajectory
+    n = received.t.shape[0]
+    if int(decimation) < 1:
+        raise MessageConversionError('decimation must be >= 1, got %r' % (decimation,))
+    keys = sorted(set(range(0, n, int(decimation))) | {n - 1})
+    poses = np.array([pose_of_lengths(received.lengths[k]) for k in keys], dtype=float)
+    q = np.stack([np.interp(received.t, received.t[keys], poses[:, j]) for j in range(5)],
+                 axis=1)
+    if n > 1:
+        qd = np.gradient(q, received.t, axis=0)
+        qdd = np.gradient(qd, received.t, axis=0)
+    else:
+        qd = np.zeros_like(q)
+        qdd = np.zeros_like(q)
+    return CableTrajectory(
+        t=received.t, q=q, qd=qd, qdd=qdd, lengths=received.lengths,
+        velocities=received.velocities, accelerations=received.accelerations,
+        tensions=received.tensions, tension_feasible=np.ones(n, dtype=bool),
+        tension_margin=np.zeros(n), rate=received.rate, name='received')

@@ -105,7 +105,7 @@ def descriptor(name, default, description, low=None, high=None, read_only=False)
     from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
     desc = ParameterDescriptor(name=name, type=_parameter_type(default),
                                description=description, read_only=read_only)
-    if low is not None and high is not None:
+    if low is not None and high is not None and math.isfinite(low) and math.isfinite(high):
         if isinstance(default, float):
             desc.floating_point_range = [FloatingPointRange(
                 from_value=float(low), to_value=float(high), step=0.0)]
@@ -129,6 +129,36 @@ def _declare(node, name, default, desc):
                                  % (name, desc.description, error)) from None
 
 
+def declare_parameter_dict(node, defaults, describe, read_only=True):
+    """
+    Declare a flat ``{dotted_name: default}`` dict; return the declared values.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node; overrides come from its parameter files.
+    defaults : dict
+        Dotted names to default values (their types fix the parameter types).
+    describe : callable
+        ``describe(name) -> (description, low, high)``; ``low``/``high`` None
+        when the parameter has no scalar range.
+    read_only : bool
+        Declare read-only (model parameters are not changed at run time).
+
+    Returns
+    -------
+    dict
+        ``{dotted_name: value}`` as declared (overrides applied).
+
+    """
+    values = {}
+    for name, default in defaults.items():
+        text, low, high = describe(name)
+        values[name] = _declare(node, name, default,
+                                descriptor(name, default, text, low, high, read_only))
+    return values
+
+
 def declare_robot_parameters(node):
     """
     Declare every ``robot.*`` parameter on ``node`` and return the validated model.
@@ -149,19 +179,18 @@ def declare_robot_parameters(node):
         Wrong type or out-of-range value, with the key and the allowed range.
 
     """
-    defaults = robot_params.robot_parameter_dict()
     specs = {spec.name: spec for spec in robot_params.PARAMETER_SCHEMA}
-    values = {}
-    for name, default in defaults.items():
+
+    def describe(name):
         spec = specs.get(name)
         if spec is None:
-            text, low, high = 'robot parameter', None, None
-        else:
-            text = '%s [%s], allowed %s' % (spec.description, spec.unit or '-',
-                                            spec.range_text())
-            low, high = (spec.low, spec.high) if spec.kind == 'scalar' else (None, None)
-        values[name] = _declare(node, name, default,
-                                descriptor(name, default, text, low, high, read_only=True))
+            return 'robot parameter', None, None
+        text = '%s [%s], allowed %s' % (spec.description, spec.unit or '-', spec.range_text())
+        if spec.kind == 'scalar':
+            return text, spec.low, spec.high
+        return text, None, None
+
+    values = declare_parameter_dict(node, robot_params.robot_parameter_dict(), describe)
     try:
         return robot_params.params_from_parameter_dict(values, allow_missing=False)
     except robot_params.RobotParamsError as error:
