@@ -1,0 +1,320 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Eight simulated CiA 402 drives on python-can buses, driving a plant.
+
+The "simulated over CAN" mode: the drive bridge talks to these drives exactly
+as to the real ones (same buses, node ids, PDOs), through python-can's
+``virtual`` interface in one process or ``udp_multicast`` across processes.
+At each SYNC the drives of that bus send their TPDOs and latch their torque;
+once every live bus has seen its SYNC of the cycle the plant advances by one
+control period with the drives' winch torques.  A drive that does not produce
+torque (not OPERATION_ENABLED) holds its winch like a holding brake, modelled
+as a stiff PD on the winch angle latched when torque stopped.
+
+The plant is any object with the ``SimulatedRobot`` interface of the contract
+(``step(motor_torques, dt)``, ``motor_angles``, ``motor_velocities``);
+:func:`simulated_robot_plant` builds the real one lazily and
+:class:`cdpr_hw_can.winch_plant.WinchPlant` is a stand-in.
+"""
+
+import threading
+import time
+
+import can
+from cdpr_hw_can import can_config
+from cdpr_hw_can import cia402
+from cdpr_hw_can import emcy
+from cdpr_hw_can import objects as od
+from cdpr_hw_can.sim_drive import SimDrive
+import numpy as np
+
+#: SocketCAN error-frame classes (linux/can/error.h), used by :meth:`inject_bus_off`.
+CAN_ERR_CRTL = 0x00000004
+CAN_ERR_BUSOFF = 0x00000040
+CAN_ERR_RESTARTED = 0x00000100
+
+
+def simulated_robot_plant(params, initial_pose=None, seed=0, config=None):
+    """Return ``cdpr_control.simulated_robot.SimulatedRobot`` (imported here, lazily)."""
+    from cdpr_control.simulated_robot import SimulatedRobot
+    return SimulatedRobot(params, config=config, initial_pose=initial_pose, seed=seed)
+
+
+def hold_gains_for(inertia, period):
+    """
+    Return PD gains (kp [N m/rad], kd [N m s/rad]) of the simulated holding brake.
+
+    Chosen for the explicit 1-step discretisation at ``period`` [s]:
+    kp dt^2 / I = 0.1, kd dt / I = 0.4 (well inside the stability region).
+    """
+    inertia = np.asarray(inertia, dtype=float)
+    return 0.1 * inertia / period ** 2, 0.4 * inertia / period
+
+
+class _BusListener(can.Listener):
+    def __init__(self, robot, bus):
+        self._robot = robot
+        self._bus = bus
+
+    def on_message_received(self, msg):
+        self._robot.handle(self._bus, msg)
+
+    def on_error(self, exc):
+        # The sim must survive a bad frame or a closing bus; count it.
+        self._robot.listener_errors += 1
+
+
+class SimCanRobot:
+    """The simulated drives of a :class:`CanConfig`, on the given buses, driving ``plant``."""
+
+    def __init__(self, config, plant, buses, hold_gains=None, rpdo_timeout_syncs=20,
+                 clock=time.monotonic):
+        """
+        Create the drives (NMT pre-operational, encoders counting from here).
+
+        Parameters
+        ----------
+        config : CanConfig
+            Buses, node ids and unit parameters of the drives.
+        plant : object
+            ``SimulatedRobot``-like plant (see the module docstring).
+        buses : dict
+            Bus name -> python-can bus of the simulator side.
+        hold_gains : tuple of array_like, optional
+            (kp, kd) of the holding brake; by default from ``plant.inertia`` or
+            ``plant.params.I_m``.
+        rpdo_timeout_syncs : int
+            SYNCs without RPDO before a drive faults (EMCY 0x8250).
+        clock : callable
+            Monotonic clock [s] for heartbeats.
+
+        """
+        self.config = config
+        self.plant = plant
+        self.buses = dict(buses)
+        missing = set(config.bus_names) - set(self.buses)
+        if missing:
+            raise can_config.CanConfigError('no simulator bus for %s' % sorted(missing))
+        self._clock = clock
+        self._lock = threading.RLock()
+        self.drives = []
+        self._bus_of = []
+        for drive in config.drives:
+            self.drives.append(SimDrive(
+                drive.node_id, self._sender(drive.bus), drive.rated_torque,
+                drive.counts_per_rev, drive.gear_ratio, drive.sign, rpdo_timeout_syncs))
+            self._bus_of.append(drive.bus)
+        self._live_buses = {b for b in config.bus_names if can_config.drives_on_bus(config, b)}
+        self._synced = set()
+        self.bus_off = set()
+        self.cycles = 0
+        self.send_errors = 0
+        self.listener_errors = 0
+        self.dropped_rx = {b: 0 for b in config.bus_names}
+        self._drop_rx = {b: 0 for b in config.bus_names}
+        self._cycle_done = threading.Condition(self._lock)
+        if hold_gains is None:
+            inertia = getattr(plant, 'inertia', None)
+            if inertia is None:
+                inertia = plant.params.I_m
+            hold_gains = hold_gains_for(inertia, config.period)
+        self.hold_kp = np.broadcast_to(np.asarray(hold_gains[0], float), (8,)).copy()
+        self.hold_kd = np.broadcast_to(np.asarray(hold_gains[1], float), (8,)).copy()
+        self._hold_angle = np.asarray(plant.motor_angles, dtype=float).copy()
+        self._sample_plant()
+        for sim in self.drives:
+            sim.position_counts()        # the encoder starts counting now
+        self.applied_torques = np.zeros(len(self.drives))
+        self._notifiers = []
+        self._ticker = None
+        self._running = False
+
+    # -------------------------------------------------------------- wiring
+    def _sender(self, bus_name):
+        def send(arbitration_id, data):
+            if bus_name in self.bus_off:
+                return
+            try:
+                self.buses[bus_name].send(can.Message(
+                    arbitration_id=arbitration_id, data=data, is_extended_id=False))
+            except can.CanError:
+                self.send_errors += 1
+        return send
+
+    def start(self):
+        """Start receiving (one notifier thread per bus) and the heartbeat thread."""
+        self._running = True
+        for name, bus in self.buses.items():
+            self._notifiers.append(can.Notifier(bus, [_BusListener(self, name)], timeout=0.01))
+        self._ticker = threading.Thread(target=self._tick_loop, name='sim-can-heartbeat',
+                                        daemon=True)
+        self._ticker.start()
+
+    def stop(self):
+        """Stop the threads (the buses stay open)."""
+        self._running = False
+        for notifier in self._notifiers:
+            notifier.stop(timeout=1.0)
+        self._notifiers = []
+        if self._ticker is not None:
+            self._ticker.join(timeout=1.0)
+            self._ticker = None
+
+    def shutdown(self):
+        """Stop the threads and shut the buses down."""
+        self.stop()
+        for bus in self.buses.values():
+            bus.shutdown()
+
+    def __enter__(self):
+        """Start the simulator."""
+        self.start()
+        return self
+
+    def __exit__(self, *exc):
+        """Stop the simulator."""
+        self.stop()
+
+    def _tick_loop(self):
+        while self._running:
+            self.tick()
+            time.sleep(0.002)
+
+    def tick(self):
+        """Send the heartbeats that are due."""
+        now = self._clock()
+        with self._lock:
+            for sim in self.drives:
+                sim.tick(now)
+
+    # ------------------------------------------------------------ frames
+    def handle(self, bus_name, msg):
+        """Handle one frame received on ``bus_name`` (called by the notifier thread)."""
+        if msg.is_error_frame or msg.is_remote_frame:
+            return
+        with self._lock:
+            if bus_name in self.bus_off:
+                return
+            if self._drop_rx[bus_name] > 0:
+                self._drop_rx[bus_name] -= 1
+                self.dropped_rx[bus_name] += 1
+                return
+            now = self._clock()
+            data = bytes(msg.data)
+            for sim, bus in zip(self.drives, self._bus_of):
+                if bus == bus_name:
+                    sim.on_frame(msg.arbitration_id, data, now)
+            if msg.arbitration_id == od.COB_SYNC and not data:
+                self._synced.add(bus_name)
+                if self._live_buses - self.bus_off <= self._synced:
+                    self._synced.clear()
+                    self._step()
+
+    def _sample_plant(self):
+        angles = np.asarray(self.plant.motor_angles, dtype=float)
+        velocities = np.asarray(self.plant.motor_velocities, dtype=float)
+        for k, sim in enumerate(self.drives):
+            sim.angle = float(angles[k])
+            sim.velocity = float(velocities[k])
+        return angles, velocities
+
+    def _step(self):
+        angles, velocities = self._sample_plant()
+        torques = np.empty(len(self.drives))
+        for k, sim in enumerate(self.drives):
+            if sim.torque_enabled:
+                torques[k] = sim.winch_torque
+                self._hold_angle[k] = angles[k]
+            else:
+                torques[k] = (self.hold_kp[k] * (self._hold_angle[k] - angles[k])
+                              - self.hold_kd[k] * velocities[k])
+        self.applied_torques = torques
+        self.plant.step(torques, self.config.period)
+        self._sample_plant()
+        self.cycles += 1
+        self._cycle_done.notify_all()
+
+    def wait_cycles(self, count, timeout=1.0):
+        """Block until ``cycles`` reaches ``count``; return True if it did."""
+        deadline = time.monotonic() + timeout
+        with self._cycle_done:
+            while self.cycles < count:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0.0:
+                    return False
+                self._cycle_done.wait(remaining)
+        return True
+
+    # ----------------------------------------------------- fault injection
+    def drive(self, joint_index):
+        """Return the :class:`SimDrive` of joint ``joint_index`` (JOINT_NAMES order)."""
+        return self.drives[joint_index]
+
+    def inject_emcy(self, joint_index, code=0x2310, register=0x03):
+        """Fault a drive with an EMCY (default: over-current)."""
+        with self._lock:
+            self.drives[joint_index].inject_fault(code, register)
+
+    def lose_heartbeat(self, joint_index):
+        """Stop a drive's heartbeat (its PDOs keep flowing)."""
+        with self._lock:
+            self.drives[joint_index].heartbeat_enabled = False
+
+    def silence(self, joint_index, silent=True):
+        """Make a drive vanish from the bus (power loss, cut cable) or come back."""
+        with self._lock:
+            self.drives[joint_index].silent = silent
+
+    def drop_frames(self, bus_name, count):
+        """Lose the next ``count`` frames received on ``bus_name``."""
+        with self._lock:
+            self._drop_rx[bus_name] += int(count)
+
+    def drop_tpdos(self, joint_index, count):
+        """Do not send a drive's next ``count`` TPDO frames."""
+        with self._lock:
+            self.drives[joint_index].drop_tpdos(count)
+
+    def wrong_pdo_length(self, joint_index, count=1):
+        """Send a drive's next ``count`` TPDO frames one byte short."""
+        with self._lock:
+            self.drives[joint_index].corrupt_tpdo_length(count)
+
+    def inject_bus_off(self, bus_name):
+        """
+        Take ``bus_name`` off the bus: error frame to the bridge, then silence.
+
+        The drives on it see their master vanish and fault (communication error).
+        """
+        with self._lock:
+            self.buses[bus_name].send(can.Message(
+                arbitration_id=CAN_ERR_BUSOFF, is_error_frame=True, is_extended_id=False,
+                data=bytes(8)))
+            self.bus_off.add(bus_name)
+            for sim, bus in zip(self.drives, self._bus_of):
+                if bus == bus_name:
+                    sim.state = cia402.State.FAULT
+                    sim.values[(od.OD_ERROR_CODE, 0)] = 0x8140
+
+    def recover_bus(self, bus_name):
+        """Bring ``bus_name`` back (controller restarted); its drives report EMCY 0x8140."""
+        with self._lock:
+            self.bus_off.discard(bus_name)
+            self.buses[bus_name].send(can.Message(
+                arbitration_id=CAN_ERR_RESTARTED, is_error_frame=True, is_extended_id=False,
+                data=bytes(8)))
+            for sim, bus in zip(self.drives, self._bus_of):
+                if bus == bus_name:
+                    sim.send_emcy(0x8140, 0x11)   # recovered from bus off
+
+
+def open_sim_buses(config, interface=None, channels=None):
+    """Open the simulator's side of every bus of ``config`` (python-can)."""
+    interface = config.interface if interface is None else interface
+    channels = dict(config.channels if channels is None else channels)
+    buses = {}
+    for name in config.bus_names:
+        kwargs = {'receive_own_messages': False} if interface == 'virtual' else {}
+        buses[name] = can.Bus(interface=interface, channel=channels[name], **kwargs)
+    return buses

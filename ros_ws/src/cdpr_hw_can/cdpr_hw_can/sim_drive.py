@@ -1,0 +1,404 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+A simulated CiA 402 servo drive: object dictionary, SDO server, NMT, PDOs, EMCY.
+
+The drive behaves on the bus like the real ones as far as the bridge can
+tell: expedited SDO upload/download of its object dictionary, NMT commands and
+heartbeat producer, PDO mapping written by SDO and applied at NMT start,
+synchronous TPDOs on SYNC, RPDO1 with controlword and target torque, the CiA
+402 state machine of :mod:`cdpr_hw_can.cia402`, an RPDO timeout, and EMCY
+frames.  It has no physics: :class:`cdpr_hw_can.sim_can_robot.SimCanRobot`
+gives it the winch angle and velocity at each SYNC and takes its torque.
+
+Fault injection: :meth:`SimDrive.inject_fault` (EMCY + FAULT),
+:attr:`SimDrive.heartbeat_enabled` (lost heartbeat), :attr:`SimDrive.silent`
+(drive gone), :meth:`SimDrive.drop_tpdos`, :meth:`SimDrive.corrupt_tpdo_length`.
+Frames are sent through a ``send(arbitration_id, data)`` callable.
+"""
+
+import struct
+
+from cdpr_hw_can import cia402
+from cdpr_hw_can import emcy
+from cdpr_hw_can import nmt
+from cdpr_hw_can import objects as od
+from cdpr_hw_can import pdo
+import numpy as np
+
+State = cia402.State
+
+#: Formats of the objects the drive knows: (index, subindex) -> (struct format, writable).
+_OBJECTS = {
+    (od.OD_DEVICE_TYPE, 0): ('<I', False),
+    (od.OD_ERROR_REGISTER, 0): ('<B', False),
+    (od.OD_COB_ID_SYNC, 0): ('<I', True),
+    (od.OD_COMMUNICATION_CYCLE_PERIOD, 0): ('<I', True),
+    (od.OD_COB_ID_EMCY, 0): ('<I', False),
+    (od.OD_CONSUMER_HEARTBEAT_TIME, 1): ('<I', True),
+    (od.OD_PRODUCER_HEARTBEAT_TIME, 0): ('<H', True),
+    (od.OD_ERROR_CODE, 0): ('<H', False),
+    (od.OD_CONTROLWORD, 0): ('<H', True),
+    (od.OD_STATUSWORD, 0): ('<H', False),
+    (od.OD_QUICK_STOP_OPTION_CODE, 0): ('<h', True),
+    (od.OD_MODES_OF_OPERATION, 0): ('<b', True),
+    (od.OD_MODES_OF_OPERATION_DISPLAY, 0): ('<b', False),
+    (od.OD_POSITION_ACTUAL_VALUE, 0): ('<i', False),
+    (od.OD_VELOCITY_ACTUAL_VALUE, 0): ('<i', False),
+    (od.OD_TARGET_TORQUE, 0): ('<h', True),
+    (od.OD_MAX_TORQUE, 0): ('<H', True),
+    (od.OD_MOTOR_RATED_TORQUE, 0): ('<I', False),
+    (od.OD_TORQUE_ACTUAL_VALUE, 0): ('<h', False),
+    (od.OD_INTERPOLATION_TIME_PERIOD, 1): ('<B', True),
+    (od.OD_INTERPOLATION_TIME_PERIOD, 2): ('<b', True),
+}
+for _n in range(4):
+    for _base in (od.OD_RPDO_COMMUNICATION, od.OD_TPDO_COMMUNICATION):
+        _OBJECTS[(_base + _n, od.PDO_SUB_COB_ID)] = ('<I', True)
+        _OBJECTS[(_base + _n, od.PDO_SUB_TRANSMISSION_TYPE)] = ('<B', True)
+    for _base in (od.OD_RPDO_MAPPING, od.OD_TPDO_MAPPING):
+        _OBJECTS[(_base + _n, 0)] = ('<B', True)
+        for _sub in range(1, 5):
+            _OBJECTS[(_base + _n, _sub)] = ('<I', True)
+
+#: Objects that may be mapped into PDOs -> struct format character.
+_MAPPABLE = {
+    (od.OD_CONTROLWORD, 0, 16): 'H', (od.OD_TARGET_TORQUE, 0, 16): 'h',
+    (od.OD_STATUSWORD, 0, 16): 'H', (od.OD_POSITION_ACTUAL_VALUE, 0, 32): 'i',
+    (od.OD_VELOCITY_ACTUAL_VALUE, 0, 32): 'i', (od.OD_TORQUE_ACTUAL_VALUE, 0, 16): 'h',
+}
+
+_SDO = struct.Struct('<BHB4s')
+_U32 = struct.Struct('<I')
+
+
+class SimDrive:
+    """One simulated drive with node id ``node_id`` (see the module docstring)."""
+
+    def __init__(self, node_id, send, rated_torque, counts_per_rev, gear_ratio=1.0,
+                 sign=1, rpdo_timeout_syncs=20):
+        """
+        Create a drive in NMT PRE-OPERATIONAL, CiA 402 SWITCH_ON_DISABLED.
+
+        Parameters
+        ----------
+        node_id : int
+            CANopen node id, 1..127.
+        send : callable
+            ``send(arbitration_id, data)`` puts a frame on the drive's bus.
+        rated_torque : float
+            Motor rated torque [N m] (0x6076 holds it in mN m).
+        counts_per_rev : int
+            Encoder increments per motor revolution.
+        gear_ratio : float
+            Motor revolutions per winch revolution.
+        sign : int
+            +1 / -1: direction of the motor relative to paying cable out.
+        rpdo_timeout_syncs : int
+            SYNCs without RPDO1 in OPERATION_ENABLED before an RPDO-timeout fault.
+
+        """
+        od.cob_id(0, node_id)
+        self.node_id = node_id
+        self._send = send
+        self.rated_torque = float(rated_torque)
+        self.counts_per_rev = int(counts_per_rev)
+        self.gear_ratio = float(gear_ratio)
+        self.sign = int(sign)
+        self.rpdo_timeout_syncs = int(rpdo_timeout_syncs)
+        self.values = {key: 0 for key in _OBJECTS}
+        self.values[(od.OD_DEVICE_TYPE, 0)] = 0x00020192      # CiA 402 servo drive
+        self.values[(od.OD_COB_ID_SYNC, 0)] = od.COB_SYNC
+        self.values[(od.OD_COB_ID_EMCY, 0)] = od.COB_EMCY + node_id
+        self.values[(od.OD_MOTOR_RATED_TORQUE, 0)] = int(round(self.rated_torque * 1000))
+        self.values[(od.OD_MAX_TORQUE, 0)] = 3000
+        self.values[(od.OD_QUICK_STOP_OPTION_CODE, 0)] = 2
+        for n in range(4):
+            self.values[(od.OD_RPDO_COMMUNICATION + n, 1)] = (
+                od.COB_RPDO[n] + node_id) | od.PDO_COB_ID_INVALID
+            self.values[(od.OD_TPDO_COMMUNICATION + n, 1)] = (
+                od.COB_TPDO[n] + node_id) | od.PDO_COB_ID_INVALID
+        self.nmt_state = nmt.NmtState.PRE_OPERATIONAL
+        self.state = State.SWITCH_ON_DISABLED
+        self.heartbeat_enabled = True
+        self.silent = False
+        self.angle = 0.0          # winch angle [rad] given by the plant
+        self.velocity = 0.0       # winch angular velocity [rad/s]
+        self._angle0 = None       # angle at power-up: the encoder is relative
+        self._last_controlword = 0
+        self._syncs_without_rpdo = 0
+        self._drop_tpdos = 0
+        self._corrupt_tpdos = 0
+        self._rpdos = {}
+        self._tpdos = []
+        self._next_heartbeat = 0.0
+        self.rpdo_count = 0
+        self.sync_count = 0
+        self.last_rpdo_time = None
+        self.sdo_requests = 0
+
+    # ----------------------------------------------------------------- values
+    @property
+    def controlword(self):
+        """Return the last controlword received."""
+        return self.values[(od.OD_CONTROLWORD, 0)]
+
+    @property
+    def statusword(self):
+        """Return the statusword of the current state."""
+        return cia402.statusword_for_state(self.state)
+
+    @property
+    def torque_enabled(self):
+        """True when the drive produces the commanded torque (OPERATION_ENABLED)."""
+        return (self.state is State.OPERATION_ENABLED
+                and self.nmt_state is nmt.NmtState.OPERATIONAL
+                and self.values[(od.OD_MODES_OF_OPERATION, 0)] == od.MODE_CYCLIC_SYNC_TORQUE)
+
+    @property
+    def winch_torque(self):
+        """Return the winch torque [N m] the drive applies (0 unless torque_enabled)."""
+        if not self.torque_enabled:
+            return 0.0
+        permille = self.values[(od.OD_TARGET_TORQUE, 0)]
+        limit = self.values[(od.OD_MAX_TORQUE, 0)]
+        permille = min(max(permille, -limit), limit)
+        return self.sign * permille * 1e-3 * self.rated_torque * self.gear_ratio
+
+    def position_counts(self):
+        """Return the position actual value 0x6064 [increments] (relative to power-up)."""
+        if self._angle0 is None:
+            self._angle0 = self.angle
+        turns = (self.angle - self._angle0) * self.gear_ratio / (2.0 * np.pi)
+        return int(np.floor(self.sign * turns * self.counts_per_rev + 0.5))
+
+    def velocity_counts(self):
+        """Return the velocity actual value 0x606C [increments/s]."""
+        return int(round(self.sign * self.velocity * self.gear_ratio
+                         * self.counts_per_rev / (2.0 * np.pi)))
+
+    def _refresh_actuals(self):
+        self.values[(od.OD_STATUSWORD, 0)] = self.statusword
+        self.values[(od.OD_POSITION_ACTUAL_VALUE, 0)] = self.position_counts()
+        self.values[(od.OD_VELOCITY_ACTUAL_VALUE, 0)] = self.velocity_counts()
+        self.values[(od.OD_MODES_OF_OPERATION_DISPLAY, 0)] = self.values[
+            (od.OD_MODES_OF_OPERATION, 0)]
+        rated = self.rated_torque * self.gear_ratio
+        self.values[(od.OD_TORQUE_ACTUAL_VALUE, 0)] = int(round(
+            self.sign * self.winch_torque / rated * 1000.0))
+
+    # --------------------------------------------------------------- frames
+    def on_frame(self, arbitration_id, data, now):
+        """Handle one received frame (SYNC, NMT, RPDO, SDO); ``now`` [s]."""
+        if self.silent:
+            return
+        if arbitration_id == od.COB_NMT:
+            self._on_nmt(data)
+        elif arbitration_id == od.COB_SYNC:
+            self._on_sync()
+        elif arbitration_id == od.COB_SDO_RX + self.node_id:
+            self._on_sdo(bytes(data))
+        elif arbitration_id in self._rpdos:
+            self._on_rpdo(arbitration_id, bytes(data), now)
+
+    def tick(self, now):
+        """Send the heartbeat when due; ``now`` [s] on a monotonic clock."""
+        period = self.values[(od.OD_PRODUCER_HEARTBEAT_TIME, 0)] * 1e-3
+        if self.silent or not self.heartbeat_enabled or period <= 0.0:
+            return
+        if now >= self._next_heartbeat:
+            self._next_heartbeat = max(self._next_heartbeat + period, now)
+            self._send(od.COB_HEARTBEAT + self.node_id, nmt.encode_heartbeat(self.nmt_state))
+
+    def power_on(self):
+        """Send the boot-up message (the encoder count starts from the current angle)."""
+        self._angle0 = self.angle
+        self.nmt_state = nmt.NmtState.PRE_OPERATIONAL
+        self.state = State.SWITCH_ON_DISABLED
+        self._send(od.COB_HEARTBEAT + self.node_id, nmt.encode_heartbeat(nmt.NmtState.BOOT_UP))
+
+    def _on_nmt(self, data):
+        try:
+            command, target = nmt.decode_nmt(bytes(data))
+        except nmt.NmtFrameError:
+            return
+        if target not in (0, self.node_id):
+            return
+        if command in (nmt.NmtCommand.RESET_NODE, nmt.NmtCommand.RESET_COMMUNICATION):
+            if command is nmt.NmtCommand.RESET_NODE:
+                self._angle0 = self.angle
+                self.state = State.SWITCH_ON_DISABLED
+            self.nmt_state = nmt.NmtState.PRE_OPERATIONAL
+            self._rpdos, self._tpdos = {}, []
+            self._send(od.COB_HEARTBEAT + self.node_id,
+                       nmt.encode_heartbeat(nmt.NmtState.BOOT_UP))
+            return
+        self.nmt_state = nmt.STATE_AFTER_COMMAND[command]
+        if self.nmt_state is nmt.NmtState.OPERATIONAL:
+            self._apply_pdo_mapping()
+        else:
+            self._rpdos, self._tpdos = {}, []
+            if self.state is State.OPERATION_ENABLED:
+                self._fault(0x8100, 0x11)   # communication error reaction
+
+    def _apply_pdo_mapping(self):
+        self._rpdos, self._tpdos = {}, []
+        for n in range(4):
+            for base_comm, base_map, receive in (
+                    (od.OD_RPDO_COMMUNICATION, od.OD_RPDO_MAPPING, True),
+                    (od.OD_TPDO_COMMUNICATION, od.OD_TPDO_MAPPING, False)):
+                cob = self.values[(base_comm + n, 1)]
+                count = self.values[(base_map + n, 0)]
+                if cob & od.PDO_COB_ID_INVALID or count == 0:
+                    continue
+                keys, fmt = [], '<'
+                for sub in range(1, count + 1):
+                    entry = self.values[(base_map + n, sub)]
+                    key = (entry >> 16, (entry >> 8) & 0xFF, entry & 0xFF)
+                    fmt += _MAPPABLE[key]
+                    keys.append(key[:2])
+                layout = (struct.Struct(fmt), tuple(keys))
+                if receive:
+                    self._rpdos[cob & 0x7FF] = layout
+                else:
+                    self._tpdos.append((cob & 0x7FF, layout))
+
+    def _on_rpdo(self, cob, data, now):
+        layout, keys = self._rpdos[cob]
+        if len(data) != layout.size:
+            # CiA 301: PDO not processed due to length error.
+            self.send_emcy(0x8210, 0x11)
+            return
+        for key, value in zip(keys, layout.unpack(data)):
+            self.values[key] = value
+        self.rpdo_count += 1
+        self.last_rpdo_time = now
+        self._syncs_without_rpdo = 0
+        self._on_controlword(self.values[(od.OD_CONTROLWORD, 0)])
+
+    def _on_controlword(self, controlword):
+        rising_reset = (controlword & cia402.CW_FAULT_RESET
+                        and not self._last_controlword & cia402.CW_FAULT_RESET)
+        self._last_controlword = controlword
+        if self.state is State.FAULT:
+            if rising_reset:
+                self.state = State.SWITCH_ON_DISABLED
+                self.values[(od.OD_ERROR_CODE, 0)] = 0
+                self.values[(od.OD_ERROR_REGISTER, 0)] = 0
+                self.send_emcy(emcy.ERROR_RESET, 0)
+            return
+        command = cia402.command_from_controlword(controlword, self.state)
+        new = cia402.next_state(self.state, command)
+        if new is State.OPERATION_ENABLED and self.state is not new:
+            self._syncs_without_rpdo = 0
+        self.state = new
+
+    def _on_sync(self):
+        self.sync_count += 1
+        if self.nmt_state is not nmt.NmtState.OPERATIONAL:
+            return
+        if self.state is State.OPERATION_ENABLED:
+            self._syncs_without_rpdo += 1
+            if self._syncs_without_rpdo > self.rpdo_timeout_syncs:
+                self._fault(0x8250, 0x11)   # RPDO timeout
+        self._refresh_actuals()
+        for cob, (layout, keys) in self._tpdos:
+            if self._drop_tpdos > 0:
+                self._drop_tpdos -= 1
+                continue
+            data = layout.pack(*[self.values[key] for key in keys])
+            if self._corrupt_tpdos > 0:
+                self._corrupt_tpdos -= 1
+                data = data[:-1]
+            self._send(cob, data)
+
+    # ------------------------------------------------------------------ SDO
+    def _on_sdo(self, request):
+        self.sdo_requests += 1
+        if len(request) != 8:
+            return
+        command, index, subindex, payload = _SDO.unpack(request)
+        key = (index, subindex)
+        ccs = command & 0xE0
+        if key not in _OBJECTS and ccs in (od.SDO_CCS_DOWNLOAD_INITIATE,
+                                           od.SDO_CCS_UPLOAD_INITIATE):
+            self._sdo_abort(index, subindex, od.SDO_ABORT_OBJECT_DOES_NOT_EXIST)
+            return
+        if ccs == od.SDO_CCS_UPLOAD_INITIATE:
+            self._refresh_actuals()
+            fmt = _OBJECTS[key][0]
+            data = struct.pack(fmt, self.values[key])
+            size = len(data)
+            head = (od.SDO_SCS_UPLOAD_INITIATE | ((4 - size) << 2) | od.SDO_EXPEDITED
+                    | od.SDO_SIZE_INDICATED)
+            self._send(od.COB_SDO_TX + self.node_id,
+                       _SDO.pack(head, index, subindex, data.ljust(4, b'\0')))
+        elif ccs == od.SDO_CCS_DOWNLOAD_INITIATE:
+            if not command & od.SDO_EXPEDITED:
+                self._sdo_abort(index, subindex, od.SDO_ABORT_COMMAND_INVALID)
+                return
+            fmt, writable = _OBJECTS[key]
+            size = struct.calcsize(fmt)
+            if command & od.SDO_SIZE_INDICATED and 4 - ((command >> 2) & 3) != size:
+                self._sdo_abort(index, subindex, od.SDO_ABORT_LENGTH_MISMATCH)
+                return
+            if not writable:
+                self._sdo_abort(index, subindex, od.SDO_ABORT_READ_ONLY)
+                return
+            error = self._check_write(key, struct.unpack(fmt, payload[:size])[0])
+            if error:
+                self._sdo_abort(index, subindex, error)
+                return
+            self.values[key] = struct.unpack(fmt, payload[:size])[0]
+            if key == (od.OD_CONTROLWORD, 0):
+                self._on_controlword(self.values[key])
+            self._send(od.COB_SDO_TX + self.node_id,
+                       _SDO.pack(od.SDO_SCS_DOWNLOAD_INITIATE, index, subindex, bytes(4)))
+        else:
+            self._sdo_abort(index, subindex, od.SDO_ABORT_COMMAND_INVALID)
+
+    def _check_write(self, key, value):
+        index, subindex = key
+        is_map = (od.OD_RPDO_MAPPING <= index < od.OD_RPDO_MAPPING + 4
+                  or od.OD_TPDO_MAPPING <= index < od.OD_TPDO_MAPPING + 4)
+        if is_map and self.nmt_state is nmt.NmtState.OPERATIONAL:
+            return od.SDO_ABORT_STATE
+        if is_map and subindex >= 1:
+            entry = (value >> 16, (value >> 8) & 0xFF, value & 0xFF)
+            if entry not in _MAPPABLE:
+                return od.SDO_ABORT_VALUE_RANGE
+        if is_map and subindex == 0 and value > 4:
+            return od.SDO_ABORT_VALUE_RANGE
+        if key == (od.OD_MODES_OF_OPERATION, 0) and value not in (
+                od.MODE_CYCLIC_SYNC_POSITION, od.MODE_CYCLIC_SYNC_VELOCITY,
+                od.MODE_CYCLIC_SYNC_TORQUE):
+            return od.SDO_ABORT_VALUE_RANGE
+        return 0
+
+    def _sdo_abort(self, index, subindex, code):
+        self._send(od.COB_SDO_TX + self.node_id,
+                   _SDO.pack(od.SDO_ABORT, index, subindex, _U32.pack(code)))
+
+    # ------------------------------------------------------- fault injection
+    def send_emcy(self, code, register):
+        """Send an EMCY frame with ``code`` and error ``register``."""
+        self._send(od.COB_EMCY + self.node_id, emcy.encode_emcy(code, register))
+
+    def _fault(self, code, register):
+        # Transition 13 then 14: FAULT_REACTION_ACTIVE is passed within one call.
+        self.state = State.FAULT
+        self.values[(od.OD_ERROR_CODE, 0)] = code
+        self.values[(od.OD_ERROR_REGISTER, 0)] = register
+        self.send_emcy(code, register)
+
+    def inject_fault(self, code=0x2310, register=0x03):
+        """Put the drive in FAULT and send an EMCY with ``code`` and ``register``."""
+        self._fault(code, register)
+
+    def drop_tpdos(self, n):
+        """Do not send the next ``n`` TPDO frames."""
+        self._drop_tpdos += int(n)
+
+    def corrupt_tpdo_length(self, n):
+        """Send the next ``n`` TPDO frames one byte short (wrong PDO length)."""
+        self._corrupt_tpdos += int(n)
