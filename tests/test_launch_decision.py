@@ -160,3 +160,12 @@ def test_setup_installs_launch_config_and_rviz():
     assert manager['Global Options']['Fixed Frame'] == names.FRAME_BASE
     topics = [display.get('Topic', {}).get('Value') for display in manager['Displays']]
     assert '/' + names.TOPIC_MARKERS in topics
+
+
+def test_non_socketcan_backend_is_not_hardware(tmp_path):
+    path = tmp_path / 'can.yaml'
+    path.write_text(yaml.safe_dump({'/**': {'ros__parameters': {
+        'interface': 'udp_multicast', 'channels': ['can0']}}}))
+    net = _net(tmp_path, 'can0')
+    assert decide_drive('auto', path, sys_class_net=str(net)).use_sim
+    assert not decide_drive('false', path, sys_class_net=str(net)).use_sim

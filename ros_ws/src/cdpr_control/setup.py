@@ -30,6 +30,7 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
+            'controller_node = cdpr_control.controller_node:main',
         ],
     },
 )

@@ -8,6 +8,9 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>cdpr_msgs</exec_depend>
   <exec_depend>cdpr_kinematics</exec_depend>
   <exec_depend>cdpr_control</exec_depend>

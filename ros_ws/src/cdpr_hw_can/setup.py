@@ -30,6 +30,9 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
+            'sim_drive_node = cdpr_hw_can.sim_drive_node:main',
+            'drive_bridge_node = cdpr_hw_can.drive_bridge_node:main',
+            'imu_listener_node = cdpr_hw_can.imu_listener_node:main',
         ],
     },
 )

@@ -30,6 +30,7 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
+            'planner_node = cdpr_kinematics.planner_node:main',
         ],
     },
 )

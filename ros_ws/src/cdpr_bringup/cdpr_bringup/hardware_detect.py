@@ -148,6 +148,21 @@ def configured_can_interfaces(can_config_path):
     return tuple(names)
 
 
+def configured_can_backend(can_config_path):
+    """Return the python-can interface of a CAN parameter file (``socketcan`` if unset)."""
+    try:
+        with open(can_config_path, encoding='utf-8') as stream:
+            document = yaml.safe_load(stream)
+    except (OSError, yaml.YAMLError) as error:
+        raise HardwareDetectError(
+            'cannot read CAN configuration %s: %s' % (can_config_path, error)) from None
+    for node_entry in (document or {}).values():
+        parameters = node_entry.get('ros__parameters', {}) if isinstance(node_entry, dict) else {}
+        if isinstance(parameters, dict) and isinstance(parameters.get('interface'), str):
+            return parameters['interface']
+    return 'socketcan'
+
+
 def _read_text(path):
     try:
         with open(path, encoding='ascii') as stream:
@@ -196,6 +211,14 @@ def decide_drive(sim, can_config_path, sys_class_net='/sys/class/net'):
     if mode is SimMode.TRUE:
         return DriveDecision(True, 'sim:=true: simulated drive requested', ())
     names = configured_can_interfaces(can_config_path)
+    backend = configured_can_backend(can_config_path)
+    if backend != 'socketcan':
+        # virtual / udp_multicast buses are not hardware: nothing to look for in /sys.
+        if mode is SimMode.FALSE:
+            return DriveDecision(False, 'sim:=false: drive bridge on the %s interface'
+                                 % backend, tuple(names))
+        return DriveDecision(True, 'sim:=auto: simulated drive, because the CAN interface '
+                             'is %r, not socketcan hardware' % backend, tuple(names))
     states = [interface_state(name, sys_class_net) for name in names]
     problems = []
     for state in states:

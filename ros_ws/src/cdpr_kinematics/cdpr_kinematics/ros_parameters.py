@@ -119,7 +119,7 @@ def _declare(node, name, default, desc):
     """Declare one parameter; turn rclpy's type/range exceptions into NodeParameterError."""
     from rclpy import exceptions
     try:
-        return node.declare_parameter(name, default, desc).value
+        value = node.declare_parameter(name, default, desc).value
     except exceptions.InvalidParameterTypeException as error:
         raise NodeParameterError(
             'parameter %s has the wrong type (expected %s like %r): %s'
@@ -127,6 +127,9 @@ def _declare(node, name, default, desc):
     except exceptions.InvalidParameterValueException as error:
         raise NodeParameterError('parameter %s is out of range (%s): %s'
                                  % (name, desc.description, error)) from None
+    if isinstance(default, list) and not isinstance(value, list):
+        value = list(value)  # rclpy returns array parameters as array.array / tuples
+    return value
 
 
 def declare_parameter_dict(node, defaults, describe, read_only=True):

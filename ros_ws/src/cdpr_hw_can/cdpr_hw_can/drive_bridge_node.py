@@ -1,0 +1,264 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Drive bridge node: the CiA 402 servo drives on SocketCAN behind the drive topics.
+
+    ros2 run cdpr_hw_can drive_bridge_node --ros-args --params-file robot.yaml \
+        -p can_config:=/path/can.yaml
+    ros2 lifecycle set /drive_bridge configure     # open the buses, boot the drives
+    ros2 lifecycle set /drive_bridge activate      # enable torque (needs a homing)
+
+A managed (lifecycle) node over :class:`cdpr_hw_can.drive_bridge.DriveBridge`:
+
+- ``on_configure``: load and check the CAN configuration (bus load refused
+  above the ceiling), open the buses, NMT + SDO boot of every drive, load the
+  homing calibration; create the publishers and the subscription;
+- ``on_activate``: refuse without a valid homing calibration (the message says
+  how to home: ``ros2 service call /cdpr/home std_srvs/srv/Trigger``), then
+  enable operation (cyclic synchronous torque) and start the 1 kHz cycle;
+- ``on_deactivate``: quick stop, disable; ``on_cleanup``: close the buses.
+
+The cycle (``rate`` of the CAN config) runs on a RealtimeLoop thread: newest
+``cdpr/drive_command`` -> ``write(torques)`` (the bridge's watchdog quick-stops
+the drives when commands stop); ``read()`` -> ``cdpr/joint_states``
+(position m, velocity m/s, effort N m). Bridge events (heartbeat lost, EMCY,
+bus-off, watchdog, ...) are drained at ``diagnostics_period`` onto
+``/diagnostics``. Services: ``cdpr/home`` (calibrate the cable-length offsets
+at the home pose of the CAN config and save them), ``cdpr/fault_reset``.
+"""
+
+import sys
+
+from cdpr_control import control_conversions as control_conv
+from cdpr_control.realtime_loop import RealtimeLoop
+from cdpr_hw_can import hw_conversions as conv
+from cdpr_kinematics import names, ros_graph
+from cdpr_kinematics.kinematics_conversions import MessageConversionError
+from cdpr_kinematics.ros_parameters import (declare_options, declare_robot_parameters,
+                                            OptionSpec)
+from cdpr_msgs.msg import DriveCommand
+from diagnostic_msgs.msg import DiagnosticArray
+import numpy as np
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.lifecycle import Node as LifecycleNode
+from rclpy.lifecycle import TransitionCallbackReturn
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+
+#: Options of the drive bridge node (the CAN layout comes from can_config).
+DRIVE_BRIDGE_OPTIONS = (
+    OptionSpec('can_config', '', 'CAN parameter file ("" = the shipped can.yaml)'),
+    OptionSpec('diagnostics_period', 1.0, 'drive states and events on /diagnostics [s]',
+               0.1, 60.0),
+    OptionSpec('realtime', True, 'try SCHED_FIFO + mlockall for the cycle thread'),
+    OptionSpec('auto_activate', False, 'configure and activate at start (needs a homing)'),
+)
+
+MODE_TORQUE = 0  # DriveCommand.MODE_TORQUE
+
+
+class DriveBridgeNode(LifecycleNode):
+    """Lifecycle shell over the CAN drive bridge core."""
+
+    def __init__(self, **kwargs):
+        """Declare parameters; the buses open in on_configure."""
+        super().__init__('drive_bridge', **kwargs)
+        self.params = declare_robot_parameters(self)
+        self.options = declare_options(self, DRIVE_BRIDGE_OPTIONS)
+        self.bridge = None
+        self.can_config = None
+        self.loop = None
+        self.joint_pub = None
+        self.diagnostics_pub = None
+        self._command = None     # (torques (8,), mode), swapped whole
+        self._handles = []
+        self.create_service(Trigger, ros_graph.SERVICE_HOME, self.home_callback)
+        self.create_service(Trigger, ros_graph.SERVICE_FAULT_RESET, self.fault_reset_callback)
+        self.create_timer(self.options['diagnostics_period'], self.diagnostics_callback)
+        if self.options['auto_activate']:
+            self.trigger_configure()
+            self.trigger_activate()
+
+    # ------------------------------------------------------------ lifecycle
+    def on_configure(self, state):
+        """Load the CAN configuration, open the buses, boot the drives."""
+        from cdpr_hw_can import can_config, drive_bridge
+        try:
+            self.can_config = can_config.load_can_config(self.options['can_config'] or None)
+            self.bridge = drive_bridge.DriveBridge(self.can_config, self.params)
+            self.bridge.open()
+            self.bridge.boot()
+        except (ValueError, OSError) as error:
+            self.get_logger().error('configure failed: %s' % error)
+            self._close_bridge()
+            return TransitionCallbackReturn.FAILURE
+        qos = ros_graph.qos_profile
+        self.joint_pub = self.create_publisher(JointState, names.TOPIC_JOINT_STATES,
+                                               qos('stream'))
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray,
+                                                     names.TOPIC_DIAGNOSTICS, 10)
+        self._handles = [self.create_subscription(
+            DriveCommand, names.TOPIC_DRIVE_COMMAND, self.drive_command_callback,
+            qos('stream'))]
+        self.get_logger().info('drives booted on %s' % ', '.join(self.can_config.bus_names))
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state):
+        """Enable torque control; refuse without a valid homing calibration."""
+        if not self.bridge.calibrated:
+            self.get_logger().error(
+                'refusing to enable torque: no valid homing calibration. Move the platform '
+                'to the home pose %s and call: ros2 service call /%s std_srvs/srv/Trigger'
+                % (list(self.can_config.home_pose), ros_graph.SERVICE_HOME))
+            return TransitionCallbackReturn.FAILURE
+        try:
+            self.bridge.enable()
+        except (ValueError, OSError) as error:
+            self.get_logger().error('enable failed: %s' % error)
+            return TransitionCallbackReturn.FAILURE
+        self.loop = RealtimeLoop(self.loop_callback, period=self.can_config.period,
+                                 realtime=self.options['realtime'],
+                                 warn=self.get_logger().warning, name='cdpr_drive_bridge')
+        self.loop.start()
+        return super().on_activate(state)
+
+    def on_deactivate(self, state):
+        """Stop the cycle; quick stop and disable the drives."""
+        self._stop_loop()
+        if self.bridge is not None:
+            self.bridge.disable()
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state):
+        """Close the buses and destroy the handles of on_configure."""
+        self._stop_loop()
+        self._close_bridge()
+        for handle in self._handles:
+            self.destroy_subscription(handle)
+        self._handles = []
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state):
+        """Quick stop and close whatever is open."""
+        self._stop_loop()
+        self._close_bridge()
+        return TransitionCallbackReturn.SUCCESS
+
+    def _stop_loop(self):
+        if self.loop is not None:
+            self.loop.stop()
+            self.loop = None
+
+    def _close_bridge(self):
+        if self.bridge is not None:
+            try:
+                self.bridge.disable()
+            finally:
+                self.bridge.close()
+            self.bridge = None
+
+    # --------------------------------------------------------------- topics
+    def drive_command_callback(self, msg):
+        """Swap in the newest command (a malformed one is dropped; the watchdog acts)."""
+        try:
+            _, mode, torques = conv.drive_command_arrays(msg)
+        except MessageConversionError as error:
+            self.get_logger().warning('dropped drive command: %s' % error,
+                                      throttle_duration_sec=5.0)
+            return
+        self._command = (torques, mode)
+
+    def loop_callback(self, t, deadline):
+        """One CAN cycle: command out, feedback in, joint state published."""
+        command = self._command
+        if command is not None:
+            self._command = None  # each command is written once; none -> watchdog counts
+            if command[1] == MODE_TORQUE:
+                self.bridge.write(command[0])
+            else:
+                self.bridge.quick_stop()
+        lengths, velocities, torques = self.bridge.read()
+        self.joint_pub.publish(conv.joint_state_msg(self.get_clock().now().to_msg(),
+                                                    lengths, velocities, torques))
+
+    def diagnostics_callback(self):
+        """Drain the bridge's events onto /diagnostics."""
+        if self.bridge is None or self.diagnostics_pub is None:
+            return
+        statuses = []
+        for event in self.bridge.events.drain():
+            statuses.append((int(event.severity), 'cdpr drive %s' % (event.joint or event.bus),
+                             event.message, 'node %d' % event.node_id,
+                             {'kind': event.kind.name, 'code': '0x%04X' % event.code}))
+        values = {'calibrated': self.bridge.calibrated}
+        if self.loop is not None:
+            values.update(self.loop.stats())
+        statuses.append((0, 'cdpr drive bridge', 'running' if self.loop else 'inactive',
+                         'drive_bridge', values))
+        self.diagnostics_pub.publish(control_conv.diagnostic_array_msg(
+            self.get_clock().now().to_msg(), statuses))
+
+    # ------------------------------------------------------------- services
+    def home_callback(self, request, response):
+        """Calibrate the cable-length offsets at the home pose (drives not moving)."""
+        if self.bridge is None:
+            response.success = False
+            response.message = 'configure the bridge first (ros2 lifecycle set ... configure)'
+            return response
+        try:
+            path = self.bridge.home(np.asarray(self.can_config.home_pose, dtype=float))
+        except (ValueError, OSError) as error:
+            response.success = False
+            response.message = 'homing failed: %s' % error
+            return response
+        response.success = True
+        response.message = 'homed at %s, calibration saved to %s' % (
+            list(self.can_config.home_pose), path)
+        return response
+
+    def fault_reset_callback(self, request, response):
+        """CiA 402 fault reset of every drive."""
+        if self.bridge is None:
+            response.success = False
+            response.message = 'bridge not configured'
+            return response
+        try:
+            self.bridge.fault_reset()
+        except (ValueError, OSError) as error:
+            response.success = False
+            response.message = 'fault reset failed: %s' % error
+            return response
+        response.success = True
+        response.message = 'fault reset done'
+        return response
+
+    def destroy_node(self):
+        """Stop the cycle and close the buses before the handles go away."""
+        self._stop_loop()
+        self._close_bridge()
+        return super().destroy_node()
+
+
+def main(args=None):
+    """Run the drive bridge node (``ros2 run cdpr_hw_can drive_bridge_node``)."""
+    rclpy.init(args=args)
+    node = None
+    status = 0
+    try:
+        node = DriveBridgeNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as error:  # bad parameters: one clear line, no motion, exit 1
+        print('drive_bridge_node: %s' % error, file=sys.stderr)
+        status = 1
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return status
+
+
+if __name__ == '__main__':
+    sys.exit(main())
