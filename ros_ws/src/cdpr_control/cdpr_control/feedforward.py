@@ -17,6 +17,12 @@ the desired motion (the tension guard of the controller):
 
 Holding torques at rest: tau_hold = -r_w f_static, with f_static the tensions that
 balance gravity at the pose (-J^T f = G, tension distribution of the model).
+
+The vectorised Eq. (60) and its inverse are the model library's
+(:func:`cdpr_kinematics.drive_train.motor_torques` and
+``cable_tensions_from_torques`` with ``smoothing=v_eps``); this module adds the
+in-place kernel the 1 kHz loop uses (:class:`DriveFeedforward`, checked against
+the model in the tests) and the holding torques.
 """
 
 from cdpr_kinematics import dynamics, jacobian, tension_distribution
@@ -27,26 +33,12 @@ class FeedforwardError(ValueError):
     """Invalid argument of a feedforward computation."""
 
 
-def smooth_sign(x, scale):
-    """
-    Return tanh(x / scale), a smooth sign [-].
-
-    Parameters
-    ----------
-    x : array_like, shape (...)
-        Argument (here a cable velocity [m/s]).
-    scale : float
-        Width of the transition (same unit as x), > 0.
-
-    """
-    if not scale > 0.0:
-        raise FeedforwardError('smooth_sign scale must be > 0, got %r' % scale)
-    return np.tanh(np.asarray(x, dtype=float) / scale)
-
-
 class DriveFeedforward:
     """
     Eq. (60) with precomputed coefficients and preallocated buffers (for the loop).
+
+    Equals ``drive_train.motor_torques(..., smoothing=friction_velocity)`` of the
+    model library, without allocating.
 
     Parameters
     ----------
@@ -109,57 +101,6 @@ class DriveFeedforward:
         np.multiply(self.r_w, tensions, out=self._tmp)
         out -= self._tmp
         return out
-
-
-def motor_torques_smooth(l_dot, l_ddot, tensions, params, friction_velocity):
-    """
-    Eq. (60) with the smoothed Coulomb sign, vectorised.
-
-    Parameters
-    ----------
-    l_dot, l_ddot, tensions : array_like, shape (..., 8)
-        [m/s], [m/s^2], [N].
-    params : RobotParams
-        Drive parameters.
-    friction_velocity : float
-        v_eps [m/s].
-
-    Returns
-    -------
-    ndarray, shape (..., 8)
-        Motor torques [N m].
-
-    """
-    l_dot = np.asarray(l_dot, dtype=float)
-    r_w = np.asarray(params.r_w, dtype=float)
-    return (np.asarray(params.I_m) / r_w * np.asarray(l_ddot, dtype=float)
-            + np.asarray(params.K_c) * smooth_sign(l_dot, friction_velocity)
-            + np.asarray(params.K_v) / r_w * l_dot - r_w * np.asarray(tensions, dtype=float))
-
-
-def implied_tensions(torques, l_dot, l_ddot, params, friction_velocity):
-    """
-    Tensions that motor torques imply for a motion, Eq. (59) solved for f_c.
-
-    Parameters
-    ----------
-    torques : array_like, shape (..., 8)
-        Motor torques [N m].
-    l_dot, l_ddot : array_like, shape (..., 8)
-        Cable rate [m/s] and acceleration [m/s^2] of the motion.
-    params : RobotParams
-        Drive parameters.
-    friction_velocity : float
-        v_eps [m/s].
-
-    Returns
-    -------
-    ndarray, shape (..., 8)
-        f_c [N].
-
-    """
-    drive = motor_torques_smooth(l_dot, l_ddot, 0.0, params, friction_velocity)
-    return (drive - np.asarray(torques, dtype=float)) / np.asarray(params.r_w)
 
 
 def static_tensions(q, params, f_ref=None):

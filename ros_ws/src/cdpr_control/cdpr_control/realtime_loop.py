@@ -4,15 +4,17 @@
 A periodic loop on a dedicated thread with absolute deadlines (ros2_control style).
 
 - Deadlines are absolute: the k-th cycle is due at ``t_start + k * period`` on
-  CLOCK_MONOTONIC, slept to with ``clock_nanosleep(TIMER_ABSTIME)`` where Python
-  offers it (``time.clock_nanosleep``, Python >= 3.?) or else a sleep-until on
-  ``time.monotonic_ns`` (a short sleep and a final spin of ``spin_ns``); errors of
+  CLOCK_MONOTONIC, slept to with ``clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME)``:
+  ``time.clock_nanosleep`` if the Python build has it, else libc's through ctypes
+  (which releases the GIL while sleeping), else a sleep-until on
+  ``time.monotonic_ns`` (a short sleep and a final spin of ``spin_ns``). Errors of
   one cycle never accumulate, unlike a chain of relative sleeps.
 - Overruns: when a cycle ends after the next deadline, the missed deadlines are
   skipped (counted in ``overruns``), never run back to back.
 - Real time when the process may: ``sched_setscheduler(SCHED_FIFO, priority)`` on
-  the loop thread and ``mlockall(MCL_CURRENT | MCL_FUTURE)`` via ctypes; otherwise a
-  warning (``warnings`` list and the ``warn`` callback) and the loop carries on.
+  the loop thread and ``mlockall(MCL_CURRENT | MCL_FUTURE)`` via ctypes (released by
+  ``munlockall`` when the loop ends); otherwise a warning (``warnings`` list and the
+  ``warn`` callback) and the loop carries on.
 - Garbage collection: ``gc.freeze()`` before the loop and ``gc.disable()`` while it
   runs (restored at stop), so no collector pause lands in a cycle.
 - Statistics from a preallocated ring buffer of the last ``stats_window`` cycles:
@@ -215,6 +217,10 @@ class RealtimeLoop:
                     self.overruns += int(missed)
                     deadline += int(missed) * period_ns
         finally:
+            if self.memory_locked:
+                libc = _libc()
+                if libc is not None and libc.munlockall() == 0:
+                    self.memory_locked = False
             if gc_was_enabled:
                 gc.enable()
             if hasattr(gc, 'unfreeze'):

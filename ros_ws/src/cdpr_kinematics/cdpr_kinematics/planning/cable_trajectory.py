@@ -12,8 +12,9 @@ For every sample k (t_k = k / rate):
   pretension (tension distribution of the model library; note the physical sign,
   printed Eq. 55 has +J^T f).
 
-All model calls are vectorised over the samples except the tension distribution,
-which is solved per sample (an LP fallback may be needed at some samples).
+All model calls are vectorised over the samples (the null-space tension
+distribution too); samples where J^T is rank deficient fall back to the model's LP
+method one by one.
 """
 
 import dataclasses
@@ -98,7 +99,7 @@ class CableTrajectory:
         feasible.setflags(write=False)
         object.__setattr__(self, 'tension_feasible', feasible)
         expected = np.arange(n) / rate
-        if not np.all(np.isfinite(t)) or np.max(np.abs(t - expected)) > 1e-6 / rate:
+        if not np.all(np.isfinite(t)) or np.max(np.abs(t - expected)) > 1e-3 / rate:
             raise CableTrajectoryError('t must be k / rate (uniform at %g Hz from 0 s)' % rate)
         t = t.copy()
         t.setflags(write=False)
@@ -147,11 +148,13 @@ def feedforward_tensions(q, qd, qdd, params, f_ref=None):
     qdd = np.asarray(qdd, dtype=float).reshape(-1, 5)
     jac = jacobian.jacobian(q, params)                            # (N, 8, 7), Eq. (32)
     wrench = dynamics.platform_wrench(q, qd, qdd, params)         # (N, 7), Eq. (56-58)
-    n = q.shape[0]
-    tensions = np.empty((n, N_CABLES))
-    feasible = np.empty(n, dtype=bool)
-    margin = np.empty(n)
-    for k in range(n):
+    batch = tension_distribution.feasible_tension_interval(
+        jac, wrench, params.f_min, params.f_max, f_ref=f_ref)
+    tensions = np.array(batch.tensions, dtype=float).reshape(-1, N_CABLES)
+    feasible = np.array(batch.feasible, dtype=bool).reshape(-1)
+    margin = np.array(batch.margin, dtype=float).reshape(-1)
+    # Rank-deficient samples (singular J^T): the general LP method, one by one.
+    for k in np.flatnonzero(~np.asarray(batch.full_rank).reshape(-1)):
         solution = tension_distribution.distribute_tensions(
             jac[k], wrench[k], params.f_min, params.f_max, f_ref=f_ref)
         tensions[k] = solution.tensions

@@ -1,0 +1,71 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""Tests of the controller configuration (ROS 2 parameter file, typed, range-checked)."""
+
+from cdpr_control.controller_config import (
+    AntiWindup, config_from_parameter_dict, ControllerConfig, ControllerConfigError,
+    default_controller_parameter_dict, DerivativeOn, EStopMode, load_controller_config,
+    SCHEMA)
+import pytest
+import yaml
+
+
+def test_shipped_file_loads_completely_and_matches_the_schema():
+    config = load_controller_config(allow_missing=False)
+    assert config.rate == 1000.0 and config.period == pytest.approx(1e-3)
+    assert isinstance(config.derivative_on, DerivativeOn)
+    assert isinstance(config.anti_windup, AntiWindup)
+    assert isinstance(config.estop_mode, EStopMode)
+
+
+def test_parameter_dict_round_trip_and_ros_types():
+    config = ControllerConfig(kp=250.0, estop_mode=EStopMode.ZERO)
+    values = config.to_parameter_dict()
+    assert set(values) == {spec.name for spec in SCHEMA}
+    for spec in SCHEMA:
+        value = values[spec.name]
+        expected = {'double': float, 'integer': int, 'bool': bool}.get(spec.kind, str)
+        assert type(value) is expected, spec.name
+    assert config_from_parameter_dict(values, allow_missing=False) == config
+    assert default_controller_parameter_dict()['controller.pid.kp'] == ControllerConfig().kp
+
+
+def _write(tmp_path, section):
+    path = tmp_path / 'controller.yaml'
+    path.write_text(yaml.safe_dump({'/**': {'ros__parameters': {'controller': section}}}))
+    return path
+
+
+def test_int_for_a_double_is_an_error_like_rclpy(tmp_path):
+    with pytest.raises(ControllerConfigError, match=r'controller\.pid\.kp.*double'):
+        load_controller_config(_write(tmp_path, {'pid': {'kp': 100}}))
+
+
+@pytest.mark.parametrize('section, match', [
+    ({'pid': {'kp': -1.0}}, 'out of range'),
+    ({'rate': float('nan')}, 'out of range'),
+    ({'pid': {'anti_windup': 'clamp'}}, 'one of'),
+    ({'safety': {'feedback_timeout_periods': 2.5}}, 'integer'),
+    ({'feedforward': {'tensions': 'yes'}}, 'bool'),
+    ({'pid': {'kq': 1.0}}, 'unknown'),
+    ({'limits': {'torque_max': 0.0}}, 'out of range'),
+])
+def test_bad_values_name_the_key_and_the_range(tmp_path, section, match):
+    with pytest.raises(ControllerConfigError, match=match):
+        load_controller_config(_write(tmp_path, section))
+
+
+def test_missing_keys_take_defaults_or_fail_when_required(tmp_path):
+    path = _write(tmp_path, {'pid': {'kp': 50.0}})
+    assert load_controller_config(path).kp == 50.0
+    with pytest.raises(ControllerConfigError, match='missing'):
+        load_controller_config(path, allow_missing=False)
+
+
+def test_not_a_parameter_file(tmp_path):
+    path = tmp_path / 'x.yaml'
+    path.write_text('controller: {rate: 1000.0}\n')
+    with pytest.raises(ControllerConfigError, match='ros__parameters'):
+        load_controller_config(path)
+    with pytest.raises(ControllerConfigError):
+        ControllerConfig(torque_max=-1.0)

@@ -1,0 +1,114 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Tests of the real-time loop runner (behaviour, never timings).
+
+The machine is shared, so no test asserts a latency; they assert the structure:
+absolute deadlines on a fixed grid, skipped (not bunched) cycles after an overrun,
+statistics, clean stop, errors kept, GC restored.
+"""
+
+import gc
+import time
+
+from cdpr_control.realtime_loop import RealtimeLoop, RealtimeLoopError
+import numpy as np
+import pytest
+
+
+def _run(loop, seconds):
+    loop.start()
+    time.sleep(seconds)
+    loop.stop()
+
+
+def test_deadlines_are_on_an_absolute_grid():
+    deadlines = []
+    loop = RealtimeLoop(lambda now, deadline: deadlines.append(deadline), period=2e-3,
+                        realtime=False)
+    _run(loop, 0.1)
+    assert len(deadlines) >= 5
+    steps = np.diff(deadlines) / 2e-3
+    # Every deadline is start + k * period: steps are whole numbers of periods.
+    np.testing.assert_allclose(steps, np.round(steps), atol=1e-6)
+    assert np.all(np.round(steps) >= 1)
+    stats = loop.stats()
+    assert stats['cycles'] == len(deadlines)
+    assert stats['period_error_p50'] >= 0.0      # never woken before the deadline
+    assert not loop.running
+
+
+def test_overrun_skips_missed_cycles_instead_of_bunching():
+    deadlines = []
+    woke = []
+
+    def slow(now, deadline):
+        woke.append(now)
+        deadlines.append(deadline)
+        if len(deadlines) == 3:
+            time.sleep(0.0105)                     # about 5 periods of 2 ms
+
+    loop = RealtimeLoop(slow, period=2e-3, realtime=False)
+    _run(loop, 0.08)
+    stats = loop.stats()
+    assert stats['overruns'] >= 4
+    gap = (deadlines[3] - deadlines[2]) / 2e-3
+    assert gap == pytest.approx(round(gap), abs=1e-6) and round(gap) >= 5
+    # The cycle after the overrun runs once at its own deadline, not back to back.
+    assert woke[3] >= deadlines[3] - 1e-6
+    assert stats['overrun_ratio'] == pytest.approx(
+        stats['overruns'] / (stats['cycles'] + stats['overruns']))
+
+
+def test_callback_exception_stops_the_loop_and_is_kept():
+    def boom(now, deadline):
+        raise RuntimeError('sensor gone')
+
+    loop = RealtimeLoop(boom, period=1e-3, realtime=False)
+    gc_enabled = gc.isenabled()
+    _run(loop, 0.02)
+    assert isinstance(loop.error, RuntimeError)
+    assert not loop.running
+    assert gc.isenabled() == gc_enabled            # GC restored after the loop
+
+
+def test_realtime_request_falls_back_with_a_warning_or_succeeds():
+    messages = []
+    loop = RealtimeLoop(lambda now, deadline: None, period=1e-3, realtime=True, priority=10,
+                        warn=messages.append)
+    loop.start()
+    give_up = time.monotonic() + 5.0            # mlockall of a big process takes a while
+    while loop.stats()['cycles'] < 5 and time.monotonic() < give_up:
+        time.sleep(0.01)
+    locked = loop.memory_locked
+    loop.stop()
+    # Either the process may use SCHED_FIFO / mlockall, or it says that it could not.
+    assert loop.sched_fifo or any('SCHED_FIFO' in m for m in messages)
+    assert locked or any('mlockall' in m for m in messages)
+    assert loop.stats()['cycles'] >= 5
+    assert not loop.memory_locked                # released when the loop ended
+
+
+def test_statistics_window_wraps_and_empty_stats():
+    loop = RealtimeLoop(lambda now, deadline: None, period=1e-3, realtime=False,
+                        stats_window=10)
+    assert loop.stats()['cycles'] == 0 and loop.stats()['period_error_p99'] == 0.0
+    _run(loop, 0.05)
+    stats = loop.stats()
+    assert stats['cycles'] > 10
+    assert stats['period_error_p50'] <= stats['period_error_p99'] <= stats['period_error_max']
+    assert stats['compute_p50'] <= stats['compute_max']
+
+
+def test_bad_parameters_and_double_start():
+    with pytest.raises(RealtimeLoopError):
+        RealtimeLoop(lambda now, deadline: None, period=0.0)
+    with pytest.raises(RealtimeLoopError):
+        RealtimeLoop(lambda now, deadline: None, period=float('nan'))
+    with pytest.raises(RealtimeLoopError):
+        RealtimeLoop(lambda now, deadline: None, priority=0)
+    loop = RealtimeLoop(lambda now, deadline: None, realtime=False)
+    loop.start()
+    with pytest.raises(RuntimeError):
+        loop.start()
+    loop.stop()
