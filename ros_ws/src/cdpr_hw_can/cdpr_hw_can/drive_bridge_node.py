@@ -12,13 +12,15 @@ A managed (lifecycle) node over :class:`cdpr_hw_can.drive_bridge.DriveBridge`:
 
 - ``on_configure``: load and check the CAN configuration (bus load refused
   above the ceiling), open the buses, NMT + SDO boot of every drive, load the
-  homing calibration; create the publishers and the subscription;
+  homing calibration; create the publishers and the subscription; start the
+  cycle with the drives parked (heartbeats watched, feedback for homing);
 - ``on_activate``: refuse without a valid homing calibration (the message says
   how to home: ``ros2 service call /cdpr/home std_srvs/srv/Trigger``), then
-  enable operation (cyclic synchronous torque) and start the 1 kHz cycle;
-- ``on_deactivate``: quick stop, disable; ``on_cleanup``: close the buses.
+  enable operation (cyclic synchronous torque);
+- ``on_deactivate``: park the drives; ``on_cleanup``: quick stop, close the buses.
 
-The cycle (``rate`` of the CAN config) runs on a RealtimeLoop thread: newest
+The cycle (``rate`` of the CAN config) runs on a RealtimeLoop thread
+(``loop: thread``; ``loop: timer`` for the ROS-less tests): newest
 ``cdpr/drive_command`` -> ``write(torques)`` (the bridge's watchdog quick-stops
 the drives when commands stop); ``read()`` -> ``cdpr/joint_states``
 (position m, velocity m/s, effort N m). Bridge events (heartbeat lost, EMCY,
@@ -52,6 +54,8 @@ DRIVE_BRIDGE_OPTIONS = (
     OptionSpec('diagnostics_period', 1.0, 'drive states and events on /diagnostics [s]',
                0.1, 60.0),
     OptionSpec('realtime', True, 'try SCHED_FIFO + mlockall for the cycle thread'),
+    OptionSpec('loop', 'thread', 'what runs the CAN cycle', choices=('thread', 'timer')),
+    OptionSpec('interface', '', 'python-can interface override ("" = the CAN config\'s)'),
     OptionSpec('auto_activate', False, 'configure and activate at start (needs a homing)'),
 )
 
@@ -71,7 +75,11 @@ class DriveBridgeNode(LifecycleNode):
         self.loop = None
         self.joint_pub = None
         self.diagnostics_pub = None
-        self._command = None     # (torques (8,), mode), swapped whole
+        self._command = None     # (torques (8,), mode, receive time [s]), swapped whole
+        self._applied = np.zeros(8)
+        self._active = False
+        self._timer = None
+        self.buses = {}
         self._handles = []
         self.create_service(Trigger, ros_graph.SERVICE_HOME, self.home_callback)
         self.create_service(Trigger, ros_graph.SERVICE_FAULT_RESET, self.fault_reset_callback)
@@ -82,14 +90,16 @@ class DriveBridgeNode(LifecycleNode):
 
     # ------------------------------------------------------------ lifecycle
     def on_configure(self, state):
-        """Load the CAN configuration, open the buses, boot the drives."""
+        """Load the CAN configuration, open the buses, boot the drives, start the cycle."""
         from cdpr_hw_can import can_config, drive_bridge
         try:
             self.can_config = can_config.load_can_config(self.options['can_config'] or None)
-            self.bridge = drive_bridge.DriveBridge(self.can_config, self.params)
-            self.bridge.open()
+            self.buses = drive_bridge.open_buses(self.can_config,
+                                                 interface=self.options['interface'] or None)
+            self.bridge = drive_bridge.DriveBridge(self.can_config, self.params.r_w,
+                                                   self.buses)
             self.bridge.boot()
-        except (ValueError, OSError) as error:
+        except (ValueError, OSError) as error:  # bus load, SDO abort, no drive, no bus
             self.get_logger().error('configure failed: %s' % error)
             self._close_bridge()
             return TransitionCallbackReturn.FAILURE
@@ -101,38 +111,44 @@ class DriveBridgeNode(LifecycleNode):
         self._handles = [self.create_subscription(
             DriveCommand, names.TOPIC_DRIVE_COMMAND, self.drive_command_callback,
             qos('stream'))]
+        # The cycle runs from configure on (drives parked): heartbeats are watched and
+        # the position feedback that homing needs is there before any torque.
+        if self.options['loop'] == 'thread':
+            self.loop = RealtimeLoop(self.loop_callback, period=self.can_config.period,
+                                     realtime=self.options['realtime'],
+                                     warn=self.get_logger().warning, name='cdpr_drive_bridge')
+            self.loop.start()
+        else:
+            self._timer = self.create_timer(self.can_config.period, self.timer_callback)
         self.get_logger().info('drives booted on %s' % ', '.join(self.can_config.bus_names))
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state):
         """Enable torque control; refuse without a valid homing calibration."""
-        if not self.bridge.calibrated:
-            self.get_logger().error(
-                'refusing to enable torque: no valid homing calibration. Move the platform '
-                'to the home pose %s and call: ros2 service call /%s std_srvs/srv/Trigger'
-                % (list(self.can_config.home_pose), ros_graph.SERVICE_HOME))
-            return TransitionCallbackReturn.FAILURE
+        from cdpr_hw_can import homing
         try:
             self.bridge.enable()
+        except homing.CalibrationError as error:
+            self.get_logger().error(
+                'refusing to enable torque: %s (ros2 service call /%s std_srvs/srv/Trigger '
+                'with the platform at the home pose %s)'
+                % (error, ros_graph.SERVICE_HOME, list(self.can_config.home_pose)))
+            return TransitionCallbackReturn.FAILURE
         except (ValueError, OSError) as error:
             self.get_logger().error('enable failed: %s' % error)
             return TransitionCallbackReturn.FAILURE
-        self.loop = RealtimeLoop(self.loop_callback, period=self.can_config.period,
-                                 realtime=self.options['realtime'],
-                                 warn=self.get_logger().warning, name='cdpr_drive_bridge')
-        self.loop.start()
+        self._active = True
         return super().on_activate(state)
 
     def on_deactivate(self, state):
-        """Stop the cycle; quick stop and disable the drives."""
-        self._stop_loop()
+        """Park the drives (no torque); the cycle keeps watching them."""
+        self._active = False
         if self.bridge is not None:
             self.bridge.disable()
         return super().on_deactivate(state)
 
     def on_cleanup(self, state):
-        """Close the buses and destroy the handles of on_configure."""
-        self._stop_loop()
+        """Stop the cycle, close the buses, destroy the handles of on_configure."""
         self._close_bridge()
         for handle in self._handles:
             self.destroy_subscription(handle)
@@ -141,22 +157,23 @@ class DriveBridgeNode(LifecycleNode):
 
     def on_shutdown(self, state):
         """Quick stop and close whatever is open."""
-        self._stop_loop()
         self._close_bridge()
         return TransitionCallbackReturn.SUCCESS
 
-    def _stop_loop(self):
+    def _close_bridge(self):
+        self._active = False
         if self.loop is not None:
             self.loop.stop()
             self.loop = None
-
-    def _close_bridge(self):
+        if self._timer is not None:
+            self.destroy_timer(self._timer)
+            self._timer = None
         if self.bridge is not None:
-            try:
-                self.bridge.disable()
-            finally:
-                self.bridge.close()
+            self.bridge.shutdown()  # quick stop of every drive, periodic SYNC stopped
             self.bridge = None
+        for bus in self.buses.values():
+            bus.shutdown()
+        self.buses = {}
 
     # --------------------------------------------------------------- topics
     def drive_command_callback(self, msg):
@@ -167,34 +184,55 @@ class DriveBridgeNode(LifecycleNode):
             self.get_logger().warning('dropped drive command: %s' % error,
                                       throttle_duration_sec=5.0)
             return
-        self._command = (torques, mode)
+        self._command = (torques, mode, self._now())
+
+    def _now(self):
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def timer_callback(self):
+        """Executor-timer variant of one CAN cycle (``loop: timer``)."""
+        self.cycle()
 
     def loop_callback(self, t, deadline):
-        """One CAN cycle: command out, feedback in, joint state published."""
+        """RealtimeLoop variant of one CAN cycle (``loop: thread``)."""
+        self.cycle()
+
+    def cycle(self):
+        """One CAN cycle: feedback in, newest command out, joint state published."""
+        from cdpr_hw_can.drive_bridge import CommandMode
+        bridge = self.bridge
+        if bridge is None:
+            return
+        feedback = bridge.read()
         command = self._command
-        if command is not None:
-            self._command = None  # each command is written once; none -> watchdog counts
-            if command[1] == MODE_TORQUE:
-                self.bridge.write(command[0])
-            else:
-                self.bridge.quick_stop()
-        lengths, velocities, torques = self.bridge.read()
-        self.joint_pub.publish(conv.joint_state_msg(self.get_clock().now().to_msg(),
-                                                    lengths, velocities, torques))
+        if not self._active:
+            self._applied[:] = 0.0
+            bridge.write(self._applied, CommandMode.DISABLED)
+        elif command is not None and self._now() - command[2] <= self.can_config.period * 1.5:
+            # Only a fresh command is written: without one the bridge's watchdog counts
+            # cycles and quick-stops the drives after watchdog_cycles.
+            self._applied[:] = command[0]
+            bridge.write(self._applied, CommandMode(command[1]))
+        if feedback.calibrated:
+            self.joint_pub.publish(conv.joint_state_msg(
+                self.get_clock().now().to_msg(), feedback.lengths, feedback.velocities,
+                self._applied))
 
     def diagnostics_callback(self):
         """Drain the bridge's events onto /diagnostics."""
         if self.bridge is None or self.diagnostics_pub is None:
             return
         statuses = []
-        for event in self.bridge.events.drain():
+        for event in self.bridge.drain_events():
             statuses.append((int(event.severity), 'cdpr drive %s' % (event.joint or event.bus),
                              event.message, 'node %d' % event.node_id,
                              {'kind': event.kind.name, 'code': '0x%04X' % event.code}))
-        values = {'calibrated': self.bridge.calibrated}
+        values = {'calibrated': self.bridge.calibration is not None,
+                  'mode': self.bridge.mode.name}
+        values.update(self.bridge.counters)
         if self.loop is not None:
             values.update(self.loop.stats())
-        statuses.append((0, 'cdpr drive bridge', 'running' if self.loop else 'inactive',
+        statuses.append((0, 'cdpr drive bridge', 'torque enabled' if self._active else 'parked',
                          'drive_bridge', values))
         self.diagnostics_pub.publish(control_conv.diagnostic_array_msg(
             self.get_clock().now().to_msg(), statuses))
@@ -206,8 +244,11 @@ class DriveBridgeNode(LifecycleNode):
             response.success = False
             response.message = 'configure the bridge first (ros2 lifecycle set ... configure)'
             return response
+        from cdpr_hw_can import homing
         try:
-            path = self.bridge.home(np.asarray(self.can_config.home_pose, dtype=float))
+            home = homing.home_cable_lengths(self.can_config.home_pose, self.params)
+            self.bridge.home(home)
+            path = self.bridge.calibration_file
         except (ValueError, OSError) as error:
             response.success = False
             response.message = 'homing failed: %s' % error
@@ -235,7 +276,6 @@ class DriveBridgeNode(LifecycleNode):
 
     def destroy_node(self):
         """Stop the cycle and close the buses before the handles go away."""
-        self._stop_loop()
         self._close_bridge()
         return super().destroy_node()
 
