@@ -1,0 +1,360 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Configuration of the simulation: plant settings, mismatch presets, offline-run rates.
+
+Read from ``cdpr_control/config/simulation.yaml`` (a ROS 2 parameter file,
+``/**: ros__parameters: {plant, mismatch, offline}``). A mismatch preset turns
+the controller's model parameters into the plant's: masses and inertias scaled by
+``1 +- error`` (random sign, seeded, so the size of the error is exact), friction
+likewise per axis, attachment points moved by up to ``attachment_error``, centres
+of mass moved horizontally by ``com_offset``, and the cable stiffness of the plant.
+"""
+
+import dataclasses
+import math
+import pathlib
+
+from cdpr_kinematics import geometry
+import numpy as np
+import yaml
+
+DEFAULT_CONFIG_PATH = pathlib.Path(__file__).resolve().parent / 'config' / 'simulation.yaml'
+
+
+class SimulationConfigError(ValueError):
+    """The simulation configuration is malformed or a value is out of range."""
+
+
+def _finite(name, value, low=-math.inf, high=math.inf, low_open=False):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise SimulationConfigError('%s must be a number, got %r' % (name, value))
+    value = float(value)
+    ok = math.isfinite(value) and value <= high and (value > low if low_open else value >= low)
+    if not ok:
+        bracket = '(' if low_open else '['
+        raise SimulationConfigError('%s must be finite and in %s%g, %g], got %r'
+                                    % (name, bracket, low, high, value))
+    return value
+
+
+def _offsets(name, value):
+    array = np.zeros((4, 3, 3)) if value is None else np.array(value, dtype=float)
+    if array.shape != (4, 3, 3) or not np.all(np.isfinite(array)):
+        raise SimulationConfigError('%s must be a finite array of shape (4, 3, 3) [m], got %s'
+                                    % (name, array.shape))
+    if np.max(np.abs(array)) > 0.05:
+        raise SimulationConfigError('%s must stay within 0.05 m, got %g m'
+                                    % (name, np.max(np.abs(array))))
+    array.setflags(write=False)
+    return array
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class PlantConfig:
+    """
+    Settings of the simulated robot that are not robot parameters.
+
+    Attributes
+    ----------
+    cable_axial_stiffness : float
+        E*A of one cable [N]; cable stiffness k = EA / (l0 + cable_dead_length).
+    cable_dead_length : float
+        Cable length between the winch drum and the exit point A_ij [m]; it
+        stretches with the free span.
+    cable_damping_time : float
+        Kelvin-Voigt damping time beta [s]: d = beta * k.
+    encoder_counts_per_revolution : int
+        Motor encoder resolution [counts/rev].
+    imu_noise_std, imu_bias : float
+        White noise standard deviation and initial bias of the IMU yaw [rad].
+    imu_bias_random_walk : float
+        Bias random walk [rad/sqrt(s)].
+    max_substep : float
+        Largest integration substep [s].
+    substep_omega_dt : float
+        Bound on omega_max * h [1] used to choose the substep from the highest
+        natural frequency of the linearised plant (symplectic Euler is stable
+        for omega h < 2).
+    rigid_body_period : float
+        How often M, c, G of the platform are re-evaluated [s] (0 = every
+        step); they change on the time scale of the motion.
+    base_attachment_offsets, platform_attachment_offsets : ndarray, shape (4, 3, 3)
+        Errors of the attachment points a_ij (base frame) and 0b_ij (platform
+        frame) of the plant against Eq. (1)-(2) [m].
+
+    """
+
+    cable_axial_stiffness: float = 5.0e4
+    cable_dead_length: float = 1.0
+    cable_damping_time: float = 1.5e-4
+    encoder_counts_per_revolution: int = 10000
+    imu_noise_std: float = 0.0017
+    imu_bias: float = 0.0087
+    imu_bias_random_walk: float = 0.0
+    max_substep: float = 5.0e-4
+    substep_omega_dt: float = 0.5
+    rigid_body_period: float = 0.004
+    base_attachment_offsets: np.ndarray = None
+    platform_attachment_offsets: np.ndarray = None
+
+    def __post_init__(self):
+        """Validate every field; freeze the offset arrays."""
+        _finite('cable_axial_stiffness', self.cable_axial_stiffness, 1.0, 1e9)
+        _finite('cable_dead_length', self.cable_dead_length, 0.0, 100.0)
+        _finite('cable_damping_time', self.cable_damping_time, 0.0, 0.1)
+        counts = self.encoder_counts_per_revolution
+        if isinstance(counts, bool) or not isinstance(counts, int) or not 1 <= counts <= 2 ** 31:
+            raise SimulationConfigError(
+                'encoder_counts_per_revolution must be an integer in [1, 2^31], got %r' % counts)
+        _finite('imu_noise_std', self.imu_noise_std, 0.0, 1.0)
+        _finite('imu_bias', self.imu_bias, -math.pi, math.pi)
+        _finite('imu_bias_random_walk', self.imu_bias_random_walk, 0.0, 1.0)
+        _finite('max_substep', self.max_substep, 0.0, 0.01, low_open=True)
+        _finite('substep_omega_dt', self.substep_omega_dt, 0.0, 1.9, low_open=True)
+        _finite('rigid_body_period', self.rigid_body_period, 0.0, 0.1)
+        for name in ('cable_axial_stiffness', 'cable_dead_length', 'cable_damping_time',
+                     'imu_noise_std', 'imu_bias', 'imu_bias_random_walk', 'max_substep',
+                     'substep_omega_dt', 'rigid_body_period'):
+            object.__setattr__(self, name, float(getattr(self, name)))
+        for name in ('base_attachment_offsets', 'platform_attachment_offsets'):
+            object.__setattr__(self, name, _offsets(name, getattr(self, name)))
+
+    def replace(self, **changes):
+        """Return a validated copy with some fields changed."""
+        return dataclasses.replace(self, **changes)
+
+
+_PRESET_FIELDS = ('mass_error', 'inertia_error', 'motor_inertia_error', 'friction_error',
+                  'attachment_error', 'com_offset', 'cable_axial_stiffness',
+                  'cable_damping_time')
+
+
+@dataclasses.dataclass(frozen=True)
+class MismatchPreset:
+    """
+    How the plant differs from the controller's model.
+
+    Attributes
+    ----------
+    name : str
+        Preset name.
+    mass_error, inertia_error, motor_inertia_error, friction_error : float
+        Relative errors [1] in [0, 0.9], each applied as a factor 1 +- error.
+    attachment_error : float
+        Distance by which every distinct attachment point is moved [m], in [0, 0.01].
+    com_offset : float
+        Horizontal offset of every centre of mass [m], in [0, 0.05].
+    cable_axial_stiffness : float
+        E*A of the plant's cables [N].
+    cable_damping_time : float
+        Kelvin-Voigt damping time of the plant's cables [s].
+
+    """
+
+    name: str = 'none'
+    mass_error: float = 0.0
+    inertia_error: float = 0.0
+    motor_inertia_error: float = 0.0
+    friction_error: float = 0.0
+    attachment_error: float = 0.0
+    com_offset: float = 0.0
+    cable_axial_stiffness: float = 2.0e6
+    cable_damping_time: float = 5.0e-5
+
+    def __post_init__(self):
+        """Validate the ranges."""
+        for name in ('mass_error', 'inertia_error', 'motor_inertia_error', 'friction_error'):
+            _finite('mismatch %s.%s' % (self.name, name), getattr(self, name), 0.0, 0.9)
+        _finite('mismatch %s.attachment_error' % self.name, self.attachment_error, 0.0, 0.01)
+        _finite('mismatch %s.com_offset' % self.name, self.com_offset, 0.0, 0.05)
+        _finite('mismatch %s.cable_axial_stiffness' % self.name, self.cable_axial_stiffness,
+                1.0, 1e9)
+        _finite('mismatch %s.cable_damping_time' % self.name, self.cable_damping_time, 0.0, 0.1)
+
+
+@dataclasses.dataclass(frozen=True)
+class OfflineConfig:
+    """
+    Rates and phases of the offline run of the stack.
+
+    Attributes
+    ----------
+    settle_time, final_hold_time : float
+        Hold at the start pose before, and at the end pose after, the motion [s].
+    control_rate : float
+        Controller and plant step rate [Hz].
+    fk_rate, imu_rate, tension_rate, diagnostics_rate : float
+        Recording rates [Hz] (each a divisor of the control rate is advised).
+    mismatch_seed : int
+        Seed of the mismatch preset's signs and offsets.
+
+    """
+
+    settle_time: float = 0.5
+    final_hold_time: float = 0.3
+    control_rate: float = 1000.0
+    fk_rate: float = 250.0
+    imu_rate: float = 250.0
+    tension_rate: float = 1000.0
+    diagnostics_rate: float = 1.0
+    mismatch_seed: int = 1
+
+    def __post_init__(self):
+        """Validate the ranges."""
+        _finite('settle_time', self.settle_time, 0.0, 60.0)
+        _finite('final_hold_time', self.final_hold_time, 0.0, 60.0)
+        _finite('control_rate', self.control_rate, 10.0, 20000.0)
+        for name in ('fk_rate', 'imu_rate', 'tension_rate', 'diagnostics_rate'):
+            _finite(name, getattr(self, name), 0.0, self.control_rate, low_open=True)
+
+
+@dataclasses.dataclass(frozen=True)
+class SimulationConfig:
+    """Everything in simulation.yaml: plant defaults, mismatch presets, offline run."""
+
+    plant: PlantConfig
+    presets: dict
+    offline: OfflineConfig
+
+    def preset(self, name):
+        """Return the mismatch preset ``name`` (raises SimulationConfigError if unknown)."""
+        if name not in self.presets:
+            raise SimulationConfigError('unknown mismatch preset %r (allowed: %s)'
+                                        % (name, ', '.join(sorted(self.presets))))
+        return self.presets[name]
+
+
+def _section(data, key, path):
+    value = data.get(key, {})
+    if not isinstance(value, dict):
+        raise SimulationConfigError('%s: %r must be a mapping' % (path, key))
+    return value
+
+
+def _build(cls, values, path, prefix):
+    fields = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(values) - fields)
+    if unknown:
+        raise SimulationConfigError('%s: unknown %s parameter(s) %s (allowed: %s)'
+                                    % (path, prefix, ', '.join(unknown),
+                                       ', '.join(sorted(fields))))
+    try:
+        return cls(**values)
+    except TypeError as error:
+        raise SimulationConfigError('%s: %s: %s' % (path, prefix, error)) from None
+
+
+def load_simulation_config(path=None):
+    """
+    Read a simulation configuration file.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path, optional
+        ROS 2 parameter file; None reads the shipped ``config/simulation.yaml``.
+
+    Returns
+    -------
+    SimulationConfig
+
+    Raises
+    ------
+    SimulationConfigError
+        Malformed file, unknown keys or values out of range.
+    OSError
+        The file cannot be read.
+
+    """
+    path = pathlib.Path(DEFAULT_CONFIG_PATH if path is None else path)
+    with open(path, 'r', encoding='utf-8') as stream:
+        try:
+            document = yaml.safe_load(stream)
+        except yaml.YAMLError as error:
+            raise SimulationConfigError('%s: not valid YAML: %s' % (path, error)) from None
+    if not isinstance(document, dict) or len(document) != 1:
+        raise SimulationConfigError('%s: expected one node entry (/**: ros__parameters: ...)'
+                                    % path)
+    node = next(iter(document.values()))
+    if not isinstance(node, dict) or not isinstance(node.get('ros__parameters'), dict):
+        raise SimulationConfigError('%s: missing ros__parameters' % path)
+    data = node['ros__parameters']
+    plant = _build(PlantConfig, _section(data, 'plant', path), path, 'plant')
+    presets = {}
+    for name, values in _section(data, 'mismatch', path).items():
+        if not isinstance(values, dict):
+            raise SimulationConfigError('%s: mismatch.%s must be a mapping' % (path, name))
+        presets[name] = _build(MismatchPreset, dict(values, name=name), path,
+                               'mismatch.%s' % name)
+    if 'none' not in presets:
+        presets['none'] = MismatchPreset(name='none')
+    offline = _build(OfflineConfig, _section(data, 'offline', path), path, 'offline')
+    return SimulationConfig(plant=plant, presets=presets, offline=offline)
+
+
+def _point_offsets(points, radius, rng):
+    """Offsets (4, 3, 3) [m] moving each DISTINCT point of ``points`` by ``radius``."""
+    flat = np.asarray(points, dtype=float).reshape(12, 3)
+    offsets = np.zeros((12, 3))
+    done = np.zeros(12, dtype=bool)
+    for k in range(12):
+        if done[k]:
+            continue
+        same = np.all(np.abs(flat - flat[k]) < 1e-9, axis=1)  # coincident points (Eq. 1-2)
+        direction = rng.standard_normal(3)
+        offsets[same] = radius * direction / np.linalg.norm(direction)
+        done |= same
+    return offsets.reshape(4, 3, 3)
+
+
+def apply_mismatch(params, plant_config, preset, seed=1):
+    """
+    Plant parameters and plant settings from the model's, for a mismatch preset.
+
+    Parameters
+    ----------
+    params : RobotParams
+        The controller's model parameters.
+    plant_config : PlantConfig
+        Plant settings (encoder, IMU, integration) to start from.
+    preset : MismatchPreset
+        The mismatch to apply.
+    seed : int
+        Seed of the random signs and offset directions.
+
+    Returns
+    -------
+    plant_params : RobotParams
+        Perturbed copy made with ``params.replace`` (validated by the model library).
+    plant_config : PlantConfig
+        Copy with the preset's cable properties and attachment-point offsets.
+
+    """
+    rng = np.random.default_rng(seed)
+
+    def sign(shape=()):
+        return np.where(rng.random(shape) < 0.5, -1.0, 1.0)
+
+    changes = {}
+    for mass, inertia, com in (('m_p1', 'I_c1', 'c_p1'), ('m_p2', 'I_c2', 'c_p2'),
+                               ('m_ee', 'I_ce', 'c_ee')):
+        changes[mass] = float(getattr(params, mass)) * (1.0 + preset.mass_error * sign())
+        changes[inertia] = (np.asarray(getattr(params, inertia), dtype=float)
+                            * (1.0 + preset.inertia_error * sign()))
+        angle = rng.uniform(0.0, 2.0 * np.pi)
+        changes[com] = (np.asarray(getattr(params, com), dtype=float)
+                        + preset.com_offset * np.array([np.cos(angle), np.sin(angle), 0.0]))
+    changes['I_m'] = (np.asarray(params.I_m, dtype=float)
+                      * (1.0 + preset.motor_inertia_error * sign(8)))
+    changes['K_c'] = np.asarray(params.K_c, dtype=float) * (1.0 + preset.friction_error * sign(8))
+    changes['K_v'] = np.asarray(params.K_v, dtype=float) * (1.0 + preset.friction_error * sign(8))
+    plant_params = params.replace(**changes)
+    base = _point_offsets(geometry.base_attachment_points(params),
+                          preset.attachment_error, rng)
+    platform = _point_offsets(geometry.platform_attachment_points_local(params),
+                              preset.attachment_error, rng)
+    config = plant_config.replace(
+        cable_axial_stiffness=preset.cable_axial_stiffness,
+        cable_damping_time=preset.cable_damping_time,
+        base_attachment_offsets=base, platform_attachment_offsets=platform)
+    return plant_params, config

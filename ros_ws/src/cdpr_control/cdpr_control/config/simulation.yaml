@@ -1,0 +1,55 @@
+# Simulation of the Schoenflies CDPR (ROS 2 parameter file, SI units).
+#
+# plant:    the simulated robot (cdpr_control.simulated_robot): cables, encoders,
+#           IMU, integration.
+# mismatch: presets of how the plant differs from the controller's model
+#           (selected with `cdpr sim ... --mismatch NAME`).
+# offline:  the offline run of the whole stack (cdpr_control.offline_stack).
+#
+# Doubles carry a decimal point (ROS 2 parameters are statically typed).
+/**:
+  ros__parameters:
+    plant:
+      # Elastic, unilateral cables: f = max(0, k (l - l0) + d (l_dot - l0_dot)),
+      # k = EA / (l0 + dead_length), d = damping_time * k (Kelvin-Voigt).
+      # 5e+4 N: a 1.5 mm Dyneema (UHMWPE) braid, ~1.8 mm^2 at an effective
+      # modulus of ~30 GPa under working loads.
+      cable_axial_stiffness: 5.0e+4        # [N] E*A of one cable
+      cable_dead_length: 1.0              # [m] cable from the winch drum to the exit point A_ij
+      cable_damping_time: 1.5e-4          # [s] d = damping_time * k (~5 % damping at 100 Hz)
+      encoder_counts_per_revolution: 10000  # [1] 2500-line incremental encoder, x4
+      imu_noise_std: 0.0017               # [rad] white noise of the yaw (0.1 deg)
+      imu_bias: 0.0087                    # [rad] yaw bias (0.5 deg residual alignment)
+      imu_bias_random_walk: 0.0           # [rad/sqrt(s)] bias drift (0 = constant)
+      max_substep: 5.0e-4                 # [s] upper bound of the integration substep
+      substep_omega_dt: 0.6               # [1] omega_max * h bound that chooses the substep
+      rigid_body_period: 0.004            # [s] refresh of M, c, G (0 = every step)
+    mismatch:
+      # Each relative error is applied with a random sign (seeded), so its size is exact.
+      none:
+        mass_error: 0.0                   # [1] m_p1, m_p2, m_ee
+        inertia_error: 0.0                # [1] I_c1, I_c2, I_ce
+        motor_inertia_error: 0.0          # [1] I_m per axis
+        friction_error: 0.0               # [1] K_c, K_v per axis
+        attachment_error: 0.0             # [m] offset of every attachment point (radius)
+        com_offset: 0.0                   # [m] horizontal offset of every centre of mass
+        cable_axial_stiffness: 2.0e+6      # [N] rigid-ish cables (5 um stretch per N on 1.5 m)
+        cable_damping_time: 5.0e-5        # [s]
+      default:
+        mass_error: 0.1
+        inertia_error: 0.1
+        motor_inertia_error: 0.1
+        friction_error: 0.3
+        attachment_error: 0.001
+        com_offset: 0.002
+        cable_axial_stiffness: 5.0e+4
+        cable_damping_time: 1.5e-4
+    offline:
+      settle_time: 0.5                    # [s] hold at the start pose before the motion
+      final_hold_time: 0.3                # [s] hold at the end pose after the motion
+      control_rate: 1000.0                # [Hz] controller, plant step, joint states
+      fk_rate: 250.0                      # [Hz] forward kinematics and cdpr/pose
+      imu_rate: 250.0                     # [Hz] cdpr/imu and cdpr/end_effector_angle
+      tension_rate: 1000.0                # [Hz] cdpr/cable_tensions (ground truth)
+      diagnostics_rate: 1.0               # [Hz] /diagnostics
+      mismatch_seed: 1                    # seed of the mismatch signs and offsets

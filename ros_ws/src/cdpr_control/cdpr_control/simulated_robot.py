@@ -1,0 +1,672 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Simulated robot: the plant behind the simulated drives and the offline stack.
+
+Model
+-----
+State: platform pose q = (x, y, z, psi, theta) [m, m, m, rad, rad] with its
+rate q_dot, and the 8 motor angles theta_m [rad] with their rates.
+
+* Schoenflies constraint. The four parallelograms of pair cables are assumed
+  to hold the platform level, as in the paper's model: the platform has the 5
+  coordinates of q, tilt about x and y is NOT simulated. The x/y-rotation rows
+  of the 7-coordinate equations (Eq. 7, 55) are the moments that this
+  constraint absorbs, so the equations of motion are rows/columns
+  (0, 1, 2, 5, 6) of the model library's:
+
+      M(q) q_ddot + c(q, q_dot) + G(q) = -J12^T f12          (Eq. 55-58, physical sign)
+
+  (printed Eq. 55 has +J^T f; the cable wrench on the platform is -J^T f.)
+  mass_matrix, coriolis_vector and gravity_vector come from cdpr_kinematics,
+  evaluated with the PLANT's parameters once per :meth:`step` (they vary on the
+  time scale of the motion, the cable forces on a much shorter one).
+* Cables: elastic and unilateral, per strand
+  ``f = max(0, k (l - l0) + d (l_dot - l0_dot))`` with ``k = EA / (l0 + l_dead)``
+  (the cable between drum and exit point, ``l_dead``, stretches too) and
+  Kelvin-Voigt damping ``d = beta k``; a slack cable carries no force, and
+  damping never pushes. ``k`` is refreshed once per step. The unstretched
+  length is ``l0 = r_w theta_m + offset``. The two cables of a pair are wound
+  by one motor on two identical winches and stay parallel (the attachment-point
+  errors of a mismatch move a pair as a unit), so they have the same length and
+  tension: each pair is one actuated cable of two strands (force 2f) at the
+  midpoints a_i, b_i of Eq. (30). ``tensions`` reports the 12 strands.
+* Motors (Eq. 59 per axis): ``I_m theta_m_ddot = tau_m + tau_f + r_w f_c`` with
+  f_c the pair sum (Eq. 33) and ``tau_f = -K_c sign(theta_m_dot) - K_v
+  theta_m_dot``. Coulomb friction is set-valued (true stick-slip): it is
+  integrated implicitly, so a motor whose other torques stay below K_c sticks,
+  with no regularisation and no stiffness.
+* Integration: semi-implicit (symplectic) Euler at a fixed substep h: velocities
+  from the forces at the current state (friction implicit), then positions from
+  the new velocities. h = dt / n with n chosen so that h <= ``max_substep`` and
+  omega_max h <= ``substep_omega_dt`` (1 - damping correction), omega_max the
+  highest natural frequency of the linearised plant at the initial pose
+  (stable for omega h < 2). The energy error of this method stays bounded (no
+  drift) with friction and damping off.
+* Sensors: encoder-quantised motor angles (``encoder_counts_per_revolution``),
+  cable lengths ``r_w theta_m`` (zero set by homing: at the initial pose the
+  encoders read ``home_lengths``), exact motor velocities (the drives' velocity
+  estimate), and the end-effector IMU yaw (:mod:`cdpr_control.sim_imu`: Eq. 6
+  of the TRUE pose plus bias and noise), sampled once per step.
+* Initial state: the platform at rest at ``initial_pose`` in static
+  equilibrium: tensions from the tension distribution of the plant's
+  gravity wrench, unstretched lengths set so that the cables carry them, motors
+  at rest at the corresponding angles (they need the holding torque
+  ``-r_w f_c`` to stay there, which :attr:`holding_torques` gives).
+"""
+
+import math
+
+from cdpr_control._simulation_config import load_simulation_config, PlantConfig
+from cdpr_control.sim_imu import SimulatedImu
+from cdpr_kinematics import dynamics, geometry, tension_distribution
+import numpy as np
+
+__all__ = ['PlantConfig', 'PlantStateError', 'SimulatedRobot']
+
+#: Coordinates of X (Eq. 7) that are free in the Schoenflies model.
+_POSE_COLUMNS = (0, 1, 2, 5, 6)
+#: Strands per actuated cable (names.JOINT_NAMES order): pairs have two.
+_STRANDS = np.array([2.0, 2.0, 2.0, 2.0, 1.0, 1.0, 1.0, 1.0])
+#: (i, j) of the physical cables behind each actuated cable (0-based).
+_ACTUATED_TO_PHYSICAL = (((0, 0), (0, 1)), ((1, 0), (1, 1)), ((2, 0), (2, 1)),
+                         ((3, 0), (3, 1)), ((0, 2),), ((1, 2),), ((2, 2),), ((3, 2),))
+#: Actuated cable of each physical cable l_ij, i-major (names.PHYSICAL_CABLE_NAMES).
+_PHYSICAL_SOURCE = np.array([0, 0, 4, 1, 1, 5, 2, 2, 6, 3, 3, 7])
+_MAX_STEP = 0.1  # s, longest accepted step
+
+
+class PlantStateError(ValueError):
+    """Bad input to the plant, or a state it cannot continue from (diverged, crashed)."""
+
+
+def _vector(name, value, n):
+    array = np.asarray(value, dtype=float)
+    if array.shape != (n,):
+        raise PlantStateError('%s must have shape (%d,), got %s' % (name, n, array.shape))
+    if not np.all(np.isfinite(array)):
+        raise PlantStateError('%s must be finite, got %s' % (name, array))
+    return array.copy()
+
+
+class _PlantGeometry:
+    """
+    Attachment points of the plant's 8 actuated cables, with the mismatch offsets.
+
+    Attributes
+    ----------
+    a, b_local : ndarray, shape (8, 3)
+        Base anchors a_k in T_A and platform anchors 0b_k in the sub-platform
+        frame [m] (pair midpoints, Eq. 30).
+    sub : ndarray of int, shape (8,)
+        Sub-platform 0 (theta1) or 1 (theta2) of each cable.
+    sigma : ndarray, shape (8,)
+        d(theta_sub)/d(theta): -1/2 or +1/2 (Eq. 4-5).
+
+    """
+
+    def __init__(self, params, config):
+        a_all = geometry.base_attachment_points(params) + config.base_attachment_offsets
+        b_all = (geometry.platform_attachment_points_local(params)
+                 + config.platform_attachment_offsets)
+        # A pair moves as a unit (parallelogram kept): its midpoints carry the
+        # mean offset of its two points.
+        self.a = np.empty((8, 3))
+        self.b_local = np.empty((8, 3))
+        for k, members in enumerate(_ACTUATED_TO_PHYSICAL):
+            self.a[k] = np.mean([a_all[i, j] for i, j in members], axis=0)
+            self.b_local[k] = np.mean([b_all[i, j] for i, j in members], axis=0)
+        self.sub = np.array(geometry.SUBPLATFORM_OF_CABLE)
+        self.sigma = np.array([geometry.THETA_RATE_COEFFICIENT[s] for s in self.sub])
+        self._ax, self._ay, self._az = (self.a[:, 0].copy(), self.a[:, 1].copy(),
+                                        self.a[:, 2].copy())
+        self._bx, self._by, self._bz = (self.b_local[:, 0].copy(), self.b_local[:, 1].copy(),
+                                        self.b_local[:, 2].copy())
+
+    def vectors(self, q):
+        """
+        Cable vectors, lengths and lever arms at pose q.
+
+        Parameters
+        ----------
+        q : ndarray, shape (5,)
+            Pose [m, m, m, rad, rad].
+
+        Returns
+        -------
+        length : ndarray, shape (8,)
+            Cable lengths |a_k - p - b_k| [m] (Eq. 9).
+        ux, uy, uz : ndarray, shape (8,)
+            Unit vector s_k from B_k to A_k.
+        rx, ry, rz : ndarray, shape (8,)
+            Lever arm b_k = R_z(theta_sub) 0b_k [m] (Eq. 3).
+
+        """
+        t1 = q[3] - 0.5 * q[4]                                    # Eq. (4)
+        t2 = q[3] + 0.5 * q[4]                                    # Eq. (5)
+        cos = np.array([math.cos(t1), math.cos(t2)])[self.sub]
+        sin = np.array([math.sin(t1), math.sin(t2)])[self.sub]
+        rx = cos * self._bx - sin * self._by
+        ry = sin * self._bx + cos * self._by
+        rz = self._bz
+        dx = self._ax - q[0] - rx
+        dy = self._ay - q[1] - ry
+        dz = self._az - q[2] - rz
+        length = np.sqrt(dx * dx + dy * dy + dz * dz)
+        inv = 1.0 / length
+        return length, dx * inv, dy * inv, dz * inv, rx, ry, rz
+
+    def rows(self, r_w, l0_offset, inertia, coulomb, viscous):
+        """
+        Per-cable constants as plain-float tuples for the scalar integrator.
+
+        Each row: (a_x, a_y, a_z, 0b_x, 0b_y, 0b_z, sigma, strands, r_w, l0 offset,
+        I_m, K_c, K_v) in SI units.
+        """
+        return tuple(
+            tuple(float(v) for v in (*self.a[k], *self.b_local[k], self.sigma[k], _STRANDS[k],
+                                     r_w[k], l0_offset[k], inertia[k], coulomb[k],
+                                     viscous[k]))
+            for k in range(8))
+
+    def jacobian(self, q):
+        """
+        Jacobian of the plant's actuated cable lengths, l_dot = J X_dot (Eq. 32).
+
+        Parameters
+        ----------
+        q : ndarray, shape (5,)
+            Pose [m, m, m, rad, rad].
+
+        Returns
+        -------
+        ndarray, shape (8, 7)
+            Rows ``-[s, b x s, sigma (b x s) . z]``, columns of X (Eq. 7).
+
+        """
+        _, ux, uy, uz, rx, ry, rz = self.vectors(q)
+        s = np.stack([ux, uy, uz], axis=-1)
+        b = np.stack([rx, ry, rz], axis=-1)
+        m = np.cross(b, s)
+        out = np.empty((8, 7))
+        out[:, :3] = -s
+        out[:, 3:6] = -m
+        out[:, 6] = -self.sigma * m[:, 2]
+        return out
+
+
+def _integrate(cables, drives, rigid, stiffness, damping, tau, n, h, q, qd, theta_m, theta_md):
+    """
+    Run ``n`` semi-implicit Euler substeps of length ``h``; plain floats for speed.
+
+    Parameters
+    ----------
+    cables : tuple of 8 tuples
+        Cable constants (a_x, a_y, a_z, 0b_x, 0b_y, 0b_z, sigma, strands, r_w,
+        l0 offset) [m, -, -, m, m], from :meth:`_PlantGeometry.rows`.
+    drives : tuple of 8 tuples
+        Drive constants (r_w [m], h / I_m, h K_c / I_m [rad/s], 1 / (1 + h K_v / I_m)).
+    rigid : (inverse mass (5, 5), bias (5,))
+        Rigid-body terms of the 5 free coordinates (Eq. 56-58), frozen over the call.
+    stiffness, damping : list of 8 floats
+        Per-strand k [N/m] and d [N s/m].
+    tau : list of 8 floats
+        Motor torques [N m].
+    n : int
+        Number of substeps.
+    h : float
+        Substep [s].
+    q, qd, theta_m, theta_md : list of floats
+        State at the start: pose (5,), rate (5,), motor angles (8,), rates (8,).
+
+    Returns
+    -------
+    tuple of lists
+        q, qd, q_ddot (5,), theta_m, theta_m_dot (8,) at the end.
+
+    """
+    inv_mass, bias = rigid
+    x, y, z, psi, theta = q
+    vx, vy, vz, vpsi, vtheta = qd
+    angle = list(theta_m)
+    rate = list(theta_md)
+    k, d, torque = stiffness, damping, tau
+    force = [0.0] * 8
+    qdd = [0.0] * 5
+    sqrt, cos, sin = math.sqrt, math.cos, math.sin
+    for _ in range(n):
+        c1, s1 = cos(psi - 0.5 * theta), sin(psi - 0.5 * theta)      # Eq. (4)
+        c2, s2 = cos(psi + 0.5 * theta), sin(psi + 0.5 * theta)      # Eq. (5)
+        w1, w2 = vpsi - 0.5 * vtheta, vpsi + 0.5 * vtheta             # theta_sub rates
+        gx = gy = gz = gpsi = gtheta = 0.0          # generalized cable force -J^T f
+        i = 0
+        for ax, ay, az, bx, by, bz, sigma, strands, r_w, offset in cables:
+            if sigma < 0.0:                         # b = R_z(theta_sub) 0b, Eq. (3)
+                rx, ry, w = c1 * bx - s1 * by, s1 * bx + c1 * by, w1
+            else:
+                rx, ry, w = c2 * bx - s2 * by, s2 * bx + c2 * by, w2
+            dx = ax - x - rx
+            dy = ay - y - ry
+            dz = az - z - bz
+            length = sqrt(dx * dx + dy * dy + dz * dz)                    # Eq. (9)
+            inv = 1.0 / length
+            torsion = (dx * ry - dy * rx) * inv     # dl/dtheta_sub = -(b x s) . z
+            stretch_rate = (torsion * w - (dx * vx + dy * vy + dz * vz) * inv
+                            - r_w * rate[i])
+            f = k[i] * (length - r_w * angle[i] - offset) + d[i] * stretch_rate
+            if f > 0.0:                             # unilateral: slack carries nothing
+                f *= strands
+                fi = f * inv
+                gx += dx * fi                       # f s, s = d / |d|
+                gy += dy * fi
+                gz += dz * fi
+                gpsi -= torsion * f
+                gtheta -= sigma * torsion * f
+            else:
+                f = 0.0
+            force[i] = f
+            i += 1
+        generalized = (gx - bias[0], gy - bias[1], gz - bias[2], gpsi - bias[3],
+                       gtheta - bias[4])
+        for r in range(5):
+            row = inv_mass[r]
+            qdd[r] = (row[0] * generalized[0] + row[1] * generalized[1]
+                      + row[2] * generalized[2] + row[3] * generalized[3]
+                      + row[4] * generalized[4])
+        vx += h * qdd[0]
+        vy += h * qdd[1]
+        vz += h * qdd[2]
+        vpsi += h * qdd[3]
+        vtheta += h * qdd[4]
+        # Eq. (59): I_m theta_m_ddot = tau_m + tau_f + r_w f_c, the Coulomb part
+        # set-valued and implicit (stick if it can absorb the velocity change).
+        for i in range(8):
+            r_w, h_over_inertia, stick, viscous = drives[i]
+            free = rate[i] + h_over_inertia * (torque[i] + r_w * force[i])
+            if free > stick:
+                rate[i] = (free - stick) * viscous
+            elif free < -stick:
+                rate[i] = (free + stick) * viscous
+            else:
+                rate[i] = 0.0
+            angle[i] += h * rate[i]
+        x += h * vx
+        y += h * vy
+        z += h * vz
+        psi += h * vpsi
+        theta += h * vtheta
+    return ([x, y, z, psi, theta], [vx, vy, vz, vpsi, vtheta], qdd, angle, rate)
+
+
+class SimulatedRobot:
+    """
+    Plant of the Schoenflies CDPR: rigid articulated platform, elastic cables, drive trains.
+
+    Parameters
+    ----------
+    params : RobotParams
+        Parameters of the PLANT (possibly a perturbed copy of the model's, see
+        :func:`cdpr_control._simulation_config.apply_mismatch`).
+    config : PlantConfig, optional
+        Cable, encoder, IMU and integration settings (None: the ``plant``
+        section of the shipped simulation.yaml).
+    initial_pose : array_like, shape (5,), optional
+        Start pose [m, m, m, rad, rad] (default: centre, psi = 0, theta = pi/2).
+        The platform starts there at rest, in static equilibrium.
+    seed : int
+        Seed of the IMU noise.
+    home_lengths : array_like, shape (8,), optional
+        What the encoders read at the initial pose [m] (as after homing the
+        robot there; the offline stack passes the model's IK). Default: the
+        plant's true cable lengths.
+
+    Raises
+    ------
+    PlantStateError
+        Bad shapes or values, or no feasible static tensions at ``initial_pose``.
+
+    """
+
+    def __init__(self, params, config=None, initial_pose=None, seed=0, home_lengths=None):
+        if config is None:
+            config = load_simulation_config().plant
+        if not isinstance(config, PlantConfig):
+            raise PlantStateError('config must be a PlantConfig, got %r' % type(config).__name__)
+        q0 = _vector('initial_pose', (0.0, 0.0, 0.0, 0.0, 0.5 * math.pi)
+                     if initial_pose is None else initial_pose, 5)
+        self._params = params
+        self._config = config
+        self._geometry = _PlantGeometry(params, config)
+        self._r_w = np.array(params.r_w, dtype=float)
+        self._inertia = np.array(params.I_m, dtype=float)
+        self._coulomb = np.array(params.K_c, dtype=float)
+        self._viscous = np.array(params.K_v, dtype=float)
+        self._ea = config.cable_axial_stiffness
+        self._dead = config.cable_dead_length
+        self._beta = config.cable_damping_time
+        self._step_rad = 2.0 * math.pi / config.encoder_counts_per_revolution
+        self._imu = SimulatedImu(params, config.imu_noise_std, config.imu_bias,
+                                 config.imu_bias_random_walk, seed=seed)
+
+        length = self._geometry.vectors(q0)[0]
+        if np.any(length <= 0.0) or not np.all(np.isfinite(length)):
+            raise PlantStateError('initial_pose %s puts a cable anchor on its base point' % q0)
+        wrench = np.asarray(dynamics.gravity_vector(q0, params), dtype=float)     # Eq. (58)
+        solution = tension_distribution.distribute_tensions(
+            self._geometry.jacobian(q0), wrench, params.f_min, params.f_max)
+        if not solution.feasible:
+            raise PlantStateError(
+                'initial_pose %s: no static cable tensions within [f_min, f_max] '
+                '(violated: %s); choose a pose inside the static workspace'
+                % (np.round(q0, 4).tolist(), solution.violated))
+        f_static = np.array(solution.tensions, dtype=float)
+        per_strand = f_static / _STRANDS
+        # f = EA (l - l0) / (l0 + l_dead)  =>  l0 = (l - f l_dead / EA) / (1 + f / EA).
+        l0 = (length - per_strand * self._dead / self._ea) / (1.0 + per_strand / self._ea)
+        if home_lengths is None:
+            home = length.copy()
+        else:
+            home = _vector('home_lengths', home_lengths, 8)
+        if np.any(home <= 0.0):
+            raise PlantStateError('home_lengths must be > 0 m, got %s' % home)
+        self._q = q0
+        self._qd = np.zeros(5)
+        self._qdd = np.zeros(5)
+        self._theta_m = home / self._r_w                  # theta_m = l / r_w (Eq. 60)
+        self._theta_md = np.zeros(8)
+        self._l0_offset = l0 - self._r_w * self._theta_m
+        self._time = 0.0
+        self._static_tensions = f_static
+        self._last_torque = -self._r_w * f_static
+        self._substep = self._choose_substep(q0)
+        self._rows = self._geometry.rows(self._r_w, self._l0_offset, self._inertia,
+                                         self._coulomb, self._viscous)
+        self._cables = tuple(row[:10] for row in self._rows)
+        self._drives = {}
+        self._r_w_list = self._r_w.tolist()
+        self._offset_list = self._l0_offset.tolist()
+        self._half = (0.5 * params.L_A1, 0.5 * params.L_A2, 0.5 * params.L_A3)
+        self._rigid_period = config.rigid_body_period
+        self._rigid = None
+        self._rigid_time = 0.0
+        self._tensions = None
+        self._imu_yaw = None
+        self._imu_time = 0.0
+
+    # ------------------------------------------------------------------ set-up
+
+    def _strand_stiffness(self):
+        l0 = self._r_w * self._theta_m + self._l0_offset
+        return self._ea / (l0 + self._dead)
+
+    def _choose_substep(self, q):
+        """Substep h [s] from the highest natural frequency of the linearised plant."""
+        jac = self._geometry.jacobian(q)[:, _POSE_COLUMNS]         # (8, 5)
+        k = _STRANDS * self._strand_stiffness()                     # (8,) N/m
+        g = np.hstack([jac, -np.diag(self._r_w)])                   # stretch rate per (q, theta_m)
+        stiffness = g.T @ (k[:, None] * g)                          # (13, 13)
+        mass = np.zeros((13, 13))
+        mass[:5, :5] = np.asarray(dynamics.mass_matrix(q, self._params),
+                                  dtype=float)[np.ix_(_POSE_COLUMNS, _POSE_COLUMNS)]
+        mass[5:, 5:] = np.diag(self._inertia)
+        # omega^2 = eig(M^-1 K); Cholesky keeps it symmetric.
+        chol = np.linalg.cholesky(mass)
+        inv = np.linalg.inv(chol)
+        omega_max = math.sqrt(max(np.linalg.eigvalsh(inv @ stiffness @ inv.T)[-1], 0.0))
+        zeta = 0.5 * self._beta * omega_max
+        bound = self._config.substep_omega_dt * (math.sqrt(1.0 + zeta * zeta) - zeta)
+        self._omega_max = omega_max
+        return min(self._config.max_substep, bound / omega_max if omega_max > 0 else math.inf)
+
+    # --------------------------------------------------------------- dynamics
+
+    def _rigid_body_terms(self):
+        """Inverse mass matrix (5, 5) and bias c + G (5,) at the current state (Eq. 56-58)."""
+        idx = _POSE_COLUMNS
+        mass, coriolis, gravity = dynamics.dynamics_terms(self._q, self._qd, self._params)
+        inv = np.linalg.inv(np.asarray(mass, dtype=float)[np.ix_(idx, idx)])
+        bias = (np.asarray(coriolis, dtype=float) + np.asarray(gravity, dtype=float))[list(idx)]
+        return tuple(tuple(row) for row in inv.tolist()), tuple(bias.tolist())
+
+    def _cable_forces(self, q, qd, theta_m, theta_md, k, d):
+        """Actuated tensions f_c (8,) [N] and the cable geometry at one state."""
+        length, ux, uy, uz, rx, ry, rz = self._geometry.vectors(q)
+        torsion = ux * ry - uy * rx                       # -(b x s) . z: dl/dtheta_sub
+        rate = (torsion * (qd[3] + self._geometry.sigma * qd[4])
+                - ux * qd[0] - uy * qd[1] - uz * qd[2]) - self._r_w * theta_md
+        stretch = length - (self._r_w * theta_m + self._l0_offset)
+        force = np.maximum(k * stretch + d * rate, 0.0) * _STRANDS   # unilateral
+        return force, ux, uy, uz, torsion
+
+    def step(self, motor_torques, dt):
+        """
+        Advance the plant by ``dt`` under constant motor torques.
+
+        Parameters
+        ----------
+        motor_torques : array_like, shape (8,)
+            Motor torques tau_m [N m] (names.JOINT_NAMES order; positive pays cable out).
+        dt : float
+            Duration [s], 0 < dt <= 0.1.
+
+        Raises
+        ------
+        PlantStateError
+            Non-finite or mis-shaped torques, bad dt, or a diverged / crashed state.
+
+        """
+        tau = _vector('motor_torques', motor_torques, 8).tolist()
+        dt = float(dt)
+        if not math.isfinite(dt) or not 0.0 < dt <= _MAX_STEP:
+            raise PlantStateError('dt must be in (0, %g] s, got %r' % (_MAX_STEP, dt))
+        n = max(1, int(math.ceil(dt / self._substep - 1e-9)))
+        h = dt / n
+        if self._rigid is None or self._time - self._rigid_time >= self._rigid_period - 1e-12:
+            self._rigid = self._rigid_body_terms()
+            self._rigid_time = self._time
+        drives = self._drives.get(h)
+        if drives is None:
+            drives = tuple((row[8], h / row[10], h * row[11] / row[10],
+                            1.0 / (1.0 + h * row[12] / row[10])) for row in self._rows)
+            self._drives = {h: drives}
+        theta_m = self._theta_m.tolist()
+        k = [self._ea / (r_w * angle + offset + self._dead)
+             for r_w, angle, offset in zip(self._r_w_list, theta_m, self._offset_list)]
+        beta = self._beta
+        q, qd, qdd, theta_m, theta_md = _integrate(
+            self._cables, drives, self._rigid, k, [beta * v for v in k], tau, n, h,
+            self._q.tolist(), self._qd.tolist(), theta_m, self._theta_md.tolist())
+        if not math.isfinite(sum(q) + sum(qd) + sum(theta_m) + sum(theta_md)):
+            raise PlantStateError('the simulation diverged at t = %.4f s (substep %.3g s)'
+                                  % (self._time, h))
+        self._q, self._qd, self._qdd = np.array(q), np.array(qd), np.array(qdd)
+        self._theta_m, self._theta_md = np.array(theta_m), np.array(theta_md)
+        self._time += dt
+        self._last_torque = tau
+        self._tensions = None
+        if abs(q[0]) > self._half[0] or abs(q[1]) > self._half[1] or abs(q[2]) > self._half[2]:
+            self._check_inside_base()
+
+    def _check_inside_base(self):
+        half = np.array(self._half)
+        if np.any(np.abs(self._q[:3]) > half):
+            raise PlantStateError('the platform left the base cuboid at t = %.4f s: '
+                                  'position %s m, allowed |x|, |y|, |z| <= %s m'
+                                  % (self._time, np.round(self._q[:3], 4).tolist(),
+                                     half.tolist()))
+
+    def _outputs(self):
+        """Tensions at the current state, computed once per state (lazily)."""
+        if self._tensions is None:
+            k = self._strand_stiffness()
+            force = self._cable_forces(self._q, self._qd, self._theta_m, self._theta_md,
+                                       k, self._beta * k)[0]
+            physical = (force / _STRANDS)[_PHYSICAL_SOURCE]
+            force.setflags(write=False)
+            physical.setflags(write=False)
+            self._tensions = (force, physical)
+        return self._tensions
+
+    # -------------------------------------------------------------- interface
+
+    @property
+    def params(self):
+        """Parameters of the plant (RobotParams)."""
+        return self._params
+
+    @property
+    def config(self):
+        """Plant settings (PlantConfig)."""
+        return self._config
+
+    @property
+    def time(self):
+        """Time of the plant since construction [s]."""
+        return self._time
+
+    @property
+    def substep(self):
+        """Integration substep bound [s] (chosen at construction)."""
+        return self._substep
+
+    @property
+    def highest_natural_frequency(self):
+        """omega_max of the linearised plant at the initial pose [rad/s]."""
+        return self._omega_max
+
+    @property
+    def motor_angles(self):
+        """Encoder-quantised motor angles theta_m (8,) [rad] (theta_m = l / r_w)."""
+        return np.round(self._theta_m / self._step_rad) * self._step_rad
+
+    @property
+    def motor_velocities(self):
+        """Motor angular velocities (8,) [rad/s] (the drives' estimate, exact here)."""
+        return self._theta_md.copy()
+
+    @property
+    def cable_lengths(self):
+        """Actuated cable lengths from the encoders, r_w theta_m (8,) [m]."""
+        return self._r_w * self.motor_angles
+
+    @property
+    def cable_velocities(self):
+        """Actuated cable rates from the drives, r_w theta_m_dot (8,) [m/s]."""
+        return self._r_w * self._theta_md
+
+    @property
+    def true_pose(self):
+        """Return the true platform pose q (5,) [m, m, m, rad, rad]."""
+        return self._q.copy()
+
+    @property
+    def true_pose_rates(self):
+        """Return the true platform rate q_dot (5,) [m/s, m/s, m/s, rad/s, rad/s]."""
+        return self._qd.copy()
+
+    @property
+    def true_pose_accelerations(self):
+        """Platform acceleration q_ddot (5,) of the last substep [m/s^2, rad/s^2]."""
+        return self._qdd.copy()
+
+    @property
+    def true_cable_lengths(self):
+        """Geometric (stretched) actuated cable lengths (8,) [m]."""
+        return self._geometry.vectors(self._q)[0]
+
+    @property
+    def tensions(self):
+        """Ground-truth tensions of the 12 physical cables (12,) [N], i-major (read-only)."""
+        return self._outputs()[1]
+
+    @property
+    def actuated_tensions(self):
+        """Ground-truth actuated tensions f_c (8,) [N], pairs summed (Eq. 33; read-only)."""
+        return self._outputs()[0]
+
+    @property
+    def static_tensions(self):
+        """Actuated tensions (8,) [N] of the initial static equilibrium."""
+        return self._static_tensions.copy()
+
+    @property
+    def holding_torques(self):
+        """Motor torques (8,) [N m] that hold the initial equilibrium, -r_w f_c (Eq. 59)."""
+        return -self._r_w * self._static_tensions
+
+    @property
+    def imu_yaw(self):
+        """
+        End-effector IMU yaw [rad] in (-pi, pi] (Eq. 6 of the true pose, bias, noise).
+
+        One sample per plant state: reading it again before the next step gives
+        the same value.
+        """
+        if self._imu_time != self._time or self._imu_yaw is None:
+            self._imu_yaw = self._imu.measure(float(self._q[3]), float(self._q[4]),
+                                              max(self._time - self._imu_time, 0.0))
+            self._imu_time = self._time
+        return self._imu_yaw
+
+    @property
+    def true_end_effector_angle(self):
+        """End-effector angle phi of the true pose [rad], Eq. (6), not wrapped."""
+        return self._imu.true_angle(float(self._q[3]), float(self._q[4]))
+
+    def set_state(self, pose=None, pose_rates=None, motor_angles=None, motor_velocities=None):
+        """
+        Overwrite parts of the state (tests, resets); the others are kept.
+
+        Parameters
+        ----------
+        pose, pose_rates : array_like, shape (5,), optional
+            Platform pose [m, m, m, rad, rad] and rate.
+        motor_angles, motor_velocities : array_like, shape (8,), optional
+            Motor angles theta_m [rad] (unquantised) and rates [rad/s].
+
+        """
+        if pose is not None:
+            self._q = _vector('pose', pose, 5)
+            self._check_inside_base()
+        if pose_rates is not None:
+            self._qd = _vector('pose_rates', pose_rates, 5)
+        if motor_angles is not None:
+            self._theta_m = _vector('motor_angles', motor_angles, 8)
+        if motor_velocities is not None:
+            self._theta_md = _vector('motor_velocities', motor_velocities, 8)
+        self._tensions = None
+        self._rigid = None
+        self._imu_yaw = None
+
+    def gravity_potential_energy(self):
+        """
+        Gravity potential of the platform's three bodies [J].
+
+        ``-sum m g . r_com`` with r_p1 = p + R_z(theta1) c_p1, r_p2 = p + R_z(theta2)
+        c_p2, r_ee = p + R_z(phi) c_ee (Eq. 35 and its analogues for the other
+        bodies); its gradient over the 5 free coordinates is G of Eq. (58).
+        """
+        p = self._params
+        q = self._q
+        t1, t2 = geometry.subplatform_angles(q[3], q[4])                 # Eq. (4)-(5)
+        phi = geometry.end_effector_angle(q[3], q[4], p)                 # Eq. (6)
+        energy = 0.0
+        for mass, com, angle in ((p.m_p1, p.c_p1, t1), (p.m_p2, p.c_p2, t2),
+                                 (p.m_ee, p.c_ee, phi)):
+            r = q[:3] + geometry.rotation_z(angle) @ np.asarray(com, dtype=float)
+            energy -= mass * float(np.dot(p.g, r))
+        return energy
+
+    def elastic_energy(self):
+        """Strain energy of the taut cables, sum EA (l - l0)^2 / (2 (l0 + l_dead)) [J]."""
+        length = self._geometry.vectors(self._q)[0]
+        l0 = self._r_w * self._theta_m + self._l0_offset
+        stretch = np.maximum(length - l0, 0.0)
+        return float(np.sum(_STRANDS * self._ea * stretch ** 2 / (2.0 * (l0 + self._dead))))
+
+    def kinetic_energy(self):
+        """Kinetic energy of platform (Eq. 56) and motors [J]."""
+        mass = np.asarray(dynamics.mass_matrix(self._q, self._params),
+                          dtype=float)[np.ix_(_POSE_COLUMNS, _POSE_COLUMNS)]
+        return float(0.5 * self._qd @ mass @ self._qd
+                     + 0.5 * np.sum(self._inertia * self._theta_md ** 2))
