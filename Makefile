@@ -7,7 +7,7 @@ PKGS   := cdpr_kinematics cdpr_control cdpr_hw_can cdpr_bringup
 STAMP  := $(VENV)/.installed
 SETUP_PY := $(foreach p,$(PKGS),ros_ws/src/$(p)/setup.py)
 
-.PHONY: setup demo test bench lint clean
+.PHONY: setup demo test test-compat bench clean
 
 setup: $(STAMP)
 
@@ -25,8 +25,28 @@ demo: setup
 test: setup
 	$(BIN)/python -m pytest
 
+# Same suite on Python 3.12 with numpy 1.26 (the other end of the supported
+# range); skipped with a message where no python3.12 is installed.
+PYENV_ROOT ?= $(shell pyenv root 2>/dev/null)
+COMPAT_PYTHON ?= $(firstword $(wildcard $(PYENV_ROOT)/versions/3.12*/bin/python3.12) python3.12)
+COMPAT_VENV   := .venv-compat
+
+test-compat:
+	@if ! $(COMPAT_PYTHON) -c 'import sys; assert sys.version_info[:2] == (3, 12)' 2>/dev/null; then \
+	    echo "test-compat: $(COMPAT_PYTHON) not available; compatibility run skipped"; exit 0; fi; \
+	set -e; \
+	test -x $(COMPAT_VENV)/bin/python || $(COMPAT_PYTHON) -m venv $(COMPAT_VENV); \
+	$(COMPAT_VENV)/bin/python -m pip install --quiet --upgrade pip; \
+	$(COMPAT_VENV)/bin/python -m pip install --quiet -c constraints-compat.txt \
+	    -r requirements.txt -r requirements-test.txt; \
+	$(COMPAT_VENV)/bin/python -m pip install --quiet --no-deps $(foreach p,$(PKGS),-e ros_ws/src/$(p)); \
+	bash scripts/install_system_deps.sh; \
+	$(COMPAT_VENV)/bin/python -c 'import sys, numpy, scipy; print("test-compat: Python", sys.version.split()[0], "numpy", numpy.__version__, "scipy", scipy.__version__)'; \
+	echo "test-compat: linters deselected here (the PyPI ament_flake8 pins flake8 4.0.1, which does not run on 3.12); they run in 'make test'"; \
+	$(COMPAT_VENV)/bin/python -m pytest -p no:cacheprovider -m 'not linter'
+
 bench: setup
 	$(BIN)/python benchmarks/run_all.py
 
 clean:
-	rm -rf $(VENV) runs build install log .pytest_cache
+	rm -rf $(VENV) $(COMPAT_VENV) runs build install log .pytest_cache
