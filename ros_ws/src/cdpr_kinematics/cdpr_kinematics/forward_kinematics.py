@@ -1,0 +1,340 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Closed-form forward kinematics of the Schoenflies CDPR, Eq. (10)-(23).
+
+Each sub-platform is solved on its own from four cable lengths:
+
+- sub-platform 1: B12 hangs from A12 (l1) and A13 = A32 (l13); B32 hangs from
+  A32 (l3) and A33 = A12 (l33);
+- sub-platform 2: B22 hangs from A22 (l2) and A23 = A42 (l23); B42 hangs from
+  A42 (l4) and A43 = A22 (l43).
+
+Projecting along the base diagonal n1 (Eq. 15-16) gives a triangle whose two
+mirror images (the +/- of Eq. 20-21, symmetric about the vertical plane of
+the diagonal) are the two branches of each sub-platform. The true pose is
+the pair of branches whose positions coincide (the sub-platforms are
+articulated at P); for noisy lengths the closest pair is averaged and
+optionally refined by Gauss-Newton steps on all 8 lengths.
+
+Branch choice: candidates are ranked first by plausibility (internal angle
+0 < theta < pi, the sub-platforms cannot pass through each other, and
+|psi| < pi/2, a platform turned half a turn would cross its cables) and then
+by the distance between the two sub-platform positions. Both mirrored
+branches may reproduce all 8 lengths exactly on the planes x = +/- y (for a
+square base), which is why plausibility comes first.
+Solutions with the platform above the base anchors are not generated: the
+paper's arccos choice (Eq. 18-21) keeps the suspended platform below them.
+"""
+
+from dataclasses import dataclass
+import math
+
+from cdpr_kinematics._validation import ModelInputError
+from cdpr_kinematics.geometry import actuated_cable_geometry
+from cdpr_kinematics.inverse_kinematics import _lengths_single
+from cdpr_kinematics.jacobian import _jacobian_single, POSE_COLUMNS
+import numpy as np
+
+__all__ = ['FKCandidate', 'FKResult', 'NoRealSolutionError', 'forward_kinematics',
+           'forward_kinematics_candidates']
+
+
+class NoRealSolutionError(ValueError):
+    """The cable lengths admit no real pose (a triangle inequality is violated)."""
+
+
+@dataclass(frozen=True)
+class FKCandidate:
+    """
+    One closed-form combination of sub-platform branches.
+
+    Attributes
+    ----------
+    pose : ndarray, shape (5,)
+        (x, y, z, psi, theta) [m, m, m, rad, rad], position averaged over
+        the two sub-platforms.
+    branch : tuple of int
+        (+1 or -1, +1 or -1): sign of Eq. (20) for sub-platform 1 and 2.
+    mismatch : float
+        Distance between the positions of P from the two sub-platforms [m]
+        (zero for consistent lengths and the true branch pair).
+    plausible : bool
+        0 < theta < pi and |psi| < pi/2.
+
+    """
+
+    pose: np.ndarray
+    branch: tuple
+    mismatch: float
+    plausible: bool
+
+
+@dataclass(frozen=True)
+class FKResult:
+    """
+    Result of :func:`forward_kinematics`.
+
+    Attributes
+    ----------
+    pose : ndarray, shape (5,)
+        (x, y, z, psi, theta) [m, m, m, rad, rad].
+    residual : ndarray, shape (8,)
+        ``cable_lengths(pose) - lengths`` [m].
+    rms : float
+        Root mean square of ``residual`` [m].
+    mismatch : float
+        Closed-form disagreement of the two sub-platform positions [m].
+    branch : tuple of int
+        Chosen signs of Eq. (20) for sub-platform 1 and 2.
+    iterations : int
+        Gauss-Newton iterations done (0: closed form was exact).
+    phi : float
+        End-effector angle, Eq. (6) [rad].
+    candidates : tuple of FKCandidate
+        All closed-form branch combinations, best first.
+
+    """
+
+    pose: np.ndarray
+    residual: np.ndarray
+    rms: float
+    mismatch: float
+    branch: tuple
+    iterations: int
+    phi: float
+    candidates: tuple
+
+
+def _wrap(angle):
+    """Return ``angle`` wrapped to [-pi, pi) (scalar version of geometry.wrap_angle)."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def _configuration(theta1, theta2):
+    """Return (psi, theta) from (theta1, theta2), inverse of Eq. (4)-(5), wrapped."""
+    theta = _wrap(theta2 - theta1)
+    return _wrap(theta1 + 0.5 * theta), theta
+
+
+class _SubplatformConstants:
+    __slots__ = ('anchor', 'n1', 'n2', 'z_offset', 'cables', 'name')
+
+    def __init__(self, anchor, other, z_offset, cables, name):
+        d = [o - a for o, a in zip(other, anchor)]
+        length = math.sqrt(sum(v * v for v in d))
+        self.anchor = tuple(float(v) for v in anchor)
+        self.n1 = tuple(v / length for v in d)                          # Eq. (15)
+        self.n2 = (self.n1[1], -self.n1[0], 0.0)                         # Eq. (16): n1 x z
+        self.z_offset = float(z_offset)
+        self.cables = cables
+        self.name = name
+
+
+def _fk_constants(params):
+    const = params.cache.get('fk_constants')
+    if const is None:
+        a = actuated_cable_geometry(params).a_all
+        la4 = math.hypot(params.L_A1, params.L_A2)                      # Eq. (10)
+        # cables: indices into the 8 lengths of (B_a to first, B_a to second,
+        # B_b to first, B_b to second) anchors.
+        sub1 = _SubplatformConstants(a[0, 1], a[2, 1], 0.5 * params.L_B2, (0, 4, 6, 2),
+                                     'sub-platform 1 (l1, l13, l33, l3)')
+        sub2 = _SubplatformConstants(a[1, 1], a[3, 1], 0.5 * params.L_B2 - params.dL_B,
+                                     (1, 5, 7, 3), 'sub-platform 2 (l2, l23, l43, l4)')
+        const = (la4, sub1, sub2)
+        params.cache['fk_constants'] = const
+    return const
+
+
+def _height(first, second, la4, tol, what):
+    """Return (w, h) of a cable triangle over the diagonal, Eq. (11)-(14)."""
+    w = (first * first + la4 * la4 - second * second) / (2.0 * la4)
+    h2 = first * first - w * w
+    if h2 < -2.0 * first * tol:
+        raise NoRealSolutionError(
+            'cable lengths admit no real solution: %s; triangle inequality violated by '
+            '%.3g m (allowed %.3g m)' % (what, math.sqrt(-h2), tol))
+    return w, math.sqrt(max(h2, 0.0))
+
+
+def _solve_subplatform(lengths, sub, la4, lb1, tol):
+    """Return the two branches [(sign, p (3,), angle)] of one sub-platform."""
+    ia, ja, ib, jb = sub.cables
+    w_a, h_a = _height(lengths[ia], lengths[ja], la4, tol, sub.name + ', first point')
+    w_b, h_b = _height(lengths[ib], lengths[jb], la4, tol, sub.name + ', second point')
+    dw = w_a - w_b
+    h13_2 = lb1 * lb1 - dw * dw                                           # Eq. (17)
+    if h13_2 < -2.0 * lb1 * tol:
+        raise NoRealSolutionError(
+            'cable lengths admit no real solution: %s; the attachment points would be '
+            '%.4g m apart along the diagonal, more than L_B1 = %.4g m'
+            % (sub.name, abs(dw), lb1))
+    h13 = math.sqrt(max(h13_2, 0.0))
+    if h13 < 1e-9 or h_a < 1e-9 or h_b < 1e-9:
+        raise NoRealSolutionError(
+            'cable lengths of %s give a singular configuration (platform line parallel '
+            'to the base diagonal or a point on the diagonal): pose not determined' % sub.name)
+    # Triangle A' B_a' B_b' in the projection plane (Eq. 18-19), with tolerance.
+    if abs(h_a - h_b) > h13 + tol or h13 > h_a + h_b + tol:
+        raise NoRealSolutionError(
+            'cable lengths admit no real solution: %s; projected triangle (%.4g, %.4g, '
+            '%.4g) m violates the triangle inequality' % (sub.name, h_a, h_b, h13))
+    cos_a = min(1.0, max(-1.0, (h_a * h_a + h13 * h13 - h_b * h_b) / (2.0 * h_a * h13)))
+    cos_b = min(1.0, max(-1.0, (h_b * h_b + h13 * h13 - h_a * h_a) / (2.0 * h_b * h13)))
+    sin_a = math.sqrt(1.0 - cos_a * cos_a)                                # xi_1, Eq. (18)
+    sin_b = math.sqrt(1.0 - cos_b * cos_b)                                # xi_3, Eq. (19)
+    ax, ay, az = sub.anchor
+    n1x, n1y, _ = sub.n1
+    n2x, n2y, _ = sub.n2
+    out = []
+    for sign in (1, -1):
+        ua = sign * h_a * cos_a                                           # Eq. (20)
+        ub = -sign * h_b * cos_b                                          # Eq. (21)
+        rax = ax + w_a * n1x + ua * n2x
+        ray = ay + w_a * n1y + ua * n2y
+        raz = az - h_a * sin_a
+        rbx = ax + w_b * n1x + ub * n2x
+        rby = ay + w_b * n1y + ub * n2y
+        rbz = az - h_b * sin_b
+        p = (0.5 * (rax + rbx), 0.5 * (ray + rby), 0.5 * (raz + rbz) + sub.z_offset)  # (22)
+        angle = math.atan2(ray - rby, rax - rbx)                          # Eq. (23)
+        out.append((sign, p, angle))
+    return out
+
+
+def _check_lengths(lengths):
+    try:
+        array = np.asarray(lengths, dtype=float)
+    except (TypeError, ValueError) as error:
+        raise ModelInputError('cable lengths must be 8 numbers [m], got %r'
+                              % (lengths,)) from error
+    if array.shape != (8,):
+        raise ModelInputError('cable lengths must have shape (8,), got %s' % (array.shape,))
+    values = array.tolist()
+    if not all(map(math.isfinite, values)):
+        raise ModelInputError('cable lengths contain NaN or infinite values: %s' % values)
+    if min(values) <= 0.0:
+        raise NoRealSolutionError('cable lengths must be > 0 m, got %s' % values)
+    return values
+
+
+def forward_kinematics_candidates(lengths, params, tolerance=1e-3):
+    """
+    Return every closed-form branch combination, best first (Eq. 10-23).
+
+    Parameters
+    ----------
+    lengths : array_like, shape (8,)
+        Actuated cable lengths (l1, l2, l3, l4, l13, l23, l33, l43) [m].
+    params : RobotParams
+        Robot parameters.
+    tolerance : float
+        Slack [m] allowed in the triangle inequalities (measurement noise,
+        encoder quantisation); beyond it the lengths are rejected.
+
+    Returns
+    -------
+    tuple of FKCandidate
+        Four combinations (2 branches x 2 sub-platforms), ranked by
+        plausibility, then by mismatch.
+
+    Raises
+    ------
+    NoRealSolutionError
+        Non-finite or non-positive lengths, wrong shape, violated triangle
+        inequalities, singular configuration.
+
+    """
+    values = _check_lengths(lengths)
+    la4, sub1, sub2 = _fk_constants(params)
+    first = _solve_subplatform(values, sub1, la4, params.L_B1, tolerance)
+    second = _solve_subplatform(values, sub2, la4, params.L_B1, tolerance)
+    candidates = []
+    for s1, p1, t1 in first:
+        for s2, p2, t2 in second:
+            mismatch = math.sqrt(sum((a - b) ** 2 for a, b in zip(p1, p2)))
+            psi, theta = _configuration(t1, t2)
+            plausible = 0.0 < theta < math.pi and abs(psi) < 0.5 * math.pi
+            pose = np.array([0.5 * (p1[0] + p2[0]), 0.5 * (p1[1] + p2[1]),
+                             0.5 * (p1[2] + p2[2]), psi, theta])
+            candidates.append(FKCandidate(pose, (s1, s2), mismatch, plausible))
+    candidates.sort(key=lambda c: (not c.plausible, c.mismatch))
+    return tuple(candidates)
+
+
+def _gauss_newton(pose, values, rows, max_iterations):
+    """Refine ``pose`` (list of 5) on all 8 lengths; return (pose, residual list, iterations)."""
+    residual = [a - b for a, b in zip(_lengths_single(pose, rows), values)]
+    cost = sum(r * r for r in residual)
+    iterations = 0
+    if max(map(abs, residual)) <= 1e-14:
+        return pose, residual, iterations
+    for _ in range(max_iterations):
+        jac = np.array(_jacobian_single(pose, rows))[:, POSE_COLUMNS]
+        try:
+            step = np.linalg.solve(jac.T @ jac, jac.T @ np.array(residual)).tolist()
+        except np.linalg.LinAlgError:
+            break
+        trial = [a - b for a, b in zip(pose, step)]
+        trial_res = [a - b for a, b in zip(_lengths_single(trial, rows), values)]
+        trial_cost = sum(r * r for r in trial_res)
+        if not trial_cost < cost:
+            break
+        iterations += 1
+        pose, residual, cost = trial, trial_res, trial_cost
+        if max(map(abs, step)) < 1e-10:
+            break
+    return pose, residual, iterations
+
+
+def forward_kinematics(lengths, params, refine=True, tolerance=1e-3, max_iterations=8):
+    """
+    Return the pose that produces the given cable lengths (closed form, Eq. 10-23).
+
+    Parameters
+    ----------
+    lengths : array_like, shape (8,)
+        Actuated cable lengths (l1, l2, l3, l4, l13, l23, l33, l43) [m],
+        e.g. measured by the encoders.
+    params : RobotParams
+        Robot parameters.
+    refine : bool
+        If True, Gauss-Newton steps on all 8 lengths (least squares) refine
+        the closed-form pose when the lengths are not exactly consistent.
+    tolerance : float
+        Slack [m] allowed in the triangle inequalities.
+    max_iterations : int
+        Maximum number of Gauss-Newton iterations.
+
+    Returns
+    -------
+    FKResult
+
+    Raises
+    ------
+    NoRealSolutionError
+        If the lengths admit no real solution (see
+        :func:`forward_kinematics_candidates`). Never returns NaN.
+
+    """
+    values = _check_lengths(lengths)
+    candidates = forward_kinematics_candidates(values, params, tolerance)
+    best = candidates[0]
+    rows = actuated_cable_geometry(params).rows
+    pose = best.pose.tolist()
+    iterations = 0
+    if refine:
+        pose, residual, iterations = _gauss_newton(pose, values, rows, max_iterations)
+    else:
+        residual = [a - b for a, b in zip(_lengths_single(pose, rows), values)]
+    pose[3], pose[4] = _configuration(pose[3] - 0.5 * pose[4], pose[3] + 0.5 * pose[4])
+    rms = math.sqrt(sum(r * r for r in residual) / 8.0)
+    if not (math.isfinite(rms) and all(math.isfinite(v) for v in pose)):
+        raise NoRealSolutionError('forward kinematics did not converge for lengths %s'
+                                  % values)
+    # Eq. (6)
+    phi = pose[3] + (params.eta - 0.5) * pose[4] + (params.phi0 - params.theta10) \
+        - params.eta * (params.theta20 - params.theta10)
+    return FKResult(np.array(pose), np.array(residual), rms, best.mismatch, best.branch,
+                    iterations, phi, candidates)
