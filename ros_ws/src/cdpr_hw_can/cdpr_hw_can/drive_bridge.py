@@ -372,7 +372,7 @@ class DriveBridge:
             import struct
             try:
                 node.sdo.download(index, subindex, struct.pack(fmt, value))
-            except canopen.SdoError as error:
+            except (canopen.SdoAbortedError, canopen.SdoCommunicationError) as error:
                 raise DriveBootError('drive %s (node %d): SDO write 0x%04X:%d = %r failed: %s'
                                      % (self.joints[k], self.node_ids[k], index, subindex,
                                         value, error)) from None

@@ -1,0 +1,203 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+End-effector angle from the LPMS-IG1: yaw, unwrapping, offsets, error statistics.
+
+The IMU on the end-effector measures its rotation phi about the vertical axis
+(paper Sec. 6, Fig. 10).  From each orientation sample (a quaternion from the
+vendor driver's sensor_msgs/Imu, from LP-BUS or from the CAN output):
+
+1. yaw = atan2(2 (w z + x y), 1 - 2 (y^2 + z^2)) (z-y-x Euler angles), in (-pi, pi];
+2. unwrapped across +-pi into a continuous angle (the end-effector turns more
+   than a full turn: phi = psi + (eta - 1/2) theta + const, eta = 4.25);
+3. phi_measured = sign * yaw_unwrapped - mounting_offset + zero_offset, where
+   :meth:`EndEffectorAngleMonitor.zero` sets zero_offset so that phi_measured
+   equals the model's phi (Eq. (6)) at a known pose (phi0 at the home pose);
+4. error = phi_measured - phi_desired(psi, theta) (Eq. (6)), with running
+   min / max / mean / RMS (the paper: -2.05 deg ... 2.81 deg, mean 0.54 deg).
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+
+
+class ImuYawError(ValueError):
+    """A non-finite or degenerate orientation sample."""
+
+
+def wrap_angle(angle):
+    """Return angles [rad] wrapped to (-pi, pi], same shape."""
+    wrapped = np.pi - np.mod(np.pi - np.asarray(angle, dtype=float), 2.0 * np.pi)
+    return wrapped if np.ndim(wrapped) else float(wrapped)
+
+
+def yaw_from_quaternion(q):
+    """
+    Return the yaw angle [rad] in (-pi, pi] of unit quaternions.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Quaternions (w, x, y, z); normalised here.
+
+    Returns
+    -------
+    ndarray or float, shape (...)
+        Rotation about z of the z-y-x Euler decomposition [rad].
+
+    Raises
+    ------
+    ImuYawError
+        Non-finite entries, wrong last dimension or a norm below 1e-6.
+
+    """
+    q = np.asarray(q, dtype=float)
+    if q.shape[-1:] != (4,):
+        raise ImuYawError('quaternion must have shape (..., 4) (w, x, y, z), got %s'
+                          % (q.shape,))
+    if not np.all(np.isfinite(q)):
+        raise ImuYawError('quaternion has non-finite entries')
+    norm = np.linalg.norm(q, axis=-1)
+    if np.any(norm < 1e-6):
+        raise ImuYawError('quaternion norm %s below 1e-6: not an orientation'
+                          % np.min(norm))
+    w, x, y, z = np.moveaxis(q / norm[..., None], -1, 0)
+    yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return yaw if np.ndim(yaw) else float(yaw)
+
+
+def yaw_from_imu_message(msg):
+    """Return the yaw [rad] of a sensor_msgs/Imu-shaped message (``msg.orientation``)."""
+    o = msg.orientation
+    return yaw_from_quaternion((o.w, o.x, o.y, o.z))
+
+
+class YawUnwrapper:
+    """Continuous angle from wrapped yaw samples (steps below pi between samples)."""
+
+    def __init__(self):
+        """Create an unwrapper with no sample yet."""
+        self._last = None
+        self._value = 0.0
+
+    def update(self, yaw):
+        """Add a wrapped yaw [rad]; return the unwrapped angle [rad]."""
+        yaw = float(yaw)
+        if not math.isfinite(yaw):
+            raise ImuYawError('yaw sample is not finite')
+        if self._last is None:
+            self._value = yaw
+        else:
+            self._value += wrap_angle(yaw - self._last)
+        self._last = yaw
+        return self._value
+
+    @property
+    def value(self):
+        """Return the last unwrapped angle [rad]."""
+        return self._value
+
+
+@dataclasses.dataclass
+class ErrorStatistics:
+    """Running min / max / mean / RMS of an angle error [rad]."""
+
+    count: int = 0
+    minimum: float = math.inf
+    maximum: float = -math.inf
+    total: float = 0.0
+    total_squares: float = 0.0
+
+    def update(self, error):
+        """Add one error sample [rad]."""
+        self.count += 1
+        self.minimum = min(self.minimum, error)
+        self.maximum = max(self.maximum, error)
+        self.total += error
+        self.total_squares += error * error
+
+    @property
+    def mean(self):
+        """Return the mean error [rad] (NaN before the first sample)."""
+        return self.total / self.count if self.count else math.nan
+
+    @property
+    def rms(self):
+        """Return the RMS error [rad] (NaN before the first sample)."""
+        return math.sqrt(self.total_squares / self.count) if self.count else math.nan
+
+    def in_degrees(self):
+        """Return (min, max, mean) [deg]."""
+        return tuple(math.degrees(v) for v in (self.minimum, self.maximum, self.mean))
+
+
+@dataclasses.dataclass(frozen=True)
+class AngleSample:
+    """One end-effector angle sample [rad]."""
+
+    measured: float
+    desired: float
+    error: float
+
+
+class EndEffectorAngleMonitor:
+    """Measured end-effector angle phi and its error against Eq. (6) (module docstring)."""
+
+    def __init__(self, params, mounting_offset=0.0, sign=1.0):
+        """
+        Create the monitor.
+
+        Parameters
+        ----------
+        params : RobotParams
+            Model parameters (eta, theta10, theta20, phi0 of Eq. (6)).
+        mounting_offset : float
+            Yaw of the IMU's x axis relative to the end-effector's x axis [rad].
+        sign : float
+            +1, or -1 if the IMU's z axis points down.
+
+        """
+        if sign not in (1.0, -1.0) or not math.isfinite(mounting_offset):
+            raise ImuYawError('sign must be +1 or -1 and mounting_offset finite, got %r, %r'
+                              % (sign, mounting_offset))
+        self.params = params
+        self.mounting_offset = float(mounting_offset)
+        self.sign = float(sign)
+        self.zero_offset = 0.0
+        self.unwrapper = YawUnwrapper()
+        self.stats = ErrorStatistics()
+
+    def model_angle(self, psi, theta):
+        """Return the model's end-effector angle phi [rad], Eq. (6)."""
+        from cdpr_kinematics.geometry import end_effector_angle
+        return float(end_effector_angle(psi, theta, self.params))
+
+    def _raw(self, yaw):
+        return self.sign * self.unwrapper.update(yaw) - self.mounting_offset
+
+    def zero(self, yaw, psi=None, theta=None):
+        """
+        Zero the measurement against the model at a known pose.
+
+        With ``psi``, ``theta`` [rad] the reference is Eq. (6) there; without
+        them it is phi0 (the home configuration theta1 = theta10, theta2 = theta20).
+        """
+        reference = (self.params.phi0 if psi is None
+                     else self.model_angle(psi, theta))
+        self.zero_offset = reference - self._raw(yaw)
+        self.stats = ErrorStatistics()
+        return self.zero_offset
+
+    def measured_angle(self, yaw):
+        """Return phi_measured [rad] for a new wrapped yaw sample [rad]."""
+        return self._raw(yaw) + self.zero_offset
+
+    def update(self, yaw, psi, theta):
+        """Add a yaw sample with the desired configuration; return an :class:`AngleSample`."""
+        measured = self.measured_angle(yaw)
+        desired = self.model_angle(psi, theta)
+        error = measured - desired
+        self.stats.update(error)
+        return AngleSample(measured, desired, error)

@@ -1,0 +1,90 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+A bench rig for the "simulated over CAN" mode: bridge + simulated drives on ``virtual``.
+
+Used by the tests and the benchmark: the shipped configuration moved to
+private virtual channels, the stand-in winch plant, and a lock-step cycle
+(bridge read, bridge write, wait for the plant step).
+"""
+
+import os
+import uuid
+
+from cdpr_hw_can import can_config
+from cdpr_hw_can import drive_bridge
+from cdpr_hw_can import sim_can_robot
+from cdpr_hw_can import winch_plant
+import numpy as np
+
+WINCH_RADIUS = 0.03      # [m]
+INERTIA = 1.2e-4         # [kg m^2]
+TENSION = 10.0           # [N]
+
+
+def virtual_config(calibration_dir, **changes):
+    """Return the shipped config on private virtual channels, SYNC sent by the bridge."""
+    config = can_config.load_can_config()
+    tag = uuid.uuid4().hex[:8]
+    options = dict(
+        interface='virtual', sync_mode='bridge', stale_cycles=1000,
+        heartbeat_producer_ms=20, heartbeat_consumer_factor=10.0,
+        channels={name: '%s-%s' % (name, tag) for name in config.bus_names},
+        calibration_file=os.path.join(str(calibration_dir), 'calibration.json'))
+    options.update(changes)
+    return config.replace(**options)
+
+
+def make_plant():
+    """Return the stand-in plant: 8 winches under 10 N cable tension."""
+    return winch_plant.WinchPlant(
+        inertia=np.full(8, INERTIA), winch_radius=WINCH_RADIUS, tension=TENSION,
+        coulomb=0.0, viscous=5.3e-4, initial_lengths=np.linspace(0.8, 1.1, 8))
+
+
+class Rig:
+    """Simulated drives + bridge on virtual buses, stepped in lock-step by the test."""
+
+    def __init__(self, config, plant=None):
+        """Open both sides of every bus and start the simulated drives."""
+        self.config = config
+        self.plant = make_plant() if plant is None else plant
+        self.sim = sim_can_robot.SimCanRobot(
+            config, self.plant, sim_can_robot.open_sim_buses(config))
+        self.bridge_buses = drive_bridge.open_buses(config)
+        self.sim.start()
+        self.bridge = drive_bridge.DriveBridge(config, np.full(8, WINCH_RADIUS),
+                                               self.bridge_buses)
+
+    def cycle(self, torques=None, count=1, mode=drive_bridge.CommandMode.TORQUE):
+        """Run ``count`` read / write / plant-step cycles; return the last feedback."""
+        torques = np.zeros(8) if torques is None else torques
+        fb = None
+        for _ in range(count):
+            fb = self.bridge.read()
+            target = self.sim.cycles + 1
+            self.bridge.write(torques(fb) if callable(torques) else torques, mode)
+            if not self.sim.wait_cycles(target, timeout=1.0):
+                break      # a bus is off or silent: the plant does not step
+        return fb
+
+    def boot_home_enable(self):
+        """Boot, let the brakes settle, home at the current lengths, enable."""
+        self.bridge.boot()
+        self.cycle(count=60)
+        self.bridge.home(self.plant.cable_lengths)
+        self.bridge.enable()
+        self.cycle(self.hold_torque(), count=6)
+        if self.bridge.mode is not drive_bridge.BridgeMode.ENABLED:
+            raise drive_bridge.BridgeError('drives did not enable: %s' % (self.bridge.states,))
+
+    def hold_torque(self):
+        """Return the winch torque that balances the cable tension [N m]."""
+        return np.full(8, -TENSION * WINCH_RADIUS)
+
+    def close(self):
+        """Stop the simulator and close every bus."""
+        self.bridge.shutdown()
+        self.sim.shutdown()
+        for bus in self.bridge_buses.values():
+            bus.shutdown()

@@ -1,0 +1,365 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""The drive bridge against 8 simulated CiA 402 drives on virtual CAN buses."""
+
+import can
+from cdpr_hw_can import busload
+from cdpr_hw_can import cia402
+from cdpr_hw_can import drive_bridge
+from cdpr_hw_can import homing
+from cdpr_hw_can import objects as od
+from cdpr_hw_can import sim_can_rig
+from cdpr_hw_can.drive_bridge import BridgeMode
+from cdpr_hw_can.events import EventKind
+from cdpr_hw_can.events import Severity
+import numpy as np
+import pytest
+
+State = cia402.State
+
+
+@pytest.fixture
+def rig(tmp_path):
+    """Bridge and simulated drives, booted, homed and enabled."""
+    rig = sim_can_rig.Rig(sim_can_rig.virtual_config(tmp_path))
+    try:
+        rig.boot_home_enable()
+        rig.bridge.drain_events()
+        yield rig
+    finally:
+        rig.close()
+
+
+def kinds(events):
+    """Return the set of event kinds."""
+    return {event.kind for event in events}
+
+
+def assert_safe(rig, cycles=5):
+    """Run a few cycles and check every reachable drive has stopped producing torque."""
+    rig.cycle(rig.hold_torque(), count=cycles)
+    assert rig.bridge.mode is BridgeMode.FAULT
+    for k, sim in enumerate(rig.sim.drives):
+        if rig.sim.config.drives[k].bus not in rig.sim.bus_off and not sim.silent:
+            assert not sim.torque_enabled, (k, sim.state)
+
+
+def recover(rig):
+    """Fault reset, re-enable; check torque control is back."""
+    rig.bridge.fault_reset()
+    rig.cycle(count=10)
+    assert rig.bridge.mode is BridgeMode.DISABLED, rig.bridge.states
+    rig.bridge.enable()
+    rig.cycle(rig.hold_torque(), count=6)
+    assert rig.bridge.mode is BridgeMode.ENABLED
+    assert all(sim.torque_enabled for sim in rig.sim.drives)
+
+
+def test_boot_configures_cst_mode_pdos_and_heartbeat(rig):
+    for sim, drive in zip(rig.sim.drives, rig.config.drives):
+        assert sim.values[(od.OD_MODES_OF_OPERATION, 0)] == od.MODE_CYCLIC_SYNC_TORQUE
+        assert sim.values[(od.OD_COMMUNICATION_CYCLE_PERIOD, 0)] == 1000   # us
+        assert sim.values[(od.OD_INTERPOLATION_TIME_PERIOD, 1)] == 1
+        assert sim.values[(od.OD_INTERPOLATION_TIME_PERIOD, 2)] == -3
+        assert sim.values[(od.OD_PRODUCER_HEARTBEAT_TIME, 0)] == 20
+        assert sim.values[(od.OD_TPDO_MAPPING, 1)] == 0x60410010
+        assert sim.values[(od.OD_TPDO_MAPPING, 2)] == 0x60640020
+        assert sim.values[(od.OD_TPDO_MAPPING + 1, 1)] == 0x606C0020
+        assert sim.values[(od.OD_RPDO_MAPPING, 1)] == 0x60400010
+        assert sim.values[(od.OD_RPDO_MAPPING, 2)] == 0x60710010
+        # Unused PDOs stay invalid (no bus load).
+        assert sim.values[(od.OD_TPDO_COMMUNICATION + 2, 1)] & od.PDO_COB_ID_INVALID
+        # 0x6072 max torque covers the clamp: 2.5 N m / 1.27 N m = 1969 per mille.
+        assert sim.values[(od.OD_MAX_TORQUE, 0)] == int(np.ceil(2.5 / 1.27 * 1000))
+        assert sim.torque_enabled
+
+
+def test_torque_commands_with_position_feedback(rig):
+    """1 kHz cycles: a PD on cable length through the bridge moves every winch 5 mm."""
+    plant, bridge = rig.plant, rig.bridge
+    start = plant.cable_lengths.copy()
+    target = start + 0.005
+    kp, kd = 60.0, 1.5      # [N m / m], [N m s / m] on the winch torque
+
+    def control(fb):
+        return rig.hold_torque() + kp * (target - fb.lengths) - kd * fb.velocities
+
+    for _ in range(400):
+        fb = rig.cycle(control)
+        # Feedback read before this cycle's write = plant state sampled at the
+        # previous SYNC, two plant steps ago: within ~2 steps of motion (3 allowed
+        # for the acceleration) plus encoder quantisation.
+        lag = np.abs(plant.motor_velocities) * WINCH_STEP + 2.0 * LENGTH_PER_COUNT
+        assert np.all(np.abs(fb.lengths - plant.cable_lengths) <= lag + 1e-9)
+    assert np.all(np.abs(plant.cable_lengths - target) < 2e-4)
+    # Velocity feedback in m/s, from 0x606C increments per second.
+    assert np.allclose(fb.velocities, 0.0, atol=5e-3)
+    assert bridge.counters['malformed'] == 0 and bridge.counters['stale'] == 0
+    # The drives applied the commanded torque (per mille quantisation 1.27 mN m).
+    assert np.allclose(rig.sim.applied_torques, control(bridge.read()), atol=2e-3)
+
+
+WINCH_STEP = 3e-3 * sim_can_rig.WINCH_RADIUS       # three periods, in m per (rad/s)
+LENGTH_PER_COUNT = 2 * np.pi * sim_can_rig.WINCH_RADIUS / 131072
+
+
+def test_emcy_fault_quick_stops_and_fault_reset_recovers(rig):
+    rig.sim.inject_emcy(2, code=0x2310, register=0x03)
+    rig.cycle(rig.hold_torque(), count=2)
+    events = rig.bridge.drain_events()
+    emcy = [e for e in events if e.kind is EventKind.EMCY]
+    assert emcy and emcy[0].joint == 'cable_3' and emcy[0].code == 0x2310
+    assert 'over-current' in emcy[0].message and emcy[0].severity is Severity.ERROR
+    assert EventKind.DRIVE_FAULT in kinds(events)
+    assert_safe(rig)
+    assert rig.bridge.states[2] is State.FAULT
+    with pytest.raises(drive_bridge.BridgeError, match='fault_reset'):
+        rig.bridge.enable()
+    recover(rig)
+    assert EventKind.FAULT_CLEARED in kinds(rig.bridge.drain_events())
+
+
+def test_lost_heartbeat_is_a_fault(rig):
+    rig.sim.lose_heartbeat(5)
+    timeout = rig.config.heartbeat_timeout
+    for _ in range(int(3 * timeout / rig.config.period)):
+        rig.cycle(rig.hold_torque())
+        if rig.bridge.mode is BridgeMode.FAULT:
+            break
+    events = [e for e in rig.bridge.drain_events() if e.kind is EventKind.HEARTBEAT_LOST]
+    assert events and events[0].joint == 'cable_23' and events[0].severity is Severity.ERROR
+    assert_safe(rig)
+    with pytest.raises(drive_bridge.BridgeError):
+        rig.bridge.enable()
+    rig.sim.drives[5].heartbeat_enabled = True
+    rig.cycle(count=int(2 * rig.config.heartbeat_producer_ms))
+    recover(rig)
+
+
+def test_bus_off_stops_every_drive_and_recovers_after_restart(rig):
+    rig.sim.inject_bus_off('can1')
+    rig.cycle(rig.hold_torque(), count=3)
+    events = rig.bridge.drain_events()
+    bus_off = [e for e in events if e.kind is EventKind.BUS_OFF]
+    assert bus_off and bus_off[0].bus == 'can1'
+    assert_safe(rig)
+    with pytest.raises(drive_bridge.BridgeError, match='restart'):
+        rig.bridge.fault_reset()
+    rig.sim.recover_bus('can1')
+    rig.cycle(count=2)
+    events = rig.bridge.drain_events()
+    assert EventKind.BUS_RECOVERED in kinds(events)
+    assert any(e.kind is EventKind.EMCY and e.code == 0x8140 for e in events)
+    recover(rig)
+
+
+def test_dropped_and_short_frames_are_counted_never_fatal(rig):
+    rig.sim.drop_tpdos(1, 4)
+    rig.sim.wrong_pdo_length(4, 3)
+    before = rig.bridge.counters['missed_tpdo']
+    rig.cycle(rig.hold_torque(), count=10)
+    assert rig.bridge.mode is BridgeMode.ENABLED
+    assert rig.bridge.counters['malformed'] == 3
+    assert rig.bridge.counters['missed_tpdo'] > before
+    events = rig.bridge.drain_events()
+    malformed = [e for e in events if e.kind is EventKind.MALFORMED_FRAME]
+    # Throttled: one event for the three frames, with the lengths in the message.
+    assert len(malformed) == 1 and 'needs 6' in malformed[0].message
+    assert malformed[0].joint == 'cable_13'
+    # Garbage on the bus: unknown ids, a remote frame, an EMCY of the wrong length.
+    bus = rig.sim.buses['can0']
+    bus.send(can.Message(arbitration_id=0x123, data=b'\x01', is_extended_id=False))
+    bus.send(can.Message(arbitration_id=0x181, is_remote_frame=True, is_extended_id=False))
+    bus.send(can.Message(arbitration_id=0x081, data=b'\x10', is_extended_id=False))
+    bus.send(can.Message(arbitration_id=0x701, data=b'\x33', is_extended_id=False))
+    rig.cycle(rig.hold_torque(), count=2)
+    assert rig.bridge.mode is BridgeMode.ENABLED
+    assert rig.bridge.counters['unknown'] >= 2
+    assert rig.bridge.counters['malformed'] == 5
+
+
+class ScriptedBus:
+    """A python-can bus stand-in that returns scripted frames and records sent ones."""
+
+    def __init__(self):
+        """Create an empty script."""
+        self.incoming = []
+        self.sent = []
+
+    def recv(self, timeout=None):
+        """Return the next scripted frame or None."""
+        return self.incoming.pop(0) if self.incoming else None
+
+    def send(self, msg, timeout=None):
+        """Record a copy of the frame."""
+        self.sent.append((msg.arbitration_id, bytes(msg.data)))
+
+
+def test_stale_and_out_of_order_frames_are_ignored(tmp_path):
+    config = sim_can_rig.virtual_config(tmp_path, stale_cycles=3)
+    buses = {name: ScriptedBus() for name in config.bus_names}
+    now = [1000.0]
+    bridge = drive_bridge.DriveBridge(config, np.full(8, 0.03), buses,
+                                      wall_clock=lambda: now[0])
+
+    def tpdo1(position, timestamp):
+        return can.Message(arbitration_id=0x181, data=pdo_bytes(position),
+                           is_extended_id=False, timestamp=timestamp)
+
+    def pdo_bytes(position):
+        return cia402.statusword_for_state(State.OPERATION_ENABLED).to_bytes(2, 'little') + \
+            int(position).to_bytes(4, 'little', signed=True)
+
+    buses['can0'].incoming = [tpdo1(100, 999.9995)]
+    bridge.read()
+    assert bridge.feedback.counts[0] == 100
+    # Older than the previous frame: out of order.  Newer, but 10 periods old: stale.
+    now[0] = 1000.01
+    buses['can0'].incoming = [tpdo1(200, 999.9990), tpdo1(300, 1000.0)]
+    bridge.read()
+    assert bridge.feedback.counts[0] == 100
+    assert bridge.counters['out_of_order'] == 1 and bridge.counters['stale'] == 1
+    assert not bridge.feedback.fresh[0]
+    events = bridge.drain_events()
+    assert {EventKind.OUT_OF_ORDER_FRAME, EventKind.STALE_FRAME} <= kinds(events)
+    # Fresh again.
+    buses['can0'].incoming = [tpdo1(400, now[0])]
+    bridge.read()
+    assert bridge.feedback.counts[0] == 400 and bridge.feedback.fresh[0]
+    # Before boot nothing is sent, whatever the command.
+    bridge.write(np.zeros(8))
+    assert all(not bus.sent for bus in buses.values())
+
+
+def test_rpdo_bytes_on_the_wire(tmp_path):
+    """Exact RPDO1 bytes: controlword 0x000F, target torque in per mille, signs applied."""
+    config = sim_can_rig.virtual_config(tmp_path)
+    buses = {name: ScriptedBus() for name in config.bus_names}
+    bridge = drive_bridge.DriveBridge(config, np.full(8, 0.03), buses)
+    bridge.mode = BridgeMode.ENABLED      # as after boot() and enable()
+    bridge.write(np.array([0.127, 0.127, -1.27, 0.0, 0.0, 0.0, 0.0, 2.5]))
+    sent = buses['can0'].sent
+    # node 1 (+1): 0.127 N m / 1.27 N m = 100 per mille; node 2 (sign -1): -100.
+    assert sent[0] == (0x201, bytes([0x0F, 0x00, 0x64, 0x00]))
+    assert sent[1] == (0x202, bytes([0x0F, 0x00, 0x9C, 0xFF]))
+    assert sent[2] == (0x080, b'')          # SYNC after the RPDOs
+    assert buses['can1'].sent[0] == (0x203, bytes([0x0F, 0x00, 0x18, 0xFC]))   # -1000
+    # node 8, sign -1: 2.5 N m -> -1969 per mille.
+    assert buses['can3'].sent[1] == (0x208, (0x000F).to_bytes(2, 'little')
+                                     + (-1969).to_bytes(2, 'little', signed=True))
+
+
+def test_watchdog_quick_stops_without_commands(rig):
+    for _ in range(rig.config.watchdog_cycles + 1):
+        rig.bridge.read()
+    assert EventKind.WATCHDOG in kinds(rig.bridge.drain_events())
+    assert_safe(rig)
+    recover(rig)
+
+
+def test_bad_torque_command_quick_stops_and_clamp_limits(rig):
+    rig.cycle(np.full(8, 100.0), count=1)
+    rig.cycle(np.full(8, 100.0), count=1)
+    assert np.allclose(rig.sim.applied_torques, 2.5, atol=2e-3)   # torque_limit_nm
+    assert rig.bridge.counters['clamped'] == 2
+    torques = rig.hold_torque()
+    torques[3] = np.nan
+    rig.bridge.write(torques)
+    events = rig.bridge.drain_events()
+    assert EventKind.TORQUE_CLAMPED in kinds(events)
+    assert EventKind.BAD_COMMAND in kinds(events)
+    assert_safe(rig)
+    rig.bridge.fault_reset()
+    rig.cycle(count=5)
+    rig.bridge.enable()
+    rig.cycle(rig.hold_torque(), count=5)
+    rig.bridge.write(np.zeros(3))
+    assert EventKind.BAD_COMMAND in kinds(rig.bridge.drain_events())
+
+
+def test_drive_reboot_drops_calibration(rig):
+    rig.sim.drives[0].power_on()
+    rig.cycle(rig.hold_torque(), count=3)
+    events = rig.bridge.drain_events()
+    assert EventKind.DRIVE_REBOOTED in kinds(events)
+    assert EventKind.CALIBRATION_INVALID in kinds(events)
+    assert rig.bridge.calibration is None
+    assert np.all(np.isnan(rig.bridge.read().lengths))
+    rig.bridge.fault_reset()
+    rig.cycle(count=5)
+    with pytest.raises(homing.CalibrationError, match='home'):
+        rig.bridge.enable()
+
+
+def test_hold_and_quick_stop_commands(rig):
+    rig.cycle(rig.hold_torque(), count=3, mode=drive_bridge.CommandMode.HOLD)
+    assert all(s is State.SWITCHED_ON for s in rig.bridge.states)
+    assert rig.bridge.mode is BridgeMode.ENABLED
+    rig.cycle(rig.hold_torque(), count=3)
+    assert all(s is State.OPERATION_ENABLED for s in rig.bridge.states)
+    rig.cycle(rig.hold_torque(), count=3, mode=drive_bridge.CommandMode.QUICK_STOP)
+    assert all(s is State.QUICK_STOP_ACTIVE for s in rig.bridge.states)
+    assert EventKind.QUICK_STOP in kinds(rig.bridge.drain_events())
+
+
+def test_enable_refused_without_calibration_and_calibration_reloaded(tmp_path):
+    config = sim_can_rig.virtual_config(tmp_path)
+    rig = sim_can_rig.Rig(config)
+    try:
+        rig.bridge.boot()
+        rig.cycle(count=60)
+        with pytest.raises(homing.CalibrationError, match='home service'):
+            rig.bridge.enable()
+        assert np.all(np.isnan(rig.bridge.read().lengths))
+        lengths = rig.plant.cable_lengths.copy()
+        rig.bridge.home(lengths)
+        fb = rig.cycle(count=2)
+        assert np.allclose(fb.lengths, rig.plant.cable_lengths, atol=3 * LENGTH_PER_COUNT)
+        # A new bridge (restart of the PC side, drives still powered) reloads the file.
+        again = drive_bridge.DriveBridge(config, np.full(8, sim_can_rig.WINCH_RADIUS),
+                                         rig.bridge_buses)
+        assert again.calibration == rig.bridge.calibration
+    finally:
+        rig.close()
+
+
+def test_homing_refused_while_moving(tmp_path):
+    rig = sim_can_rig.Rig(sim_can_rig.virtual_config(tmp_path))
+    try:
+        rig.bridge.boot()
+        rig.cycle(count=4)     # brakes not settled yet: winches still moving
+        with pytest.raises(drive_bridge.BridgeError, match='at rest'):
+            rig.bridge.home(rig.plant.cable_lengths)
+    finally:
+        rig.close()
+
+
+def test_bus_load_refusal_names_what_fits(tmp_path):
+    config = sim_can_rig.virtual_config(tmp_path)
+    crowded = config.replace(drives=tuple(
+        d.__class__(**{**d.__dict__, 'bus': 'can0'}) for d in config.drives))
+    with pytest.raises(busload.BusLoadError, match='at most 2 drive') as info:
+        drive_bridge.DriveBridge(crowded, np.full(8, 0.03), {})
+    assert 'can0 (8 drives' in str(info.value)
+
+
+def test_boot_fails_clearly_without_drives(tmp_path):
+    config = sim_can_rig.virtual_config(tmp_path, sdo_timeout=0.05)
+    buses = drive_bridge.open_buses(config)
+    try:
+        bridge = drive_bridge.DriveBridge(config, np.full(8, 0.03), buses)
+        with pytest.raises(drive_bridge.DriveBootError, match='node 1'):
+            bridge.boot()
+        with pytest.raises(drive_bridge.BridgeError, match='boot'):
+            bridge.enable()
+    finally:
+        for bus in buses.values():
+            bus.shutdown()
+
+
+def test_interpolation_period_encoding():
+    assert drive_bridge.interpolation_period(1e-3) == (1, -3)
+    assert drive_bridge.interpolation_period(2.5e-4) == (25, -5)
+    assert drive_bridge.interpolation_period(0.004) == (4, -3)
+    with pytest.raises(ValueError, match='mantissa'):
+        drive_bridge.interpolation_period(1.0 / 3.0)
