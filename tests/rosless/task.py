@@ -1,0 +1,72 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""Futures of the fake rclpy (``rclpy.task.Future``), awaitable like rclpy's."""
+
+
+class Future:
+    """
+    The result of an asynchronous call, completed by the graph.
+
+    ``await future`` inside an ``async def`` callback suspends the coroutine
+    until the future is done, as in rclpy's executors.
+    """
+
+    def __init__(self, *, executor=None):
+        self._done = False
+        self._cancelled = False
+        self._result = None
+        self._exception = None
+        self._callbacks = []
+
+    def done(self):
+        """Whether a result, an exception or a cancel has been set."""
+        return self._done
+
+    def cancelled(self):
+        """Whether the future was cancelled."""
+        return self._cancelled
+
+    def cancel(self):
+        """Cancel the future (no effect once done)."""
+        if not self._done:
+            self._cancelled = True
+            self._set_done()
+
+    def result(self):
+        """Return the result (None if not done); raise the stored exception."""
+        if self._exception is not None:
+            raise self._exception
+        return self._result
+
+    def exception(self):
+        """Return the stored exception or None."""
+        return self._exception
+
+    def set_result(self, result):
+        """Complete the future with ``result``."""
+        self._result = result
+        self._set_done()
+
+    def set_exception(self, exception):
+        """Complete the future with an exception."""
+        self._exception = exception
+        self._set_done()
+
+    def _set_done(self):
+        self._done = True
+        callbacks, self._callbacks = self._callbacks, []
+        for callback in callbacks:
+            callback(self)
+
+    def add_done_callback(self, callback):
+        """Call ``callback(future)`` when done (at once if already done)."""
+        if self._done:
+            callback(self)
+        else:
+            self._callbacks.append(callback)
+
+    def __await__(self):
+        """Suspend the awaiting coroutine until done, then return the result."""
+        while not self._done:
+            yield
+        return self.result()
