@@ -257,6 +257,8 @@ class JointSpaceController:
         self._set_hold(lengths, hold)
         self._previous_torque[:] = hold
         self.torque[:] = hold
+        self._lengths[:] = lengths        # last measurement until the first update
+        self._velocities[:] = 0.0
         self._stale = 0
         self.stop_latched = False
         self._transition(ControllerEvent.ENGAGE)

@@ -13,7 +13,11 @@ Per axis, with error e = r - y and a bias b (the feedforward):
   from the drive's velocity) or a backward difference.
 - I term (kept in output units, so a gain change does not make it jump):
   ``CONDITIONAL``: I += ki e dt unless the output is saturated and e pushes further
-  into saturation; ``BACK_CALCULATION``: I += (ki e + (u_sat - u) / T_t) dt.
+  into saturation; ``BACK_CALCULATION``: I += (ki e + (u_sat - u) / T_t) dt, where
+  the tracking term (u_sat - u) / T_t may bleed I down to zero but never drives it
+  through zero: when the proportional term alone saturates the output, plain
+  back-calculation would wind I up in the opposite direction (to u_sat - kp e) and
+  kick the output to the other limit when the saturation ends.
   I is always clamped to +-integral_limit.
 
 The bounds ``lower`` / ``upper`` are passed every cycle, so a torque-rate limit
@@ -85,6 +89,7 @@ class Pid:
         self._tmp = np.zeros(self.n)
         self._mask = np.zeros(self.n, dtype=bool)
         self._mask2 = np.zeros(self.n, dtype=bool)
+        self._bleed = np.zeros(self.n)
 
     def _gain(self, name, value, allow_inf=False):
         arr = np.array(np.broadcast_to(np.asarray(value, dtype=float), (self.n,)))
@@ -169,10 +174,19 @@ class Pid:
         else:
             np.clip(u, lower, upper, out=tmp)
             np.subtract(tmp, u, out=u)         # u_sat - u
-            u *= self._inv_tt
-            u += self.ki * error
-            u *= self.dt
-            self.integral += u
+            u *= self._inv_tt * self.dt        # tracking correction c
+            integral = self.integral
+            np.multiply(self.ki, error, out=self._bleed)
+            self._bleed *= self.dt
+            integral += self._bleed            # I + ki e dt
+            np.copyto(self._bleed, integral)
+            integral += u                      # + c
+            # The correction bleeds I towards zero but never through it.
+            np.multiply(self._bleed, integral, out=self._bleed)
+            np.less(self._bleed, 0.0, out=self._mask)
+            np.not_equal(u, 0.0, out=self._mask2)
+            self._mask &= self._mask2
+            integral[self._mask] = 0.0
             u[:] = tmp
         np.clip(self.integral, -self.integral_limit, self.integral_limit, out=self.integral)
         return u

@@ -1,0 +1,89 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""Tests of the goal validation before motion (typed rejections)."""
+
+import dataclasses
+import pathlib
+import re
+
+from cdpr_kinematics.params import load_robot_params
+from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
+from cdpr_kinematics.planning.circle import circle_trajectory
+from cdpr_kinematics.planning.goal_check import (
+    check_cable_trajectory, check_start, GoalRejected, GoalRequest, plan_checked_move, Reason)
+from cdpr_kinematics.planning.limits import MotionLimits
+from cdpr_kinematics.planning.point_to_point import point_to_point
+import numpy as np
+import pytest
+
+PARAMS = load_robot_params()
+HOME = np.array([0.0, 0.0, 0.1, 0.0, np.pi / 2])
+GOAL_STATUS = pathlib.Path(__file__).resolve().parents[2] / 'cdpr_msgs' / 'msg' / 'GoalStatus.msg'
+
+
+def test_reason_codes_mirror_the_goal_status_message():
+    constants = dict(re.findall(r'^uint8 REASON_(\w+)=(\d+)', GOAL_STATUS.read_text(), re.M))
+    assert {name: int(value) for name, value in constants.items()} == {
+        reason.name: int(reason) for reason in Reason}
+
+
+def test_reachable_goal_is_planned_and_ends_at_the_goal():
+    goal = (0.1, 0.05, 0.12, 0.1, 1.4)
+    traj = plan_checked_move(HOME, GoalRequest(pose=goal, duration=1.5), PARAMS)
+    np.testing.assert_allclose(traj.q[-1], goal, atol=1e-12)
+    assert traj.duration == pytest.approx(1.5)
+
+
+@pytest.mark.parametrize('request_, reason', [
+    (GoalRequest(pose=(0.0, float('nan'), 0.1, 0.0, 1.5)), Reason.NOT_FINITE),
+    (GoalRequest(pose=(0.0, 0.0, 0.1, 0.0, 1.5), duration=float('inf')), Reason.NOT_FINITE),
+    (GoalRequest(pose=(0.0, 0.0, 0.1, 0.0, 1.5), duration=-1.0), Reason.OUT_OF_RANGE),
+    (GoalRequest(pose=(0.0, 0.0, 0.1, 0.0, 1.5), max_linear_velocity=-0.1),
+     Reason.OUT_OF_RANGE),
+    (GoalRequest(pose=(0.0, 0.0, 0.1, 0.0, 3.1)), Reason.OUT_OF_RANGE),      # theta > max
+    (GoalRequest(pose=(0.0, 0.0, 0.1, 4.0, 1.5)), Reason.OUT_OF_RANGE),      # psi > pi
+    (GoalRequest(pose=(0.0, 0.0, 0.1)), Reason.OUT_OF_RANGE),                # wrong shape
+    (GoalRequest(pose=(0.9, 0.0, 0.1, 0.0, 1.5)), Reason.OUTSIDE_WORKSPACE),  # outside base
+    (GoalRequest(pose=(0.58, 0.58, -0.35, 0.0, 1.5)), Reason.OUTSIDE_WORKSPACE),
+])
+def test_bad_goals_are_rejected_with_their_reason(request_, reason):
+    with pytest.raises(GoalRejected) as info:
+        plan_checked_move(HOME, request_, PARAMS)
+    assert info.value.reason is reason
+    assert isinstance(info.value, ValueError) and info.value.message
+
+
+def test_cable_length_limits_are_checked():
+    short = PARAMS.replace(l_max=np.full(8, 0.9))
+    with pytest.raises(GoalRejected) as info:
+        plan_checked_move(HOME, GoalRequest(pose=(0.2, 0.0, 0.1, 0.0, 1.5)), short)
+    assert info.value.reason is Reason.CABLE_LIMITS and info.value.time is not None
+
+
+def test_infeasible_tensions_along_a_path_are_rejected():
+    traj = sample_cable_trajectory(point_to_point(HOME, HOME + [0.05, 0, 0, 0, 0]), PARAMS)
+    feasible = traj.tension_feasible.copy()
+    feasible[100] = False
+    broken = dataclasses.replace(traj, tension_feasible=feasible)
+    with pytest.raises(GoalRejected) as info:
+        check_cable_trajectory(broken, PARAMS)
+    assert info.value.reason is Reason.TENSION_LIMITS
+    assert info.value.time == pytest.approx(0.1)
+
+
+def test_paper_circle_passes_the_checks():
+    check_cable_trajectory(sample_cable_trajectory(circle_trajectory(), PARAMS), PARAMS)
+
+
+def test_goal_limits_slow_the_move_down():
+    request = GoalRequest(pose=(0.2, 0.0, 0.1, 0.0, np.pi / 2), max_linear_velocity=0.05)
+    slow = plan_checked_move(HOME, request, PARAMS, base_limits=MotionLimits())
+    assert np.linalg.norm(slow.qd[:, :3], axis=1).max() <= 0.05 * (1 + 1e-6)
+
+
+def test_trajectory_must_start_at_the_current_pose():
+    traj = point_to_point(HOME, HOME + [0.1, 0, 0, 0, 0])
+    check_start(traj, HOME)
+    with pytest.raises(GoalRejected) as info:
+        check_start(traj, HOME + [0.01, 0, 0, 0, 0])
+    assert info.value.reason is Reason.OUT_OF_RANGE
