@@ -98,6 +98,7 @@ class Graph:
         self.action_servers = {}
         self.timers = []
         self.qos_events = []
+        self.callback_errors = []
         self.log = []
         self.spin_budget = 0.0
         self.spin_interrupt = KeyboardInterrupt

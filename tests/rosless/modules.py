@@ -16,6 +16,7 @@ import types
 
 from . import action as action_module
 from . import clock as clock_module
+from . import lifecycle as lifecycle_module
 from . import node as node_module
 from . import parameters as params
 from . import qos as qos_module
@@ -276,6 +277,13 @@ def build_rclpy():
         'rclpy.action.client': action_client,
         'rclpy.clock_type': clock_type,
         'rclpy.node': _module('rclpy.node', 'Node (harness).', Node=node_module.Node),
+        'rclpy.lifecycle': _module(
+            'rclpy.lifecycle', 'Managed nodes (harness).',
+            Node=lifecycle_module.LifecycleNode, LifecycleNode=lifecycle_module.LifecycleNode,
+            LifecycleState=lifecycle_module.LifecycleState, State=lifecycle_module.LifecycleState,
+            TransitionCallbackReturn=lifecycle_module.TransitionCallbackReturn,
+            Publisher=lifecycle_module.LifecyclePublisher,
+            LifecyclePublisher=lifecycle_module.LifecyclePublisher),
         'rclpy.parameter': _module(
             'rclpy.parameter', 'Parameters (harness).', Parameter=params.Parameter,
             parameter_value_to_python=_parameter_value_to_python),

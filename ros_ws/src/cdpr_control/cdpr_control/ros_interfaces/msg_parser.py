@@ -62,7 +62,7 @@ SERVICE_SEPARATOR = '---'
 _FIELD_NAME = re.compile(r'^(?!.*__)(?!.*_$)[a-z][a-z0-9_]*$')
 _CONSTANT_NAME = re.compile(r'^[A-Z](?:[A-Z0-9_]*[A-Z0-9])?$')
 _PACKAGE_NAME = re.compile(r'^(?!.*__)(?!.*_$)[a-z][a-z0-9_]*$')
-_TYPE_NAME = re.compile(r'^[A-Z][A-Za-z0-9]*$')
+_TYPE_NAME = re.compile(r'^[A-Z][A-Za-z0-9]*(?:_[A-Z][A-Za-z0-9]*)*$')
 _TYPE_TOKEN = re.compile(
     r'^(?P<base>[A-Za-z][A-Za-z0-9_/]*?)'
     r'(?:<=(?P<string_bound>[0-9]+))?'
