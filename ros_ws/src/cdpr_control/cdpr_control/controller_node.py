@@ -218,6 +218,7 @@ class ControllerNode(Node):
             level = WARN
         values = dict(stats)
         values.update(state=state.name, fault=self.controller.fault.name,
+                      stop_latched=bool(self.controller.stop_latched),
                       progress=float(self.controller.progress), commands=self._sequence)
         message = state.name
         if self.loop is not None and self.loop.error is not None:

@@ -5,10 +5,15 @@ Drive bridge node: the CiA 402 servo drives on SocketCAN behind the drive topics
 
     ros2 run cdpr_hw_can drive_bridge_node --ros-args --params-file robot.yaml \
         -p can_config:=/path/can.yaml
-    ros2 lifecycle set /drive_bridge configure     # open the buses, boot the drives
-    ros2 lifecycle set /drive_bridge activate      # enable torque (needs a homing)
+    ros2 service call /cdpr/drive_bridge/activate std_srvs/srv/Trigger  # torque on
 
-A managed (lifecycle) node over :class:`cdpr_hw_can.drive_bridge.DriveBridge`:
+A managed node over :class:`cdpr_hw_can.drive_bridge.DriveBridge`, with the
+primary states of a ROS 2 lifecycle node (UNCONFIGURED, INACTIVE, ACTIVE) as a
+transition table and one ``std_srvs/Trigger`` service per transition
+(``cdpr/drive_bridge/{configure,activate,deactivate,cleanup}``); it configures
+itself at start (``auto_configure``). (A plain node rather than an
+``rclpy.lifecycle`` node so that the ROS-less harness can start it; the
+transitions and their handlers have the lifecycle names.)
 
 - ``on_configure``: load and check the CAN configuration (bus load refused
   above the ceiling), open the buses, NMT + SDO boot of every drive, load the
@@ -29,6 +34,7 @@ bus-off, watchdog, ...) are drained at ``diagnostics_period`` onto
 at the home pose of the CAN config and save them), ``cdpr/fault_reset``.
 """
 
+import enum
 import sys
 
 from cdpr_control import control_conversions as control_conv
@@ -43,8 +49,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import rclpy
 from rclpy.executors import ExternalShutdownException
-from rclpy.lifecycle import Node as LifecycleNode
-from rclpy.lifecycle import TransitionCallbackReturn
+from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
@@ -56,14 +61,49 @@ DRIVE_BRIDGE_OPTIONS = (
     OptionSpec('realtime', True, 'try SCHED_FIFO + mlockall for the cycle thread'),
     OptionSpec('loop', 'thread', 'what runs the CAN cycle', choices=('thread', 'timer')),
     OptionSpec('interface', '', 'python-can interface override ("" = the CAN config\'s)'),
-    OptionSpec('auto_activate', False, 'configure and activate at start (needs a homing)'),
+    OptionSpec('auto_configure', True, 'configure at start (open the buses, boot)'),
+    OptionSpec('auto_activate', False, 'also activate at start (needs a homing)'),
 )
 
 MODE_TORQUE = 0  # DriveCommand.MODE_TORQUE
 
 
-class DriveBridgeNode(LifecycleNode):
-    """Lifecycle shell over the CAN drive bridge core."""
+class BridgeState(enum.IntEnum):
+    """States of the node (the primary states of a ROS 2 managed node)."""
+
+    UNCONFIGURED = 1
+    INACTIVE = 2
+    ACTIVE = 3
+
+
+class Transition(enum.IntEnum):
+    """Requests that move the node between states."""
+
+    CONFIGURE = 1
+    ACTIVATE = 3
+    DEACTIVATE = 4
+    CLEANUP = 2
+
+
+#: (state, transition) -> (next state, handler name); anything else is refused.
+TRANSITIONS = {
+    (BridgeState.UNCONFIGURED, Transition.CONFIGURE): (BridgeState.INACTIVE, 'on_configure'),
+    (BridgeState.INACTIVE, Transition.ACTIVATE): (BridgeState.ACTIVE, 'on_activate'),
+    (BridgeState.ACTIVE, Transition.DEACTIVATE): (BridgeState.INACTIVE, 'on_deactivate'),
+    (BridgeState.INACTIVE, Transition.CLEANUP): (BridgeState.UNCONFIGURED, 'on_cleanup'),
+}
+
+#: Trigger services of the transitions.
+TRANSITION_SERVICES = {
+    Transition.CONFIGURE: 'cdpr/drive_bridge/configure',
+    Transition.ACTIVATE: 'cdpr/drive_bridge/activate',
+    Transition.DEACTIVATE: 'cdpr/drive_bridge/deactivate',
+    Transition.CLEANUP: 'cdpr/drive_bridge/cleanup',
+}
+
+
+class DriveBridgeNode(Node):
+    """Managed shell over the CAN drive bridge core (configure / activate / deactivate)."""
 
     def __init__(self, **kwargs):
         """Declare parameters; the buses open in on_configure."""
@@ -84,12 +124,33 @@ class DriveBridgeNode(LifecycleNode):
         self.create_service(Trigger, ros_graph.SERVICE_HOME, self.home_callback)
         self.create_service(Trigger, ros_graph.SERVICE_FAULT_RESET, self.fault_reset_callback)
         self.create_timer(self.options['diagnostics_period'], self.diagnostics_callback)
-        if self.options['auto_activate']:
-            self.trigger_configure()
-            self.trigger_activate()
+        self.state = BridgeState.UNCONFIGURED
+        for transition, service in TRANSITION_SERVICES.items():
+            self.create_service(Trigger, service, self._transition_callback(transition))
+        if self.options['auto_configure'] or self.options['auto_activate']:
+            self.transition(Transition.CONFIGURE)
+        if self.options['auto_activate'] and self.state is BridgeState.INACTIVE:
+            self.transition(Transition.ACTIVATE)
+
+    def transition(self, transition):
+        """Run a transition of :data:`TRANSITIONS`; return ``(success, message)``."""
+        entry = TRANSITIONS.get((self.state, transition))
+        if entry is None:
+            return False, '%s is not allowed in state %s' % (transition.name, self.state.name)
+        target, handler = entry
+        ok, message = getattr(self, handler)()
+        if ok:
+            self.state = target
+        return ok, message
+
+    def _transition_callback(self, transition):
+        def callback(request, response):
+            response.success, response.message = self.transition(transition)
+            return response
+        return callback
 
     # ------------------------------------------------------------ lifecycle
-    def on_configure(self, state):
+    def on_configure(self):
         """Load the CAN configuration, open the buses, boot the drives, start the cycle."""
         from cdpr_hw_can import can_config, drive_bridge
         try:
@@ -102,7 +163,7 @@ class DriveBridgeNode(LifecycleNode):
         except (ValueError, OSError) as error:  # bus load, SDO abort, no drive, no bus
             self.get_logger().error('configure failed: %s' % error)
             self._close_bridge()
-            return TransitionCallbackReturn.FAILURE
+            return False, 'configure failed: %s' % error
         qos = ros_graph.qos_profile
         self.joint_pub = self.create_publisher(JointState, names.TOPIC_JOINT_STATES,
                                                qos('stream'))
@@ -120,45 +181,41 @@ class DriveBridgeNode(LifecycleNode):
             self.loop.start()
         else:
             self._timer = self.create_timer(self.can_config.period, self.timer_callback)
-        self.get_logger().info('drives booted on %s' % ', '.join(self.can_config.bus_names))
-        return TransitionCallbackReturn.SUCCESS
+        message = 'drives booted on %s' % ', '.join(self.can_config.bus_names)
+        self.get_logger().info(message)
+        return True, message
 
-    def on_activate(self, state):
+    def on_activate(self):
         """Enable torque control; refuse without a valid homing calibration."""
         from cdpr_hw_can import homing
         try:
             self.bridge.enable()
         except homing.CalibrationError as error:
-            self.get_logger().error(
-                'refusing to enable torque: %s (ros2 service call /%s std_srvs/srv/Trigger '
-                'with the platform at the home pose %s)'
-                % (error, ros_graph.SERVICE_HOME, list(self.can_config.home_pose)))
-            return TransitionCallbackReturn.FAILURE
+            message = ('refusing to enable torque: %s (ros2 service call /%s '
+                       'std_srvs/srv/Trigger with the platform at the home pose %s)'
+                       % (error, ros_graph.SERVICE_HOME, list(self.can_config.home_pose)))
+            self.get_logger().error(message)
+            return False, message
         except (ValueError, OSError) as error:
             self.get_logger().error('enable failed: %s' % error)
-            return TransitionCallbackReturn.FAILURE
+            return False, 'enable failed: %s' % error
         self._active = True
-        return super().on_activate(state)
+        return True, 'torque control enabled'
 
-    def on_deactivate(self, state):
+    def on_deactivate(self):
         """Park the drives (no torque); the cycle keeps watching them."""
         self._active = False
         if self.bridge is not None:
             self.bridge.disable()
-        return super().on_deactivate(state)
+        return True, 'drives parked'
 
-    def on_cleanup(self, state):
+    def on_cleanup(self):
         """Stop the cycle, close the buses, destroy the handles of on_configure."""
         self._close_bridge()
         for handle in self._handles:
             self.destroy_subscription(handle)
         self._handles = []
-        return TransitionCallbackReturn.SUCCESS
-
-    def on_shutdown(self, state):
-        """Quick stop and close whatever is open."""
-        self._close_bridge()
-        return TransitionCallbackReturn.SUCCESS
+        return True, 'buses closed'
 
     def _close_bridge(self):
         self._active = False

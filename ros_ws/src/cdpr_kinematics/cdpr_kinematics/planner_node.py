@@ -40,6 +40,7 @@ from cdpr_kinematics.ros_parameters import declare_options, declare_robot_parame
 from cdpr_kinematics.ros_parameters import OptionSpec
 from cdpr_msgs.action import MoveToPose
 from cdpr_msgs.msg import GoalStatus, PoseGoal, SchoenfliesPoseStamped
+from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import rclpy
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
@@ -71,6 +72,10 @@ PLANNER_OPTIONS = (
     OptionSpec('control_rate', 1000.0, 'sample rate of the cable trajectory [Hz]',
                100.0, 10000.0),
 )
+
+#: Name of the controller node's DiagnosticStatus, and its states that end a motion.
+CONTROLLER_DIAGNOSTIC = 'cdpr controller'
+CONTROLLER_STOPPED_STATES = ('FAULT', 'QUICK_STOP', 'IDLE')
 
 
 @dataclasses.dataclass
@@ -105,6 +110,7 @@ class PlannerNode(Node):
         self._lengths = None   # (8,) latest measured cable lengths [m]
         self._pose = None      # (5,) latest FK pose
         self._motion = None
+        self._controller = {}  # last 'cdpr controller' diagnostic values (state, latch)
         group = ReentrantCallbackGroup()
         qos = ros_graph.qos_profile
         self.status_pub = self.create_publisher(GoalStatus, names.TOPIC_GOAL_STATUS,
@@ -122,7 +128,10 @@ class PlannerNode(Node):
                                  self.joint_state_callback, qos('stream'))
         self.create_subscription(PoseGoal, names.TOPIC_POSE_GOAL, self.pose_goal_callback,
                                  qos('command'))
+        self.create_subscription(DiagnosticArray, names.TOPIC_DIAGNOSTICS,
+                                 self.diagnostics_callback, 10)
         self.create_service(Trigger, ros_graph.SERVICE_CIRCLE, self.circle_callback)
+        self.stop_client = self.create_client(Trigger, ros_graph.SERVICE_STOP)
         self.action_server = ActionServer(
             self, MoveToPose, names.ACTION_MOVE_TO_POSE,
             execute_callback=self.execute_callback, goal_callback=self.goal_callback,
@@ -175,6 +184,17 @@ class PlannerNode(Node):
         scene = visualization.robot_scene(self._pose, self.params)
         self.marker_pub.publish(conv.marker_array_msg(scene, self._stamp()))
 
+    def diagnostics_callback(self, msg):
+        """Keep the controller's state; abort a motion the controller gave up."""
+        for status in msg.status:
+            if status.name != CONTROLLER_DIAGNOSTIC:
+                continue
+            self._controller = {item.key: item.value for item in status.values}
+            state = self._controller.get('state', '')
+            if self._motion is not None and state in CONTROLLER_STOPPED_STATES:
+                self._finish(self._motion, GoalStatus.STATUS_ABORTED, goal_check.Reason.FAULT,
+                             'controller is %s' % state)
+
     # ---------------------------------------------------------------- goals
     def _status(self, goal_id, status, reason=goal_check.Reason.NONE, message=''):
         self.status_pub.publish(conv.goal_status_msg(self._stamp(), goal_id, status,
@@ -185,6 +205,15 @@ class PlannerNode(Node):
         if self._motion is not None:
             raise goal_check.GoalRejected(goal_check.Reason.BUSY,
                                           'motion %r still running' % self._motion.goal_id)
+        state = self._controller.get('state', '')
+        if state in CONTROLLER_STOPPED_STATES:
+            raise goal_check.GoalRejected(
+                goal_check.Reason.FAULT, 'controller is %s: call /%s first'
+                % (state, ros_graph.SERVICE_RESET))
+        if self._controller.get('stop_latched') == 'True':
+            raise goal_check.GoalRejected(
+                goal_check.Reason.FAULT, 'controller was stopped: call /%s first'
+                % ros_graph.SERVICE_RESUME)
         if self._pose is None:
             raise goal_check.GoalRejected(
                 goal_check.Reason.NOT_HOMED,
@@ -281,8 +310,11 @@ class PlannerNode(Node):
         handle = motion.goal_handle
         if handle is not None:
             if handle.is_cancel_requested:
+                if self.stop_client.service_is_ready():
+                    self.stop_client.call_async(Trigger.Request())
                 self._finish(motion, GoalStatus.STATUS_CANCELED, goal_check.Reason.NONE,
-                             'canceled by the client')
+                             'canceled: the controller stops along the path and holds '
+                             '(call /%s before the next goal)' % ros_graph.SERVICE_RESUME)
                 return
             feedback = MoveToPose.Feedback()
             feedback.progress = float(min(1.0, elapsed / duration if duration > 0 else 1.0))

@@ -1,0 +1,50 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Helpers of the node tests: the shipped parameter files and node start-up.
+
+The parameter files are the ones the launch file hands to the nodes: the
+robot YAML of cdpr_kinematics, controller.yaml and simulation.yaml of
+cdpr_control, and cdpr_bringup/config/nodes.yaml; the test overrides only
+what the single-threaded harness needs (``loop: timer`` instead of the
+RealtimeLoop thread, no SCHED_FIFO).
+"""
+
+import importlib
+import pathlib
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+SRC = ROOT / 'ros_ws' / 'src'
+ROBOT_YAML = SRC / 'cdpr_kinematics' / 'cdpr_kinematics' / 'config' / 'robot.yaml'
+CONTROLLER_YAML = SRC / 'cdpr_control' / 'cdpr_control' / 'config' / 'controller.yaml'
+SIMULATION_YAML = SRC / 'cdpr_control' / 'cdpr_control' / 'config' / 'simulation.yaml'
+CAN_YAML = SRC / 'cdpr_hw_can' / 'cdpr_hw_can' / 'config' / 'can.yaml'
+NODES_YAML = SRC / 'cdpr_bringup' / 'config' / 'nodes.yaml'
+
+#: What the harness needs instead of the real-time threads.
+HARNESS_OVERRIDES = {'/**': {'ros__parameters': {'loop': 'timer', 'realtime': False}}}
+
+#: (module, class) of every node shell.
+NODE_CLASSES = {
+    'planner': ('cdpr_kinematics.planner_node', 'PlannerNode'),
+    'controller': ('cdpr_control.controller_node', 'ControllerNode'),
+    'sim_drive': ('cdpr_hw_can.sim_drive_node', 'SimDriveNode'),
+    'drive_bridge': ('cdpr_hw_can.drive_bridge_node', 'DriveBridgeNode'),
+    'imu_listener': ('cdpr_hw_can.imu_listener_node', 'ImuListenerNode'),
+}
+
+
+def shipped_parameters(*extra):
+    """Return the params files of the launch file plus the harness overrides."""
+    return [ROBOT_YAML, CONTROLLER_YAML, NODES_YAML, HARNESS_OVERRIDES] + list(extra)
+
+
+def node_class(name):
+    """Import (under the installed harness) and return the node class ``name``."""
+    module_name, class_name = NODE_CLASSES[name]
+    return getattr(importlib.import_module(module_name), class_name)
+
+
+def start_stack(graph, names=('sim_drive', 'controller', 'planner', 'imu_listener')):
+    """Create the nodes of the simulated stack on ``graph``; return them by name."""
+    return {name: node_class(name)() for name in names}

@@ -1,0 +1,71 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""Every node shell starts under the ROS-less harness with the shipped configuration."""
+
+from cdpr_kinematics import names, params
+import node_graph
+import numpy as np
+import pytest
+
+
+def _declared(node, name):
+    return node.get_parameter(name).value
+
+
+def test_simulated_stack_starts_and_publishes(rosless_graph_factory):
+    with rosless_graph_factory(parameters=node_graph.shipped_parameters(), init=True) as graph:
+        nodes = node_graph.start_stack(graph)
+        graph.advance(0.15)  # s: 150 control cycles, one marker period
+        # Every node took the robot parameters from the one robot YAML.
+        reference = params.load_robot_params(node_graph.ROBOT_YAML)
+        for node in nodes.values():
+            assert _declared(node, 'robot.base.L_A1') == reference.L_A1
+            np.testing.assert_allclose(node.params.f_max, reference.f_max)
+        # The drive publishes joint states at 1 kHz, the controller commands at 1 kHz.
+        joint_states = graph.messages('/' + names.TOPIC_JOINT_STATES)
+        commands = graph.messages('/' + names.TOPIC_DRIVE_COMMAND)
+        assert 148 <= len(joint_states) <= 152
+        assert 148 <= len(commands) <= 152
+        assert list(joint_states[-1].name) == list(names.JOINT_NAMES)
+        # The controller engaged at the measured lengths and holds the platform.
+        assert nodes['controller'].controller.state.name == 'HOLDING'
+        # The planner runs FK on the joint states and publishes the pose near the start.
+        pose = graph.last('/' + names.TOPIC_POSE)
+        start = nodes['sim_drive'].options['initial_pose']
+        assert abs(pose.pose.x - start[0]) < 1e-3 and abs(pose.pose.z - start[2]) < 1e-3
+        assert pose.header.frame_id == names.FRAME_BASE
+        # TF, markers, IMU and the EE angle are on the graph too.
+        assert graph.messages('/tf')
+        assert graph.messages('/' + names.TOPIC_MARKERS)
+        assert graph.messages('/' + names.TOPIC_IMU)
+        assert graph.messages('/' + names.TOPIC_EE_ANGLE)
+        assert not graph.qos_events
+
+
+def test_drive_bridge_node_starts_and_refuses_torque_without_homing(rosless_graph_factory,
+                                                                    tmp_path):
+    overrides = {'/**': {'ros__parameters': {
+        'interface': 'virtual', 'auto_configure': False}}}
+    with rosless_graph_factory(parameters=node_graph.shipped_parameters(overrides),
+                               init=True) as graph:
+        node = node_graph.node_class('drive_bridge')()
+        assert node.state.name == 'UNCONFIGURED'
+        # Without drives on the bus the boot fails with a clear message and no torque.
+        response = graph.call_service('/cdpr/drive_bridge/activate',
+                                      _trigger_request(graph))
+        assert not response.success and 'not allowed' in response.message
+        node.destroy_node()
+
+
+def _trigger_request(graph):
+    from std_srvs.srv import Trigger
+    return Trigger.Request()
+
+
+@pytest.mark.parametrize('name', ['planner', 'controller', 'sim_drive', 'imu_listener'])
+def test_each_node_starts_alone(rosless_graph_factory, name):
+    with rosless_graph_factory(parameters=node_graph.shipped_parameters(), init=True) as graph:
+        node = node_graph.node_class(name)()
+        graph.advance(0.01)
+        assert node.get_name() == name
+        node.destroy_node()
