@@ -1,0 +1,107 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""Tests of the closed-form forward kinematics (Eq. 10-23)."""
+
+import math
+
+from cdpr_kinematics.forward_kinematics import (
+    forward_kinematics, forward_kinematics_candidates, NoRealSolutionError)
+from cdpr_kinematics.geometry import end_effector_angle, ModelInputError
+from cdpr_kinematics.inverse_kinematics import cable_lengths
+from cdpr_kinematics.jacobian import pose_jacobian
+from cdpr_kinematics.params import RobotParams
+import numpy as np
+import pytest
+
+PARAMS = RobotParams()
+
+
+def random_poses(rng, n):
+    return np.column_stack([rng.uniform(-0.45, 0.45, n), rng.uniform(-0.45, 0.45, n),
+                            rng.uniform(-0.35, 0.2, n), rng.uniform(-0.6, 0.6, n),
+                            rng.uniform(0.4, 2.7, n)])
+
+
+def test_round_trip_over_thousands_of_poses():
+    rng = np.random.default_rng(22)
+    poses = random_poses(rng, 2000)
+    lengths = cable_lengths(poses, PARAMS)
+    for q, lengths_k in zip(poses, lengths):
+        result = forward_kinematics(lengths_k, PARAMS)
+        assert np.abs(result.pose - q).max() <= 1e-9
+        assert result.rms <= 1e-12 and result.mismatch <= 1e-9
+    # Without refinement the closed form alone is exact for consistent lengths.
+    for q, lengths_k in zip(poses[:200], lengths[:200]):
+        assert np.abs(forward_kinematics(lengths_k, PARAMS, refine=False).pose - q).max() < 1e-9
+
+
+def test_candidates_hold_both_branches_of_both_subplatforms():
+    q = np.array([0.2, -0.1, 0.0, 0.1, 1.5])
+    candidates = forward_kinematics_candidates(cable_lengths(q, PARAMS), PARAMS)
+    assert sorted(c.branch for c in candidates) == [(-1, -1), (-1, 1), (1, -1), (1, 1)]
+    np.testing.assert_allclose(candidates[0].pose, q, atol=1e-12)
+    assert candidates[0].mismatch < 1e-12
+    assert all(c.mismatch > 1e-3 for c in candidates[1:])
+    # Each wrong combination still hangs below the anchors and is a real pose.
+    assert all(c.pose[2] < 0.5 * PARAMS.L_A3 for c in candidates)
+
+
+def test_mirror_plane_is_disambiguated_by_plausibility():
+    """On x = y both branches of sub-platform 1 fit all 8 lengths exactly."""
+    q = np.array([0.15, 0.15, -0.05, 0.2, 1.7])
+    lengths = cable_lengths(q, PARAMS)
+    candidates = forward_kinematics_candidates(lengths, PARAMS)
+    exact = [c for c in candidates if c.mismatch < 1e-9]
+    assert len(exact) == 2
+    mirrored = [c for c in exact if not c.plausible][0]
+    np.testing.assert_allclose(cable_lengths(mirrored.pose, PARAMS), lengths, atol=1e-12)
+    np.testing.assert_allclose(forward_kinematics(lengths, PARAMS).pose, q, atol=1e-12)
+
+
+def test_noisy_lengths_degrade_gracefully():
+    """Pose error stays within the noise amplified by the least-squares pseudo-inverse."""
+    rng = np.random.default_rng(23)
+    for q in random_poses(rng, 100):
+        lengths = cable_lengths(q, PARAMS)
+        noise = rng.normal(0.0, 2e-4, 8)
+        result = forward_kinematics(lengths + noise, PARAMS)
+        gain = np.linalg.norm(np.linalg.pinv(pose_jacobian(q, PARAMS)), 2)
+        bound = gain * np.linalg.norm(noise)
+        assert np.linalg.norm(result.pose - q) <= 1.05 * bound + 1e-9
+        np.testing.assert_allclose(result.residual, cable_lengths(result.pose, PARAMS)
+                                   - (lengths + noise), atol=1e-15)
+        # Least squares: the residual is orthogonal to the columns of J.
+        gradient = pose_jacobian(result.pose, PARAMS).T @ result.residual
+        np.testing.assert_allclose(gradient, 0.0, atol=1e-9)
+
+
+def test_encoder_quantisation():
+    rng = np.random.default_rng(24)
+    step = 2 * math.pi * PARAMS.r_w[0] / 2 ** 17     # 17-bit encoder on the winch
+    for q in random_poses(rng, 50):
+        lengths = np.round(cable_lengths(q, PARAMS) / step) * step
+        result = forward_kinematics(lengths, PARAMS)
+        assert np.abs(result.pose[:3] - q[:3]).max() < 50 * step
+        assert result.rms <= step
+
+
+def test_end_effector_angle_is_reported():
+    q = np.array([0.0, 0.1, 0.0, 0.05, 1.4])
+    result = forward_kinematics(cable_lengths(q, PARAMS), PARAMS)
+    assert result.phi == pytest.approx(end_effector_angle(q[3], q[4], PARAMS), abs=1e-12)
+
+
+@pytest.mark.parametrize('lengths, match', [
+    (np.full(8, 0.1), 'no real solution'),                 # cables too short to reach
+    (np.array([0.9, 0.9, 0.9, 0.9, 2.5, 0.9, 0.9, 0.9]), 'no real solution'),
+    (np.array([1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, -1.0]), '> 0'),
+])
+def test_unreachable_lengths_raise_a_clear_error(lengths, match):
+    with pytest.raises(NoRealSolutionError, match=match):
+        forward_kinematics(lengths, PARAMS)
+
+
+@pytest.mark.parametrize('lengths', [np.ones(7), np.full(8, np.nan), 'lengths'])
+def test_malformed_lengths_are_rejected(lengths):
+    with pytest.raises(ModelInputError):
+        forward_kinematics(lengths, PARAMS)

@@ -1,0 +1,84 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""Tests of the geometry: attachment points (Eq. 1-3) and platform angles (Eq. 4-6)."""
+
+import math
+
+from cdpr_kinematics.geometry import (
+    base_attachment_points, configuration_from_subplatform_angles, end_effector_angle,
+    generalized_coordinates, ModelInputError, platform_attachment_points,
+    platform_attachment_points_local, rotation_z, subplatform_angles)
+from cdpr_kinematics.params import RobotParams
+import numpy as np
+import pytest
+
+PARAMS = RobotParams()
+
+
+def test_base_points_share_anchors_as_in_eq_1():
+    a = base_attachment_points(PARAMS)
+    np.testing.assert_array_equal(a[0, 2], a[2, 1])   # a13 = a32
+    np.testing.assert_array_equal(a[1, 2], a[3, 1])   # a23 = a42
+    np.testing.assert_array_equal(a[2, 2], a[0, 1])   # a33 = a12
+    np.testing.assert_array_equal(a[3, 2], a[1, 1])   # a43 = a22
+    assert np.all(a[:, 0, 2] == 0.5 * PARAMS.L_A3)
+    # The corners span the base cuboid's top rectangle.
+    np.testing.assert_allclose(np.ptp(a[:, 0, 0]), PARAMS.L_A1)
+    np.testing.assert_allclose(np.ptp(a[:, 0, 1]), PARAMS.L_A2)
+
+
+def test_parallel_pairs_form_parallelograms():
+    """|A_i1 A_i2| = |B_i1 B_i2| and A_i1 A_i2 // B_i1 B_i2 (Section 2.1)."""
+    a = base_attachment_points(PARAMS)
+    b = platform_attachment_points_local(PARAMS)
+    np.testing.assert_allclose(a[:, 0] - a[:, 1], b[:, 0] - b[:, 1], atol=1e-15)
+
+
+def test_rotated_points_are_rigid_and_follow_their_subplatform():
+    rng = np.random.default_rng(1)
+    q = rng.uniform(-1.0, 1.0, size=(50, 5))
+    b = platform_attachment_points(q, PARAMS)
+    b0 = platform_attachment_points_local(PARAMS)
+    assert b.shape == (50, 4, 3, 3)
+    np.testing.assert_allclose(np.linalg.norm(b, axis=-1),
+                               np.broadcast_to(np.linalg.norm(b0, axis=-1), (50, 4, 3)))
+    theta1, theta2 = subplatform_angles(q[:, 3], q[:, 4])
+    np.testing.assert_allclose(b[:, 0, 0], np.einsum('nij,j->ni', rotation_z(theta1), b0[0, 0]))
+    np.testing.assert_allclose(b[:, 1, 0], np.einsum('nij,j->ni', rotation_z(theta2), b0[1, 0]))
+
+
+def test_angles_round_trip_modulo_two_pi():
+    rng = np.random.default_rng(2)
+    psi = rng.uniform(-math.pi, math.pi, 1000)
+    theta = rng.uniform(-math.pi + 1e-9, math.pi - 1e-9, 1000)
+    theta1, theta2 = subplatform_angles(psi, theta)
+    back_psi, back_theta = configuration_from_subplatform_angles(theta1 + 2 * math.pi,
+                                                                 theta2 - 4 * math.pi)
+    np.testing.assert_allclose(back_theta, theta, atol=1e-12)
+    d_psi = np.angle(np.exp(1j * (back_psi - psi)))
+    np.testing.assert_allclose(d_psi, 0.0, atol=1e-12)
+
+
+def test_end_effector_angle_eq_6():
+    # Home: theta1 = theta10, theta2 = theta20 gives phi0.
+    psi0 = 0.5 * (PARAMS.theta10 + PARAMS.theta20)
+    theta0 = PARAMS.theta20 - PARAMS.theta10
+    assert end_effector_angle(psi0, theta0, PARAMS) == pytest.approx(PARAMS.phi0, abs=1e-15)
+    # The gearbox amplifies the relative angle: d phi = eta d(theta2 - theta1) + d theta1.
+    d = 1e-3
+    gain = (end_effector_angle(psi0, theta0 + d, PARAMS)
+            - end_effector_angle(psi0, theta0, PARAMS)) / d
+    assert gain == pytest.approx(PARAMS.eta - 0.5)
+
+
+def test_generalized_coordinates_eq_7():
+    q = np.array([[0.1, 0.2, 0.3, 0.4, 0.5]])
+    np.testing.assert_array_equal(generalized_coordinates(q),
+                                  [[0.1, 0.2, 0.3, 0.0, 0.0, 0.4, 0.5]])
+
+
+@pytest.mark.parametrize('bad', [np.zeros(4), np.zeros((3, 6)), [0.0, 0.0, np.nan, 0.0, 1.0],
+                                 'pose'])
+def test_bad_pose_is_rejected(bad):
+    with pytest.raises(ModelInputError):
+        platform_attachment_points(bad, PARAMS)

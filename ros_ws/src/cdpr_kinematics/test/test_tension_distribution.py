@@ -1,0 +1,141 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""Tests of the tension distribution: wrench equation, bounds, interval, infeasibility."""
+
+from cdpr_kinematics.dynamics import gravity_vector, platform_wrench
+from cdpr_kinematics.jacobian import jacobian, physical_cable_jacobian
+from cdpr_kinematics.params import RobotParams
+from cdpr_kinematics.tension_distribution import (
+    distribute_tensions, feasible_tension_interval)
+import numpy as np
+import pytest
+
+PARAMS = RobotParams()
+
+
+def random_poses(rng, n):
+    return np.column_stack([rng.uniform(-0.4, 0.4, n), rng.uniform(-0.4, 0.4, n),
+                            rng.uniform(-0.3, 0.15, n), rng.uniform(-0.5, 0.5, n),
+                            rng.uniform(0.8, 2.3, n)])
+
+
+def test_static_tensions_at_the_centre_are_positive():
+    q = np.array([0.0, 0.0, 0.0, 0.0, np.pi / 2])
+    j = jacobian(q, PARAMS)
+    w = gravity_vector(q, PARAMS)
+    sol = distribute_tensions(j, w, PARAMS.f_min, PARAMS.f_max)
+    assert sol.feasible and sol.method == 'nullspace' and sol.violated is None
+    assert np.all(sol.tensions > 0.0)
+    np.testing.assert_allclose(-j.T @ sol.tensions, w, atol=1e-12)
+    # The vertical components of the cable forces carry the weight.
+    assert sol.tensions.sum() > PARAMS.total_mass * 9.81 * 0.99
+
+
+def test_solutions_satisfy_wrench_and_bounds_and_maximise_the_margin():
+    rng = np.random.default_rng(20)
+    for q in random_poses(rng, 40):
+        qdd = rng.normal(0.0, 0.5, 5)
+        j = jacobian(q, PARAMS)
+        w = platform_wrench(q, np.zeros(5), qdd, PARAMS)
+        sol = distribute_tensions(j, w, PARAMS.f_min, PARAMS.f_max)
+        lp = distribute_tensions(j, w, PARAMS.f_min, PARAMS.f_max, method='lp')
+        assert sol.feasible == lp.feasible
+        if not sol.feasible:
+            continue
+        np.testing.assert_allclose(-j.T @ sol.tensions, w, atol=1e-10)
+        assert np.all(sol.tensions >= PARAMS.f_min - 1e-12)
+        assert np.all(sol.tensions <= PARAMS.f_max + 1e-12)
+        np.testing.assert_allclose(-j.T @ lp.tensions, w, atol=1e-8)
+        # Both maximise the smallest slack: the same optimum by two methods.
+        assert sol.margin == pytest.approx(lp.margin, abs=1e-7)
+        # Ends of the interval: some tension is exactly on a bound.
+        n = sol.nullspace
+        np.testing.assert_allclose(j.T @ n, 0.0, atol=1e-12)
+        for end in sol.interval:
+            f = sol.tensions + (end - n @ sol.tensions) * n
+            slack = np.minimum(f - PARAMS.f_min, PARAMS.f_max - f)
+            assert slack.min() == pytest.approx(0.0, abs=1e-9)
+
+
+def test_reference_tension_gives_the_closest_feasible_solution():
+    q = np.array([0.2, -0.1, 0.05, 0.1, 1.2])
+    j = jacobian(q, PARAMS)
+    w = gravity_vector(q, PARAMS)
+    f_ref = np.full(8, 5.0)
+    sol = distribute_tensions(j, w, PARAMS.f_min, PARAMS.f_max, f_ref=f_ref)
+    n = sol.nullspace
+    lam = np.linspace(*sol.interval, 2001)
+    family = sol.tensions + (lam - n @ sol.tensions)[:, None] * n
+    distances = np.linalg.norm(family - f_ref, axis=1)
+    assert np.linalg.norm(sol.tensions - f_ref) <= distances.min() + 1e-12
+
+
+def test_cables_cannot_push_and_cannot_exceed_f_max():
+    q = np.array([0.1, 0.1, 0.0, 0.0, np.pi / 2])
+    j = jacobian(q, PARAMS)
+    # Falling faster than gravity needs negative tensions.
+    w = platform_wrench(q, np.zeros(5), np.array([0.0, 0.0, -15.0, 0.0, 0.0]), PARAMS)
+    sol = distribute_tensions(j, w, PARAMS.f_min, PARAMS.f_max)
+    assert not sol.feasible and sol.violated[1] == 'f_min' and sol.margin < 0.0
+    assert sol.interval[0] > sol.interval[1]
+    assert not distribute_tensions(j, w, PARAMS.f_min, PARAMS.f_max, method='lp').feasible
+    # A heavy payload overloads the cables.
+    heavy = PARAMS.replace(m_ee=60.0)
+    sol = distribute_tensions(j, gravity_vector(q, heavy), heavy.f_min, heavy.f_max)
+    assert not sol.feasible and sol.violated[1] == 'f_max'
+    assert 'infeasible' in sol.message
+
+
+def test_lp_handles_other_cable_sets():
+    """Twelve individual cables (5 redundancies): the LP fallback."""
+    q = np.array([0.05, -0.1, 0.0, 0.1, 1.4])
+    j12 = physical_cable_jacobian(q, PARAMS)
+    w = gravity_vector(q, PARAMS)
+    sol = distribute_tensions(j12, w, 0.0, 25.0)
+    assert sol.method == 'lp' and sol.feasible and sol.interval is None
+    np.testing.assert_allclose(-j12.T @ sol.tensions, w, atol=1e-8)
+    assert np.all(sol.tensions >= -1e-9) and np.all(sol.tensions <= 25.0 + 1e-9)
+
+
+def test_rank_deficient_jacobian_falls_back_to_lp():
+    j = jacobian(np.array([0.0, 0.0, 0.0, 0.0, np.pi / 2]), PARAMS)
+    j[:, 4] = j[:, 3]                     # two identical columns: rank 6
+    w = np.zeros(7)
+    w[2] = 10.0
+    w[4] = 1.0                           # not in the range of J^T
+    sol = distribute_tensions(j, w, PARAMS.f_min, PARAMS.f_max)
+    assert sol.method == 'lp' and not sol.feasible and 'no cable tensions' in sol.message
+    with pytest.raises(ValueError, match='nullspace method needs'):
+        distribute_tensions(j, w, PARAMS.f_min, PARAMS.f_max, method='nullspace')
+
+
+def test_vectorised_interval_matches_single_calls():
+    rng = np.random.default_rng(21)
+    q = random_poses(rng, 30)
+    qdd = rng.normal(0.0, 2.0, (30, 5))
+    j = jacobian(q, PARAMS)
+    w = platform_wrench(q, np.zeros((30, 5)), qdd, PARAMS)
+    batch = feasible_tension_interval(j, w, PARAMS.f_min, PARAMS.f_max)
+    for k in range(30):
+        sol = distribute_tensions(j[k], w[k], PARAMS.f_min, PARAMS.f_max)
+        assert bool(batch.feasible[k]) == sol.feasible
+        np.testing.assert_allclose([batch.lower[k], batch.upper[k]], sol.interval, atol=1e-9)
+        if sol.feasible:
+            np.testing.assert_allclose(batch.tensions[k], sol.tensions, atol=1e-8)
+            assert batch.margin[k] == pytest.approx(sol.margin, abs=1e-8)
+    assert batch.feasible.any() and not batch.feasible.all()
+
+
+@pytest.mark.parametrize('kwargs, match', [
+    ({'J': np.zeros((8, 7)), 'wrench': np.zeros(6)}, 'wrench must have shape'),
+    ({'J': np.zeros((6, 7)), 'wrench': np.zeros(7)}, 'Jacobian J must have shape'),
+    ({'J': np.full((8, 7), np.nan), 'wrench': np.zeros(7)}, 'NaN'),
+    ({'J': np.zeros((8, 7)), 'wrench': np.zeros(7), 'f_min': 10.0, 'f_max': 5.0},
+     'must not exceed'),
+    ({'J': np.zeros((8, 7)), 'wrench': np.zeros(7), 'method': 'magic'}, 'method'),
+])
+def test_bad_input_is_rejected(kwargs, match):
+    args = {'f_min': 0.0, 'f_max': 50.0}
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=match):
+        distribute_tensions(**args)
