@@ -39,14 +39,19 @@ them between cycles, so a trajectory is swapped in atomically.
 import collections
 import dataclasses
 import enum
+import math
 
 from cdpr_control.controller_config import ControllerConfig, EStopMode
 from cdpr_control.feedforward import DriveFeedforward, holding_torques
 from cdpr_control.pid import Pid
+from cdpr_kinematics import drive_train
 from cdpr_kinematics.planning.cable_trajectory import CableTrajectory
 import numpy as np
 
 N_CABLES = 8
+# Rows of the per-sample reference table built at load().
+_LENGTH, _VELOCITY, _ACCELERATION, _TENSION, _FEEDFORWARD, _DRIVE = range(6)
+_ROWS = 6
 
 
 class ControllerState(enum.IntEnum):
@@ -198,21 +203,30 @@ class JointSpaceController:
         # Buffers.
         self.torque = np.zeros(N_CABLES)          # output [N m]
         self._previous_torque = np.zeros(N_CABLES)
-        self.reference_lengths = np.zeros(N_CABLES)
-        self.reference_velocities = np.zeros(N_CABLES)
-        self.reference_accelerations = np.zeros(N_CABLES)
-        self.reference_tensions = np.zeros(N_CABLES)
+        # Reference of this cycle, one row per quantity (views below), so that a
+        # trajectory sample is copied or interpolated with one or three operations.
+        self._ref = np.zeros((_ROWS, N_CABLES))
+        self.reference_lengths = self._ref[_LENGTH]           # [m]
+        self.reference_velocities = self._ref[_VELOCITY]      # [m/s]
+        self.reference_accelerations = self._ref[_ACCELERATION]  # [m/s^2]
+        self.reference_tensions = self._ref[_TENSION]         # [N]
+        self._feedforward = self._ref[_FEEDFORWARD]           # [N m]
+        self._drive = self._ref[_DRIVE]                       # [N m]
         self.implied_tensions = np.zeros(N_CABLES)
         self.reference_pose = np.zeros(5)
-        self._feedforward = np.zeros(N_CABLES)
-        self._drive = np.zeros(N_CABLES)
+        self._inv_r_w = 1.0 / self.r_w
+        self._f_mid = 0.5 * (self.f_low + self.f_high)
+        self._f_half = 0.5 * (self.f_high - self.f_low)
+        self._measurement = np.zeros((2, N_CABLES))
+        self._table = None
+        self._index = 0
         self._error = np.zeros(N_CABLES)
         self._error_rate = np.zeros(N_CABLES)
         self._lower = np.zeros(N_CABLES)
         self._upper = np.zeros(N_CABLES)
         self._tmp = np.zeros(N_CABLES)
-        self._lengths = np.zeros(N_CABLES)
-        self._velocities = np.zeros(N_CABLES)
+        self._lengths = self._measurement[0]
+        self._velocities = self._measurement[1]
         self._hold_torque = np.zeros(N_CABLES)
         self._hold_lengths = np.zeros(N_CABLES)
         self._hold_tensions = np.zeros(N_CABLES)
@@ -293,7 +307,27 @@ class JointSpaceController:
             raise ControllerInputError(
                 'trajectory starts %.4f m away from the hold set point on cable %d '
                 '(allowed %.4f m)' % (offset[k], k, self.config.start_tolerance))
-        self._requests.append((ControllerEvent.START, trajectory))
+        self._requests.append((ControllerEvent.START, (trajectory, self._build_table(trajectory))))
+
+    def _build_table(self, traj):
+        # Everything the loop needs per sample, computed once (vectorised, Eq. 60):
+        # feedforward torque tau_ff and its drive-train part (for the tension guard).
+        table = np.empty((len(traj), _ROWS, N_CABLES))
+        table[:, _LENGTH] = traj.lengths
+        table[:, _VELOCITY] = traj.velocities
+        table[:, _ACCELERATION] = traj.accelerations
+        table[:, _TENSION] = traj.tensions
+        if self.config.drive_feedforward:
+            table[:, _DRIVE] = drive_train.motor_torques(
+                traj.velocities, traj.accelerations, np.zeros_like(traj.tensions),
+                self.params, smoothing=self.config.friction_velocity)
+        else:
+            table[:, _DRIVE] = 0.0
+        table[:, _FEEDFORWARD] = table[:, _DRIVE]
+        if self.config.tension_feedforward:
+            table[:, _FEEDFORWARD] -= self.r_w * traj.tensions
+        table.setflags(write=False)
+        return table
 
     def stop(self):
         """Request a stop: decelerate along the path and hold (latched until resume)."""
@@ -399,8 +433,7 @@ class JointSpaceController:
         if fresh:
             self._lengths[:] = lengths
             self._velocities[:] = velocities
-            if not (np.all(np.isfinite(self._lengths))
-                    and np.all(np.isfinite(self._velocities))):
+            if not math.isfinite(self._measurement.sum()):     # NaN and inf propagate
                 self._fault(t, FaultKind.BAD_MEASUREMENT, -1, 'non-finite measurement')
                 return False
             self._stale = 0
@@ -417,7 +450,7 @@ class JointSpaceController:
         if key not in TRANSITIONS:
             return          # refused silently: e.g. STOP while IDLE
         if event is ControllerEvent.START:
-            self._trajectory = payload
+            self._trajectory, self._table = payload
             self._t0 = t
             self._virtual_time = 0.0
             self._transition(event)
@@ -430,6 +463,7 @@ class JointSpaceController:
             self.stop_latched = False
             self._transition(event)
         elif event is ControllerEvent.ESTOP:
+            self._current_pose()
             if self.config.estop_mode is EStopMode.HOLD and self.state is not ControllerState.IDLE:
                 self.torque[:] = self._safe_holding(self.reference_pose)
             else:
@@ -444,9 +478,16 @@ class JointSpaceController:
         self.events.append(EventRecord(self.time, event, previous, self.state, fault, cable,
                                        message))
 
+    def _current_pose(self):
+        # Pose of the reference (updated lazily: only events need it).
+        if self._trajectory is not None and self.state is ControllerState.TRACKING:
+            self.reference_pose[:] = self._trajectory.q[self._index]
+        return self.reference_pose
+
     def _fault(self, t, kind, cable, message):
         if (self.state, ControllerEvent.FAULT) not in TRANSITIONS:
             return
+        self._current_pose()
         self.fault = kind
         self._ramp_start[:] = self._previous_torque
         self._hold_torque[:] = self._safe_holding(self.reference_pose)
@@ -463,10 +504,10 @@ class JointSpaceController:
         self._hold_lengths[:] = lengths
         self._hold_torque[:] = hold_torque
         self._hold_tensions[:] = -hold_torque / self.r_w
+        self._ref[:] = 0.0
         self.reference_lengths[:] = lengths
-        self.reference_velocities[:] = 0.0
-        self.reference_accelerations[:] = 0.0
         self.reference_tensions[:] = self._hold_tensions
+        self._feedforward[:] = hold_torque
 
     def _ramp_to_hold(self, t):
         ramp = self.config.fault_ramp_time
@@ -477,30 +518,35 @@ class JointSpaceController:
         self._previous_torque[:] = self.torque
 
     def _sample(self, traj, virtual_time):
-        # Linear interpolation between the samples around virtual_time.
+        # Reference at virtual_time: the table row (on the sample grid) or a linear
+        # interpolation between the two rows around it.
         x = virtual_time * traj.rate
         k = int(x)
         last = len(traj) - 1
+        table = self._table
         if k >= last:
-            k, frac = last, 0.0
+            self._index = last
+            self._ref[:] = table[last]
+            return True
+        frac = x - k
+        if frac < 1e-6:
+            self._ref[:] = table[k]
+        elif frac > 1.0 - 1e-6:
+            k += 1
+            self._ref[:] = table[k]
         else:
-            frac = x - k
-        j = min(k + 1, last)
-        for src, dst in ((traj.lengths, self.reference_lengths),
-                         (traj.velocities, self.reference_velocities),
-                         (traj.accelerations, self.reference_accelerations),
-                         (traj.tensions, self.reference_tensions)):
-            np.subtract(src[j], src[k], out=dst)
-            dst *= frac
-            dst += src[k]
-        self.reference_pose[:] = traj.q[k]
-        return k >= last
+            np.subtract(table[k + 1], table[k], out=self._ref)
+            self._ref *= frac
+            self._ref += table[k]
+        self._index = k
+        return False
 
     def _reference_tracking(self, t):
         traj = self._trajectory
         self._virtual_time = t - self._t0
         if self._sample(traj, self._virtual_time):
             # Last sample is at rest: its feedforward tensions are static ones.
+            self.reference_pose[:] = traj.q[-1]
             self._set_hold(traj.lengths[-1], -self.r_w * traj.tensions[-1])
             self._trajectory = None
             self._virtual_time = traj.duration
@@ -534,6 +580,7 @@ class JointSpaceController:
         rate = 1.0 - s / ramp                      # reference time rate 1 -> 0
         self._virtual_time = min(traj.duration, self._stop_start + s - 0.5 * s * s / ramp)
         self._sample(traj, self._virtual_time)
+        self.reference_pose[:] = traj.q[self._index]
         # d/dt of l(tau(t)): l_dot tau_dot, l_ddot tau_dot^2 + l_dot tau_ddot.
         self.reference_accelerations *= rate * rate
         np.multiply(self.reference_velocities, -1.0 / ramp, out=self._tmp)
@@ -543,23 +590,21 @@ class JointSpaceController:
         self.reference_tensions *= rate
         np.multiply(self._hold_tensions, 1.0 - rate, out=self._tmp)
         self.reference_tensions += self._tmp
+        # Feedforward of the time-scaled motion, Eq. (60).
+        cfg = self.config
+        if cfg.drive_feedforward:
+            self.drive.drive_torques(self.reference_velocities, self.reference_accelerations,
+                                     self._drive)
+        else:
+            self._drive[:] = 0.0
+        self._feedforward[:] = self._drive
+        if cfg.tension_feedforward:
+            np.multiply(self.r_w, self.reference_tensions, out=self._tmp)
+            self._feedforward -= self._tmp
 
     def _control(self):
         cfg = self.config
         ff = self._feedforward
-        if self.state is ControllerState.HOLDING:
-            ff[:] = self._hold_torque
-            self._drive[:] = 0.0
-        else:
-            if cfg.drive_feedforward:
-                self.drive.drive_torques(self.reference_velocities,
-                                         self.reference_accelerations, self._drive)
-            else:
-                self._drive[:] = 0.0
-            ff[:] = self._drive
-            if cfg.tension_feedforward:
-                np.multiply(self.r_w, self.reference_tensions, out=self._tmp)
-                ff -= self._tmp
         np.subtract(self.reference_lengths, self._lengths, out=self._error)
         np.subtract(self.reference_velocities, self._velocities, out=self._error_rate)
         # Torque bound and torque-rate bound around the previous output.
@@ -575,12 +620,15 @@ class JointSpaceController:
     def _tension_guard(self, t):
         # Eq. (59): f = (I_m/r_w l_ddot + K_c sgn + K_v/r_w l_dot - tau) / r_w, with the
         # drive part of the desired motion (zero while holding).
-        np.subtract(self._drive, self.torque, out=self.implied_tensions)
-        self.implied_tensions /= self.r_w
-        low = self.implied_tensions < self.f_low
-        high = self.implied_tensions > self.f_high
-        if low.any() or high.any():
-            k = int(np.argmax(low | high))
+        implied = self.implied_tensions
+        np.subtract(self._drive, self.torque, out=implied)
+        implied *= self._inv_r_w
+        tmp = self._tmp
+        np.subtract(implied, self._f_mid, out=tmp)
+        np.abs(tmp, out=tmp)
+        tmp -= self._f_half
+        if tmp.max() > 0.0:
+            k = int(np.argmax(tmp))
             self._fault(t, FaultKind.TENSION_LIMIT, k,
                         'commanded torque implies %.2f N on cable %d, allowed [%.2f, %.2f] N'
                         % (self.implied_tensions[k], k, self.f_low[k], self.f_high[k]))

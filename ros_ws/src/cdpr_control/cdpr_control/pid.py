@@ -90,6 +90,8 @@ class Pid:
         self._mask = np.zeros(self.n, dtype=bool)
         self._mask2 = np.zeros(self.n, dtype=bool)
         self._bleed = np.zeros(self.n)
+        self._step = np.zeros(self.n)
+        self._ki_dt = self.ki * self.dt
 
     def _gain(self, name, value, allow_inf=False):
         arr = np.array(np.broadcast_to(np.asarray(value, dtype=float), (self.n,)))
@@ -133,22 +135,28 @@ class Pid:
         """
         u = self._u if out is None else out
         tmp = self._tmp
-        # Raw derivative of e (or of -y).
+        # Raw derivative of e (or of -y): the supplied rate, else a backward difference.
         if self.derivative_on is DerivativeOn.ERROR:
             signal, rate, sign = error, error_rate, 1.0
         else:
             signal, rate, sign = measurement, measurement_rate, -1.0
         if rate is not None:
-            np.multiply(rate, sign, out=tmp)
-        elif self._have_previous:
-            np.subtract(signal, self._previous, out=tmp)
-            tmp *= sign / self.dt
+            if sign > 0.0:
+                np.subtract(rate, self.derivative, out=tmp)
+            else:
+                np.add(rate, self.derivative, out=tmp)
+                np.negative(tmp, out=tmp)
+            self._have_previous = False
         else:
-            tmp[:] = 0.0
-        self._previous[:] = signal
-        self._have_previous = True
-        # First-order filter, backward Euler.
-        tmp -= self.derivative
+            if self._have_previous:
+                np.subtract(signal, self._previous, out=tmp)
+                tmp *= sign / self.dt
+            else:
+                tmp[:] = 0.0
+            self._previous[:] = signal
+            self._have_previous = True
+            tmp -= self.derivative
+        # First-order filter, backward Euler: d += alpha (raw - d).
         tmp *= self._alpha
         self.derivative += tmp
         # Unsaturated output u = b + kp e + I + kd d.
@@ -157,36 +165,37 @@ class Pid:
         np.multiply(self.kd, self.derivative, out=tmp)
         u += tmp
         u += bias
-        # Saturation and anti-windup.
-        if self.anti_windup is AntiWindup.CONDITIONAL:
+        np.clip(u, lower, upper, out=tmp)            # u_sat
+        step = self._step
+        np.multiply(self._ki_dt, error, out=step)    # ki e dt
+        np.not_equal(tmp, u, out=self._mask)
+        if not self._mask.any():
+            # Not saturated: plain integration.
+            self.integral += step
+        elif self.anti_windup is AntiWindup.CONDITIONAL:
+            # Saturated: no integration on the axes pushed further into saturation.
             np.greater(u, upper, out=self._mask)
             np.greater(error, 0.0, out=self._mask2)
             self._mask &= self._mask2
-            np.less(u, lower, out=self._mask2)
-            np.clip(u, lower, upper, out=u)
-            np.multiply(self.ki, error, out=tmp)
-            tmp *= self.dt
-            tmp[self._mask] = 0.0
-            np.less(error, 0.0, out=self._mask)
+            step[self._mask] = 0.0
+            np.less(u, lower, out=self._mask)
+            np.less(error, 0.0, out=self._mask2)
             self._mask &= self._mask2
-            tmp[self._mask] = 0.0
-            self.integral += tmp
+            step[self._mask] = 0.0
+            self.integral += step
         else:
-            np.clip(u, lower, upper, out=tmp)
-            np.subtract(tmp, u, out=u)         # u_sat - u
-            u *= self._inv_tt * self.dt        # tracking correction c
+            np.subtract(tmp, u, out=u)                 # u_sat - u
+            u *= self._inv_tt * self.dt                # tracking correction c
             integral = self.integral
-            np.multiply(self.ki, error, out=self._bleed)
-            self._bleed *= self.dt
-            integral += self._bleed            # I + ki e dt
+            integral += step                           # I + ki e dt
             np.copyto(self._bleed, integral)
-            integral += u                      # + c
+            integral += u                              # + c
             # The correction bleeds I towards zero but never through it.
             np.multiply(self._bleed, integral, out=self._bleed)
             np.less(self._bleed, 0.0, out=self._mask)
             np.not_equal(u, 0.0, out=self._mask2)
             self._mask &= self._mask2
             integral[self._mask] = 0.0
-            u[:] = tmp
+        u[:] = tmp
         np.clip(self.integral, -self.integral_limit, self.integral_limit, out=self.integral)
         return u

@@ -232,7 +232,9 @@ class RealtimeLoop:
         Return a snapshot of the loop statistics (plain Python numbers, seconds).
 
         Keys: cycles, overruns, overrun_ratio, period_error_p50/p99/p999/max (wake-up
-        minus deadline), compute_p50/p99/max, sched_fifo, memory_locked, sleep_method.
+        minus deadline), period_jitter_p50/p99/p999 (|period - nominal| between
+        consecutive wake-ups), compute_p50/p99/max, sched_fifo, memory_locked,
+        sleep_method.
         """
         n = min(self.cycles, self._window)
         out = {'cycles': int(self.cycles), 'overruns': int(self.overruns),
@@ -242,17 +244,26 @@ class RealtimeLoop:
                'sleep_method': self.sleep_method}
         if n == 0:
             for key in ('period_error_p50', 'period_error_p99', 'period_error_p999',
-                        'period_error_max', 'compute_p50', 'compute_p99', 'compute_max'):
+                        'period_error_max', 'period_jitter_p50', 'period_jitter_p99',
+                        'period_jitter_p999', 'compute_p50', 'compute_p99', 'compute_max'):
                 out[key] = 0.0
             return out
-        late = np.array(self._lateness[:n]) if self.cycles < self._window else \
-            self._lateness.copy()
-        comp = np.array(self._compute[:n]) if self.cycles < self._window else \
-            self._compute.copy()
+        if self.cycles < self._window:
+            late = np.array(self._lateness[:n])
+            comp = np.array(self._compute[:n])
+        else:       # oldest first
+            late = np.roll(self._lateness, -self._index)
+            comp = np.roll(self._compute, -self._index)
         p = np.percentile(late, [50.0, 99.0, 99.9])
         c = np.percentile(comp, [50.0, 99.0])
+        # Jitter of the period between consecutive wake-ups: |T_k - T| = |e_k - e_k-1|
+        # (cycles skipped by an overrun included, as they are whole periods apart).
+        jitter = np.abs(np.diff(late)) if n > 1 else np.zeros(1)
+        j = np.percentile(jitter, [50.0, 99.0, 99.9])
         out.update(period_error_p50=float(p[0]), period_error_p99=float(p[1]),
                    period_error_p999=float(p[2]), period_error_max=float(late.max()),
+                   period_jitter_p50=float(j[0]), period_jitter_p99=float(j[1]),
+                   period_jitter_p999=float(j[2]),
                    compute_p50=float(c[0]), compute_p99=float(c[1]),
                    compute_max=float(comp.max()))
         return out

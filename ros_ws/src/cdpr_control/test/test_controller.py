@@ -32,7 +32,7 @@ class WinchDouble:
     """Eight decoupled winches with a constant cable tension (test double)."""
 
     def __init__(self, lengths):
-        self.l = np.array(lengths, dtype=float)
+        self.length = np.array(lengths, dtype=float)
         self.v = np.zeros(8)
 
     def step(self, tau):
@@ -40,7 +40,7 @@ class WinchDouble:
         torque = np.asarray(tau) + PARAMS.r_w * F0 - PARAMS.K_v / PARAMS.r_w * self.v
         force = torque / PARAMS.r_w
         self.v = self.v + DT * force / m
-        self.l = self.l + DT * self.v
+        self.length = self.length + DT * self.v
 
 
 def _trajectory(start, delta, duration=0.5):
@@ -63,17 +63,17 @@ def _controller(**changes):
 def _engaged(**changes):
     plant = WinchDouble(np.full(8, 1.0))
     ctrl = _controller(**changes)
-    ctrl.engage(POSE, plant.l)
+    ctrl.engage(POSE, plant.length)
     return ctrl, plant
 
 
 def _run(ctrl, plant, steps, t0=0.0, feed=True, record=None):
     for k in range(steps):
         t = t0 + k * DT
-        tau = ctrl.update(t, plant.l if feed else None, plant.v if feed else None)
+        tau = ctrl.update(t, plant.length if feed else None, plant.v if feed else None)
         if record is not None:
             record.append((tau.copy(), ctrl.reference_lengths.copy(),
-                           ctrl.reference_velocities.copy(), plant.l.copy(), ctrl.state))
+                           ctrl.reference_velocities.copy(), plant.length.copy(), ctrl.state))
         plant.step(tau)
     return t0 + steps * DT
 
@@ -111,10 +111,10 @@ def test_idle_outputs_zero_and_disabled_drives():
 
 def test_holding_keeps_the_plant_still_with_the_holding_torques():
     ctrl, plant = _engaged()
-    start = plant.l.copy()
+    start = plant.length.copy()
     _run(ctrl, plant, 300)
     assert ctrl.state is ControllerState.HOLDING
-    np.testing.assert_allclose(plant.l, start, atol=1e-9)
+    np.testing.assert_allclose(plant.length, start, atol=1e-9)
     np.testing.assert_allclose(ctrl.torque, HOLD, atol=1e-9)
     assert ctrl.drive_mode is DriveMode.TORQUE
 
@@ -122,30 +122,30 @@ def test_holding_keeps_the_plant_still_with_the_holding_torques():
 def test_tracking_follows_the_trajectory_and_holds_at_its_end():
     ctrl, plant = _engaged()
     delta = np.linspace(-0.05, 0.05, 8)
-    traj = _trajectory(plant.l.copy(), delta)
+    traj = _trajectory(plant.length.copy(), delta)
     ctrl.load(traj)
     record = []
-    buffer = ctrl.update(0.0, plant.l, plant.v)
+    buffer = ctrl.update(0.0, plant.length, plant.v)
     plant.step(buffer)
     t = _run(ctrl, plant, len(traj) + 100, t0=DT, record=record)
     errors = [np.max(np.abs(ref - meas)) for _, ref, _, meas, _ in record]
     # Feedforward matches the double except for rounding: error far below 0.1 mm.
     assert max(errors) < 1e-4
     assert ctrl.state is ControllerState.HOLDING
-    np.testing.assert_allclose(plant.l, traj.lengths[-1], atol=1e-5)
+    np.testing.assert_allclose(plant.length, traj.lengths[-1], atol=1e-5)
     assert [e.event for e in ctrl.events] == [
         ControllerEvent.ENGAGE, ControllerEvent.START, ControllerEvent.TRAJECTORY_DONE]
-    assert ctrl.update(t, plant.l, plant.v) is buffer     # preallocated output buffer
+    assert ctrl.update(t, plant.length, plant.v) is buffer     # preallocated output buffer
     assert ctrl.progress == 1.0
 
 
 def test_load_is_validated_and_refused_while_busy():
     ctrl, plant = _engaged()
-    traj = _trajectory(plant.l.copy(), np.full(8, 0.01))
+    traj = _trajectory(plant.length.copy(), np.full(8, 0.01))
     with pytest.raises(ControllerInputError, match='CableTrajectory'):
         ctrl.load('circle')
     with pytest.raises(ControllerInputError, match='away from the hold'):
-        ctrl.load(_trajectory(plant.l + 0.05, np.full(8, 0.01)))
+        ctrl.load(_trajectory(plant.length + 0.05, np.full(8, 0.01)))
     ctrl.load(traj)
     with pytest.raises(ControllerStateError):
         ctrl.load(traj)                            # one already queued
@@ -153,14 +153,14 @@ def test_load_is_validated_and_refused_while_busy():
     with pytest.raises(ControllerStateError, match='TRACKING'):
         ctrl.load(traj)
     other = _controller(rate=500.0)
-    other.engage(POSE, plant.l)
+    other.engage(POSE, plant.length)
     with pytest.raises(ControllerInputError, match='rate'):
         other.load(traj)
 
 
 def test_feedback_timeout_faults_and_ramps_to_holding():
     ctrl, plant = _engaged(feedback_timeout_periods=5, fault_ramp_time=0.05)
-    ctrl.load(_trajectory(plant.l.copy(), np.full(8, 0.05)))
+    ctrl.load(_trajectory(plant.length.copy(), np.full(8, 0.05)))
     t = _run(ctrl, plant, 200)
     assert ctrl.state is ControllerState.TRACKING
     record = []
@@ -180,7 +180,7 @@ def test_feedback_timeout_faults_and_ramps_to_holding():
     assert steps <= np.abs(torques[0] - HOLD).max() * DT / 0.05 + 1e-9
     np.testing.assert_allclose(torques[52:], np.tile(HOLD, (len(torques) - 52, 1)))
     with pytest.raises(ControllerStateError):
-        ctrl.load(_trajectory(plant.l.copy(), np.zeros(8)))
+        ctrl.load(_trajectory(plant.length.copy(), np.zeros(8)))
     ctrl.reset()
     assert ctrl.state is ControllerState.IDLE
 
@@ -188,13 +188,13 @@ def test_feedback_timeout_faults_and_ramps_to_holding():
 def test_stale_stamp_counts_as_no_measurement():
     ctrl, plant = _engaged(feedback_timeout_periods=3)
     for k in range(10):
-        ctrl.update(1.0 + k * DT, plant.l, plant.v, stamp=0.5)
+        ctrl.update(1.0 + k * DT, plant.length, plant.v, stamp=0.5)
     assert ctrl.fault is FaultKind.FEEDBACK_TIMEOUT
 
 
 def test_tension_guard_faults_on_a_torque_that_would_slacken_a_cable():
     ctrl, plant = _engaged(tension_tolerance=1.0)
-    lengths = plant.l.copy()
+    lengths = plant.length.copy()
     lengths[3] -= 0.01       # measured 10 mm short: PID pays out, implied tension < -1 N
     ctrl.update(0.0, lengths, plant.v)
     assert ctrl.state is ControllerState.FAULT
@@ -205,7 +205,7 @@ def test_tension_guard_faults_on_a_torque_that_would_slacken_a_cable():
 
 def test_non_finite_measurement_faults():
     ctrl, plant = _engaged()
-    bad = plant.l.copy()
+    bad = plant.length.copy()
     bad[0] = np.nan
     tau = ctrl.update(0.0, bad, plant.v)
     assert ctrl.fault is FaultKind.BAD_MEASUREMENT and np.all(np.isfinite(tau))
@@ -213,7 +213,7 @@ def test_non_finite_measurement_faults():
 
 def test_torque_and_torque_rate_limits_hold_every_cycle():
     ctrl, plant = _engaged(torque_max=0.5, torque_rate_max=50.0, tension_tolerance=1000.0)
-    ctrl.load(_trajectory(plant.l.copy(), np.full(8, 0.3), duration=0.1))
+    ctrl.load(_trajectory(plant.length.copy(), np.full(8, 0.3), duration=0.1))
     record = []
     _run(ctrl, plant, 400, record=record)
     torques = np.array([r[0] for r in record])
@@ -227,7 +227,7 @@ def test_integrator_does_not_wind_up_at_the_torque_limit(scheme):
     # A blocked winch (measurement frozen 20 mm short of the set point) for 1 s.
     ctrl, plant = _engaged(torque_max=0.3, ki=2000.0, anti_windup=scheme,
                            tension_tolerance=1000.0, integral_limit=100.0)
-    blocked = plant.l + 0.02
+    blocked = plant.length + 0.02
     for k in range(1000):
         tau = ctrl.update(k * DT, blocked, np.zeros(8))
     np.testing.assert_allclose(tau, -0.3)
@@ -237,16 +237,16 @@ def test_integrator_does_not_wind_up_at_the_torque_limit(scheme):
     bound = abs(-0.3 - HOLD.min()) + ctrl.config.kp * e + 2000.0 * e * ctrl.config.tracking_time
     assert np.abs(ctrl.pid.integral).max() <= bound
     # Released: the output leaves the limit within a few cycles.
-    tau = ctrl.update(1.0, plant.l, np.zeros(8))
+    tau = ctrl.update(1.0, plant.length, np.zeros(8))
     for k in range(5):
-        tau = ctrl.update(1.0 + (k + 1) * DT, plant.l, np.zeros(8))
+        tau = ctrl.update(1.0 + (k + 1) * DT, plant.length, np.zeros(8))
     assert np.all(np.abs(tau) < 0.3)
 
 
 def test_stop_decelerates_along_the_path_and_latches():
     ctrl, plant = _engaged(stop_ramp_time=0.2)
     delta = np.full(8, 0.1)
-    traj = _trajectory(plant.l.copy(), delta, duration=1.0)
+    traj = _trajectory(plant.length.copy(), delta, duration=1.0)
     ctrl.load(traj)
     t = _run(ctrl, plant, 400)
     ctrl.stop()
@@ -265,19 +265,19 @@ def test_stop_decelerates_along_the_path_and_latches():
     t = _run(ctrl, plant, 1000, t0=t)
     np.testing.assert_allclose(ctrl.torque, HOLD, atol=1e-4)
     with pytest.raises(ControllerStateError, match='resume'):
-        ctrl.load(_trajectory(plant.l.copy(), delta))
+        ctrl.load(_trajectory(plant.length.copy(), delta))
     ctrl.resume()
-    ctrl.update(t, plant.l, plant.v)
+    ctrl.update(t, plant.length, plant.v)
     assert not ctrl.stop_latched
 
 
 @pytest.mark.parametrize('mode', [EStopMode.HOLD, EStopMode.ZERO])
 def test_estop_is_immediate(mode):
     ctrl, plant = _engaged(estop_mode=mode)
-    ctrl.load(_trajectory(plant.l.copy(), np.full(8, 0.05)))
+    ctrl.load(_trajectory(plant.length.copy(), np.full(8, 0.05)))
     t = _run(ctrl, plant, 100)
     ctrl.estop()
-    tau = ctrl.update(t, plant.l, plant.v)
+    tau = ctrl.update(t, plant.length, plant.v)
     assert ctrl.state is ControllerState.QUICK_STOP
     if mode is EStopMode.HOLD:
         np.testing.assert_allclose(tau, HOLD)

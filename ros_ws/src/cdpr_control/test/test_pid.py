@@ -9,7 +9,7 @@ import pytest
 
 
 def _pid(**kw):
-    args = dict(n=3, dt=1e-3, kp=2.0, ki=10.0, kd=0.5)
+    args = {'n': 3, 'dt': 1e-3, 'kp': 2.0, 'ki': 10.0, 'kd': 0.5}
     args.update(kw)
     return Pid(**args)
 
