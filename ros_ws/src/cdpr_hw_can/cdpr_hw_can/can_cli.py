@@ -1,7 +1,119 @@
 # Copyright 2026 The cdpr_schoenflies authors
 # SPDX-License-Identifier: Apache-2.0
-"""Subcommands of ``cdpr`` contributed by this package (filled in by its issue)."""
+"""
+Subcommands ``cdpr can ...``: bus-load table and simulated drives in another process.
+
+* ``cdpr can busload [--config FILE] [--rate HZ] [--ceiling PCT] [--json]``: per bus
+  the frames per cycle, worst-case bits per cycle and load; exit 0 if every bus
+  is under the ceiling, 1 if not (with what would fit).
+* ``cdpr can sim-drives [--config FILE] [--interface udp_multicast] [--channels ...]``:
+  run the 8 simulated CiA 402 drives on the stand-in winch plant until
+  interrupted (or ``--duration``), for a bridge in another process.
+
+Homing is a service of the drive bridge node (``/cdpr/home``), not a CLI command.
+"""
+
+import json
+import math
+import time
+
+from cdpr_hw_can import busload
+from cdpr_hw_can import can_config
+
+
+def _ceiling(text):
+    value = float(text)
+    if not 0.0 < value <= 100.0 or not math.isfinite(value):
+        raise ValueError('--ceiling must be in (0, 100] %%, got %s' % text)
+    return value
+
+
+def _rate(text):
+    value = float(text)
+    if not value > 0.0 or not math.isfinite(value):
+        raise ValueError('--rate must be a finite rate > 0 Hz, got %s' % text)
+    return value
+
+
+def busload_command(args):
+    """Print the bus-load table; return 0 if accepted, 1 if a bus is over the ceiling."""
+    config = can_config.load_can_config(args.config)
+    rate = config.rate_hz if args.rate is None else _rate(args.rate)
+    ceiling = (config.load_ceiling_percent if args.ceiling is None
+               else _ceiling(args.ceiling))
+    loads = busload.config_loads(config, rate, ceiling)
+    accepted = all(load.accepted for load in loads)
+    advice = busload.fit_advice(config, rate, ceiling)
+    if args.json:
+        print(json.dumps({
+            'rate_hz': rate, 'bitrate': config.bitrate, 'ceiling_percent': ceiling,
+            'accepted': accepted, 'advice': advice,
+            'frame_bits': 'worst case 55 + 10 n bits per classic frame of n data bytes',
+            'buses': [load.as_dict() for load in loads]}, indent=2))
+    else:
+        print('%-6s %6s %8s %10s %12s %8s  %s' % ('bus', 'drives', 'frames', 'bits/cyc',
+                                                  'other bit/s', 'load %', 'accepted'))
+        for load in loads:
+            print('%-6s %6d %8d %10d %12.0f %8.2f  %s' % (
+                load.bus, load.drives, load.frames_per_cycle, load.bits_per_cycle,
+                load.background_bits_per_s, load.load_percent,
+                'yes' if load.accepted else 'NO'))
+        print('rate %.1f Hz, %d bit/s, ceiling %.1f %%: %s' % (
+            rate, config.bitrate, ceiling, 'accepted' if accepted else 'REFUSED'))
+        print(advice)
+    return 0 if accepted else 1
+
+
+def sim_drives_command(args):
+    """Run simulated drives on the configured buses until interrupted."""
+    import numpy as np
+    from cdpr_hw_can import sim_can_robot
+    from cdpr_hw_can import winch_plant
+    config = can_config.load_can_config(args.config)
+    channels = None
+    if args.channels:
+        names = args.channels.split(',')
+        if len(names) != len(config.bus_names):
+            raise ValueError('--channels needs %d comma-separated channels (%s), got %d'
+                             % (len(config.bus_names), ', '.join(config.bus_names),
+                                len(names)))
+        channels = dict(zip(config.bus_names, names))
+    buses = sim_can_robot.open_sim_buses(config, args.interface, channels)
+    plant = winch_plant.WinchPlant(inertia=np.full(8, 1.2e-4), winch_radius=0.03,
+                                   tension=10.0, viscous=5.3e-4)
+    robot = sim_can_robot.SimCanRobot(config, plant, buses)
+    robot.start()
+    print('simulated drives %s on %s (%s); Ctrl-C to stop'
+          % ([d.node_id for d in config.drives], ', '.join(
+              str(b.channel_info) for b in buses.values()), args.interface or config.interface))
+    try:
+        deadline = time.monotonic() + args.duration if args.duration else math.inf
+        while time.monotonic() < deadline:
+            time.sleep(0.1)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        robot.shutdown()
+    print('%d cycles' % robot.cycles)
+    return 0
 
 
 def register(subparsers):
-    """Add this module's subcommands to the ``cdpr`` parser (none yet)."""
+    """Add ``cdpr can busload`` and ``cdpr can sim-drives``."""
+    parser = subparsers.add_parser('can', help='CAN bus tools: bus load, simulated drives')
+    sub = parser.add_subparsers(dest='can_command', metavar='CAN_COMMAND')
+    parser.set_defaults(func=lambda args: parser.print_help() or 2)
+    load = sub.add_parser('busload', help='worst-case load of each CAN bus')
+    load.add_argument('--config', default=None, help='CAN parameter file (default: shipped)')
+    load.add_argument('--rate', default=None, help='control / SYNC rate [Hz]')
+    load.add_argument('--ceiling', default=None, help='largest accepted load [%%]')
+    load.add_argument('--json', action='store_true', help='print JSON')
+    load.set_defaults(func=busload_command)
+    sim = sub.add_parser('sim-drives', help='run the simulated CiA 402 drives')
+    sim.add_argument('--config', default=None, help='CAN parameter file (default: shipped)')
+    sim.add_argument('--interface', default=None,
+                     help='python-can interface (e.g. udp_multicast, virtual)')
+    sim.add_argument('--channels', default=None,
+                     help='comma-separated channel per configured bus')
+    sim.add_argument('--duration', type=float, default=0.0, help='stop after [s] (0: never)')
+    sim.set_defaults(func=sim_drives_command)

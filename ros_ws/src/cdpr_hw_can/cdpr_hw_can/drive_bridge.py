@@ -733,12 +733,11 @@ class DriveBridge:
         permille = self._permille
         permille[:] = 0.0
         bridge_mode = self.mode
-        if mode is CommandMode.QUICK_STOP and bridge_mode in (BridgeMode.ENABLED,
-                                                               BridgeMode.ENABLING):
+        active = bridge_mode in (BridgeMode.ENABLED, BridgeMode.ENABLING)
+        if mode is CommandMode.QUICK_STOP and active:
             self.quick_stop('quick stop commanded')
             bridge_mode = self.mode
-        elif mode is CommandMode.DISABLED and bridge_mode in (BridgeMode.ENABLED,
-                                                               BridgeMode.ENABLING):
+        elif mode is CommandMode.DISABLED and active:
             self.disable()
             bridge_mode = self.mode
         if bridge_mode is BridgeMode.ENABLED and mode is CommandMode.TORQUE:

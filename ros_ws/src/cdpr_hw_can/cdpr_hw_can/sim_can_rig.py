@@ -26,11 +26,11 @@ def virtual_config(calibration_dir, **changes):
     """Return the shipped config on private virtual channels, SYNC sent by the bridge."""
     config = can_config.load_can_config()
     tag = uuid.uuid4().hex[:8]
-    options = dict(
-        interface='virtual', sync_mode='bridge', stale_cycles=1000,
-        heartbeat_producer_ms=20, heartbeat_consumer_factor=10.0,
-        channels={name: '%s-%s' % (name, tag) for name in config.bus_names},
-        calibration_file=os.path.join(str(calibration_dir), 'calibration.json'))
+    options = {
+        'interface': 'virtual', 'sync_mode': 'bridge', 'stale_cycles': 1000,
+        'heartbeat_producer_ms': 20, 'heartbeat_consumer_factor': 10.0,
+        'channels': {name: '%s-%s' % (name, tag) for name in config.bus_names},
+        'calibration_file': os.path.join(str(calibration_dir), 'calibration.json')}
     options.update(changes)
     return config.replace(**options)
 

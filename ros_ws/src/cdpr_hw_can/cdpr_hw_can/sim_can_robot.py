@@ -24,7 +24,6 @@ import time
 import can
 from cdpr_hw_can import can_config
 from cdpr_hw_can import cia402
-from cdpr_hw_can import emcy
 from cdpr_hw_can import objects as od
 from cdpr_hw_can.sim_drive import SimDrive
 import numpy as np
@@ -53,6 +52,7 @@ def hold_gains_for(inertia, period):
 
 
 class _BusListener(can.Listener):
+
     def __init__(self, robot, bus):
         self._robot = robot
         self._bus = bus
@@ -111,8 +111,8 @@ class SimCanRobot:
         self.cycles = 0
         self.send_errors = 0
         self.listener_errors = 0
-        self.dropped_rx = {b: 0 for b in config.bus_names}
-        self._drop_rx = {b: 0 for b in config.bus_names}
+        self.dropped_rx = dict.fromkeys(config.bus_names, 0)
+        self._drop_rx = dict.fromkeys(config.bus_names, 0)
         self._cycle_done = threading.Condition(self._lock)
         if hold_gains is None:
             inertia = getattr(plant, 'inertia', None)

@@ -23,7 +23,6 @@ from cdpr_hw_can import cia402
 from cdpr_hw_can import emcy
 from cdpr_hw_can import nmt
 from cdpr_hw_can import objects as od
-from cdpr_hw_can import pdo
 import numpy as np
 
 State = cia402.State
@@ -106,7 +105,7 @@ class SimDrive:
         self.gear_ratio = float(gear_ratio)
         self.sign = int(sign)
         self.rpdo_timeout_syncs = int(rpdo_timeout_syncs)
-        self.values = {key: 0 for key in _OBJECTS}
+        self.values = dict.fromkeys(_OBJECTS, 0)
         self.values[(od.OD_DEVICE_TYPE, 0)] = 0x00020192      # CiA 402 servo drive
         self.values[(od.OD_COB_ID_SYNC, 0)] = od.COB_SYNC
         self.values[(od.OD_COB_ID_EMCY, 0)] = od.COB_EMCY + node_id

@@ -1,0 +1,137 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""IMU CAN frames, yaw from quaternions across +-pi, unwrapping and the Eq. (6) error."""
+
+import math
+import threading
+import uuid
+
+import can
+from cdpr_hw_can import imu_can
+from cdpr_hw_can import imu_readers
+from cdpr_hw_can import imu_yaw
+import numpy as np
+import pytest
+
+
+def quaternion_from_euler(roll, pitch, yaw):
+    """Return (w, x, y, z) for z-y-x Euler angles [rad]."""
+    cr, sr = np.cos(roll / 2), np.sin(roll / 2)
+    cp, sp = np.cos(pitch / 2), np.sin(pitch / 2)
+    cy, sy = np.cos(yaw / 2), np.sin(yaw / 2)
+    return np.stack([cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+                     cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy], axis=-1)
+
+
+def test_yaw_from_quaternion_across_pi_and_tilt():
+    rng = np.random.default_rng(5)
+    yaw = np.concatenate([rng.uniform(-np.pi, np.pi, 200),
+                          [np.pi - 1e-9, -np.pi + 1e-9, 0.0]])
+    roll = rng.uniform(-0.3, 0.3, yaw.shape)
+    pitch = rng.uniform(-0.3, 0.3, yaw.shape)
+    q = quaternion_from_euler(roll, pitch, yaw)
+    got = imu_yaw.yaw_from_quaternion(q)
+    assert np.allclose(imu_yaw.wrap_angle(got - yaw), 0.0, atol=1e-9)
+    # q and -q are the same orientation; scale does not matter.
+    assert np.allclose(imu_yaw.wrap_angle(imu_yaw.yaw_from_quaternion(-3.0 * q) - yaw), 0.0,
+                       atol=1e-9)
+    with pytest.raises(imu_yaw.ImuYawError, match='norm'):
+        imu_yaw.yaw_from_quaternion(np.zeros(4))
+    with pytest.raises(imu_yaw.ImuYawError, match='non-finite'):
+        imu_yaw.yaw_from_quaternion([1.0, np.nan, 0.0, 0.0])
+    with pytest.raises(imu_yaw.ImuYawError, match='shape'):
+        imu_yaw.yaw_from_quaternion([1.0, 0.0, 0.0])
+
+
+def test_unwrap_follows_several_turns():
+    truth = np.linspace(-1.0, 4.25 * np.pi * 1.5, 2000)      # > 3 turns
+    unwrapper = imu_yaw.YawUnwrapper()
+    out = [unwrapper.update(imu_yaw.wrap_angle(a)) for a in truth]
+    assert np.allclose(out, truth, atol=1e-9)
+    with pytest.raises(imu_yaw.ImuYawError):
+        unwrapper.update(float('nan'))
+
+
+def test_end_effector_angle_error_against_eq6():
+    params_module = pytest.importorskip('cdpr_kinematics.params',
+                                        reason='model library not installed')
+    params = params_module.load_robot_params()
+    monitor = imu_yaw.EndEffectorAngleMonitor(params, mounting_offset=0.3)
+    theta0 = params.theta20 - params.theta10
+    # At the home configuration the IMU reads some arbitrary heading.
+    heading = 2.9
+    monitor.zero(imu_yaw.wrap_angle(heading + 0.3), 0.0, theta0)
+    rng = np.random.default_rng(9)
+    t = np.linspace(0.0, 5.0, 500)
+    psi = 0.4 * np.sin(2 * np.pi * t / 5.0)
+    theta = theta0 + 0.5 * np.sin(2 * np.pi * t / 5.0)
+    phi = psi + (params.eta - 0.5) * theta + (params.phi0 - params.theta10) \
+        - params.eta * (params.theta20 - params.theta10)          # Eq. (6)
+    error_true = np.radians(rng.uniform(-2.05, 2.81, t.shape))
+    for k in range(t.size):
+        yaw = imu_yaw.wrap_angle(heading + 0.3 + (phi[k] - params.phi0) + error_true[k])
+        sample = monitor.update(yaw, psi[k], theta[k])
+        assert sample.desired == pytest.approx(phi[k], abs=1e-12)
+        assert sample.error == pytest.approx(error_true[k], abs=1e-9)
+    stats = monitor.stats
+    assert stats.count == t.size
+    assert stats.minimum == pytest.approx(error_true.min(), abs=1e-9)
+    assert stats.maximum == pytest.approx(error_true.max(), abs=1e-9)
+    assert stats.mean == pytest.approx(error_true.mean(), abs=1e-9)
+    lo, hi, mean = stats.in_degrees()
+    assert -2.05 <= lo < hi <= 2.81 and lo < mean < hi
+    with pytest.raises(imu_yaw.ImuYawError):
+        imu_yaw.EndEffectorAngleMonitor(params, sign=0.5)
+
+
+def test_can_frames_int16_and_float32():
+    q = quaternion_from_euler(0.05, -0.02, 2.0)
+    decoder = imu_can.ImuCanDecoder(32, ['quaternion.w', 'quaternion.x', 'quaternion.y',
+                                         'quaternion.z', 'euler.z', '', 'temperature'])
+    fields = {'quaternion': q, 'euler': np.array([0.0, 0.0, 2.0]), 'temperature': 31.5}
+    frames = decoder.encode(fields)
+    assert [cob for cob, _ in frames] == [0x1A0, 0x2A0]
+    assert frames[0][1] == np.rint(q * 10000).astype('<i2').tobytes()
+    assert frames[1][1] == np.array([20000, 0, 3150, 0], dtype='<i2').tobytes()
+    assert decoder.feed(*frames[0]) is None
+    out = decoder.feed(*frames[1])
+    assert np.allclose(out['quaternion'], q, atol=1e-4)
+    assert out['euler'][2] == pytest.approx(2.0) and out['temperature'] == pytest.approx(31.5)
+    assert decoder.feed(0x1A0, b'\x00' * 7) is None and decoder.malformed == 1
+    assert decoder.feed(0x1A1, bytes(8)) is None          # other node: not ours
+    wide = imu_can.ImuCanDecoder(32, ['euler.z', 'quaternion.w'], precision_bits=32)
+    (frame,) = wide.encode({'euler': [0, 0, -3.1], 'quaternion': [0.5, 0, 0, 0]})
+    assert frame == (0x1A0, np.array([-3.1, 0.5], dtype='<f4').tobytes())
+    for bad, message in ((['euler'], 'component'), (['speed.x'], 'unknown'),
+                         (['temperature.x'], 'scalar')):
+        with pytest.raises(imu_can.ImuCanError, match=message):
+            imu_can.ImuCanDecoder(32, bad)
+    with pytest.raises(ValueError, match='1..127'):
+        imu_can.ImuCanDecoder(200, ['euler.z'])
+
+
+def test_can_reader_on_a_virtual_bus():
+    channel = 'imu-' + uuid.uuid4().hex[:8]
+    sensor = can.Bus(interface='virtual', channel=channel, receive_own_messages=False)
+    listener_bus = can.Bus(interface='virtual', channel=channel, receive_own_messages=False)
+    got, done = [], threading.Event()
+
+    def callback(yaw):
+        got.append(yaw)
+        if len(got) == 3:
+            done.set()
+
+    reader = imu_readers.CanYawReader({'can_node_id': 32}, callback, bus=listener_bus)
+    try:
+        yaws = [3.1, -3.1, 0.2]
+        for yaw in yaws:
+            for cob, data in reader.decoder.encode({'quaternion':
+                                                    quaternion_from_euler(0, 0, yaw)}):
+                sensor.send(can.Message(arbitration_id=cob, data=data, is_extended_id=False))
+        assert done.wait(5.0)
+    finally:
+        reader.close()
+        sensor.shutdown()
+        listener_bus.shutdown()
+    assert np.allclose(imu_yaw.wrap_angle(np.array(got) - yaws), 0.0, atol=3e-4)
+    assert math.isclose(abs(got[0]), 3.1, abs_tol=3e-4)
