@@ -256,8 +256,9 @@ class ControllerNode(Node):
 
     def destroy_node(self):
         """Stop the loop thread before the node's handles go away."""
-        if self.loop is not None:
-            self.loop.stop()
+        loop = getattr(self, 'loop', None)  # None also when the constructor failed
+        if loop is not None:
+            loop.stop()
         return super().destroy_node()
 
 

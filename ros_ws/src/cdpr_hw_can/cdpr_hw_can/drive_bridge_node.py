@@ -333,7 +333,8 @@ class DriveBridgeNode(Node):
 
     def destroy_node(self):
         """Stop the cycle and close the buses before the handles go away."""
-        self._close_bridge()
+        if hasattr(self, 'buses'):  # the constructor got that far
+            self._close_bridge()
         return super().destroy_node()
 
 

@@ -192,8 +192,9 @@ class ImuListenerNode(Node):
 
     def destroy_node(self):
         """Close the serial / CAN reader."""
-        if self._reader is not None and hasattr(self._reader, 'close'):
-            self._reader.close()
+        reader = getattr(self, '_reader', None)  # None also when the constructor failed
+        if reader is not None and hasattr(reader, 'close'):
+            reader.close()
         return super().destroy_node()
 
 
