@@ -74,6 +74,8 @@ def bus_load(n_drives, rate_hz, bitrate, ceiling_percent, heartbeat_ms=None,
         Heartbeat producer time of the drives [ms].
     imu_frames_per_s : float
         IMU frames (8 data bytes each) per second on this bus.
+    bus : str
+        Name of the bus (for the report).
 
     """
     if rate_hz <= 0 or bitrate <= 0:

@@ -724,8 +724,11 @@ class DriveBridge:
             TORQUE, HOLD (disable operation: the drives brake), QUICK_STOP or
             DISABLED (same values as cdpr_msgs/DriveCommand).
 
+        Notes
+        -----
         Non-finite or wrongly shaped torques quick-stop every drive (event
         BAD_COMMAND).  Never blocks.
+
         """
         self._cycles_since_write = 0
         mode = CommandMode(mode)

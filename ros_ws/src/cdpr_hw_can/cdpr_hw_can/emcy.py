@@ -78,7 +78,7 @@ class Emergency:
 
     @property
     def is_reset(self):
-        """True for the 'error reset / no error' frame (code 0x0000)."""
+        """Tell whether this is the 'error reset / no error' frame (code 0x0000)."""
         return self.code == ERROR_RESET
 
     def reason(self):

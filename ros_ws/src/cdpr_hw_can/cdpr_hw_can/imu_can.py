@@ -85,7 +85,7 @@ class ImuCanDecoder:
         self.malformed = 0
 
     def handles(self, arbitration_id):
-        """True if ``arbitration_id`` is one of the IMU's TPDOs."""
+        """Tell whether ``arbitration_id`` is one of the IMU's TPDOs."""
         return arbitration_id in self.cob_ids
 
     def feed(self, arbitration_id, data):

@@ -149,7 +149,7 @@ class SimDrive:
 
     @property
     def torque_enabled(self):
-        """True when the drive produces the commanded torque (OPERATION_ENABLED)."""
+        """Tell whether the drive produces the commanded torque (OPERATION_ENABLED, CST)."""
         return (self.state is State.OPERATION_ENABLED
                 and self.nmt_state is nmt.NmtState.OPERATIONAL
                 and self.values[(od.OD_MODES_OF_OPERATION, 0)] == od.MODE_CYCLIC_SYNC_TORQUE)
