@@ -144,7 +144,7 @@ def test_gravity_is_the_gradient_of_the_potential():
 
 
 def test_table_1_has_no_velocity_products():
-    """COMs on the z axis and diagonal inertias: c = 0, as the paper's Section 5 assumes."""
+    """Centres of mass on the z axis, diagonal inertias: c = 0 (paper, Section 5)."""
     rng = np.random.default_rng(16)
     q, qd, _ = random_state(rng)
     np.testing.assert_allclose(coriolis_vector(q, qd, TABLE_1), 0.0, atol=1e-15)
