@@ -1,0 +1,97 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+QoS of the whole node graph: every publisher/subscriber pair is compatible.
+
+Also the outside tools: ``ros2 topic pub`` (default QoS) reaches the planner,
+``ros2 topic echo``/``ros2 bag record`` (reliable or best effort) match every
+publisher, the vendor IMU driver (best effort) reaches the IMU listener, and a
+late controller does not replay a stale latched trajectory.
+"""
+
+from cdpr_kinematics import names, ros_graph
+from cdpr_kinematics.kinematics_conversions import duration_msg
+import node_graph
+import pytest
+
+
+def _profiles():
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    return {
+        'default': QoSProfile(depth=10),
+        'best_effort': QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT),
+        'transient_local': QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL),
+    }
+
+
+def test_every_pair_of_the_graph_is_compatible(rosless_graph_factory):
+    from rosless import qos
+    with rosless_graph_factory(parameters=node_graph.shipped_parameters(), init=True) as graph:
+        node_graph.start_stack(graph)
+        graph.advance(0.02)
+        assert graph.qos_events == []
+        pairs = 0
+        for topic in graph.topics.values():
+            for publisher in topic.publishers:
+                for subscription in topic.subscriptions:
+                    assert qos.incompatibilities(publisher.qos_profile,
+                                                 subscription.qos_profile) == [], topic.name
+                    pairs += 1
+        # joint states (2 subs), drive command, pose (IMU listener), desired pose, IMU, ...
+        assert pairs >= 6
+        # The 1 kHz pair keeps only the newest sample, reliably.
+        for name in (names.TOPIC_JOINT_STATES, names.TOPIC_DRIVE_COMMAND):
+            for endpoint in graph.topic('/' + name).publishers:
+                assert endpoint.qos_profile.depth == 1
+                assert endpoint.qos_profile.reliability.name == 'RELIABLE'
+        (trajectory_pub,) = graph.topic('/' + names.TOPIC_CABLE_TRAJECTORY).publishers
+        assert trajectory_pub.qos_profile.durability.name == 'TRANSIENT_LOCAL'
+
+
+@pytest.mark.parametrize('tool', ['default', 'best_effort'])
+def test_command_line_tools_match_every_publisher(rosless_graph_factory, tool):
+    from rosless import qos
+    with rosless_graph_factory(parameters=node_graph.shipped_parameters(), init=True) as graph:
+        node_graph.start_stack(graph)
+        profile = _profiles()[tool]
+        for topic in graph.topics.values():
+            for publisher in topic.publishers:
+                assert qos.incompatibilities(publisher.qos_profile, profile) == [], topic.name
+        # `ros2 topic pub` publishes with the default profile: the planner hears it.
+        (goal_sub,) = graph.topic('/' + names.TOPIC_POSE_GOAL).subscriptions
+        assert qos.incompatibilities(_profiles()['default'], goal_sub.qos_profile) == []
+
+
+def test_vendor_imu_driver_with_sensor_data_qos_reaches_the_listener(rosless_graph_factory):
+    overrides = {'imu_listener': {'ros__parameters': {'input_topic': '/openzen/data'}}}
+    with rosless_graph_factory(parameters=node_graph.shipped_parameters(overrides),
+                               init=True) as graph:
+        from rclpy.qos import qos_profile_sensor_data
+        from sensor_msgs.msg import Imu
+        listener = node_graph.node_class('imu_listener')()
+        msg = Imu()
+        msg.orientation.z, msg.orientation.w = 0.0, 1.0
+        graph.publish_message('/openzen/data', msg, qos=qos_profile_sensor_data)
+        assert graph.qos_events == []
+        assert listener.stats.measured == pytest.approx(0.0)
+
+
+def test_late_controller_ignores_a_stale_latched_trajectory(rosless_graph_factory):
+    with rosless_graph_factory(parameters=node_graph.shipped_parameters(), init=True) as graph:
+        from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+        drive = node_graph.node_class('sim_drive')()
+        graph.advance(0.01)
+        lengths = [float(v) for v in graph.last('/' + names.TOPIC_JOINT_STATES).position]
+        old = JointTrajectory(joint_names=list(names.JOINT_NAMES))
+        old.header.stamp = drive.get_clock().now().to_msg()
+        old.points = [JointTrajectoryPoint(
+            positions=lengths, velocities=[0.0] * 8, accelerations=[0.0] * 8,
+            effort=[10.0] * 8, time_from_start=duration_msg(k * 1e-3)) for k in range(3)]
+        graph.publish_message('/' + names.TOPIC_CABLE_TRAJECTORY, old,
+                              qos=ros_graph.qos_profile('trajectory'))
+        graph.advance(3.0)   # s: older than trajectory_max_age
+        controller = node_graph.node_class('controller')()
+        graph.advance(0.05)
+        assert controller.controller.state.name == 'HOLDING'
+        assert controller.controller.trajectory is None
+        assert any('ignored a trajectory' in record.message for record in graph.log)
