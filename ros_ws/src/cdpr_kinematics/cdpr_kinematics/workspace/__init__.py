@@ -3,17 +3,65 @@
 """
 Dynamic feasible workspace of the Schoenflies CDPR (Section 5 of the paper).
 
-ROS-free. The criterion of Eq. (63) for batches of poses, collisions between
-cables and with the platform, the workspace hull by ray search from a centre
-(volume from tetrahedra), grid evaluation, mesh files and pictures.
+ROS-free. The criterion of Eq. (61)-(63) for batches of poses and box vertices,
+collisions between cables and with the platform, the workspace hull by ray
+search from a centre (volume from tetrahedra), grid evaluation and slices,
+mesh files and pictures.
+
+Single pose (used by the planner)::
+
+    from cdpr_kinematics.workspace import AccelerationBox, is_feasible
+    result = is_feasible(q, AccelerationBox.symmetric([1.5] * 3, [150.0] * 2), params)
+    result.feasible, result.margin, result.reason
+
+Batches (trajectory samples): :class:`WorkspaceCriterion` ``.evaluate(q, qd,
+accelerations=...)``. Hulls: :func:`scenario_hulls`, :func:`workspace_hull`.
 """
 
+from cdpr_kinematics.workspace.acceleration_box import AccelerationBox, SCENARIOS, Scenario
+from cdpr_kinematics.workspace.collision import (
+    CollisionModel, CollisionResult, DEFAULT_CLEARANCE)
+from cdpr_kinematics.workspace.config import load_workspace_config, WorkspaceConfig
+from cdpr_kinematics.workspace.criterion import (
+    tension_feasibility, tension_limits, TensionFeasibility)
+from cdpr_kinematics.workspace.dynamic_workspace import (
+    base_bounds, estimate_centre, grid_workspace, scenario_hulls, ScenarioHulls,
+    workspace_hull, workspace_slice)
 from cdpr_kinematics.workspace.errors import (
     AccelerationBoxError, CentreError, TensionLimitsError, WorkspaceError)
-from cdpr_kinematics.workspace.grid import GridWorkspace
+from cdpr_kinematics.workspace.feasibility import (
+    BatchFeasibility, FeasibilityResult, is_feasible, WorkspaceCriterion)
+from cdpr_kinematics.workspace.grid import grid_from_predicate, GridWorkspace
 from cdpr_kinematics.workspace.hull import hull_from_predicate, WorkspaceHull
+from cdpr_kinematics.workspace.mesh_io import read_ply, read_stl, write_ply, write_stl
+from cdpr_kinematics.workspace.reasons import Reason
+
+
+def plot_hull(*args, **kwargs):
+    """Write a 3-D hull rendering (PNG); see :func:`.plots.plot_hull` (imports matplotlib)."""
+    from cdpr_kinematics.workspace import plots
+    return plots.plot_hull(*args, **kwargs)
+
+
+def plot_hulls(*args, **kwargs):
+    """Write several hulls like Fig. 6 (PNG); see :func:`.plots.plot_hulls`."""
+    from cdpr_kinematics.workspace import plots
+    return plots.plot_hulls(*args, **kwargs)
+
+
+def plot_slices(*args, **kwargs):
+    """Write z-slices (PNG); see :func:`.plots.plot_slices`."""
+    from cdpr_kinematics.workspace import plots
+    return plots.plot_slices(*args, **kwargs)
+
 
 __all__ = [
-    'AccelerationBoxError', 'CentreError', 'GridWorkspace', 'TensionLimitsError',
-    'WorkspaceError', 'WorkspaceHull', 'hull_from_predicate',
+    'AccelerationBox', 'AccelerationBoxError', 'BatchFeasibility', 'CentreError',
+    'CollisionModel', 'CollisionResult', 'DEFAULT_CLEARANCE', 'FeasibilityResult',
+    'GridWorkspace', 'Reason', 'SCENARIOS', 'Scenario', 'ScenarioHulls', 'TensionFeasibility',
+    'TensionLimitsError', 'WorkspaceConfig', 'WorkspaceCriterion', 'WorkspaceError',
+    'WorkspaceHull', 'base_bounds', 'estimate_centre', 'grid_from_predicate', 'grid_workspace',
+    'hull_from_predicate', 'is_feasible', 'load_workspace_config', 'plot_hull', 'plot_hulls',
+    'plot_slices', 'read_ply', 'read_stl', 'scenario_hulls', 'tension_feasibility',
+    'tension_limits', 'workspace_hull', 'workspace_slice', 'write_ply', 'write_stl',
 ]

@@ -1,0 +1,365 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The complete workspace criterion of Eq. (63): base, theta range, tensions, collisions.
+
+:class:`WorkspaceCriterion` evaluates batches of poses (the hull, the grid, the
+planner's trajectory samples); :func:`is_feasible` checks one pose and says why
+it fails. Checks, in order (the first failure is the reason):
+
+1. finite numbers (``NOT_FINITE``);
+2. P inside the base cuboid (``OUTSIDE_BASE``) and theta within
+   [theta_min, theta_max] of the robot parameters (``THETA_RANGE``);
+3. J^T of rank 7 (``SINGULAR``) and, for every vertex of the acceleration
+   box, tensions within [f_min, f_max] (``TENSION_LIMITS``), Eq. (61)-(63);
+4. no collision, n_c = 0 (``CABLE_COLLISION``, ``PLATFORM_COLLISION``,
+   ``CABLE_CROSSING``), see :mod:`cdpr_kinematics.workspace.collision`.
+"""
+
+import dataclasses
+import math
+
+from cdpr_kinematics.workspace.acceleration_box import AccelerationBox
+from cdpr_kinematics.workspace.collision import CollisionModel, DEFAULT_CLEARANCE
+from cdpr_kinematics.workspace.criterion import (
+    check_box, tension_feasibility, tension_limits)
+from cdpr_kinematics.workspace.errors import WorkspaceError
+from cdpr_kinematics.workspace.reasons import Reason
+import numpy as np
+
+#: Reference pose of the crossing test when none is given: base centre, psi = 0,
+#: theta = pi/2 (the orientation of the paper's Section 5) [m, m, m, rad, rad].
+DEFAULT_REFERENCE_POSE = (0.0, 0.0, 0.0, 0.0, 0.5 * np.pi)
+
+
+def collision_model(params, clearance=DEFAULT_CLEARANCE, reference_pose=None):
+    """Return a :class:`CollisionModel`, memoised on ``params`` per clearance and reference."""
+    reference = tuple(float(v) for v in (DEFAULT_REFERENCE_POSE if reference_pose is None
+                                         else np.asarray(reference_pose, dtype=float)))
+    key = ('workspace.collision_model', float(clearance), reference)
+    model = params.cache.get(key)
+    if model is None:
+        model = CollisionModel(params, clearance, reference)
+        params.cache[key] = model
+    return model
+
+
+def _poses(name, q):
+    try:
+        q = np.asarray(q, dtype=float)
+    except (TypeError, ValueError) as error:
+        raise WorkspaceError('%s must be numbers (x, y, z, psi, theta) [m, rad], got %r'
+                             % (name, q)) from error
+    if q.ndim == 0 or q.shape[-1] != 5:
+        raise WorkspaceError('%s must have shape (..., 5) = (x, y, z, psi, theta) [m, rad], '
+                             'got %s' % (name, q.shape))
+    return q
+
+
+@dataclasses.dataclass(frozen=True)
+class BatchFeasibility:
+    """
+    Criterion of Eq. (63) for a batch of poses.
+
+    Attributes
+    ----------
+    feasible : ndarray of bool, shape (...)
+        True where the pose is in the dynamic feasible workspace.
+    reason : ndarray of int8, shape (...)
+        :class:`Reason` code of the first failing check (0 = feasible).
+    margin : ndarray, shape (...) or None
+        Tension margin [N] (NaN where not evaluated); None unless asked for.
+    clearance : ndarray, shape (...) or None
+        Smallest cable-cable or cable-plate distance [m] (NaN where not
+        evaluated); None without collision checks.
+
+    """
+
+    feasible: np.ndarray
+    reason: np.ndarray
+    margin: object = None
+    clearance: object = None
+
+
+@dataclasses.dataclass(frozen=True)
+class FeasibilityResult:
+    """
+    Workspace check of one pose.
+
+    Attributes
+    ----------
+    feasible : bool
+        True if the pose is in the dynamic feasible workspace.
+    margin : float
+        Tension margin [N]: the smallest distance of the best tensions to their
+        bounds over the box vertices; negative when infeasible by tensions,
+        ``nan`` when the tension check did not run, ``-inf`` at a singular pose.
+    reason : str
+        ``'feasible'`` or what failed, with numbers, for messages.
+    code : Reason
+        The failing check (``Reason.FEASIBLE`` if none).
+    clearance : float
+        Smallest cable-cable or cable-plate distance [m] (``nan`` if not checked).
+
+    """
+
+    feasible: bool
+    margin: float
+    reason: str
+    code: Reason
+    clearance: float = float('nan')
+
+    def __bool__(self):
+        """Return :attr:`feasible`."""
+        return self.feasible
+
+
+class WorkspaceCriterion:
+    """
+    Workspace criterion for one robot, acceleration box, tension limits and clearance.
+
+    Parameters
+    ----------
+    params : RobotParams
+        Model parameters.
+    box : AccelerationBox, optional
+        Required accelerations, Eq. (61); default: static (zero).
+    f_min, f_max : float or array_like, shape (8,), optional
+        Tension bounds [N], Eq. (62); default from ``params``.
+    collisions : bool
+        Include the collision tests (n_c = 0 of Eq. 63).
+    clearance : float
+        Collision clearance [m].
+    reference_pose : array_like, shape (5,), optional
+        Start of the crossing test's path (the workspace centre).
+
+    """
+
+    def __init__(self, params, box=None, f_min=None, f_max=None, collisions=True,
+                 clearance=DEFAULT_CLEARANCE, reference_pose=None):
+        """Validate the settings and prepare the collision model."""
+        self.params = params
+        self.box = AccelerationBox.static() if box is None else check_box(box)
+        self.f_min, self.f_max = tension_limits(params, f_min, f_max)
+        self.half_base = 0.5 * np.array([params.L_A1, params.L_A2, params.L_A3])
+        self._half_base = tuple(float(v) for v in self.half_base)
+        self.collisions = collision_model(params, clearance, reference_pose) \
+            if collisions else None
+
+    def _admissible(self, q, reason):
+        """Set NOT_FINITE, OUTSIDE_BASE, THETA_RANGE; return the mask still to check."""
+        finite = np.all(np.isfinite(q), axis=-1)
+        reason[~finite] = Reason.NOT_FINITE
+        with np.errstate(invalid='ignore'):
+            inside = np.all(np.abs(q[..., :3]) <= self.half_base, axis=-1)
+            theta_ok = (q[..., 4] >= self.params.theta_min) & (q[..., 4] <= self.params.theta_max)
+        reason[finite & ~inside] = Reason.OUTSIDE_BASE
+        reason[finite & inside & ~theta_ok] = Reason.THETA_RANGE
+        return finite & inside & theta_ok
+
+    def _admissible_one(self, q):
+        x, y, z, _, theta = (float(v) for v in q)
+        if not all(math.isfinite(v) for v in q.tolist()):
+            return Reason.NOT_FINITE
+        hx, hy, hz = self._half_base
+        if abs(x) > hx or abs(y) > hy or abs(z) > hz:
+            return Reason.OUTSIDE_BASE
+        if not self.params.theta_min <= theta <= self.params.theta_max:
+            return Reason.THETA_RANGE
+        return Reason.FEASIBLE
+
+    def evaluate(self, q, qd=None, with_margin=False, accelerations=None):
+        """
+        Evaluate the criterion for a batch of poses.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., 5)
+            Poses [m, m, m, rad, rad].
+        qd : array_like, shape (..., 5), optional
+            Pose rates [m/s, rad/s] for the velocity terms; None: at rest.
+        with_margin : bool
+            Also compute the tension margins [N].
+        accelerations : array_like, shape (..., K, 5), optional
+            Per-pose acceleration vertices [m/s^2, rad/s^2] instead of the box's
+            (e.g. a trajectory's planned acceleration plus the box as offsets).
+
+        Returns
+        -------
+        BatchFeasibility
+            Per-pose result.
+
+        """
+        q = _poses('pose q', q)
+        shape = q.shape[:-1]
+        flat = q.reshape(-1, 5)
+        reason = np.zeros(flat.shape[0], dtype=np.int8)
+        todo = self._admissible(flat, reason)
+        margin = np.full(flat.shape[0], np.nan) if with_margin else None
+        clearance = np.full(flat.shape[0], np.nan) if self.collisions is not None else None
+        rates = None
+        if qd is not None:
+            rates = np.broadcast_to(_poses('pose rate qd', qd), q.shape).reshape(-1, 5)
+            bad = todo & ~np.all(np.isfinite(rates), axis=-1)
+            reason[bad] = Reason.NOT_FINITE
+            todo &= ~bad
+        vertices = None
+        if accelerations is not None:
+            vertices = np.asarray(accelerations, dtype=float)
+            vertices = np.broadcast_to(vertices, shape + vertices.shape[-2:]).reshape(
+                (-1,) + vertices.shape[-2:])
+        index = np.flatnonzero(todo)
+        if index.size:
+            tension = self._tension(flat[index], None if rates is None else rates[index],
+                                    with_margin, None if vertices is None else vertices[index])
+            reason[index[tension.singular]] = Reason.SINGULAR
+            reason[index[~tension.feasible & ~tension.singular]] = Reason.TENSION_LIMITS
+            if with_margin:
+                margin[index] = tension.margin
+            index = index[tension.feasible]
+        if index.size and self.collisions is not None:
+            result = self.collisions.check(flat[index])
+            clearance[index] = np.minimum(result.cable_distance, result.platform_distance)
+            reason[index[result.crossing]] = Reason.CABLE_CROSSING
+            reason[index[result.platform_collision]] = Reason.PLATFORM_COLLISION
+            reason[index[result.cable_collision]] = Reason.CABLE_COLLISION
+        feasible = reason == Reason.FEASIBLE
+        return BatchFeasibility(
+            feasible=feasible.reshape(shape), reason=reason.reshape(shape),
+            margin=None if margin is None else margin.reshape(shape),
+            clearance=None if clearance is None else clearance.reshape(shape))
+
+    def _tension(self, q, qd, with_margin, vertices):
+        if vertices is None:
+            return tension_feasibility(q, self.box, self.params, qd=qd, f_min=self.f_min,
+                                       f_max=self.f_max, with_margin=with_margin)
+        from cdpr_kinematics.jacobian import jacobian
+        from cdpr_kinematics.workspace.criterion import required_wrench_terms, \
+            wrench_feasibility
+        wrench0, wrench_matrix = required_wrench_terms(q, self.params, qd)
+        return wrench_feasibility(jacobian(q, self.params), wrench0, wrench_matrix, vertices,
+                                  self.f_min, self.f_max, with_margin=with_margin)
+
+    def check(self, q, qd=None):
+        """
+        Check one pose; return a :class:`FeasibilityResult` with the reason.
+
+        Parameters
+        ----------
+        q : array_like, shape (5,)
+            Pose [m, m, m, rad, rad].
+        qd : array_like, shape (5,), optional
+            Pose rates [m/s, rad/s]; None: at rest.
+
+        """
+        q = _poses('pose q', q)
+        if q.shape != (5,):
+            raise WorkspaceError('check() takes one pose of shape (5,), got %s; use evaluate() '
+                                 'for batches' % (q.shape,))
+        if qd is not None:
+            qd = _poses('pose rate qd', qd).reshape(5)
+            if not np.all(np.isfinite(qd)):
+                return FeasibilityResult(False, float('nan'), 'pose rate is not finite: %s'
+                                         % qd.tolist(), Reason.NOT_FINITE)
+        code = self._admissible_one(q)
+        if code != Reason.FEASIBLE:
+            return FeasibilityResult(False, float('nan'), self._describe(code, q), code)
+        tension = tension_feasibility(q, self.box, self.params, qd=qd, f_min=self.f_min,
+                                      f_max=self.f_max, with_margin=True)
+        margin = float(tension.margin)
+        if tension.singular:
+            return FeasibilityResult(False, margin, 'singular pose: J^T has rank < 7',
+                                     Reason.SINGULAR)
+        if not tension.feasible:
+            return FeasibilityResult(
+                False, margin, 'no tensions within [f_min, f_max] for every acceleration of '
+                'the box (margin %.3g N)' % margin, Reason.TENSION_LIMITS)
+        if self.collisions is None:
+            return FeasibilityResult(True, margin, 'feasible', Reason.FEASIBLE)
+        result = self.collisions.check(q)
+        distance = float(min(result.cable_distance, result.platform_distance))
+        limit = self.collisions.clearance
+        if result.cable_collision:
+            return FeasibilityResult(False, margin, 'two cables %.4g m apart, clearance %.4g m'
+                                     % (result.cable_distance, limit), Reason.CABLE_COLLISION,
+                                     distance)
+        if result.platform_collision:
+            return FeasibilityResult(False, margin, 'a cable %.4g m from the other sub-platform,'
+                                     ' clearance %.4g m' % (result.platform_distance, limit),
+                                     Reason.PLATFORM_COLLISION, distance)
+        if result.crossing:
+            return FeasibilityResult(False, margin, 'cables pass through each other on the way '
+                                     'from the reference pose %s'
+                                     % self.collisions.reference_pose.round(4).tolist(),
+                                     Reason.CABLE_CROSSING, distance)
+        return FeasibilityResult(True, margin, 'feasible', Reason.FEASIBLE, distance)
+
+    def _describe(self, code, q):
+        if code == Reason.NOT_FINITE:
+            return 'pose is not finite: %s' % q.tolist()
+        if code == Reason.OUTSIDE_BASE:
+            return 'P = %s m is outside the base cuboid |x, y, z| <= %s m' % (
+                np.round(q[:3], 4).tolist(), self.half_base.tolist())
+        return 'theta = %.4g rad outside [%.4g, %.4g] rad' % (
+            q[4], self.params.theta_min, self.params.theta_max)
+
+    def point_predicate(self, psi, theta, qd=None):
+        """
+        Return ``predicate(points (N, 3)) -> bool (N,)`` at a fixed orientation.
+
+        Parameters
+        ----------
+        psi, theta : float
+            Orientation [rad].
+        qd : array_like, shape (5,), optional
+            Common pose rate [m/s, rad/s].
+
+        """
+        def predicate(points):
+            q = np.empty(points.shape[:-1] + (5,))
+            q[..., :3] = points
+            q[..., 3] = psi
+            q[..., 4] = theta
+            return self.evaluate(q, qd=qd).feasible
+        return predicate
+
+
+def is_feasible(q, acc_box, params, qd=None, f_min=None, f_max=None, collisions=True,
+                clearance=DEFAULT_CLEARANCE, reference_pose=None):
+    """
+    Check one pose against the dynamic feasible workspace, Eq. (63).
+
+    Parameters
+    ----------
+    q : array_like, shape (5,)
+        Pose (x, y, z, psi, theta) [m, m, m, rad, rad].
+    acc_box : AccelerationBox or None
+        Required accelerations, Eq. (61); None: static.
+    params : RobotParams
+        Model parameters.
+    qd : array_like, shape (5,), optional
+        Pose rates [m/s, rad/s] for the velocity terms; None: at rest.
+    f_min, f_max : float or array_like, shape (8,), optional
+        Tension bounds [N]; default from ``params``.
+    collisions : bool
+        Include the collision tests.
+    clearance : float
+        Collision clearance [m].
+    reference_pose : array_like, shape (5,), optional
+        Start of the crossing test's path; default :data:`DEFAULT_REFERENCE_POSE`.
+
+    Returns
+    -------
+    FeasibilityResult
+        ``feasible``, tension ``margin`` [N], ``reason`` text and ``code``.
+
+    Raises
+    ------
+    WorkspaceError
+        For a malformed pose, box, tension limits or clearance (NaN in the pose
+        gives an infeasible result with ``Reason.NOT_FINITE`` instead).
+
+    """
+    criterion = WorkspaceCriterion(params, acc_box, f_min, f_max, collisions, clearance,
+                                   reference_pose)
+    return criterion.check(q, qd)
