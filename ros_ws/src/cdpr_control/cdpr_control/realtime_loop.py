@@ -17,6 +17,11 @@ A periodic loop on a dedicated thread with absolute deadlines (ros2_control styl
   ``warn`` callback) and the loop carries on.
 - Garbage collection: ``gc.freeze()`` before the loop and ``gc.disable()`` while it
   runs (restored at stop), so no collector pause lands in a cycle.
+- GIL hand-over: a thread that holds the GIL keeps it for up to the interpreter's
+  switch interval (5 ms by default) before the woken loop thread gets it; the loop
+  lowers it (``sys.setswitchinterval``, process-wide, default 200 us) while it
+  runs and restores it at stop. Work in other threads still delays a cycle by up to
+  that interval or one long C call holding the GIL: keep them short.
 - Statistics from a preallocated ring buffer of the last ``stats_window`` cycles:
   period error (wake-up time minus deadline) percentiles, compute time, overruns.
 """
@@ -25,6 +30,7 @@ import ctypes
 import ctypes.util
 import gc
 import os
+import sys
 import threading
 import time
 
@@ -103,11 +109,15 @@ class RealtimeLoop:
         ``warn(message)`` for fallbacks (default: kept in ``warnings`` only).
     name : str
         Thread name.
+    spin_ns : int
+        Final busy-wait of the plain sleep fallback [ns].
+    switch_interval : float or None
+        Interpreter switch interval while the loop runs [s] (None: unchanged).
 
     """
 
     def __init__(self, callback, period=1e-3, realtime=True, priority=80, stats_window=120000,
-                 warn=None, name='cdpr_rt_loop', spin_ns=50_000):
+                 warn=None, name='cdpr_rt_loop', spin_ns=50_000, switch_interval=2e-4):
         """Validate the parameters and allocate the statistics buffers."""
         period = float(period)
         if not np.isfinite(period) or not 1e-5 <= period <= 10.0:
@@ -116,6 +126,10 @@ class RealtimeLoop:
             raise RealtimeLoopError('priority must be in 1..99, got %r' % priority)
         if int(stats_window) < 10:
             raise RealtimeLoopError('stats_window must be >= 10, got %r' % stats_window)
+        if switch_interval is not None and not 1e-6 <= float(switch_interval) <= 0.1:
+            raise RealtimeLoopError('switch_interval must be in [1e-6, 0.1] s, got %r'
+                                    % switch_interval)
+        self.switch_interval = switch_interval
         self.callback = callback
         self.period = period
         self.period_ns = int(round(period * 1e9))
@@ -133,6 +147,7 @@ class RealtimeLoop:
         self.error = None
         self.sched_fifo = False
         self.memory_locked = False
+        self.memory_lock_granted = False
         self._sleep_until, self.sleep_method = _sleep_until_factory(spin_ns)
         self._running = threading.Event()
         self._thread = None
@@ -178,6 +193,7 @@ class RealtimeLoop:
             return
         if libc.mlockall(MCL_CURRENT | MCL_FUTURE) == 0:
             self.memory_locked = True
+            self.memory_lock_granted = True
         else:
             errno = ctypes.get_errno()
             self._note('mlockall not permitted (%s): memory not locked' % os.strerror(errno))
@@ -190,6 +206,9 @@ class RealtimeLoop:
         if hasattr(gc, 'freeze'):
             gc.freeze()
         gc.disable()
+        old_interval = sys.getswitchinterval()
+        if self.switch_interval is not None:
+            sys.setswitchinterval(float(self.switch_interval))
         period_ns = self.period_ns
         lateness, compute, window = self._lateness, self._compute, self._window
         callback, sleep_until, now_ns = self.callback, self._sleep_until, time.monotonic_ns
@@ -217,6 +236,7 @@ class RealtimeLoop:
                     self.overruns += int(missed)
                     deadline += int(missed) * period_ns
         finally:
+            sys.setswitchinterval(old_interval)
             if self.memory_locked:
                 libc = _libc()
                 if libc is not None and libc.munlockall() == 0:
@@ -233,14 +253,15 @@ class RealtimeLoop:
 
         Keys: cycles, overruns, overrun_ratio, period_error_p50/p99/p999/max (wake-up
         minus deadline), period_jitter_p50/p99/p999 (|period - nominal| between
-        consecutive wake-ups), compute_p50/p99/max, sched_fifo, memory_locked,
-        sleep_method.
+        consecutive wake-ups), compute_p50/p99/max, sched_fifo, memory_locked (now),
+        memory_lock_granted (at start), sleep_method.
         """
         n = min(self.cycles, self._window)
         out = {'cycles': int(self.cycles), 'overruns': int(self.overruns),
                'overrun_ratio': (self.overruns / (self.cycles + self.overruns)
                                  if self.cycles else 0.0),
                'sched_fifo': self.sched_fifo, 'memory_locked': self.memory_locked,
+               'memory_lock_granted': self.memory_lock_granted,
                'sleep_method': self.sleep_method}
         if n == 0:
             for key in ('period_error_p50', 'period_error_p99', 'period_error_p999',

@@ -9,6 +9,7 @@ statistics, clean stop, errors kept, GC restored.
 """
 
 import gc
+import sys
 import time
 
 from cdpr_control.realtime_loop import RealtimeLoop, RealtimeLoopError
@@ -66,10 +67,12 @@ def test_callback_exception_stops_the_loop_and_is_kept():
 
     loop = RealtimeLoop(boom, period=1e-3, realtime=False)
     gc_enabled = gc.isenabled()
+    interval = sys.getswitchinterval()
     _run(loop, 0.02)
     assert isinstance(loop.error, RuntimeError)
     assert not loop.running
     assert gc.isenabled() == gc_enabled            # GC restored after the loop
+    assert sys.getswitchinterval() == interval     # and the switch interval
 
 
 def test_realtime_request_falls_back_with_a_warning_or_succeeds():
@@ -107,6 +110,8 @@ def test_bad_parameters_and_double_start():
         RealtimeLoop(lambda now, deadline: None, period=float('nan'))
     with pytest.raises(RealtimeLoopError):
         RealtimeLoop(lambda now, deadline: None, priority=0)
+    with pytest.raises(RealtimeLoopError):
+        RealtimeLoop(lambda now, deadline: None, switch_interval=0.0)
     loop = RealtimeLoop(lambda now, deadline: None, realtime=False)
     loop.start()
     with pytest.raises(RuntimeError):
