@@ -1,0 +1,91 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""``cdpr goal``: argument handling without ROS, and goals sent under the harness."""
+
+import argparse
+import math
+
+from cdpr_bringup import cli, goal_cli
+from cdpr_kinematics import names
+import node_graph
+import pytest
+
+
+def _args(*argv):
+    parser = argparse.ArgumentParser()
+    goal_cli.register(parser.add_subparsers(dest='command'))
+    return parser.parse_args(['goal'] + [str(a) for a in argv])
+
+
+def test_units_are_converted_to_si():
+    values = goal_cli.goal_values(_args(100, -50, 20, 10, 90, '--mm', '--deg',
+                                        '--duration', 2.5, '--max-linear-velocity', 200))
+    assert values['pose'] == pytest.approx((0.1, -0.05, 0.02, math.radians(10), math.pi / 2))
+    assert values['duration'] == 2.5
+    assert values['max_linear_velocity'] == pytest.approx(0.2)
+    assert all(isinstance(v, float) for v in values['pose'])
+
+
+@pytest.mark.parametrize('argv, match', [
+    (('nan', 0, 0, 0, 1.5), 'X'),
+    ((0, 0, 'inf', 0, 1.5), 'Z'),
+    ((0, 0, 0, 0, 1.5, '--duration', -1), 'duration'),
+    ((0, 0, 0, 0, 1.5, '--timeout', 0), 'timeout'),
+])
+def test_bad_numbers_are_refused_before_any_ros(argv, match):
+    with pytest.raises(goal_cli.GoalArgumentError, match=match):
+        goal_cli.goal_values(_args(*argv))
+
+
+def test_without_ros_the_command_says_what_to_do(capsys):
+    # No rclpy on this machine (and the harness is not installed here).
+    assert cli.main(['goal', '0.1', '0', '0', '0', '1.5708']) == goal_cli.EXIT_USAGE
+    err = capsys.readouterr().err
+    assert 'source /opt/ros/jazzy/setup.bash' in err and 'docker' in err
+    # Bad numbers are reported as one line by the dispatcher, exit 2 too.
+    assert cli.main(['goal', 'nan', '0', '0', '0', '1.5']) == 2
+    assert 'not a finite number' in capsys.readouterr().err
+
+
+def _run(graph, *argv):
+    import rclpy
+    return goal_cli.run_goal(_args(*argv), rclpy_module=rclpy,
+                             spin_once=lambda: graph.advance(0.01),
+                             clock=lambda: graph.now_ns * 1e-9)
+
+
+@pytest.fixture
+def stack(rosless_graph_factory):
+    with rosless_graph_factory(parameters=node_graph.shipped_parameters(), init=True) as graph:
+        node_graph.start_stack(graph)
+        graph.advance(0.2)
+        yield graph
+
+
+def test_rejected_goal_exits_1_with_the_reason(stack, capsys):
+    assert _run(stack, 5.0, 0.0, 0.0, 0.0, 1.5708) == goal_cli.EXIT_FAILED
+    out = capsys.readouterr().out
+    assert 'rejected (outside_workspace)' in out and 'outside the base' in out
+    (goal,) = stack.messages('/' + names.TOPIC_POSE_GOAL)
+    assert goal.goal_id.startswith('cli_') and goal.pose.x == 5.0
+    assert goal.header.frame_id == names.FRAME_BASE
+
+
+def test_goal_succeeds_and_exits_0(stack, capsys):
+    assert _run(stack, 20, 0, 10, 0, 90, '--mm', '--deg', '--duration', 1.0) == 0
+    out = capsys.readouterr().out
+    assert 'succeeded' in out
+    pose = stack.last('/' + names.TOPIC_POSE).pose
+    assert abs(pose.x - 0.02) < 2e-3 and abs(pose.z - 0.01) < 2e-3
+
+
+def test_no_wait_returns_after_sending(stack, capsys):
+    assert _run(stack, 0.0, 0.0, 0.0, 0.0, 1.5708, '--no-wait') == goal_cli.EXIT_SUCCEEDED
+    assert 'sent goal cli_' in capsys.readouterr().out
+    assert stack.messages('/' + names.TOPIC_GOAL_STATUS)
+
+
+def test_no_planner_times_out(rosless_graph_factory, capsys):
+    with rosless_graph_factory(init=True) as graph:
+        assert _run(graph, 0.0, 0.0, 0.0, 0.0, 1.5, '--timeout', 1.0) == goal_cli.EXIT_TIMEOUT
+        assert 'no planner subscribed' in capsys.readouterr().err
