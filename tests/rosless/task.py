@@ -68,5 +68,5 @@ class Future:
     def __await__(self):
         """Suspend the awaiting coroutine until done, then return the result."""
         while not self._done:
-            yield
+            yield self  # the harness's task runner resumes the coroutine when self is done
         return self.result()
