@@ -398,6 +398,8 @@ def test_lifecycle_publisher_publishes_only_when_active(rosless):
     from std_msgs.msg import Float64
 
     class Bridge(LifecycleNode):
+        """A managed node with one lifecycle publisher."""
+
         def __init__(self):
             super().__init__('bridge')
             self.publisher = self.create_lifecycle_publisher(Float64, 'out', 10)
