@@ -103,6 +103,7 @@ def drive_command_msg(stamp, sequence, mode, torques):
     Parameters
     ----------
     stamp : builtin_interfaces/Time
+        Time of the command (node clock).
     sequence : int
         Command counter (uint64).
     mode : int
@@ -139,6 +140,7 @@ def diagnostic_array_msg(stamp, statuses):
     Parameters
     ----------
     stamp : builtin_interfaces/Time
+        Time of the report (node clock).
     statuses : iterable of (level, name, message, hardware_id, values)
         ``level`` is a DiagnosticStatus level (OK=0, WARN=1, ERROR=2, STALE=3),
         ``values`` a mapping of key -> value.

@@ -234,11 +234,11 @@ class ControllerNode(Node):
 
     # ---------------------------------------------------------------- loop
     def timer_callback(self):
-        """Executor-timer variant of one control cycle (``loop: timer``)."""
+        """Run one control cycle from an executor timer (``loop: timer``)."""
         self.control_cycle(self._now())
 
     def loop_callback(self, t, deadline):
-        """RealtimeLoop variant of one control cycle (``loop: thread``)."""
+        """Run one control cycle on the RealtimeLoop thread (``loop: thread``)."""
         self.control_cycle(self._now())
 
     def control_cycle(self, t):

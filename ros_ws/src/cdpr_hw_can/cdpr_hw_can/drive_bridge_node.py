@@ -247,11 +247,11 @@ class DriveBridgeNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def timer_callback(self):
-        """Executor-timer variant of one CAN cycle (``loop: timer``)."""
+        """Run one CAN cycle from an executor timer (``loop: timer``)."""
         self.cycle()
 
     def loop_callback(self, t, deadline):
-        """RealtimeLoop variant of one CAN cycle (``loop: thread``)."""
+        """Run one CAN cycle on the RealtimeLoop thread (``loop: thread``)."""
         self.cycle()
 
     def cycle(self):
@@ -316,7 +316,7 @@ class DriveBridgeNode(Node):
         return response
 
     def fault_reset_callback(self, request, response):
-        """CiA 402 fault reset of every drive."""
+        """Reset the faults of every drive (CiA 402 fault reset)."""
         if self.bridge is None:
             response.success = False
             response.message = 'bridge not configured'

@@ -71,6 +71,7 @@ def imu_msg(stamp, yaw, frame_id='imu', yaw_variance=1e-4):
     Parameters
     ----------
     stamp : builtin_interfaces/Time
+        Time of the sample.
     yaw : float
         Rotation about z of the base [rad].
     frame_id : str

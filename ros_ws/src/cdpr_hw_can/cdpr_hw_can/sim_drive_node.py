@@ -145,11 +145,11 @@ class SimDriveNode(Node):
 
     # ---------------------------------------------------------------- loop
     def timer_callback(self):
-        """Executor-timer variant of one plant step (``loop: timer``)."""
+        """Run one plant step from an executor timer (``loop: timer``)."""
         self.step_once()
 
     def loop_callback(self, t, deadline):
-        """RealtimeLoop variant of one plant step (``loop: thread``)."""
+        """Run one plant step on the RealtimeLoop thread (``loop: thread``)."""
         self.step_once()
 
     def step_once(self):
