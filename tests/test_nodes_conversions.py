@@ -1,0 +1,127 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""Message conversions of the node shells: round trips through the typed messages."""
+
+import math
+
+from cdpr_kinematics import inverse_kinematics, names, params
+from cdpr_kinematics.planning import point_to_point
+from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
+import numpy as np
+import pytest
+
+PARAMS = params.load_robot_params()
+
+
+def _trajectory():
+    start = np.array([0.0, 0.0, 0.0, 0.0, 0.5 * math.pi])
+    goal = np.array([0.02, 0.01, -0.01, 0.05, 0.5 * math.pi - 0.05])
+    return sample_cable_trajectory(point_to_point.point_to_point(start, goal, duration=0.3),
+                                   PARAMS)
+
+
+def test_cable_trajectory_round_trip(rosless):
+    from cdpr_control import control_conversions
+    from cdpr_kinematics import forward_kinematics, kinematics_conversions
+    from rosless import check_message
+    trajectory = _trajectory()
+    msg = kinematics_conversions.cable_trajectory_msg(trajectory,
+                                                      rosless.test_node().get_clock()
+                                                      .now().to_msg())
+    check_message(msg)   # every field typed as rclpy with ROS_PYTHON_CHECK_FIELDS=1 wants
+    # The controller side reads back exactly what the planner sent (joints by name).
+    msg.joint_names = list(reversed(msg.joint_names))
+    for point in msg.points:
+        for key in ('positions', 'velocities', 'accelerations', 'effort'):
+            setattr(point, key, list(reversed(getattr(point, key))))
+    received = control_conversions.trajectory_from_msg(msg)
+    np.testing.assert_array_equal(received.lengths, trajectory.lengths)
+    np.testing.assert_array_equal(received.tensions, trajectory.tensions)
+    np.testing.assert_allclose(received.t, trajectory.t, atol=1e-12)
+    # The pose along the motion comes back by FK of every 10th sample, interpolated.
+
+    def pose_of(lengths):
+        return forward_kinematics.forward_kinematics(lengths, PARAMS).pose
+
+    rebuilt = control_conversions.cable_trajectory_from_received(received, pose_of, 10)
+    # Linear interpolation over h = 10 ms errs by at most h^2 / 8 max|q_ddot|.
+    h = 10 * trajectory.period
+    bound = h * h / 8.0 * np.abs(trajectory.qdd).max(axis=0) + 1e-8
+    assert np.all(np.abs(rebuilt.q - trajectory.q) <= bound)
+    np.testing.assert_allclose(rebuilt.q[::10], trajectory.q[::10], atol=1e-8)
+
+
+def test_trajectory_without_all_arrays_or_names_is_refused(rosless):
+    from cdpr_control import control_conversions
+    from cdpr_kinematics import kinematics_conversions
+    msg = kinematics_conversions.cable_trajectory_msg(_trajectory(), _stamp(rosless))
+    msg.points[3].effort = []
+    with pytest.raises(kinematics_conversions.MessageConversionError, match='effort'):
+        control_conversions.trajectory_from_msg(msg)
+    msg = kinematics_conversions.cable_trajectory_msg(_trajectory(), _stamp(rosless))
+    msg.joint_names = ['cable_%d' % k for k in range(8)]
+    with pytest.raises(kinematics_conversions.MessageConversionError, match='lacks joints'):
+        control_conversions.trajectory_from_msg(msg)
+    msg = kinematics_conversions.cable_trajectory_msg(_trajectory(), _stamp(rosless))
+    msg.points[5].time_from_start = kinematics_conversions.duration_msg(0.5)
+    with pytest.raises(kinematics_conversions.MessageConversionError, match='uniform'):
+        control_conversions.trajectory_from_msg(msg)
+
+
+def _stamp(graph):
+    return graph.test_node().get_clock().now().to_msg()
+
+
+def test_joint_state_round_trip_by_name(rosless):
+    from cdpr_hw_can import hw_conversions
+    from cdpr_kinematics import kinematics_conversions
+    rng = np.random.default_rng(3)
+    lengths, rates, torques = rng.uniform(0.5, 1.5, 8), rng.normal(size=8), rng.normal(size=8)
+    msg = hw_conversions.joint_state_msg(_stamp(rosless), lengths, rates, torques)
+    assert list(msg.name) == list(names.JOINT_NAMES)
+    order = rng.permutation(8)
+    msg.name = [msg.name[k] for k in order]
+    msg.position = [msg.position[k] for k in order]
+    msg.velocity = [msg.velocity[k] for k in order]
+    back, back_rates = kinematics_conversions.joint_state_arrays(msg)
+    np.testing.assert_array_equal(back, lengths)
+    np.testing.assert_array_equal(back_rates, rates)
+    msg.position = msg.position[:7]
+    with pytest.raises(kinematics_conversions.MessageConversionError, match='positions'):
+        kinematics_conversions.joint_state_arrays(msg)
+
+
+def test_tensions_pairs_are_summed(rosless):
+    from cdpr_hw_can import hw_conversions
+    physical = np.arange(1.0, 13.0)
+    msg = hw_conversions.cable_tensions_msg(_stamp(rosless), physical)
+    actuated = np.asarray(msg.actuated)
+    f = physical.reshape(4, 3)
+    np.testing.assert_array_equal(actuated[:4], f[:, 0] + f[:, 1])
+    np.testing.assert_array_equal(actuated[4:], f[:, 2])
+    assert actuated.sum() == pytest.approx(physical.sum())   # force balance of the split
+    assert msg.estimated is False
+
+
+def test_imu_yaw_round_trip_across_pi(rosless):
+    from cdpr_hw_can import hw_conversions
+    for yaw in (-math.pi + 1e-6, -2.0, 0.0, 1.0, math.pi - 1e-6):
+        q = hw_conversions.imu_msg(_stamp(rosless), yaw).orientation
+        assert q.x ** 2 + q.y ** 2 + q.z ** 2 + q.w ** 2 == pytest.approx(1.0)
+        assert hw_conversions.yaw_from_quaternion(q.x, q.y, q.z, q.w) == pytest.approx(yaw)
+
+
+def test_numpy_values_leave_as_python_floats(rosless):
+    from cdpr_control import control_conversions
+    from cdpr_kinematics import kinematics_conversions
+    from rosless import check_message
+    torque = np.float64(0.25) * np.ones(8)
+    command = control_conversions.drive_command_msg(_stamp(rosless), np.int64(7), 0, torque)
+    check_message(command)
+    pose = kinematics_conversions.pose_stamped_msg(
+        inverse_kinematics.cable_lengths(np.zeros(5), PARAMS)[:5], np.float64(0.1),
+        _stamp(rosless), np.float64(1e-6))
+    check_message(pose)
+    assert type(pose.pose.x) is float and type(pose.residual_rms) is float
+    with pytest.raises(kinematics_conversions.MessageConversionError, match='8 torques'):
+        control_conversions.drive_command_msg(_stamp(rosless), 1, 0, np.ones(7))
