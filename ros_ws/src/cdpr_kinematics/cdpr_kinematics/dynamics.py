@@ -74,72 +74,100 @@ def body_constants(params):
 
 
 def _terms_single(q, qd, qdd, params, want_m, want_c, want_g):
-    """Return (M, c, G) as nested lists for one pose: scalar fast path."""
+    """Return (M, c, G) as nested lists for one pose: scalar fast path, closed-form blocks."""
     psi, theta = q[3], q[4]
-    gx, gy, gz = (float(v) for v in params.g)
-    m_out = [[0.0] * 7 for _ in range(7)]
+    gx, gy, gz = params.cache.get('gravity_tuple') or params.cache.setdefault(
+        'gravity_tuple', tuple(float(v) for v in params.g))
+    # Accumulated over the bodies; H_c columns (Eq. 37, 42, 49):
+    # e_x, e_y, e_z, col3 = e_x x r, col4 = e_y x r, col5 = z x r, col6 = sigma col5.
+    mt = 0.0                                  # total mass
+    sx = sy = sz = 0.0                        # sum m r
+    k33 = k44 = k55 = k34 = k35 = k45 = 0.0   # sum m col_i . col_j
+    s6x = s6y = 0.0                           # sum m sigma col5 (x, y)
+    k36 = k46 = k56 = k66 = 0.0
+    j = [0.0] * 6                             # rotational part: w00 w01 w02 w11 w12 w22
+    j6 = [0.0, 0.0, 0.0]                      # sum sigma I_w[:, 2]
+    j66 = 0.0
     c_out = [0.0] * 7
-    g_out = [0.0] * 7
     for body in body_constants(params):
         m, sg = body.mass, body.sigma
         a = psi + sg * theta + body.offset
         co, si = math.cos(a), math.sin(a)
         cx, cy, cz = body.com
         rx, ry, rz = co * cx - si * cy, si * cx + co * cy, cz
-        (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = body.inertia
-        # I_w = R I_c R^T (Eq. 36, 45, 52); rotation about z.
-        t00 = co * i00 - si * i10
-        t01 = co * i01 - si * i11
-        t02 = co * i02 - si * i12
-        t10 = si * i00 + co * i10
-        t11 = si * i01 + co * i11
-        t12 = si * i02 + co * i12
-        w00 = t00 * co - t01 * si
-        w01 = t00 * si + t01 * co
-        w02 = t02
-        w11 = t10 * si + t11 * co
-        w12 = t12
-        w22 = i22
-        # H_c = [E3, -[r]x, v], v = -sigma [r]x z = -sigma (r_y, -r_x, 0).
-        # Columns of -[r]x for w_x, w_y, w_z: e_k x r.
-        hc = (
-            (1.0, 0.0, 0.0, 0.0, rz, -ry, -sg * ry),
-            (0.0, 1.0, 0.0, -rz, 0.0, rx, sg * rx),
-            (0.0, 0.0, 1.0, ry, -rx, 0.0, 0.0),
-        )
+        mt += m
+        sx += m * rx
+        sy += m * ry
+        sz += m * rz
+        s6x -= m * sg * ry
+        s6y += m * sg * rx
+        if want_m or want_c:
+            (i00, i01, i02), (i10, i11, i12), (_, _, i22) = body.inertia
+            # I_w = R I_c R^T (Eq. 36, 45, 52) for a rotation about z.
+            t00 = co * i00 - si * i10
+            t01 = co * i01 - si * i11
+            t10 = si * i00 + co * i10
+            t11 = si * i01 + co * i11
+            w00 = t00 * co - t01 * si
+            w01 = t00 * si + t01 * co
+            w11 = t10 * si + t11 * co
+            w02 = co * i02 - si * i12
+            w12 = si * i02 + co * i12
         if want_m:
-            # m H_c^T H_c (Eq. 56, translational part).
-            for i in range(7):
-                h0i, h1i, h2i = hc[0][i], hc[1][i], hc[2][i]
-                if h0i == 0.0 and h1i == 0.0 and h2i == 0.0:
-                    continue
-                row = m_out[i]
-                for j in range(7):
-                    row[j] += m * (h0i * hc[0][j] + h1i * hc[1][j] + h2i * hc[2][j])
-            # H_w^T I_w H_w with H_w = [0, E3, sigma z] (Eq. 56, rotational part).
-            iw = ((w00, w01, w02), (w01, w11, w12), (w02, w12, w22))
-            for i in range(3):
-                row = m_out[3 + i]
-                for j in range(3):
-                    row[3 + j] += iw[i][j]
-                row[6] += sg * iw[i][2]
-                m_out[6][3 + i] += sg * iw[2][i]
-            m_out[6][6] += sg * sg * w22
+            xx, yy, zz = rx * rx, ry * ry, rz * rz
+            k33 += m * (yy + zz)
+            k44 += m * (xx + zz)
+            k55 += m * (xx + yy)
+            k34 -= m * rx * ry
+            k35 -= m * rx * rz
+            k45 -= m * ry * rz
+            k36 -= m * sg * rx * rz
+            k46 -= m * sg * ry * rz
+            k56 += m * sg * (xx + yy)
+            k66 += m * sg * sg * (xx + yy)
+            j[0] += w00
+            j[1] += w01
+            j[2] += w02
+            j[3] += w11
+            j[4] += w12
+            j[5] += i22
+            j6[0] += sg * w02
+            j6[1] += sg * w12
+            j6[2] += sg * i22
+            j66 += sg * sg * i22
         if want_c:
             om = qd[3] + sg * qd[4]
             om2 = om * om
-            # H_c_dot X_dot = w x (w x r) = -om^2 (r_x, r_y, 0) for w = om z.
-            acx, acy = -om2 * rx, -om2 * ry
-            # w x I_w w = om^2 z x (I_w z) = om^2 (-I_yz, I_xz, 0).
-            nx, ny = -om2 * w12, om2 * w02
-            for i in range(7):
-                c_out[i] += m * (hc[0][i] * acx + hc[1][i] * acy)
-            c_out[3] += nx
-            c_out[4] += ny
-        if want_g:
-            # G = -m H_c^T g (Eq. 58).
-            for i in range(7):
-                g_out[i] -= m * (hc[0][i] * gx + hc[1][i] * gy + hc[2][i] * gz)
+            # H_c_dot X_dot = w x (w x r) = -om^2 (r_x, r_y, 0) for w = om z;
+            # H_c^T of it, plus H_w^T (w x I_w w) with w x I_w w = om^2 (-I_yz, I_xz, 0).
+            ax, ay = -om2 * rx, -om2 * ry
+            c_out[0] += m * ax
+            c_out[1] += m * ay
+            c_out[3] += m * (-rz * ay) - om2 * w12
+            c_out[4] += m * (rz * ax) + om2 * w02
+            c_out[5] += m * (-ry * ax + rx * ay)
+            c_out[6] += m * sg * (-ry * ax + rx * ay)
+    m_out = None
+    if want_m:
+        # Eq. (56): m H_c^T H_c + H_w^T I_w H_w, summed over the bodies.
+        m03, m04, m05 = 0.0, sz, -sy          # row x: col3..col5 x-components
+        m13, m14, m15 = -sz, 0.0, sx
+        m23, m24, m25 = sy, -sx, 0.0
+        m_out = [
+            [mt, 0.0, 0.0, m03, m04, m05, s6x],
+            [0.0, mt, 0.0, m13, m14, m15, s6y],
+            [0.0, 0.0, mt, m23, m24, m25, 0.0],
+            [m03, m13, m23, k33 + j[0], k34 + j[1], k35 + j[2], k36 + j6[0]],
+            [m04, m14, m24, k34 + j[1], k44 + j[3], k45 + j[4], k46 + j6[1]],
+            [m05, m15, m25, k35 + j[2], k45 + j[4], k55 + j[5], k56 + j6[2]],
+            [s6x, s6y, 0.0, k36 + j6[0], k46 + j6[1], k56 + j6[2], k66 + j66],
+        ]
+    g_out = None
+    if want_g:
+        # Eq. (58): G = -sum m H_c^T g; col3 . g = (e_x x r) . g etc.
+        g_out = [-mt * gx, -mt * gy, -mt * gz,
+                 -(-sz * gy + sy * gz), -(sz * gx - sx * gz), -(-sy * gx + sx * gy),
+                 -(s6x * gx + s6y * gy)]
     return m_out, c_out, g_out
 
 

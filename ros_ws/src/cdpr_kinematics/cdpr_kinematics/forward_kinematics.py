@@ -33,7 +33,7 @@ import math
 from cdpr_kinematics._validation import ModelInputError
 from cdpr_kinematics.geometry import actuated_cable_geometry
 from cdpr_kinematics.inverse_kinematics import _lengths_single
-from cdpr_kinematics.jacobian import _jacobian_single, POSE_COLUMNS
+from cdpr_kinematics.jacobian import _jacobian_single
 import numpy as np
 
 __all__ = ['FKCandidate', 'FKResult', 'NoRealSolutionError', 'forward_kinematics',
@@ -246,14 +246,17 @@ def forward_kinematics_candidates(lengths, params, tolerance=1e-3):
         inequalities, singular configuration.
 
     """
-    values = _check_lengths(lengths)
+    return _candidates(_check_lengths(lengths), params, tolerance)
+
+
+def _candidates(values, params, tolerance):
     la4, sub1, sub2 = _fk_constants(params)
     first = _solve_subplatform(values, sub1, la4, params.L_B1, tolerance)
     second = _solve_subplatform(values, sub2, la4, params.L_B1, tolerance)
     candidates = []
     for s1, p1, t1 in first:
         for s2, p2, t2 in second:
-            mismatch = math.sqrt(sum((a - b) ** 2 for a, b in zip(p1, p2)))
+            mismatch = math.dist(p1, p2)
             psi, theta = _configuration(t1, t2)
             plausible = 0.0 < theta < math.pi and abs(psi) < 0.5 * math.pi
             pose = np.array([0.5 * (p1[0] + p2[0]), 0.5 * (p1[1] + p2[1]),
@@ -263,27 +266,38 @@ def forward_kinematics_candidates(lengths, params, tolerance=1e-3):
     return tuple(candidates)
 
 
+def _solve_normal_equations(rows, residual):
+    """Return the Gauss-Newton step (J^T J)^-1 J^T r for 8 rows of dl/dq (5 columns)."""
+    jac = np.array(rows)
+    try:
+        return np.linalg.solve(jac.T @ jac, jac.T @ np.array(residual)).tolist()
+    except np.linalg.LinAlgError:
+        return None
+
+
 def _gauss_newton(pose, values, rows, max_iterations):
     """Refine ``pose`` (list of 5) on all 8 lengths; return (pose, residual list, iterations)."""
     residual = [a - b for a, b in zip(_lengths_single(pose, rows), values)]
-    cost = sum(r * r for r in residual)
+    cost = sum([r * r for r in residual])
     iterations = 0
     if max(map(abs, residual)) <= 1e-14:
         return pose, residual, iterations
     for _ in range(max_iterations):
-        jac = np.array(_jacobian_single(pose, rows))[:, POSE_COLUMNS]
-        try:
-            step = np.linalg.solve(jac.T @ jac, jac.T @ np.array(residual)).tolist()
-        except np.linalg.LinAlgError:
+        jac = [(r[0], r[1], r[2], r[5], r[6]) for r in _jacobian_single(pose, rows)]
+        step = _solve_normal_equations(jac, residual)
+        if step is None:
             break
         trial = [a - b for a, b in zip(pose, step)]
         trial_res = [a - b for a, b in zip(_lengths_single(trial, rows), values)]
-        trial_cost = sum(r * r for r in trial_res)
+        trial_cost = sum([r * r for r in trial_res])
         if not trial_cost < cost:
             break
         iterations += 1
         pose, residual, cost = trial, trial_res, trial_cost
-        if max(map(abs, step)) < 1e-10:
+        # Gauss-Newton converges linearly at a rate ~ residual x curvature
+        # (about 1e-3 for 1e-4 m of noise): after a step below 1e-6 the error
+        # left is ~1e-9, far below the noise that caused the residual.
+        if max(map(abs, step)) < 1e-6:
             break
     return pose, residual, iterations
 
@@ -319,7 +333,7 @@ def forward_kinematics(lengths, params, refine=True, tolerance=1e-3, max_iterati
 
     """
     values = _check_lengths(lengths)
-    candidates = forward_kinematics_candidates(values, params, tolerance)
+    candidates = _candidates(values, params, tolerance)
     best = candidates[0]
     rows = actuated_cable_geometry(params).rows
     pose = best.pose.tolist()

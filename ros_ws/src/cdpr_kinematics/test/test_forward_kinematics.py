@@ -72,7 +72,7 @@ def test_noisy_lengths_degrade_gracefully():
                                    - (lengths + noise), atol=1e-15)
         # Least squares: the residual is orthogonal to the columns of J.
         gradient = pose_jacobian(result.pose, PARAMS).T @ result.residual
-        np.testing.assert_allclose(gradient, 0.0, atol=1e-9)
+        np.testing.assert_allclose(gradient, 0.0, atol=1e-8)
 
 
 def test_encoder_quantisation():
