@@ -42,7 +42,7 @@ import enum
 import math
 
 from cdpr_control.controller_config import ControllerConfig, EStopMode
-from cdpr_control.feedforward import DriveFeedforward, holding_torques
+from cdpr_control.feedforward import DriveFeedforward, holding_torques, holding_torques_batch
 from cdpr_control.pid import Pid
 from cdpr_kinematics import drive_train
 from cdpr_kinematics.planning.cable_trajectory import CableTrajectory
@@ -52,6 +52,8 @@ N_CABLES = 8
 # Rows of the per-sample reference table built at load().
 _LENGTH, _VELOCITY, _ACCELERATION, _TENSION, _FEEDFORWARD, _DRIVE = range(6)
 _ROWS = 6
+#: Spacing of the precomputed holding torques along a trajectory [samples].
+HOLD_STRIDE = 20
 
 
 class ControllerState(enum.IntEnum):
@@ -188,6 +190,7 @@ class JointSpaceController:
         self.config = ControllerConfig() if config is None else config
         cfg = self.config
         self.period = cfg.period
+        self._model_holding = holding is None
         self._holding = holding if holding is not None else (
             lambda q: holding_torques(q, params)[0])
         self.pid = Pid(N_CABLES, self.period, cfg.kp, cfg.ki, cfg.kd,
@@ -219,6 +222,7 @@ class JointSpaceController:
         self._f_half = 0.5 * (self.f_high - self.f_low)
         self._measurement = np.zeros((2, N_CABLES))
         self._table = None
+        self._hold_table = None
         self._index = 0
         self._error = np.zeros(N_CABLES)
         self._error_rate = np.zeros(N_CABLES)
@@ -307,7 +311,22 @@ class JointSpaceController:
             raise ControllerInputError(
                 'trajectory starts %.4f m away from the hold set point on cable %d '
                 '(allowed %.4f m)' % (offset[k], k, self.config.start_tolerance))
-        self._requests.append((ControllerEvent.START, (trajectory, self._build_table(trajectory))))
+        payload = (trajectory, self._build_table(trajectory), self._build_hold_table(trajectory))
+        self._requests.append((ControllerEvent.START, payload))
+
+    def _build_hold_table(self, traj):
+        # Holding torques along the path, every HOLD_STRIDE samples, so that a stop
+        # or a fault never runs the tension distribution inside a cycle.
+        if not self._model_holding:
+            return None
+        index = np.unique(np.r_[np.arange(0, len(traj), HOLD_STRIDE), len(traj) - 1])
+        torques, _ = holding_torques_batch(traj.q[index], self.params)
+        torques = np.clip(torques, -self.config.torque_max, self.config.torque_max)
+        full = torques[np.minimum(np.round(np.arange(len(traj)) / HOLD_STRIDE).astype(int),
+                                  len(index) - 1)]
+        full[-1] = torques[-1]
+        full.setflags(write=False)
+        return full
 
     def _build_table(self, traj):
         # Everything the loop needs per sample, computed once (vectorised, Eq. 60):
@@ -358,7 +377,7 @@ class JointSpaceController:
     # -------------------------------------------------------------- properties
     @property
     def drive_mode(self):
-        """DriveMode matching the state (DriveCommand.mode)."""
+        """Return the drive mode matching the state (DriveCommand.mode)."""
         if self.state is ControllerState.IDLE:
             return DriveMode.DISABLED
         if self.state is ControllerState.QUICK_STOP and \
@@ -368,7 +387,7 @@ class JointSpaceController:
 
     @property
     def trajectory(self):
-        """The CableTrajectory being tracked (or stopped along), else None."""
+        """Return the CableTrajectory being tracked (or stopped along), else None."""
         return self._trajectory
 
     @property
@@ -450,7 +469,7 @@ class JointSpaceController:
         if key not in TRANSITIONS:
             return          # refused silently: e.g. STOP while IDLE
         if event is ControllerEvent.START:
-            self._trajectory, self._table = payload
+            self._trajectory, self._table, self._hold_table = payload
             self._t0 = t
             self._virtual_time = 0.0
             self._transition(event)
@@ -463,9 +482,8 @@ class JointSpaceController:
             self.stop_latched = False
             self._transition(event)
         elif event is ControllerEvent.ESTOP:
-            self._current_pose()
             if self.config.estop_mode is EStopMode.HOLD and self.state is not ControllerState.IDLE:
-                self.torque[:] = self._safe_holding(self.reference_pose)
+                self.torque[:] = self._event_holding()
             else:
                 self.torque[:] = 0.0
             self._trajectory = None
@@ -484,13 +502,26 @@ class JointSpaceController:
             self.reference_pose[:] = self._trajectory.q[self._index]
         return self.reference_pose
 
+    def _holding_at(self, k):
+        # Holding torques at trajectory sample k (precomputed table or the callable).
+        if self._hold_table is not None:
+            return self._hold_table[k]
+        return self._safe_holding(self._trajectory.q[k])
+
+    def _event_holding(self):
+        # Holding torques of the reference pose at an event (stop, e-stop, fault).
+        self._current_pose()
+        if self._trajectory is not None and self.state in (ControllerState.TRACKING,
+                                                           ControllerState.STOPPING):
+            return self._holding_at(self._index)
+        return self._hold_torque.copy()
+
     def _fault(self, t, kind, cable, message):
         if (self.state, ControllerEvent.FAULT) not in TRANSITIONS:
             return
-        self._current_pose()
         self.fault = kind
         self._ramp_start[:] = self._previous_torque
-        self._hold_torque[:] = self._safe_holding(self.reference_pose)
+        self._hold_torque[:] = self._event_holding()
         self._trajectory = None
         self._transition(ControllerEvent.FAULT, kind, cable, message)
 
@@ -560,7 +591,7 @@ class JointSpaceController:
         end = min(traj.duration, elapsed + 0.5 * ramp)
         k_end = min(len(traj) - 1, int(round(end * traj.rate)))
         self._stop_end_index = k_end
-        self._hold_torque[:] = self._safe_holding(traj.q[k_end])
+        self._hold_torque[:] = self._holding_at(k_end)
         self._hold_tensions[:] = -self._hold_torque / self.r_w
         self._stop_t = t
 

@@ -145,3 +145,40 @@ def holding_torques(q, params, f_ref=None):
     """
     solution = static_tensions(q, params, f_ref)
     return -np.asarray(params.r_w) * solution.tensions, bool(solution.feasible)
+
+
+def holding_torques_batch(q, params, f_ref=None):
+    """
+    Return the holding torques of many poses at once, vectorised over the poses.
+
+    Parameters
+    ----------
+    q : array_like, shape (N, 5)
+        Poses [m, m, m, rad, rad].
+    params : RobotParams
+        Model parameters.
+    f_ref : array_like, shape (8,), optional
+        Reference pretension [N].
+
+    Returns
+    -------
+    torques : ndarray, shape (N, 8)
+        -r_w f_static [N m].
+    feasible : ndarray of bool, shape (N,)
+
+    """
+    q = np.asarray(q, dtype=float).reshape(-1, 5)
+    if not np.all(np.isfinite(q)):
+        raise FeedforwardError('holding poses must be finite')
+    jac = jacobian.jacobian(q, params)
+    wrench = dynamics.gravity_vector(q, params)
+    batch = tension_distribution.feasible_tension_interval(
+        jac, wrench, params.f_min, params.f_max, f_ref=f_ref)
+    tensions = np.array(batch.tensions, dtype=float).reshape(-1, 8)
+    feasible = np.array(batch.feasible, dtype=bool).reshape(-1)
+    for k in np.flatnonzero(~np.asarray(batch.full_rank).reshape(-1)):
+        solution = tension_distribution.distribute_tensions(
+            jac[k], wrench[k], params.f_min, params.f_max, f_ref=f_ref)
+        tensions[k] = solution.tensions
+        feasible[k] = bool(solution.feasible)
+    return -np.asarray(params.r_w) * tensions, feasible

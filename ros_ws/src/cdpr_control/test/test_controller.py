@@ -299,3 +299,31 @@ def test_engage_validates_its_input():
     ctrl.engage(POSE, np.ones(8))
     with pytest.raises(ControllerStateError):
         ctrl.engage(POSE, np.ones(8))
+
+
+def test_stop_and_fault_use_precomputed_holding_torques(monkeypatch):
+    # With the model's holding torques, the tension distribution runs at load(),
+    # never inside a cycle: make the single-pose version fail after loading.
+    from cdpr_control import controller as controller_module
+    from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
+    from cdpr_kinematics.planning.point_to_point import point_to_point
+    traj = sample_cable_trajectory(point_to_point(POSE, POSE + [0.05, 0, 0, 0, 0]), PARAMS)
+    for action in ('stop', 'fault'):
+        ctrl = JointSpaceController(PARAMS, ControllerConfig(tension_tolerance=1e3))
+        ctrl.engage(POSE, traj.lengths[0])
+        ctrl.load(traj)
+
+        def forbidden(*args, **kwargs):
+            raise AssertionError('model called inside the loop')
+
+        monkeypatch.setattr(controller_module, 'holding_torques', forbidden)
+        for k in range(100):
+            ctrl.update(k * DT, traj.lengths[k], traj.velocities[k])
+        if action == 'stop':
+            ctrl.stop()
+            ctrl.update(0.1, traj.lengths[100], traj.velocities[100])
+            assert ctrl.state is ControllerState.STOPPING
+        else:
+            ctrl.update(0.1, traj.lengths[100] + np.r_[np.nan, np.zeros(7)], traj.velocities[100])
+            assert ctrl.fault is FaultKind.BAD_MEASUREMENT
+        monkeypatch.undo()

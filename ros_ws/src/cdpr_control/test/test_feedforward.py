@@ -3,7 +3,7 @@
 """Tests of the drive-train feedforward (Eq. 59-60) and the holding torques."""
 
 from cdpr_control.feedforward import (
-    DriveFeedforward, FeedforwardError, holding_torques, static_tensions)
+    DriveFeedforward, FeedforwardError, holding_torques, holding_torques_batch, static_tensions)
 from cdpr_kinematics import drive_train, dynamics, jacobian
 from cdpr_kinematics.params import load_robot_params
 import numpy as np
@@ -68,3 +68,15 @@ def test_bad_inputs_raise():
         holding_torques([0.0, 0.0, 0.1], PARAMS)
     with pytest.raises(FeedforwardError):
         holding_torques([0.0, 0.0, np.nan, 0.0, 1.5], PARAMS)
+
+
+def test_batch_holding_torques_equal_the_single_pose_ones():
+    rng = np.random.default_rng(13)
+    q = np.column_stack([rng.uniform(-0.2, 0.2, (6, 3)), rng.uniform(-0.2, 0.2, 6),
+                         rng.uniform(1.3, 1.8, 6)])
+    batch, feasible = holding_torques_batch(q, PARAMS)
+    assert np.all(feasible)
+    for k in range(6):
+        np.testing.assert_allclose(batch[k], holding_torques(q[k], PARAMS)[0], atol=1e-9)
+    with pytest.raises(FeedforwardError):
+        holding_torques_batch(np.full((2, 5), np.nan), PARAMS)
