@@ -23,7 +23,7 @@ import rosless as rosless_harness  # noqa: E402 (needs the tests folder on sys.p
 
 @pytest.fixture
 def rosless_graph_factory():
-    """Return ``rosless.install`` (``with rosless_graph_factory(parameters=...) as g``)."""
+    """Give the harness installer ``rosless.install``, to pass parameters or options."""
     return rosless_harness.install
 
 

@@ -123,7 +123,7 @@ class ServerGoalHandle:
 
     @property
     def status(self):
-        """Current GoalStatus code (int)."""
+        """Return the current GoalStatus code (int)."""
         return int(self._status)
 
     @property
@@ -173,7 +173,7 @@ class ServerGoalHandle:
         self._update(GoalEvent.ABORT)
 
     def canceled(self):
-        """Mark the goal canceled (only after an accepted cancel request)."""
+        """Mark the goal as canceled; needs an accepted cancel request first."""
         self._update(GoalEvent.CANCELED)
 
     def destroy(self):
@@ -306,7 +306,7 @@ class ClientGoalHandle:
 
     @property
     def status(self):
-        """GoalStatus code as the server sees it."""
+        """Return the goal status code as the server sees it."""
         if self.server_handle is None:
             return int(GoalStatus.STATUS_UNKNOWN)
         return self.server_handle.status

@@ -205,5 +205,5 @@ class ROSClock(Clock):
 
     @property
     def ros_time_is_active(self):
-        """Simulated time counts as ROS time being active."""
+        """Return True: the simulated time is the ROS time."""
         return True

@@ -57,7 +57,7 @@ class Topic:
         return type_name_of(self.msg_type)
 
     def messages(self):
-        """Return the recorded messages (oldest first)."""
+        """Return the recorded messages, oldest first."""
         return [record.message for record in self.history]
 
 

@@ -169,7 +169,7 @@ class LifecycleNode(Node):
 
     @property
     def lifecycle_state(self):
-        """Current lifecycle State (harness inspection helper)."""
+        """Return the current lifecycle State (harness inspection helper)."""
         return self._lifecycle_state
 
     def add_managed_entity(self, entity):
@@ -187,29 +187,29 @@ class LifecycleNode(Node):
         return publisher
 
     def on_configure(self, state):
-        """Default: SUCCESS."""
+        """Return SUCCESS (the default)."""
         return TransitionCallbackReturn.SUCCESS
 
     def on_cleanup(self, state):
-        """Default: SUCCESS."""
+        """Return SUCCESS (the default)."""
         return TransitionCallbackReturn.SUCCESS
 
     def on_shutdown(self, state):
-        """Default: SUCCESS."""
+        """Return SUCCESS (the default)."""
         return TransitionCallbackReturn.SUCCESS
 
     def on_error(self, state):
-        """Default: SUCCESS (back to unconfigured)."""
+        """Return SUCCESS (the default: back to unconfigured)."""
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state):
-        """Default: activate the managed entities."""
+        """Activate the managed entities (the default)."""
         for entity in self._managed_entities:
             entity.on_activate(state)
         return TransitionCallbackReturn.SUCCESS
 
     def on_deactivate(self, state):
-        """Default: deactivate the managed entities."""
+        """Deactivate the managed entities (the default)."""
         for entity in self._managed_entities:
             entity.on_deactivate(state)
         return TransitionCallbackReturn.SUCCESS

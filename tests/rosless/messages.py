@@ -68,7 +68,7 @@ class FieldCheckError(AssertionError, TypeError, ValueError):
 
 
 def _snake(name):
-    """CamelCase -> snake_case, as rosidl names the generated modules."""
+    """Convert a CamelCase name to snake_case, as rosidl names the modules."""
     return re.sub(r'(?<!^)(?=[A-Z])', '_', name).lower()
 
 
@@ -275,7 +275,7 @@ class RosMessage:
         return {f.name: _idl_type(f.field_type) for f in cls._spec.fields}
 
     def copy(self):
-        """Return a deep copy (what a subscriber of another process receives)."""
+        """Return a deep copy, which is what a subscriber in another process receives."""
         other = self.__class__.__new__(self.__class__)
         for slot in self.__slots__:
             object.__setattr__(other, slot, _copy_value(object.__getattribute__(self, slot)))

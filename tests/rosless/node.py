@@ -224,7 +224,7 @@ class _Endpoint:
 
     @property
     def topic(self):
-        """Resolved topic name."""
+        """Return the resolved topic name."""
         return self.topic_name
 
 
@@ -264,7 +264,7 @@ class Publisher(_Endpoint):
         runtime.graph().publish(self, msg)
 
     def get_subscription_count(self):
-        """Number of subscriptions on the topic (matched or not, like DDS discovery)."""
+        """Return the number of subscriptions on the topic (matched or not)."""
         return len(runtime.graph().topics[self.topic_name].subscriptions)
 
     def destroy(self):
@@ -416,7 +416,7 @@ class Service:
 
     @property
     def service_name(self):
-        """Resolved service name."""
+        """Return the resolved service name."""
         return self.name
 
     def handle(self, request, future):
@@ -450,7 +450,7 @@ class Client:
 
     @property
     def srv_name(self):
-        """Resolved service name."""
+        """Return the resolved service name."""
         return self.name
 
     def _service(self):
@@ -598,7 +598,7 @@ class Node:
 
     @property
     def context(self):
-        """The (single) context."""
+        """Return the (single) context: the graph."""
         return runtime.graph()
 
     @property
@@ -902,12 +902,12 @@ class Node:
         return True
 
     def count_publishers(self, topic_name):
-        """Number of publishers on a topic."""
+        """Return the number of publishers on a topic."""
         topic = runtime.graph().topics.get(self.resolve_topic_name(topic_name))
         return len(topic.publishers) if topic else 0
 
     def count_subscribers(self, topic_name):
-        """Number of subscriptions on a topic."""
+        """Return the number of subscriptions on a topic."""
         topic = runtime.graph().topics.get(self.resolve_topic_name(topic_name))
         return len(topic.subscriptions) if topic else 0
 

@@ -191,7 +191,7 @@ class Parameter:
 
     @property
     def value(self):
-        """Parameter value (None if not set)."""
+        """Return the parameter value, None if not set."""
         return self._value
 
     def get_parameter_value(self):

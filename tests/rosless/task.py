@@ -33,7 +33,7 @@ class Future:
             self._set_done()
 
     def result(self):
-        """Return the result (None if not done); raise the stored exception."""
+        """Return the result, None if not done; raise a stored exception."""
         if self._exception is not None:
             raise self._exception
         return self._result

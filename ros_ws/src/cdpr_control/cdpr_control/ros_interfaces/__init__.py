@@ -15,6 +15,7 @@ Examples
 --------
 >>> from cdpr_control.ros_interfaces import message_definition
 >>> schema = message_definition('cdpr_msgs/msg/DriveCommand')
+
 """
 
 from .definitions import default_library
