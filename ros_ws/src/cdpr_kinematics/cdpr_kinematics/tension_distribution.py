@@ -90,7 +90,7 @@ class TensionSolution:
 
 def _bounds(name, value, m):
     if type(value) is np.ndarray and value.shape == (m,) and value.dtype == np.float64 \
-            and math.isfinite(float(value.sum())):
+            and all(map(math.isfinite, value.tolist())):
         return value
     array = np.asarray(value, dtype=float)
     if array.ndim == 0:
@@ -117,10 +117,10 @@ def _check_inputs(jac, wrench, f_min, f_max, f_ref):
         as_batch('Jacobian J', jac, (m, n))
         as_batch('wrench', wrench, (n,))
         raise ModelInputError('J or wrench is too large to be finite')
-    if (f_min > f_max).any():
-        bad = int(np.argmax(f_min > f_max))
-        raise ModelInputError('f_min[%d] = %g must not exceed f_max[%d] = %g'
-                              % (bad, f_min[bad], bad, f_max[bad]))
+    for bad, (low, high) in enumerate(zip(f_min.tolist(), f_max.tolist())):
+        if low > high:
+            raise ModelInputError('f_min[%d] = %g must not exceed f_max[%d] = %g'
+                                  % (bad, low, bad, high))
     if f_ref is not None:
         f_ref = _bounds('f_ref', f_ref, m)
     return jac, wrench, f_min, f_max, f_ref
