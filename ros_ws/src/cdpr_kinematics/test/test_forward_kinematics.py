@@ -105,3 +105,28 @@ def test_unreachable_lengths_raise_a_clear_error(lengths, match):
 def test_malformed_lengths_are_rejected(lengths):
     with pytest.raises(ModelInputError):
         forward_kinematics(lengths, PARAMS)
+
+
+def test_random_lengths_give_a_finite_pose_or_a_clear_error():
+    """Fuzz: arbitrary lengths never produce NaN or an obscure exception."""
+    rng = np.random.default_rng(25)
+    solved = rejected = 0
+    arbitrary = rng.uniform(0.05, 2.5, (500, 8))
+    disturbed = cable_lengths(random_poses(rng, 1500), PARAMS) + rng.uniform(-0.03, 0.03,
+                                                                             (1500, 8))
+    for lengths in np.concatenate([arbitrary, disturbed]):
+        try:
+            result = forward_kinematics(lengths, PARAMS)
+        except NoRealSolutionError:
+            rejected += 1
+            continue
+        solved += 1
+        assert np.all(np.isfinite(result.pose)) and np.isfinite(result.rms)
+    assert rejected > 500 and solved > 500
+    # Slightly perturbed real lengths are always solved.
+    q = np.array([0.1, 0.2, -0.1, 0.1, 1.6])
+    gain = np.linalg.norm(np.linalg.pinv(pose_jacobian(q, PARAMS)), 2)
+    for _ in range(50):
+        noise = rng.uniform(-5e-4, 5e-4, 8)
+        error = forward_kinematics(cable_lengths(q, PARAMS) + noise, PARAMS).pose - q
+        assert np.linalg.norm(error) <= 1.1 * gain * np.linalg.norm(noise)
