@@ -414,6 +414,8 @@ class JointSpaceController:
         stamp : float, optional
             Time of the measurement [s] (default t); older than
             ``feedback_timeout_periods`` periods counts as no new measurement.
+            Without a new measurement the last one is extrapolated with its rate
+            for up to ``feedback_timeout_periods`` periods, then FEEDBACK_TIMEOUT.
 
         Returns
         -------
@@ -462,7 +464,10 @@ class JointSpaceController:
             self._fault(t, FaultKind.FEEDBACK_TIMEOUT, -1,
                         'no new measurement for %d periods' % self._stale)
             return False
-        return True     # keep the last measurement for a few periods
+        # A few periods without a measurement: extrapolate the last one with its rate.
+        np.multiply(self._velocities, self.period, out=self._tmp)
+        self._lengths += self._tmp
+        return True
 
     def _apply_request(self, t, event, payload):
         key = (self.state, event)

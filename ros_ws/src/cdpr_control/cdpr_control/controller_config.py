@@ -123,7 +123,7 @@ class ControllerConfig:
     friction_velocity: float = 0.002
     torque_max: float = 2.0
     torque_rate_max: float = 200.0
-    tension_tolerance: float = 10.0
+    tension_tolerance: float = 3.0
     feedback_timeout_periods: int = 10
     stop_ramp_time: float = 0.3
     fault_ramp_time: float = 0.1

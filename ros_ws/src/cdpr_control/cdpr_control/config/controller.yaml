@@ -23,7 +23,7 @@
       limits:
         torque_max: 2.0              # [N m] per motor
         torque_rate_max: 200.0       # [N m/s]
-        tension_tolerance: 10.0      # [N] guard: fault outside [f_min - tol, f_max + tol]
+        tension_tolerance: 3.0       # [N] guard: fault outside [f_min - tol, f_max + tol]
       safety:
         feedback_timeout_periods: 10     # periods without a new measurement -> fault
         stop_ramp_time: 0.3          # [s] stop: path deceleration + torque ramp to holding
