@@ -12,7 +12,8 @@ Rows (median and p99 of one run):
 - RPDO1 encode, canopen: ``node.rpdo[1]['Target torque'].raw = ...`` + transmit();
 - TPDO1 decode, hand-packed: struct.unpack_from;
 - TPDO1 decode, canopen: Network.notify -> PdoMap.on_message (variables updated);
-- latency on ``virtual``: one bare frame to a notifier thread (baseline), bridge write() -> RPDO of the last drive handled by the
+- latency on ``virtual``: one bare frame to a notifier thread (baseline),
+  bridge write() -> RPDO of the last drive handled by the
   simulated drive (notifier thread), and the full round trip write() -> TPDOs
   back in the bridge's read().
 
@@ -20,7 +21,6 @@ Usage: ``python benchmarks/bench_can.py [--cycles N]``.
 """
 
 import argparse
-import struct
 import sys
 import tempfile
 import time

@@ -68,8 +68,6 @@ _CW_ENABLE = cia402.controlword_for(cia402.Command.ENABLE_OPERATION)
 _CW_DISABLE_OPERATION = cia402.controlword_for(cia402.Command.DISABLE_OPERATION)
 _CW_FAULT_RESET = cia402.controlword_for(cia402.Command.FAULT_RESET)
 
-_RX_TPDO1, _RX_TPDO2, _RX_HEARTBEAT, _RX_EMCY = range(4)
-
 
 class BridgeError(ValueError):
     """A request the bridge refuses in its current state (the message says why)."""
@@ -180,8 +178,14 @@ class DriveBridge:
         self._counts = np.zeros(n, dtype=np.int64)
         self._vel_counts = np.zeros(n, dtype=np.int64)
         self._fresh = np.zeros(n, dtype=bool)
-        self._seen = np.zeros(n, dtype=bool)
+        self._seen = [False] * n
+        # Hot-path copies as Python lists (element access is ~10x faster than numpy's).
+        self._sw_list = [0] * n
+        self._pos_list = [0] * n
+        self._vel_list = [0] * n
+        self._fresh_list = [False] * n
         self._last_ts = {}
+        self._state_of_statusword = {}
         self._hb_time = [None] * n
         self._hb_state = [None] * n
         self._hb_lost = [False] * n
@@ -201,13 +205,13 @@ class DriveBridge:
             time=0.0, lengths=np.full(n, np.nan), velocities=np.zeros(n),
             angles=np.zeros(n), counts=self._counts, statuswords=self._statusword,
             fresh=self._fresh)
-        # Receive dispatch: COB-ID -> (bus, kind, drive index).
+        # Receive dispatch: (bus, COB-ID) -> (handler, drive index).
         self._rx = {}
         for k, d in enumerate(drives):
-            self._rx[(d.bus, od.COB_TPDO1 + d.node_id)] = (_RX_TPDO1, k)
-            self._rx[(d.bus, od.COB_TPDO2 + d.node_id)] = (_RX_TPDO2, k)
-            self._rx[(d.bus, od.COB_HEARTBEAT + d.node_id)] = (_RX_HEARTBEAT, k)
-            self._rx[(d.bus, od.COB_EMCY + d.node_id)] = (_RX_EMCY, k)
+            self._rx[(d.bus, od.COB_TPDO1 + d.node_id)] = (self._on_tpdo1, k)
+            self._rx[(d.bus, od.COB_TPDO2 + d.node_id)] = (self._on_tpdo2, k)
+            self._rx[(d.bus, od.COB_HEARTBEAT + d.node_id)] = (self._on_heartbeat_frame, k)
+            self._rx[(d.bus, od.COB_EMCY + d.node_id)] = (self._on_emcy_frame, k)
         self._rpdo_msgs = [can.Message(arbitration_id=od.COB_RPDO1 + d.node_id,
                                        data=bytearray(pdo.RPDO1_STRUCT.size),
                                        is_extended_id=False) for d in drives]
@@ -495,18 +499,34 @@ class DriveBridge:
 
         """
         wall = self._wall()
-        self._fresh[:] = False
+        fresh = self._fresh_list
+        for k in range(self.n):
+            fresh[k] = False
+        rx = self._rx
         for bus_name, bus in self.buses.items():
+            recv = bus.recv
             while True:
                 try:
-                    msg = bus.recv(0.0)
+                    msg = recv(0.0)
                 except can.CanError as error:
                     self._event(EventKind.BUS_ERROR_WARNING, Severity.WARN,
                                 'receive failed on %s: %s' % (bus_name, error), throttle=True)
                     break
                 if msg is None:
                     break
-                self._dispatch(bus_name, msg, wall)
+                if msg.is_error_frame:
+                    self._on_error_frame(bus_name, msg)
+                    continue
+                key = (bus_name, msg.arbitration_id)
+                entry = rx.get(key)
+                if entry is None or msg.is_remote_frame:
+                    self.counters['unknown'] += 1
+                    continue
+                entry[0](entry[1], key, msg, wall)
+        self._statusword[:] = self._sw_list
+        self._counts[:] = self._pos_list
+        self._vel_counts[:] = self._vel_list
+        self._fresh[:] = fresh
         now = self._clock()
         self.counters['cycles'] += 1
         self._check_heartbeats(now)
@@ -525,54 +545,53 @@ class DriveBridge:
         np.multiply(self.angle_per_count, self._counts, out=fb.angles)
         fb.mode = self.mode
         if self.mode is BridgeMode.ENABLED:
-            self.counters['missed_tpdo'] += int(self.n - np.count_nonzero(self._fresh))
+            self.counters['missed_tpdo'] += fresh.count(False)
         return fb
 
-    def _dispatch(self, bus_name, msg, wall):
-        if msg.is_error_frame:
-            self._on_error_frame(bus_name, msg)
+    def _accept_tpdo(self, k, key, msg, wall):
+        """Return True for an in-order, recent TPDO (others are counted and dropped)."""
+        ts = msg.timestamp
+        last = self._last_ts.get(key)
+        if last is not None and ts < last:
+            self.counters['out_of_order'] += 1
+            self._event(EventKind.OUT_OF_ORDER_FRAME, Severity.WARN,
+                        'TPDO 0x%03X older than the previous one: ignored'
+                        % msg.arbitration_id, k, throttle=True)
+            return False
+        if ts and wall - ts > self.config.stale_cycles * self._period:
+            self.counters['stale'] += 1
+            self._event(EventKind.STALE_FRAME, Severity.WARN,
+                        'TPDO 0x%03X %.1f ms old: ignored'
+                        % (msg.arbitration_id, 1e3 * (wall - ts)), k, throttle=True)
+            return False
+        self._last_ts[key] = ts
+        return True
+
+    def _on_tpdo1(self, k, key, msg, wall):
+        if not self._accept_tpdo(k, key, msg, wall):
             return
-        entry = self._rx.get((bus_name, msg.arbitration_id))
-        if entry is None or msg.is_remote_frame:
-            self.counters['unknown'] += 1
-            return
-        kind, k = entry
         data = msg.data
-        if kind is _RX_TPDO1 or kind is _RX_TPDO2:
-            key = msg.arbitration_id + (hash(bus_name) << 11)
-            last = self._last_ts.get(key)
-            ts = msg.timestamp
-            if last is not None and ts < last:
-                self.counters['out_of_order'] += 1
-                self._event(EventKind.OUT_OF_ORDER_FRAME, Severity.WARN,
-                            'TPDO 0x%03X older than the previous one: ignored'
-                            % msg.arbitration_id, k, throttle=True)
-                return
-            if ts and wall - ts > self.config.stale_cycles * self._period:
-                self.counters['stale'] += 1
-                self._event(EventKind.STALE_FRAME, Severity.WARN,
-                            'TPDO 0x%03X %.1f ms old: ignored'
-                            % (msg.arbitration_id, 1e3 * (wall - ts)), k, throttle=True)
-                return
-            self._last_ts[key] = ts
-            if kind is _RX_TPDO1:
-                if len(data) != pdo.TPDO1_STRUCT.size:
-                    self._malformed(k, msg, pdo.TPDO1_STRUCT.size)
-                    return
-                statusword, position = pdo.TPDO1_STRUCT.unpack_from(data)
-                self._statusword[k] = statusword
-                self._counts[k] = position
-                self._fresh[k] = True
-                self._seen[k] = True
-            else:
-                if len(data) != pdo.TPDO2_STRUCT.size:
-                    self._malformed(k, msg, pdo.TPDO2_STRUCT.size)
-                    return
-                self._vel_counts[k] = pdo.TPDO2_STRUCT.unpack_from(data)[0]
-        elif kind is _RX_HEARTBEAT:
-            self._on_heartbeat(k, data)
-        else:
-            self._on_emcy(k, data)
+        if len(data) != 6:      # pdo.TPDO1_STRUCT.size
+            self._malformed(k, msg, pdo.TPDO1_STRUCT.size)
+            return
+        self._sw_list[k], self._pos_list[k] = pdo.TPDO1_STRUCT.unpack_from(data)
+        self._fresh_list[k] = True
+        self._seen[k] = True
+
+    def _on_tpdo2(self, k, key, msg, wall):
+        if not self._accept_tpdo(k, key, msg, wall):
+            return
+        data = msg.data
+        if len(data) != 4:      # pdo.TPDO2_STRUCT.size
+            self._malformed(k, msg, pdo.TPDO2_STRUCT.size)
+            return
+        self._vel_list[k] = pdo.TPDO2_STRUCT.unpack_from(data)[0]
+
+    def _on_heartbeat_frame(self, k, key, msg, wall):
+        self._on_heartbeat(k, msg.data)
+
+    def _on_emcy_frame(self, k, key, msg, wall):
+        self._on_emcy(k, msg.data)
 
     def _malformed(self, k, msg, expected):
         self.counters['malformed'] += 1
@@ -654,16 +673,21 @@ class DriveBridge:
                             % (1e3 * (now - seen), 1e3 * timeout), k)
 
     def _advance_states(self, now):
+        cache = self._state_of_statusword
         for k in range(self.n):
-            if not self._fresh[k]:
+            if not self._fresh_list[k]:
                 continue
-            try:
-                state = cia402.state_from_statusword(int(self._statusword[k]))
-            except cia402.StatuswordError as error:
-                self.counters['malformed'] += 1
-                self._event(EventKind.MALFORMED_FRAME, Severity.WARN, str(error), k,
-                            throttle=True)
-                continue
+            statusword = self._sw_list[k]
+            state = cache.get(statusword)
+            if state is None:
+                try:
+                    state = cia402.state_from_statusword(statusword)
+                except cia402.StatuswordError as error:
+                    self.counters['malformed'] += 1
+                    self._event(EventKind.MALFORMED_FRAME, Severity.WARN, str(error), k,
+                                throttle=True)
+                    continue
+                cache[statusword] = state
             previous = self._state[k]
             self._state[k] = state
             if state is previous:
@@ -747,7 +771,7 @@ class DriveBridge:
             torque = self._torque
             try:
                 torque[:] = torques
-                ok = bool(np.all(np.isfinite(torque)))
+                ok = bool(np.isfinite(torque).all())
             except (ValueError, TypeError):
                 ok = False
             if not ok:
@@ -755,7 +779,7 @@ class DriveBridge:
                             'torque command is not %d finite numbers: quick stop' % self.n)
                 return
             limit = self.torque_limit
-            if np.any(np.abs(torque) > limit):
+            if (np.abs(torque) > limit).any():
                 self.counters['clamped'] += 1
                 self._event(EventKind.TORQUE_CLAMPED, Severity.WARN,
                             'torque command clamped to +-%s N m' % limit.tolist(),

@@ -10,7 +10,8 @@ At each SYNC the drives of that bus send their TPDOs and latch their torque;
 once every live bus has seen its SYNC of the cycle the plant advances by one
 control period with the drives' winch torques.  A drive that does not produce
 torque (not OPERATION_ENABLED) holds its winch like a holding brake, modelled
-as a stiff PD on the winch angle latched when torque stopped.
+as the cable load torque -r_w f latched when torque stopped (the brake carries
+the load) plus a stiff PD on the winch angle latched then.
 
 The plant is any object with the ``SimulatedRobot`` interface of the contract
 (``step(motor_torques, dt)``, ``motor_angles``, ``motor_velocities``);
@@ -105,7 +106,9 @@ class SimCanRobot:
                 drive.node_id, self._sender(drive.bus), drive.rated_torque,
                 drive.counts_per_rev, drive.gear_ratio, drive.sign, rpdo_timeout_syncs))
             self._bus_of.append(drive.bus)
-        self._live_buses = {b for b in config.bus_names if can_config.drives_on_bus(config, b)}
+        self._drives_on = {b: [self.drives[k] for k in can_config.drives_on_bus(config, b)]
+                           for b in config.bus_names}
+        self._live_buses = {b for b in config.bus_names if self._drives_on[b]}
         self._synced = set()
         self.bus_off = set()
         self.cycles = 0
@@ -122,6 +125,10 @@ class SimCanRobot:
         self.hold_kp = np.broadcast_to(np.asarray(hold_gains[0], float), (8,)).copy()
         self.hold_kd = np.broadcast_to(np.asarray(hold_gains[1], float), (8,)).copy()
         self._hold_angle = np.asarray(plant.motor_angles, dtype=float).copy()
+        params = getattr(plant, 'params', None)
+        self._winch_radius = np.asarray(
+            getattr(plant, 'winch_radius', None) if params is None else params.r_w, float)
+        self._hold_torque = self._load_torques()
         self._sample_plant()
         for sim in self.drives:
             sim.position_counts()        # the encoder starts counting now
@@ -202,9 +209,8 @@ class SimCanRobot:
                 return
             now = self._clock()
             data = bytes(msg.data)
-            for sim, bus in zip(self.drives, self._bus_of):
-                if bus == bus_name:
-                    sim.on_frame(msg.arbitration_id, data, now)
+            for sim in self._drives_on[bus_name]:
+                sim.on_frame(msg.arbitration_id, data, now)
             if msg.arbitration_id == od.COB_SYNC and not data:
                 self._synced.add(bus_name)
                 if self._live_buses - self.bus_off <= self._synced:
@@ -219,15 +225,29 @@ class SimCanRobot:
             sim.velocity = float(velocities[k])
         return angles, velocities
 
+    def _load_torques(self):
+        # Winch torque of the cable load, -r_w f (Eq. 60 at rest); pairs summed (Eq. 33).
+        f = np.asarray(self.plant.tensions, dtype=float)
+        if f.shape == (12,):
+            f = f.reshape(4, 3)
+            f = np.concatenate([f[:, 0] + f[:, 1], f[:, 2]])
+        return -self._winch_radius * f
+
     def _step(self):
         angles, velocities = self._sample_plant()
         torques = np.empty(len(self.drives))
+        load = None
         for k, sim in enumerate(self.drives):
             if sim.torque_enabled:
                 torques[k] = sim.winch_torque
                 self._hold_angle[k] = angles[k]
+                self._hold_torque[k] = np.nan
             else:
-                torques[k] = (self.hold_kp[k] * (self._hold_angle[k] - angles[k])
+                if np.isnan(self._hold_torque[k]):
+                    load = self._load_torques() if load is None else load
+                    self._hold_torque[k] = load[k]
+                torques[k] = (self._hold_torque[k]
+                              + self.hold_kp[k] * (self._hold_angle[k] - angles[k])
                               - self.hold_kd[k] * velocities[k])
         self.applied_torques = torques
         self.plant.step(torques, self.config.period)

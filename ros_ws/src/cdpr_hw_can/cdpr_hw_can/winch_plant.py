@@ -99,6 +99,14 @@ class WinchPlant:
         """Return the cable tensions [N], shape (n,)."""
         return self.tension.copy()
 
+    def push(self, velocities):
+        """Set the winch velocities [rad/s], shape (n,), as if pushed from outside (tests)."""
+        velocities = np.asarray(velocities, dtype=float)
+        if velocities.shape != self._velocity.shape or not np.all(np.isfinite(velocities)):
+            raise WinchPlantError('velocities must be %d finite numbers [rad/s]'
+                                  % self._velocity.shape[0])
+        self._velocity = velocities.copy()
+
     def kinetic_energy(self):
         """Return the kinetic energy of the winches [J]."""
         return 0.5 * float(np.sum(self.inertia * self._velocity ** 2))

@@ -327,9 +327,14 @@ def test_homing_refused_while_moving(tmp_path):
     rig = sim_can_rig.Rig(sim_can_rig.virtual_config(tmp_path))
     try:
         rig.bridge.boot()
-        rig.cycle(count=4)     # brakes not settled yet: winches still moving
+        rig.cycle(count=3)
+        rig.plant.push(np.full(8, 2.0))     # someone pushes the platform
+        rig.cycle(count=3)                  # the TPDO of the step after the push is read
         with pytest.raises(drive_bridge.BridgeError, match='at rest'):
             rig.bridge.home(rig.plant.cable_lengths)
+        # The holding brakes stop the winches; then homing works.
+        rig.cycle(count=60)
+        assert rig.bridge.home(rig.plant.cable_lengths).timestamp
     finally:
         rig.close()
 
