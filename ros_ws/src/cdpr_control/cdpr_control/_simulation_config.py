@@ -94,7 +94,7 @@ class PlantConfig:
     imu_bias_random_walk: float = 0.0
     max_substep: float = 5.0e-4
     substep_omega_dt: float = 0.5
-    rigid_body_period: float = 0.004
+    rigid_body_period: float = 0.01
     base_attachment_offsets: np.ndarray = None
     platform_attachment_offsets: np.ndarray = None
 
@@ -196,7 +196,7 @@ class OfflineConfig:
     control_rate: float = 1000.0
     fk_rate: float = 250.0
     imu_rate: float = 250.0
-    tension_rate: float = 1000.0
+    tension_rate: float = 250.0
     diagnostics_rate: float = 1.0
     mismatch_seed: int = 1
 

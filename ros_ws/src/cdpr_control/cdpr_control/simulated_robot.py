@@ -195,20 +195,77 @@ class _PlantGeometry:
         return out
 
 
-def _integrate(cables, drives, rigid, stiffness, damping, tau, n, h, q, qd, theta_m, theta_md):
+def _cable_forces(cables, k, d, q, qd, angle, rate, force):
+    """
+    Actuated cable tensions and the generalized cable force at one state (plain floats).
+
+    Parameters
+    ----------
+    cables : tuple of 8 tuples
+        (a_x, a_y, a_z, 0b_x, 0b_y, 0b_z, sigma, strands, r_w, l0 offset) [m, -, -, m, m].
+    k, d : list of 8 floats
+        Per-strand stiffness [N/m] and damping [N s/m].
+    q, qd : sequence of 5 floats
+        Pose and rate.
+    angle, rate : list of 8 floats
+        Motor angles [rad] and rates [rad/s].
+    force : list of 8 floats
+        Output: actuated tensions f_c [N] (strands summed, Eq. 33).
+
+    Returns
+    -------
+    tuple of 5 floats
+        Generalized cable force -J^T f_c on (x, y, z, psi, theta) [N, N, N, N m, N m].
+
+    """
+    x, y, z, psi, theta = q
+    vx, vy, vz, vpsi, vtheta = qd
+    c1, s1 = math.cos(psi - 0.5 * theta), math.sin(psi - 0.5 * theta)      # Eq. (4)
+    c2, s2 = math.cos(psi + 0.5 * theta), math.sin(psi + 0.5 * theta)      # Eq. (5)
+    w1, w2 = vpsi - 0.5 * vtheta, vpsi + 0.5 * vtheta                       # theta_sub rates
+    gx = gy = gz = gpsi = gtheta = 0.0
+    i = 0
+    for ax, ay, az, bx, by, bz, sigma, strands, r_w, offset in cables:
+        if sigma < 0.0:                             # b = R_z(theta_sub) 0b, Eq. (3)
+            rx, ry, w = c1 * bx - s1 * by, s1 * bx + c1 * by, w1
+        else:
+            rx, ry, w = c2 * bx - s2 * by, s2 * bx + c2 * by, w2
+        dx = ax - x - rx
+        dy = ay - y - ry
+        dz = az - z - bz
+        length = math.sqrt(dx * dx + dy * dy + dz * dz)                    # Eq. (9)
+        inv = 1.0 / length
+        torsion = (dx * ry - dy * rx) * inv         # dl/dtheta_sub = -(b x s) . z
+        stretch_rate = torsion * w - (dx * vx + dy * vy + dz * vz) * inv - r_w * rate[i]
+        f = k[i] * (length - r_w * angle[i] - offset) + d[i] * stretch_rate
+        if f > 0.0:                                 # unilateral: slack carries nothing
+            f *= strands
+            fi = f * inv
+            gx += dx * fi                           # f s, s = d / |d| from B to A
+            gy += dy * fi
+            gz += dz * fi
+            gpsi -= torsion * f
+            gtheta -= sigma * torsion * f
+        else:
+            f = 0.0
+        force[i] = f
+        i += 1
+    return gx, gy, gz, gpsi, gtheta
+
+
+def _integrate(cables, drives, rigid, k, d, tau, n, h, q, qd, theta_m, theta_md):
     """
     Run ``n`` semi-implicit Euler substeps of length ``h``; plain floats for speed.
 
     Parameters
     ----------
     cables : tuple of 8 tuples
-        Cable constants (a_x, a_y, a_z, 0b_x, 0b_y, 0b_z, sigma, strands, r_w,
-        l0 offset) [m, -, -, m, m], from :meth:`_PlantGeometry.rows`.
+        Cable constants, see :func:`_cable_forces`.
     drives : tuple of 8 tuples
         Drive constants (r_w [m], h / I_m, h K_c / I_m [rad/s], 1 / (1 + h K_v / I_m)).
     rigid : (inverse mass (5, 5), bias (5,))
         Rigid-body terms of the 5 free coordinates (Eq. 56-58), frozen over the call.
-    stiffness, damping : list of 8 floats
+    k, d : list of 8 floats
         Per-strand k [N/m] and d [N s/m].
     tau : list of 8 floats
         Motor torques [N m].
@@ -226,63 +283,23 @@ def _integrate(cables, drives, rigid, stiffness, damping, tau, n, h, q, qd, thet
 
     """
     inv_mass, bias = rigid
-    x, y, z, psi, theta = q
-    vx, vy, vz, vpsi, vtheta = qd
-    angle = list(theta_m)
-    rate = list(theta_md)
-    k, d, torque = stiffness, damping, tau
+    q, qd = list(q), list(qd)
+    angle, rate = list(theta_m), list(theta_md)
     force = [0.0] * 8
     qdd = [0.0] * 5
-    sqrt, cos, sin = math.sqrt, math.cos, math.sin
     for _ in range(n):
-        c1, s1 = cos(psi - 0.5 * theta), sin(psi - 0.5 * theta)      # Eq. (4)
-        c2, s2 = cos(psi + 0.5 * theta), sin(psi + 0.5 * theta)      # Eq. (5)
-        w1, w2 = vpsi - 0.5 * vtheta, vpsi + 0.5 * vtheta             # theta_sub rates
-        gx = gy = gz = gpsi = gtheta = 0.0          # generalized cable force -J^T f
-        i = 0
-        for ax, ay, az, bx, by, bz, sigma, strands, r_w, offset in cables:
-            if sigma < 0.0:                         # b = R_z(theta_sub) 0b, Eq. (3)
-                rx, ry, w = c1 * bx - s1 * by, s1 * bx + c1 * by, w1
-            else:
-                rx, ry, w = c2 * bx - s2 * by, s2 * bx + c2 * by, w2
-            dx = ax - x - rx
-            dy = ay - y - ry
-            dz = az - z - bz
-            length = sqrt(dx * dx + dy * dy + dz * dz)                    # Eq. (9)
-            inv = 1.0 / length
-            torsion = (dx * ry - dy * rx) * inv     # dl/dtheta_sub = -(b x s) . z
-            stretch_rate = (torsion * w - (dx * vx + dy * vy + dz * vz) * inv
-                            - r_w * rate[i])
-            f = k[i] * (length - r_w * angle[i] - offset) + d[i] * stretch_rate
-            if f > 0.0:                             # unilateral: slack carries nothing
-                f *= strands
-                fi = f * inv
-                gx += dx * fi                       # f s, s = d / |d|
-                gy += dy * fi
-                gz += dz * fi
-                gpsi -= torsion * f
-                gtheta -= sigma * torsion * f
-            else:
-                f = 0.0
-            force[i] = f
-            i += 1
-        generalized = (gx - bias[0], gy - bias[1], gz - bias[2], gpsi - bias[3],
-                       gtheta - bias[4])
+        generalized = _cable_forces(cables, k, d, q, qd, angle, rate, force)
+        residual = [g - b for g, b in zip(generalized, bias)]      # -J^T f - c - G, Eq. (55)
         for r in range(5):
             row = inv_mass[r]
-            qdd[r] = (row[0] * generalized[0] + row[1] * generalized[1]
-                      + row[2] * generalized[2] + row[3] * generalized[3]
-                      + row[4] * generalized[4])
-        vx += h * qdd[0]
-        vy += h * qdd[1]
-        vz += h * qdd[2]
-        vpsi += h * qdd[3]
-        vtheta += h * qdd[4]
+            qdd[r] = (row[0] * residual[0] + row[1] * residual[1] + row[2] * residual[2]
+                      + row[3] * residual[3] + row[4] * residual[4])
+            qd[r] += h * qdd[r]
         # Eq. (59): I_m theta_m_ddot = tau_m + tau_f + r_w f_c, the Coulomb part
         # set-valued and implicit (stick if it can absorb the velocity change).
         for i in range(8):
             r_w, h_over_inertia, stick, viscous = drives[i]
-            free = rate[i] + h_over_inertia * (torque[i] + r_w * force[i])
+            free = rate[i] + h_over_inertia * (tau[i] + r_w * force[i])
             if free > stick:
                 rate[i] = (free - stick) * viscous
             elif free < -stick:
@@ -290,12 +307,9 @@ def _integrate(cables, drives, rigid, stiffness, damping, tau, n, h, q, qd, thet
             else:
                 rate[i] = 0.0
             angle[i] += h * rate[i]
-        x += h * vx
-        y += h * vy
-        z += h * vz
-        psi += h * vpsi
-        theta += h * vtheta
-    return ([x, y, z, psi, theta], [vx, vy, vz, vpsi, vtheta], qdd, angle, rate)
+        for r in range(5):
+            q[r] += h * qd[r]
+    return q, qd, qdd, angle, rate
 
 
 class SimulatedRobot:
@@ -428,16 +442,6 @@ class SimulatedRobot:
         bias = (np.asarray(coriolis, dtype=float) + np.asarray(gravity, dtype=float))[list(idx)]
         return tuple(tuple(row) for row in inv.tolist()), tuple(bias.tolist())
 
-    def _cable_forces(self, q, qd, theta_m, theta_md, k, d):
-        """Actuated tensions f_c (8,) [N] and the cable geometry at one state."""
-        length, ux, uy, uz, rx, ry, rz = self._geometry.vectors(q)
-        torsion = ux * ry - uy * rx                       # -(b x s) . z: dl/dtheta_sub
-        rate = (torsion * (qd[3] + self._geometry.sigma * qd[4])
-                - ux * qd[0] - uy * qd[1] - uz * qd[2]) - self._r_w * theta_md
-        stretch = length - (self._r_w * theta_m + self._l0_offset)
-        force = np.maximum(k * stretch + d * rate, 0.0) * _STRANDS   # unilateral
-        return force, ux, uy, uz, torsion
-
     def step(self, motor_torques, dt):
         """
         Advance the plant by ``dt`` under constant motor torques.
@@ -470,8 +474,7 @@ class SimulatedRobot:
                             1.0 / (1.0 + h * row[12] / row[10])) for row in self._rows)
             self._drives = {h: drives}
         theta_m = self._theta_m.tolist()
-        k = [self._ea / (r_w * angle + offset + self._dead)
-             for r_w, angle, offset in zip(self._r_w_list, theta_m, self._offset_list)]
+        k = self._stiffness(theta_m)
         beta = self._beta
         q, qd, qdd, theta_m, theta_md = _integrate(
             self._cables, drives, self._rigid, k, [beta * v for v in k], tau, n, h,
@@ -495,16 +498,24 @@ class SimulatedRobot:
                                   % (self._time, np.round(self._q[:3], 4).tolist(),
                                      half.tolist()))
 
+    def _stiffness(self, theta_m):
+        """Per-strand stiffness k = EA / (l0 + l_dead) [N/m] (list of 8)."""
+        return [self._ea / (r_w * angle + offset + self._dead)
+                for r_w, angle, offset in zip(self._r_w_list, theta_m, self._offset_list)]
+
     def _outputs(self):
         """Tensions at the current state, computed once per state (lazily)."""
         if self._tensions is None:
-            k = self._strand_stiffness()
-            force = self._cable_forces(self._q, self._qd, self._theta_m, self._theta_md,
-                                       k, self._beta * k)[0]
-            physical = (force / _STRANDS)[_PHYSICAL_SOURCE]
-            force.setflags(write=False)
+            theta_m = self._theta_m.tolist()
+            k = self._stiffness(theta_m)
+            force = [0.0] * 8
+            _cable_forces(self._cables, k, [self._beta * v for v in k], self._q.tolist(),
+                          self._qd.tolist(), theta_m, self._theta_md.tolist(), force)
+            actuated = np.array(force)
+            physical = (actuated / _STRANDS)[_PHYSICAL_SOURCE]
+            actuated.setflags(write=False)
             physical.setflags(write=False)
-            self._tensions = (force, physical)
+            self._tensions = (actuated, physical)
         return self._tensions
 
     # -------------------------------------------------------------- interface

@@ -23,7 +23,7 @@
       imu_bias_random_walk: 0.0           # [rad/sqrt(s)] bias drift (0 = constant)
       max_substep: 5.0e-4                 # [s] upper bound of the integration substep
       substep_omega_dt: 0.6               # [1] omega_max * h bound that chooses the substep
-      rigid_body_period: 0.004            # [s] refresh of M, c, G (0 = every step)
+      rigid_body_period: 0.01             # [s] refresh of M, c, G (0 = every step)
     mismatch:
       # Each relative error is applied with a random sign (seeded), so its size is exact.
       none:
@@ -33,14 +33,14 @@
         friction_error: 0.0               # [1] K_c, K_v per axis
         attachment_error: 0.0             # [m] offset of every attachment point (radius)
         com_offset: 0.0                   # [m] horizontal offset of every centre of mass
-        cable_axial_stiffness: 2.0e+6      # [N] rigid-ish cables (5 um stretch per N on 1.5 m)
+        cable_axial_stiffness: 5.0e+5      # [N] rigid-ish: 10x stiffer, ~4 um stretch per N
         cable_damping_time: 5.0e-5        # [s]
       default:
         mass_error: 0.1
         inertia_error: 0.1
         motor_inertia_error: 0.1
         friction_error: 0.3
-        attachment_error: 0.001
+        attachment_error: 0.0005
         com_offset: 0.002
         cable_axial_stiffness: 5.0e+4
         cable_damping_time: 1.5e-4
@@ -50,6 +50,6 @@
       control_rate: 1000.0                # [Hz] controller, plant step, joint states
       fk_rate: 250.0                      # [Hz] forward kinematics and cdpr/pose
       imu_rate: 250.0                     # [Hz] cdpr/imu and cdpr/end_effector_angle
-      tension_rate: 1000.0                # [Hz] cdpr/cable_tensions (ground truth)
+      tension_rate: 250.0                 # [Hz] cdpr/cable_tensions (ground truth)
       diagnostics_rate: 1.0               # [Hz] /diagnostics
       mismatch_seed: 1                    # seed of the mismatch signs and offsets

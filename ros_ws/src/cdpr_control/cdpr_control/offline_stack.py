@@ -1,0 +1,471 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The whole stack without ROS, in simulated time: planning -> controller -> plant -> FK.
+
+Same cores as the nodes:
+
+- planning (:mod:`cdpr_kinematics.planning`): the paper's circle (Eq. 65), or a
+  point-to-point move to a goal checked before any motion
+  (:func:`~cdpr_kinematics.planning.goal_check.plan_checked_move`; a rejected
+  goal raises :class:`~cdpr_kinematics.planning.goal_check.GoalRejected` and
+  nothing moves);
+- controller (:class:`cdpr_control.controller.JointSpaceController`) at the
+  control rate, with the MODEL parameters;
+- plant (:class:`cdpr_control.simulated_robot.SimulatedRobot`) with the PLANT
+  parameters of a mismatch preset (``none`` or ``default``), homed at the
+  start pose with the model's inverse kinematics (what homing the real robot
+  at a known pose does);
+- forward kinematics (:func:`cdpr_kinematics.forward_kinematics.forward_kinematics`)
+  of the encoder lengths at ``fk_rate``; the end-effector IMU at ``imu_rate``.
+
+Sequence: engage (hold the start pose) for ``settle_time``, track the
+trajectory, hold its end for ``final_hold_time``. The loop is unpaced (it
+runs as fast as it can): there are no overruns by construction (reported as
+0); the controller's compute time per cycle is measured instead.
+
+Everything is kept in arrays during the loop and written afterwards to
+``run.mcap`` (:func:`write_recording`) with the topics and types of the ROS
+graph, so that the recording does not slow the loop down.
+"""
+
+import dataclasses
+import math
+import pathlib
+import time
+
+from cdpr_control import _message_dicts as md
+from cdpr_control._simulation_config import apply_mismatch, load_simulation_config
+from cdpr_control.controller import ControllerState, DriveMode, JointSpaceController
+from cdpr_control.controller_config import load_controller_config
+from cdpr_control.mcap_recording import McapRecorder
+from cdpr_control.sim_imu import quaternion_from_yaw, wrap_angle
+from cdpr_control.simulated_robot import PlantStateError, SimulatedRobot
+from cdpr_kinematics import geometry, inverse_kinematics, names
+from cdpr_kinematics.forward_kinematics import forward_kinematics, NoRealSolutionError
+from cdpr_kinematics.params import load_robot_params
+from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
+from cdpr_kinematics.planning.circle import circle_trajectory
+from cdpr_kinematics.planning.goal_check import check_cable_trajectory
+from cdpr_kinematics.planning.goal_check import GoalRequest, plan_checked_move
+import numpy as np
+
+__all__ = ['OfflineRun', 'OfflineStackError', 'plan_circle', 'plan_goal', 'run_offline',
+           'write_recording', 'HOME_POSE', 'GOAL_STATUS']
+
+#: Start pose of goal runs: centre of the circle of Eq. (65), psi = 0, theta = 90 deg.
+HOME_POSE = (0.0, 0.0, 0.1, 0.0, 0.5 * math.pi)
+
+#: cdpr_msgs/GoalStatus STATUS_* values used here.
+GOAL_STATUS = {'ACCEPTED': 0, 'REJECTED': 1, 'EXECUTING': 2, 'SUCCEEDED': 3, 'ABORTED': 4}
+_REASON_FAULT = 7
+
+
+class OfflineStackError(ValueError):
+    """The offline run was asked something impossible (bad duration, preset, ...)."""
+
+
+@dataclasses.dataclass(eq=False)
+class OfflineRun:
+    """
+    Everything an offline run produced; arrays at the control rate unless noted.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Time of each control cycle [s] (simulated).
+    lengths, velocities : ndarray, shape (N, 8)
+        Encoder cable lengths [m] and drive rates [m/s] fed to the controller.
+    torques : ndarray, shape (N, 8)
+        Commanded motor torques [N m].
+    modes : ndarray of int, shape (N,)
+        DriveCommand mode of each command.
+    states : ndarray of int, shape (N,)
+        ControllerState after each cycle.
+    reference_lengths : ndarray, shape (N, 8)
+        Cable lengths the controller tracked [m].
+    reference_pose, true_pose : ndarray, shape (N, 5)
+        Desired and true platform pose [m, m, m, rad, rad].
+    compute_time : ndarray, shape (N,)
+        Wall time of each controller update [s].
+    fk_index, imu_index, tension_index : ndarray of int
+        Cycles at which FK, IMU and ground-truth tensions were sampled.
+    fk_pose : ndarray, shape (M, 5)
+        FK pose of the encoder lengths (NaN where FK failed).
+    fk_rms : ndarray, shape (M,)
+        FK residual RMS [m].
+    imu_yaw : ndarray, shape (K,)
+        IMU yaw [rad].
+    tensions : ndarray, shape (J, 12)
+        Ground-truth physical cable tensions [N].
+    actuated_tensions : ndarray, shape (J, 8)
+        Ground-truth actuated tensions [N] (pairs summed).
+    trajectory : CableTrajectory
+        The planned motion.
+    trajectory_start : float
+        Time at which the controller started it [s].
+    goal_statuses : list of (time [s], status, reason, message)
+    info : dict
+        Run description (preset, feedforward, seeds, wall times).
+
+    """
+
+    t: np.ndarray
+    lengths: np.ndarray
+    velocities: np.ndarray
+    torques: np.ndarray
+    modes: np.ndarray
+    states: np.ndarray
+    reference_lengths: np.ndarray
+    reference_pose: np.ndarray
+    true_pose: np.ndarray
+    compute_time: np.ndarray
+    fk_index: np.ndarray
+    fk_pose: np.ndarray
+    fk_rms: np.ndarray
+    imu_index: np.ndarray
+    imu_yaw: np.ndarray
+    tension_index: np.ndarray
+    tensions: np.ndarray
+    actuated_tensions: np.ndarray
+    trajectory: object
+    trajectory_start: float
+    goal_statuses: list
+    info: dict
+    model_params: object = None
+    plant_params: object = None
+
+
+def plan_circle(params, period=5.0):
+    """
+    Plan the paper's test circle, Eq. (65), sampled at 1 kHz and checked.
+
+    Parameters
+    ----------
+    params : RobotParams
+        Model parameters.
+    period : float
+        Period T of Eq. (65) [s], in [1, 60].
+
+    Returns
+    -------
+    CableTrajectory
+
+    Raises
+    ------
+    OfflineStackError
+        Period out of range.
+    GoalRejected
+        The circle leaves the workspace or the tension limits for these parameters.
+
+    """
+    period = float(period)
+    if not math.isfinite(period) or not 1.0 <= period <= 60.0:
+        raise OfflineStackError('circle period must be within [1, 60] s, got %r' % period)
+    trajectory = sample_cable_trajectory(circle_trajectory(period=period), params)
+    check_cable_trajectory(trajectory, params)
+    return trajectory
+
+
+def plan_goal(params, goal, duration=0.0, start_pose=HOME_POSE):
+    """
+    Plan a checked point-to-point move from ``start_pose`` to ``goal``.
+
+    Parameters
+    ----------
+    params : RobotParams
+        Model parameters.
+    goal : array_like, shape (5,)
+        Goal pose (x, y, z, psi, theta) [m, m, m, rad, rad].
+    duration : float
+        Motion time [s]; 0 derives it from the configured limits.
+    start_pose : array_like, shape (5,)
+        Where the platform starts.
+
+    Returns
+    -------
+    CableTrajectory
+
+    Raises
+    ------
+    GoalRejected
+        The goal fails a check (reason and message say which); nothing moves.
+
+    """
+    request = GoalRequest(pose=tuple(float(v) for v in np.asarray(goal, dtype=float).ravel()),
+                          duration=float(duration))
+    return plan_checked_move(np.asarray(start_pose, dtype=float), request, params)
+
+
+def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
+                sim_config=None, controller_config=None, seed=0, goal_id=''):
+    """
+    Run trajectory -> controller -> plant -> FK at the control rate, unpaced.
+
+    Parameters
+    ----------
+    trajectory : CableTrajectory
+        Planned motion (from :func:`plan_circle` or :func:`plan_goal`), model parameters.
+    params : RobotParams, optional
+        The controller's model (default: the shipped robot.yaml).
+    mismatch : str
+        Mismatch preset of simulation.yaml: the plant's parameters.
+    feedforward : bool
+        False runs the PID alone (drive-train and tension feedforward off).
+    sim_config : SimulationConfig, optional
+        Default: the shipped simulation.yaml.
+    controller_config : ControllerConfig, optional
+        Default: the shipped controller.yaml.
+    seed : int
+        Seed of the IMU noise.
+    goal_id : str
+        Goal identifier for the goal statuses ('' for the circle: no statuses).
+
+    Returns
+    -------
+    OfflineRun
+
+    """
+    params = load_robot_params() if params is None else params
+    sim_config = load_simulation_config() if sim_config is None else sim_config
+    offline = sim_config.offline
+    preset = sim_config.preset(mismatch)
+    plant_params, plant_config = apply_mismatch(params, sim_config.plant, preset,
+                                                seed=offline.mismatch_seed)
+    config = load_controller_config() if controller_config is None else controller_config
+    if not feedforward:
+        config = config.replace(drive_feedforward=False, tension_feedforward=False)
+    rate = config.rate
+    if abs(trajectory.rate - rate) > 1e-9 * rate:
+        raise OfflineStackError('trajectory rate %g Hz differs from the control rate %g Hz'
+                                % (trajectory.rate, rate))
+    dt = 1.0 / rate
+    start_pose = np.array(trajectory.q[0])
+    home = inverse_kinematics.cable_lengths(start_pose, params)          # Eq. (9), model
+    robot = SimulatedRobot(plant_params, plant_config, initial_pose=start_pose, seed=seed,
+                           home_lengths=home)
+    controller = JointSpaceController(params, config)
+    controller.engage(start_pose, robot.cable_lengths)
+
+    settle = int(round(offline.settle_time * rate))
+    hold = int(round(offline.final_hold_time * rate))
+    n_cycles = settle + len(trajectory) + hold
+    fk_every = max(1, int(round(rate / offline.fk_rate)))
+    imu_every = max(1, int(round(rate / offline.imu_rate)))
+    tension_every = max(1, int(round(rate / offline.tension_rate)))
+
+    buffers = {name: np.full((n_cycles, 8), np.nan) for name in
+               ('lengths', 'velocities', 'torques', 'reference_lengths')}
+    reference_pose = np.full((n_cycles, 5), np.nan)
+    true_pose = np.full((n_cycles, 5), np.nan)
+    t_axis = np.arange(n_cycles) * dt
+    compute_time = np.zeros(n_cycles)
+    modes = np.zeros(n_cycles, dtype=int)
+    states = np.zeros(n_cycles, dtype=int)
+    fk_index, fk_pose, fk_rms = [], [], []
+    imu_index, imu_yaw = [], []
+    tension_index, tensions, actuated = [], [], []
+    statuses = []
+    if goal_id:
+        statuses.append((0.0, GOAL_STATUS['ACCEPTED'], 0, 'planned %.3f s' % trajectory.duration))
+    trajectory_start = None
+    last_sample = len(trajectory) - 1
+    failure = ''
+    executed = 0
+    wall0 = time.perf_counter()
+    clock = time.perf_counter
+    for k in range(n_cycles):
+        t = k * dt
+        if k == settle:
+            controller.load(trajectory)                 # starts at this cycle's update
+        lengths = robot.cable_lengths
+        velocities = robot.cable_velocities
+        tick = clock()
+        torque = controller.update(t, lengths, velocities)
+        compute_time[k] = clock() - tick
+        if trajectory_start is None and controller.state is ControllerState.TRACKING:
+            trajectory_start = t
+            if goal_id:
+                statuses.append((t, GOAL_STATUS['EXECUTING'], 0, ''))
+        buffers['lengths'][k] = lengths
+        buffers['velocities'][k] = velocities
+        buffers['torques'][k] = torque
+        buffers['reference_lengths'][k] = controller.reference_lengths
+        # Desired pose: the trajectory sample the controller is at (held before/after).
+        index = 0 if trajectory_start is None else min(
+            last_sample, int(round((t - trajectory_start) * rate)))
+        reference_pose[k] = trajectory.q[index]
+        true_pose[k] = robot.true_pose
+        modes[k] = int(controller.drive_mode)
+        states[k] = int(controller.state)
+        if k % fk_every == 0:
+            fk_index.append(k)
+            try:
+                result = forward_kinematics(lengths, params)
+                fk_pose.append(result.pose)
+                fk_rms.append(result.rms)
+            except NoRealSolutionError:
+                fk_pose.append(np.full(5, np.nan))
+                fk_rms.append(np.nan)
+        if k % imu_every == 0:
+            imu_index.append(k)
+            imu_yaw.append(robot.imu_yaw)
+        if k % tension_every == 0:
+            tension_index.append(k)
+            tensions.append(robot.tensions)
+            actuated.append(robot.actuated_tensions)
+        executed = k + 1
+        try:
+            if controller.drive_mode is DriveMode.TORQUE:
+                robot.step(torque, dt)
+            else:
+                robot.step(np.zeros(8), dt)
+        except PlantStateError as error:
+            failure = 'plant stopped at t = %.3f s: %s' % (t, error)
+            break
+    wall = time.perf_counter() - wall0
+    if trajectory_start is None:
+        trajectory_start = settle * dt
+    if goal_id:
+        if failure or controller.state in (ControllerState.FAULT, ControllerState.QUICK_STOP):
+            message = failure or 'controller %s (%s)' % (controller.state.name,
+                                                         controller.fault.name)
+            statuses.append((executed * dt, GOAL_STATUS['ABORTED'], _REASON_FAULT, message))
+        else:
+            statuses.append(((settle + len(trajectory)) * dt, GOAL_STATUS['SUCCEEDED'], 0, ''))
+    sl = slice(0, executed)
+    simulated = executed * dt
+    info = {
+        'trajectory': trajectory.name, 'mismatch': mismatch, 'feedforward': bool(feedforward),
+        'seed': seed, 'mismatch_seed': offline.mismatch_seed, 'control_rate': rate,
+        'cycles': executed, 'simulated_time': simulated, 'loop_wall_time': wall,
+        'real_time_factor': simulated / wall if wall > 0 else math.inf,
+        'plant_substep': robot.substep, 'plant_omega_max': robot.highest_natural_frequency,
+        'overruns': 0, 'paced': False, 'failure': failure,
+        'controller_state': controller.state.name, 'controller_fault': controller.fault.name,
+        'fk_failures': int(np.sum(~np.isfinite(np.asarray(fk_rms, dtype=float)))),
+        'imu_noise_std': plant_config.imu_noise_std, 'goal_id': goal_id,
+    }
+    return OfflineRun(
+        t=t_axis[sl], lengths=buffers['lengths'][sl], velocities=buffers['velocities'][sl],
+        torques=buffers['torques'][sl], modes=modes[sl], states=states[sl],
+        reference_lengths=buffers['reference_lengths'][sl], reference_pose=reference_pose[sl],
+        true_pose=true_pose[sl], compute_time=compute_time[sl],
+        fk_index=np.array(fk_index, dtype=int), fk_pose=np.array(fk_pose).reshape(-1, 5),
+        fk_rms=np.array(fk_rms, dtype=float), imu_index=np.array(imu_index, dtype=int),
+        imu_yaw=np.array(imu_yaw, dtype=float), tension_index=np.array(tension_index, dtype=int),
+        tensions=np.array(tensions).reshape(-1, 12),
+        actuated_tensions=np.array(actuated).reshape(-1, 8), trajectory=trajectory,
+        trajectory_start=float(trajectory_start), goal_statuses=statuses, info=info,
+        model_params=params, plant_params=plant_params)
+
+
+def _topic(name):
+    """Fully qualified topic name, as rosbag2 records it."""
+    return name if name.startswith('/') else '/' + name
+
+
+def _ns(seconds):
+    return int(round(seconds * 1e9))
+
+
+def write_recording(run, path, check='first'):
+    """
+    Write an offline run to an MCAP file with the ROS graph's topics and types.
+
+    Topics (fully qualified, as rosbag2 records them): joint states and drive
+    commands at the control rate, desired pose at the control rate, FK pose at
+    ``fk_rate``, IMU and end-effector angle at ``imu_rate``, ground-truth
+    tensions at ``tension_rate`` (``estimated = false``), diagnostics at 1 Hz,
+    the cable trajectory once (``header.stamp`` = the time the controller
+    started it, points ``time_from_start`` after it), goal statuses.
+
+    Parameters
+    ----------
+    run : OfflineRun
+        The run to record.
+    path : str or pathlib.Path
+        Output file.
+    check : {'all', 'first', 'none'}
+        Message checks of :class:`McapRecorder`.
+
+    Returns
+    -------
+    dict
+        Messages written per topic.
+
+    """
+    params = run.model_params
+    path = pathlib.Path(path)
+    rate = run.info['control_rate']
+    with McapRecorder(path, check=check) as recorder:
+        for name, type_name in md.TOPIC_TYPES.items():
+            if name == names.TOPIC_GOAL_STATUS and not run.goal_statuses:
+                continue
+            recorder.add_topic(_topic(name), type_name)
+        recorder.add_metadata('cdpr_offline_run', run.info)
+        write = recorder.write
+        for status in run.goal_statuses:
+            stamp = _ns(status[0])
+            write(_topic(names.TOPIC_GOAL_STATUS),
+                  md.goal_status_dict(stamp, run.info.get('goal_id', 'goal'), status[1],
+                                      status[2], status[3]), stamp)
+        start = _ns(run.trajectory_start)
+        write(_topic(names.TOPIC_CABLE_TRAJECTORY),
+              md.joint_trajectory_dict(start, run.trajectory), start)
+        phi_ref = geometry.end_effector_angle(run.reference_pose[:, 3],
+                                              run.reference_pose[:, 4], params)    # Eq. (6)
+        t_list = run.t.tolist()
+        lengths, velocities = run.lengths.tolist(), run.velocities.tolist()
+        torques, modes = run.torques.tolist(), run.modes.tolist()
+        ref, phi_list = run.reference_pose.tolist(), phi_ref.tolist()
+        for k, t in enumerate(t_list):
+            stamp = _ns(t)
+            write(_topic(names.TOPIC_JOINT_STATES),
+                  md.joint_state_dict(stamp, lengths[k], velocities[k], torques[k]), stamp)
+            write(_topic(names.TOPIC_DRIVE_COMMAND),
+                  md.drive_command_dict(stamp, k, modes[k], torques[k]), stamp)
+            write(_topic(names.TOPIC_DESIRED_POSE),
+                  md.pose_stamped_dict(stamp, ref[k], phi_list[k]), stamp)
+        fk_phi = geometry.end_effector_angle(run.fk_pose[:, 3], run.fk_pose[:, 4], params)
+        for j, k in enumerate(run.fk_index.tolist()):
+            if not np.isfinite(run.fk_rms[j]):
+                continue                          # FK failed: nothing published
+            stamp = _ns(t_list[k])
+            write(_topic(names.TOPIC_POSE),
+                  md.pose_stamped_dict(stamp, run.fk_pose[j], fk_phi[j], run.fk_rms[j]), stamp)
+        stats = md.RunningAngleError()
+        noise = float(run.info.get('imu_noise_std', 0.0))
+        quaternions = quaternion_from_yaw(run.imu_yaw).tolist()
+        pose_rates = np.gradient(run.true_pose, axis=0) * rate if len(run.t) > 1 else \
+            np.zeros_like(run.true_pose)
+        eta = float(run.plant_params.eta) if run.plant_params is not None else params.eta
+        for j, k in enumerate(run.imu_index.tolist()):
+            stamp = _ns(t_list[k])
+            yaw_rate = pose_rates[k, 3] + (eta - 0.5) * pose_rates[k, 4]     # d/dt Eq. (6)
+            write(_topic(names.TOPIC_IMU),
+                  md.imu_dict(stamp, quaternions[j], yaw_rate, noise ** 2), stamp)
+            measured = float(run.imu_yaw[j])
+            desired = float(wrap_angle(phi_list[k]))
+            error = float(wrap_angle(measured - desired))
+            stats.add(error)
+            write(_topic(names.TOPIC_EE_ANGLE),
+                  md.end_effector_angle_dict(stamp, measured, desired, error, stats), stamp)
+        actuated, physical = run.actuated_tensions.tolist(), run.tensions.tolist()
+        for j, k in enumerate(run.tension_index.tolist()):
+            stamp = _ns(t_list[k])
+            write(_topic(names.TOPIC_CABLE_TENSIONS),
+                  md.cable_tensions_dict(stamp, actuated[j], physical[j], False), stamp)
+        per_second = int(round(rate))
+        for k in range(0, len(t_list), per_second):
+            stamp = _ns(t_list[k])
+            done = run.compute_time[:k + 1]
+            values = {'cycles': k + 1, 'overruns': 0, 'paced': 'false',
+                      'compute_time_mean_us': float(np.mean(done) * 1e6),
+                      'compute_time_max_us': float(np.max(done) * 1e6),
+                      'controller_state': ControllerState(int(run.states[k])).name,
+                      'real_time_factor': float(run.info['real_time_factor'])}
+            write(_topic(names.TOPIC_DIAGNOSTICS), md.diagnostic_array_dict(
+                stamp, [(0, 'cdpr offline stack: controller loop', 'unpaced, simulated time',
+                         'simulated_robot', values)]), stamp)
+        return recorder.counts
