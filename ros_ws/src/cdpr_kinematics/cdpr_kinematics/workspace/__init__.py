@@ -18,7 +18,7 @@ Batches (trajectory samples): :class:`WorkspaceCriterion` ``.evaluate(q, qd,
 accelerations=...)``. Hulls: :func:`scenario_hulls`, :func:`workspace_hull`.
 """
 
-from cdpr_kinematics.workspace.acceleration_box import AccelerationBox, SCENARIOS, Scenario
+from cdpr_kinematics.workspace.acceleration_box import AccelerationBox, Scenario, SCENARIOS
 from cdpr_kinematics.workspace.collision import (
     CollisionModel, CollisionResult, DEFAULT_CLEARANCE)
 from cdpr_kinematics.workspace.config import load_workspace_config, WorkspaceConfig

@@ -126,7 +126,7 @@ class AccelerationBox:
 
     @property
     def is_static(self):
-        """True if the box is the single point of zero acceleration."""
+        """Return True if the box is the single point of zero acceleration."""
         return bool(np.all(self.lower == 0.0) and np.all(self.upper == 0.0))
 
     def vertices(self):

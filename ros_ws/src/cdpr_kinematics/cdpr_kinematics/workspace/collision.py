@@ -7,10 +7,11 @@ Model (after the distance tests the paper cites, its ref. [28]):
 
 - Cables are the 12 straight segments A_ij B_ij (massless, inelastic, Sec. 3),
   in the order of ``names.PHYSICAL_CABLE_NAMES``.
-- Pairs that can never collide are left out: the two cables of a parallel pair
-  (a parallelogram, their distance is constant) and cables sharing an end point
-  (a_12 = a_33 and the like on the base, b_i2 = b_i3 on the platform), which
-  meet only at that point.
+- Cables sharing an end point (a_12 = a_33 and the like on the base,
+  b_i2 = b_i3 on the platform) meet only at that point and are left out. The
+  two cables of a parallel pair stay parallel (a parallelogram) and never cross,
+  but they come together as the cable turns vertical (distance
+  ``|B_i1 B_i2| sin(angle to the vertical)``), so their distance is tested.
 - Each sub-platform is the planar rectangle spanned by its attachment points
   (sub-platform 1: b_1j, b_3j; sub-platform 2: b_2j, b_4j; Eq. 2-3). A cable is
   tested against the rectangle of the other sub-platform. Its own rectangle is
@@ -168,15 +169,13 @@ def _cable_pairs(params):
     a = base_attachment_points(params).reshape(12, 3)
     b = platform_attachment_points_local(params).reshape(12, 3)
     row = np.repeat(np.arange(4), 3)
-    column = np.tile(np.arange(3), 4)
     pairs = []
     for k in range(12):
         for m in range(k + 1, 12):
             same_body = SUBPLATFORM_OF_ROW[row[k]] == SUBPLATFORM_OF_ROW[row[m]]
-            parallel_pair = row[k] == row[m] and column[k] < 2 and column[m] < 2
             shared_base = np.allclose(a[k], a[m])
             shared_platform = same_body and np.allclose(b[k], b[m])
-            if not (parallel_pair or shared_base or shared_platform):
+            if not (shared_base or shared_platform):
                 pairs.append((k, m))
     return np.array(pairs, dtype=np.intp)
 
@@ -205,7 +204,7 @@ class CollisionResult:
 
     @property
     def collides(self):
-        """True where any of the three tests fails, shape (...)."""
+        """Return True where any of the three tests fails, shape (...)."""
         return self.cable_collision | self.platform_collision | self.crossing
 
 
@@ -397,29 +396,6 @@ class CollisionModel:
         at2 = s2[:, :-1] + alpha * (s2[:, 1:] - s2[:, :-1])
         inside = change & (at1 >= 0.0) & (at1 <= 1.0) & (at2 >= 0.0) & (at2 <= 1.0)
         touching = inside.any(axis=-1)
-        if q.ndim == 1:
-            return np.asarray(bool(np.any(touching)))
-        np.logical_or.at(crossing, pose_index, touching)
-        return crossing
-        index = np.nonzero(candidates)
-        pose_index, pair = index[:-1], index[-1]
-        target = q[pose_index] if q.ndim > 1 else np.broadcast_to(q, (len(pair), 5))
-        first, second = k[pair], m[pair]
-        ref = self.reference_signs[pair]
-        lo = np.zeros(len(pair))
-        hi = np.ones(len(pair))
-        for _ in range(_CROSSING_STEPS):
-            mid = 0.5 * (lo + hi)
-            pose = self.reference_pose + mid[:, None] * (target - self.reference_pose)
-            p1, u1 = self._cable_points(pose, first)
-            p2, u2 = self._cable_points(pose, second)
-            same = np.sign(triple_products(p1, u1, p2, u2)) * ref > 0.0
-            lo = np.where(same, mid, lo)
-            hi = np.where(same, hi, mid)
-        pose = self.reference_pose + hi[:, None] * (target - self.reference_pose)
-        p1, u1 = self._cable_points(pose, first)
-        p2, u2 = self._cable_points(pose, second)
-        touching = segment_distances(p1, u1, p2, u2) <= self.clearance + 1e-6
         if q.ndim == 1:
             return np.asarray(bool(np.any(touching)))
         np.logical_or.at(crossing, pose_index, touching)

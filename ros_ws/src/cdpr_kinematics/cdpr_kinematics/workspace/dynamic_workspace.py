@@ -318,7 +318,7 @@ def workspace_hull(params, box, psi=0.0, theta=0.5 * np.pi, **options):
 
 def workspace_criterion_at_centre(params, box, psi, theta, centre, collisions=True,
                                   clearance=DEFAULT_CLEARANCE, f_min=None, f_max=None):
-    """Return the full :class:`WorkspaceCriterion` with its crossing test starting at ``centre``."""
+    """Return the full :class:`WorkspaceCriterion`, its crossing test starting at ``centre``."""
     centre = _check_centre(centre, params)
     return WorkspaceCriterion(params, box, f_min, f_max, collisions, clearance,
                               _poses(centre, psi, theta))
