@@ -43,6 +43,7 @@ from cdpr_control.ros_interfaces.msg_parser import FieldType
 from cdpr_control.ros_interfaces.msg_parser import FIXED
 from cdpr_control.ros_interfaces.msg_parser import INTEGER_RANGES
 from cdpr_control.ros_interfaces.msg_parser import MessageSpec
+from cdpr_control.ros_interfaces.msg_parser import PRIMITIVE_TYPES
 from cdpr_control.ros_interfaces.msg_parser import SCALAR
 from cdpr_control.ros_interfaces.msg_parser import split_type_name
 import numpy
@@ -89,7 +90,7 @@ class _Checker:
     def element(self, field_type, value, where, scalar):
         """Check one scalar or array element; return the value to store."""
         base = field_type.base
-        if not field_type.is_primitive:
+        if base not in PRIMITIVE_TYPES:
             cls = self.factory.message_class(base)
             if not isinstance(value, cls):
                 raise FieldCheckError('%s must be of type %s, got %s'
@@ -320,8 +321,8 @@ def check_message(message, where=None):
         value = object.__getattribute__(message, '_' + field.name)
         checker.value(field.field_type, value, path)
         field_type = field.field_type
-        if not field_type.is_primitive:
-            values = value if field_type.is_array else [value]
+        if field_type.base not in PRIMITIVE_TYPES:
+            values = value if field_type.array != SCALAR else [value]
             for index, item in enumerate(values):
                 check_message(item, path + ('[%d]' % index if field_type.is_array else ''))
 
@@ -369,10 +370,14 @@ class MessageFactory:
 
     def message_class(self, type_name):
         """Return the class of ``'pkg/msg/Type'`` (or ``'pkg/Type'``)."""
+        cls = self._classes.get(type_name)
+        if cls is not None:
+            return cls
         package, kind, name = split_type_name(type_name)
         full_name = '%s/msg/%s' % (package, name)
         if full_name not in self._classes:
             self._classes[full_name] = self._build(self._spec(full_name), package + '.msg')
+        self._classes[type_name] = self._classes[full_name]
         return self._classes[full_name]
 
     def _build(self, spec, module):
