@@ -32,8 +32,12 @@ States (:class:`ControllerState`) and their output:
   :meth:`reset` (-> IDLE).
 
 Requests from other threads (:meth:`load`, :meth:`stop`, :meth:`estop`,
-:meth:`resume`) are validated where they are made and queued; :meth:`update` applies
-them between cycles, so a trajectory is swapped in atomically.
+:meth:`resume`) are validated where they are made and queued;
+:meth:`update` applies them between cycles, so a trajectory is swapped in
+atomically. A request that the state no longer allows when it is applied (e.g. a
+load overtaken by an e-stop) is dropped; the state and the events tell.
+Measurements of the wrong shape or with NaN/inf are a fault (BAD_MEASUREMENT),
+never an exception inside the loop.
 """
 
 import collections
@@ -52,6 +56,7 @@ N_CABLES = 8
 # Rows of the per-sample reference table built at load().
 _LENGTH, _VELOCITY, _ACCELERATION, _TENSION, _FEEDFORWARD, _DRIVE = range(6)
 _ROWS = 6
+_SHAPE = (8,)
 #: Spacing of the precomputed holding torques along a trajectory [samples].
 HOLD_STRIDE = 20
 
@@ -364,15 +369,18 @@ class JointSpaceController:
         self._requests.append((ControllerEvent.RESUME, None))
 
     def reset(self):
-        """Leave FAULT or QUICK_STOP for IDLE (then :meth:`engage` again)."""
+        """
+        Leave FAULT or QUICK_STOP for IDLE now (then :meth:`engage` again).
+
+        Applied at once, not queued, so that :meth:`engage` can follow directly; in
+        those states a concurrent :meth:`update` only writes the output buffer, and
+        the next cycle outputs the zero torque of IDLE.
+        """
         if self.state not in (ControllerState.FAULT, ControllerState.QUICK_STOP):
             raise ControllerStateError('reset needs state FAULT or QUICK_STOP, state is %s'
                                        % self.state.name)
-        self._transition(ControllerEvent.RESET)
-        self.fault = FaultKind.NONE
-        self._trajectory = None
-        self.torque[:] = 0.0
-        self._previous_torque[:] = 0.0
+        self._requests.clear()
+        self._apply_request(self.time, ControllerEvent.RESET, None)
 
     # -------------------------------------------------------------- properties
     @property
@@ -452,6 +460,14 @@ class JointSpaceController:
         fresh = lengths is not None and velocities is not None and (
             stamp is None or t - stamp <= self.config.feedback_timeout_periods * self.period)
         if fresh:
+            if type(lengths) is not np.ndarray or type(velocities) is not np.ndarray:
+                lengths = np.asarray(lengths, dtype=float)
+                velocities = np.asarray(velocities, dtype=float)
+            if lengths.shape != _SHAPE or velocities.shape != _SHAPE:
+                self._fault(t, FaultKind.BAD_MEASUREMENT, -1,
+                            'measurement shapes %s, %s, expected (8,)'
+                            % (lengths.shape, velocities.shape))
+                return False
             self._lengths[:] = lengths
             self._velocities[:] = velocities
             if not math.isfinite(self._measurement.sum()):     # NaN and inf propagate
@@ -486,6 +502,12 @@ class JointSpaceController:
         elif event is ControllerEvent.RESUME:
             self.stop_latched = False
             self._transition(event)
+        elif event is ControllerEvent.RESET:
+            self._transition(event)
+            self.fault = FaultKind.NONE
+            self._trajectory = None
+            self.torque[:] = 0.0
+            self._previous_torque[:] = 0.0
         elif event is ControllerEvent.ESTOP:
             if self.config.estop_mode is EStopMode.HOLD and self.state is not ControllerState.IDLE:
                 self.torque[:] = self._event_holding()

@@ -182,7 +182,8 @@ def test_feedback_timeout_faults_and_ramps_to_holding():
     with pytest.raises(ControllerStateError):
         ctrl.load(_trajectory(plant.length.copy(), np.zeros(8)))
     ctrl.reset()
-    assert ctrl.state is ControllerState.IDLE
+    ctrl.update(t + 1.0, plant.length, plant.v)
+    assert ctrl.state is ControllerState.IDLE and ctrl.fault is FaultKind.NONE
 
 
 def test_stale_stamp_counts_as_no_measurement():
@@ -203,12 +204,13 @@ def test_tension_guard_faults_on_a_torque_that_would_slacken_a_cable():
     assert 'cable 3' in ctrl.events[-1].message
 
 
-def test_non_finite_measurement_faults():
+@pytest.mark.parametrize('bad', [
+    np.r_[np.nan, np.ones(7)], np.r_[np.inf, np.ones(7)], np.ones(1), np.ones(9), [1.0] * 7])
+def test_bad_measurement_faults_without_raising(bad):
     ctrl, plant = _engaged()
-    bad = plant.length.copy()
-    bad[0] = np.nan
     tau = ctrl.update(0.0, bad, plant.v)
     assert ctrl.fault is FaultKind.BAD_MEASUREMENT and np.all(np.isfinite(tau))
+    assert ctrl.state is ControllerState.FAULT
 
 
 def test_torque_and_torque_rate_limits_hold_every_cycle():
@@ -287,7 +289,9 @@ def test_estop_is_immediate(mode):
     with pytest.raises(ControllerStateError):
         ctrl.resume()
     ctrl.reset()
-    assert ctrl.state is ControllerState.IDLE
+    tau = ctrl.update(t + DT, plant.length, plant.v)
+    assert ctrl.state is ControllerState.IDLE and not tau.any()
+    assert ctrl.drive_mode is DriveMode.DISABLED
 
 
 def test_engage_validates_its_input():
