@@ -6,7 +6,7 @@ Pose trajectories of the Schoenflies CDPR and their 1 kHz cable-space samples.
 Modules:
 
 - :mod:`time_laws`: quintic time law of Eq. (65) and its minimum-time scaling.
-- :mod:`limits`: velocity / acceleration limits of a motion, cable-length limits.
+- :mod:`limits`: velocity / acceleration limits of a motion.
 - :mod:`pose_trajectory`: the :class:`PoseTrajectory` type (q, q_dot, q_ddot at times).
 - :mod:`circle`: the paper's test circle, Eq. (65).
 - :mod:`point_to_point`: straight moves from the current pose to a goal.
