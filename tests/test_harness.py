@@ -454,3 +454,53 @@ def test_every_bundled_type_generates_a_valid_default_message(rosless):
             action = rosless.factory.action_class(full_name)
             for part in (action.Goal, action.Result, action.Feedback):
                 harness.check_message(part())
+
+
+def test_params_file_node_patterns_and_cli_arguments(rosless_graph_factory, tmp_path):
+    params_file = tmp_path / 'stack.yaml'
+    params_file.write_text(
+        '/**:\n  ros__parameters:\n    rate: 100.0\n'
+        '/**/controller:\n  ros__parameters:\n    kp: 2.0\n'
+        '/cdpr/planner:\n  ros__parameters:\n    limits:\n      v_max: 0.5\n')
+    with rosless_graph_factory(init=True):
+        import rclpy.node
+        controller = rclpy.node.Node(
+            'controller', namespace='/cdpr',
+            cli_args=['--ros-args', '--params-file', str(params_file), '-p', 'rate:=500.0'])
+        assert controller.declare_parameter('rate', 1.0).value == 500.0  # -p wins
+        assert controller.declare_parameter('kp', 1.0).value == 2.0
+        planner = rclpy.node.Node('planner', namespace='/cdpr',
+                                  cli_args=['--ros-args', '--params-file', str(params_file)])
+        assert planner.declare_parameter('limits.v_max', 1.0).value == 0.5  # nested keys
+        assert planner.declare_parameter('kp', 1.0).value == 1.0  # not /**/controller
+        remapped = rclpy.node.Node('x', cli_args=['--ros-args', '-r', '__node:=renamed',
+                                                  '-r', 'out:=/elsewhere'])
+        assert remapped.get_fully_qualified_name() == '/renamed'
+        from std_msgs.msg import Float64
+        assert remapped.create_publisher(Float64, 'out', 1).topic_name == '/elsewhere'
+        with pytest.raises(ValueError, match='invalid'):
+            remapped.create_publisher(Float64, 'bad//name', 1)
+
+
+def test_external_shutdown_path_of_a_main_function(rosless_uninitialized):
+    import rclpy
+    import rclpy.node
+    from rclpy.executors import ExternalShutdownException
+    rosless_uninitialized.spin_interrupt = ExternalShutdownException
+    destroyed = []
+
+    def main():  # the Jazzy shape of every node's main()
+        rclpy.init()
+        node = rclpy.node.Node('main_node')
+        try:
+            rclpy.spin(node)
+        except (KeyboardInterrupt, ExternalShutdownException):
+            pass
+        finally:
+            node.destroy_node()
+            destroyed.append(node.destroyed)
+            rclpy.try_shutdown()
+        return 0
+
+    assert main() == 0 and destroyed == [True] and not rclpy.ok()
+    assert rosless_uninitialized.nodes == []
