@@ -73,7 +73,7 @@ def test_vendor_imu_driver_with_sensor_data_qos_reaches_the_listener(rosless_gra
         msg.orientation.z, msg.orientation.w = 0.0, 1.0
         graph.publish_message('/openzen/data', msg, qos=qos_profile_sensor_data)
         assert graph.qos_events == []
-        assert listener.stats.measured == pytest.approx(0.0)
+        assert listener.monitor.unwrapper.value == pytest.approx(0.0)
 
 
 def test_late_controller_ignores_a_stale_latched_trajectory(rosless_graph_factory):

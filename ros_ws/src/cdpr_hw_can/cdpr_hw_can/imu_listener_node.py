@@ -15,19 +15,20 @@ Sources (``source``):
 - ``serial`` (LP-BUS stream) and ``can`` (CANopen-style TPDOs): read by the
   IMU cores of cdpr_hw_can on a reader thread (``serial_port`` / CAN config).
 
-The yaw is taken from the quaternion, unwrapped (phi of Eq. 6 leaves
-(-pi, pi] when eta > 1), corrected by ``yaw_offset`` (mounting) and, with
-``zero_on_first``, aligned to the model's phi at the first sample. The model's
-phi comes from the planner's desired pose while a motion runs, else from the
-FK pose. ``cdpr/end_effector_angle`` (EndEffectorAngle) carries measured,
-desired, error wrapped to (-pi, pi] and its running min/max/mean at
-``publish_rate``.
+The core :class:`cdpr_hw_can.imu_yaw.EndEffectorAngleMonitor` takes the yaw
+from the quaternion, unwraps it (phi of Eq. 6 leaves (-pi, pi] when eta > 1),
+corrects the mounting ``yaw_offset`` and, with ``zero_on_first``, zeroes it
+against the model's phi at the first sample (else only the turn is matched).
+The model's configuration comes from the planner's desired pose while a
+motion runs, else from the FK pose. ``cdpr/end_effector_angle``
+(EndEffectorAngle) carries measured, desired (Eq. 6), error and its running
+min/max/mean at ``publish_rate``.
 """
 
 import math
 import sys
 
-from cdpr_hw_can import hw_conversions as conv
+from cdpr_hw_can import imu_yaw
 from cdpr_kinematics import names, ros_graph
 from cdpr_kinematics.ros_parameters import (declare_options, declare_robot_parameters,
                                             OptionSpec)
@@ -44,6 +45,10 @@ IMU_LISTENER_OPTIONS = (
     OptionSpec('input_topic', names.TOPIC_IMU, 'sensor_msgs/Imu topic (source = topic)'),
     OptionSpec('serial_port', '/dev/ttyUSB0', 'LP-BUS serial port (source = serial)'),
     OptionSpec('baudrate', 921600, 'LP-BUS baud rate (source = serial)', 9600, 4000000),
+    OptionSpec('can_interface', 'socketcan', 'python-can interface (source = can)'),
+    OptionSpec('can_channel', 'can3', 'CAN channel of the IMU (source = can)'),
+    OptionSpec('can_node_id', 32, 'CANopen node id of the IMU, no drive uses it (source = can)',
+               1, 127),
     OptionSpec('publish_rate', 50.0, 'EndEffectorAngle rate [Hz]', 0.1, 1000.0),
     OptionSpec('yaw_offset', 0.0, 'mounting yaw of the IMU on the end-effector [rad]',
                -math.pi, math.pi),
@@ -51,48 +56,6 @@ IMU_LISTENER_OPTIONS = (
     OptionSpec('desired_timeout', 0.5, 'desired pose older than this: use the FK pose [s]',
                0.01, 60.0),
 )
-
-
-def wrap(angle):
-    """Return ``angle`` wrapped to (-pi, pi] [rad]."""
-    wrapped = math.fmod(angle + math.pi, 2.0 * math.pi)
-    if wrapped <= 0.0:
-        wrapped += 2.0 * math.pi
-    return wrapped - math.pi
-
-
-class AngleErrorStatistics:
-    """Unwrapped measured angle and running error statistics (plain Python, no ROS)."""
-
-    def __init__(self):
-        """Start with no sample."""
-        self.measured = None    # unwrapped [rad]
-        self._last_raw = None
-        self.count = 0
-        self.minimum = math.inf
-        self.maximum = -math.inf
-        self._sum = 0.0
-
-    def add_yaw(self, yaw):
-        """Unwrap a new yaw in (-pi, pi] [rad]; return the continuous angle [rad]."""
-        if self._last_raw is None:
-            self.measured = yaw
-        else:
-            self.measured += wrap(yaw - self._last_raw)
-        self._last_raw = yaw
-        return self.measured
-
-    def add_error(self, error):
-        """Account one error sample [rad]."""
-        self.count += 1
-        self.minimum = min(self.minimum, error)
-        self.maximum = max(self.maximum, error)
-        self._sum += error
-
-    @property
-    def mean(self):
-        """Mean error [rad] (0 before the first sample)."""
-        return self._sum / self.count if self.count else 0.0
 
 
 class ImuListenerNode(Node):
@@ -103,10 +66,11 @@ class ImuListenerNode(Node):
         super().__init__('imu_listener', **kwargs)
         self.params = declare_robot_parameters(self)
         self.options = declare_options(self, IMU_LISTENER_OPTIONS)
-        self.stats = AngleErrorStatistics()
-        self._offset = self.options['yaw_offset']
-        self._desired = None   # (phi [rad], receive time [s])
-        self._model = None     # phi of the FK pose [rad]
+        self.monitor = imu_yaw.EndEffectorAngleMonitor(
+            self.params, mounting_offset=self.options['yaw_offset'])
+        self.last_sample = None  # imu_yaw.AngleSample
+        self._desired = None   # ((psi, theta) [rad], receive time [s])
+        self._model = None     # (psi, theta) [rad] of the FK pose
         self._reader = None
         qos = ros_graph.qos_profile
         self.angle_pub = self.create_publisher(EndEffectorAngle, names.TOPIC_EE_ANGLE,
@@ -123,67 +87,66 @@ class ImuListenerNode(Node):
         self.create_timer(1.0 / self.options['publish_rate'], self.publish_callback)
 
     def _open_reader(self):
-        """Start the serial / CAN reader of the hardware cores (yaw samples -> add_yaw)."""
-        if self.options['source'] == 'serial':
-            module_name = 'cdpr_hw_can.lpbus'
-        else:
-            module_name = 'cdpr_hw_can.imu_can'
+        """Start the serial (LP-BUS) or CAN reader thread of the IMU cores."""
+        from cdpr_hw_can import imu_can, lpbus
+        module = lpbus if self.options['source'] == 'serial' else imu_can
         try:
-            module = __import__(module_name, fromlist=['open_yaw_reader'])
             return module.open_yaw_reader(self.options, self.yaw_sample)
-        except (ImportError, AttributeError) as error:
-            raise ValueError('source %r needs %s.open_yaw_reader(options, callback): %s'
-                             % (self.options['source'], module_name, error)) from None
+        except (ImportError, OSError) as error:  # no pyserial / no port / no CAN bus
+            raise ValueError('IMU source %r cannot be opened: %s'
+                             % (self.options['source'], error)) from None
 
     def _now(self):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def desired_pose_callback(self, msg):
-        """Keep the model phi of the desired pose (Eq. 6, computed by the planner)."""
-        self._desired = (float(msg.pose.phi), self._now())
+        """Keep the configuration of the desired pose (phi follows by Eq. 6)."""
+        self._desired = ((float(msg.pose.psi), float(msg.pose.theta)), self._now())
 
     def pose_callback(self, msg):
-        """Keep the model phi of the FK pose (used when no motion runs)."""
-        self._model = float(msg.pose.phi)
+        """Keep the configuration of the FK pose (used when no motion runs)."""
+        self._model = (float(msg.pose.psi), float(msg.pose.theta))
 
     def imu_callback(self, msg):
         """Take the yaw of a sensor_msgs/Imu."""
-        q = msg.orientation
-        self.yaw_sample(conv.yaw_from_quaternion(q.x, q.y, q.z, q.w))
+        try:
+            yaw = imu_yaw.yaw_from_imu_message(msg)
+        except imu_yaw.ImuYawError as error:
+            self.get_logger().warning('ignored IMU sample: %s' % error,
+                                      throttle_duration_sec=5.0)
+            return
+        self.yaw_sample(yaw)
 
-    def _model_phi(self):
+    def _model_configuration(self):
         if self._desired is not None and \
                 self._now() - self._desired[1] <= self.options['desired_timeout']:
             return self._desired[0]
         return self._model
 
     def yaw_sample(self, yaw):
-        """Account one yaw sample [rad] (any thread: plain float updates)."""
-        measured = self.stats.add_yaw(wrap(yaw - self._offset))
-        desired = self._model_phi()
-        if desired is None:
+        """Account one wrapped yaw sample [rad] (reader threads too: no ROS call here)."""
+        configuration = self._model_configuration()
+        if configuration is None:
             return
-        if self.stats.count == 0:
+        psi, theta = configuration
+        if self.last_sample is None:
             if self.options['zero_on_first']:
-                self._offset += measured - desired
-                self.stats = AngleErrorStatistics()
-                measured = self.stats.add_yaw(wrap(yaw - self._offset))
+                self.monitor.zero(yaw, psi, theta)
             else:
                 # Same turn as the model: phi of Eq. (6) is not confined to (-pi, pi].
-                turns = round((desired - measured) / (2.0 * math.pi))
-                self.stats.measured += 2.0 * math.pi * turns
-                measured = self.stats.measured
-        self.stats.add_error(wrap(measured - desired))
+                raw = self.monitor.measured_angle(yaw)
+                turns = round((self.monitor.model_angle(psi, theta) - raw) / (2.0 * math.pi))
+                self.monitor.zero_offset += 2.0 * math.pi * turns
+        self.last_sample = self.monitor.update(yaw, psi, theta)
 
     def publish_callback(self):
         """Publish the latest measured angle, desired angle and statistics."""
-        stats = self.stats
-        desired = self._model_phi()
-        if stats.measured is None or desired is None or stats.count == 0:
+        sample, stats = self.last_sample, self.monitor.stats
+        if sample is None:
             return
         msg = EndEffectorAngle(
-            measured=float(stats.measured), desired=float(desired),
-            error=float(wrap(stats.measured - desired)), error_min=float(stats.minimum),
+            measured=float(sample.measured), desired=float(sample.desired),
+            error=float(sample.error), error_min=float(stats.minimum),
             error_max=float(stats.maximum), error_mean=float(stats.mean),
             samples=int(stats.count))
         msg.header.stamp = self.get_clock().now().to_msg()
