@@ -25,12 +25,12 @@ Model (after the distance tests the paper cites, its ref. [28]):
   ``(d_1 x d_2) . (B_2 - B_1)`` (d = A - B) changes exactly when the two cable
   lines become coplanar. A pair whose sign at the pose differs from the sign
   at the reference pose (the workspace centre) is followed along the straight
-  path from the reference to the pose (17 samples): at each sign change the lines
+  path from the reference to the pose (13 samples): at each sign change the lines
   meet, and the parameters of their closest points, interpolated there, tell
   whether they meet inside both segments (the cables crossed) or on their
   extensions (no contact). Pairs too far apart at both ends to meet on a path of
-  that length (cable points move at most ``|dp| + |d theta_sub| L_B1/2``) are
-  skipped. The platform plates are wide, so a cable sweeping through one is
+  that length (their distance changes at most by ``|dp| + 2 |d theta_sub| L_B1/2``)
+  are skipped. The platform plates are wide, so a cable sweeping through one is
   caught by the distance test at the probes of the hull search.
 """
 
@@ -47,7 +47,7 @@ DEFAULT_CLEARANCE = 0.005
 #: Largest clearance accepted [m].
 MAX_CLEARANCE = 0.1
 #: Path parameters at which the crossing test samples the way from the reference.
-_PATH_SAMPLES = np.linspace(0.0, 1.0, 17)
+_PATH_SAMPLES = np.linspace(0.0, 1.0, 13)
 #: Triple products smaller than this [m^3] at the reference count as coplanar.
 _COPLANAR = 1e-12
 #: Sub-platform (0 or 1) of cable row i (i = 1..4 -> index 0..3), Sec. 2.2.
@@ -56,6 +56,17 @@ SUBPLATFORM_OF_ROW = (0, 1, 0, 1)
 
 def _dot(a, b):
     return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
+
+
+def _cross(a, b):
+    """Return a x b over the last axis (np.cross without its axis handling)."""
+    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
+    bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = ay * bz - az * by
+    out[..., 1] = az * bx - ax * bz
+    out[..., 2] = ax * by - ay * bx
+    return out
 
 
 def segment_distances(p, u, r, v):
@@ -112,7 +123,7 @@ def _line_parameters(p, u, r, v):
 
 def triple_products(p, u, r, v):
     """Return ``(u x v) . (r - p)`` for cable lines p + s u and r + t v, shape (...) [m^3]."""
-    return _dot(np.cross(u, v), r - p)
+    return _dot(_cross(u, v), r - p)
 
 
 def segment_rectangle_distances(p, u, corner, edge1, edge2):
@@ -134,7 +145,7 @@ def segment_rectangle_distances(p, u, corner, edge1, edge2):
         Smallest distance [m]; 0 where the segment pierces the rectangle.
 
     """
-    normal = np.cross(edge1, edge2)
+    normal = _cross(edge1, edge2)
     normal = normal / np.linalg.norm(normal, axis=-1, keepdims=True)
     h0 = _dot(p - corner, normal)
     h1 = h0 + _dot(u, normal)
@@ -363,11 +374,13 @@ class CollisionModel:
         k, m = self.pairs[:, 0], self.pairs[:, 1]
         sigma = triple_products(p[..., k, :], u[..., k, :], p[..., m, :], u[..., m, :])
         flipped = (np.sign(sigma) * self.reference_signs) < 0.0     # (..., P)
-        # Cable points move at most |dp| + |d theta_sub| r_b along the path, so two
-        # segments can touch on the way only if d(0) + d(1) <= that path length.
+        # Points of a cable move at most as far as its end B (the anchor A is fixed):
+        # |dp| + |d theta_sub| r_b. The distance of two cables thus changes by at most
+        # |dp| + 2 |d theta_sub| r_b on the path, and they can touch on the way only if
+        # d(0) + d(1) <= that bound.
         step = q - self.reference_pose
         travel = (np.linalg.norm(step[..., :3], axis=-1)
-                  + (np.abs(step[..., 3]) + 0.5 * np.abs(step[..., 4])) * self._b_radius)
+                  + 2.0 * (np.abs(step[..., 3]) + 0.5 * np.abs(step[..., 4])) * self._b_radius)
         reachable = (self.reference_distances + distances
                      <= travel[..., None] + 2.0 * self.clearance + 1e-9)
         candidates = flipped & reachable
