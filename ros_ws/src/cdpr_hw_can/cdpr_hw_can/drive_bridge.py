@@ -347,12 +347,18 @@ class DriveBridge:
                     self._configure_drive(k, node)
                 network.nmt.send_command(od.NMT_START_REMOTE_NODE)
                 for k, node in nodes:
-                    try:
-                        state = node.nmt.wait_for_heartbeat(heartbeat_timeout)
-                    except canopen.nmt.NmtError as error:
-                        raise DriveBootError('drive %s (node %d on %s): no heartbeat: %s'
-                                             % (self.joints[k], self.node_ids[k], bus_name,
-                                                error)) from None
+                    # A heartbeat sent just before the drive processed NMT start still
+                    # says PRE-OPERATIONAL: wait for OPERATIONAL until the deadline.
+                    deadline = time.monotonic() + heartbeat_timeout
+                    state = None
+                    while state != 'OPERATIONAL' and time.monotonic() < deadline:
+                        try:
+                            state = node.nmt.wait_for_heartbeat(
+                                max(deadline - time.monotonic(), 1e-3))
+                        except canopen.nmt.NmtError as error:
+                            raise DriveBootError('drive %s (node %d on %s): no heartbeat: %s'
+                                                 % (self.joints[k], self.node_ids[k],
+                                                    bus_name, error)) from None
                     if state != 'OPERATIONAL':
                         raise DriveBootError('drive %s (node %d on %s) is %s after NMT start'
                                              % (self.joints[k], self.node_ids[k], bus_name,
