@@ -151,3 +151,28 @@ def test_action_goal_reports_feedback_and_result(stack):
     assert result.final_position_error < 2e-3
     progress = [f.feedback.progress for f in feedback]
     assert progress and progress == sorted(progress) and progress[-1] == pytest.approx(1.0)
+
+
+def test_circle_service_approaches_then_runs_the_paper_circle(stack):
+    from std_srvs.srv import Trigger
+    graph, nodes = stack
+    response = graph.call_service('/cdpr/run_circle', Trigger.Request())
+    assert response.success, response.message
+    trajectories = graph.messages('/' + names.TOPIC_CABLE_TRAJECTORY)
+    assert len(trajectories) == 1    # first the checked approach to the circle's start
+    graph.run_until(lambda: len(graph.messages('/' + names.TOPIC_CABLE_TRAJECTORY)) == 2,
+                    timeout=6.0)
+    # At the start of Eq. (65): x = 0.3 m, y = 0, z = 0.1 m, psi = 0, theta = pi/2.
+    np.testing.assert_allclose(_pose(graph), (0.3, 0.0, 0.1, 0.0, 0.5 * math.pi), atol=2e-3)
+    circle = graph.messages('/' + names.TOPIC_CABLE_TRAJECTORY)[1]
+    assert len(circle.points) == 5001   # T = 5 s at 1 kHz
+    graph.advance(1.25)                 # tau = t / T = 0.25
+    tau = 0.25
+    s = 10 * tau ** 3 - 15 * tau ** 4 + 6 * tau ** 5   # quintic time law of Eq. (65)
+    desired = graph.last('/' + names.TOPIC_DESIRED_POSE).pose
+    assert desired.x == pytest.approx(0.3 * math.cos(2 * math.pi * s), abs=2e-3)
+    assert desired.y == pytest.approx(0.3 * math.sin(2 * math.pi * s), abs=2e-3)
+    assert desired.theta == pytest.approx(0.5 * math.pi + math.radians(30)
+                                          * math.sin(2 * math.pi * s), abs=5e-3)
+    # Tracking: the FK pose follows within a few millimetres.
+    assert np.linalg.norm(_pose(graph)[:3] - (desired.x, desired.y, desired.z)) < 5e-3
