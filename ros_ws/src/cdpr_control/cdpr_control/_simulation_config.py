@@ -239,10 +239,42 @@ def _build(cls, values, path, prefix):
         raise SimulationConfigError('%s: unknown %s parameter(s) %s (allowed: %s)'
                                     % (path, prefix, ', '.join(unknown),
                                        ', '.join(sorted(fields))))
+    defaults = {f.name: f.default for f in dataclasses.fields(cls)}
+    for name, value in values.items():
+        if isinstance(defaults.get(name), float) and type(value) is int:
+            # ROS 2 parameters are statically typed: 1 is an integer, not a double.
+            raise SimulationConfigError('%s: %s.%s = %r is an integer; write a double (%r)'
+                                        % (path, prefix, name, value, float(value)))
     try:
         return cls(**values)
     except TypeError as error:
         raise SimulationConfigError('%s: %s: %s' % (path, prefix, error)) from None
+
+
+def _read_parameters(path):
+    """Return the ``ros__parameters`` mapping of a ROS 2 parameter file."""
+    with open(path, 'r', encoding='utf-8') as stream:
+        try:
+            document = yaml.safe_load(stream)
+        except yaml.YAMLError as error:
+            raise SimulationConfigError('%s: not valid YAML: %s' % (path, error)) from None
+    if not isinstance(document, dict) or len(document) != 1:
+        raise SimulationConfigError('%s: expected one node entry (/**: ros__parameters: ...)'
+                                    % path)
+    node = next(iter(document.values()))
+    if not isinstance(node, dict) or not isinstance(node.get('ros__parameters'), dict):
+        raise SimulationConfigError('%s: missing ros__parameters' % path)
+    return node['ros__parameters']
+
+
+def _merge(base, update):
+    merged = dict(base)
+    for key, value in update.items():
+        if isinstance(value, dict) and isinstance(merged.get(key), dict):
+            merged[key] = _merge(merged[key], value)
+        else:
+            merged[key] = value
+    return merged
 
 
 def load_simulation_config(path=None):
@@ -252,7 +284,9 @@ def load_simulation_config(path=None):
     Parameters
     ----------
     path : str or pathlib.Path, optional
-        ROS 2 parameter file; None reads the shipped ``config/simulation.yaml``.
+        ROS 2 parameter file; its values override those of the shipped
+        ``config/simulation.yaml`` (so a file may set only a few). None reads the
+        shipped file alone.
 
     Returns
     -------
@@ -266,19 +300,12 @@ def load_simulation_config(path=None):
         The file cannot be read.
 
     """
-    path = pathlib.Path(DEFAULT_CONFIG_PATH if path is None else path)
-    with open(path, 'r', encoding='utf-8') as stream:
-        try:
-            document = yaml.safe_load(stream)
-        except yaml.YAMLError as error:
-            raise SimulationConfigError('%s: not valid YAML: %s' % (path, error)) from None
-    if not isinstance(document, dict) or len(document) != 1:
-        raise SimulationConfigError('%s: expected one node entry (/**: ros__parameters: ...)'
-                                    % path)
-    node = next(iter(document.values()))
-    if not isinstance(node, dict) or not isinstance(node.get('ros__parameters'), dict):
-        raise SimulationConfigError('%s: missing ros__parameters' % path)
-    data = node['ros__parameters']
+    data = _read_parameters(DEFAULT_CONFIG_PATH)
+    if path is not None:
+        path = pathlib.Path(path)
+        data = _merge(data, _read_parameters(path))
+    else:
+        path = DEFAULT_CONFIG_PATH
     plant = _build(PlantConfig, _section(data, 'plant', path), path, 'plant')
     presets = {}
     for name, values in _section(data, 'mismatch', path).items():

@@ -1,7 +1,197 @@
 # Copyright 2026 The cdpr_schoenflies authors
 # SPDX-License-Identifier: Apache-2.0
-"""Subcommands of ``cdpr`` contributed by this package (filled in by its issue)."""
+"""
+Subcommands ``cdpr sim`` and ``cdpr report`` (offline run of the stack, analysis).
+
+- ``cdpr sim circle [--out DIR] [--no-feedforward] [--mismatch PRESET] [--json]
+  [--duration T]``: the paper's circle (Eq. 65, period T) through the whole
+  stack without ROS; writes ``DIR/run.mcap``, the figures and ``summary.json``.
+- ``cdpr sim goal X Y Z PSI THETA [--duration T] [--mm] [--deg] ...``: a checked
+  point-to-point move from the home pose; a rejected goal prints why and exits
+  with status 1, nothing moves.
+- ``cdpr report BAG [--out DIR] [--json]``: the same summary and figures from
+  any ROS 2 MCAP recording (offline run or rosbag2 of the prototype).
+"""
+
+import json
+import math
+import pathlib
+import sys
+import time
+
+from cdpr_kinematics.planning.goal_check import GoalRejected
+
+DEFAULT_OUT = {'circle': 'runs/circle', 'goal': 'runs/goal'}
+
+
+def _common_sim_arguments(parser):
+    parser.add_argument('--out', metavar='DIR', default=None,
+                        help='output folder for run.mcap, the figures and summary.json '
+                             '(default: %s)' % ', '.join('%s for %s' % (v, k)
+                                                         for k, v in DEFAULT_OUT.items()))
+    parser.add_argument('--no-feedforward', action='store_true',
+                        help='PID only: no drive-train and tension feedforward (comparison)')
+    parser.add_argument('--mismatch', default='default', metavar='PRESET',
+                        help='plant/model mismatch preset of simulation.yaml: none | default '
+                             '(default: default)')
+    parser.add_argument('--json', action='store_true',
+                        help='print the summary as JSON on stdout (SI units)')
+    parser.add_argument('--seed', type=int, default=0, help='seed of the IMU noise')
+    parser.add_argument('--no-plots', action='store_true', help='skip the PNG figures')
+    parser.add_argument('--params', metavar='FILE', default=None,
+                        help='robot parameter file of the model (default: shipped robot.yaml)')
+    parser.add_argument('--sim-config', metavar='FILE', default=None,
+                        help='simulation parameter file (default: shipped simulation.yaml)')
 
 
 def register(subparsers):
-    """Add this module's subcommands to the ``cdpr`` parser (none yet)."""
+    """Add ``sim`` (circle, goal) and ``report`` to the ``cdpr`` parser."""
+    sim = subparsers.add_parser(
+        'sim', help='offline run of the whole stack (no ROS): trajectory, controller, '
+                    'simulated robot, FK; MCAP + figures',
+        description='Run planning -> controller -> simulated robot -> FK at 1 kHz in '
+                    'simulated time, record the ROS topics to DIR/run.mcap and plot.')
+    motions = sim.add_subparsers(dest='motion', metavar='MOTION')
+    motions.required = True
+    circle = motions.add_parser('circle', help="the paper's test circle, Eq. (65)")
+    circle.add_argument('--duration', type=float, default=5.0, metavar='T',
+                        help='period T of the circle [s] (default 5, as in the paper)')
+    _common_sim_arguments(circle)
+    circle.set_defaults(func=run_circle_command)
+    goal = motions.add_parser('goal', help='a checked point-to-point move from the home pose')
+    for name, unit in (('x', 'm'), ('y', 'm'), ('z', 'm'), ('psi', 'rad'), ('theta', 'rad')):
+        goal.add_argument(name, type=float, help='goal %s [%s] (see --mm, --deg)' % (name, unit))
+    goal.add_argument('--duration', type=float, default=0.0, metavar='T',
+                      help='motion time [s] (default 0: from the configured limits)')
+    goal.add_argument('--mm', action='store_true', help='x, y, z are in millimetres')
+    goal.add_argument('--deg', action='store_true', help='psi, theta are in degrees')
+    _common_sim_arguments(goal)
+    goal.set_defaults(func=run_goal_command)
+    report_parser = subparsers.add_parser(
+        'report', help='summary and figures (Figs. 8-10) of a ROS 2 MCAP recording',
+        description='Analyse an offline run or a rosbag2 MCAP of the prototype with the '
+                    'same metrics and figures.')
+    report_parser.add_argument('bag', metavar='BAG',
+                               help='MCAP file, or a rosbag2 folder holding one')
+    report_parser.add_argument('--out', metavar='DIR', default=None,
+                               help='folder for the figures and summary.json '
+                                    '(default: BAG folder / report)')
+    report_parser.add_argument('--json', action='store_true',
+                               help='print the summary as JSON on stdout (SI units)')
+    report_parser.add_argument('--no-plots', action='store_true', help='skip the figures')
+    report_parser.add_argument('--params', metavar='FILE', default=None,
+                               help='robot parameters for tension estimates from torques')
+    report_parser.set_defaults(func=run_report_command)
+
+
+def _load_params(args):
+    from cdpr_kinematics.params import load_robot_params
+    return load_robot_params(args.params)
+
+
+def _simulate(args, plan, motion):
+    """Plan with ``plan(params)``, run, record, plot, print; return the exit status."""
+    from cdpr_control import offline_stack, report
+    from cdpr_control._simulation_config import load_simulation_config
+    params = _load_params(args)
+    sim_config = load_simulation_config(args.sim_config)
+    sim_config.preset(args.mismatch)                 # unknown preset: error before planning
+    out = pathlib.Path(args.out or DEFAULT_OUT[motion])
+    try:
+        trajectory = plan(params)
+    except GoalRejected as rejection:
+        print('cdpr sim %s: goal rejected (%s): %s; nothing moved'
+              % (motion, rejection.reason.name, rejection.message), file=sys.stderr)
+        return 1
+    run = offline_stack.run_offline(
+        trajectory, params, mismatch=args.mismatch, feedforward=not args.no_feedforward,
+        sim_config=sim_config, seed=args.seed, goal_id=motion if motion == 'goal' else '')
+    tick = time.perf_counter()
+    out.mkdir(parents=True, exist_ok=True)
+    mcap_path = out / 'run.mcap'
+    offline_stack.write_recording(run, mcap_path)
+    record_time = time.perf_counter() - tick
+    recording = report.recording_from_run(run)
+    summary = report.summarize(recording, params)
+    summary['source'] = str(mcap_path)
+    tick = time.perf_counter()
+    figures = [] if args.no_plots else report.plot_report(recording, out, params)
+    plot_time = time.perf_counter() - tick
+    info = run.info
+    summary.update(
+        mcap=str(mcap_path), figures=[str(f) for f in figures], mismatch=args.mismatch,
+        feedforward=not args.no_feedforward, simulated_time_s=info['simulated_time'],
+        loop_wall_time_s=info['loop_wall_time'], real_time_factor=info['real_time_factor'],
+        record_wall_time_s=record_time, plot_wall_time_s=plot_time,
+        controller_state=info['controller_state'], controller_fault=info['controller_fault'],
+        plant_failure=info['failure'] or None, fk_failures=info['fk_failures'],
+        overruns_note='unpaced run in simulated time: no overruns by construction; '
+                      'compute_time_* is the controller update time')
+    report.write_summary_json(summary, out / 'summary.json')
+    if args.json:
+        print(json.dumps(summary, indent=2, sort_keys=True))
+    else:
+        print(report.format_summary(summary))
+        print('real-time factor:             %.1fx (%.2f s simulated in %.2f s, unpaced; '
+              'recording %.2f s, figures %.2f s)'
+              % (info['real_time_factor'], info['simulated_time'], info['loop_wall_time'],
+                 record_time, plot_time))
+        if info['failure'] or info['controller_fault'] != 'NONE':
+            print('WARNING: %s' % (info['failure'] or 'controller fault %s'
+                                   % info['controller_fault']))
+    where = ('figures: %s' % ', '.join(str(f) for f in figures)) if figures else 'no figures'
+    print('recording: %s\n%s' % (mcap_path, where), file=sys.stderr if args.json else sys.stdout)
+    return 0 if not info['failure'] and info['controller_fault'] == 'NONE' else 1
+
+
+def run_circle_command(args):
+    """Run ``cdpr sim circle``; return the exit status."""
+    from cdpr_control import offline_stack
+    if not math.isfinite(args.duration) or args.duration <= 0.0:
+        raise ValueError('--duration must be a finite period > 0 s, got %r' % args.duration)
+    return _simulate(args, lambda params: offline_stack.plan_circle(params, args.duration),
+                     'circle')
+
+
+def run_goal_command(args):
+    """Run ``cdpr sim goal X Y Z PSI THETA``; return the exit status."""
+    from cdpr_control import offline_stack
+    scale = 1e-3 if args.mm else 1.0
+    angle = math.pi / 180.0 if args.deg else 1.0
+    goal = (args.x * scale, args.y * scale, args.z * scale, args.psi * angle,
+            args.theta * angle)
+    return _simulate(args, lambda params: offline_stack.plan_goal(params, goal, args.duration),
+                     'goal')
+
+
+def _find_mcap(bag):
+    path = pathlib.Path(bag)
+    if path.is_dir():
+        found = sorted(path.glob('*.mcap'))
+        if not found:
+            raise OSError('%s is a folder without an .mcap file' % path)
+        return found[0]
+    if not path.is_file():
+        raise OSError('%s: no such file' % path)
+    return path
+
+
+def run_report_command(args):
+    """Run ``cdpr report BAG``; return the exit status."""
+    from cdpr_control import report
+    path = _find_mcap(args.bag)
+    params = _load_params(args)
+    recording = report.load_recording(path)
+    summary = report.summarize(recording, params)
+    out = pathlib.Path(args.out) if args.out else path.parent / 'report'
+    figures = [] if args.no_plots else report.plot_report(recording, out, params)
+    summary['figures'] = [str(f) for f in figures]
+    out.mkdir(parents=True, exist_ok=True)
+    report.write_summary_json(summary, out / 'summary.json')
+    if args.json:
+        print(json.dumps(summary, indent=2, sort_keys=True))
+    else:
+        print(report.format_summary(summary))
+    where = ('figures: %s' % ', '.join(str(f) for f in figures)) if figures else 'no figures'
+    print(where, file=sys.stderr if args.json else sys.stdout)
+    return 0

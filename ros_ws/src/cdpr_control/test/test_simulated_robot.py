@@ -254,3 +254,27 @@ def test_mismatch_preset_perturbs_by_the_stated_amounts():
         config.preset('huge')
     with pytest.raises(SimulationConfigError, match='mass_error'):
         MismatchPreset(name='bad', mass_error=2.0)
+
+
+def test_a_partial_configuration_file_overrides_the_shipped_one(tmp_path):
+    path = tmp_path / 'sim.yaml'
+    path.write_text('/**:\n  ros__parameters:\n    plant:\n      imu_bias: 0.02\n'
+                    '    mismatch:\n      stiff:\n        cable_axial_stiffness: 1.0e+6\n')
+    config = load_simulation_config(path)
+    shipped = load_simulation_config()
+    assert config.plant.imu_bias == 0.02
+    assert config.plant.cable_axial_stiffness == shipped.plant.cable_axial_stiffness
+    assert set(config.presets) == set(shipped.presets) | {'stiff'}
+    assert config.preset('stiff').mass_error == 0.0
+    path.write_text('/**:\n  ros__parameters:\n    plant:\n      imu_bais: 0.02\n')
+    with pytest.raises(SimulationConfigError, match='unknown plant parameter.*imu_bais'):
+        load_simulation_config(path)
+    path.write_text('/**:\n  ros__parameters:\n    plant:\n      max_substep: 1\n')
+    with pytest.raises(SimulationConfigError, match='max_substep = 1 is an integer'):
+        load_simulation_config(path)
+    path.write_text('just text')
+    with pytest.raises(SimulationConfigError, match='node entry'):
+        load_simulation_config(path)
+    path.write_text('/**:\n  ros__parameters:\n    plant:\n      max_substep: 0.5\n')
+    with pytest.raises(SimulationConfigError, match=r'max_substep must be finite and in \(0'):
+        load_simulation_config(path)

@@ -1,0 +1,99 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""Tests of the offline run of the stack (planning, controller, plant, FK, recording)."""
+
+import dataclasses
+
+from cdpr_control import offline_stack, report
+from cdpr_control._simulation_config import load_simulation_config, SimulationConfigError
+from cdpr_control.mcap_recording import topic_types
+from cdpr_kinematics import names
+from cdpr_kinematics.params import load_robot_params
+from cdpr_kinematics.planning.goal_check import GoalRejected, Reason
+import numpy as np
+import pytest
+
+GOAL = (0.03, -0.02, 0.12, 0.05, 1.6)
+
+
+def _short_config():
+    config = load_simulation_config()
+    return dataclasses.replace(config, offline=dataclasses.replace(
+        config.offline, settle_time=0.1, final_hold_time=0.2))
+
+
+@pytest.fixture(scope='module')
+def goal_run():
+    params = load_robot_params()
+    trajectory = offline_stack.plan_goal(params, GOAL, duration=0.6)
+    run = offline_stack.run_offline(trajectory, params, mismatch='default',
+                                    sim_config=_short_config(), goal_id='g')
+    return params, trajectory, run
+
+
+def test_goal_run_reaches_the_goal_and_reports_statuses(goal_run):
+    params, trajectory, run = goal_run
+    assert run.info['failure'] == ''
+    assert run.info['controller_fault'] == 'NONE'
+    np.testing.assert_allclose(trajectory.q[-1], GOAL, atol=1e-12)
+    # The true platform ends near the goal (plant != model: within a millimetre).
+    assert np.linalg.norm(run.true_pose[-1, :3] - GOAL[:3]) < 1e-3
+    assert [s[1] for s in run.goal_statuses] == [
+        offline_stack.GOAL_STATUS[k] for k in ('ACCEPTED', 'EXECUTING', 'SUCCEEDED')]
+    assert run.trajectory_start == pytest.approx(0.1)
+    # Unpaced: no overruns by construction; the controller's compute time is measured.
+    assert run.info['overruns'] == 0 and np.all(run.compute_time > 0.0)
+
+
+def test_recording_round_trip_gives_the_same_summary(goal_run, tmp_path):
+    params, trajectory, run = goal_run
+    counts = offline_stack.write_recording(run, tmp_path / 'run.mcap', check='all')
+    n = len(run.t)
+    assert counts['/' + names.TOPIC_JOINT_STATES] == n
+    assert counts['/' + names.TOPIC_DRIVE_COMMAND] == n
+    assert counts['/' + names.TOPIC_CABLE_TRAJECTORY] == 1
+    assert counts['/' + names.TOPIC_IMU] == len(run.imu_index)
+    assert topic_types(tmp_path / 'run.mcap')['/' + names.TOPIC_GOAL_STATUS] == \
+        'cdpr_msgs/msg/GoalStatus'
+    from_file = report.summarize(report.load_recording(tmp_path / 'run.mcap'), params)
+    in_memory = report.summarize(report.recording_from_run(run), params)
+    for key in ('max_cable_length_error_m', 'cartesian_error_mean_m', 'cartesian_error_max_m',
+                'rotation_error_min_deg', 'rotation_error_max_deg', 'rotation_error_mean_deg',
+                'tension_min_n', 'tension_max_n', 'duration_s', 'overruns'):
+        assert from_file[key] == pytest.approx(in_memory[key], rel=1e-9, abs=1e-12), key
+    # The cable-length error of the report is the controller's own tracking error.
+    end = run.trajectory_start + trajectory.duration + 1e-9
+    window = (run.t >= run.trajectory_start) & (run.t <= end)
+    own = np.max(np.abs(run.lengths[window] - run.reference_lengths[window]))
+    assert from_file['max_cable_length_error_m'] == pytest.approx(own, rel=1e-6)
+
+
+def test_feedforward_beats_pid_alone():
+    params = load_robot_params()
+    trajectory = offline_stack.plan_goal(params, GOAL, duration=0.6)
+    errors = {}
+    for feedforward in (True, False):
+        run = offline_stack.run_offline(trajectory, params, feedforward=feedforward,
+                                        sim_config=_short_config())
+        errors[feedforward] = report.summarize(report.recording_from_run(run), params)[
+            'max_cable_length_error_m']
+    assert errors[True] < 0.5 * errors[False]
+
+
+def test_rejected_goal_moves_nothing():
+    params = load_robot_params()
+    with pytest.raises(GoalRejected) as info:
+        offline_stack.plan_goal(params, (0.0, 0.0, 0.5, 0.0, 1.57))   # above the base
+    assert info.value.reason is Reason.OUTSIDE_WORKSPACE
+    with pytest.raises(GoalRejected) as info:
+        offline_stack.plan_goal(params, (0.0, 0.0, float('nan'), 0.0, 1.57))
+    assert info.value.reason is Reason.NOT_FINITE
+
+
+def test_bad_requests_are_rejected():
+    params = load_robot_params()
+    with pytest.raises(offline_stack.OfflineStackError, match='period'):
+        offline_stack.plan_circle(params, period=0.0)
+    trajectory = offline_stack.plan_goal(params, GOAL, duration=0.3)
+    with pytest.raises(SimulationConfigError, match='unknown mismatch preset'):
+        offline_stack.run_offline(trajectory, params, mismatch='worst')

@@ -1,0 +1,68 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""Tests of ``cdpr sim`` and ``cdpr report`` through the ``cdpr`` entry point."""
+
+import json
+
+from cdpr_bringup.cli import main
+import pytest
+
+SHORT = """/**:
+  ros__parameters:
+    offline:
+      settle_time: 0.1
+      final_hold_time: 0.1
+"""
+
+
+@pytest.fixture
+def short_config(tmp_path):
+    path = tmp_path / 'simulation.yaml'
+    path.write_text(SHORT)
+    return str(path)
+
+
+def test_sim_goal_then_report_agree(tmp_path, capsys, short_config):
+    out = tmp_path / 'goal'
+    status = main(['sim', 'goal', '30', '-20', '120', '3', '92', '--mm', '--deg',
+                   '--duration', '0.5', '--out', str(out), '--json', '--no-plots',
+                   '--sim-config', short_config])
+    captured = capsys.readouterr()
+    assert status == 0, captured.err
+    summary = json.loads(captured.out)
+    assert summary['overruns'] == 0
+    assert 0.0 < summary['max_cable_length_error_m'] < 1.26e-3
+    assert summary['tension_source'] == 'ground truth'
+    assert (out / 'run.mcap').is_file() and (out / 'summary.json').is_file()
+    assert 'recording' in captured.err           # where things are: on stderr with --json
+    status = main(['report', str(out / 'run.mcap'), '--json', '--out', str(tmp_path / 'r')])
+    captured = capsys.readouterr()
+    assert status == 0, captured.err
+    again = json.loads(captured.out)
+    assert again['max_cable_length_error_m'] == pytest.approx(
+        summary['max_cable_length_error_m'], rel=1e-9)
+    assert len(again['figures']) == 4
+    # A rosbag2 folder holding the MCAP works too.
+    assert main(['report', str(out), '--no-plots']) == 0
+    assert 'max cable-length error' in capsys.readouterr().out
+
+
+def test_rejected_goal_exits_nonzero_without_motion(tmp_path, capsys, short_config):
+    out = tmp_path / 'rejected'
+    status = main(['sim', 'goal', '0', '0', '0.5', '0', '1.57', '--out', str(out),
+                   '--sim-config', short_config])
+    captured = capsys.readouterr()
+    assert status == 1
+    assert 'goal rejected (OUTSIDE_WORKSPACE)' in captured.err
+    assert not (out / 'run.mcap').exists()
+
+
+def test_bad_arguments_give_one_line_errors(tmp_path, capsys, short_config):
+    assert main(['sim', 'circle', '--duration', '-1', '--out', str(tmp_path)]) == 2
+    assert '--duration' in capsys.readouterr().err
+    assert main(['sim', 'circle', '--mismatch', 'huge', '--out', str(tmp_path)]) == 2
+    assert 'unknown mismatch preset' in capsys.readouterr().err
+    assert main(['report', str(tmp_path / 'missing.mcap')]) == 2
+    assert 'no such file' in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(['sim'])                                # a motion is required
