@@ -153,9 +153,21 @@ def test_action_goal_reports_feedback_and_result(stack):
     assert progress and progress == sorted(progress) and progress[-1] == pytest.approx(1.0)
 
 
-def test_circle_service_approaches_then_runs_the_paper_circle(stack):
+@pytest.fixture
+def fast_stack(rosless_graph_factory):
+    # Faster approach moves than the shipped defaults, to keep the test short.
+    limits = {'planner': {'ros__parameters': {'max_linear_velocity': 0.5,
+                                              'max_linear_acceleration': 1.5}}}
+    with rosless_graph_factory(parameters=node_graph.shipped_parameters(limits),
+                               init=True, history_depth=200) as graph:
+        nodes = node_graph.start_stack(graph)
+        graph.advance(0.2)
+        yield graph, nodes
+
+
+def test_circle_service_approaches_then_runs_the_paper_circle(fast_stack):
     from std_srvs.srv import Trigger
-    graph, nodes = stack
+    graph, nodes = fast_stack
     response = graph.call_service('/cdpr/run_circle', Trigger.Request())
     assert response.success, response.message
     trajectories = graph.messages('/' + names.TOPIC_CABLE_TRAJECTORY)
