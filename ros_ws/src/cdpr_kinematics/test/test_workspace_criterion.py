@@ -237,3 +237,27 @@ def test_bad_tension_limits_and_poses_are_rejected_clearly():
         WorkspaceCriterion(PARAMS).check(np.zeros((2, 5)))
     result = is_feasible([0.0, 0.0, 0.0, 0.0, 1.5], None, PARAMS, qd=[np.inf, 0, 0, 0, 0])
     assert not result.feasible and result.code == Reason.NOT_FINITE
+
+
+def test_margins_agree_with_the_model_librarys_tension_distribution():
+    from cdpr_kinematics.tension_distribution import distribute_tensions
+    rng = np.random.default_rng(18)
+    q = _poses(rng, 25)
+    box = SCENARIOS['scenario_2'].box
+    f_min, f_max = tension_limits(PARAMS)
+    ours = tension_feasibility(q, box, PARAMS, with_margin=True)
+    M, _, G = dynamics.dynamics_terms(q, np.zeros_like(q), PARAMS)
+    J = jacobian(q, PARAMS)
+    for k in range(len(q)):
+        margins = []
+        for a in box.vertices():
+            acc = np.zeros(7)
+            acc[SELECT] = a
+            solution = distribute_tensions(J[k], M[k] @ acc + G[k], f_min, f_max)
+            margins.append(solution.margin)
+        assert ours.feasible[k] == (min(margins) >= -1e-9)
+        if ours.feasible[k]:
+            # Both maximise the smallest slack (for infeasible poses the library
+            # reports the slack of its LP solution, a different number).
+            assert ours.margin[k] == pytest.approx(min(margins), abs=1e-6)
+    assert 0 < ours.feasible.sum() < len(q)

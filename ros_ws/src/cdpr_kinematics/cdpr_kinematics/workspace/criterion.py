@@ -313,6 +313,67 @@ def wrench_feasibility(J, wrench0, wrench_matrix, accelerations, f_min, f_max,
     return TensionFeasibility(feasible=feasible, singular=singular, lo=lo, hi=hi, margin=margin)
 
 
+def single_pose_margin(J, wrench0, wrench_matrix, accelerations, f_min, f_max):
+    """
+    Return the tension margin of one pose [N] with as few numpy calls as possible.
+
+    Same result as ``wrench_feasibility(..., with_margin=True).margin`` for one
+    pose (the planner's goal check calls this for every goal); falls back to it
+    where the LU block is badly conditioned or a null-vector component vanishes.
+
+    Parameters
+    ----------
+    J : ndarray, shape (8, 7)
+        Jacobian of Eq. (32).
+    wrench0 : ndarray, shape (7,)
+        c + G [N, N m].
+    wrench_matrix : ndarray, shape (7, 5)
+        Columns of M for the pose accelerations.
+    accelerations : ndarray, shape (K, 5)
+        Box vertices [m/s^2, rad/s^2].
+    f_min, f_max : ndarray, shape (8,)
+        Tension bounds [N].
+
+    Returns
+    -------
+    float
+        Margin [N] (-inf at a singular pose); feasible iff >= -FEASIBILITY_TOLERANCE.
+
+    """
+    JT = J.T
+    rhs = np.empty((7, 7))
+    rhs[:, 0] = JT[:, 7]
+    rhs[:, 1] = -wrench0
+    rhs[:, 2:] = -wrench_matrix
+    try:
+        X = np.linalg.solve(JT[:, :7], rhs)
+    except np.linalg.LinAlgError:
+        X = None
+    if X is not None:
+        x = X[:, 0]
+        norm2 = 1.0 + float(x @ x)
+        n = np.empty(8)
+        n[:7] = -x
+        n[7] = 1.0
+        n /= np.sqrt(norm2)
+        s = np.abs(n)
+        if norm2 < _LU_CONDITION_LIMIT ** 2 and s.min() > _ZERO_COMPONENT:
+            F = np.zeros((8, accelerations.shape[0]))
+            F[:7] = X[:, 1:2] + X[:, 2:] @ accelerations.T
+            positive = (n > 0.0)[:, None]
+            slack_lo = F - f_min[:, None]
+            slack_hi = f_max[:, None] - F
+            rising = np.where(positive, slack_lo, slack_hi)
+            falling = np.where(positive, slack_hi, slack_lo)
+            heights = (rising[:, None, :] * s[None, :, None]
+                       + falling[None, :, :] * s[:, None, None]) \
+                / (s[:, None] + s[None, :])[:, :, None]
+            return float(heights.min())
+    result = wrench_feasibility(J[None], wrench0[None], wrench_matrix[None], accelerations,
+                                f_min, f_max, with_margin=True)
+    return float(result.margin[0])
+
+
 def required_wrench_terms(q, params, qd=None):
     """
     Return the affine parts of the required wrench w = M X_dd + c + G, Eq. (56)-(58).

@@ -19,10 +19,12 @@ it fails. Checks, in order (the first failure is the reason):
 import dataclasses
 import math
 
+from cdpr_kinematics.jacobian import jacobian
 from cdpr_kinematics.workspace.acceleration_box import AccelerationBox
 from cdpr_kinematics.workspace.collision import CollisionModel, DEFAULT_CLEARANCE
 from cdpr_kinematics.workspace.criterion import (
-    check_box, tension_feasibility, tension_limits)
+    check_box, FEASIBILITY_TOLERANCE, required_wrench_terms, single_pose_margin,
+    tension_feasibility, tension_limits, wrench_feasibility)
 from cdpr_kinematics.workspace.errors import WorkspaceError
 from cdpr_kinematics.workspace.reasons import Reason
 import numpy as np
@@ -233,9 +235,6 @@ class WorkspaceCriterion:
         if vertices is None:
             return tension_feasibility(q, self.box, self.params, qd=qd, f_min=self.f_min,
                                        f_max=self.f_max, with_margin=with_margin)
-        from cdpr_kinematics.jacobian import jacobian
-        from cdpr_kinematics.workspace.criterion import required_wrench_terms, \
-            wrench_feasibility
         wrench0, wrench_matrix = required_wrench_terms(q, self.params, qd)
         return wrench_feasibility(jacobian(q, self.params), wrench0, wrench_matrix, vertices,
                                   self.f_min, self.f_max, with_margin=with_margin)
@@ -264,13 +263,13 @@ class WorkspaceCriterion:
         code = self._admissible_one(q)
         if code != Reason.FEASIBLE:
             return FeasibilityResult(False, float('nan'), self._describe(code, q), code)
-        tension = tension_feasibility(q, self.box, self.params, qd=qd, f_min=self.f_min,
-                                      f_max=self.f_max, with_margin=True)
-        margin = float(tension.margin)
-        if tension.singular:
+        wrench0, wrench_matrix = required_wrench_terms(q, self.params, qd)
+        margin = single_pose_margin(jacobian(q, self.params), wrench0, wrench_matrix,
+                                    self.box.vertices(), self.f_min, self.f_max)
+        if margin == -np.inf:
             return FeasibilityResult(False, margin, 'singular pose: J^T has rank < 7',
                                      Reason.SINGULAR)
-        if not tension.feasible:
+        if margin < -FEASIBILITY_TOLERANCE:
             return FeasibilityResult(
                 False, margin, 'no tensions within [f_min, f_max] for every acceleration of '
                 'the box (margin %.3g N)' % margin, Reason.TENSION_LIMITS)
