@@ -13,7 +13,7 @@ gives it the winch angle and velocity at each SYNC and takes its torque.
 
 Fault injection: :meth:`SimDrive.inject_fault` (EMCY + FAULT),
 :attr:`SimDrive.heartbeat_enabled` (lost heartbeat), :attr:`SimDrive.silent`
-(drive gone), :meth:`SimDrive.drop_tpdos`, :meth:`SimDrive.corrupt_tpdo_length`.
+(drive gone), :attr:`SimDrive.stuck_fault` (fault reset refused), :meth:`SimDrive.drop_tpdos`, :meth:`SimDrive.corrupt_tpdo_length`.
 Frames are sent through a ``send(arbitration_id, data)`` callable.
 """
 
@@ -121,6 +121,7 @@ class SimDrive:
         self.state = State.SWITCH_ON_DISABLED
         self.heartbeat_enabled = True
         self.silent = False
+        self.stuck_fault = False  # fault reset refused (a fault that persists)
         self.angle = 0.0          # winch angle [rad] given by the plant
         self.velocity = 0.0       # winch angular velocity [rad/s]
         self._angle0 = None       # angle at power-up: the encoder is relative
@@ -280,7 +281,7 @@ class SimDrive:
                         and not self._last_controlword & cia402.CW_FAULT_RESET)
         self._last_controlword = controlword
         if self.state is State.FAULT:
-            if rising_reset:
+            if rising_reset and not self.stuck_fault:
                 self.state = State.SWITCH_ON_DISABLED
                 self.values[(od.OD_ERROR_CODE, 0)] = 0
                 self.values[(od.OD_ERROR_REGISTER, 0)] = 0

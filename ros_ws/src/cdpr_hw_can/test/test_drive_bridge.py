@@ -368,3 +368,95 @@ def test_interpolation_period_encoding():
     assert drive_bridge.interpolation_period(0.004) == (4, -3)
     with pytest.raises(ValueError, match='mantissa'):
         drive_bridge.interpolation_period(1.0 / 3.0)
+
+
+def test_error_passive_warns_without_stopping(rig):
+    for status in (0x10, 0x40):      # rx error passive, then back to error active
+        rig.sim.buses['can2'].send(can.Message(
+            arbitration_id=0x004, is_error_frame=True, is_extended_id=False,
+            data=bytes([0, status, 0, 0, 0, 0, 0, 0])))
+        rig.cycle(rig.hold_torque(), count=2)
+    events = rig.bridge.drain_events()
+    passive = [e for e in events if e.kind is EventKind.BUS_ERROR_PASSIVE]
+    assert passive and passive[0].bus == 'can2' and passive[0].severity is Severity.WARN
+    assert EventKind.BUS_RECOVERED in kinds(events)
+    assert rig.bridge.mode is BridgeMode.ENABLED
+
+
+def test_fault_reset_gives_up_after_retries(tmp_path):
+    rig = sim_can_rig.Rig(sim_can_rig.virtual_config(tmp_path, enable_timeout=0.02,
+                                                     fault_reset_retries=2))
+    try:
+        rig.boot_home_enable()
+        rig.sim.drives[6].stuck_fault = True
+        rig.sim.inject_emcy(6, code=0x7305, register=0x01)
+        rig.cycle(rig.hold_torque(), count=3)
+        rig.bridge.fault_reset()
+        for _ in range(200):
+            rig.cycle(count=1)
+            if rig.bridge.mode is not BridgeMode.RESETTING:
+                break
+        events = rig.bridge.drain_events()
+        failed = [e for e in events if e.kind is EventKind.FAULT_RESET_FAILED]
+        assert failed and failed[0].joint == 'cable_33' and '2 reset attempts' in \
+            failed[0].message
+        assert any('encoder' in e.message for e in events if e.kind is EventKind.EMCY)
+        assert rig.bridge.mode is BridgeMode.FAULT
+        # Once the cause is gone, a new reset succeeds.
+        rig.sim.drives[6].stuck_fault = False
+        recover(rig)
+    finally:
+        rig.close()
+
+
+def test_enable_times_out_when_a_drive_does_not_follow(tmp_path):
+    rig = sim_can_rig.Rig(sim_can_rig.virtual_config(tmp_path, enable_timeout=0.02))
+    try:
+        rig.bridge.boot()
+        rig.cycle(count=5)
+        rig.bridge.home(rig.plant.cable_lengths)
+        rig.sim.silence(0)      # drive 1 stops answering after homing
+        rig.bridge.enable()
+        for _ in range(100):
+            rig.cycle(count=1)
+            if rig.bridge.mode is not BridgeMode.ENABLING:
+                break
+        assert rig.bridge.mode is BridgeMode.DISABLED
+        timed_out = [e for e in rig.bridge.drain_events() if e.kind is EventKind.DISABLED]
+        assert timed_out and 'enable timed out' in timed_out[0].message
+        assert "['cable_1']" in timed_out[0].message
+        assert not rig.sim.drives[1].torque_enabled     # parked again (shutdown)
+    finally:
+        rig.close()
+
+
+def test_random_frames_never_crash_the_bridge(rig):
+    rng = np.random.default_rng(13)
+    bus = rig.sim.buses['can0']
+    for _ in range(300):
+        cob = int(rng.choice([0x181, 0x281, 0x081, 0x701, 0x581, int(rng.integers(0, 0x800))]))
+        data = bytes(rng.integers(0, 256, int(rng.integers(0, 9))).astype(np.uint8))
+        bus.send(can.Message(arbitration_id=cob, data=data, is_extended_id=False))
+    rig.cycle(rig.hold_torque(), count=3)
+    # Garbage statuswords, EMCYs and heartbeats may fault the bridge; it must stay
+    # consistent: a known mode, every reachable drive either enabled or stopped.
+    assert rig.bridge.mode in (BridgeMode.ENABLED, BridgeMode.FAULT)
+    assert rig.bridge.counters['malformed'] > 0
+    if rig.bridge.mode is BridgeMode.FAULT:
+        assert_safe(rig)
+
+
+def test_periodic_sync_runs_without_writes_and_watchdog_stops(tmp_path):
+    config = sim_can_rig.virtual_config(tmp_path, sync_mode='periodic')
+    rig = sim_can_rig.Rig(config)
+    try:
+        rig.bridge.boot()
+        start = rig.sim.cycles
+        assert rig.sim.wait_cycles(start + 20, timeout=5.0)   # SYNC from send_periodic
+        rig.bridge.shutdown()
+        stopped = rig.sim.cycles
+        import time
+        time.sleep(0.05)
+        assert rig.sim.cycles - stopped <= 2
+    finally:
+        rig.close()

@@ -135,3 +135,12 @@ def test_can_reader_on_a_virtual_bus():
         listener_bus.shutdown()
     assert np.allclose(imu_yaw.wrap_angle(np.array(got) - yaws), 0.0, atol=3e-4)
     assert math.isclose(abs(got[0]), 3.1, abs_tol=3e-4)
+
+
+def test_yaw_from_an_imu_message():
+    from types import SimpleNamespace
+    for yaw in (-3.0, 0.0, 1.0, 3.1):
+        w, x, y, z = quaternion_from_euler(0.02, 0.01, yaw)
+        msg = SimpleNamespace(orientation=SimpleNamespace(x=x, y=y, z=z, w=w))
+        assert imu_yaw.wrap_angle(imu_yaw.yaw_from_imu_message(msg) - yaw) == pytest.approx(
+            0.0, abs=1e-9)
