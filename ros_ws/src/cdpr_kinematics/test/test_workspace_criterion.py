@@ -261,3 +261,22 @@ def test_margins_agree_with_the_model_librarys_tension_distribution():
             # reports the slack of its LP solution, a different number).
             assert ours.margin[k] == pytest.approx(min(margins), abs=1e-6)
     assert 0 < ours.feasible.sum() < len(q)
+
+
+def test_trajectory_feasibility_equals_is_feasible_sample_by_sample():
+    from cdpr_kinematics.workspace import trajectory_feasibility
+    t = np.linspace(0.0, 2.0, 40)
+    q = np.stack([0.3 * np.cos(t), 0.3 * np.sin(t), -0.05 + 0.3 * t / 2.0, 0.2 * t,
+                  np.full_like(t, 1.5)], axis=-1)
+    qd = np.gradient(q, t, axis=0)
+    qdd = np.gradient(qd, t, axis=0)
+    margin = np.array([0.5, 0.5, 0.5, 20.0, 20.0])
+    batch = trajectory_feasibility(q, qd, qdd, PARAMS, margin)
+    for k in range(len(t)):
+        box = AccelerationBox.from_pose_acceleration(qdd[k] - margin, qdd[k] + margin)
+        single = is_feasible(q[k], box, PARAMS, qd=qd[k])
+        assert single.feasible == batch.feasible[k]
+        assert single.code == batch.reason[k]
+        if np.isfinite(single.margin):
+            assert single.margin == pytest.approx(batch.margin[k], abs=1e-9)
+    assert batch.feasible.any() and not batch.feasible.all()

@@ -14,8 +14,8 @@ Single pose (used by the planner)::
     result = is_feasible(q, AccelerationBox.symmetric([1.5] * 3, [150.0] * 2), params)
     result.feasible, result.margin, result.reason
 
-Batches (trajectory samples): :class:`WorkspaceCriterion` ``.evaluate(q, qd,
-accelerations=...)``. Hulls: :func:`scenario_hulls`, :func:`workspace_hull`.
+Batches (trajectory samples): :func:`trajectory_feasibility` (q, qd, qdd of the
+samples, one call), or :class:`WorkspaceCriterion` ``.evaluate``. Hulls: :func:`scenario_hulls`, :func:`workspace_hull`.
 """
 
 from cdpr_kinematics.workspace.acceleration_box import AccelerationBox, Scenario, SCENARIOS
@@ -30,7 +30,8 @@ from cdpr_kinematics.workspace.dynamic_workspace import (
 from cdpr_kinematics.workspace.errors import (
     AccelerationBoxError, CentreError, TensionLimitsError, WorkspaceError)
 from cdpr_kinematics.workspace.feasibility import (
-    BatchFeasibility, FeasibilityResult, is_feasible, WorkspaceCriterion)
+    BatchFeasibility, FeasibilityResult, is_feasible, trajectory_feasibility,
+    WorkspaceCriterion)
 from cdpr_kinematics.workspace.grid import grid_from_predicate, GridWorkspace
 from cdpr_kinematics.workspace.hull import hull_from_predicate, WorkspaceHull
 from cdpr_kinematics.workspace.mesh_io import read_ply, read_stl, write_ply, write_stl
@@ -63,5 +64,5 @@ __all__ = [
     'WorkspaceHull', 'base_bounds', 'estimate_centre', 'grid_from_predicate', 'grid_workspace',
     'hull_from_predicate', 'is_feasible', 'load_workspace_config', 'plot_hull', 'plot_hulls',
     'plot_slices', 'read_ply', 'read_stl', 'scenario_hulls', 'tension_feasibility',
-    'tension_limits', 'workspace_hull', 'workspace_slice', 'write_ply', 'write_stl',
+    'tension_limits', 'trajectory_feasibility', 'workspace_hull', 'workspace_slice', 'write_ply', 'write_stl',
 ]

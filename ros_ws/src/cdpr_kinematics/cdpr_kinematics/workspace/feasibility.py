@@ -362,3 +362,44 @@ def is_feasible(q, acc_box, params, qd=None, f_min=None, f_max=None, collisions=
     criterion = WorkspaceCriterion(params, acc_box, f_min, f_max, collisions, clearance,
                                    reference_pose)
     return criterion.check(q, qd)
+
+
+def trajectory_feasibility(q, qd, qdd, params, acceleration_margin=None, f_min=None,
+                           f_max=None, collisions=True, clearance=DEFAULT_CLEARANCE,
+                           reference_pose=None, with_margin=True):
+    """
+    Check the samples of a planned motion in one vectorised call.
+
+    At sample k the required accelerations are the box
+    ``qdd[k] +- acceleration_margin`` (its vertices), with the velocity terms at
+    ``qd[k]``; the same criterion as :func:`is_feasible` per sample, at a fraction
+    of the cost per pose.
+
+    Parameters
+    ----------
+    q, qd, qdd : array_like, shape (N, 5)
+        Poses [m, rad], rates [m/s, rad/s], accelerations [m/s^2, rad/s^2].
+    params : RobotParams
+        Model parameters.
+    acceleration_margin : array_like, shape (5,), optional
+        Half-width of the box around each planned acceleration (>= 0); default 0.
+    f_min, f_max, collisions, clearance, reference_pose
+        As :func:`is_feasible`.
+    with_margin : bool
+        Also return the tension margins [N].
+
+    Returns
+    -------
+    BatchFeasibility
+        Per-sample ``feasible``, ``reason`` codes, ``margin``, ``clearance``.
+
+    """
+    q = _poses('pose q', q)
+    qdd = _poses('pose acceleration qdd', qdd)
+    half = np.zeros(5) if acceleration_margin is None else np.asarray(acceleration_margin,
+                                                                       dtype=float)
+    offsets = AccelerationBox(0.0 - half, half).vertices()
+    criterion = WorkspaceCriterion(params, None, f_min, f_max, collisions, clearance,
+                                   reference_pose)
+    return criterion.evaluate(q, qd=qd, with_margin=with_margin,
+                              accelerations=qdd[..., None, :] + offsets)
