@@ -13,7 +13,8 @@ gives it the winch angle and velocity at each SYNC and takes its torque.
 
 Fault injection: :meth:`SimDrive.inject_fault` (EMCY + FAULT),
 :attr:`SimDrive.heartbeat_enabled` (lost heartbeat), :attr:`SimDrive.silent`
-(drive gone), :attr:`SimDrive.stuck_fault` (fault reset refused), :meth:`SimDrive.drop_tpdos`, :meth:`SimDrive.corrupt_tpdo_length`.
+(drive gone), :attr:`SimDrive.stuck_fault` (fault reset refused),
+:meth:`SimDrive.drop_tpdos`, :meth:`SimDrive.corrupt_tpdo_length`.
 Frames are sent through a ``send(arbitration_id, data)`` callable.
 """
 
