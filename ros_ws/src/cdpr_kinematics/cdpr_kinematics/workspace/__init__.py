@@ -15,7 +15,8 @@ Single pose (used by the planner)::
     result.feasible, result.margin, result.reason
 
 Batches (trajectory samples): :func:`trajectory_feasibility` (q, qd, qdd of the
-samples, one call), or :class:`WorkspaceCriterion` ``.evaluate``. Hulls: :func:`scenario_hulls`, :func:`workspace_hull`.
+samples, one call), or :class:`WorkspaceCriterion` ``.evaluate``.
+Hulls: :func:`scenario_hulls`, :func:`workspace_hull`.
 """
 
 from cdpr_kinematics.workspace.acceleration_box import AccelerationBox, Scenario, SCENARIOS
@@ -64,5 +65,6 @@ __all__ = [
     'WorkspaceHull', 'base_bounds', 'estimate_centre', 'grid_from_predicate', 'grid_workspace',
     'hull_from_predicate', 'is_feasible', 'load_workspace_config', 'plot_hull', 'plot_hulls',
     'plot_slices', 'read_ply', 'read_stl', 'scenario_hulls', 'tension_feasibility',
-    'tension_limits', 'trajectory_feasibility', 'workspace_hull', 'workspace_slice', 'write_ply', 'write_stl',
+    'tension_limits', 'trajectory_feasibility', 'workspace_hull', 'workspace_slice',
+    'write_ply', 'write_stl',
 ]

@@ -396,8 +396,8 @@ def trajectory_feasibility(q, qd, qdd, params, acceleration_margin=None, f_min=N
     """
     q = _poses('pose q', q)
     qdd = _poses('pose acceleration qdd', qdd)
-    half = np.zeros(5) if acceleration_margin is None else np.asarray(acceleration_margin,
-                                                                       dtype=float)
+    half = np.zeros(5) if acceleration_margin is None else \
+        np.asarray(acceleration_margin, dtype=float)
     offsets = AccelerationBox(0.0 - half, half).vertices()
     criterion = WorkspaceCriterion(params, None, f_min, f_max, collisions, clearance,
                                    reference_pose)
