@@ -266,27 +266,33 @@ def _candidates(values, params, tolerance):
     return tuple(candidates)
 
 
-def _solve_normal_equations(rows, residual):
-    """Return the Gauss-Newton step (J^T J)^-1 J^T r for 8 rows of dl/dq (5 columns)."""
-    jac = np.array(rows)
+def _pseudo_inverse(pose, rows):
+    """Return (J^T J)^-1 J^T of dl/dq at ``pose`` as 5 lists of 8, or None if singular."""
+    jac = np.array([(r[0], r[1], r[2], r[5], r[6]) for r in _jacobian_single(pose, rows)])
     try:
-        return np.linalg.solve(jac.T @ jac, jac.T @ np.array(residual)).tolist()
+        return np.linalg.solve(jac.T @ jac, jac.T).tolist()
     except np.linalg.LinAlgError:
         return None
 
 
 def _gauss_newton(pose, values, rows, max_iterations):
-    """Refine ``pose`` (list of 5) on all 8 lengths; return (pose, residual list, iterations)."""
+    """
+    Refine ``pose`` (list of 5) on all 8 lengths; return (pose, residual list, iterations).
+
+    Least squares ``min |l(q) - lengths|`` by Gauss-Newton steps
+    ``dq = -(J^T J)^-1 J^T r`` (J = dl/dq, Eq. 32), stopped when a step no
+    longer lowers the cost or is below 1e-6 (m, rad).
+    """
     residual = [a - b for a, b in zip(_lengths_single(pose, rows), values)]
     cost = sum([r * r for r in residual])
     iterations = 0
     if max(map(abs, residual)) <= 1e-14:
         return pose, residual, iterations
-    for _ in range(max_iterations):
-        jac = [(r[0], r[1], r[2], r[5], r[6]) for r in _jacobian_single(pose, rows)]
-        step = _solve_normal_equations(jac, residual)
-        if step is None:
+    while iterations < max_iterations:
+        pinv = _pseudo_inverse(pose, rows)
+        if pinv is None:
             break
+        step = [sum([p * r for p, r in zip(line, residual)]) for line in pinv]
         trial = [a - b for a, b in zip(pose, step)]
         trial_res = [a - b for a, b in zip(_lengths_single(trial, rows), values)]
         trial_cost = sum([r * r for r in trial_res])
