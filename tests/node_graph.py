@@ -4,8 +4,9 @@
 Helpers of the node tests: the shipped parameter files and node start-up.
 
 The parameter files are the ones the launch file hands to the nodes: the
-robot YAML of cdpr_kinematics, controller.yaml and simulation.yaml of
-cdpr_control, and cdpr_bringup/config/nodes.yaml; the test overrides only
+robot YAML of cdpr_kinematics, controller.yaml of cdpr_control, imu.yaml of
+cdpr_hw_can and cdpr_bringup/config/nodes.yaml (with the launch file's
+simulation override of the IMU topic); the test overrides only
 what the single-threaded harness needs (``loop: timer`` instead of the
 RealtimeLoop thread, no SCHED_FIFO).
 """
@@ -19,10 +20,13 @@ ROBOT_YAML = SRC / 'cdpr_kinematics' / 'cdpr_kinematics' / 'config' / 'robot.yam
 CONTROLLER_YAML = SRC / 'cdpr_control' / 'cdpr_control' / 'config' / 'controller.yaml'
 SIMULATION_YAML = SRC / 'cdpr_control' / 'cdpr_control' / 'config' / 'simulation.yaml'
 CAN_YAML = SRC / 'cdpr_hw_can' / 'cdpr_hw_can' / 'config' / 'can.yaml'
+IMU_YAML = SRC / 'cdpr_hw_can' / 'cdpr_hw_can' / 'config' / 'imu.yaml'
 NODES_YAML = SRC / 'cdpr_bringup' / 'config' / 'nodes.yaml'
 
 #: What the harness needs instead of the real-time threads.
 HARNESS_OVERRIDES = {'/**': {'ros__parameters': {'loop': 'timer', 'realtime': False}}}
+#: What the launch file sets in simulation: the IMU listener reads the simulated IMU.
+SIM_IMU = {'imu_listener': {'ros__parameters': {'source': 'ros', 'ros_topic': 'cdpr/imu'}}}
 
 #: (module, class) of every node shell.
 NODE_CLASSES = {
@@ -36,7 +40,8 @@ NODE_CLASSES = {
 
 def shipped_parameters(*extra):
     """Return the params files of the launch file plus the harness overrides."""
-    return [ROBOT_YAML, CONTROLLER_YAML, NODES_YAML, HARNESS_OVERRIDES] + list(extra)
+    return [ROBOT_YAML, CONTROLLER_YAML, IMU_YAML, NODES_YAML, SIM_IMU,
+            HARNESS_OVERRIDES] + list(extra)
 
 
 def node_class(name):

@@ -37,7 +37,7 @@ def test_wrong_type_fails_loudly(rosless_graph_factory, name, values, match):
      r'controller\.limits\.torque_max is out of range'),
     ('sim_drive', {'mismatch': 'enormous'}, r"mismatch = 'enormous' is not a preset"),
     ('sim_drive', {'initial_pose': [0.0, 0.0, 0.0]}, r'initial_pose must be 5'),
-    ('imu_listener', {'source': 'usb'}, r"source = 'usb' is not one of topic, serial, can"),
+    ('imu_listener', {'source': 'usb'}, r"source = 'usb' is not one of ros, lpbus, can"),
     ('controller', {'loop': 'fiber'}, r"loop = 'fiber' is not one of thread, timer"),
 ])
 def test_out_of_range_fails_loudly(rosless_graph_factory, name, values, match):

@@ -29,7 +29,7 @@ def test_simulated_imu_error_is_the_simulated_bias(rosless_graph_factory):
 
 
 def test_yaw_unwraps_across_pi_and_matches_the_model_turn(rosless_graph_factory):
-    overrides = {'imu_listener': {'ros__parameters': {'input_topic': '/openzen/data'}}}
+    overrides = {'imu_listener': {'ros__parameters': {'ros_topic': '/openzen/data'}}}
     with rosless_graph_factory(parameters=node_graph.shipped_parameters(overrides),
                                init=True) as graph:
         from cdpr_msgs.msg import SchoenfliesPoseStamped
@@ -62,10 +62,10 @@ def test_yaw_unwraps_across_pi_and_matches_the_model_turn(rosless_graph_factory)
         assert angle.samples == 21
 
 
-def test_serial_source_without_port_fails_clearly(rosless_graph_factory):
+def test_lpbus_source_without_port_fails_clearly(rosless_graph_factory):
     overrides = {'imu_listener': {'ros__parameters': {
-        'source': 'serial', 'serial_port': '/dev/cdpr-no-such-port'}}}
+        'source': 'lpbus', 'serial_port': '/dev/cdpr-no-such-port'}}}
     with rosless_graph_factory(parameters=node_graph.shipped_parameters(overrides),
                                init=True):
-        with pytest.raises(ValueError, match="IMU source 'serial' cannot be opened"):
+        with pytest.raises(ValueError, match="IMU source 'lpbus' cannot be opened"):
             node_graph.node_class('imu_listener')()

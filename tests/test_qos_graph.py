@@ -63,7 +63,7 @@ def test_command_line_tools_match_every_publisher(rosless_graph_factory, tool):
 
 
 def test_vendor_imu_driver_with_sensor_data_qos_reaches_the_listener(rosless_graph_factory):
-    overrides = {'imu_listener': {'ros__parameters': {'input_topic': '/openzen/data'}}}
+    overrides = {'imu_listener': {'ros__parameters': {'ros_topic': '/openzen/data'}}}
     with rosless_graph_factory(parameters=node_graph.shipped_parameters(overrides),
                                init=True) as graph:
         from rclpy.qos import qos_profile_sensor_data

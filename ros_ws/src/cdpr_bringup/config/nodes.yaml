@@ -18,7 +18,8 @@ planner:
     circle_duration: 5.0             # [s] the paper's circle, Eq. (65)
 controller:
   ros__parameters:
-    rate: 1000.0                     # [Hz] control loop on its own thread
+    # The control rate is controller.rate of cdpr_control/config/controller.yaml.
+    loop: thread                     # RealtimeLoop thread (timer: executor timer, tests only)
     realtime: true                   # try SCHED_FIFO + mlockall, warn and carry on if refused
     diagnostics_period: 1.0          # [s] loop statistics on /diagnostics
 sim_drive:
@@ -28,14 +29,15 @@ sim_drive:
     imu_rate: 100.0                  # [Hz] simulated end-effector IMU
     mismatch: default                # plant/model mismatch preset: none | default
     seed: 0                          # noise seed of encoder and IMU
-    realtime: true                   # step on a RealtimeLoop thread (false: executor timer)
+    loop: thread                     # RealtimeLoop thread (timer: executor timer, tests only)
+    realtime: true                   # try SCHED_FIFO + mlockall for the loop thread
 drive_bridge:
   ros__parameters:
     diagnostics_period: 1.0          # [s] drive states and faults on /diagnostics
-    auto_activate: false             # configure + activate at start (needs a valid homing)
+    auto_configure: true             # open the buses and boot the drives at start
+    auto_activate: false             # also enable torque at start (needs a valid homing)
 imu_listener:
   ros__parameters:
-    source: topic                    # topic | serial | can
-    input_topic: cdpr/imu            # sensor_msgs/Imu (sim drive; launch sets /openzen/data,
-                                     # the vendor driver, when sim is false)
+    # The IMU source (vendor driver topic, LP-BUS, CAN) is in cdpr_hw_can/config/imu.yaml;
+    # in simulation the launch file points ros_topic at cdpr/imu.
     publish_rate: 50.0               # [Hz] EndEffectorAngle publication

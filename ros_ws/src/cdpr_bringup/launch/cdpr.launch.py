@@ -27,8 +27,8 @@ from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-#: sensor_msgs/Imu topic of the LP-Research (OpenZen) ROS 2 driver on the hardware.
-VENDOR_IMU_TOPIC = '/openzen/data'
+#: sensor_msgs/Imu topic of the simulated drive's IMU (cdpr_kinematics.names.TOPIC_IMU).
+SIM_IMU_TOPIC = 'cdpr/imu'
 
 
 def _share(package, *parts):
@@ -53,17 +53,19 @@ def _launch_setup(context):
     actions = [LogInfo(msg='[cdpr] ' + decision.reason)]
     if decision.warning:
         actions.append(LogInfo(msg='[cdpr] WARNING: ' + decision.warning))
-    drive_files = [robot_yaml, nodes_yaml]
+    # The drive nodes read simulation.yaml / can.yaml through their cores (paths as
+    # parameters); only the robot YAML and the node options are parameter files.
     if decision.use_sim:
-        drive_files.insert(1, simulation_yaml)
+        drive_files = [robot_yaml, nodes_yaml, {'simulation_config': simulation_yaml}]
     else:
-        drive_files.insert(1, can_yaml)
+        drive_files = [robot_yaml, nodes_yaml, {'can_config': can_yaml}]
     actions += [
         _node('cdpr_kinematics', 'planner_node', [robot_yaml, nodes_yaml]),
         _node('cdpr_control', 'controller_node', [robot_yaml, controller_yaml, nodes_yaml]),
         _node(package, drive_executable, drive_files),
+        # imu.yaml reads the vendor driver; in simulation the simulated IMU instead.
         _node('cdpr_hw_can', 'imu_listener_node', [robot_yaml, imu_yaml, nodes_yaml]
-              + ([] if decision.use_sim else [{'input_topic': VENDOR_IMU_TOPIC}])),
+              + ([{'source': 'ros', 'ros_topic': SIM_IMU_TOPIC}] if decision.use_sim else [])),
     ]
     if LaunchConfiguration('record').perform(context).lower() == 'true':
         stamp = datetime.datetime.now(datetime.timezone.utc).strftime('%Y%m%d_%H%M%S')

@@ -4,20 +4,21 @@
 IMU listener node: the measured end-effector angle against the model (Eq. 6).
 
     ros2 run cdpr_hw_can imu_listener_node --ros-args --params-file robot.yaml \
-        -p source:=topic -p input_topic:=/openzen/data
+        --params-file imu.yaml
 
-Sources (``source``):
+Sources (``source``, the keys of cdpr_hw_can/config/imu.yaml):
 
-- ``topic``: ``sensor_msgs/Imu`` on ``input_topic`` (the LP-Research OpenZen
+- ``ros``: ``sensor_msgs/Imu`` on ``ros_topic`` (the LP-Research OpenZen
   driver on the hardware, ``cdpr/imu`` of the simulated drive); subscribed
   BEST_EFFORT, which matches the driver's sensor-data QoS and reliable
   publishers alike;
-- ``serial`` (LP-BUS stream) and ``can`` (CANopen-style TPDOs): read by the
-  IMU cores of cdpr_hw_can on a reader thread (``serial_port`` / CAN config).
+- ``lpbus`` (serial LP-BUS stream) and ``can`` (CANopen-style TPDOs): read
+  by the IMU cores of cdpr_hw_can (:mod:`cdpr_hw_can.imu_readers`) on a
+  reader thread.
 
 The core :class:`cdpr_hw_can.imu_yaw.EndEffectorAngleMonitor` takes the yaw
 from the quaternion, unwraps it (phi of Eq. 6 leaves (-pi, pi] when eta > 1),
-corrects the mounting ``yaw_offset`` and, with ``zero_on_first``, zeroes it
+corrects the ``mounting_offset`` and ``sign`` and, with ``zero_on_first``, zeroes it
 against the model's phi at the first sample (else only the turn is matched).
 The model's configuration comes from the planner's desired pose while a
 motion runs, else from the FK pose. ``cdpr/end_effector_angle``
@@ -38,24 +39,48 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import Imu
 
-#: Options of the IMU listener node.
+#: Options of the IMU listener node: the keys of cdpr_hw_can/config/imu.yaml plus the
+#: node's own (publish rate, zeroing, CAN bus of the IMU).
 IMU_LISTENER_OPTIONS = (
-    OptionSpec('source', 'topic', 'where the IMU data comes from',
-               choices=('topic', 'serial', 'can')),
-    OptionSpec('input_topic', names.TOPIC_IMU, 'sensor_msgs/Imu topic (source = topic)'),
-    OptionSpec('serial_port', '/dev/ttyUSB0', 'LP-BUS serial port (source = serial)'),
-    OptionSpec('baudrate', 921600, 'LP-BUS baud rate (source = serial)', 9600, 4000000),
+    OptionSpec('source', 'ros', 'where the IMU data comes from: the vendor ROS driver, '
+               'LP-BUS on a serial port, or CAN', choices=('ros', 'lpbus', 'can')),
+    OptionSpec('ros_topic', names.TOPIC_IMU, 'sensor_msgs/Imu topic (source = ros)'),
+    OptionSpec('serial_port', '/dev/ttyUSB0', 'LP-BUS serial port (source = lpbus)'),
+    OptionSpec('serial_baudrate', 921600, 'LP-BUS baud rate (source = lpbus)', 9600, 4000000),
+    OptionSpec('lpbus_sensor_id', 1, 'LP-BUS sensor id (source = lpbus)', 0, 65535),
+    OptionSpec('lpbus_fields', ['quaternion', 'euler'], 'transmit data enabled on the sensor'),
+    OptionSpec('lpbus_low_precision', False, 'int16 scaled data instead of float32'),
+    OptionSpec('lpbus_degrees', False, 'sensor set to degree output'),
     OptionSpec('can_interface', 'socketcan', 'python-can interface (source = can)'),
     OptionSpec('can_channel', 'can3', 'CAN channel of the IMU (source = can)'),
     OptionSpec('can_node_id', 32, 'CANopen node id of the IMU, no drive uses it (source = can)',
                1, 127),
-    OptionSpec('publish_rate', 50.0, 'EndEffectorAngle rate [Hz]', 0.1, 1000.0),
-    OptionSpec('yaw_offset', 0.0, 'mounting yaw of the IMU on the end-effector [rad]',
+    OptionSpec('can_precision_bits', 16, 'fixed-point bits of the CAN quaternion', 1, 31),
+    OptionSpec('can_mapping', ['quaternion.w', 'quaternion.x', 'quaternion.y', 'quaternion.z'],
+               'fields of the IMU TPDOs, in order (source = can)'),
+    OptionSpec('mounting_offset', 0.0, 'yaw of the IMU x axis in the end-effector frame [rad]',
                -math.pi, math.pi),
-    OptionSpec('zero_on_first', False, 'align the first sample to the model phi'),
+    OptionSpec('sign', 1.0, '+1.0, or -1.0 if the IMU z axis points down', -1.0, 1.0),
+    OptionSpec('publish_rate', 50.0, 'EndEffectorAngle rate [Hz]', 0.1, 1000.0),
+    OptionSpec('zero_on_first', False, 'zero the first sample against the model phi'),
     OptionSpec('desired_timeout', 0.5, 'desired pose older than this: use the FK pose [s]',
                0.01, 60.0),
 )
+
+
+def reader_options(options):
+    """Return the options of :mod:`cdpr_hw_can.imu_readers` from the node's parameters."""
+    return {
+        'serial_port': options['serial_port'], 'baudrate': options['serial_baudrate'],
+        'lpbus_sensor_id': options['lpbus_sensor_id'],
+        'lpbus_fields': tuple(options['lpbus_fields']),
+        'lpbus_low_precision': options['lpbus_low_precision'],
+        'lpbus_degrees': options['lpbus_degrees'],
+        'can_interface': options['can_interface'], 'can_channel': options['can_channel'],
+        'can_node_id': options['can_node_id'],
+        'can_precision_bits': options['can_precision_bits'],
+        'can_mapping': tuple(options['can_mapping']),
+    }
 
 
 class ImuListenerNode(Node):
@@ -67,7 +92,8 @@ class ImuListenerNode(Node):
         self.params = declare_robot_parameters(self)
         self.options = declare_options(self, IMU_LISTENER_OPTIONS)
         self.monitor = imu_yaw.EndEffectorAngleMonitor(
-            self.params, mounting_offset=self.options['yaw_offset'])
+            self.params, mounting_offset=self.options['mounting_offset'],
+            sign=-1.0 if self.options['sign'] < 0.0 else 1.0)
         self.last_sample = None  # imu_yaw.AngleSample
         self._desired = None   # ((psi, theta) [rad], receive time [s])
         self._model = None     # (psi, theta) [rad] of the FK pose
@@ -79,8 +105,8 @@ class ImuListenerNode(Node):
                                  self.desired_pose_callback, qos('state'))
         self.create_subscription(SchoenfliesPoseStamped, names.TOPIC_POSE,
                                  self.pose_callback, qos('state'))
-        if self.options['source'] == 'topic':
-            self.create_subscription(Imu, self.options['input_topic'], self.imu_callback,
+        if self.options['source'] == 'ros':
+            self.create_subscription(Imu, self.options['ros_topic'], self.imu_callback,
                                      qos('sensor_in'))
         else:
             self._reader = self._open_reader()
@@ -89,9 +115,9 @@ class ImuListenerNode(Node):
     def _open_reader(self):
         """Start the serial (LP-BUS) or CAN reader thread of the IMU cores."""
         from cdpr_hw_can import imu_can, lpbus
-        module = lpbus if self.options['source'] == 'serial' else imu_can
+        module = lpbus if self.options['source'] == 'lpbus' else imu_can
         try:
-            return module.open_yaw_reader(self.options, self.yaw_sample)
+            return module.open_yaw_reader(reader_options(self.options), self.yaw_sample)
         except (ImportError, OSError) as error:  # no pyserial / no port / no CAN bus
             raise ValueError('IMU source %r cannot be opened: %s'
                              % (self.options['source'], error)) from None
