@@ -20,9 +20,9 @@ setup(
         (os.path.join('share', package_name, 'config'),
          glob(package_name + '/config/*.yaml')),
     ],
-    package_data={package_name: ['config/*.yaml', 'ros_interfaces/*/msg/*.msg',
-                               'ros_interfaces/*/srv/*.srv',
-                               'ros_interfaces/*/action/*.action']},
+    package_data={package_name: [
+        'config/*.yaml', 'ros_interfaces/*/msg/*.msg', 'ros_interfaces/*/srv/*.srv',
+        'ros_interfaces/*/action/*.action']},
     install_requires=['setuptools'],
     zip_safe=False,
     maintainer='CDPR maintainers',
