@@ -268,11 +268,13 @@ def _candidates(values, params, tolerance):
 
 def _pseudo_inverse(pose, rows):
     """Return (J^T J)^-1 J^T of dl/dq at ``pose`` as 5 lists of 8, or None if singular."""
+    from scipy.linalg import lapack   # dgesv: far less call overhead than numpy.linalg.solve
+
     jac = np.array([(r[0], r[1], r[2], r[5], r[6]) for r in _jacobian_single(pose, rows)])
-    try:
-        return np.linalg.solve(jac.T @ jac, jac.T).tolist()
-    except np.linalg.LinAlgError:
+    _, _, x, info = lapack.dgesv(jac.T @ jac, jac.T)
+    if info != 0 or not np.isfinite(x).all():
         return None
+    return x.tolist()
 
 
 def _gauss_newton(pose, values, rows, max_iterations):

@@ -126,6 +126,21 @@ def _check_inputs(jac, wrench, f_min, f_max, f_ref):
     return jac, wrench, f_min, f_max, f_ref
 
 
+def _solve(a_mat, rhs):
+    """
+    Return the solution of ``a_mat x = rhs`` as nested lists, None if singular.
+
+    LAPACK ``dgesv`` through scipy (imported on first use): a fifth of the call
+    overhead of ``numpy.linalg.solve`` for these 7x7 systems.
+    """
+    from scipy.linalg import lapack
+
+    _, _, x, info = lapack.dgesv(a_mat, rhs)
+    if info != 0:
+        return None
+    return x.tolist()
+
+
 def _nullspace_basis(jac, wrench):
     """
     Return (f_p, n) as lists for a full-rank J^T of shape (m-1, m), or None.
@@ -147,9 +162,8 @@ def _nullspace_basis(jac, wrench):
         rhs[:, 1] = jac[k]
         rhs[:, 1] *= -1.0
         j_rest = jac[:k] if k == m - 1 else jac[rest]
-        try:
-            sol = np.linalg.solve(j_rest.T, rhs).tolist()
-        except np.linalg.LinAlgError:
+        sol = _solve(j_rest.T, rhs)
+        if sol is None:
             return None
         null = [0.0] * m
         f_p = [0.0] * m
@@ -274,9 +288,15 @@ def _solve_nullspace(jac, wrench, f_min, f_max, f_ref):
     else:
         lam = sum([n * (r - p) for n, r, p in zip(null, f_ref.tolist(), f_p)])
         lam = min(max(lam, lo), hi)
-    tensions = np.array([p + lam * n for p, n in zip(f_p, null)])
-    margin, worst = _margin(tensions.tolist(), f_min_l, f_max_l)
-    residual = float(np.abs(jac.T @ tensions + wrench).max())
+    tension_list = [p + lam * n for p, n in zip(f_p, null)]
+    margin, worst = _margin(tension_list, f_min_l, f_max_l)
+    # max |-J^T f - w| in plain floats (cheaper than three numpy calls here).
+    force = [0.0] * jac.shape[1]
+    for row, f in zip(jac.tolist(), tension_list):
+        for i, v in enumerate(row):
+            force[i] -= v * f
+    residual = max([abs(a - b) for a, b in zip(force, wrench.tolist())])
+    tensions = np.array(tension_list)
     if feasible:
         message = 'feasible, margin %.6g N' % margin
         violated = None
