@@ -93,7 +93,7 @@ class PlantConfig:
     imu_bias: float = 0.0087
     imu_bias_random_walk: float = 0.0
     max_substep: float = 5.0e-4
-    substep_omega_dt: float = 0.5
+    substep_omega_dt: float = 0.8
     rigid_body_period: float = 0.01
     base_attachment_offsets: np.ndarray = None
     platform_attachment_offsets: np.ndarray = None
@@ -194,7 +194,7 @@ class OfflineConfig:
     settle_time: float = 0.5
     final_hold_time: float = 0.3
     control_rate: float = 1000.0
-    fk_rate: float = 250.0
+    fk_rate: float = 100.0
     imu_rate: float = 250.0
     tension_rate: float = 250.0
     diagnostics_rate: float = 1.0

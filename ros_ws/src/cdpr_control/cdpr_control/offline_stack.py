@@ -268,12 +268,17 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
     statuses = []
     if goal_id:
         statuses.append((0.0, GOAL_STATUS['ACCEPTED'], 0, 'planned %.3f s' % trajectory.duration))
-    trajectory_start = None
     last_sample = len(trajectory) - 1
     failure = ''
     executed = 0
     wall0 = time.perf_counter()
     clock = time.perf_counter
+    lengths_log, velocities_log = buffers['lengths'], buffers['velocities']
+    torques_log, reference_log = buffers['torques'], buffers['reference_lengths']
+    reference_index = np.zeros(n_cycles, dtype=int)
+    start_cycle = None
+    tracking, torque_mode = ControllerState.TRACKING, DriveMode.TORQUE
+    zero = np.zeros(8)
     for k in range(n_cycles):
         t = k * dt
         if k == settle:
@@ -283,21 +288,22 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
         tick = clock()
         torque = controller.update(t, lengths, velocities)
         compute_time[k] = clock() - tick
-        if trajectory_start is None and controller.state is ControllerState.TRACKING:
-            trajectory_start = t
+        state = controller.state
+        if start_cycle is None and state is tracking:
+            start_cycle = k
             if goal_id:
                 statuses.append((t, GOAL_STATUS['EXECUTING'], 0, ''))
-        buffers['lengths'][k] = lengths
-        buffers['velocities'][k] = velocities
-        buffers['torques'][k] = torque
-        buffers['reference_lengths'][k] = controller.reference_lengths
-        # Desired pose: the trajectory sample the controller is at (held before/after).
-        index = 0 if trajectory_start is None else min(
-            last_sample, int(round((t - trajectory_start) * rate)))
-        reference_pose[k] = trajectory.q[index]
+        lengths_log[k] = lengths
+        velocities_log[k] = velocities
+        torques_log[k] = torque
+        reference_log[k] = controller.reference_lengths
+        if start_cycle is not None:
+            # The trajectory sample the controller is at (held after the end).
+            reference_index[k] = min(last_sample, k - start_cycle)
         true_pose[k] = robot.true_pose
-        modes[k] = int(controller.drive_mode)
-        states[k] = int(controller.state)
+        mode = controller.drive_mode
+        modes[k] = int(mode)
+        states[k] = int(state)
         if k % fk_every == 0:
             fk_index.append(k)
             try:
@@ -316,13 +322,12 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
             actuated.append(robot.actuated_tensions)
         executed = k + 1
         try:
-            if controller.drive_mode is DriveMode.TORQUE:
-                robot.step(torque, dt)
-            else:
-                robot.step(np.zeros(8), dt)
+            robot.step(torque if mode is torque_mode else zero, dt)
         except PlantStateError as error:
             failure = 'plant stopped at t = %.3f s: %s' % (t, error)
             break
+    reference_pose[:] = np.asarray(trajectory.q)[reference_index]
+    trajectory_start = None if start_cycle is None else start_cycle * dt
     wall = time.perf_counter() - wall0
     if trajectory_start is None:
         trajectory_start = settle * dt

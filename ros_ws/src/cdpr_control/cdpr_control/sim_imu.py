@@ -96,6 +96,9 @@ class SimulatedImu:
         if abs(bias) > math.pi:
             raise ImuConfigError('bias must be within [-pi, pi] rad, got %r' % bias)
         self._params = params
+        # Eq. (6): phi = psi + (eta - 1/2) theta + offset.
+        self._gain = float(params.eta) - 0.5
+        self._offset = float(geometry.end_effector_angle(0.0, 0.0, params))
         self._noise_std = float(noise_std)
         self._bias = float(bias)
         self._bias_random_walk = float(bias_random_walk)
@@ -121,7 +124,7 @@ class SimulatedImu:
             phi [rad], not wrapped.
 
         """
-        return float(geometry.end_effector_angle(psi, theta, self._params))   # Eq. (6)
+        return psi + self._gain * theta + self._offset                          # Eq. (6)
 
     def measure(self, psi, theta, dt=0.0):
         """
@@ -147,4 +150,5 @@ class SimulatedImu:
         if self._bias_random_walk > 0.0 and dt > 0.0:
             self._bias += self._bias_random_walk * math.sqrt(dt) * self._rng.standard_normal()
         noise = self._noise_std * self._rng.standard_normal() if self._noise_std > 0.0 else 0.0
-        return wrap_angle(self.true_angle(psi, theta) + self._bias + noise)
+        yaw = self.true_angle(psi, theta) + self._bias + noise
+        return yaw if -math.pi < yaw <= math.pi else wrap_angle(yaw)

@@ -359,6 +359,8 @@ class SimulatedRobot:
         self._dead = config.cable_dead_length
         self._beta = config.cable_damping_time
         self._step_rad = 2.0 * math.pi / config.encoder_counts_per_revolution
+        self._counts_per_rad = 1.0 / self._step_rad
+        self._length_per_count = self._r_w * self._step_rad
         self._imu = SimulatedImu(params, config.imu_noise_std, config.imu_bias,
                                  config.imu_bias_random_walk, seed=seed)
 
@@ -459,7 +461,12 @@ class SimulatedRobot:
             Non-finite or mis-shaped torques, bad dt, or a diverged / crashed state.
 
         """
-        tau = _vector('motor_torques', motor_torques, 8).tolist()
+        tau = np.asarray(motor_torques, dtype=float)
+        if tau.shape != (8,):
+            raise PlantStateError('motor_torques must have shape (8,), got %s' % (tau.shape,))
+        tau = tau.tolist()
+        if not math.isfinite(sum(tau)):
+            raise PlantStateError('motor_torques must be finite, got %s' % tau)
         dt = float(dt)
         if not math.isfinite(dt) or not 0.0 < dt <= _MAX_STEP:
             raise PlantStateError('dt must be in (0, %g] s, got %r' % (_MAX_STEP, dt))
@@ -548,7 +555,7 @@ class SimulatedRobot:
     @property
     def motor_angles(self):
         """Encoder-quantised motor angles theta_m (8,) [rad] (theta_m = l / r_w)."""
-        return np.round(self._theta_m / self._step_rad) * self._step_rad
+        return np.rint(self._theta_m * self._counts_per_rad) * self._step_rad
 
     @property
     def motor_velocities(self):
@@ -558,7 +565,7 @@ class SimulatedRobot:
     @property
     def cable_lengths(self):
         """Actuated cable lengths from the encoders, r_w theta_m (8,) [m]."""
-        return self._r_w * self.motor_angles
+        return np.rint(self._theta_m * self._counts_per_rad) * self._length_per_count
 
     @property
     def cable_velocities(self):

@@ -22,7 +22,7 @@
       imu_bias: 0.0087                    # [rad] yaw bias (0.5 deg residual alignment)
       imu_bias_random_walk: 0.0           # [rad/sqrt(s)] bias drift (0 = constant)
       max_substep: 5.0e-4                 # [s] upper bound of the integration substep
-      substep_omega_dt: 0.6               # [1] omega_max * h bound that chooses the substep
+      substep_omega_dt: 0.8               # [1] omega_max * h bound that chooses the substep
       rigid_body_period: 0.01             # [s] refresh of M, c, G (0 = every step)
     mismatch:
       # Each relative error is applied with a random sign (seeded), so its size is exact.
@@ -48,7 +48,7 @@
       settle_time: 0.5                    # [s] hold at the start pose before the motion
       final_hold_time: 0.3                # [s] hold at the end pose after the motion
       control_rate: 1000.0                # [Hz] controller, plant step, joint states
-      fk_rate: 250.0                      # [Hz] forward kinematics and cdpr/pose
+      fk_rate: 100.0                      # [Hz] forward kinematics and cdpr/pose
       imu_rate: 250.0                     # [Hz] cdpr/imu and cdpr/end_effector_angle
       tension_rate: 250.0                 # [Hz] cdpr/cable_tensions (ground truth)
       diagnostics_rate: 1.0               # [Hz] /diagnostics
