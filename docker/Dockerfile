@@ -69,7 +69,10 @@ RUN source /opt/ros/${ROS_DISTRO}/setup.bash \
 
 COPY docker/entrypoint.sh /cdpr_entrypoint.sh
 COPY docker/colcon_test.sh /cdpr_colcon_test.sh
-RUN chmod +x /cdpr_entrypoint.sh /cdpr_colcon_test.sh && mkdir -p ${CDPR_RECORDINGS}
+RUN chmod +x /cdpr_entrypoint.sh /cdpr_colcon_test.sh && mkdir -p ${CDPR_RECORDINGS} \
+ && ln -s ${CDPR_WS}/install/cdpr_bringup/lib/cdpr_bringup/cdpr /usr/local/bin/cdpr \
+ && echo "source /opt/ros/${ROS_DISTRO}/setup.bash && source ${CDPR_WS}/install/setup.bash" \
+    >> /root/.bashrc
 
 ENTRYPOINT ["/cdpr_entrypoint.sh"]
 CMD ["ros2", "launch", "cdpr_bringup", "cdpr.launch.py", "sim:=auto"]

@@ -31,7 +31,7 @@ EXIT_SUCCEEDED, EXIT_FAILED, EXIT_USAGE, EXIT_TIMEOUT = 0, 1, 2, 3
 NO_ROS_MESSAGE = (
     'cdpr goal needs ROS 2 Jazzy (rclpy and cdpr_msgs): source /opt/ros/jazzy/setup.bash '
     'and the workspace (install/setup.bash), or run it inside the docker image: '
-    'docker compose exec stack cdpr goal ...')
+    'docker compose exec stack /cdpr_entrypoint.sh cdpr goal ...')
 
 
 class GoalArgumentError(ValueError):
