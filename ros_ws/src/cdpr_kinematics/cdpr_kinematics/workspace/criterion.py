@@ -405,8 +405,12 @@ def required_wrench_terms(q, params, qd=None):
     rates = np.zeros((keys.shape[0], 5)) if at_rest else \
         np.broadcast_to(np.asarray(qd, dtype=float), q.shape).reshape(-1, 5)
     keys = np.concatenate([keys, rates], axis=-1)
-    unique, inverse = np.unique(keys, axis=0, return_inverse=True)
-    inverse = inverse.reshape(-1)
+    if np.all(keys == keys[:1]):
+        # One orientation and rate for the whole batch (a hull): no sorting needed.
+        unique, inverse = keys[:1], np.zeros(keys.shape[0], dtype=np.intp)
+    else:
+        unique, inverse = np.unique(keys, axis=0, return_inverse=True)
+        inverse = inverse.reshape(-1)
     poses = np.zeros((unique.shape[0], 5))
     poses[:, 3:] = unique[:, :2]
     M, c, G = dynamics.dynamics_terms(poses, unique[:, 2:], params)
