@@ -35,6 +35,8 @@ from cdpr_kinematics.geometry import actuated_cable_geometry
 from cdpr_kinematics.inverse_kinematics import _lengths_single
 from cdpr_kinematics.jacobian import _jacobian_single
 import numpy as np
+# LAPACK dgesv: far less call overhead than numpy.linalg.solve for 5x5 systems.
+from scipy.linalg import lapack
 
 __all__ = ['FKCandidate', 'FKResult', 'NoRealSolutionError', 'forward_kinematics',
            'forward_kinematics_candidates']
@@ -268,8 +270,6 @@ def _candidates(values, params, tolerance):
 
 def _pseudo_inverse(pose, rows):
     """Return (J^T J)^-1 J^T of dl/dq at ``pose`` as 5 lists of 8, or None if singular."""
-    from scipy.linalg import lapack   # dgesv: far less call overhead than numpy.linalg.solve
-
     jac = np.array([(r[0], r[1], r[2], r[5], r[6]) for r in _jacobian_single(pose, rows)])
     _, _, x, info = lapack.dgesv(jac.T @ jac, jac.T)
     if info != 0 or not np.isfinite(x).all():

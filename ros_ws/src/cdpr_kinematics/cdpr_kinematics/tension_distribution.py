@@ -38,6 +38,8 @@ import math
 
 from cdpr_kinematics._validation import as_batch, ModelInputError
 import numpy as np
+# Imported here, not on first use, so that no call in a control loop pays for it.
+from scipy.linalg import lapack
 
 __all__ = ['TensionInterval', 'TensionSolution', 'distribute_tensions',
            'feasible_tension_interval']
@@ -130,11 +132,9 @@ def _solve(a_mat, rhs):
     """
     Return the solution of ``a_mat x = rhs`` as nested lists, None if singular.
 
-    LAPACK ``dgesv`` through scipy (imported on first use): a fifth of the call
-    overhead of ``numpy.linalg.solve`` for these 7x7 systems.
+    LAPACK ``dgesv`` through scipy: a fifth of the call overhead of
+    ``numpy.linalg.solve`` for these 7x7 systems.
     """
-    from scipy.linalg import lapack
-
     _, _, x, info = lapack.dgesv(a_mat, rhs)
     if info != 0:
         return None
