@@ -130,3 +130,13 @@ def test_random_lengths_give_a_finite_pose_or_a_clear_error():
         noise = rng.uniform(-5e-4, 5e-4, 8)
         error = forward_kinematics(cable_lengths(q, PARAMS) + noise, PARAMS).pose - q
         assert np.linalg.norm(error) <= 1.1 * gain * np.linalg.norm(noise)
+
+
+def test_round_trip_on_a_rectangular_base_with_other_dimensions():
+    params = PARAMS.replace(L_A1=1.6, L_A2=1.0, L_A3=1.1, L_B1=0.2, L_B2=0.1, dL_B=0.03)
+    rng = np.random.default_rng(26)
+    poses = np.column_stack([rng.uniform(-0.6, 0.6, 300), rng.uniform(-0.35, 0.35, 300),
+                             rng.uniform(-0.5, 0.3, 300), rng.uniform(-0.5, 0.5, 300),
+                             rng.uniform(0.5, 2.6, 300)])
+    for q, lengths in zip(poses, cable_lengths(poses, params)):
+        assert np.abs(forward_kinematics(lengths, params).pose - q).max() <= 1e-9

@@ -139,3 +139,13 @@ def test_bad_input_is_rejected(kwargs, match):
     args.update(kwargs)
     with pytest.raises(ValueError, match=match):
         distribute_tensions(**args)
+
+
+def test_vectorised_interval_flags_rank_deficient_jacobians():
+    q = np.array([[0.0, 0.0, 0.0, 0.0, np.pi / 2], [0.1, 0.0, 0.0, 0.0, np.pi / 2]])
+    j = jacobian(q, PARAMS)
+    j[1, :, 4] = j[1, :, 3]
+    batch = feasible_tension_interval(j, gravity_vector(q, PARAMS), PARAMS.f_min, PARAMS.f_max)
+    assert list(batch.full_rank) == [True, False]
+    assert list(batch.feasible) == [True, False]
+    assert np.all(np.isfinite(batch.tensions))
