@@ -12,14 +12,18 @@ deadline) p50 / p99 / p99.9 / max, period jitter p99, overruns (missed deadlines
 skipped) in % of the deadlines, callback compute p50 / p99, and whether SCHED_FIFO
 and mlockall were granted. Targets: p99 <= 200 us, overruns <= 0.1 %.
 
-Usage: ``python benchmarks/bench_loop.py [--seconds 60] [--no-realtime]``.
+Reloading (the default) is what the controller node does once per motion: the
+main thread builds the controller's tables (tens of ms of Python / numpy work),
+so the loop thread waits for the GIL now and then; ``--no-reload`` measures the
+loop alone.
+
+Usage: ``python benchmarks/bench_loop.py [--seconds 60] [--no-realtime] [--no-reload]``.
 """
 
 import argparse
 import os
 import subprocess
 import sys
-import threading
 import time
 
 from cdpr_control.controller import ControllerState, JointSpaceController
@@ -41,7 +45,7 @@ def _cpus():
         return []
 
 
-def run_phase(params, trajectory, seconds, realtime, load_cpu=None):
+def run_phase(params, trajectory, seconds, realtime, load_cpu=None, reload=True):
     """Run the loop for ``seconds``, optionally with a spinning process; return stats."""
     ctrl = JointSpaceController(params, ControllerConfig())
     ctrl.engage(trajectory.q[0], trajectory.lengths[0])
@@ -70,17 +74,19 @@ def run_phase(params, trajectory, seconds, realtime, load_cpu=None):
             pass
     loop = RealtimeLoop(cycle, period=1e-3, realtime=realtime, priority=80,
                         stats_window=int(seconds * 1000) + 1000)
-    stop = threading.Event()
     try:
         loop.start()
         end = time.monotonic() + seconds
+        if not reload:
+            time.sleep(seconds)    # the main thread stays off the GIL the whole time
         while time.monotonic() < end and loop.running:
-            time.sleep(0.05)
-            if ctrl.state is ControllerState.HOLDING and ctrl.trajectory is None:
+            # Rare polls: a thread that wakes up takes the GIL, and if the OS preempts
+            # it there, the loop thread waits for the GIL (priority inversion).
+            time.sleep(min(0.5, max(0.0, end - time.monotonic())))
+            if reload and ctrl.state is ControllerState.HOLDING and ctrl.trajectory is None:
                 ctrl.load(trajectory)            # non-real-time thread, like the node
         loop.stop()
     finally:
-        stop.set()
         if spinner is not None:
             spinner.kill()
             spinner.wait()
@@ -97,6 +103,9 @@ def main(argv=None):
     parser.add_argument('--seconds', type=float, default=60.0, help='duration of each phase')
     parser.add_argument('--no-realtime', action='store_true',
                         help='do not request SCHED_FIFO / mlockall')
+    parser.add_argument('--no-reload', action='store_true',
+                        help='load the circle once (then hold) instead of reloading it from '
+                        'the main thread every 5 s')
     args = parser.parse_args(argv)
     params = load_robot_params()
     trajectory = sample_cable_trajectory(circle_trajectory(), params)
@@ -106,14 +115,16 @@ def main(argv=None):
         os.sched_setaffinity(0, {loop_cpu})     # the loop thread inherits it
     phases = [('idle', None), ('cpu load on the other core', load_cpu
                                if load_cpu is not None else -1)]
-    print('1 kHz RealtimeLoop, %.0f s per phase, cpus %s, loop on cpu %s'
-          % (args.seconds, cpus, loop_cpu))
+    print('1 kHz RealtimeLoop, %.0f s per phase, cpus %s, loop on cpu %s, circle %s'
+          % (args.seconds, cpus, loop_cpu,
+             'loaded once' if args.no_reload else 'reloaded every 5 s by the main thread'))
     header = ('phase', 'p50 us', 'p99 us', 'p99.9 us', 'max us', 'jit99 us', 'overrun %',
               'comp50 us', 'comp99 us', 'fifo', 'mlock')
     print('%-28s' % header[0] + ''.join('%10s' % h for h in header[1:]))
     for name, cpu in phases:
         stats = run_phase(params, trajectory, args.seconds, not args.no_realtime,
-                          load_cpu=None if cpu is None else (cpu if cpu >= 0 else None))
+                          load_cpu=None if cpu is None else (cpu if cpu >= 0 else None),
+                          reload=not args.no_reload)
         deadlines = stats['cycles'] + stats['overruns']
         overrun_pct = 100.0 * stats['overruns'] / deadlines if deadlines else 0.0
         print('%-28s' % name + ''.join('%10.1f' % (1e6 * stats[key]) for key in (

@@ -59,6 +59,8 @@ _ROWS = 6
 _SHAPE = (8,)
 #: Spacing of the precomputed holding torques along a trajectory [samples].
 HOLD_STRIDE = 20
+#: Poses per model call when the holding torques are precomputed.
+HOLD_CHUNK = 8
 
 
 class ControllerState(enum.IntEnum):
@@ -325,7 +327,11 @@ class JointSpaceController:
         if not self._model_holding:
             return None
         index = np.unique(np.r_[np.arange(0, len(traj), HOLD_STRIDE), len(traj) - 1])
-        torques, _ = holding_torques_batch(traj.q[index], self.params)
+        # In chunks: each model call is one short C call, so a 1 kHz loop thread of
+        # the same process gets the GIL between them (no multi-ms stall at load).
+        torques = np.concatenate([
+            holding_torques_batch(traj.q[index[i:i + HOLD_CHUNK]], self.params)[0]
+            for i in range(0, len(index), HOLD_CHUNK)])
         torques = np.clip(torques, -self.config.torque_max, self.config.torque_max)
         full = torques[np.minimum(np.round(np.arange(len(traj)) / HOLD_STRIDE).astype(int),
                                   len(index) - 1)]

@@ -21,7 +21,11 @@ A periodic loop on a dedicated thread with absolute deadlines (ros2_control styl
   switch interval (5 ms by default) before the woken loop thread gets it; the loop
   lowers it (``sys.setswitchinterval``, process-wide, default 200 us) while it
   runs and restores it at stop. Work in other threads still delays a cycle by up to
-  that interval or one long C call holding the GIL: keep them short.
+  that interval or one long C call holding the GIL: keep them short. Worse, a
+  normal-priority thread that the OS preempts while it holds the GIL stalls the
+  loop for a scheduler time slice (priority inversion through the GIL, measured
+  as multi-ms outliers on a loaded machine by ``benchmarks/bench_loop.py``):
+  threads that share the process with the loop should wake up rarely.
 - Statistics from a preallocated ring buffer of the last ``stats_window`` cycles:
   period error (wake-up time minus deadline) percentiles, compute time, overruns.
 """
