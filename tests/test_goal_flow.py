@@ -113,6 +113,10 @@ def test_estop_stops_the_motion(stack):
     graph.advance(0.5)
     moving = np.abs(np.array(graph.last('/' + names.TOPIC_JOINT_STATES).velocity)).max()
     assert moving > 1e-3   # m/s: mid-motion
+    # One motion at a time: a second goal now is refused, the first one goes on.
+    graph.publish_message('/' + names.TOPIC_POSE_GOAL, _goal('second', START))
+    assert _final(graph, 'second').reason == GoalStatus.REASON_BUSY
+    assert len(graph.messages('/' + names.TOPIC_CABLE_TRAJECTORY)) == 1
     response = graph.call_service('/cdpr/estop', Trigger.Request())
     assert response.success
     graph.advance(0.3)
