@@ -1,0 +1,135 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Benchmark of the simulated robot and of the offline run of the stack.
+
+Rows (one run; medians over repetitions, wall clock and process CPU time):
+
+- plant step (1 ms of robot time, 2 substeps of symplectic Euler, default
+  mismatch preset), and its parts: the integrator, the rigid-body terms
+  (M, c, G, refreshed every 10 ms), the encoder read-out;
+- offline circle (Eq. 65, T = 5 s, plus settle and final hold): loop wall time
+  and real-time factor, with and without feedforward, for the 'default' and
+  'none' presets, with the share of the controller update, and the max
+  cable-length error (paper's prototype: 1.26 mm);
+- recording the run to MCAP and the four figures, timed apart (they happen
+  after the loop).
+
+Timings are figures to read, not pass/fail criteria. The machine may be shared:
+the CPU-time real-time factor is the better figure there.
+
+Usage: ``python benchmarks/bench_sim.py [--repeat N]``.
+"""
+
+import argparse
+import statistics
+import sys
+import tempfile
+import time
+
+from cdpr_control import offline_stack, report, simulated_robot
+from cdpr_control._simulation_config import apply_mismatch, load_simulation_config
+from cdpr_kinematics.params import load_robot_params
+
+
+def _time(function, repeat):
+    """Median wall and CPU time of ``function()`` [s]."""
+    walls, cpus = [], []
+    result = None
+    for _ in range(repeat):
+        wall, cpu = time.perf_counter(), time.process_time()
+        result = function()
+        walls.append(time.perf_counter() - wall)
+        cpus.append(time.process_time() - cpu)
+    return statistics.median(walls), statistics.median(cpus), result
+
+
+def _plant_rows(params, config, repeat):
+    plant_params, plant_config = apply_mismatch(params, config.plant, config.preset('default'))
+    robot = simulated_robot.SimulatedRobot(plant_params, plant_config,
+                                           initial_pose=[0.3, 0.0, 0.1, 0.0, 1.5708])
+    torque = robot.holding_torques
+    n = 2000
+
+    def steps():
+        for _ in range(n):
+            robot.step(torque, 1e-3)
+
+    def rigid():
+        for _ in range(200):
+            robot._rigid_body_terms()
+
+    def encoders():
+        for _ in range(n):
+            robot.cable_lengths
+
+    rows = []
+    wall, cpu, _ = _time(steps, repeat)
+    rows.append(('plant step, 1 ms (%d substeps)' % round(1e-3 / robot.substep + 0.4999),
+                 wall / n * 1e6, cpu / n * 1e6, ''))
+    wall, cpu, _ = _time(rigid, repeat)
+    rows.append(('  rigid-body terms M, c, G (every %g ms)'
+                 % (plant_config.rigid_body_period * 1e3), wall / 200 * 1e6, cpu / 200 * 1e6,
+                 ''))
+    wall, cpu, _ = _time(encoders, repeat)
+    rows.append(('  encoder read-out (cable_lengths)', wall / n * 1e6, cpu / n * 1e6, ''))
+    return rows, robot
+
+
+def main(argv=None):
+    """Print the benchmark table; return 0."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    parser.add_argument('--repeat', type=int, default=3, help='repetitions per row')
+    args = parser.parse_args(argv)
+    params = load_robot_params()
+    config = load_simulation_config()
+    rows, robot = _plant_rows(params, config, args.repeat)
+    print('plant: omega_max = %.0f rad/s, substep bound %.3f ms'
+          % (robot.highest_natural_frequency, robot.substep * 1e3))
+    print('%-52s %12s %12s' % ('plant', 'wall [us]', 'CPU [us]'))
+    for name, wall, cpu, _ in rows:
+        print('%-52s %12.1f %12.1f' % (name, wall, cpu))
+    tick = time.perf_counter()
+    circle = offline_stack.plan_circle(params)
+    print('\nplanning the circle (IK, dynamics, tension distribution, checks): %.2f s'
+          % (time.perf_counter() - tick))
+    columns = ('offline circle, T = 5 s', 'loop [s]', 'RTF wall', 'RTF CPU', 'ctrl [us]',
+               'max e_l [mm]')
+    header = '%-30s %9s %9s %9s %11s %13s' % columns
+    print(header)
+    kept = None
+    errors = {}
+    for preset in ('default', 'none'):
+        for feedforward in (True, False):
+            wall, cpu, run = _time(lambda: offline_stack.run_offline(
+                circle, params, mismatch=preset, feedforward=feedforward), args.repeat)
+            summary = report.summarize(report.recording_from_run(run), params)
+            simulated = run.info['simulated_time']
+            print('%-30s %9.2f %9.1f %9.1f %11.1f %13.3f' % (
+                '%s, %s' % (preset, 'PID + feedforward' if feedforward else 'PID only'),
+                wall, simulated / wall, simulated / cpu,
+                statistics.median(run.compute_time) * 1e6,
+                summary['max_cable_length_error_m'] * 1e3))
+            errors[preset, feedforward] = summary['max_cable_length_error_m']
+            if preset == 'default' and feedforward:
+                kept = run
+    with tempfile.TemporaryDirectory() as folder:
+        tick = time.perf_counter()
+        counts = offline_stack.write_recording(kept, folder + '/run.mcap')
+        record = time.perf_counter() - tick
+        tick = time.perf_counter()
+        report.plot_report(report.recording_from_run(kept), folder, params)
+        plot = time.perf_counter() - tick
+        tick = time.perf_counter()
+        report.load_recording(folder + '/run.mcap')
+        load = time.perf_counter() - tick
+    print('\nafter the loop: MCAP write %.2f s (%d messages), 4 figures %.2f s, '
+          'MCAP read back (cdpr report) %.2f s' % (record, sum(counts.values()), plot, load))
+    for preset in ('default', 'none'):
+        print('max cable-length error, PID only / PID + feedforward (%s): %.1f'
+              % (preset, errors[preset, False] / errors[preset, True]))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
