@@ -326,6 +326,8 @@ class DriveBridge:
         """
         import canopen
         config = self.config
+        self._stop_periodic_sync()
+        self.mode = BridgeMode.UNCONFIGURED
         heartbeat_timeout = (3.0 * config.heartbeat_producer_ms * 1e-3
                              if heartbeat_timeout is None else heartbeat_timeout)
         for bus_name in config.bus_names:
@@ -420,13 +422,16 @@ class DriveBridge:
             # SocketCAN: the kernel's broadcast manager sends it; elsewhere a thread.
             self._periodic.append(bus.send_periodic(self._sync_msg, self._period))
 
+    def _stop_periodic_sync(self):
+        for task in self._periodic:
+            task.stop()
+        self._periodic = []
+
     def shutdown(self):
         """Quick-stop every drive and stop the periodic SYNC (the buses stay open)."""
         if self.mode is not BridgeMode.UNCONFIGURED:
             self._send_all(_CW_QUICK_STOP)
-        for task in self._periodic:
-            task.stop()
-        self._periodic = []
+        self._stop_periodic_sync()
 
     # ----------------------------------------------------- state requests
     def enable(self):
@@ -451,6 +456,11 @@ class DriveBridge:
         lost = [self.joints[k] for k in range(self.n) if self._hb_lost[k]]
         if lost:
             raise BridgeError('no heartbeat from %s: check power and wiring' % lost)
+        stopped = [self.joints[k] for k in range(self.n)
+                   if self._hb_state[k] is not nmt.NmtState.OPERATIONAL]
+        if stopped:
+            raise BridgeError('drives %s are not NMT OPERATIONAL (rebooted?): call boot() '
+                              'again' % stopped)
         if self.mode is not BridgeMode.ENABLED:
             self.mode = BridgeMode.ENABLING
             self._enable_deadline = self._clock() + self.config.enable_timeout
@@ -773,7 +783,11 @@ class DriveBridge:
         elif mode is CommandMode.DISABLED and active:
             self.disable()
             bridge_mode = self.mode
-        if bridge_mode is BridgeMode.ENABLED and mode is CommandMode.TORQUE:
+        active = bridge_mode in (BridgeMode.ENABLED, BridgeMode.ENABLING)
+        if mode is CommandMode.TORQUE and active:
+            # While ENABLING the torque goes out too, so that a drive entering
+            # OPERATION_ENABLED applies it at once (bumpless: the load does not
+            # drop for a cycle on zero torque when the brake releases).
             torque = self._torque
             try:
                 torque[:] = torques
@@ -793,15 +807,14 @@ class DriveBridge:
                 np.clip(torque, -limit, limit, out=torque)
             np.multiply(torque, self.permille_per_nm, out=permille)
             np.rint(permille, out=permille)
-            self._controlword[:] = [_CW_ENABLE] * self.n
+            if bridge_mode is BridgeMode.ENABLED:
+                self._controlword[:] = [_CW_ENABLE] * self.n
+            else:
+                self._enabling_controlwords()
         elif bridge_mode is BridgeMode.ENABLED:        # HOLD
             self._controlword[:] = [_CW_DISABLE_OPERATION] * self.n
         elif bridge_mode is BridgeMode.ENABLING:
-            for k in range(self.n):
-                command = cia402.NEXT_COMMAND_TO_ENABLE.get(self._state[k])
-                self._controlword[k] = (_CW_ENABLE if command is None or command is
-                                        cia402.Command.FAULT_RESET
-                                        else cia402.controlword_for(command))
+            self._enabling_controlwords()
         elif bridge_mode is BridgeMode.RESETTING:
             for k in range(self.n):
                 if self._state[k] is State.FAULT:
@@ -818,6 +831,13 @@ class DriveBridge:
         else:
             return      # not booted: nothing on the bus
         self._send_rpdos(permille)
+
+    def _enabling_controlwords(self):
+        for k in range(self.n):
+            command = cia402.NEXT_COMMAND_TO_ENABLE.get(self._state[k])
+            self._controlword[k] = (_CW_ENABLE if command is None or command is
+                                    cia402.Command.FAULT_RESET
+                                    else cia402.controlword_for(command))
 
     def _send_all(self, controlword):
         self._controlword[:] = [controlword] * self.n

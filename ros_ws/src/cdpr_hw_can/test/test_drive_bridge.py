@@ -2,6 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """The drive bridge against 8 simulated CiA 402 drives on virtual CAN buses."""
 
+import time
+
 import can
 from cdpr_hw_can import busload
 from cdpr_hw_can import cia402
@@ -77,6 +79,9 @@ def test_boot_configures_cst_mode_pdos_and_heartbeat(rig):
 def test_torque_commands_with_position_feedback(rig):
     """1 kHz cycles: a PD on cable length through the bridge moves every winch 5 mm."""
     plant, bridge = rig.plant, rig.bridge
+    # Bumpless enable: the holding torque went out with the enable command, so the
+    # winches never ran free (free fall for 1 ms would be 2.5 rad/s).
+    assert np.all(np.abs(plant.motor_velocities) < 0.05)
     start = plant.cable_lengths.copy()
     target = start + 0.005
     kp, kd = 60.0, 1.5      # [N m / m], [N m s / m] on the winch torque
@@ -289,6 +294,17 @@ def test_drive_reboot_drops_calibration(rig):
     rig.cycle(count=5)
     with pytest.raises(homing.CalibrationError, match='home'):
         rig.bridge.enable()
+    rig.bridge.home(rig.plant.cable_lengths)
+    with pytest.raises(drive_bridge.BridgeError, match='boot'):
+        rig.bridge.enable()     # the rebooted drive is PRE-OPERATIONAL, unmapped
+    # Recovery: boot again (NMT + SDO configuration), home, enable.
+    rig.bridge.boot()
+    rig.cycle(count=3)
+    rig.bridge.home(rig.plant.cable_lengths)
+    rig.bridge.enable()
+    rig.cycle(rig.hold_torque(), count=6)
+    assert rig.bridge.mode is BridgeMode.ENABLED
+    assert all(sim.torque_enabled for sim in rig.sim.drives)
 
 
 def test_hold_and_quick_stop_commands(rig):
@@ -446,17 +462,26 @@ def test_random_frames_never_crash_the_bridge(rig):
         assert_safe(rig)
 
 
-def test_periodic_sync_runs_without_writes_and_watchdog_stops(tmp_path):
+def test_periodic_sync_runs_without_writes_and_stops_at_shutdown(tmp_path):
     config = sim_can_rig.virtual_config(tmp_path, sync_mode='periodic')
     rig = sim_can_rig.Rig(config)
+    spy = can.Bus(interface='virtual', channel=config.channels['can0'],
+                  receive_own_messages=False)
     try:
         rig.bridge.boot()
         start = rig.sim.cycles
         assert rig.sim.wait_cycles(start + 20, timeout=5.0)   # SYNC from send_periodic
         rig.bridge.shutdown()
-        stopped = rig.sim.cycles
-        import time
-        time.sleep(0.05)
-        assert rig.sim.cycles - stopped <= 2
+
+        def syncs(window):
+            count, deadline = 0, time.monotonic() + window
+            while time.monotonic() < deadline:
+                msg = spy.recv(0.01)
+                count += msg is not None and msg.arbitration_id == 0x080
+            return count
+
+        syncs(0.05)                 # drain what was sent before the stop
+        assert syncs(0.1) == 0
     finally:
+        spy.shutdown()
         rig.close()
