@@ -57,6 +57,19 @@ def test_drive_bridge_node_starts_and_refuses_torque_without_homing(rosless_grap
         node.destroy_node()
 
 
+def test_drive_bridge_without_can_hardware_stays_unconfigured(rosless_graph_factory):
+    # The shipped config configures at start: without can0..can3 that fails cleanly.
+    with rosless_graph_factory(parameters=node_graph.shipped_parameters(),
+                               init=True) as graph:
+        node = node_graph.node_class('drive_bridge')()
+        assert node.state.name == 'UNCONFIGURED'
+        assert any(record.message.startswith('configure failed')
+                   for record in graph.log)
+        graph.advance(1.5)   # the diagnostics timer has nothing to report, no crash
+        assert '/' + names.TOPIC_JOINT_STATES not in graph.topics   # nothing published
+        node.destroy_node()
+
+
 def _trigger_request(graph):
     from std_srvs.srv import Trigger
     return Trigger.Request()

@@ -152,6 +152,7 @@ class DriveBridgeNode(Node):
     # ------------------------------------------------------------ lifecycle
     def on_configure(self):
         """Load the CAN configuration, open the buses, boot the drives, start the cycle."""
+        import can
         from cdpr_hw_can import can_config, drive_bridge
         try:
             self.can_config = can_config.load_can_config(self.options['can_config'] or None)
@@ -160,7 +161,7 @@ class DriveBridgeNode(Node):
             self.bridge = drive_bridge.DriveBridge(self.can_config, self.params.r_w,
                                                    self.buses)
             self.bridge.boot()
-        except (ValueError, OSError) as error:  # bus load, SDO abort, no drive, no bus
+        except (ValueError, OSError, can.CanError) as error:  # bus load, no bus, no drive
             self.get_logger().error('configure failed: %s' % error)
             self._close_bridge()
             return False, 'configure failed: %s' % error
