@@ -30,16 +30,16 @@ paper's arccos choice (Eq. 18-21) keeps the suspended platform below them.
 from dataclasses import dataclass
 import math
 
-from cdpr_kinematics._validation import ModelInputError
+from cdpr_kinematics._validation import as_batch, ModelInputError
 from cdpr_kinematics.geometry import actuated_cable_geometry
-from cdpr_kinematics.inverse_kinematics import _lengths_single
-from cdpr_kinematics.jacobian import _jacobian_single
+from cdpr_kinematics.inverse_kinematics import _lengths_single, cable_lengths
+from cdpr_kinematics.jacobian import _jacobian_single, pose_jacobian
 import numpy as np
 # LAPACK dgesv: far less call overhead than numpy.linalg.solve for 5x5 systems.
 from scipy.linalg import lapack
 
-__all__ = ['FKCandidate', 'FKResult', 'NoRealSolutionError', 'forward_kinematics',
-           'forward_kinematics_candidates']
+__all__ = ['FKBatchResult', 'FKCandidate', 'FKResult', 'NoRealSolutionError',
+           'forward_kinematics', 'forward_kinematics_batch', 'forward_kinematics_candidates']
 
 
 class NoRealSolutionError(ValueError):
@@ -360,3 +360,157 @@ def forward_kinematics(lengths, params, refine=True, tolerance=1e-3, max_iterati
         - params.eta * (params.theta20 - params.theta10)
     return FKResult(np.array(pose), np.array(residual), rms, best.mismatch, best.branch,
                     iterations, phi, candidates)
+
+
+@dataclass(frozen=True)
+class FKBatchResult:
+    """
+    Result of :func:`forward_kinematics_batch`.
+
+    Attributes
+    ----------
+    pose : ndarray, shape (..., 5)
+        (x, y, z, psi, theta) [m, m, m, rad, rad]; NaN only where ``ok`` is
+        False (``on_error='mask'``).
+    rms : ndarray, shape (...)
+        Root mean square residual of the 8 lengths [m].
+    mismatch : ndarray, shape (...)
+        Closed-form disagreement of the two sub-platform positions [m].
+    ok : ndarray of bool, shape (...)
+        False where the lengths admit no real solution.
+
+    """
+
+    pose: np.ndarray
+    rms: np.ndarray
+    mismatch: np.ndarray
+    ok: np.ndarray
+
+
+def _subplatform_batch(lengths, sub, la4, lb1, tol):
+    """Vectorised :func:`_solve_subplatform`: branches (2, N, 3) positions, (2, N) angles, ok."""
+    ia, ja, ib, jb = sub.cables
+    la, sa, lb, sb = lengths[:, ia], lengths[:, ja], lengths[:, ib], lengths[:, jb]
+    w_a = (la * la + la4 * la4 - sa * sa) / (2.0 * la4)                    # Eq. (11)
+    w_b = (lb * lb + la4 * la4 - sb * sb) / (2.0 * la4)                    # Eq. (13)
+    ha2 = la * la - w_a * w_a                                              # Eq. (12)
+    hb2 = lb * lb - w_b * w_b                                              # Eq. (14)
+    h13_2 = lb1 * lb1 - (w_a - w_b) ** 2                                   # Eq. (17)
+    ok = (ha2 >= -2.0 * la * tol) & (hb2 >= -2.0 * lb * tol) & (h13_2 >= -2.0 * lb1 * tol)
+    h_a = np.sqrt(np.maximum(ha2, 0.0))
+    h_b = np.sqrt(np.maximum(hb2, 0.0))
+    h13 = np.sqrt(np.maximum(h13_2, 0.0))
+    ok &= (h13 >= 1e-9) & (h_a >= 1e-9) & (h_b >= 1e-9)
+    ok &= (np.abs(h_a - h_b) <= h13 + tol) & (h13 <= h_a + h_b + tol)
+    safe = np.where(ok, 1.0, 0.0)
+    den_a = np.where(ok, 2.0 * h_a * h13, 1.0)
+    den_b = np.where(ok, 2.0 * h_b * h13, 1.0)
+    cos_a = np.clip((h_a * h_a + h13 * h13 - h_b * h_b) / den_a * safe, -1.0, 1.0)   # (18)
+    cos_b = np.clip((h_b * h_b + h13 * h13 - h_a * h_a) / den_b * safe, -1.0, 1.0)   # (19)
+    sin_a = np.sqrt(1.0 - cos_a * cos_a)
+    sin_b = np.sqrt(1.0 - cos_b * cos_b)
+    anchor = np.array(sub.anchor)
+    n1 = np.array(sub.n1)
+    n2 = np.array(sub.n2)
+    z = np.array([0.0, 0.0, 1.0])
+    positions = np.empty((2,) + la.shape + (3,))
+    angles = np.empty((2,) + la.shape)
+    for index, sign in enumerate((1.0, -1.0)):
+        r_a = (anchor + (w_a[:, None] * n1) + (sign * h_a * cos_a)[:, None] * n2
+               - (h_a * sin_a)[:, None] * z)                               # Eq. (20)
+        r_b = (anchor + (w_b[:, None] * n1) - (sign * h_b * cos_b)[:, None] * n2
+               - (h_b * sin_b)[:, None] * z)                               # Eq. (21)
+        positions[index] = 0.5 * (r_a + r_b) + sub.z_offset * z             # Eq. (22)
+        d = r_a - r_b
+        angles[index] = np.arctan2(d[:, 1], d[:, 0])                       # Eq. (23)
+    return positions, angles, ok
+
+
+def forward_kinematics_batch(lengths, params, refine=True, tolerance=1e-3, max_iterations=8,
+                             on_error='raise'):
+    """
+    Return the poses of many sets of cable lengths in one vectorised call.
+
+    Same method as :func:`forward_kinematics` (closed form for both branches
+    of both sub-platforms, plausibility then consistency, Gauss-Newton on all
+    8 lengths), for post-processing whole experiments (e.g. the paper's
+    Figure 9).
+
+    Parameters
+    ----------
+    lengths : array_like, shape (..., 8)
+        Actuated cable lengths [m].
+    params : RobotParams
+        Robot parameters.
+    refine : bool
+        Gauss-Newton refinement on all 8 lengths.
+    tolerance : float
+        Slack [m] allowed in the triangle inequalities.
+    max_iterations : int
+        Maximum number of Gauss-Newton iterations.
+    on_error : {'raise', 'mask'}
+        ``'raise'``: :class:`NoRealSolutionError` naming the first bad sample;
+        ``'mask'``: ``ok`` False and NaN pose for the bad samples.
+
+    Returns
+    -------
+    FKBatchResult
+
+    """
+    if on_error not in ('raise', 'mask'):
+        raise ModelInputError("on_error must be 'raise' or 'mask', got %r" % (on_error,))
+    array = as_batch('cable lengths', lengths, (8,))
+    shape = array.shape[:-1]
+    flat = array.reshape(-1, 8)
+    la4, sub1, sub2 = _fk_constants(params)
+    p1, t1, ok1 = _subplatform_batch(flat, sub1, la4, params.L_B1, tolerance)
+    p2, t2, ok2 = _subplatform_batch(flat, sub2, la4, params.L_B1, tolerance)
+    ok = ok1 & ok2 & np.all(flat > 0.0, axis=-1)
+    if on_error == 'raise' and not ok.all():
+        bad = int(np.argmin(ok))
+        try:
+            forward_kinematics_candidates(flat[bad], params, tolerance)
+        except NoRealSolutionError as error:
+            raise NoRealSolutionError('sample %d: %s' % (bad, error)) from error
+        raise NoRealSolutionError('sample %d: cable lengths admit no real solution' % bad)
+    # All four combinations (i: sub-platform 1 branch, j: sub-platform 2 branch).
+    mismatch = np.linalg.norm(p1[:, None] - p2[None, :], axis=-1)          # (2, 2, N)
+    theta = np.mod(t2[None, :] - t1[:, None] + np.pi, 2 * np.pi) - np.pi
+    psi = np.mod(t1[:, None] + 0.5 * theta + np.pi, 2 * np.pi) - np.pi
+    plausible = (theta > 0.0) & (theta < np.pi) & (np.abs(psi) < 0.5 * np.pi)
+    score = np.where(plausible, 0.0, 1e6) + mismatch
+    best = np.argmin(score.reshape(4, -1), axis=0)
+    i, j = best // 2, best % 2
+    n = np.arange(flat.shape[0])
+    pose = np.empty((flat.shape[0], 5))
+    pose[:, :3] = 0.5 * (p1[i, n] + p2[j, n])
+    pose[:, 3] = psi[i, j, n]
+    pose[:, 4] = theta[i, j, n]
+    best_mismatch = mismatch[i, j, n]
+    pose[~ok] = (0.0, 0.0, 0.0, 0.0, 0.5 * np.pi)       # placeholder, masked below
+    residual = cable_lengths(pose, params) - flat
+    cost = np.sum(residual * residual, axis=-1)
+    if refine:
+        for _ in range(max_iterations):
+            jac = pose_jacobian(pose, params)
+            jtj = np.einsum('nki,nkj->nij', jac, jac)
+            jtr = np.einsum('nki,nk->ni', jac, residual)
+            step = np.linalg.solve(jtj, jtr[..., None])[..., 0]
+            trial = pose - step
+            trial_res = cable_lengths(trial, params) - flat
+            trial_cost = np.sum(trial_res * trial_res, axis=-1)
+            better = trial_cost < cost
+            pose = np.where(better[:, None], trial, pose)
+            residual = np.where(better[:, None], trial_res, residual)
+            cost = np.where(better, trial_cost, cost)
+            if not np.any(better & (np.abs(step).max(axis=-1) >= 1e-6)):
+                break
+    theta = np.mod(pose[:, 4] + np.pi, 2 * np.pi) - np.pi
+    pose[:, 3] = np.mod(pose[:, 3] + np.pi, 2 * np.pi) - np.pi
+    pose[:, 4] = theta
+    rms = np.sqrt(cost / 8.0)
+    pose[~ok] = np.nan
+    rms[~ok] = np.nan
+    best_mismatch[~ok] = np.nan
+    return FKBatchResult(pose.reshape(shape + (5,)), rms.reshape(shape),
+                         best_mismatch.reshape(shape), ok.reshape(shape))

@@ -5,7 +5,8 @@
 import math
 
 from cdpr_kinematics.forward_kinematics import (
-    forward_kinematics, forward_kinematics_candidates, NoRealSolutionError)
+    forward_kinematics, forward_kinematics_batch, forward_kinematics_candidates,
+    NoRealSolutionError)
 from cdpr_kinematics.geometry import end_effector_angle, ModelInputError
 from cdpr_kinematics.inverse_kinematics import cable_lengths
 from cdpr_kinematics.jacobian import pose_jacobian
@@ -140,3 +141,31 @@ def test_round_trip_on_a_rectangular_base_with_other_dimensions():
                              rng.uniform(0.5, 2.6, 300)])
     for q, lengths in zip(poses, cable_lengths(poses, params)):
         assert np.abs(forward_kinematics(lengths, params).pose - q).max() <= 1e-9
+
+
+def test_batch_matches_single_calls():
+    rng = np.random.default_rng(27)
+    poses = random_poses(rng, 400)
+    exact = cable_lengths(poses, PARAMS)
+    batch = forward_kinematics_batch(exact.reshape(20, 20, 8), PARAMS)
+    assert batch.pose.shape == (20, 20, 5) and batch.ok.all()
+    np.testing.assert_allclose(batch.pose.reshape(400, 5), poses, atol=1e-9)
+    noisy = exact + rng.normal(0.0, 1e-4, exact.shape)
+    batch = forward_kinematics_batch(noisy, PARAMS)
+    for k in range(0, 400, 10):
+        single = forward_kinematics(noisy[k], PARAMS)
+        np.testing.assert_allclose(batch.pose[k], single.pose, atol=1e-7)
+        assert batch.rms[k] == pytest.approx(single.rms, rel=1e-6)
+
+
+def test_batch_reports_unreachable_samples():
+    lengths = cable_lengths(np.array([[0.0, 0.0, 0.0, 0.0, 1.5], [0.1, 0.1, 0.0, 0.0, 1.5],
+                                      [0.2, 0.0, -0.1, 0.1, 1.2]]), PARAMS)
+    lengths[1] = 0.1
+    with pytest.raises(NoRealSolutionError, match='sample 1'):
+        forward_kinematics_batch(lengths, PARAMS)
+    masked = forward_kinematics_batch(lengths, PARAMS, on_error='mask')
+    assert list(masked.ok) == [True, False, True]
+    assert np.isnan(masked.pose[1]).all() and np.isfinite(masked.pose[[0, 2]]).all()
+    with pytest.raises(ValueError, match='on_error'):
+        forward_kinematics_batch(lengths, PARAMS, on_error='ignore')
