@@ -12,7 +12,9 @@ Rows (median and p99 of one run):
 - RPDO1 encode, canopen: ``node.rpdo[1]['Target torque'].raw = ...`` + transmit();
 - TPDO1 decode, hand-packed: struct.unpack_from;
 - TPDO1 decode, canopen: Network.notify -> PdoMap.on_message (variables updated);
-- latency on ``virtual``: one bare frame to a notifier thread (baseline),
+- latency on ``virtual``: one bare frame to a notifier thread (baseline), the
+  write() call itself (python-can's VirtualBus deep-copies every frame and
+  wakes the receiving threads: the transport, not the bridge, costs here),
   bridge write() -> RPDO of the last drive handled by the
   simulated drive (notifier thread), and the full round trip write() -> TPDOs
   back in the bridge's read().
@@ -190,6 +192,7 @@ def bench_virtual_latency(cycles):
         rig.boot_home_enable()
         to_drive = np.empty(cycles)
         round_trip = np.empty(cycles)
+        write_call = np.empty(cycles)
         last = rig.sim.drives[-1]
         torque = rig.hold_torque()
         for i in range(cycles):
@@ -198,19 +201,20 @@ def bench_virtual_latency(cycles):
             target = rig.sim.cycles + 1
             t0 = perf()
             rig.bridge.write(torque)
+            write_call[i] = perf() - t0
             deadline = t0 + 1.0
             while last.rpdo_count == count and perf() < deadline:
-                time.sleep(0)      # let the notifier thread have the GIL
+                time.sleep(2e-5)   # let the notifier thread have the GIL
             to_drive[i] = last.last_rpdo_time - t0
             fresh = 0
             while fresh < 8 and perf() < deadline:
-                time.sleep(0)
+                time.sleep(2e-5)
                 fresh = int(np.count_nonzero(rig.bridge.read().fresh)) + fresh
             round_trip[i] = perf() - t0
             rig.sim.wait_cycles(target, 1.0)
     finally:
         rig.close()
-    return to_drive * 1e9, round_trip * 1e9
+    return write_call * 1e9, to_drive * 1e9, round_trip * 1e9
 
 
 def bench_virtual_hop(cycles):
@@ -260,7 +264,8 @@ def main(argv=None):
     rows.append(('TPDO1 decode, canopen Network.notify',) + _stats(co_dec))
     rows.append(('virtual: one frame to a notifier thread',) + _stats(
         bench_virtual_hop(min(args.cycles, 1000))))
-    to_drive, round_trip = bench_virtual_latency(min(args.cycles, 1000))
+    write_call, to_drive, round_trip = bench_virtual_latency(min(args.cycles, 1000))
+    rows.append(('virtual: write() call (8 RPDO + 4 SYNC sends)',) + _stats(write_call))
     rows.append(('virtual: write() -> RPDO at drive 8',) + _stats(to_drive))
     rows.append(('virtual: write() -> 8 TPDO1 back in read()',) + _stats(round_trip))
     print('%-46s %10s %10s %12s' % ('quantity', 'median us', 'p99 us', 'med/150us'))
