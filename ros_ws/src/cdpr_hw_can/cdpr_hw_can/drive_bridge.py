@@ -196,6 +196,7 @@ class DriveBridge:
         self._reset_started = [0.0] * n
         self._reset_phase = [0] * n
         self._enable_deadline = 0.0
+        self._reset_deadline = 0.0
         self._cycles_since_write = 0
         self._bus_off = set()
         self.counters = dict.fromkeys((
@@ -501,6 +502,7 @@ class DriveBridge:
             self._reset_phase[k] = 0
         self._hb_lost = [self._hb_time[k] is None or now - self._hb_time[k]
                          > self.config.heartbeat_timeout for k in range(self.n)]
+        self._reset_deadline = now + self.config.enable_timeout * self.config.fault_reset_retries
         self.mode = BridgeMode.RESETTING
 
     # --------------------------------------------------------------- read
@@ -746,9 +748,16 @@ class DriveBridge:
                 self._reset_attempt[k] += 1
                 self._reset_started[k] = now
                 self._reset_phase[k] = 0
-        if done and not any(self._hb_lost) and not self._bus_off:
+        lost = [self.joints[k] for k in range(self.n) if self._hb_lost[k]]
+        if done and not lost and not self._bus_off:
             self.mode = BridgeMode.DISABLED
             self._event(EventKind.FAULT_CLEARED, Severity.OK, 'fault reset done')
+        elif done and now > self._reset_deadline:
+            self.mode = BridgeMode.FAULT
+            self._event(EventKind.FAULT_RESET_FAILED, Severity.ERROR,
+                        'fault reset incomplete after %.1f s: no heartbeat from %s, buses '
+                        'off: %s' % (self.config.enable_timeout * self.config.fault_reset_retries,
+                                     lost, sorted(self._bus_off)))
 
     # -------------------------------------------------------------- write
     def write(self, torques, mode=CommandMode.TORQUE):

@@ -485,3 +485,27 @@ def test_periodic_sync_runs_without_writes_and_stops_at_shutdown(tmp_path):
     finally:
         spy.shutdown()
         rig.close()
+
+
+def test_fault_reset_without_heartbeat_fails_with_a_reason(tmp_path):
+    rig = sim_can_rig.Rig(sim_can_rig.virtual_config(tmp_path, enable_timeout=0.02,
+                                                     fault_reset_retries=2))
+    try:
+        rig.boot_home_enable()
+        rig.sim.silence(4)
+        for _ in range(400):
+            rig.cycle(rig.hold_torque())
+            if rig.bridge.mode is BridgeMode.FAULT:
+                break
+        assert EventKind.HEARTBEAT_LOST in kinds(rig.bridge.drain_events())
+        rig.bridge.fault_reset()
+        for _ in range(100):
+            rig.cycle()
+            if rig.bridge.mode is not BridgeMode.RESETTING:
+                break
+        failed = [e for e in rig.bridge.drain_events()
+                  if e.kind is EventKind.FAULT_RESET_FAILED]
+        assert failed and "no heartbeat from ['cable_13']" in failed[0].message
+        assert rig.bridge.mode is BridgeMode.FAULT
+    finally:
+        rig.close()
