@@ -66,6 +66,7 @@ __all__ = ['PlantConfig', 'PlantStateError', 'SimulatedRobot']
 
 #: Coordinates of X (Eq. 7) that are free in the Schoenflies model.
 _POSE_COLUMNS = (0, 1, 2, 5, 6)
+_POSE_INDEX = np.array(_POSE_COLUMNS)
 #: Strands per actuated cable (names.JOINT_NAMES order): pairs have two.
 _STRANDS = np.array([2.0, 2.0, 2.0, 2.0, 1.0, 1.0, 1.0, 1.0])
 #: (i, j) of the physical cables behind each actuated cable (0-based).
@@ -438,10 +439,10 @@ class SimulatedRobot:
 
     def _rigid_body_terms(self):
         """Inverse mass matrix (5, 5) and bias c + G (5,) at the current state (Eq. 56-58)."""
-        idx = _POSE_COLUMNS
+        idx = _POSE_INDEX
         mass, coriolis, gravity = dynamics.dynamics_terms(self._q, self._qd, self._params)
-        inv = np.linalg.inv(np.asarray(mass, dtype=float)[np.ix_(idx, idx)])
-        bias = (np.asarray(coriolis, dtype=float) + np.asarray(gravity, dtype=float))[list(idx)]
+        inv = np.linalg.inv(mass.take(idx, 0).take(idx, 1))
+        bias = (coriolis + gravity).take(idx)
         return tuple(tuple(row) for row in inv.tolist()), tuple(bias.tolist())
 
     def step(self, motor_torques, dt):

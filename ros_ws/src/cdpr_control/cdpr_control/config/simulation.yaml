@@ -40,6 +40,9 @@
         inertia_error: 0.1
         motor_inertia_error: 0.1
         friction_error: 0.3
+        # 0.5 mm: with 1 mm and stiff cables, the joint-space PID (integral action)
+        # pulls 8 lengths onto a 5-DOF platform of another geometry and single
+        # cables go slack on the circle (not seen on the prototype).
         attachment_error: 0.0005
         com_offset: 0.002
         cable_axial_stiffness: 5.0e+4
@@ -48,7 +51,7 @@
       settle_time: 0.5                    # [s] hold at the start pose before the motion
       final_hold_time: 0.3                # [s] hold at the end pose after the motion
       control_rate: 1000.0                # [Hz] controller, plant step, joint states
-      fk_rate: 100.0                      # [Hz] forward kinematics and cdpr/pose
+      fk_rate: 50.0                       # [Hz] forward kinematics and cdpr/pose (FK ~0.25 ms)
       imu_rate: 250.0                     # [Hz] cdpr/imu and cdpr/end_effector_angle
       tension_rate: 250.0                 # [Hz] cdpr/cable_tensions (ground truth)
       diagnostics_rate: 1.0               # [Hz] /diagnostics
