@@ -16,7 +16,7 @@ import sys
 import timeit
 
 from cdpr_kinematics.dynamics import gravity_vector, mass_matrix
-from cdpr_kinematics.forward_kinematics import forward_kinematics
+from cdpr_kinematics.forward_kinematics import forward_kinematics, forward_kinematics_batch
 from cdpr_kinematics.inverse_kinematics import cable_lengths
 from cdpr_kinematics.jacobian import jacobian
 from cdpr_kinematics.params import RobotParams
@@ -94,7 +94,11 @@ def main(argv=None):
     rate = batch / t_ik
     print('%-38s %12.3g %12.3g %8.2f' % ('IK, %d poses per call' % batch, rate, 1e6,
                                          rate / 1e6))
+    measured = cable_lengths(poses[:10000], params) + rng.normal(0.0, 1e-4, (10000, 8))
+    t_fk = statistics.median(timeit.repeat(lambda: forward_kinematics_batch(measured, params),
+                                           number=1, repeat=batch_reps))
     print('%-38s %12.3g %12s %8s' % ('J, 10000 poses per call', 10000 / t_j, '-', '-'))
+    print('%-38s %12.3g %12s %8s' % ('FK (noisy), 10000 per call', 10000 / t_fk, '-', '-'))
     print('%-38s %12.3g %12s %8s' % ('tension interval, 10000 per call', 10000 / t_tension,
                                      '-', '-'))
     return 0

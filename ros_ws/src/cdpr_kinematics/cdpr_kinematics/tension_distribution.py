@@ -91,13 +91,16 @@ class TensionSolution:
 
 
 def _bounds(name, value, m):
-    if type(value) is np.ndarray and value.shape == (m,) and value.dtype == np.float64 \
-            and all(map(math.isfinite, value.tolist())):
-        return value
+    """Return (array (m,), list) of a validated bound vector (scalars are broadcast)."""
+    if type(value) is np.ndarray and value.shape == (m,) and value.dtype == np.float64:
+        values = value.tolist()
+        if all(map(math.isfinite, values)):
+            return value, values
     array = np.asarray(value, dtype=float)
     if array.ndim == 0:
         array = np.full(m, float(array))
-    return as_batch(name, array, (m,), allow_batch=False)
+    array = as_batch(name, array, (m,), allow_batch=False)
+    return array, array.tolist()
 
 
 def _check_inputs(jac, wrench, f_min, f_max, f_ref):
@@ -113,19 +116,22 @@ def _check_inputs(jac, wrench, f_min, f_max, f_ref):
     if wrench.shape != (n,):
         raise ModelInputError('wrench must have shape (%d,) to match J %s, got %s'
                               % (n, jac.shape, wrench.shape))
-    f_min = _bounds('f_min', f_min, m)
-    f_max = _bounds('f_max', f_max, m)
-    if not math.isfinite(float(jac.sum()) + float(wrench.sum())):
+    f_min, f_min_l = _bounds('f_min', f_min, m)
+    f_max, f_max_l = _bounds('f_max', f_max, m)
+    rows = jac.tolist()
+    wrench_l = wrench.tolist()
+    # A NaN or an infinity anywhere makes the plain sum non-finite.
+    if not math.isfinite(sum(map(sum, rows)) + sum(wrench_l)):
         as_batch('Jacobian J', jac, (m, n))
         as_batch('wrench', wrench, (n,))
         raise ModelInputError('J or wrench is too large to be finite')
-    for bad, (low, high) in enumerate(zip(f_min.tolist(), f_max.tolist())):
+    for bad, (low, high) in enumerate(zip(f_min_l, f_max_l)):
         if low > high:
             raise ModelInputError('f_min[%d] = %g must not exceed f_max[%d] = %g'
                                   % (bad, low, bad, high))
     if f_ref is not None:
-        f_ref = _bounds('f_ref', f_ref, m)
-    return jac, wrench, f_min, f_max, f_ref
+        f_ref = _bounds('f_ref', f_ref, m)[1]
+    return jac, wrench, f_min, f_max, f_ref, (rows, wrench_l, f_min_l, f_max_l)
 
 
 def _solve(a_mat, rhs):
@@ -270,12 +276,12 @@ def _margin(tensions, f_min, f_max):
     return float(best), worst
 
 
-def _solve_nullspace(jac, wrench, f_min, f_max, f_ref):
+def _solve_nullspace(jac, wrench, f_ref, lists):
     basis = _nullspace_basis(jac, wrench)
     if basis is None:
         return None
     f_p, null = basis
-    f_min_l, f_max_l = f_min.tolist(), f_max.tolist()
+    rows, wrench_l, f_min_l, f_max_l = lists
     lo, hi, k_lo, k_hi, fixed = _interval(f_p, null, f_min_l, f_max_l)
     feasible = lo <= hi and fixed is None
     if lo > hi:
@@ -286,16 +292,16 @@ def _solve_nullspace(jac, wrench, f_min, f_max, f_ref):
     elif f_ref is None:
         lam = _max_margin_lambda(f_p, null, f_min_l, f_max_l, lo, hi)
     else:
-        lam = sum([n * (r - p) for n, r, p in zip(null, f_ref.tolist(), f_p)])
+        lam = sum([n * (r - p) for n, r, p in zip(null, f_ref, f_p)])
         lam = min(max(lam, lo), hi)
     tension_list = [p + lam * n for p, n in zip(f_p, null)]
     margin, worst = _margin(tension_list, f_min_l, f_max_l)
     # max |-J^T f - w| in plain floats (cheaper than three numpy calls here).
     force = [0.0] * jac.shape[1]
-    for row, f in zip(jac.tolist(), tension_list):
+    for row, f in zip(rows, tension_list):
         for i, v in enumerate(row):
             force[i] -= v * f
-    residual = max([abs(a - b) for a, b in zip(force, wrench.tolist())])
+    residual = max([abs(a - b) for a, b in zip(force, wrench_l)])
     tensions = np.array(tension_list)
     if feasible:
         message = 'feasible, margin %.6g N' % margin
@@ -379,10 +385,10 @@ def distribute_tensions(J, wrench, f_min, f_max, f_ref=None, method='auto'):
     """
     if method not in ('auto', 'nullspace', 'lp'):
         raise ModelInputError("method must be 'auto', 'nullspace' or 'lp', got %r" % (method,))
-    jac, wrench, f_min, f_max, f_ref = _check_inputs(J, wrench, f_min, f_max, f_ref)
+    jac, wrench, f_min, f_max, f_ref, lists = _check_inputs(J, wrench, f_min, f_max, f_ref)
     m, n = jac.shape
     if method != 'lp' and m == n + 1:
-        solution = _solve_nullspace(jac, wrench, f_min, f_max, f_ref)
+        solution = _solve_nullspace(jac, wrench, f_ref, lists)
         if solution is not None:
             return solution
     if method == 'nullspace':
@@ -469,12 +475,12 @@ def feasible_tension_interval(J, wrench, f_min, f_max, f_ref=None):
     m, n = jac.shape[-2:]
     jac = as_batch('Jacobian J', jac, (m, n))
     wrench = as_batch('wrench', wrench, (n,))
-    f_min = _bounds('f_min', f_min, m)
-    f_max = _bounds('f_max', f_max, m)
+    f_min = _bounds('f_min', f_min, m)[0]
+    f_max = _bounds('f_max', f_max, m)[0]
     if np.any(f_min > f_max):
         raise ModelInputError('f_min must not exceed f_max')
     if f_ref is not None:
-        f_ref = _bounds('f_ref', f_ref, m)
+        f_ref = _bounds('f_ref', f_ref, m)[0]
     a_mat = -np.swapaxes(jac, -1, -2)                         # (..., n, m)
     shape = np.broadcast_shapes(a_mat.shape[:-2], wrench.shape[:-1])
     a_mat = np.broadcast_to(a_mat, shape + (n, m))
