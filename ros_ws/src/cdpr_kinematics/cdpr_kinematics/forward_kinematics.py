@@ -27,7 +27,7 @@ Solutions with the platform above the base anchors are not generated: the
 paper's arccos choice (Eq. 18-21) keeps the suspended platform below them.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import math
 
 from cdpr_kinematics._validation import as_batch, ModelInputError
@@ -94,7 +94,8 @@ class FKResult:
     phi : float
         End-effector angle, Eq. (6) [rad].
     candidates : tuple of FKCandidate
-        All closed-form branch combinations, best first.
+        All closed-form branch combinations, best first (built on access
+        from ``raw_candidates``, the sorted tuples kept by the solver).
 
     """
 
@@ -105,7 +106,12 @@ class FKResult:
     branch: tuple
     iterations: int
     phi: float
-    candidates: tuple
+    raw_candidates: list = field(repr=False, compare=False)
+
+    @property
+    def candidates(self):
+        """Return every closed-form branch combination, best first (tuple of FKCandidate)."""
+        return _as_candidates(self.raw_candidates)
 
 
 def _wrap(angle):
@@ -251,21 +257,30 @@ def forward_kinematics_candidates(lengths, params, tolerance=1e-3):
     return _candidates(_check_lengths(lengths), params, tolerance)
 
 
-def _candidates(values, params, tolerance):
+def _raw_candidates(values, params, tolerance):
+    """Return the four combinations as sorted tuples (implausible, mismatch, pose, branch)."""
     la4, sub1, sub2 = _fk_constants(params)
     first = _solve_subplatform(values, sub1, la4, params.L_B1, tolerance)
     second = _solve_subplatform(values, sub2, la4, params.L_B1, tolerance)
-    candidates = []
+    raw = []
     for s1, p1, t1 in first:
         for s2, p2, t2 in second:
-            mismatch = math.dist(p1, p2)
             psi, theta = _configuration(t1, t2)
             plausible = 0.0 < theta < math.pi and abs(psi) < 0.5 * math.pi
-            pose = np.array([0.5 * (p1[0] + p2[0]), 0.5 * (p1[1] + p2[1]),
-                             0.5 * (p1[2] + p2[2]), psi, theta])
-            candidates.append(FKCandidate(pose, (s1, s2), mismatch, plausible))
-    candidates.sort(key=lambda c: (not c.plausible, c.mismatch))
-    return tuple(candidates)
+            pose = [0.5 * (p1[0] + p2[0]), 0.5 * (p1[1] + p2[1]), 0.5 * (p1[2] + p2[2]),
+                    psi, theta]
+            raw.append((not plausible, math.dist(p1, p2), pose, (s1, s2)))
+    raw.sort(key=lambda c: (c[0], c[1]))
+    return raw
+
+
+def _as_candidates(raw):
+    return tuple(FKCandidate(np.array(pose), branch, mismatch, not implausible)
+                 for implausible, mismatch, pose, branch in raw)
+
+
+def _candidates(values, params, tolerance):
+    return _as_candidates(_raw_candidates(values, params, tolerance))
 
 
 def _pseudo_inverse(pose, rows):
@@ -341,10 +356,10 @@ def forward_kinematics(lengths, params, refine=True, tolerance=1e-3, max_iterati
 
     """
     values = _check_lengths(lengths)
-    candidates = _candidates(values, params, tolerance)
-    best = candidates[0]
+    raw = _raw_candidates(values, params, tolerance)
+    _, mismatch, pose, branch = raw[0]
     rows = actuated_cable_geometry(params).rows
-    pose = best.pose.tolist()
+    pose = list(pose)
     iterations = 0
     if refine:
         pose, residual, iterations = _gauss_newton(pose, values, rows, max_iterations)
@@ -358,8 +373,8 @@ def forward_kinematics(lengths, params, refine=True, tolerance=1e-3, max_iterati
     # Eq. (6)
     phi = pose[3] + (params.eta - 0.5) * pose[4] + (params.phi0 - params.theta10) \
         - params.eta * (params.theta20 - params.theta10)
-    return FKResult(np.array(pose), np.array(residual), rms, best.mismatch, best.branch,
-                    iterations, phi, candidates)
+    return FKResult(np.array(pose), np.array(residual), rms, mismatch, branch, iterations,
+                    phi, raw)
 
 
 @dataclass(frozen=True)
