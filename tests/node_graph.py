@@ -53,3 +53,18 @@ def node_class(name):
 def start_stack(graph, names=('sim_drive', 'controller', 'planner', 'imu_listener')):
     """Create the nodes of the simulated stack on ``graph``; return them by name."""
     return {name: node_class(name)() for name in names}
+
+
+def lifecycle_state(graph, node_name):
+    """Return the lifecycle state label of ``node_name`` (``ros2 lifecycle get``)."""
+    from lifecycle_msgs.srv import GetState
+    return graph.call_service('/%s/get_state' % node_name, GetState.Request()).current_state.label
+
+
+def lifecycle_set(graph, node_name, transition):
+    """Request a lifecycle transition by name (``ros2 lifecycle set``); return success."""
+    from lifecycle_msgs.msg import Transition
+    from lifecycle_msgs.srv import ChangeState
+    request = ChangeState.Request()
+    request.transition.id = getattr(Transition, 'TRANSITION_' + transition.upper())
+    return graph.call_service('/%s/change_state' % node_name, request).success

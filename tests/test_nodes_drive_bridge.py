@@ -68,17 +68,20 @@ def _trigger(graph, name):
 def test_bridge_boots_refuses_torque_until_homed_then_runs(bench):
     from cdpr_msgs.msg import DriveCommand
     graph, node, plant = bench
-    assert node.state.name == 'INACTIVE', [r.message for r in graph.log][-3:]
+    state = node_graph.lifecycle_state(graph, 'drive_bridge')
+    assert state == 'inactive', [r.message for r in graph.log][-3:]
     _cycles(graph, 60)
-    refused = _trigger(graph, '/cdpr/drive_bridge/activate')
-    assert not refused.success and 'home' in refused.message
-    assert node.state.name == 'INACTIVE'
+    assert not node_graph.lifecycle_set(graph, 'drive_bridge', 'activate')
+    assert any('refusing to enable torque' in r.message and 'home' in r.message
+               for r in graph.log)
+    assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'inactive'
     # No joint states before homing: the cable lengths are unknown.
     assert not graph.topic('/' + names.TOPIC_JOINT_STATES).history
     at_homing = np.array(plant.cable_lengths, dtype=float)
     homed = _trigger(graph, '/cdpr/home')
     assert homed.success, homed.message
-    assert _trigger(graph, '/cdpr/drive_bridge/activate').success
+    assert node_graph.lifecycle_set(graph, 'drive_bridge', 'activate')
+    assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'active'
     hold = -sim_can_rig.TENSION * sim_can_rig.WINCH_RADIUS   # N m balancing the cable
 
     def command():

@@ -42,18 +42,15 @@ def test_simulated_stack_starts_and_publishes(rosless_graph_factory):
         assert not graph.qos_events
 
 
-def test_drive_bridge_node_starts_and_refuses_torque_without_homing(rosless_graph_factory,
-                                                                    tmp_path):
-    overrides = {'/**': {'ros__parameters': {
-        'interface': 'virtual', 'auto_configure': False}}}
+def test_drive_bridge_node_starts_and_refuses_torque_unconfigured(rosless_graph_factory):
+    overrides = {'/**': {'ros__parameters': {'auto_configure': False}}}
     with rosless_graph_factory(parameters=node_graph.shipped_parameters(overrides),
                                init=True) as graph:
         node = node_graph.node_class('drive_bridge')()
-        assert node.state.name == 'UNCONFIGURED'
-        # Without drives on the bus the boot fails with a clear message and no torque.
-        response = graph.call_service('/cdpr/drive_bridge/activate',
-                                      _trigger_request(graph))
-        assert not response.success and 'not allowed' in response.message
+        assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'unconfigured'
+        # Activate is not a transition of 'unconfigured': refused, no torque, no bus.
+        assert not node_graph.lifecycle_set(graph, 'drive_bridge', 'activate')
+        assert node.bridge is None
         node.destroy_node()
 
 
@@ -62,17 +59,12 @@ def test_drive_bridge_without_can_hardware_stays_unconfigured(rosless_graph_fact
     with rosless_graph_factory(parameters=node_graph.shipped_parameters(),
                                init=True) as graph:
         node = node_graph.node_class('drive_bridge')()
-        assert node.state.name == 'UNCONFIGURED'
+        assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'unconfigured'
         assert any(record.message.startswith('configure failed')
                    for record in graph.log)
         graph.advance(1.5)   # the diagnostics timer has nothing to report, no crash
         assert '/' + names.TOPIC_JOINT_STATES not in graph.topics   # nothing published
         node.destroy_node()
-
-
-def _trigger_request(graph):
-    from std_srvs.srv import Trigger
-    return Trigger.Request()
 
 
 @pytest.mark.parametrize('name', ['planner', 'controller', 'sim_drive', 'imu_listener'])

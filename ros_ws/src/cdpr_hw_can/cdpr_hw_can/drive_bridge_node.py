@@ -5,23 +5,19 @@ Drive bridge node: the CiA 402 servo drives on SocketCAN behind the drive topics
 
     ros2 run cdpr_hw_can drive_bridge_node --ros-args --params-file robot.yaml \
         -p can_config:=/path/can.yaml
-    ros2 service call /cdpr/drive_bridge/activate std_srvs/srv/Trigger  # torque on
+    ros2 lifecycle set /drive_bridge configure   # (done at start with auto_configure)
+    ros2 lifecycle set /drive_bridge activate    # torque on (needs a homing)
 
-A managed node over :class:`cdpr_hw_can.drive_bridge.DriveBridge`, with the
-primary states of a ROS 2 lifecycle node (UNCONFIGURED, INACTIVE, ACTIVE) as a
-transition table and one ``std_srvs/Trigger`` service per transition
-(``cdpr/drive_bridge/{configure,activate,deactivate,cleanup}``); it configures
-itself at start (``auto_configure``). (A plain node rather than an
-``rclpy.lifecycle`` node so that the ROS-less harness can start it; the
-transitions and their handlers have the lifecycle names.)
+A lifecycle (managed) node over :class:`cdpr_hw_can.drive_bridge.DriveBridge`:
 
 - ``on_configure``: load and check the CAN configuration (bus load refused
   above the ceiling), open the buses, NMT + SDO boot of every drive, load the
-  homing calibration; create the publishers and the subscription; start the
-  cycle with the drives parked (heartbeats watched, feedback for homing);
+  homing calibration; create the (lifecycle) joint-state publisher and the
+  command subscription; start the cycle with the drives parked (heartbeats
+  watched, position feedback for homing);
 - ``on_activate``: refuse without a valid homing calibration (the message says
   how to home: ``ros2 service call /cdpr/home std_srvs/srv/Trigger``), then
-  enable operation (cyclic synchronous torque);
+  enable operation (cyclic synchronous torque) and publish joint states;
 - ``on_deactivate``: park the drives; ``on_cleanup``: quick stop, close the buses.
 
 The cycle (``rate`` of the CAN config) runs on a RealtimeLoop thread
@@ -34,7 +30,6 @@ bus-off, watchdog, ...) are drained at ``diagnostics_period`` onto
 at the home pose of the CAN config and save them), ``cdpr/fault_reset``.
 """
 
-import enum
 import sys
 
 from cdpr_control import control_conversions as control_conv
@@ -49,7 +44,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 import rclpy
 from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
+from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
@@ -68,42 +63,8 @@ DRIVE_BRIDGE_OPTIONS = (
 MODE_TORQUE = 0  # DriveCommand.MODE_TORQUE
 
 
-class BridgeState(enum.IntEnum):
-    """States of the node (the primary states of a ROS 2 managed node)."""
-
-    UNCONFIGURED = 1
-    INACTIVE = 2
-    ACTIVE = 3
-
-
-class Transition(enum.IntEnum):
-    """Requests that move the node between states."""
-
-    CONFIGURE = 1
-    ACTIVATE = 3
-    DEACTIVATE = 4
-    CLEANUP = 2
-
-
-#: (state, transition) -> (next state, handler name); anything else is refused.
-TRANSITIONS = {
-    (BridgeState.UNCONFIGURED, Transition.CONFIGURE): (BridgeState.INACTIVE, 'on_configure'),
-    (BridgeState.INACTIVE, Transition.ACTIVATE): (BridgeState.ACTIVE, 'on_activate'),
-    (BridgeState.ACTIVE, Transition.DEACTIVATE): (BridgeState.INACTIVE, 'on_deactivate'),
-    (BridgeState.INACTIVE, Transition.CLEANUP): (BridgeState.UNCONFIGURED, 'on_cleanup'),
-}
-
-#: Trigger services of the transitions.
-TRANSITION_SERVICES = {
-    Transition.CONFIGURE: 'cdpr/drive_bridge/configure',
-    Transition.ACTIVATE: 'cdpr/drive_bridge/activate',
-    Transition.DEACTIVATE: 'cdpr/drive_bridge/deactivate',
-    Transition.CLEANUP: 'cdpr/drive_bridge/cleanup',
-}
-
-
-class DriveBridgeNode(Node):
-    """Managed shell over the CAN drive bridge core (configure / activate / deactivate)."""
+class DriveBridgeNode(LifecycleNode):
+    """Lifecycle shell over the CAN drive bridge core (configure / activate / deactivate)."""
 
     def __init__(self, **kwargs):
         """Declare parameters; the buses open in on_configure."""
@@ -124,33 +85,15 @@ class DriveBridgeNode(Node):
         self.create_service(Trigger, ros_graph.SERVICE_HOME, self.home_callback)
         self.create_service(Trigger, ros_graph.SERVICE_FAULT_RESET, self.fault_reset_callback)
         self.create_timer(self.options['diagnostics_period'], self.diagnostics_callback)
-        self.state = BridgeState.UNCONFIGURED
-        for transition, service in TRANSITION_SERVICES.items():
-            self.create_service(Trigger, service, self._transition_callback(transition))
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray,
+                                                     names.TOPIC_DIAGNOSTICS, 10)
         if self.options['auto_configure'] or self.options['auto_activate']:
-            self.transition(Transition.CONFIGURE)
-        if self.options['auto_activate'] and self.state is BridgeState.INACTIVE:
-            self.transition(Transition.ACTIVATE)
-
-    def transition(self, transition):
-        """Run a transition of :data:`TRANSITIONS`; return ``(success, message)``."""
-        entry = TRANSITIONS.get((self.state, transition))
-        if entry is None:
-            return False, '%s is not allowed in state %s' % (transition.name, self.state.name)
-        target, handler = entry
-        ok, message = getattr(self, handler)()
-        if ok:
-            self.state = target
-        return ok, message
-
-    def _transition_callback(self, transition):
-        def callback(request, response):
-            response.success, response.message = self.transition(transition)
-            return response
-        return callback
+            configured = self.trigger_configure() == TransitionCallbackReturn.SUCCESS
+            if configured and self.options['auto_activate']:
+                self.trigger_activate()
 
     # ------------------------------------------------------------ lifecycle
-    def on_configure(self):
+    def on_configure(self, state):
         """Load the CAN configuration, open the buses, boot the drives, start the cycle."""
         import can
         from cdpr_hw_can import can_config, drive_bridge
@@ -164,12 +107,10 @@ class DriveBridgeNode(Node):
         except (ValueError, OSError, can.CanError) as error:  # bus load, no bus, no drive
             self.get_logger().error('configure failed: %s' % error)
             self._close_bridge()
-            return False, 'configure failed: %s' % error
+            return TransitionCallbackReturn.FAILURE
         qos = ros_graph.qos_profile
-        self.joint_pub = self.create_publisher(JointState, names.TOPIC_JOINT_STATES,
-                                               qos('stream'))
-        self.diagnostics_pub = self.create_publisher(DiagnosticArray,
-                                                     names.TOPIC_DIAGNOSTICS, 10)
+        self.joint_pub = self.create_lifecycle_publisher(
+            JointState, names.TOPIC_JOINT_STATES, qos('stream'))
         self._handles = [self.create_subscription(
             DriveCommand, names.TOPIC_DRIVE_COMMAND, self.drive_command_callback,
             qos('stream'))]
@@ -182,11 +123,10 @@ class DriveBridgeNode(Node):
             self.loop.start()
         else:
             self._timer = self.create_timer(self.can_config.period, self.timer_callback)
-        message = 'drives booted on %s' % ', '.join(self.can_config.bus_names)
-        self.get_logger().info(message)
-        return True, message
+        self.get_logger().info('drives booted on %s' % ', '.join(self.can_config.bus_names))
+        return TransitionCallbackReturn.SUCCESS
 
-    def on_activate(self):
+    def on_activate(self, state):
         """Enable torque control; refuse without a valid homing calibration."""
         from cdpr_hw_can import homing
         try:
@@ -196,27 +136,36 @@ class DriveBridgeNode(Node):
                        'std_srvs/srv/Trigger with the platform at the home pose %s)'
                        % (error, ros_graph.SERVICE_HOME, list(self.can_config.home_pose)))
             self.get_logger().error(message)
-            return False, message
+            return TransitionCallbackReturn.FAILURE
         except (ValueError, OSError) as error:
             self.get_logger().error('enable failed: %s' % error)
-            return False, 'enable failed: %s' % error
+            return TransitionCallbackReturn.FAILURE
         self._active = True
-        return True, 'torque control enabled'
+        self.get_logger().info('torque control enabled')
+        return super().on_activate(state)
 
-    def on_deactivate(self):
+    def on_deactivate(self, state):
         """Park the drives (no torque); the cycle keeps watching them."""
         self._active = False
         if self.bridge is not None:
             self.bridge.disable()
-        return True, 'drives parked'
+        return super().on_deactivate(state)
 
-    def on_cleanup(self):
+    def on_cleanup(self, state):
         """Stop the cycle, close the buses, destroy the handles of on_configure."""
         self._close_bridge()
         for handle in self._handles:
             self.destroy_subscription(handle)
         self._handles = []
-        return True, 'buses closed'
+        if self.joint_pub is not None:
+            self.destroy_publisher(self.joint_pub)
+            self.joint_pub = None
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state):
+        """Quick stop and close whatever is open."""
+        self._close_bridge()
+        return TransitionCallbackReturn.SUCCESS
 
     def _close_bridge(self):
         self._active = False
@@ -271,7 +220,7 @@ class DriveBridgeNode(Node):
             # cycles and quick-stops the drives after watchdog_cycles.
             self._applied[:] = command[0]
             bridge.write(self._applied, CommandMode(command[1]))
-        if feedback.calibrated:
+        if self._active and feedback.calibrated:
             self.joint_pub.publish(conv.joint_state_msg(
                 self.get_clock().now().to_msg(), feedback.lengths, feedback.velocities,
                 self._applied))
