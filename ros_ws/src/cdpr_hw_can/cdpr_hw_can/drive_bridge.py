@@ -201,7 +201,7 @@ class DriveBridge:
         self._bus_off = set()
         self.counters = dict.fromkeys((
             'stale', 'out_of_order', 'malformed', 'unknown', 'clamped', 'send_failed',
-            'missed_tpdo', 'error_frames', 'cycles'), 0)
+            'missed_tpdo', 'error_frames', 'foreign', 'cycles'), 0)
         self.feedback = Feedback(
             time=0.0, lengths=np.full(n, np.nan), velocities=np.zeros(n),
             angles=np.zeros(n), counts=self._counts, statuswords=self._statusword,
@@ -213,6 +213,12 @@ class DriveBridge:
             self._rx[(d.bus, od.COB_TPDO2 + d.node_id)] = (self._on_tpdo2, k)
             self._rx[(d.bus, od.COB_HEARTBEAT + d.node_id)] = (self._on_heartbeat_frame, k)
             self._rx[(d.bus, od.COB_EMCY + d.node_id)] = (self._on_emcy_frame, k)
+        imu = config.imu
+        if imu.enabled:
+            # The IMU's TPDOs share a bus with drives; its own listener reads them.
+            for number in range(imu.frames_per_sample):
+                self._rx[(imu.bus, od.COB_TPDO[number] + imu.node_id)] = (self._on_foreign,
+                                                                          -1)
         self._rpdo_msgs = [can.Message(arbitration_id=od.COB_RPDO1 + d.node_id,
                                        data=bytearray(pdo.RPDO1_STRUCT.size),
                                        is_extended_id=False) for d in drives]
@@ -604,6 +610,9 @@ class DriveBridge:
             self._malformed(k, msg, pdo.TPDO2_STRUCT.size)
             return
         self._vel_list[k] = pdo.TPDO2_STRUCT.unpack_from(data)[0]
+
+    def _on_foreign(self, k, key, msg, wall):
+        self.counters['foreign'] += 1
 
     def _on_heartbeat_frame(self, k, key, msg, wall):
         self._on_heartbeat(k, msg.data)

@@ -177,9 +177,13 @@ def test_dropped_and_short_frames_are_counted_never_fatal(rig):
     bus.send(can.Message(arbitration_id=0x181, is_remote_frame=True, is_extended_id=False))
     bus.send(can.Message(arbitration_id=0x081, data=b'\x10', is_extended_id=False))
     bus.send(can.Message(arbitration_id=0x701, data=b'\x33', is_extended_id=False))
+    # The IMU's TPDO (node 32 on can3) is known: not 'unknown'.
+    rig.sim.buses['can3'].send(can.Message(arbitration_id=0x1A0, data=bytes(8),
+                                           is_extended_id=False))
     rig.cycle(rig.hold_torque(), count=2)
     assert rig.bridge.mode is BridgeMode.ENABLED
-    assert rig.bridge.counters['unknown'] >= 2
+    assert rig.bridge.counters['unknown'] == 2
+    assert rig.bridge.counters['foreign'] == 1
     assert rig.bridge.counters['malformed'] == 5
 
 
