@@ -609,18 +609,33 @@ def plot_report(rec, out_dir, params=None):
         tt, actuated, _, source = tensions
         figure = _figure(1, height=4.5)
         axis = figure.subplots(1, 1)
+        planned = None
+        if rec.trajectory_start is not None and len(rec.trajectory_efforts):
+            times = rec.trajectory_start + rec.trajectory_t
+            planned = np.stack([np.interp(tt, times, rec.trajectory_efforts[:, k])
+                                for k in range(8)], axis=-1)
         for k, name in enumerate(names.JOINT_NAMES):
-            axis.plot(tt - t0, actuated[:, k], label=name, linewidth=1.0)
+            line = axis.plot(tt - t0, actuated[:, k], label=name, linewidth=1.0)[0]
+            if planned is not None:
+                axis.plot(tt - t0, planned[:, k], ':', color=line.get_color(), linewidth=1.0,
+                          label='feedforward (planned), dotted' if k == 0 else None)
+        top = float(np.nanmax(actuated)) if planned is None else float(
+            max(np.nanmax(actuated), np.nanmax(planned)))
+        low = min(0.0, float(np.nanmin(actuated)))
+        axis.set_ylim(low - 0.5, 1.15 * top + 0.5)
         if params is not None:
-            axis.axhline(float(np.min(params.f_min)), color='red', linestyle=':',
-                         label='f_min')
-            axis.axhline(float(np.max(params.f_max)), color='red', linestyle='--',
-                         label='f_max')
+            f_min, f_max = float(np.min(params.f_min)), float(np.max(params.f_max))
+            axis.axhline(f_min, color='red', linestyle='-.', label='f_min = %g N' % f_min)
+            if f_max <= 1.15 * top + 0.5:
+                axis.axhline(f_max, color='red', linestyle='--', label='f_max = %g N' % f_max)
+            else:
+                axis.text(0.01, 0.97, 'f_max = %g N (above the plot)' % f_max,
+                          transform=axis.transAxes, fontsize=8, va='top', color='red')
         axis.set_xlabel('time since trajectory start [s]')
         axis.set_ylabel('actuated cable tension f_c [N]')
         axis.set_title('cable tensions (%s; pairs summed, Eq. 33)' % source)
         axis.grid(True, alpha=0.3)
-        axis.legend(ncol=5, fontsize=8)
+        axis.legend(ncol=4, fontsize=8, loc='upper right')
         written.append(_save(figure, out_dir / FIGURE_NAMES[3]))
     return written
 

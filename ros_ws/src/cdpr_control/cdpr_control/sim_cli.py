@@ -93,6 +93,7 @@ def _simulate(args, plan, motion):
     """Plan with ``plan(params)``, run, record, plot, print; return the exit status."""
     from cdpr_control import offline_stack, report
     from cdpr_control._simulation_config import load_simulation_config
+    import numpy as np
     params = _load_params(args)
     sim_config = load_simulation_config(args.sim_config)
     sim_config.preset(args.mismatch)                 # unknown preset: error before planning
@@ -118,6 +119,9 @@ def _simulate(args, plan, motion):
     figures = [] if args.no_plots else report.plot_report(recording, out, params)
     plot_time = time.perf_counter() - tick
     info = run.info
+    summary['compute_time_mean_us'] = float(run.compute_time.mean() * 1e6)
+    summary['compute_time_median_us'] = float(np.median(run.compute_time) * 1e6)
+    summary['compute_time_max_us'] = float(run.compute_time.max() * 1e6)
     summary.update(
         mcap=str(mcap_path), figures=[str(f) for f in figures], mismatch=args.mismatch,
         feedforward=not args.no_feedforward, simulated_time_s=info['simulated_time'],
