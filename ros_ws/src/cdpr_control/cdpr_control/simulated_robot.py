@@ -57,12 +57,17 @@ rate q_dot, and the 8 motor angles theta_m [rad] with their rates.
 
 import math
 
-from cdpr_control._simulation_config import load_simulation_config, PlantConfig
+from cdpr_control._simulation_config import (apply_mismatch, load_simulation_config,
+                                             MismatchPreset, OfflineConfig, PlantConfig,
+                                             SimulationConfig, SimulationConfigError)
 from cdpr_control.sim_imu import SimulatedImu
 from cdpr_kinematics import dynamics, geometry, tension_distribution
 import numpy as np
 
-__all__ = ['PlantConfig', 'PlantStateError', 'SimulatedRobot']
+# Configuration API (defined in the private _simulation_config module).
+__all__ = ['MismatchPreset', 'OfflineConfig', 'PlantConfig', 'PlantStateError', 'SimulatedRobot',
+           'SimulationConfig', 'SimulationConfigError', 'apply_mismatch',
+           'load_simulation_config']
 
 #: Coordinates of X (Eq. 7) that are free in the Schoenflies model.
 _POSE_COLUMNS = (0, 1, 2, 5, 6)
