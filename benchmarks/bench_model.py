@@ -29,6 +29,20 @@ def _median_us(func, number, repeat):
     return statistics.median(times) / number * 1e6
 
 
+def _interleaved_us(funcs, number, rounds):
+    """
+    Return the median time per call [us] of each function, over interleaved rounds.
+
+    On a shared machine the load changes from second to second; interleaving
+    exposes every function (and the calibration loop) to the same load.
+    """
+    samples = {name: [] for name in funcs}
+    for _ in range(rounds):
+        for name, func in funcs.items():
+            samples[name].append(timeit.timeit(func, number=number) / number * 1e6)
+    return {name: statistics.median(values) for name, values in samples.items()}
+
+
 def main(argv=None):
     """Run the benchmark, print the table, return 0."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
@@ -45,36 +59,34 @@ def main(argv=None):
     cable_lengths(q, params)            # warm the per-params caches
     forward_kinematics(lengths, params)
 
-    calib_loop = _median_us(lambda: sum([i * 1.5 for i in range(100)]), number, repeat)
     square = rng.normal(size=(7, 7))
-    calib_solve = _median_us(lambda: np.linalg.solve(square, square[:, :2]), number, repeat)
-
-    rows = [
-        ('IK, 8 cable lengths', _median_us(lambda: cable_lengths(q, params), number, repeat),
-         20.0),
-        ('FK, consistent lengths', _median_us(lambda: forward_kinematics(lengths, params),
-                                              number, repeat), 100.0),
-        ('FK, noisy lengths (+ Gauss-Newton)',
-         _median_us(lambda: forward_kinematics(noisy, params), number, repeat), 100.0),
-        ('Jacobian J (8x7)', _median_us(lambda: jacobian(q, params), number, repeat), 30.0),
-        ('M + G', _median_us(lambda: (mass_matrix(q, params), gravity_vector(q, params)),
-                             number, repeat), 50.0),
-        ('tension distribution (nullspace)',
-         _median_us(lambda: distribute_tensions(jac, wrench, params.f_min, params.f_max),
-                    number, repeat), 50.0),
-        ('tension distribution (LP, HiGHS)',
-         _median_us(lambda: distribute_tensions(jac, wrench, params.f_min, params.f_max,
-                                                method='lp'), max(number // 20, 10), repeat),
-         None),
-    ]
-    print('calibration: 100-step Python loop %.2f us, 7x7 numpy solve %.2f us '
-          '(a typical desktop: ~3 us and ~5 us)' % (calib_loop, calib_solve))
+    funcs = {
+        'calibration: 100-step Python loop': lambda: sum([i * 1.5 for i in range(100)]),
+        'calibration: 7x7 numpy solve': lambda: np.linalg.solve(square, square[:, :2]),
+        'IK, 8 cable lengths': lambda: cable_lengths(q, params),
+        'FK, consistent lengths': lambda: forward_kinematics(lengths, params),
+        'FK, noisy lengths (+ Gauss-Newton)': lambda: forward_kinematics(noisy, params),
+        'Jacobian J (8x7)': lambda: jacobian(q, params),
+        'M + G': lambda: (mass_matrix(q, params), gravity_vector(q, params)),
+        'tension distribution (nullspace)':
+            lambda: distribute_tensions(jac, wrench, params.f_min, params.f_max),
+    }
+    targets = {'IK, 8 cable lengths': 20.0, 'FK, consistent lengths': 100.0,
+               'FK, noisy lengths (+ Gauss-Newton)': 100.0, 'Jacobian J (8x7)': 30.0,
+               'M + G': 50.0, 'tension distribution (nullspace)': 50.0}
+    rounds = 5 if args.quick else 25
+    medians = _interleaved_us(funcs, max(number // rounds, 20), rounds)
+    lp = _median_us(lambda: distribute_tensions(jac, wrench, params.f_min, params.f_max,
+                                                method='lp'), max(number // 20, 10), repeat)
+    print('typical desktop for the calibration lines: ~3 us and ~5 us; all figures scale')
     print('%-38s %12s %12s %8s' % ('single call', 'median [us]', 'target [us]', 'ratio'))
-    for name, value, target in rows:
+    for name, value in medians.items():
+        target = targets.get(name)
         if target is None:
             print('%-38s %12.1f %12s %8s' % (name, value, '-', '-'))
         else:
             print('%-38s %12.1f %12.0f %8.2f' % (name, value, target, value / target))
+    print('%-38s %12.1f %12s %8s' % ('tension distribution (LP, HiGHS)', lp, '-', '-'))
 
     batch = 100000
     poses = np.column_stack([rng.uniform(-0.4, 0.4, batch), rng.uniform(-0.4, 0.4, batch),
