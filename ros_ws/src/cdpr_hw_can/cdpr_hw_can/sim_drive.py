@@ -112,7 +112,7 @@ class SimDrive:
         self.values[(od.OD_COB_ID_EMCY, 0)] = od.COB_EMCY + node_id
         self.values[(od.OD_MOTOR_RATED_TORQUE, 0)] = int(round(self.rated_torque * 1000))
         self.values[(od.OD_MAX_TORQUE, 0)] = 3000
-        self.values[(od.OD_QUICK_STOP_OPTION_CODE, 0)] = 2
+        self.values[(od.OD_QUICK_STOP_OPTION_CODE, 0)] = 6   # ramp, stay in QUICK STOP ACTIVE
         for n in range(4):
             self.values[(od.OD_RPDO_COMMUNICATION + n, 1)] = (
                 od.COB_RPDO[n] + node_id) | od.PDO_COB_ID_INVALID

@@ -120,3 +120,17 @@ def test_cli_busload_json(capsys, tmp_path):
     assert cli.main(['can', 'busload', '--config', str(tmp_path / 'missing.yaml')]) == 2
     assert 'missing.yaml' in capsys.readouterr().err
     assert cli.main(['can', 'busload', '--ceiling', '150']) == 2
+
+
+def test_cli_sim_drives_runs_and_stops(capsys, tmp_path):
+    text = can_config.DEFAULT_CONFIG.read_text().replace("interface: 'socketcan'",
+                                                         "interface: 'virtual'")
+    path = tmp_path / 'can.yaml'
+    path.write_text(text)
+    channels = ','.join('cli-sim-%s-%d' % (tmp_path.name, k) for k in range(4))
+    assert cli.main(['can', 'sim-drives', '--config', str(path), '--channels', channels,
+                     '--duration', '0.1']) == 0
+    out = capsys.readouterr().out
+    assert 'simulated drives [1, 2, 3, 4, 5, 6, 7, 8]' in out and '0 cycles' in out
+    assert cli.main(['can', 'sim-drives', '--config', str(path), '--channels', 'a,b']) == 2
+    assert 'needs 4' in capsys.readouterr().err
