@@ -119,7 +119,7 @@ def main(argv=None):
           % (args.seconds, cpus, loop_cpu,
              'loaded once' if args.no_reload else 'reloaded every 5 s by the main thread'))
     header = ('phase', 'p50 us', 'p99 us', 'p99.9 us', 'max us', 'jit99 us', 'overrun %',
-              'comp50 us', 'comp99 us', 'fifo', 'mlock')
+              'comp50 us', 'comp99 us', 'compmax us', 'fifo', 'mlock')
     print('%-28s' % header[0] + ''.join('%10s' % h for h in header[1:]))
     for name, cpu in phases:
         stats = run_phase(params, trajectory, args.seconds, not args.no_realtime,
@@ -130,7 +130,8 @@ def main(argv=None):
         print('%-28s' % name + ''.join('%10.1f' % (1e6 * stats[key]) for key in (
             'period_error_p50', 'period_error_p99', 'period_error_p999', 'period_error_max',
             'period_jitter_p99')) + '%10.3f' % overrun_pct + ''.join(
-            '%10.1f' % (1e6 * stats[key]) for key in ('compute_p50', 'compute_p99'))
+            '%10.1f' % (1e6 * stats[key]) for key in ('compute_p50', 'compute_p99',
+                                                       'compute_max'))
             + '%10s%10s' % (stats['sched_fifo'], stats['memory_lock_granted']))
         for message in stats['warnings']:
             print('  warning: %s' % message)

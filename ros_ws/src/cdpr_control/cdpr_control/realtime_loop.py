@@ -16,7 +16,12 @@ A periodic loop on a dedicated thread with absolute deadlines (ros2_control styl
   ``munlockall`` when the loop ends); otherwise a warning (``warnings`` list and the
   ``warn`` callback) and the loop carries on.
 - Garbage collection: ``gc.freeze()`` before the loop and ``gc.disable()`` while it
-  runs (restored at stop), so no collector pause lands in a cycle.
+  runs (restored at stop), so no automatic collector pause lands in a cycle. As GC
+  is process-wide, the loop itself runs ``gc.collect(1)`` (young generations, the
+  frozen objects are not scanned) right after a callback every
+  ``gc_collect_period`` seconds, when at least ``gc_min_slack`` is left before the
+  next deadline; so cyclic garbage of a long run is still collected, at a known
+  place of the cycle (counted in the compute time).
 - GIL hand-over: a thread that holds the GIL keeps it for up to the interpreter's
   switch interval (5 ms by default) before the woken loop thread gets it; the loop
   lowers it (``sys.setswitchinterval``, process-wide, default 200 us) while it
@@ -117,11 +122,16 @@ class RealtimeLoop:
         Final busy-wait of the plain sleep fallback [ns].
     switch_interval : float or None
         Interpreter switch interval while the loop runs [s] (None: unchanged).
+    gc_collect_period : float or None
+        Interval of the loop's own young-generation collections [s] (None: never).
+    gc_min_slack : float
+        Time left before the next deadline needed to run such a collection [s].
 
     """
 
     def __init__(self, callback, period=1e-3, realtime=True, priority=80, stats_window=120000,
-                 warn=None, name='cdpr_rt_loop', spin_ns=50_000, switch_interval=2e-4):
+                 warn=None, name='cdpr_rt_loop', spin_ns=50_000, switch_interval=2e-4,
+                 gc_collect_period=1.0, gc_min_slack=5e-4):
         """Validate the parameters and allocate the statistics buffers."""
         period = float(period)
         if not np.isfinite(period) or not 1e-5 <= period <= 10.0:
@@ -134,6 +144,12 @@ class RealtimeLoop:
             raise RealtimeLoopError('switch_interval must be in [1e-6, 0.1] s, got %r'
                                     % switch_interval)
         self.switch_interval = switch_interval
+        if gc_collect_period is not None and not float(gc_collect_period) > 0.0:
+            raise RealtimeLoopError('gc_collect_period must be > 0 s or None, got %r'
+                                    % gc_collect_period)
+        self.gc_collect_period = gc_collect_period
+        self.gc_min_slack = float(gc_min_slack)
+        self.gc_collections = 0
         self.callback = callback
         self.period = period
         self.period_ns = int(round(period * 1e9))
@@ -217,6 +233,10 @@ class RealtimeLoop:
         lateness, compute, window = self._lateness, self._compute, self._window
         callback, sleep_until, now_ns = self.callback, self._sleep_until, time.monotonic_ns
         deadline = now_ns() + period_ns
+        collect_ns = (None if self.gc_collect_period is None
+                      else int(self.gc_collect_period * 1e9))
+        slack_ns = int(self.gc_min_slack * 1e9)
+        next_collect = deadline if collect_ns is None else deadline + collect_ns
         try:
             while self._running.is_set():
                 sleep_until(deadline)
@@ -228,6 +248,12 @@ class RealtimeLoop:
                     self._running.clear()
                     break
                 done = now_ns()
+                if collect_ns is not None and done >= next_collect and \
+                        deadline + period_ns - done > slack_ns:
+                    gc.collect(1)
+                    self.gc_collections += 1
+                    next_collect = done + collect_ns
+                    done = now_ns()
                 i = self._index
                 lateness[i] = (woke - deadline) * 1e-9
                 compute[i] = (done - woke) * 1e-9
@@ -258,7 +284,7 @@ class RealtimeLoop:
         Keys: cycles, overruns, overrun_ratio, period_error_p50/p99/p999/max (wake-up
         minus deadline), period_jitter_p50/p99/p999 (|period - nominal| between
         consecutive wake-ups), compute_p50/p99/max, sched_fifo, memory_locked (now),
-        memory_lock_granted (at start), sleep_method.
+        memory_lock_granted (at start), gc_collections, sleep_method.
         """
         n = min(self.cycles, self._window)
         out = {'cycles': int(self.cycles), 'overruns': int(self.overruns),
@@ -266,6 +292,7 @@ class RealtimeLoop:
                                  if self.cycles else 0.0),
                'sched_fifo': self.sched_fifo, 'memory_locked': self.memory_locked,
                'memory_lock_granted': self.memory_lock_granted,
+               'gc_collections': int(self.gc_collections),
                'sleep_method': self.sleep_method}
         if n == 0:
             for key in ('period_error_p50', 'period_error_p99', 'period_error_p999',

@@ -11,6 +11,7 @@ statistics, clean stop, errors kept, GC restored.
 import gc
 import sys
 import time
+import weakref
 
 from cdpr_control.realtime_loop import RealtimeLoop, RealtimeLoopError
 import numpy as np
@@ -117,3 +118,28 @@ def test_bad_parameters_and_double_start():
     with pytest.raises(RuntimeError):
         loop.start()
     loop.stop()
+
+
+class _Node:
+    """A reference cycle: freed only by the garbage collector."""
+
+    def __init__(self):
+        self.me = self
+
+
+def test_loop_collects_cyclic_garbage_although_gc_is_disabled():
+    refs = []
+
+    def make_garbage(now, deadline):
+        refs.append(weakref.ref(_Node()))
+
+    loop = RealtimeLoop(make_garbage, period=1e-3, realtime=False, gc_collect_period=0.02)
+    loop.start()
+    time.sleep(0.2)
+    alive = sum(r() is not None for r in refs[:-30])
+    collections = loop.gc_collections
+    assert not gc.isenabled()                      # automatic collection paused
+    loop.stop()
+    assert collections >= 3
+    assert alive <= 0.2 * len(refs[:-30])          # old cycles were collected
+    assert loop.stats()['gc_collections'] == collections
