@@ -127,12 +127,15 @@ def main(argv=None):
                           reload=not args.no_reload)
         deadlines = stats['cycles'] + stats['overruns']
         overrun_pct = 100.0 * stats['overruns'] / deadlines if deadlines else 0.0
-        print('%-28s' % name + ''.join('%10.1f' % (1e6 * stats[key]) for key in (
-            'period_error_p50', 'period_error_p99', 'period_error_p999', 'period_error_max',
-            'period_jitter_p99')) + '%10.3f' % overrun_pct + ''.join(
-            '%10.1f' % (1e6 * stats[key]) for key in ('compute_p50', 'compute_p99',
-                                                       'compute_max'))
-            + '%10s%10s' % (stats['sched_fifo'], stats['memory_lock_granted']))
+        timing = ('period_error_p50', 'period_error_p99', 'period_error_p999',
+                  'period_error_max', 'period_jitter_p99')
+        compute = ('compute_p50', 'compute_p99', 'compute_max')
+        row = '%-28s' % name
+        row += ''.join('%10.1f' % (1e6 * stats[key]) for key in timing)
+        row += '%10.3f' % overrun_pct
+        row += ''.join('%10.1f' % (1e6 * stats[key]) for key in compute)
+        row += '%10s%10s' % (stats['sched_fifo'], stats['memory_lock_granted'])
+        print(row)
         for message in stats['warnings']:
             print('  warning: %s' % message)
     print('targets: p99 <= %.0f us, overruns <= %.1f %%; sleep: %s'
