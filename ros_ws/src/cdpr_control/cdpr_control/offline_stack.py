@@ -32,6 +32,7 @@ graph, so that the recording does not slow the loop down.
 import dataclasses
 import math
 import pathlib
+import threading
 import time
 
 from cdpr_control import _message_dicts as md
@@ -197,10 +198,44 @@ def plan_goal(params, goal, duration=0.0, start_pose=HOME_POSE):
     return plan_checked_move(np.asarray(start_pose, dtype=float), request, params)
 
 
+def _run_paced(cycle, n_cycles, dt):
+    """Run ``cycle(k)`` for k = 0..n_cycles-1 on a RealtimeLoop at period dt; return its stats."""
+    from cdpr_control.realtime_loop import RealtimeLoop
+    done = threading.Event()
+    counter = [0]
+
+    def callback(now, deadline):
+        k = counter[0]
+        if done.is_set():
+            return
+        if k >= n_cycles or not cycle(k):
+            done.set()
+            return
+        counter[0] = k + 1
+
+    # realtime=False: no SCHED_FIFO for a demo on a shared machine.
+    loop = RealtimeLoop(callback, period=dt, realtime=False, name='cdpr_offline_stack')
+    loop.start()
+    try:
+        while not done.wait(0.1):
+            if not loop.running:
+                break
+    finally:
+        loop.stop()
+    if loop.error is not None:
+        raise loop.error
+    return loop.stats()
+
+
 def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
-                sim_config=None, controller_config=None, seed=0, goal_id=''):
+                sim_config=None, controller_config=None, seed=0, goal_id='', paced=False):
     """
-    Run trajectory -> controller -> plant -> FK at the control rate, unpaced.
+    Run trajectory -> controller -> plant -> FK at the control rate.
+
+    Unpaced by default (as fast as it can: no overruns by construction); with
+    ``paced=True`` each cycle waits for its wall-clock deadline on a
+    :class:`cdpr_control.realtime_loop.RealtimeLoop` (overruns counted, missed
+    deadlines skipped: simulated time then runs behind the wall clock).
 
     Parameters
     ----------
@@ -220,6 +255,8 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
         Seed of the IMU noise.
     goal_id : str
         Goal identifier for the goal statuses ('' for the circle: no statuses).
+    paced : bool
+        Pace the loop at the control rate in wall-clock time.
 
     Returns
     -------
@@ -269,17 +306,17 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
     if goal_id:
         statuses.append((0.0, GOAL_STATUS['ACCEPTED'], 0, 'planned %.3f s' % trajectory.duration))
     last_sample = len(trajectory) - 1
-    failure = ''
-    executed = 0
     wall0 = time.perf_counter()
     clock = time.perf_counter
     lengths_log, velocities_log = buffers['lengths'], buffers['velocities']
     torques_log, reference_log = buffers['torques'], buffers['reference_lengths']
     reference_index = np.zeros(n_cycles, dtype=int)
-    start_cycle = None
     tracking, torque_mode = ControllerState.TRACKING, DriveMode.TORQUE
     zero = np.zeros(8)
-    for k in range(n_cycles):
+    state_box = {'start_cycle': None, 'failure': '', 'executed': 0}
+
+    def cycle(k):
+        """Run control cycle k; return False when the plant stopped."""
         t = k * dt
         if k == settle:
             controller.load(trajectory)                 # starts at this cycle's update
@@ -289,8 +326,9 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
         torque = controller.update(t, lengths, velocities)
         compute_time[k] = clock() - tick
         state = controller.state
+        start_cycle = state_box['start_cycle']
         if start_cycle is None and state is tracking:
-            start_cycle = k
+            start_cycle = state_box['start_cycle'] = k
             if goal_id:
                 statuses.append((t, GOAL_STATUS['EXECUTING'], 0, ''))
         lengths_log[k] = lengths
@@ -320,12 +358,23 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
             tension_index.append(k)
             tensions.append(robot.tensions)
             actuated.append(robot.actuated_tensions)
-        executed = k + 1
+        state_box['executed'] = k + 1
         try:
             robot.step(torque if mode is torque_mode else zero, dt)
         except PlantStateError as error:
-            failure = 'plant stopped at t = %.3f s: %s' % (t, error)
-            break
+            state_box['failure'] = 'plant stopped at t = %.3f s: %s' % (t, error)
+            return False
+        return True
+
+    loop_stats = None
+    if paced:
+        loop_stats = _run_paced(cycle, n_cycles, dt)
+    else:
+        for k in range(n_cycles):
+            if not cycle(k):
+                break
+    start_cycle, failure = state_box['start_cycle'], state_box['failure']
+    executed = state_box['executed']
     reference_pose[:] = np.asarray(trajectory.q)[reference_index]
     trajectory_start = None if start_cycle is None else start_cycle * dt
     wall = time.perf_counter() - wall0
@@ -346,7 +395,8 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
         'cycles': executed, 'simulated_time': simulated, 'loop_wall_time': wall,
         'real_time_factor': simulated / wall if wall > 0 else math.inf,
         'plant_substep': robot.substep, 'plant_omega_max': robot.highest_natural_frequency,
-        'overruns': 0, 'paced': False, 'failure': failure,
+        'overruns': 0 if loop_stats is None else loop_stats['overruns'],
+        'paced': bool(paced), 'loop_stats': loop_stats, 'failure': failure,
         'controller_state': controller.state.name, 'controller_fault': controller.fault.name,
         'fk_failures': int(np.sum(~np.isfinite(np.asarray(fk_rms, dtype=float)))),
         'imu_noise_std': plant_config.imu_noise_std, 'goal_id': goal_id,
@@ -465,12 +515,14 @@ def write_recording(run, path, check='first'):
         for k in range(0, len(t_list), per_second):
             stamp = _ns(t_list[k])
             done = run.compute_time[:k + 1]
-            values = {'cycles': k + 1, 'overruns': 0, 'paced': 'false',
+            values = {'cycles': k + 1, 'overruns': int(run.info['overruns']),
+                      'paced': 'true' if run.info['paced'] else 'false',
                       'compute_time_mean_us': float(np.mean(done) * 1e6),
                       'compute_time_max_us': float(np.max(done) * 1e6),
                       'controller_state': ControllerState(int(run.states[k])).name,
                       'real_time_factor': float(run.info['real_time_factor'])}
             write(_topic(names.TOPIC_DIAGNOSTICS), md.diagnostic_array_dict(
-                stamp, [(0, 'cdpr offline stack: controller loop', 'unpaced, simulated time',
+                stamp, [(0, 'cdpr offline stack: controller loop',
+                         'paced' if run.info['paced'] else 'unpaced, simulated time',
                          'simulated_robot', values)]), stamp)
         return recorder.counts

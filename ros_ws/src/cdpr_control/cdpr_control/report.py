@@ -302,7 +302,7 @@ def recording_from_run(run):
     per_second = int(round(run.info['control_rate']))
     for k in range(0, len(run.t), per_second):
         rec.diagnostics.append((float(run.t[k]), {
-            'overruns': '0', 'compute_time_mean_us': '%.6g' % (np.mean(
+            'overruns': str(int(run.info['overruns'])), 'compute_time_mean_us': '%.6g' % (np.mean(
                 run.compute_time[:k + 1]) * 1e6),
             'compute_time_max_us': '%.6g' % (np.max(run.compute_time[:k + 1]) * 1e6),
             'real_time_factor': '%.6g' % run.info['real_time_factor']}))

@@ -37,6 +37,9 @@ def _common_sim_arguments(parser):
     parser.add_argument('--json', action='store_true',
                         help='print the summary as JSON on stdout (SI units)')
     parser.add_argument('--seed', type=int, default=0, help='seed of the IMU noise')
+    parser.add_argument('--realtime', action='store_true',
+                        help='pace the loop at the control rate in wall-clock time '
+                             '(RealtimeLoop; overruns counted); default: unpaced')
     parser.add_argument('--no-plots', action='store_true', help='skip the PNG figures')
     parser.add_argument('--params', metavar='FILE', default=None,
                         help='robot parameter file of the model (default: shipped robot.yaml)')
@@ -106,7 +109,8 @@ def _simulate(args, plan, motion):
         return 1
     run = offline_stack.run_offline(
         trajectory, params, mismatch=args.mismatch, feedforward=not args.no_feedforward,
-        sim_config=sim_config, seed=args.seed, goal_id=motion if motion == 'goal' else '')
+        sim_config=sim_config, seed=args.seed, goal_id=motion if motion == 'goal' else '',
+        paced=args.realtime)
     tick = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
     mcap_path = out / 'run.mcap'
@@ -129,17 +133,20 @@ def _simulate(args, plan, motion):
         record_wall_time_s=record_time, plot_wall_time_s=plot_time,
         controller_state=info['controller_state'], controller_fault=info['controller_fault'],
         plant_failure=info['failure'] or None, fk_failures=info['fk_failures'],
-        overruns_note='unpaced run in simulated time: no overruns by construction; '
-                      'compute_time_* is the controller update time')
+        overruns_note=('paced at the control rate (RealtimeLoop): overruns are missed '
+                       'deadlines' if info['paced'] else
+                       'unpaced run in simulated time: no overruns by construction; '
+                       'compute_time_* is the controller update time'),
+        loop_stats=info['loop_stats'])
     report.write_summary_json(summary, out / 'summary.json')
     if args.json:
         print(json.dumps(summary, indent=2, sort_keys=True))
     else:
         print(report.format_summary(summary))
-        print('real-time factor:             %.1fx (%.2f s simulated in %.2f s, unpaced; '
+        print('real-time factor:             %.1fx (%.2f s simulated in %.2f s, %s; '
               'recording %.2f s, figures %.2f s)'
               % (info['real_time_factor'], info['simulated_time'], info['loop_wall_time'],
-                 record_time, plot_time))
+                 'paced' if info['paced'] else 'unpaced', record_time, plot_time))
         if info['failure'] or info['controller_fault'] != 'NONE':
             print('WARNING: %s' % (info['failure'] or 'controller fault %s'
                                    % info['controller_fault']))

@@ -97,3 +97,16 @@ def test_bad_requests_are_rejected():
     trajectory = offline_stack.plan_goal(params, GOAL, duration=0.3)
     with pytest.raises(SimulationConfigError, match='unknown mismatch preset'):
         offline_stack.run_offline(trajectory, params, mismatch='worst')
+
+
+def test_paced_run_counts_its_cycles_on_the_realtime_loop():
+    params = load_robot_params()
+    trajectory = offline_stack.plan_goal(params, GOAL, duration=0.2)
+    config = load_simulation_config()
+    config = dataclasses.replace(config, offline=dataclasses.replace(
+        config.offline, settle_time=0.05, final_hold_time=0.05))
+    run = offline_stack.run_offline(trajectory, params, sim_config=config, paced=True)
+    assert run.info['paced'] is True
+    assert run.info['loop_stats']['cycles'] >= len(run.t)       # every cycle ran once
+    assert run.info['overruns'] == run.info['loop_stats']['overruns'] >= 0
+    assert np.linalg.norm(run.true_pose[-1, :3] - GOAL[:3]) < 1e-3
