@@ -119,7 +119,7 @@ def main(argv=None):
           % (args.seconds, cpus, loop_cpu,
              'loaded once' if args.no_reload else 'reloaded every 5 s by the main thread'))
     header = ('phase', 'p50 us', 'p99 us', 'p99.9 us', 'max us', 'jit99 us', 'overrun %',
-              'comp50 us', 'comp99 us', 'compmax us', 'fifo', 'mlock')
+              'cmp50 us', 'cmp99 us', 'cmpmax us', 'fifo', 'mlock')
     print('%-28s' % header[0] + ''.join('%10s' % h for h in header[1:]))
     for name, cpu in phases:
         stats = run_phase(params, trajectory, args.seconds, not args.no_realtime,
