@@ -91,24 +91,6 @@ class Motion:
     follow_up: object = None   # CableTrajectory to run next (circle after the approach)
 
 
-class _Completion:
-    """
-    Await an rclpy Future, yielding the future itself while it is pending.
-
-    rclpy's executor ignores the yielded value and resumes the task when it
-    is ready; a scheduler that resumes coroutines on the completion of the
-    yielded future (the ROS-less test harness) needs to see it.
-    """
-
-    def __init__(self, future):
-        self.future = future
-
-    def __await__(self):
-        while not self.future.done():
-            yield self.future
-        return self.future.result()
-
-
 class PlannerNode(Node):
     """Thin shell over planning, goal checks, FK and the RViz scene builder."""
 
@@ -297,7 +279,7 @@ class PlannerNode(Node):
             return self._result(False, rejection.reason, str(rejection), request.pose)
         self._status(goal_id, GoalStatus.STATUS_ACCEPTED)
         motion = self._start(goal_id, trajectory, request.pose, goal_handle)
-        return await _Completion(motion.done)
+        return await motion.done
 
     def _result(self, success, reason, message, goal_pose):
         result = MoveToPose.Result()
