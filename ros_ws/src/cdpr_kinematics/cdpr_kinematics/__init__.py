@@ -3,6 +3,39 @@
 """
 Kinematics, dynamics and workspace of the Schoenflies CDPR.
 
-Kinematics, dynamics, tension distribution and dynamic feasible workspace of
-the Schoenflies CDPR (ROS-free cores) and the kinematics/planner node.
+ROS-free cores (numpy/scipy) and the kinematics/planner node. The most used
+names are re-exported here and imported on first use, so that importing a
+light module such as :mod:`cdpr_kinematics.names` does not load scipy.
 """
+
+import importlib
+
+_EXPORTS = {
+    'RobotParams': 'params',
+    'RobotParamsError': 'params',
+    'load_robot_params': 'params',
+    'cable_lengths': 'inverse_kinematics',
+    'jacobian': 'jacobian',
+    'forward_kinematics': 'forward_kinematics',
+    'NoRealSolutionError': 'forward_kinematics',
+    'mass_matrix': 'dynamics',
+    'gravity_vector': 'dynamics',
+    'platform_wrench': 'dynamics',
+    'distribute_tensions': 'tension_distribution',
+    'feasible_tension_interval': 'tension_distribution',
+    'motor_torques': 'drive_train',
+    'is_feasible': 'workspace',
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name):
+    """Import a re-exported name from its module on first use (PEP 562)."""
+    try:
+        module = _EXPORTS[name]
+    except KeyError:
+        raise AttributeError('module %r has no attribute %r' % (__name__, name)) from None
+    value = getattr(importlib.import_module('.' + module, __name__), name)
+    globals()[name] = value
+    return value
