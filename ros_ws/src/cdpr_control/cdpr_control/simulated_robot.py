@@ -564,6 +564,11 @@ class SimulatedRobot:
         return np.rint(self._theta_m * self._counts_per_rad) * self._step_rad
 
     @property
+    def true_motor_angles(self):
+        """Unquantised motor angles theta_m (8,) [rad] (ground truth)."""
+        return self._theta_m.copy()
+
+    @property
     def motor_velocities(self):
         """Motor angular velocities (8,) [rad/s] (the drives' estimate, exact here)."""
         return self._theta_md.copy()

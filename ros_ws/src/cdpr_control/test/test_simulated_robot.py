@@ -26,7 +26,7 @@ def _conservative_setup(pose):
 def _total_energy(robot, torque):
     # Constant motor torques are conservative: their potential is -tau . theta_m.
     return (robot.kinetic_energy() + robot.gravity_potential_energy()
-            + robot.elastic_energy() - float(np.dot(torque, robot._theta_m)))
+            + robot.elastic_energy() - float(np.dot(torque, robot.true_motor_angles)))
 
 
 def test_energy_is_conserved_without_friction_and_damping():
@@ -131,7 +131,7 @@ def test_slack_cable_carries_no_force():
     runs = []
     for slack in (0.005, 0.05):
         robot = SimulatedRobot(params, PlantConfig(), initial_pose=pose)
-        angles = robot._theta_m.copy()
+        angles = robot.true_motor_angles.copy()
         angles[4] += slack / params.r_w[4]          # pay cable_13 out
         velocities = np.zeros(8)
         velocities[4] = 0.5                           # and keep paying out: damping must not push
@@ -164,7 +164,8 @@ def test_encoders_are_quantised():
         robot.step(robot.holding_torques + rng.normal(0.0, 0.02, 8), 1e-3)
         counts = robot.motor_angles / resolution
         np.testing.assert_allclose(counts, np.round(counts), atol=1e-6)
-        assert np.all(np.abs(robot.motor_angles - robot._theta_m) <= 0.5 * resolution + 1e-12)
+        quantisation = robot.motor_angles - robot.true_motor_angles
+        assert np.all(np.abs(quantisation) <= 0.5 * resolution + 1e-12)
         np.testing.assert_allclose(robot.cable_lengths, params.r_w * robot.motor_angles)
     # Homing: at the start the encoders read the given lengths (to one count).
     fresh = SimulatedRobot(params, config, initial_pose=[0.0, 0.0, 0.0, 0.0, 1.5],
@@ -175,15 +176,15 @@ def test_encoders_are_quantised():
 def test_motor_sticks_below_coulomb_friction_and_slips_above():
     params = default_robot_params()
     robot = SimulatedRobot(params, PlantConfig(), initial_pose=[0.0, 0.0, 0.0, 0.0, 1.57])
-    start = robot._theta_m.copy()
+    start = robot.true_motor_angles.copy()
     torque = robot.holding_torques + 0.5 * params.K_c        # below the breakaway torque
     for _ in range(50):
         robot.step(torque, 1e-3)
-    np.testing.assert_allclose(robot._theta_m, start, atol=1e-6)
+    np.testing.assert_allclose(robot.true_motor_angles, start, atol=1e-6)
     torque = robot.holding_torques + 3.0 * params.K_c         # above it: pays cable out
     for _ in range(50):
         robot.step(torque, 1e-3)
-    assert np.all(robot._theta_m > start + 1e-4)
+    assert np.all(robot.true_motor_angles > start + 1e-4)
 
 
 def test_imu_yaw_follows_eq6_of_the_true_pose():
