@@ -7,7 +7,9 @@ import math
 from cdpr_control._simulation_config import (
     apply_mismatch, load_simulation_config, MismatchPreset, PlantConfig, SimulationConfigError)
 from cdpr_control.simulated_robot import PlantStateError, SimulatedRobot
-from cdpr_kinematics import dynamics, inverse_kinematics, jacobian, tension_distribution
+from cdpr_kinematics import dynamics, inverse_kinematics, tension_distribution
+# The function, not the module: the package re-exports `jacobian` under the module's name.
+from cdpr_kinematics.jacobian import jacobian as model_jacobian
 from cdpr_kinematics.params import default_robot_params
 import numpy as np
 import pytest
@@ -95,7 +97,7 @@ def test_static_equilibrium_matches_the_tension_distribution(seed):
     pose = np.array([*rng.uniform(-0.25, 0.25, 2), rng.uniform(-0.1, 0.15),
                      rng.uniform(-0.2, 0.2), rng.uniform(1.2, 1.9)])
     robot = SimulatedRobot(params, PlantConfig(), initial_pose=pose)
-    jac = jacobian.jacobian(pose, params)
+    jac = model_jacobian(pose, params)
     gravity = dynamics.gravity_vector(pose, params)
     expected = tension_distribution.distribute_tensions(
         jac, gravity, params.f_min, params.f_max).tensions
@@ -121,7 +123,7 @@ def test_plant_geometry_matches_the_model_library():
                       rng.uniform(-0.5, 0.5), rng.uniform(1.0, 2.1)])
         np.testing.assert_allclose(robot._geometry.vectors(q)[0],
                                    inverse_kinematics.cable_lengths(q, params), atol=1e-12)
-        np.testing.assert_allclose(robot._geometry.jacobian(q), jacobian.jacobian(q, params),
+        np.testing.assert_allclose(robot._geometry.jacobian(q), model_jacobian(q, params),
                                    atol=1e-12)
 
 
