@@ -18,9 +18,11 @@ rate q_dot, and the 8 motor angles theta_m [rad] with their rates.
       M(q) q_ddot + c(q, q_dot) + G(q) = -J12^T f12          (Eq. 55-58, physical sign)
 
   (printed Eq. 55 has +J^T f; the cable wrench on the platform is -J^T f.)
-  mass_matrix, coriolis_vector and gravity_vector come from cdpr_kinematics,
-  evaluated with the PLANT's parameters once per :meth:`step` (they vary on the
-  time scale of the motion, the cable forces on a much shorter one).
+  M, c and G come from cdpr_kinematics (``dynamics_terms``) with the PLANT's
+  parameters, refreshed every ``rigid_body_period`` (10 ms; 0 = every step):
+  they vary on the time scale of the motion, the cable forces on a much
+  shorter one, which the substeps resolve. The pair rows of J12 restricted to
+  these 5 columns are equal (parallelograms), so only the pair sums matter.
 * Cables: elastic and unilateral, per strand
   ``f = max(0, k (l - l0) + d (l_dot - l0_dot))`` with ``k = EA / (l0 + l_dead)``
   (the cable between drum and exit point, ``l_dead``, stretches too) and
@@ -47,7 +49,17 @@ rate q_dot, and the 8 motor angles theta_m [rad] with their rates.
   cable lengths ``r_w theta_m`` (zero set by homing: at the initial pose the
   encoders read ``home_lengths``), exact motor velocities (the drives' velocity
   estimate), and the end-effector IMU yaw (:mod:`cdpr_control.sim_imu`: Eq. 6
-  of the TRUE pose plus bias and noise), sampled once per step.
+  of the TRUE pose plus bias and noise), one sample per plant state, taken
+  when read.
+* Speed: the substeps run on plain Python floats (:func:`_cable_forces`,
+  :func:`_integrate`): for 8 cables that is several times faster than numpy
+  calls on tiny arrays. The numpy kernel :meth:`_PlantGeometry.vectors` serves
+  the Jacobian, energies and checks; a test compares both with the model
+  library's IK and Jacobian.
+* Defaults (``config/simulation.yaml``): EA = 5e4 N (1.5 mm Dyneema braid),
+  1 m of cable between drum and exit point, damping time 1.5e-4 s (about 5 %
+  damping at 100 Hz), 10000 encoder counts per revolution, IMU noise 0.1 deg,
+  bias 0.5 deg.
 * Initial state: the platform at rest at ``initial_pose`` in static
   equilibrium: tensions from the tension distribution of the plant's
   gravity wrench, unstretched lengths set so that the cables carry them, motors
