@@ -14,7 +14,11 @@
         step: 0.02                    # [m] coarse line-search step along a ray
       collisions:
         enabled: true                 # n_c = 0 of Eq. (63)
-        clearance: 0.005              # [m] smallest cable-cable / cable-plate distance
+        # [m] smallest cable-cable / cable-plate axis distance: contact of two
+        # cables of an assumed 2 mm diameter (the paper gives no diameter).
+        # The volumes depend strongly on it (cables 13 and 22 pass about 15 mm
+        # apart at the centre, by the offset dL_B): see the README.
+        clearance: 0.002
       cables:
         # Tension bounds of the actuated cables, Eq. (62) (Table 1: 0 N and 50 N).
         f_min: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]          # [N]

@@ -19,7 +19,7 @@ Model (after the distance tests the paper cites, its ref. [28]):
   only while lying in its plane. The end-effector hangs below P, away from the
   cables, and is not modelled.
 - A pose collides when a cable pair or a cable and a plate are closer than the
-  clearance (default 5 mm, configurable).
+  clearance (default 2 mm: two radii of an assumed 2 mm cable; configurable).
 - Crossing test: two thin cables can pass through each other between two
   probes without ever being close at a probe. The sign of the triple product
   ``(d_1 x d_2) . (B_2 - B_1)`` (d = A - B) changes exactly when the two cable
@@ -43,7 +43,7 @@ from cdpr_kinematics.workspace.errors import WorkspaceError
 import numpy as np
 
 #: Default clearance between cables, and between a cable and a plate [m].
-DEFAULT_CLEARANCE = 0.005
+DEFAULT_CLEARANCE = 0.002
 #: Largest clearance accepted [m].
 MAX_CLEARANCE = 0.1
 #: Path parameters at which the crossing test samples the way from the reference.
