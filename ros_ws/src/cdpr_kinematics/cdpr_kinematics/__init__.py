@@ -6,6 +6,8 @@ Kinematics, dynamics and workspace of the Schoenflies CDPR.
 ROS-free cores (numpy/scipy) and the kinematics/planner node. The most used
 names are re-exported here and imported on first use, so that importing a
 light module such as :mod:`cdpr_kinematics.names` does not load scipy.
+Names equal to a module's (``jacobian``, ``forward_kinematics``) are not
+re-exported: ``cdpr_kinematics.jacobian`` stays the module.
 """
 
 import importlib
@@ -15,8 +17,6 @@ _EXPORTS = {
     'RobotParamsError': 'params',
     'load_robot_params': 'params',
     'cable_lengths': 'inverse_kinematics',
-    'jacobian': 'jacobian',
-    'forward_kinematics': 'forward_kinematics',
     'NoRealSolutionError': 'forward_kinematics',
     'mass_matrix': 'dynamics',
     'gravity_vector': 'dynamics',
