@@ -40,6 +40,21 @@ _INT_RANGES = {
 }
 _STRING_TYPES = ('string', 'wstring')
 
+#: offered_qos_profiles of every channel (required by the MCAP ros2 profile; rosbag2
+#: replays with it): one publisher, KEEP_LAST(1) depth 10, RELIABLE(1), VOLATILE(2),
+#: AUTOMATIC(1) liveliness, default (0) durations; enums as integers, as rosbag2
+#: writes and still reads them.
+QOS_PROFILE_YAML = (
+    '- history: 1\n'
+    '  depth: 10\n'
+    '  reliability: 1\n'
+    '  durability: 2\n'
+    '  deadline:\n    sec: 0\n    nsec: 0\n'
+    '  lifespan:\n    sec: 0\n    nsec: 0\n'
+    '  liveliness: 1\n'
+    '  liveliness_lease_duration:\n    sec: 0\n    nsec: 0\n'
+    '  avoid_ros_namespace_conventions: false\n')
+
 
 class McapRecordingError(ValueError):
     """A message does not match its declared type, or the recording is misused."""
@@ -177,7 +192,9 @@ class McapRecorder:
                 ros_interfaces.message_definition(type_name).encode('utf-8'))
             self._schemas[type_name] = schema_id
             self._encoders[type_name] = CdrEncoder(type_name)
-        channel_id = self._writer.register_channel(topic, MessageEncoding.CDR, schema_id)
+        channel_id = self._writer.register_channel(
+            topic, MessageEncoding.CDR, schema_id,
+            metadata={'offered_qos_profiles': QOS_PROFILE_YAML})
         self._topics[topic] = (type_name, channel_id)
         self._counts[topic] = 0
 

@@ -14,6 +14,7 @@ from mcap_ros2.decoder import DecoderFactory
 from mcap_ros2.writer import Writer as Ros2Writer
 import numpy as np
 import pytest
+import yaml
 
 
 def _sample_messages(rng):
@@ -72,6 +73,8 @@ def test_recording_decodes_into_the_declared_types(tmp_path):
         seen = {}
         for schema, channel, record, decoded in reader.iter_decoded_messages():
             assert channel.message_encoding == 'cdr'
+            qos = yaml.safe_load(channel.metadata['offered_qos_profiles'])
+            assert qos[0]['reliability'] == 1 and qos[0]['depth'] == 10
             assert schema.encoding == 'ros2msg'
             assert schema.data.decode() == ros_interfaces.message_definition(schema.name)
             assert record.log_time == 42
