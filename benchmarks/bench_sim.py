@@ -28,7 +28,7 @@ import tempfile
 import time
 
 from cdpr_control import offline_stack, report, simulated_robot
-from cdpr_control._simulation_config import apply_mismatch, load_simulation_config
+from cdpr_control.simulation_config import apply_mismatch, load_simulation_config
 from cdpr_kinematics.params import load_robot_params
 
 

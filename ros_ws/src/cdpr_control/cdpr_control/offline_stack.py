@@ -36,7 +36,7 @@ import threading
 import time
 
 from cdpr_control import _message_dicts as md
-from cdpr_control._simulation_config import apply_mismatch, load_simulation_config
+from cdpr_control.simulation_config import apply_mismatch, load_simulation_config
 from cdpr_control.controller import ControllerState, DriveMode, JointSpaceController
 from cdpr_control.controller_config import load_controller_config
 from cdpr_control.mcap_recording import McapRecorder

@@ -95,7 +95,7 @@ def _load_params(args):
 def _simulate(args, plan, motion):
     """Plan with ``plan(params)``, run, record, plot, print; return the exit status."""
     from cdpr_control import offline_stack, report
-    from cdpr_control._simulation_config import load_simulation_config
+    from cdpr_control.simulation_config import load_simulation_config
     import numpy as np
     params = _load_params(args)
     sim_config = load_simulation_config(args.sim_config)

@@ -69,14 +69,14 @@ rate q_dot, and the 8 motor angles theta_m [rad] with their rates.
 
 import math
 
-from cdpr_control._simulation_config import (apply_mismatch, load_simulation_config,
+from cdpr_control.simulation_config import (apply_mismatch, load_simulation_config,
                                              MismatchPreset, OfflineConfig, PlantConfig,
                                              SimulationConfig, SimulationConfigError)
 from cdpr_control.sim_imu import SimulatedImu
 from cdpr_kinematics import dynamics, geometry, tension_distribution
 import numpy as np
 
-# Configuration API (defined in the private _simulation_config module).
+# Configuration API (defined in cdpr_control.simulation_config).
 __all__ = ['MismatchPreset', 'OfflineConfig', 'PlantConfig', 'PlantStateError', 'SimulatedRobot',
            'SimulationConfig', 'SimulationConfigError', 'apply_mismatch',
            'load_simulation_config']
@@ -338,7 +338,7 @@ class SimulatedRobot:
     ----------
     params : RobotParams
         Parameters of the PLANT (possibly a perturbed copy of the model's, see
-        :func:`cdpr_control._simulation_config.apply_mismatch`).
+        :func:`cdpr_control.simulation_config.apply_mismatch`).
     config : PlantConfig, optional
         Cable, encoder, IMU and integration settings (None: the ``plant``
         section of the shipped simulation.yaml).

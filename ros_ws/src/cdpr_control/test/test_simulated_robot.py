@@ -4,7 +4,7 @@
 
 import math
 
-from cdpr_control._simulation_config import (
+from cdpr_control.simulation_config import (
     apply_mismatch, load_simulation_config, MismatchPreset, PlantConfig, SimulationConfigError)
 from cdpr_control.simulated_robot import PlantStateError, SimulatedRobot
 from cdpr_kinematics import dynamics, inverse_kinematics, tension_distribution

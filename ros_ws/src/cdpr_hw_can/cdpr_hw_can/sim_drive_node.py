@@ -28,7 +28,7 @@ Drive modes, like a servo drive with a holding brake:
 
 import sys
 
-from cdpr_control import _simulation_config as simulation_config
+from cdpr_control import simulation_config
 from cdpr_control.realtime_loop import RealtimeLoop
 from cdpr_control.simulated_robot import SimulatedRobot
 from cdpr_hw_can import hw_conversions as conv
