@@ -34,7 +34,9 @@ Infeasible results are returned, not raised: ``feasible`` is False and
 """
 
 from dataclasses import dataclass
+from itertools import repeat
 import math
+from operator import gt, mul, sub, truediv
 
 from cdpr_kinematics._validation import as_batch, ModelInputError
 import numpy as np
@@ -118,33 +120,19 @@ def _check_inputs(jac, wrench, f_min, f_max, f_ref):
                               % (n, jac.shape, wrench.shape))
     f_min, f_min_l = _bounds('f_min', f_min, m)
     f_max, f_max_l = _bounds('f_max', f_max, m)
-    rows = jac.tolist()
     wrench_l = wrench.tolist()
     # A NaN or an infinity anywhere makes the plain sum non-finite.
-    if not math.isfinite(sum(map(sum, rows)) + sum(wrench_l)):
+    if not math.isfinite(sum(map(sum, jac.tolist())) + sum(wrench_l)):
         as_batch('Jacobian J', jac, (m, n))
         as_batch('wrench', wrench, (n,))
         raise ModelInputError('J or wrench is too large to be finite')
-    for bad, (low, high) in enumerate(zip(f_min_l, f_max_l)):
-        if low > high:
-            raise ModelInputError('f_min[%d] = %g must not exceed f_max[%d] = %g'
-                                  % (bad, low, bad, high))
+    if any(map(gt, f_min_l, f_max_l)):
+        bad = list(map(gt, f_min_l, f_max_l)).index(True)
+        raise ModelInputError('f_min[%d] = %g must not exceed f_max[%d] = %g'
+                              % (bad, f_min_l[bad], bad, f_max_l[bad]))
     if f_ref is not None:
         f_ref = _bounds('f_ref', f_ref, m)[1]
-    return jac, wrench, f_min, f_max, f_ref, (rows, wrench_l, f_min_l, f_max_l)
-
-
-def _solve(a_mat, rhs):
-    """
-    Return the solution of ``a_mat x = rhs`` as nested lists, None if singular.
-
-    LAPACK ``dgesv`` through scipy: a fifth of the call overhead of
-    ``numpy.linalg.solve`` for these 7x7 systems.
-    """
-    _, _, x, info = lapack.dgesv(a_mat, rhs)
-    if info != 0:
-        return None
-    return x.tolist()
+    return jac, wrench, f_min, f_max, f_ref, (wrench_l, f_min_l, f_max_l)
 
 
 def _nullspace_basis(jac, wrench):
@@ -153,44 +141,44 @@ def _nullspace_basis(jac, wrench):
 
     A column k of ``A = -J^T`` is set aside (n_k = 1) and the square rest is
     solved for both the null vector and a particular solution (one LAPACK
-    call); k is re-chosen as the largest null-vector component if the first
-    choice is poorly conditioned. Returns the unit null vector (sum >= 0) and
-    the minimum-norm particular solution.
+    ``dgesv`` call through scipy: a fifth of the call overhead of
+    ``numpy.linalg.solve`` for these 7x7 systems); k is re-chosen as the
+    largest null-vector component if the first choice is poorly conditioned.
+    Returns the unit null vector (sum >= 0) and the minimum-norm particular
+    solution. The element-wise work is done by ``map`` over ``operator``
+    functions (no interpreted loop per element).
     """
     m = jac.shape[0]
     k = m - 1
-    rhs = np.empty((m - 1, 2))
-    rhs[:, 0] = wrench
-    rhs[:, 0] *= -1.0
+    rhs = np.empty((2, m - 1))
     for attempt in range(2):
-        # A_rest x = (w, -A_k) with A = -J^T  <=>  J_rest^T x = (-w, -J_k).
-        rest = list(range(k)) + list(range(k + 1, m))
-        rhs[:, 1] = jac[k]
-        rhs[:, 1] *= -1.0
-        j_rest = jac[:k] if k == m - 1 else jac[rest]
-        sol = _solve(j_rest.T, rhs)
-        if sol is None:
+        # A_rest x = (w, -A_k) with A = -J^T  <=>  J_rest^T (-x) = (w, J_k):
+        # solved for -x (the right-hand sides need no negation; negation is
+        # exact in floating point, so the result is bitwise that of x).
+        rhs[0] = wrench
+        rhs[1] = jac[k]
+        j_rest = jac[:k] if k == m - 1 else np.delete(jac, k, axis=0)
+        _, _, sol, info = lapack.dgesv(j_rest.T, rhs.T)
+        if info != 0:
             return None
-        null = [0.0] * m
-        f_p = [0.0] * m
-        null[k] = 1.0
-        big, size = k, 1.0
-        for j, (fj, nj) in zip(rest, sol):
-            f_p[j] = fj
-            null[j] = nj
-            if abs(nj) > size:
-                big, size = j, abs(nj)
+        neg_f, neg_n = sol.T.tolist()
+        sizes = list(map(abs, neg_n))
+        size = max(sizes)
         if size <= 4.0 or attempt == 1:
             break
-        k = big
-    norm = math.sqrt(sum([v * v for v in null]))
-    if not (math.isfinite(norm) and norm < 1e8) or not all(map(math.isfinite, f_p)):
+        big = sizes.index(size)                      # position in the rest
+        k = big if big < k else big + 1
+    neg_n.insert(k, -1.0)
+    neg_f.insert(k, 0.0)
+    norm = math.sqrt(sum(map(mul, neg_n, neg_n)))
+    if not (math.isfinite(norm) and norm < 1e8) or not all(map(math.isfinite, neg_f)):
         return None                                  # rank deficient J^T
-    if sum(null) < 0.0:
+    # n = -neg_n / norm, with the sign that makes sum(n) >= 0.
+    if sum(neg_n) <= 0.0:
         norm = -norm
-    null = [v / norm for v in null]
-    proj = sum([a * b for a, b in zip(f_p, null)])
-    f_p = [a - proj * b for a, b in zip(f_p, null)]
+    null = list(map(truediv, neg_n, repeat(norm)))
+    proj = sum(map(mul, neg_f, null))
+    f_p = list(map(sub, map(mul, repeat(proj), null), neg_f))
     return f_p, null
 
 
@@ -281,7 +269,7 @@ def _solve_nullspace(jac, wrench, f_ref, lists):
     if basis is None:
         return None
     f_p, null = basis
-    rows, wrench_l, f_min_l, f_max_l = lists
+    wrench_l, f_min_l, f_max_l = lists
     lo, hi, k_lo, k_hi, fixed = _interval(f_p, null, f_min_l, f_max_l)
     feasible = lo <= hi and fixed is None
     if lo > hi:
@@ -296,13 +284,9 @@ def _solve_nullspace(jac, wrench, f_ref, lists):
         lam = min(max(lam, lo), hi)
     tension_list = [p + lam * n for p, n in zip(f_p, null)]
     margin, worst = _margin(tension_list, f_min_l, f_max_l)
-    # max |-J^T f - w| in plain floats (cheaper than three numpy calls here).
-    force = [0.0] * jac.shape[1]
-    for row, f in zip(rows, tension_list):
-        for i, v in enumerate(row):
-            force[i] -= v * f
-    residual = max([abs(a - b) for a, b in zip(force, wrench_l)])
     tensions = np.array(tension_list)
+    # max |-J^T f - w| = max |f J + w|: one small matrix product.
+    residual = max(map(abs, (tensions @ jac + wrench).tolist()))
     if feasible:
         message = 'feasible, margin %.6g N' % margin
         violated = None
