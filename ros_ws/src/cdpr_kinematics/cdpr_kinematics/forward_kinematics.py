@@ -28,12 +28,14 @@ paper's arccos choice (Eq. 18-21) keeps the suspended platform below them.
 """
 
 from dataclasses import dataclass, field
+from itertools import chain
 import math
+from operator import mul, sub
 
 from cdpr_kinematics._validation import as_batch, ModelInputError
 from cdpr_kinematics.geometry import actuated_cable_geometry
 from cdpr_kinematics.inverse_kinematics import _lengths_single, cable_lengths
-from cdpr_kinematics.jacobian import _jacobian_single, pose_jacobian
+from cdpr_kinematics.jacobian import pose_jacobian
 import numpy as np
 # LAPACK dgesv: far less call overhead than numpy.linalg.solve for 5x5 systems.
 from scipy.linalg import lapack
@@ -283,13 +285,47 @@ def _candidates(values, params, tolerance):
     return _as_candidates(_raw_candidates(values, params, tolerance))
 
 
-def _pseudo_inverse(pose, rows):
-    """Return (J^T J)^-1 J^T of dl/dq at ``pose`` as 5 lists of 8, or None if singular."""
-    jac = np.array([(r[0], r[1], r[2], r[5], r[6]) for r in _jacobian_single(pose, rows)])
+def _lengths_and_jacobian(q, rows):
+    """
+    Return the 8 cable lengths [m] and the rows of dl/dq at pose ``q`` (plain floats).
+
+    One pass over the cables for both: the same operations, in the same
+    order, as ``inverse_kinematics._lengths_single`` (Eq. 9) and the pose
+    columns (x, y, z, psi, theta) of ``jacobian._jacobian_single`` (Eq. 32),
+    so both results are bitwise those of the two separate calls.
+    """
+    x, y, z, psi, theta = q
+    t1 = psi - 0.5 * theta
+    t2 = psi + 0.5 * theta
+    cs = ((math.cos(t1), math.sin(t1)), (math.cos(t2), math.sin(t2)))
+    lengths = []
+    jac = []
+    for ax, ay, az, bx0, bz, plate, sigma in rows:
+        c, s = cs[plate]
+        bx = bx0 * c
+        by = bx0 * s
+        dx = ax - x - bx
+        dy = ay - y - by
+        dz = az - z - bz
+        length = math.sqrt(dx * dx + dy * dy + dz * dz)
+        inv = 1.0 / length
+        sx, sy, sz = dx * inv, dy * inv, dz * inv
+        mz = bx * sy - by * sx
+        lengths.append(length)
+        jac.append((-sx, -sy, -sz, -mz, -sigma * mz))
+    return lengths, jac
+
+
+def _pseudo_inverse(jac_rows):
+    """Return (J^T J)^-1 J^T of dl/dq (8 rows of 5) as 5 lists of 8, or None if singular."""
+    jac = np.array(jac_rows)
     _, _, x, info = lapack.dgesv(jac.T @ jac, jac.T)
-    if info != 0 or not np.isfinite(x).all():
+    if info != 0:
         return None
-    return x.tolist()
+    pinv = x.tolist()
+    if not all(map(math.isfinite, chain.from_iterable(pinv))):
+        return None
+    return pinv
 
 
 def _gauss_newton(pose, values, rows, max_iterations):
@@ -298,21 +334,29 @@ def _gauss_newton(pose, values, rows, max_iterations):
 
     Least squares ``min |l(q) - lengths|`` by Gauss-Newton steps
     ``dq = -(J^T J)^-1 J^T r`` (J = dl/dq, Eq. 32), stopped when a step no
-    longer lowers the cost or is below 1e-6 (m, rad).
+    longer lowers the cost or is below 1e-6 (m, rad). The lengths and J of a
+    trial pose come from one pass over the cables when another step will
+    follow (its lengths only otherwise); exact lengths skip J altogether.
     """
-    residual = [a - b for a, b in zip(_lengths_single(pose, rows), values)]
-    cost = sum([r * r for r in residual])
+    residual = list(map(sub, _lengths_single(pose, rows), values))
+    cost = sum(map(mul, residual, residual))
     iterations = 0
     if max(map(abs, residual)) <= 1e-14:
         return pose, residual, iterations
+    jac = _lengths_and_jacobian(pose, rows)[1]
     while iterations < max_iterations:
-        pinv = _pseudo_inverse(pose, rows)
+        pinv = _pseudo_inverse(jac)
         if pinv is None:
             break
-        step = [sum([p * r for p, r in zip(line, residual)]) for line in pinv]
-        trial = [a - b for a, b in zip(pose, step)]
-        trial_res = [a - b for a, b in zip(_lengths_single(trial, rows), values)]
-        trial_cost = sum([r * r for r in trial_res])
+        step = [sum(map(mul, line, residual)) for line in pinv]
+        trial = list(map(sub, pose, step))
+        last = max(map(abs, step)) < 1e-6 or iterations + 1 >= max_iterations
+        if last:
+            trial_res = list(map(sub, _lengths_single(trial, rows), values))
+        else:
+            trial_lengths, trial_jac = _lengths_and_jacobian(trial, rows)
+            trial_res = list(map(sub, trial_lengths, values))
+        trial_cost = sum(map(mul, trial_res, trial_res))
         if not trial_cost < cost:
             break
         iterations += 1
@@ -320,8 +364,9 @@ def _gauss_newton(pose, values, rows, max_iterations):
         # Gauss-Newton converges linearly at a rate ~ residual x curvature
         # (about 1e-3 for 1e-4 m of noise): after a step below 1e-6 the error
         # left is ~1e-9, far below the noise that caused the residual.
-        if max(map(abs, step)) < 1e-6:
+        if last:
             break
+        jac = trial_jac
     return pose, residual, iterations
 
 
@@ -366,8 +411,8 @@ def forward_kinematics(lengths, params, refine=True, tolerance=1e-3, max_iterati
     else:
         residual = [a - b for a, b in zip(_lengths_single(pose, rows), values)]
     pose[3], pose[4] = _configuration(pose[3] - 0.5 * pose[4], pose[3] + 0.5 * pose[4])
-    rms = math.sqrt(sum(r * r for r in residual) / 8.0)
-    if not (math.isfinite(rms) and all(math.isfinite(v) for v in pose)):
+    rms = math.sqrt(sum(map(mul, residual, residual)) / 8.0)
+    if not (math.isfinite(rms) and all(map(math.isfinite, pose))):
         raise NoRealSolutionError('forward kinematics did not converge for lengths %s'
                                   % values)
     # Eq. (6)
