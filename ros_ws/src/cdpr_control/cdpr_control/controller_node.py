@@ -41,14 +41,13 @@ from cdpr_kinematics import forward_kinematics as fk
 from cdpr_kinematics import names, ros_graph
 from cdpr_kinematics.kinematics_conversions import duration_seconds, joint_state_arrays
 from cdpr_kinematics.kinematics_conversions import MessageConversionError
+from cdpr_kinematics.node_runner import run_node
 from cdpr_kinematics.ros_parameters import (declare_options, declare_parameter_dict,
                                             declare_robot_parameters, NodeParameterError,
                                             OptionSpec)
 from cdpr_msgs.msg import DriveCommand
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
@@ -264,22 +263,7 @@ class ControllerNode(Node):
 
 def main(args=None):
     """Run the controller node (``ros2 run cdpr_control controller_node``)."""
-    rclpy.init(args=args)
-    node = None
-    status = 0
-    try:
-        node = ControllerNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as error:  # bad parameters: one clear line, no motion, exit 1
-        print('controller_node: %s' % error, file=sys.stderr)
-        status = 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
+    return run_node(ControllerNode, 'controller_node', args)
 
 
 if __name__ == '__main__':

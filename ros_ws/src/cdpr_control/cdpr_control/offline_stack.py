@@ -36,12 +36,12 @@ import threading
 import time
 
 from cdpr_control import _message_dicts as md
-from cdpr_control.simulation_config import apply_mismatch, load_simulation_config
 from cdpr_control.controller import ControllerState, DriveMode, JointSpaceController
 from cdpr_control.controller_config import load_controller_config
 from cdpr_control.mcap_recording import McapRecorder
 from cdpr_control.sim_imu import quaternion_from_yaw, wrap_angle
 from cdpr_control.simulated_robot import PlantStateError, SimulatedRobot
+from cdpr_control.simulation_config import apply_mismatch, load_simulation_config
 from cdpr_kinematics import geometry, inverse_kinematics, names
 from cdpr_kinematics.forward_kinematics import forward_kinematics, NoRealSolutionError
 from cdpr_kinematics.params import load_robot_params

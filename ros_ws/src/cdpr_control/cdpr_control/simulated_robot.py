@@ -69,10 +69,10 @@ rate q_dot, and the 8 motor angles theta_m [rad] with their rates.
 
 import math
 
-from cdpr_control.simulation_config import (apply_mismatch, load_simulation_config,
-                                             MismatchPreset, OfflineConfig, PlantConfig,
-                                             SimulationConfig, SimulationConfigError)
 from cdpr_control.sim_imu import SimulatedImu
+from cdpr_control.simulation_config import (apply_mismatch, load_simulation_config,
+                                            MismatchPreset, OfflineConfig, PlantConfig,
+                                            SimulationConfig, SimulationConfigError)
 from cdpr_kinematics import dynamics, geometry, tension_distribution
 import numpy as np
 

@@ -5,8 +5,8 @@
 import dataclasses
 
 from cdpr_control import offline_stack, report
-from cdpr_control.simulation_config import load_simulation_config, SimulationConfigError
 from cdpr_control.mcap_recording import topic_types
+from cdpr_control.simulation_config import load_simulation_config, SimulationConfigError
 from cdpr_kinematics import names
 from cdpr_kinematics.params import load_robot_params
 from cdpr_kinematics.planning.goal_check import GoalRejected, Reason

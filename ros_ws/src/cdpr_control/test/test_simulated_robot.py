@@ -4,9 +4,9 @@
 
 import math
 
+from cdpr_control.simulated_robot import PlantStateError, SimulatedRobot
 from cdpr_control.simulation_config import (
     apply_mismatch, load_simulation_config, MismatchPreset, PlantConfig, SimulationConfigError)
-from cdpr_control.simulated_robot import PlantStateError, SimulatedRobot
 from cdpr_kinematics import dynamics, inverse_kinematics, tension_distribution
 # The function, not the module: the package re-exports `jacobian` under the module's name.
 from cdpr_kinematics.jacobian import jacobian as model_jacobian

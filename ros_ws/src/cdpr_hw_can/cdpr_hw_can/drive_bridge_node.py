@@ -37,13 +37,12 @@ from cdpr_control.realtime_loop import RealtimeLoop
 from cdpr_hw_can import hw_conversions as conv
 from cdpr_kinematics import names, ros_graph
 from cdpr_kinematics.kinematics_conversions import MessageConversionError
+from cdpr_kinematics.node_runner import run_node
 from cdpr_kinematics.ros_parameters import (declare_options, declare_robot_parameters,
                                             OptionSpec)
 from cdpr_msgs.msg import DriveCommand
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
@@ -290,22 +289,7 @@ class DriveBridgeNode(LifecycleNode):
 
 def main(args=None):
     """Run the drive bridge node (``ros2 run cdpr_hw_can drive_bridge_node``)."""
-    rclpy.init(args=args)
-    node = None
-    status = 0
-    try:
-        node = DriveBridgeNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as error:  # bad parameters: one clear line, no motion, exit 1
-        print('drive_bridge_node: %s' % error, file=sys.stderr)
-        status = 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
+    return run_node(DriveBridgeNode, 'drive_bridge_node', args)
 
 
 if __name__ == '__main__':

@@ -31,11 +31,10 @@ import sys
 
 from cdpr_hw_can import imu_yaw
 from cdpr_kinematics import names, ros_graph
+from cdpr_kinematics.node_runner import run_node
 from cdpr_kinematics.ros_parameters import (declare_options, declare_robot_parameters,
                                             OptionSpec)
 from cdpr_msgs.msg import EndEffectorAngle, SchoenfliesPoseStamped
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import Imu
 
@@ -189,22 +188,7 @@ class ImuListenerNode(Node):
 
 def main(args=None):
     """Run the IMU listener node (``ros2 run cdpr_hw_can imu_listener_node``)."""
-    rclpy.init(args=args)
-    node = None
-    status = 0
-    try:
-        node = ImuListenerNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as error:  # bad parameters: one clear line, exit 1
-        print('imu_listener_node: %s' % error, file=sys.stderr)
-        status = 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
+    return run_node(ImuListenerNode, 'imu_listener_node', args)
 
 
 if __name__ == '__main__':

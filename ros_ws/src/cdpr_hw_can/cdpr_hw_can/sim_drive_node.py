@@ -34,12 +34,11 @@ from cdpr_control.simulated_robot import SimulatedRobot
 from cdpr_hw_can import hw_conversions as conv
 from cdpr_kinematics import inverse_kinematics, names, ros_graph
 from cdpr_kinematics.kinematics_conversions import MessageConversionError
+from cdpr_kinematics.node_runner import run_node
 from cdpr_kinematics.ros_parameters import (declare_options, declare_robot_parameters,
                                             NodeParameterError, OptionSpec)
 from cdpr_msgs.msg import CableTensions, DriveCommand
 import numpy as np
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
 
@@ -195,22 +194,7 @@ class SimDriveNode(Node):
 
 def main(args=None):
     """Run the simulated drive node (``ros2 run cdpr_hw_can sim_drive_node``)."""
-    rclpy.init(args=args)
-    node = None
-    status = 0
-    try:
-        node = SimDriveNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as error:  # bad parameters: one clear line, no motion, exit 1
-        print('sim_drive_node: %s' % error, file=sys.stderr)
-        status = 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
+    return run_node(SimDriveNode, 'sim_drive_node', args)
 
 
 if __name__ == '__main__':

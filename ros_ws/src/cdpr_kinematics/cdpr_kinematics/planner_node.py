@@ -33,6 +33,7 @@ import sys
 from cdpr_kinematics import forward_kinematics as fk
 from cdpr_kinematics import geometry, names, ros_graph, visualization
 from cdpr_kinematics import kinematics_conversions as conv
+from cdpr_kinematics.node_runner import run_node
 from cdpr_kinematics.planning import circle, goal_check
 from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
 from cdpr_kinematics.planning.limits import LimitsError, MotionLimits
@@ -42,10 +43,9 @@ from cdpr_msgs.action import MoveToPose
 from cdpr_msgs.msg import GoalStatus, PoseGoal, SchoenfliesPoseStamped
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
-import rclpy
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.task import Future
 from sensor_msgs.msg import JointState
@@ -372,26 +372,16 @@ class PlannerNode(Node):
         return response
 
 
+class _TwoThreadExecutor(MultiThreadedExecutor):
+    """Two threads: the action's execute coroutine and the subscriptions."""
+
+    def __init__(self):
+        super().__init__(num_threads=2)
+
+
 def main(args=None):
     """Run the planner node (``ros2 run cdpr_kinematics planner_node``)."""
-    rclpy.init(args=args)
-    node = None
-    status = 0
-    try:
-        node = PlannerNode()
-        executor = MultiThreadedExecutor(num_threads=2)
-        executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as error:  # bad parameters: one clear line, no motion, exit 1
-        print('planner_node: %s' % error, file=sys.stderr)
-        status = 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return status
+    return run_node(PlannerNode, 'planner_node', args, executor_class=_TwoThreadExecutor)
 
 
 if __name__ == '__main__':
