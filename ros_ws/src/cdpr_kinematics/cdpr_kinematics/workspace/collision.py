@@ -35,6 +35,7 @@ Model (after the distance tests the paper cites, its ref. [28]):
 """
 
 import dataclasses
+import math
 
 from cdpr_kinematics.geometry import (
     base_attachment_points, platform_attachment_points, platform_attachment_points_local,
@@ -103,6 +104,47 @@ def segment_distances(p, u, r, v):
     t = np.clip(t, 0.0, 1.0)
     gap = w + s[..., None] * u - t[..., None] * v
     return np.sqrt(_dot(gap, gap))
+
+
+def _segment_distances_rows(p, u, r, v):
+    """
+    Return :func:`segment_distances` for coordinate-major arrays (single-pose path).
+
+    Parameters
+    ----------
+    p, u, r, v : ndarray, shape (3, N)
+        Start points [m] and vectors [m] of the two segments of each pair,
+        one row per coordinate.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        Smallest distances [m]: the operations of :func:`segment_distances`
+        in the same order (a sum over the rows adds x, y, z in turn, as
+        ``_dot`` does), so bitwise the same values, with fewer numpy calls.
+
+    """
+    w = p - r
+    a = (u * u).sum(axis=0)
+    b = (u * v).sum(axis=0)
+    c = (v * v).sum(axis=0)
+    d = (u * w).sum(axis=0)
+    e = (v * w).sum(axis=0)
+    denom = a * c - b * b
+    parallel = denom <= 1e-14 * a * c
+    s = (b * e - c * d) / np.where(parallel, 1.0, denom)
+    s[parallel] = 0.0
+    np.minimum(np.maximum(s, 0.0, out=s), 1.0, out=s)
+    t = (b * s + e) / c
+    low = t < 0.0
+    high = t > 1.0
+    if low.any():
+        s[low] = np.minimum(np.maximum(-d[low] / a[low], 0.0), 1.0)
+    if high.any():
+        s[high] = np.minimum(np.maximum((b[high] - d[high]) / a[high], 0.0), 1.0)
+    np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)
+    gap = w + s * u - t * v
+    return np.sqrt((gap * gap).sum(axis=0))
 
 
 def _line_parameters(p, u, r, v):
@@ -279,6 +321,21 @@ class CollisionModel:
         sigma = triple_products(p[self.pairs[:, 0]], u[self.pairs[:, 0]],
                                 p[self.pairs[:, 1]], u[self.pairs[:, 1]])
         self.reference_signs = np.where(np.abs(sigma) > _COPLANAR, np.sign(sigma), 0.0)
+        self._prepare_single_pose(b0)
+
+    def _prepare_single_pose(self, b0):
+        """Precompute the constant arrays of :meth:`check_one` (coordinate-major)."""
+        self._anchors_rows = np.ascontiguousarray(self.anchors.T)        # (3, 12)
+        self._b0 = tuple(np.ascontiguousarray(b0[..., axis]) for axis in range(3))
+        n_pairs = len(self.pairs)
+        # Segments 0..11: the cables; 12 + 4 s + j: edge j of the plate of sub-platform s
+        # (starts corner, corner, corner + edge1, corner + edge2; vectors edge1, edge2,
+        # edge2, edge1, as segment_rectangle_distances takes them).
+        cable = np.repeat(np.arange(12), 4)
+        edge = 12 + 4 * self._cable_plate[cable] + np.tile(np.arange(4), 12)
+        self._first = np.concatenate([self.pairs[:, 0], cable])
+        self._second = np.concatenate([self.pairs[:, 1], edge])
+        self._n_pairs = n_pairs
 
     def cable_segments(self, q):
         """
@@ -357,6 +414,131 @@ class CollisionModel:
                                cable_collision=cable < self.clearance,
                                platform_collision=platform < self.clearance,
                                crossing=crossing)
+
+    def check_one(self, q):
+        """
+        Test one pose for collisions: :meth:`check` with fewer numpy calls.
+
+        All segment-segment distances of the pose (the cable pairs and each
+        cable against the four edges of the other plate) are one vectorised
+        evaluation on coordinate-major arrays, with the operations of
+        :func:`segment_distances` and :func:`segment_rectangle_distances` in
+        the same order; the crossing test runs its path search only when a
+        triple product changed sign since the reference pose.
+
+        Parameters
+        ----------
+        q : ndarray, shape (5,)
+            One finite pose [m, m, m, rad, rad].
+
+        Returns
+        -------
+        cable_distance, platform_distance : float
+            Smallest cable-cable and cable-plate distances [m].
+        crossing : bool
+            True if a cable pair crossed on the way from the reference pose.
+
+        """
+        x, y, z, psi, theta = q.tolist()
+        theta1 = psi - 0.5 * theta                                   # Eq. (4)-(5)
+        theta2 = psi + 0.5 * theta
+        angles = np.array([theta1, theta2, theta1, theta2])
+        cos, sin = np.cos(angles), np.sin(angles)
+        c4, s4 = cos[:, None], sin[:, None]
+        b0x, b0y, b0z = self._b0
+        # Segments: 12 cables, then 2 plates x 4 edges (Eq. 3; plates as in plates()).
+        start = np.empty((3, 20))
+        vector = np.empty((3, 20))
+        start[0, :12] = (c4 * b0x - s4 * b0y).reshape(12)
+        start[0, :12] += x
+        start[1, :12] = (s4 * b0x + c4 * b0y).reshape(12)
+        start[1, :12] += y
+        start[2, :12] = b0z.reshape(12)
+        start[2, :12] += z
+        np.subtract(self._anchors_rows, start[:, :12], out=vector[:, :12])
+        plates = []
+        for sub in (0, 1):
+            c, s = float(cos[sub]), float(sin[sub])
+            (cx, cy, cz), (e1x, e1y, e1z), (e2x, e2y, e2z) = self._plate_local[sub].tolist()
+            corner = (c * cx - s * cy + x, s * cx + c * cy + y, cz + z)
+            edge1 = (c * e1x - s * e1y, s * e1x + c * e1y, e1z)
+            edge2 = (c * e2x - s * e2y, s * e2x + c * e2y, e2z)
+            plates.append((corner, edge1, edge2))
+            col = 12 + 4 * sub
+            for axis in range(3):
+                start[axis, col] = corner[axis]
+                start[axis, col + 1] = corner[axis]
+                start[axis, col + 2] = corner[axis] + edge1[axis]
+                start[axis, col + 3] = corner[axis] + edge2[axis]
+                vector[axis, col] = edge1[axis]
+                vector[axis, col + 1] = edge2[axis]
+                vector[axis, col + 2] = edge2[axis]
+                vector[axis, col + 3] = edge1[axis]
+        first, second = self._first, self._second
+        p1, u1 = start[:, first], vector[:, first]
+        p2, u2 = start[:, second], vector[:, second]
+        distances = _segment_distances_rows(p1, u1, p2, u2)
+        n_pairs = self._n_pairs
+        cable = distances[:n_pairs]
+        to_edges = distances[n_pairs:].reshape(12, 4).min(axis=-1)
+        platform = self._plate_distances_one(start[:, :12], vector[:, :12], plates, to_edges)
+        cable_distance = float(cable.min())
+        # Crossing test: triple products (u_k x u_l) . (p_l - p_k) of the cable pairs.
+        a, b = u1[:, :n_pairs], u2[:, :n_pairs]
+        w = p2[:, :n_pairs] - p1[:, :n_pairs]
+        sigma = (a[1] * b[2] - a[2] * b[1]) * w[0]
+        sigma += (a[2] * b[0] - a[0] * b[2]) * w[1]
+        sigma += (a[0] * b[1] - a[1] * b[0]) * w[2]
+        crossing = False
+        flipped = (np.sign(sigma) * self.reference_signs) < 0.0
+        if flipped.any():
+            # The reachability bound of _crossed, in plain floats: the path search
+            # runs only for a flipped pair that can touch on the way.
+            dx, dy, dz, dpsi, dtheta = (a - b for a, b in zip(
+                (x, y, z, psi, theta), self.reference_pose.tolist()))
+            travel = (math.sqrt(dx * dx + dy * dy + dz * dz)
+                      + 2.0 * (abs(dpsi) + 0.5 * abs(dtheta)) * self._b_radius)
+            limit = travel + 2.0 * self.clearance + 1e-9
+            if ((self.reference_distances + cable <= limit) & flipped).any():
+                crossing = bool(self._crossed(q, np.ascontiguousarray(start[:, :12].T),
+                                              np.ascontiguousarray(vector[:, :12].T), cable))
+        return cable_distance, platform, crossing
+
+    def _plate_distances_one(self, p, u, plates, to_edges):
+        """Return the smallest cable-plate distance [m] of one pose (rows of 12 cables)."""
+        index = self._cable_plate
+        rows = np.array(plates)                                   # (2, 3 vectors, 3)
+        corner = rows[index, 0].T                                 # (3, 12)
+        edge1 = rows[index, 1].T
+        edge2 = rows[index, 2].T
+        normal = np.empty((3, 12))
+        normal[0] = edge1[1] * edge2[2] - edge1[2] * edge2[1]
+        normal[1] = edge1[2] * edge2[0] - edge1[0] * edge2[2]
+        normal[2] = edge1[0] * edge2[1] - edge1[1] * edge2[0]
+        normal /= np.sqrt((normal * normal).sum(axis=0))
+        h0 = ((p - corner) * normal).sum(axis=0)
+        h1 = h0 + (u * normal).sum(axis=0)
+        crosses = (h0 * h1 <= 0.0) & (h0 != h1)
+        s = np.where(crosses, h0 / np.where(h0 != h1, h0 - h1, 1.0), 0.0)
+        hit = p + s * u - corner
+        n1 = (edge1 * edge1).sum(axis=0)
+        n2 = (edge2 * edge2).sum(axis=0)
+        e1 = (hit * edge1).sum(axis=0) / n1
+        e2 = (hit * edge2).sum(axis=0) / n2
+        pierces = crosses & (e1 >= 0.0) & (e1 <= 1.0) & (e2 >= 0.0) & (e2 <= 1.0)
+        if pierces.any():
+            return 0.0
+        # Both end points of each cable at once (_point_rectangle_distances).
+        rel = np.concatenate([p, p + u], axis=1) - np.concatenate([corner, corner], axis=1)
+        edge1 = np.concatenate([edge1, edge1], axis=1)
+        edge2 = np.concatenate([edge2, edge2], axis=1)
+        k1 = (rel * edge1).sum(axis=0) / np.concatenate([n1, n1])
+        k2 = (rel * edge2).sum(axis=0) / np.concatenate([n2, n2])
+        np.minimum(np.maximum(k1, 0.0, out=k1), 1.0, out=k1)
+        np.minimum(np.maximum(k2, 0.0, out=k2), 1.0, out=k2)
+        gap = rel - (k1 * edge1 + k2 * edge2)
+        to_ends = np.sqrt((gap * gap).sum(axis=0)).reshape(2, 12).min(axis=0)
+        return float(np.minimum(to_ends, to_edges).min())
 
     def _cable_points(self, q, cables):
         """Return B of the given cables (E,) at poses q (E, 5), Eq. (3), and A - B."""

@@ -38,6 +38,8 @@ tightest bound is violated by at least that much.
 """
 
 import dataclasses
+import math
+from operator import add
 
 from cdpr_kinematics import dynamics
 from cdpr_kinematics.jacobian import jacobian
@@ -45,6 +47,8 @@ from cdpr_kinematics.workspace.acceleration_box import AccelerationBox, GENERALI
 from cdpr_kinematics.workspace.errors import TensionLimitsError, WorkspaceError
 from cdpr_kinematics.workspace.reasons import Reason
 import numpy as np
+# Imported at module load so that no single-pose check pays for it.
+from scipy.linalg import lapack
 
 #: |R_ii| below this times max |R_ii| marks J^T as rank deficient.
 SINGULAR_TOLERANCE = 1e-10
@@ -340,29 +344,33 @@ def single_pose_margin(J, wrench0, wrench_matrix, accelerations, f_min, f_max):
         Margin [N] (-inf at a singular pose); feasible iff >= -FEASIBILITY_TOLERANCE.
 
     """
-    JT = J.T
+    # One LAPACK dgesv (scipy; a fraction of numpy.linalg.solve's call overhead)
+    # of J_7^T [x | Y] = [J_8 | w0 | W]; the particular solutions are -Y (the
+    # right-hand sides are not negated, negation is exact).
     rhs = np.empty((7, 7))
-    rhs[:, 0] = JT[:, 7]
-    rhs[:, 1] = -wrench0
-    rhs[:, 2:] = -wrench_matrix
-    try:
-        X = np.linalg.solve(JT[:, :7], rhs)
-    except np.linalg.LinAlgError:
-        X = None
-    if X is not None:
+    rhs[0] = J[7]
+    rhs[1] = wrench0
+    rhs[2:] = wrench_matrix.T
+    _, _, X, info = lapack.dgesv(J[:7].T, rhs.T)
+    if info == 0:
         x = X[:, 0]
         norm2 = 1.0 + float(x @ x)
         n = np.empty(8)
         n[:7] = -x
         n[7] = 1.0
-        n /= np.sqrt(norm2)
+        n /= math.sqrt(norm2)
         s = np.abs(n)
         if norm2 < _LU_CONDITION_LIMIT ** 2 and s.min() > _ZERO_COMPONENT:
-            F = np.zeros((8, accelerations.shape[0]))
-            F[:7] = X[:, 1:2] + X[:, 2:] @ accelerations.T
+            # Tensions of cables 1..7 at the vertices: F = -(Y_0 + Y_a a); cable 8: 0.
+            neg_f = X[:, 1:2] + X[:, 2:] @ accelerations.T                # (7, K)
+            slack_lo = np.empty((8, neg_f.shape[1]))
+            slack_hi = np.empty_like(slack_lo)
+            np.add(neg_f, f_min[:7, None], out=slack_lo[:7])
+            np.negative(slack_lo[:7], out=slack_lo[:7])                 # F - f_min
+            slack_lo[7] = -f_min[7]
+            np.add(f_max[:7, None], neg_f, out=slack_hi[:7])             # f_max - F
+            slack_hi[7] = f_max[7]
             positive = (n > 0.0)[:, None]
-            slack_lo = F - f_min[:, None]
-            slack_hi = f_max[:, None] - F
             rising = np.where(positive, slack_lo, slack_hi)
             falling = np.where(positive, slack_hi, slack_lo)
             heights = (rising[:, None, :] * s[None, :, None]
@@ -372,6 +380,22 @@ def single_pose_margin(J, wrench0, wrench_matrix, accelerations, f_min, f_max):
     result = wrench_feasibility(J[None], wrench0[None], wrench_matrix[None], accelerations,
                                 f_min, f_max, with_margin=True)
     return float(result.margin[0])
+
+
+def _single_pose_wrench_terms(q, qd, params):
+    """
+    Return :func:`required_wrench_terms` of one pose from the model's scalar kernel.
+
+    ``dynamics._terms_single`` is the kernel behind ``dynamics.dynamics_terms``
+    for one pose; called directly it skips the Coriolis terms at rest and the
+    batch validation (``q`` and ``qd`` here are finite arrays of shape (5,)),
+    with bitwise the same M and G (the test pins this to the public API).
+    """
+    m_out, c_out, g_out = dynamics._terms_single(
+        q.tolist(), None if qd is None else np.asarray(qd, dtype=float).tolist(), None,
+        params, True, qd is not None, True)
+    wrench0 = np.array(g_out if qd is None else list(map(add, g_out, c_out)))
+    return wrench0, np.array(m_out)[:, GENERALIZED_COLUMNS]
 
 
 def required_wrench_terms(q, params, qd=None):
@@ -398,6 +422,8 @@ def required_wrench_terms(q, params, qd=None):
     q = np.asarray(q, dtype=float)
     at_rest = qd is None or not np.any(np.asarray(qd) != 0.0)
     if q.ndim == 1:
+        if q.shape == (5,) and (at_rest or np.shape(qd) == (5,)):
+            return _single_pose_wrench_terms(q, None if at_rest else qd, params)
         M, c, G = dynamics.dynamics_terms(q, np.zeros(5) if at_rest else qd, params)
         return (G if at_rest else G + c), M[:, GENERALIZED_COLUMNS]
     # M, c, G depend on (psi, theta) and the rates only: evaluate per distinct row.

@@ -36,8 +36,8 @@ DEFAULT_REFERENCE_POSE = (0.0, 0.0, 0.0, 0.0, 0.5 * np.pi)
 
 def collision_model(params, clearance=DEFAULT_CLEARANCE, reference_pose=None):
     """Return a :class:`CollisionModel`, memoised on ``params`` per clearance and reference."""
-    reference = tuple(float(v) for v in (DEFAULT_REFERENCE_POSE if reference_pose is None
-                                         else np.asarray(reference_pose, dtype=float)))
+    reference = DEFAULT_REFERENCE_POSE if reference_pose is None else tuple(
+        float(v) for v in np.asarray(reference_pose, dtype=float))
     key = ('workspace.collision_model', float(clearance), reference)
     model = params.cache.get(key)
     if model is None:
@@ -143,8 +143,13 @@ class WorkspaceCriterion:
         self.params = params
         self.box = AccelerationBox.static() if box is None else check_box(box)
         self.f_min, self.f_max = tension_limits(params, f_min, f_max)
-        self.half_base = 0.5 * np.array([params.L_A1, params.L_A2, params.L_A3])
-        self._half_base = tuple(float(v) for v in self.half_base)
+        half_base = params.cache.get('workspace.half_base')
+        if half_base is None:
+            array = 0.5 * np.array([params.L_A1, params.L_A2, params.L_A3])
+            array.setflags(write=False)
+            half_base = params.cache['workspace.half_base'] = (
+                array, tuple(float(v) for v in array))
+        self.half_base, self._half_base = half_base
         self.collisions = collision_model(params, clearance, reference_pose) \
             if collisions else None
 
@@ -160,9 +165,10 @@ class WorkspaceCriterion:
         return finite & inside & theta_ok
 
     def _admissible_one(self, q):
-        x, y, z, _, theta = (float(v) for v in q)
-        if not all(math.isfinite(v) for v in q.tolist()):
+        values = q.tolist()
+        if not all(map(math.isfinite, values)):
             return Reason.NOT_FINITE
+        x, y, z, _, theta = values
         hx, hy, hz = self._half_base
         if abs(x) > hx or abs(y) > hy or abs(z) > hz:
             return Reason.OUTSIDE_BASE
@@ -275,18 +281,19 @@ class WorkspaceCriterion:
                 'the box (margin %.3g N)' % margin, Reason.TENSION_LIMITS)
         if self.collisions is None:
             return FeasibilityResult(True, margin, 'feasible', Reason.FEASIBLE)
-        result = self.collisions.check(q)
-        distance = float(min(result.cable_distance, result.platform_distance))
+        # The single-pose collision path (same values as self.collisions.check(q)).
+        cable_distance, platform_distance, crossing = self.collisions.check_one(q)
+        distance = min(cable_distance, platform_distance)
         limit = self.collisions.clearance
-        if result.cable_collision:
+        if cable_distance < limit:
             return FeasibilityResult(False, margin, 'two cables %.4g m apart, clearance %.4g m'
-                                     % (result.cable_distance, limit), Reason.CABLE_COLLISION,
+                                     % (cable_distance, limit), Reason.CABLE_COLLISION,
                                      distance)
-        if result.platform_collision:
+        if platform_distance < limit:
             return FeasibilityResult(False, margin, 'a cable %.4g m from the other sub-platform,'
-                                     ' clearance %.4g m' % (result.platform_distance, limit),
+                                     ' clearance %.4g m' % (platform_distance, limit),
                                      Reason.PLATFORM_COLLISION, distance)
-        if result.crossing:
+        if crossing:
             return FeasibilityResult(False, margin, 'cables pass through each other on the way '
                                      'from the reference pose %s'
                                      % self.collisions.reference_pose.round(4).tolist(),
