@@ -169,3 +169,47 @@ def test_batch_reports_unreachable_samples():
     assert np.isnan(masked.pose[1]).all() and np.isfinite(masked.pose[[0, 2]]).all()
     with pytest.raises(ValueError, match='on_error'):
         forward_kinematics_batch(lengths, PARAMS, on_error='ignore')
+
+
+def test_one_pass_lengths_and_jacobian_are_bitwise_the_model_kernels():
+    from cdpr_kinematics.forward_kinematics import _lengths_and_jacobian
+    from cdpr_kinematics.geometry import actuated_cable_geometry
+    from cdpr_kinematics.inverse_kinematics import _lengths_single
+    from cdpr_kinematics.jacobian import _jacobian_single
+    rows = actuated_cable_geometry(PARAMS).rows
+    for q in random_poses(np.random.default_rng(28), 50).tolist():
+        lengths, jac = _lengths_and_jacobian(q, rows)
+        assert lengths == _lengths_single(q, rows)
+        assert jac == [(r[0], r[1], r[2], r[5], r[6]) for r in _jacobian_single(q, rows)]
+        np.testing.assert_allclose(jac, pose_jacobian(np.array(q), PARAMS), atol=1e-15)
+
+
+def reference_gauss_newton(pose, lengths, max_iterations=8):
+    """Return (pose, iterations) of the documented refinement, with the public functions."""
+    residual = cable_lengths(pose, PARAMS) - lengths
+    iterations = 0
+    while iterations < max_iterations:
+        jac = pose_jacobian(pose, PARAMS)
+        step = np.linalg.solve(jac.T @ jac, jac.T) @ residual
+        trial = pose - step
+        trial_residual = cable_lengths(trial, PARAMS) - lengths
+        if not trial_residual @ trial_residual < residual @ residual:
+            break
+        iterations += 1
+        pose, residual = trial, trial_residual
+        if np.abs(step).max() < 1e-6:
+            break
+    return pose, iterations
+
+
+def test_refinement_matches_a_plain_gauss_newton_on_noisy_lengths():
+    rng = np.random.default_rng(29)
+    for q in random_poses(rng, 60):
+        noisy = cable_lengths(q, PARAMS) + rng.normal(0.0, 3e-4, 8)
+        result = forward_kinematics(noisy, PARAMS)
+        start = forward_kinematics(noisy, PARAMS, refine=False).pose
+        pose, iterations = reference_gauss_newton(start, noisy)
+        assert result.iterations == iterations >= 1
+        np.testing.assert_allclose(result.pose, pose, atol=1e-12)
+        np.testing.assert_allclose(result.residual, cable_lengths(result.pose, PARAMS) - noisy,
+                                   atol=1e-15)

@@ -149,3 +149,45 @@ def test_vectorised_interval_flags_rank_deficient_jacobians():
     assert list(batch.full_rank) == [True, False]
     assert list(batch.feasible) == [True, False]
     assert np.all(np.isfinite(batch.tensions))
+
+
+def test_single_call_path_matches_the_vectorised_path_including_infeasible_wrenches():
+    """The list-based single call and the SVD-based batch agree pose by pose."""
+    rng = np.random.default_rng(23)
+    q = random_poses(rng, 120)
+    qdd = rng.normal(0.0, 6.0, (120, 5))          # many wrenches beyond the bounds
+    j = jacobian(q, PARAMS)
+    # Reordered cables: the first null-vector pivot is often poorly conditioned,
+    # so the single call re-pivots (its second LU solve).
+    order = rng.permutation(8)
+    j[::2] = j[::2][:, order]
+    w = platform_wrench(q, np.zeros((120, 5)), qdd, PARAMS)
+    batch = feasible_tension_interval(j, w, PARAMS.f_min, PARAMS.f_max)
+    for k in range(120):
+        sol = distribute_tensions(j[k], w[k], PARAMS.f_min, PARAMS.f_max)
+        assert bool(batch.feasible[k]) == sol.feasible
+        np.testing.assert_allclose(sol.nullspace, batch.nullspace[k], atol=1e-12)
+        np.testing.assert_allclose(sol.interval, [batch.lower[k], batch.upper[k]],
+                                   rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(-j[k].T @ sol.tensions, w[k], atol=1e-9)
+        assert sol.residual == pytest.approx(np.abs(-j[k].T @ sol.tensions - w[k]).max(),
+                                             abs=1e-12)
+        if sol.feasible:
+            np.testing.assert_allclose(sol.tensions, batch.tensions[k], atol=1e-8)
+        else:
+            index, bound = sol.violated
+            assert bound in ('f_min', 'f_max') and sol.margin < 0.0
+            slack = (sol.tensions[index] - PARAMS.f_min[index] if bound == 'f_min'
+                     else PARAMS.f_max[index] - sol.tensions[index])
+            assert slack == pytest.approx(sol.margin, abs=1e-12)
+    assert batch.feasible.any() and not batch.feasible.all()
+
+
+def test_bound_errors_name_the_cable_and_the_values():
+    f_min = np.zeros(8)
+    f_max = np.full(8, 50.0)
+    f_min[5] = 60.0
+    with pytest.raises(ValueError, match=r'f_min\[5\] = 60 must not exceed f_max\[5\] = 50'):
+        distribute_tensions(np.ones((8, 7)), np.zeros(7), f_min, f_max)
+    with pytest.raises(ValueError, match='wrench contains NaN'):
+        distribute_tensions(np.ones((8, 7)), np.full(7, np.nan), 0.0, 50.0)

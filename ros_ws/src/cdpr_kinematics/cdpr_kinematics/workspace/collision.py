@@ -51,6 +51,9 @@ MAX_CLEARANCE = 0.1
 _PATH_SAMPLES = np.linspace(0.0, 1.0, 13)
 #: Triple products smaller than this [m^3] at the reference count as coplanar.
 _COPLANAR = 1e-12
+#: Factors of the five dot products of a segment pair (rows of (u, v, w)).
+_GRAM_LEFT = np.array([0, 0, 1, 0, 1])
+_GRAM_RIGHT = np.array([0, 1, 1, 2, 2])
 #: Sub-platform (0 or 1) of cable row i (i = 1..4 -> index 0..3), Sec. 2.2.
 SUBPLATFORM_OF_ROW = (0, 1, 0, 1)
 
@@ -106,30 +109,28 @@ def segment_distances(p, u, r, v):
     return np.sqrt(_dot(gap, gap))
 
 
-def _segment_distances_rows(p, u, r, v):
+def _segment_distances_rows(vectors):
     """
     Return :func:`segment_distances` for coordinate-major arrays (single-pose path).
 
     Parameters
     ----------
-    p, u, r, v : ndarray, shape (3, N)
-        Start points [m] and vectors [m] of the two segments of each pair,
-        one row per coordinate.
+    vectors : ndarray, shape (3, 3, N)
+        Per pair, one row per coordinate: ``u``, ``v`` (the segment vectors)
+        and ``w = p - r`` (start of the first minus start of the second) [m].
 
     Returns
     -------
     ndarray, shape (N,)
         Smallest distances [m]: the operations of :func:`segment_distances`
-        in the same order (a sum over the rows adds x, y, z in turn, as
-        ``_dot`` does), so bitwise the same values, with fewer numpy calls.
+        in the same order (the dot products add x, y, z in turn, as ``_dot``
+        does), so bitwise the same values, with far fewer numpy calls.
 
     """
-    w = p - r
-    a = (u * u).sum(axis=0)
-    b = (u * v).sum(axis=0)
-    c = (v * v).sum(axis=0)
-    d = (u * w).sum(axis=0)
-    e = (v * w).sum(axis=0)
+    u, v, w = vectors
+    # u.u, u.v, v.v, u.w, v.w at once; the sum over the coordinate axis adds
+    # x, y, z in turn (einsum would reorder the additions).
+    a, b, c, d, e = (vectors[_GRAM_LEFT] * vectors[_GRAM_RIGHT]).sum(axis=1)
     denom = a * c - b * b
     parallel = denom <= 1e-14 * a * c
     s = (b * e - c * d) / np.where(parallel, 1.0, denom)
@@ -325,8 +326,13 @@ class CollisionModel:
 
     def _prepare_single_pose(self, b0):
         """Precompute the constant arrays of :meth:`check_one` (coordinate-major)."""
-        self._anchors_rows = np.ascontiguousarray(self.anchors.T)        # (3, 12)
-        self._b0 = tuple(np.ascontiguousarray(b0[..., axis]) for axis in range(3))
+        self._anchor_list = [tuple(row) for row in self.anchors.tolist()]
+        # Per row i: the x, y, z of its three local attachment points.
+        self._b0_lists = [tuple(b0[i, :, axis].tolist() for axis in range(3))
+                          for i in range(4)]
+        self._plate_lists = [tuple(tuple(v) for v in plate)
+                             for plate in self._plate_local.tolist()]
+        self._cable_plate_list = self._cable_plate.tolist()
         n_pairs = len(self.pairs)
         # Segments 0..11: the cables; 12 + 4 s + j: edge j of the plate of sub-platform s
         # (starts corner, corner, corner + edge1, corner + edge2; vectors edge1, edge2,
@@ -443,49 +449,50 @@ class CollisionModel:
         theta1 = psi - 0.5 * theta                                   # Eq. (4)-(5)
         theta2 = psi + 0.5 * theta
         angles = np.array([theta1, theta2, theta1, theta2])
-        cos, sin = np.cos(angles), np.sin(angles)
-        c4, s4 = cos[:, None], sin[:, None]
-        b0x, b0y, b0z = self._b0
-        # Segments: 12 cables, then 2 plates x 4 edges (Eq. 3; plates as in plates()).
-        start = np.empty((3, 20))
-        vector = np.empty((3, 20))
-        start[0, :12] = (c4 * b0x - s4 * b0y).reshape(12)
-        start[0, :12] += x
-        start[1, :12] = (s4 * b0x + c4 * b0y).reshape(12)
-        start[1, :12] += y
-        start[2, :12] = b0z.reshape(12)
-        start[2, :12] += z
-        np.subtract(self._anchors_rows, start[:, :12], out=vector[:, :12])
+        cos, sin = np.cos(angles).tolist(), np.sin(angles).tolist()
+        # Segments (start, vector) in plain floats: the 12 cables (Eq. 3, as
+        # platform_attachment_points and cable_segments compute them), then
+        # per plate (as plates() does) its 4 edges.
+        sx, sy, sz, vx, vy, vz = [], [], [], [], [], []
+        for i, (row_x, row_y, row_z) in enumerate(self._b0_lists):
+            c, s = cos[i], sin[i]
+            for bx, by, bz in zip(row_x, row_y, row_z):
+                sx.append((c * bx - s * by) + x)
+                sy.append((s * bx + c * by) + y)
+                sz.append(bz + z)
+        for (ax, ay, az), px, py, pz in zip(self._anchor_list, sx, sy, sz):
+            vx.append(ax - px)
+            vy.append(ay - py)
+            vz.append(az - pz)
         plates = []
         for sub in (0, 1):
-            c, s = float(cos[sub]), float(sin[sub])
-            (cx, cy, cz), (e1x, e1y, e1z), (e2x, e2y, e2z) = self._plate_local[sub].tolist()
+            c, s = cos[sub], sin[sub]
+            (cx, cy, cz), (e1x, e1y, e1z), (e2x, e2y, e2z) = self._plate_lists[sub]
             corner = (c * cx - s * cy + x, s * cx + c * cy + y, cz + z)
             edge1 = (c * e1x - s * e1y, s * e1x + c * e1y, e1z)
             edge2 = (c * e2x - s * e2y, s * e2x + c * e2y, e2z)
             plates.append((corner, edge1, edge2))
-            col = 12 + 4 * sub
-            for axis in range(3):
-                start[axis, col] = corner[axis]
-                start[axis, col + 1] = corner[axis]
-                start[axis, col + 2] = corner[axis] + edge1[axis]
-                start[axis, col + 3] = corner[axis] + edge2[axis]
-                vector[axis, col] = edge1[axis]
-                vector[axis, col + 1] = edge2[axis]
-                vector[axis, col + 2] = edge2[axis]
-                vector[axis, col + 3] = edge1[axis]
-        first, second = self._first, self._second
-        p1, u1 = start[:, first], vector[:, first]
-        p2, u2 = start[:, second], vector[:, second]
-        distances = _segment_distances_rows(p1, u1, p2, u2)
+            for out, axis in ((sx, 0), (sy, 1), (sz, 2)):
+                out += (corner[axis], corner[axis], corner[axis] + edge1[axis],
+                        corner[axis] + edge2[axis])
+            for out, axis in ((vx, 0), (vy, 1), (vz, 2)):
+                out += (edge1[axis], edge2[axis], edge2[axis], edge1[axis])
+        segments = np.array([sx, sy, sz, vx, vy, vz])                  # (6, 20)
+        first = segments[:, self._first]
+        second = segments[:, self._second]
+        pairs = np.empty((3,) + first[:3].shape)                     # u, v, w = p - r
+        pairs[0] = first[3:]
+        pairs[1] = second[3:]
+        np.subtract(first[:3], second[:3], out=pairs[2])
+        distances = _segment_distances_rows(pairs)
         n_pairs = self._n_pairs
         cable = distances[:n_pairs]
-        to_edges = distances[n_pairs:].reshape(12, 4).min(axis=-1)
-        platform = self._plate_distances_one(start[:, :12], vector[:, :12], plates, to_edges)
+        to_edges = distances[n_pairs:].reshape(12, 4).min(axis=-1).tolist()
+        platform = self._plate_distances_one(sx, sy, sz, vx, vy, vz, plates, to_edges)
         cable_distance = float(cable.min())
         # Crossing test: triple products (u_k x u_l) . (p_l - p_k) of the cable pairs.
-        a, b = u1[:, :n_pairs], u2[:, :n_pairs]
-        w = p2[:, :n_pairs] - p1[:, :n_pairs]
+        a, b = pairs[0, :, :n_pairs], pairs[1, :, :n_pairs]
+        w = second[:3, :n_pairs] - first[:3, :n_pairs]
         sigma = (a[1] * b[2] - a[2] * b[1]) * w[0]
         sigma += (a[2] * b[0] - a[0] * b[2]) * w[1]
         sigma += (a[0] * b[1] - a[1] * b[0]) * w[2]
@@ -500,45 +507,58 @@ class CollisionModel:
                       + 2.0 * (abs(dpsi) + 0.5 * abs(dtheta)) * self._b_radius)
             limit = travel + 2.0 * self.clearance + 1e-9
             if ((self.reference_distances + cable <= limit) & flipped).any():
-                crossing = bool(self._crossed(q, np.ascontiguousarray(start[:, :12].T),
-                                              np.ascontiguousarray(vector[:, :12].T), cable))
+                crossing = bool(self._crossed(q, np.ascontiguousarray(segments[:3, :12].T),
+                                              np.ascontiguousarray(segments[3:, :12].T),
+                                              cable))
         return cable_distance, platform, crossing
 
-    def _plate_distances_one(self, p, u, plates, to_edges):
-        """Return the smallest cable-plate distance [m] of one pose (rows of 12 cables)."""
-        index = self._cable_plate
-        rows = np.array(plates)                                   # (2, 3 vectors, 3)
-        corner = rows[index, 0].T                                 # (3, 12)
-        edge1 = rows[index, 1].T
-        edge2 = rows[index, 2].T
-        normal = np.empty((3, 12))
-        normal[0] = edge1[1] * edge2[2] - edge1[2] * edge2[1]
-        normal[1] = edge1[2] * edge2[0] - edge1[0] * edge2[2]
-        normal[2] = edge1[0] * edge2[1] - edge1[1] * edge2[0]
-        normal /= np.sqrt((normal * normal).sum(axis=0))
-        h0 = ((p - corner) * normal).sum(axis=0)
-        h1 = h0 + (u * normal).sum(axis=0)
-        crosses = (h0 * h1 <= 0.0) & (h0 != h1)
-        s = np.where(crosses, h0 / np.where(h0 != h1, h0 - h1, 1.0), 0.0)
-        hit = p + s * u - corner
-        n1 = (edge1 * edge1).sum(axis=0)
-        n2 = (edge2 * edge2).sum(axis=0)
-        e1 = (hit * edge1).sum(axis=0) / n1
-        e2 = (hit * edge2).sum(axis=0) / n2
-        pierces = crosses & (e1 >= 0.0) & (e1 <= 1.0) & (e2 >= 0.0) & (e2 <= 1.0)
-        if pierces.any():
-            return 0.0
-        # Both end points of each cable at once (_point_rectangle_distances).
-        rel = np.concatenate([p, p + u], axis=1) - np.concatenate([corner, corner], axis=1)
-        edge1 = np.concatenate([edge1, edge1], axis=1)
-        edge2 = np.concatenate([edge2, edge2], axis=1)
-        k1 = (rel * edge1).sum(axis=0) / np.concatenate([n1, n1])
-        k2 = (rel * edge2).sum(axis=0) / np.concatenate([n2, n2])
-        np.minimum(np.maximum(k1, 0.0, out=k1), 1.0, out=k1)
-        np.minimum(np.maximum(k2, 0.0, out=k2), 1.0, out=k2)
-        gap = rel - (k1 * edge1 + k2 * edge2)
-        to_ends = np.sqrt((gap * gap).sum(axis=0)).reshape(2, 12).min(axis=0)
-        return float(np.minimum(to_ends, to_edges).min())
+    def _plate_distances_one(self, sx, sy, sz, vx, vy, vz, plates, to_edges):
+        """
+        Return the smallest cable-plate distance [m] of one pose, in plain floats.
+
+        The operations of :func:`segment_rectangle_distances` in the same order
+        (its edge distances ``to_edges`` (12,) come from the vectorised pass).
+        """
+        normals = []
+        for _, (ax, ay, az), (bx, by, bz) in plates:
+            nx, ny, nz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+            norm = math.sqrt(nx * nx + ny * ny + nz * nz)
+            normals.append((nx / norm, ny / norm, nz / norm))
+        best = math.inf
+        for k, plate in enumerate(self._cable_plate_list):
+            (cx, cy, cz), (ax, ay, az), (bx, by, bz) = plates[plate]
+            nx, ny, nz = normals[plate]
+            px, py, pz, ux, uy, uz = sx[k], sy[k], sz[k], vx[k], vy[k], vz[k]
+            h0 = (px - cx) * nx + (py - cy) * ny + (pz - cz) * nz
+            h1 = h0 + (ux * nx + uy * ny + uz * nz)
+            aa = ax * ax + ay * ay + az * az
+            bb = bx * bx + by * by + bz * bz
+            if h0 * h1 <= 0.0 and h0 != h1:
+                s = h0 / (h0 - h1)
+                hx, hy, hz = px + s * ux - cx, py + s * uy - cy, pz + s * uz - cz
+                e1 = (hx * ax + hy * ay + hz * az) / aa
+                e2 = (hx * bx + hy * by + hz * bz) / bb
+                if 0.0 <= e1 <= 1.0 and 0.0 <= e2 <= 1.0:
+                    return 0.0                                  # pierces the plate
+            distance = to_edges[k]
+            for ex, ey, ez, height in ((px, py, pz, h0), (px + ux, py + uy, pz + uz, h1)):
+                # An end point is at least its height over the plate's plane away
+                # (with a relative margin far above rounding): skip it when that
+                # cannot lower the result.
+                if abs(height) > min(distance, best) * (1.0 + 1e-9) + 1e-15:
+                    continue
+                rx, ry, rz = ex - cx, ey - cy, ez - cz
+                k1 = min(max((rx * ax + ry * ay + rz * az) / aa, 0.0), 1.0)
+                k2 = min(max((rx * bx + ry * by + rz * bz) / bb, 0.0), 1.0)
+                gx = rx - (k1 * ax + k2 * bx)
+                gy = ry - (k1 * ay + k2 * by)
+                gz = rz - (k1 * az + k2 * bz)
+                end = math.sqrt(gx * gx + gy * gy + gz * gz)
+                if end < distance:
+                    distance = end
+            if distance < best:
+                best = distance
+        return best
 
     def _cable_points(self, q, cables):
         """Return B of the given cables (E,) at poses q (E, 5), Eq. (3), and A - B."""
