@@ -55,15 +55,75 @@ def _lp_feasible(q, box, params):
     return True
 
 
+def _interleaved_us(funcs, number, rounds):
+    """
+    Return the median time per call [us] of each function, over interleaved rounds.
+
+    On a shared machine the load changes from second to second; interleaving
+    exposes every function (and the calibration loop) to the same load.
+    """
+    samples = {name: [] for name in funcs}
+    for _ in range(rounds):
+        for name, func in funcs.items():
+            samples[name].append(timeit.timeit(func, number=number) / number * 1e6)
+    return {name: statistics.median(values) for name, values in samples.items()}
+
+
+def _single_pose_table(params, boxes, rounds):
+    """Print the single-pose check (the planner's goal check) against its target."""
+    poses = {
+        'free': np.array([0.12, -0.08, 0.05, 0.1, 1.5]),
+        'tension-infeasible': np.array([0.5, 0.5, -0.35, 0.0, 1.5]),
+        'colliding': np.array([0.0, 0.0, 0.0, 0.5 * np.pi, 0.5 * np.pi]),
+    }
+    box4 = boxes['scenario_4']
+    for pose in poses.values():
+        is_feasible(pose, box4, params)                                        # warm caches
+    pose = poses['free']
+    square = np.random.default_rng(1).normal(size=(7, 7))
+    funcs = {
+        'calibration: 100-step Python loop': lambda: sum([i * 1.5 for i in range(100)]),
+        'calibration: 7x7 numpy solve': lambda: np.linalg.solve(square, square[:, :2]),
+        'is_feasible, scenario_4 box + collisions': lambda: is_feasible(pose, box4, params),
+        'is_feasible, scenario_4 box, no collisions':
+            lambda: is_feasible(pose, box4, params, collisions=False),
+        'is_feasible, static, no collisions':
+            lambda: is_feasible(pose, None, params, collisions=False),
+        'is_feasible + collisions, tension-infeasible':
+            lambda: is_feasible(poses['tension-infeasible'], box4, params),
+        'is_feasible + collisions, colliding pose':
+            lambda: is_feasible(poses['colliding'], box4, params),
+        '  of which model: jacobian(q)': lambda: jacobian(pose, params),
+        '  of which model: dynamics_terms(q, 0)':
+            lambda: dynamics.dynamics_terms(pose, np.zeros(5), params),
+    }
+    targeted = [name for name in funcs if name.startswith('is_feasible')]
+    medians = _interleaved_us(funcs, 40, rounds)
+    print('Single pose (planner goal check; target <= 100 us), medians of %d interleaved '
+          'rounds:' % rounds)
+    print('  typical desktop for the calibration lines: ~3 us and ~5 us; all figures scale')
+    print('  %-46s %12s %12s %8s' % ('call', 'median [us]', 'target [us]', 'ratio'))
+    for name, value in medians.items():
+        if name in targeted:
+            print('  %-46s %12.1f %12.0f %8.2f' % (name, value, 100.0, value / 100.0))
+        else:
+            print('  %-46s %12.1f %12s %8s' % (name, value, '-', '-'))
+
+
 def main(argv=None):
     """Run the benchmark, print the table, return 0."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     parser.add_argument('--quick', action='store_true', help='fewer repetitions')
     parser.add_argument('--fine', action='store_true', help='also 2562 directions')
+    parser.add_argument('--single-pose', action='store_true',
+                        help='only the single-pose table (seconds instead of minutes)')
     args = parser.parse_args(argv)
     number, repeat = (100, 3) if args.quick else (500, 5)
     params = RobotParams()
     boxes = {name: s.box for name, s in SCENARIOS.items()}
+    if args.single_pose:
+        _single_pose_table(params, boxes, rounds=5 if args.quick else 25)
+        return 0
 
     calib_loop = _median_us(lambda: sum([i * 1.5 for i in range(100)]), number, repeat)
     square = np.random.default_rng(1).normal(size=(7, 7))
@@ -121,23 +181,7 @@ def main(argv=None):
     print('CASPR anchor (its paper): 6000-31000 us per pose with an LP per pose')
     print()
 
-    pose = np.array([0.12, -0.08, 0.05, 0.1, 1.5])
-    box4 = boxes['scenario_4']
-    is_feasible(pose, box4, params)                                            # warm caches
-    rows = [
-        ('is_feasible, scenario_4 box + collisions', lambda: is_feasible(pose, box4, params)),
-        ('is_feasible, scenario_4 box, no collisions',
-         lambda: is_feasible(pose, box4, params, collisions=False)),
-        ('is_feasible, static, no collisions',
-         lambda: is_feasible(pose, None, params, collisions=False)),
-        ('  of which model: jacobian(q)', lambda: jacobian(pose, params)),
-        ('  of which model: dynamics_terms(q, 0)',
-         lambda: dynamics.dynamics_terms(pose, np.zeros(5), params)),
-    ]
-    print('Single pose (planner goal check; target <= 100 us):')
-    print('  %-44s %12s' % ('call', 'median us'))
-    for label, func in rows:
-        print('  %-44s %12.1f' % (label, _median_us(func, number, repeat)))
+    _single_pose_table(params, boxes, rounds=5 if args.quick else 25)
     return 0
 
 

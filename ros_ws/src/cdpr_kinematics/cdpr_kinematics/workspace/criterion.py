@@ -39,7 +39,7 @@ tightest bound is violated by at least that much.
 
 import dataclasses
 import math
-from operator import add
+from operator import add, itemgetter
 
 from cdpr_kinematics import dynamics
 from cdpr_kinematics.jacobian import jacobian
@@ -56,6 +56,8 @@ SINGULAR_TOLERANCE = 1e-10
 _ZERO_COMPONENT = 1e-12
 #: Tension slack [N] below which an interval counts as empty (rounding only).
 FEASIBILITY_TOLERANCE = 1e-9
+#: Columns of a row of M for the pose accelerations (x, y, z, psi, theta).
+_POSE_COLUMNS_OF_ROW = itemgetter(*GENERALIZED_COLUMNS)
 #: Norm of (x, 1) above which the LU fast path hands over to the QR path.
 _LU_CONDITION_LIMIT = 1e4
 
@@ -373,9 +375,12 @@ def single_pose_margin(J, wrench0, wrench_matrix, accelerations, f_min, f_max):
             positive = (n > 0.0)[:, None]
             rising = np.where(positive, slack_lo, slack_hi)
             falling = np.where(positive, slack_hi, slack_lo)
-            heights = (rising[:, None, :] * s[None, :, None]
-                       + falling[None, :, :] * s[:, None, None]) \
-                / (s[:, None] + s[None, :])[:, :, None]
+            # Pair (p rising, q falling) meets at height r_p w_pq + f_q (1 - w_pq),
+            # w_pq = s_q / (s_p + s_q): the weights of _chebyshev_margin.
+            denom = s[:, None] + s[None, :]
+            weight_p = (s[None, :] / denom)[:, :, None]
+            weight_q = (s[:, None] / denom)[:, :, None]
+            heights = rising[:, None, :] * weight_p + falling[None, :, :] * weight_q
             return float(heights.min())
     result = wrench_feasibility(J[None], wrench0[None], wrench_matrix[None], accelerations,
                                 f_min, f_max, with_margin=True)
@@ -395,7 +400,7 @@ def _single_pose_wrench_terms(q, qd, params):
         q.tolist(), None if qd is None else np.asarray(qd, dtype=float).tolist(), None,
         params, True, qd is not None, True)
     wrench0 = np.array(g_out if qd is None else list(map(add, g_out, c_out)))
-    return wrench0, np.array(m_out)[:, GENERALIZED_COLUMNS]
+    return wrench0, np.array(list(map(_POSE_COLUMNS_OF_ROW, m_out)))
 
 
 def required_wrench_terms(q, params, qd=None):

@@ -32,6 +32,8 @@ import numpy as np
 #: Reference pose of the crossing test when none is given: base centre, psi = 0,
 #: theta = pi/2 (the orientation of the paper's Section 5) [m, m, m, rad, rad].
 DEFAULT_REFERENCE_POSE = (0.0, 0.0, 0.0, 0.0, 0.5 * np.pi)
+#: The static box (zero acceleration); boxes are immutable, so one serves every call.
+_STATIC_BOX = AccelerationBox.static()
 
 
 def collision_model(params, clearance=DEFAULT_CLEARANCE, reference_pose=None):
@@ -141,7 +143,7 @@ class WorkspaceCriterion:
                  clearance=DEFAULT_CLEARANCE, reference_pose=None):
         """Validate the settings and prepare the collision model."""
         self.params = params
-        self.box = AccelerationBox.static() if box is None else check_box(box)
+        self.box = _STATIC_BOX if box is None else check_box(box)
         self.f_min, self.f_max = tension_limits(params, f_min, f_max)
         half_base = params.cache.get('workspace.half_base')
         if half_base is None:
