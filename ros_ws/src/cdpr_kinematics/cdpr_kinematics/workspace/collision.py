@@ -137,12 +137,12 @@ def _segment_distances_rows(vectors):
     s[parallel] = 0.0
     np.minimum(np.maximum(s, 0.0, out=s), 1.0, out=s)
     t = (b * s + e) / c
+    # Clamp t to [0, 1] and recompute s for the clamped t (-d / a or (b - d) / a).
     low = t < 0.0
-    high = t > 1.0
-    if low.any():
-        s[low] = np.minimum(np.maximum(-d[low] / a[low], 0.0), 1.0)
-    if high.any():
-        s[high] = np.minimum(np.maximum((b[high] - d[high]) / a[high], 0.0), 1.0)
+    clamped = np.where(low, -d, b - d)
+    clamped /= a
+    np.minimum(np.maximum(clamped, 0.0, out=clamped), 1.0, out=clamped)
+    s = np.where(low | (t > 1.0), clamped, s)
     np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)
     gap = w + s * u - t * v
     return np.sqrt((gap * gap).sum(axis=0))
@@ -216,6 +216,23 @@ def _point_rectangle_distances(x, corner, edge1, edge2):
                  / _dot(edge2, edge2), 0.0, 1.0)
     closest = k1[..., None] * edge1 + k2[..., None] * edge2
     return np.linalg.norm(rel - closest, axis=-1)
+
+
+def _point_rectangle_distance(rx, ry, rz, ax, ay, az, bx, by, bz, aa, bb, limit):
+    """
+    Return min(limit, distance of a point to a rectangle) [m] in plain floats.
+
+    ``(rx, ry, rz)`` is the point minus the corner, ``a``, ``b`` the edges and
+    ``aa``, ``bb`` their squared lengths: :func:`_point_rectangle_distances`
+    with the same operations in the same order.
+    """
+    k1 = min(max((rx * ax + ry * ay + rz * az) / aa, 0.0), 1.0)
+    k2 = min(max((rx * bx + ry * by + rz * bz) / bb, 0.0), 1.0)
+    gx = rx - (k1 * ax + k2 * bx)
+    gy = ry - (k1 * ay + k2 * by)
+    gz = rz - (k1 * az + k2 * bz)
+    distance = math.sqrt(gx * gx + gy * gy + gz * gz)
+    return distance if distance < limit else limit
 
 
 def _cable_pairs(params):
@@ -519,20 +536,19 @@ class CollisionModel:
         The operations of :func:`segment_rectangle_distances` in the same order
         (its edge distances ``to_edges`` (12,) come from the vectorised pass).
         """
-        normals = []
-        for _, (ax, ay, az), (bx, by, bz) in plates:
+        frames = []
+        for corner, (ax, ay, az), (bx, by, bz) in plates:
             nx, ny, nz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
             norm = math.sqrt(nx * nx + ny * ny + nz * nz)
-            normals.append((nx / norm, ny / norm, nz / norm))
+            frames.append((corner, (ax, ay, az), (bx, by, bz),
+                           (nx / norm, ny / norm, nz / norm),
+                           ax * ax + ay * ay + az * az, bx * bx + by * by + bz * bz))
         best = math.inf
         for k, plate in enumerate(self._cable_plate_list):
-            (cx, cy, cz), (ax, ay, az), (bx, by, bz) = plates[plate]
-            nx, ny, nz = normals[plate]
+            (cx, cy, cz), (ax, ay, az), (bx, by, bz), (nx, ny, nz), aa, bb = frames[plate]
             px, py, pz, ux, uy, uz = sx[k], sy[k], sz[k], vx[k], vy[k], vz[k]
             h0 = (px - cx) * nx + (py - cy) * ny + (pz - cz) * nz
             h1 = h0 + (ux * nx + uy * ny + uz * nz)
-            aa = ax * ax + ay * ay + az * az
-            bb = bx * bx + by * by + bz * bz
             if h0 * h1 <= 0.0 and h0 != h1:
                 s = h0 / (h0 - h1)
                 hx, hy, hz = px + s * ux - cx, py + s * uy - cy, pz + s * uz - cz
@@ -541,23 +557,20 @@ class CollisionModel:
                 if 0.0 <= e1 <= 1.0 and 0.0 <= e2 <= 1.0:
                     return 0.0                                  # pierces the plate
             distance = to_edges[k]
-            for ex, ey, ez, height in ((px, py, pz, h0), (px + ux, py + uy, pz + uz, h1)):
-                # An end point is at least its height over the plate's plane away
-                # (with a relative margin far above rounding): skip it when that
-                # cannot lower the result.
-                if abs(height) > min(distance, best) * (1.0 + 1e-9) + 1e-15:
-                    continue
-                rx, ry, rz = ex - cx, ey - cy, ez - cz
-                k1 = min(max((rx * ax + ry * ay + rz * az) / aa, 0.0), 1.0)
-                k2 = min(max((rx * bx + ry * by + rz * bz) / bb, 0.0), 1.0)
-                gx = rx - (k1 * ax + k2 * bx)
-                gy = ry - (k1 * ay + k2 * by)
-                gz = rz - (k1 * az + k2 * bz)
-                end = math.sqrt(gx * gx + gy * gy + gz * gz)
-                if end < distance:
-                    distance = end
-            if distance < best:
-                best = distance
+            if best < distance:
+                distance = best
+            # An end point is at least its height over the plate's plane away
+            # (a relative margin far above rounding): skip it when that cannot
+            # lower the result.
+            bound = distance * (1.0 + 1e-9) + 1e-15
+            if abs(h0) <= bound:
+                distance = _point_rectangle_distance(px - cx, py - cy, pz - cz, ax, ay, az,
+                                                     bx, by, bz, aa, bb, distance)
+            if abs(h1) <= bound:
+                distance = _point_rectangle_distance(px + ux - cx, py + uy - cy,
+                                                     pz + uz - cz, ax, ay, az, bx, by, bz,
+                                                     aa, bb, distance)
+            best = distance
         return best
 
     def _cable_points(self, q, cables):
