@@ -344,6 +344,7 @@ class CollisionModel:
     def _prepare_single_pose(self, b0):
         """Precompute the constant arrays of :meth:`check_one` (coordinate-major)."""
         self._anchor_list = [tuple(row) for row in self.anchors.tolist()]
+        self._anchors_by_axis = np.ascontiguousarray(self.anchors.T)       # (3, 12)
         # Per row i: the x, y, z of its three local attachment points.
         self._b0_lists = [tuple(b0[i, :, axis].tolist() for axis in range(3))
                           for i in range(4)]
@@ -523,11 +524,64 @@ class CollisionModel:
             travel = (math.sqrt(dx * dx + dy * dy + dz * dz)
                       + 2.0 * (abs(dpsi) + 0.5 * abs(dtheta)) * self._b_radius)
             limit = travel + 2.0 * self.clearance + 1e-9
-            if ((self.reference_distances + cable <= limit) & flipped).any():
-                crossing = bool(self._crossed(q, np.ascontiguousarray(segments[:3, :12].T),
-                                              np.ascontiguousarray(segments[3:, :12].T),
-                                              cable))
+            candidates = np.flatnonzero((self.reference_distances + cable <= limit) & flipped)
+            if candidates.size:
+                crossing = self._crossed_one(q, candidates)
         return cable_distance, platform, crossing
+
+    def _crossed_one(self, q, candidates):
+        """
+        Return :meth:`_crossed` of one pose for the candidate pairs (flipped, reachable).
+
+        The same path samples and tests, for one pose: the 2 E cables of the E
+        pairs at the 13 samples as arrays (3, 2 E, 13), their closest-point
+        parameters as in :func:`_line_parameters`.
+        """
+        samples = self.reference_pose + _PATH_SAMPLES[:, None] * (q - self.reference_pose)
+        psi, theta = samples[:, 3], samples[:, 4]
+        angles = np.empty((2, psi.size))                                # Eq. (4)-(5)
+        np.subtract(psi, 0.5 * theta, out=angles[0])
+        np.add(psi, 0.5 * theta, out=angles[1])
+        cos, sin = np.cos(angles), np.sin(angles)
+        n_pairs = candidates.size
+        cables = np.concatenate([self.pairs[candidates, 0], self.pairs[candidates, 1]])
+        # Cables tested against plate 1 belong to sub-platform 1 (angle theta1).
+        angle_row = 1 - self._cable_plate[cables]
+        c, s = cos[angle_row], sin[angle_row]                           # (2 E, 13)
+        local = self._b_local[cables]
+        lx, ly, lz = local[:, 0, None], local[:, 1, None], local[:, 2, None]
+        start = np.empty((3,) + c.shape)
+        start[0] = samples[:, 0] + c * lx - s * ly                       # Eq. (3)
+        start[1] = samples[:, 1] + s * lx + c * ly
+        start[2] = samples[:, 2] + lz
+        vector = self._anchors_by_axis[:, cables, None] - start
+        p1, p2 = start[:, :n_pairs], start[:, n_pairs:]
+        u1, u2 = vector[:, :n_pairs], vector[:, n_pairs:]
+        # triple_products(p1, u1, p2, u2): (u1 x u2) . (p2 - p1).
+        r = p2 - p1
+        sigma = (u1[1] * u2[2] - u1[2] * u2[1]) * r[0]
+        sigma += (u1[2] * u2[0] - u1[0] * u2[2]) * r[1]
+        sigma += (u1[0] * u2[1] - u1[1] * u2[0]) * r[2]
+        change = sigma[:, :-1] * sigma[:, 1:] < 0.0
+        if not change.any():
+            return False
+        # _line_parameters(p1, u1, p2, u2).
+        w = p1 - p2
+        a = (u1 * u1).sum(axis=0)
+        b = (u1 * u2).sum(axis=0)
+        cc = (u2 * u2).sum(axis=0)
+        d = (u1 * w).sum(axis=0)
+        e = (u2 * w).sum(axis=0)
+        denom = a * cc - b * b
+        ok = denom > 1e-14 * a * cc
+        safe = np.where(ok, denom, 1.0)
+        s1 = np.where(ok, (b * e - cc * d) / safe, np.nan)
+        s2 = np.where(ok, (a * e - b * d) / safe, np.nan)
+        alpha = sigma[:, :-1] / np.where(change, sigma[:, :-1] - sigma[:, 1:], 1.0)
+        at1 = s1[:, :-1] + alpha * (s1[:, 1:] - s1[:, :-1])
+        at2 = s2[:, :-1] + alpha * (s2[:, 1:] - s2[:, :-1])
+        inside = change & (at1 >= 0.0) & (at1 <= 1.0) & (at2 >= 0.0) & (at2 <= 1.0)
+        return bool(inside.any())
 
     def _plate_distances_one(self, sx, sy, sz, vx, vy, vz, plates, to_edges):
         """
