@@ -23,16 +23,22 @@ def repo_root():
         os.chdir(old)
 
 
+@pytest.mark.flake8
+@pytest.mark.linter
 def test_flake8_outside_the_packages(repo_root):
     rc, errors = main_with_errors(argv=PATHS)
     assert rc == 0, 'Found %d code style errors / warnings:\n%s' % (
         len(errors), '\n'.join(errors))
 
 
+@pytest.mark.linter
+@pytest.mark.pep257
 def test_pep257_outside_the_packages(repo_root):
     assert pep257_main(argv=PATHS) == 0, 'Found code style errors / warnings'
 
 
+@pytest.mark.copyright
+@pytest.mark.linter
 def test_every_python_file_outside_the_packages_has_the_licence_header():
     missing = []
     for path in [ROOT / 'conftest.py', *sorted((ROOT / 'tests').rglob('*.py')),

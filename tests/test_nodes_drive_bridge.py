@@ -43,6 +43,17 @@ def _cycles(graph, count, command=None):
         time.sleep(2e-4)   # s of wall time for the simulated drives' threads
 
 
+def _cycles_until(graph, done, command, timeout=5.0):
+    """Cycle until ``done()``, for at least 40 cycles and at most ``timeout`` s of wall time."""
+    deadline = time.monotonic() + timeout
+    cycles = 0
+    while cycles < 40 or not done():
+        if time.monotonic() > deadline:
+            break
+        _cycles(graph, 1, command)
+        cycles += 1
+
+
 @pytest.fixture
 def bench(rosless_graph_factory, tmp_path):
     path = _can_yaml(tmp_path)
@@ -87,7 +98,9 @@ def test_bridge_boots_refuses_torque_until_homed_then_runs(bench):
     def command():
         return DriveCommand(mode=DriveCommand.MODE_TORQUE, torque=[hold] * 8)
 
-    _cycles(graph, 40, command)
+    # The drives answer from their own threads: on a loaded machine the enable
+    # sequence can take more cycles of simulated time than on a quiet one.
+    _cycles_until(graph, lambda: node.bridge.mode.name == 'ENABLED', command)
     assert node.bridge.mode.name == 'ENABLED'
     state = graph.last('/' + names.TOPIC_JOINT_STATES)
     assert list(state.name) == list(names.JOINT_NAMES)
