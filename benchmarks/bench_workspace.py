@@ -80,6 +80,17 @@ def _single_pose_table(params, boxes, rounds):
     for pose in poses.values():
         is_feasible(pose, box4, params)                                        # warm caches
     pose = poses['free']
+    # Typical planner goals: feasible poses around the centre. Unlike 'free', most of
+    # them flip a triple product since the reference pose (crossing path search).
+    rng = np.random.default_rng(3)
+    goals = np.column_stack([rng.uniform(-0.4, 0.4, 400), rng.uniform(-0.4, 0.4, 400),
+                             rng.uniform(-0.3, 0.2, 400), rng.uniform(-0.5, 0.5, 400),
+                             rng.uniform(1.0, 2.2, 400)])
+    goals = [g for g in goals if is_feasible(g, box4, params).feasible][:20]
+
+    def typical():
+        for goal in goals:
+            is_feasible(goal, box4, params)
     square = np.random.default_rng(1).normal(size=(7, 7))
     funcs = {
         'calibration: 100-step Python loop': lambda: sum([i * 1.5 for i in range(100)]),
@@ -93,12 +104,14 @@ def _single_pose_table(params, boxes, rounds):
             lambda: is_feasible(poses['tension-infeasible'], box4, params),
         'is_feasible + collisions, colliding pose':
             lambda: is_feasible(poses['colliding'], box4, params),
+        'is_feasible + collisions, typical feasible goal': typical,
         '  of which model: jacobian(q)': lambda: jacobian(pose, params),
         '  of which model: dynamics_terms(q, 0)':
             lambda: dynamics.dynamics_terms(pose, np.zeros(5), params),
     }
     targeted = [name for name in funcs if name.startswith('is_feasible')]
     medians = _interleaved_us(funcs, 40, rounds)
+    medians['is_feasible + collisions, typical feasible goal'] /= len(goals)
     print('Single pose (planner goal check; target <= 100 us), medians of %d interleaved '
           'rounds:' % rounds)
     print('  typical desktop for the calibration lines: ~3 us and ~5 us; all figures scale')

@@ -215,17 +215,10 @@ def _max_margin_lambda(f_p, null, f_min, f_max, lo, hi):
     lower envelopes of the two families cross (exact for piecewise-linear
     envelopes: bracketed Newton steps on the active lines).
     """
-    inc = []
-    dec = []
-    for p, nk, a, b in zip(f_p, null, f_min, f_max):
-        if abs(nk) < 1e-12:
-            continue
-        if nk > 0.0:
-            inc.append((p - a, nk))
-            dec.append((b - p, nk))
-        else:
-            inc.append((b - p, -nk))
-            dec.append((p - a, -nk))
+    lines = [(p - a, b - p, nk) if nk > 0.0 else (b - p, p - a, -nk)
+             for p, nk, a, b in zip(f_p, null, f_min, f_max) if abs(nk) >= 1e-12]
+    inc = [(al, c) for al, _, c in lines]
+    dec = [(be, c) for _, be, c in lines]
     if not inc:
         return 0.0
     left, right = lo, hi
@@ -283,14 +276,16 @@ def _solve_nullspace(jac, wrench, f_ref, lists):
         lam = sum([n * (r - p) for n, r, p in zip(null, f_ref, f_p)])
         lam = min(max(lam, lo), hi)
     tension_list = [p + lam * n for p, n in zip(f_p, null)]
-    margin, worst = _margin(tension_list, f_min_l, f_max_l)
     tensions = np.array(tension_list)
     # max |-J^T f - w| = max |f J + w|: one small matrix product.
     residual = max(map(abs, (tensions @ jac + wrench).tolist()))
     if feasible:
+        # The smallest slack (the worst bound is only reported when infeasible).
+        margin = min(min(map(sub, tension_list, f_min_l)), min(map(sub, f_max_l, tension_list)))
         message = 'feasible, margin %.6g N' % margin
         violated = None
     else:
+        margin, worst = _margin(tension_list, f_min_l, f_max_l)
         violated = fixed if fixed is not None else worst
         message = 'infeasible: cable %d violates %s by %.6g N' % (
             violated[0], violated[1], -margin)
