@@ -105,3 +105,20 @@ def test_single_pose_bad_input_gives_a_clear_result_or_error():
         is_feasible(np.zeros((2, 5)), box, PARAMS)
     with pytest.raises(WorkspaceError, match='AccelerationBox'):
         is_feasible(np.zeros(5), 'scenario_4', PARAMS)
+
+
+def test_required_wrench_terms_still_reject_non_finite_poses():
+    with pytest.raises(ValueError, match='NaN'):
+        criterion.required_wrench_terms(np.array([0.0, 0.0, np.nan, 0.0, 1.5]), PARAMS)
+    with pytest.raises(ValueError, match='NaN'):
+        criterion.required_wrench_terms(np.array([0.0, 0.0, 0.0, 0.0, 1.5]), PARAMS,
+                                        qd=np.array([np.inf, 0.0, 0.0, 0.0, 1.0]))
+
+
+def test_check_one_rejects_malformed_poses():
+    model = collision_model(PARAMS)
+    for bad in ([0.0, 0.0, np.nan, 0.0, 1.5], np.zeros(4), np.zeros((2, 5))):
+        with pytest.raises(WorkspaceError, match='one finite pose'):
+            model.check_one(bad)
+    assert model.check_one([0.0, 0.0, -0.1, 0.0, 1.6]) == model.check_one(
+        np.array([0.0, 0.0, -0.1, 0.0, 1.6]))

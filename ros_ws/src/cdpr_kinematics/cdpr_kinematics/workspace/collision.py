@@ -452,7 +452,7 @@ class CollisionModel:
 
         Parameters
         ----------
-        q : ndarray, shape (5,)
+        q : array_like, shape (5,)
             One finite pose [m, m, m, rad, rad].
 
         Returns
@@ -462,8 +462,18 @@ class CollisionModel:
         crossing : bool
             True if a cable pair crossed on the way from the reference pose.
 
+        Raises
+        ------
+        WorkspaceError
+            For a pose that is not 5 finite numbers.
+
         """
-        x, y, z, psi, theta = q.tolist()
+        q = np.asarray(q, dtype=float)
+        values = q.tolist() if q.shape == (5,) else None
+        if values is None or not all(map(math.isfinite, values)):
+            raise WorkspaceError('check_one takes one finite pose (x, y, z, psi, theta) '
+                                 '[m, rad] of shape (5,), got %r' % (values or q.shape,))
+        x, y, z, psi, theta = values
         theta1 = psi - 0.5 * theta                                   # Eq. (4)-(5)
         theta2 = psi + 0.5 * theta
         angles = np.array([theta1, theta2, theta1, theta2])

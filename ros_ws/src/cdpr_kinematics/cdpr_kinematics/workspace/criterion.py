@@ -393,12 +393,16 @@ def _single_pose_wrench_terms(q, qd, params):
 
     ``dynamics._terms_single`` is the kernel behind ``dynamics.dynamics_terms``
     for one pose; called directly it skips the Coriolis terms at rest and the
-    batch validation (``q`` and ``qd`` here are finite arrays of shape (5,)),
-    with bitwise the same M and G (the test pins this to the public API).
+    batch validation (``q`` and ``qd`` have shape (5,)), with bitwise the same
+    M and G (the test pins this to the public API). Returns None for
+    non-finite input (the caller then takes the validating path).
     """
-    m_out, c_out, g_out = dynamics._terms_single(
-        q.tolist(), None if qd is None else np.asarray(qd, dtype=float).tolist(), None,
-        params, True, qd is not None, True)
+    pose = q.tolist()
+    rates = None if qd is None else np.asarray(qd, dtype=float).tolist()
+    if not all(map(math.isfinite, pose if rates is None else pose + rates)):
+        return None                # the checked path raises the model's input error
+    m_out, c_out, g_out = dynamics._terms_single(pose, rates, None, params, True,
+                                                 rates is not None, True)
     wrench0 = np.array(g_out if qd is None else list(map(add, g_out, c_out)))
     return wrench0, np.array(list(map(_POSE_COLUMNS_OF_ROW, m_out)))
 
@@ -428,7 +432,9 @@ def required_wrench_terms(q, params, qd=None):
     at_rest = qd is None or not np.any(np.asarray(qd) != 0.0)
     if q.ndim == 1:
         if q.shape == (5,) and (at_rest or np.shape(qd) == (5,)):
-            return _single_pose_wrench_terms(q, None if at_rest else qd, params)
+            terms = _single_pose_wrench_terms(q, None if at_rest else qd, params)
+            if terms is not None:
+                return terms
         M, c, G = dynamics.dynamics_terms(q, np.zeros(5) if at_rest else qd, params)
         return (G if at_rest else G + c), M[:, GENERALIZED_COLUMNS]
     # M, c, G depend on (psi, theta) and the rates only: evaluate per distinct row.
