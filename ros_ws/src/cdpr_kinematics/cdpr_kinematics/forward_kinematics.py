@@ -285,14 +285,15 @@ def _candidates(values, params, tolerance):
     return _as_candidates(_raw_candidates(values, params, tolerance))
 
 
-def _lengths_and_jacobian(q, rows):
+def _lengths_and_jacobian(q, rows, with_lengths=True):
     """
     Return the 8 cable lengths [m] and the rows of dl/dq at pose ``q`` (plain floats).
 
     One pass over the cables for both: the same operations, in the same
     order, as ``inverse_kinematics._lengths_single`` (Eq. 9) and the pose
     columns (x, y, z, psi, theta) of ``jacobian._jacobian_single`` (Eq. 32),
-    so both results are bitwise those of the two separate calls.
+    so both results are bitwise those of the two separate calls. With
+    ``with_lengths=False`` the lengths list stays empty.
     """
     x, y, z, psi, theta = q
     t1 = psi - 0.5 * theta
@@ -311,7 +312,8 @@ def _lengths_and_jacobian(q, rows):
         inv = 1.0 / length
         sx, sy, sz = dx * inv, dy * inv, dz * inv
         mz = bx * sy - by * sx
-        lengths.append(length)
+        if with_lengths:
+            lengths.append(length)
         jac.append((-sx, -sy, -sz, -mz, -sigma * mz))
     return lengths, jac
 
@@ -343,7 +345,7 @@ def _gauss_newton(pose, values, rows, max_iterations):
     iterations = 0
     if max(map(abs, residual)) <= 1e-14:
         return pose, residual, iterations
-    jac = _lengths_and_jacobian(pose, rows)[1]
+    jac = _lengths_and_jacobian(pose, rows, with_lengths=False)[1]
     while iterations < max_iterations:
         pinv = _pseudo_inverse(jac)
         if pinv is None:
