@@ -36,6 +36,7 @@ def run_node(node_class, executable, args=None, executor_class=None):
     -------
     int
         0 after a normal shutdown, 1 for bad parameters.
+
     """
     rclpy.init(args=args)
     node = None

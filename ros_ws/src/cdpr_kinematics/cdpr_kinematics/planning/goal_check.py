@@ -191,7 +191,7 @@ def check_cable_trajectory(cable_trajectory, params, acceleration_margin=None,
         CABLE_LIMITS, OUTSIDE_WORKSPACE, TENSION_LIMITS.
 
     """
-    from cdpr_kinematics.workspace import is_feasible
+    from cdpr_kinematics.workspace import is_feasible, trajectory_feasibility
     traj = cable_trajectory
     lengths = traj.lengths
     low = lengths < params.l_min
@@ -208,14 +208,18 @@ def check_cable_trajectory(cable_trajectory, params, acceleration_margin=None,
     indices = list(range(0, len(traj), stride))
     if indices[-1] != len(traj) - 1:
         indices.append(len(traj) - 1)
-    for k in indices:
+    # All samples in one vectorised evaluation (Eq. 63 per sample, the same
+    # criterion as is_feasible); the single-pose call only words the rejection.
+    batch = trajectory_feasibility(traj.q[indices], traj.qd[indices], traj.qdd[indices],
+                                   params, acceleration_margin=margin, with_margin=False)
+    if not np.all(batch.feasible):
+        k = indices[int(np.argmin(batch.feasible))]
         result = is_feasible(traj.q[k], _acceleration_box(traj.qdd[k], margin), params,
                              qd=traj.qd[k])
-        if not result.feasible:
-            raise GoalRejected(Reason.OUTSIDE_WORKSPACE,
-                               'pose %s at t = %.3f s is outside the dynamic feasible '
-                               'workspace (%s)' % (np.round(traj.q[k], 4).tolist(), traj.t[k],
-                                                   result.reason), time=float(traj.t[k]))
+        raise GoalRejected(Reason.OUTSIDE_WORKSPACE,
+                           'pose %s at t = %.3f s is outside the dynamic feasible '
+                           'workspace (%s)' % (np.round(traj.q[k], 4).tolist(), traj.t[k],
+                                               result.reason), time=float(traj.t[k]))
     if not np.all(traj.tension_feasible):
         k = int(np.argmin(traj.tension_feasible))
         raise GoalRejected(Reason.TENSION_LIMITS,
