@@ -228,7 +228,8 @@ def _run_paced(cycle, n_cycles, dt):
 
 
 def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
-                sim_config=None, controller_config=None, seed=0, goal_id='', paced=False):
+                sim_config=None, controller_config=None, seed=0, goal_id='', paced=False,
+                estop_at=None):
     """
     Run trajectory -> controller -> plant -> FK at the control rate.
 
@@ -257,6 +258,14 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
         Goal identifier for the goal statuses ('' for the circle: no statuses).
     paced : bool
         Pace the loop at the control rate in wall-clock time.
+    estop_at : float, optional
+        Time of an emergency stop request [s] (simulated, from the start of the
+        run, within it); None: no e-stop. The run goes on to its planned end with
+        the controller in QUICK_STOP (the drives hold, see below).
+
+    Drive modes other than TORQUE (HOLD, QUICK_STOP, DISABLED) engage the
+    holding brakes of the plant (:meth:`SimulatedRobot.hold_step`), as the
+    simulated drive node and the simulated CiA 402 drives do.
 
     Returns
     -------
@@ -287,6 +296,13 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
     settle = int(round(offline.settle_time * rate))
     hold = int(round(offline.final_hold_time * rate))
     n_cycles = settle + len(trajectory) + hold
+    estop_cycle = None
+    if estop_at is not None:
+        estop_at = float(estop_at)
+        if not (math.isfinite(estop_at) and 0.0 <= estop_at < n_cycles * dt):
+            raise OfflineStackError('estop_at must be in [0, %g) s (the run), got %r'
+                                    % (n_cycles * dt, estop_at))
+        estop_cycle = min(n_cycles - 1, int(round(estop_at * rate)))
     fk_every = max(1, int(round(rate / offline.fk_rate)))
     imu_every = max(1, int(round(rate / offline.imu_rate)))
     tension_every = max(1, int(round(rate / offline.tension_rate)))
@@ -312,7 +328,6 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
     torques_log, reference_log = buffers['torques'], buffers['reference_lengths']
     reference_index = np.zeros(n_cycles, dtype=int)
     tracking, torque_mode = ControllerState.TRACKING, DriveMode.TORQUE
-    zero = np.zeros(8)
     state_box = {'start_cycle': None, 'failure': '', 'executed': 0}
 
     def cycle(k):
@@ -320,6 +335,8 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
         t = k * dt
         if k == settle:
             controller.load(trajectory)                 # starts at this cycle's update
+        if k == estop_cycle:
+            controller.estop()                          # quick stop at this cycle's update
         lengths = robot.cable_lengths
         velocities = robot.cable_velocities
         tick = clock()
@@ -360,7 +377,10 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
             actuated.append(robot.actuated_tensions)
         state_box['executed'] = k + 1
         try:
-            robot.step(torque if mode is torque_mode else zero, dt)
+            if mode is torque_mode:
+                robot.step(torque, dt)
+            else:   # HOLD, QUICK_STOP, DISABLED: the brakes hold, as the simulated drives do
+                robot.hold_step(dt)
         except PlantStateError as error:
             state_box['failure'] = 'plant stopped at t = %.3f s: %s' % (t, error)
             return False

@@ -426,6 +426,7 @@ class SimulatedRobot:
         self._tensions = None
         self._imu_yaw = None
         self._imu_time = 0.0
+        self._brake_angles = None      # (8,) motor angles locked by the brakes, or None
 
     # ------------------------------------------------------------------ set-up
 
@@ -464,7 +465,7 @@ class SimulatedRobot:
 
     def step(self, motor_torques, dt):
         """
-        Advance the plant by ``dt`` under constant motor torques.
+        Advance the plant by ``dt`` under constant motor torques (brakes released).
 
         Parameters
         ----------
@@ -479,6 +480,56 @@ class SimulatedRobot:
             Non-finite or mis-shaped torques, bad dt, or a diverged / crashed state.
 
         """
+        self._brake_angles = None
+        self._advance(motor_torques, dt)
+
+    def hold_step(self, dt, motor_torques=None):
+        """
+        Advance the plant by ``dt`` with the holding brakes engaged (ideal brakes).
+
+        What a servo drive does whenever it does not apply a commanded torque
+        (hold, quick stop, disabled, command watchdog): the brakes lock the
+        motors at the angles they have at the first hold step after a
+        :meth:`step` (at rest from then on), and the platform hangs on the
+        cables. The platform is integrated over ``dt`` as by :meth:`step`, then
+        the motors are put back at the locked angles, at rest: the brake
+        carries whatever torque that takes. The simulated drive node and the
+        offline stack both hold the winches with this method.
+
+        Parameters
+        ----------
+        dt : float
+            Duration [s], 0 < dt <= 0.1.
+        motor_torques : array_like, shape (8,), optional
+            Motor torques during the step [N m] (the effort a drive reports).
+            Default: the cable load the brakes carry, -r_w f_c at the current
+            state (Eq. 59 with the motor at rest), so that the motors stay put
+            within the step too.
+
+        Raises
+        ------
+        PlantStateError
+            As :meth:`step`.
+
+        """
+        if self._brake_angles is None:
+            self._brake_angles = self._theta_m.copy()
+            self._theta_md = np.zeros(8)
+            self._tensions = None
+        if motor_torques is None:
+            motor_torques = -self._r_w * self._outputs()[0]
+        self._advance(motor_torques, dt)
+        self._theta_m = self._brake_angles.copy()
+        self._theta_md = np.zeros(8)
+        self._tensions = None
+
+    @property
+    def braked(self):
+        """Whether the holding brakes lock the motors (since the last :meth:`hold_step`)."""
+        return self._brake_angles is not None
+
+    def _advance(self, motor_torques, dt):
+        """Integrate the plant over ``dt`` under constant motor torques (see :meth:`step`)."""
         tau = np.asarray(motor_torques, dtype=float)
         if tau.shape != (8,):
             raise PlantStateError('motor_torques must have shape (8,), got %s' % (tau.shape,))
@@ -663,7 +714,8 @@ class SimulatedRobot:
         pose, pose_rates : array_like, shape (5,), optional
             Platform pose [m, m, m, rad, rad] and rate.
         motor_angles, motor_velocities : array_like, shape (8,), optional
-            Motor angles theta_m [rad] (unquantised) and rates [rad/s].
+            Motor angles theta_m [rad] (unquantised) and rates [rad/s]. New motor
+            angles release the brakes (the next :meth:`hold_step` locks them there).
 
         """
         if pose is not None:
@@ -673,6 +725,7 @@ class SimulatedRobot:
             self._qd = _vector('pose_rates', pose_rates, 5)
         if motor_angles is not None:
             self._theta_m = _vector('motor_angles', motor_angles, 8)
+            self._brake_angles = None
         if motor_velocities is not None:
             self._theta_md = _vector('motor_velocities', motor_velocities, 8)
         self._tensions = None

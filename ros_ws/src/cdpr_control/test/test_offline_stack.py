@@ -5,6 +5,8 @@
 import dataclasses
 
 from cdpr_control import offline_stack, report
+from cdpr_control.controller import ControllerState, DriveMode
+from cdpr_control.controller_config import EStopMode, load_controller_config
 from cdpr_control.mcap_recording import topic_types
 from cdpr_control.simulation_config import load_simulation_config, SimulationConfigError
 from cdpr_kinematics import names
@@ -110,3 +112,37 @@ def test_paced_run_counts_its_cycles_on_the_realtime_loop():
     assert run.info['loop_stats']['cycles'] >= len(run.t)       # every cycle ran once
     assert run.info['overruns'] == run.info['loop_stats']['overruns'] >= 0
     assert np.linalg.norm(run.true_pose[-1, :3] - GOAL[:3]) < 1e-3
+
+
+def test_estop_during_the_circle_holds_the_platform_on_the_brakes():
+    # estop_mode zero: the drives get QUICK_STOP, not a torque; they brake like the
+    # simulated drive node (without the brakes the platform fell out of the base).
+    params = load_robot_params()
+    trajectory = offline_stack.plan_circle(params)
+    config = load_controller_config().replace(estop_mode=EStopMode.ZERO)
+    estop_at = 1.6                                       # s: mid-circle, moving at ~0.5 m/s
+    run = offline_stack.run_offline(trajectory, params, sim_config=_short_config(),
+                                    controller_config=config, estop_at=estop_at,
+                                    goal_id='circle')
+    # Recorded to the planned end: no plant failure.
+    assert run.info['failure'] == ''
+    assert len(run.t) == 100 + len(trajectory) + 200
+    after = run.t > estop_at + 1e-9
+    assert np.all(run.states[after] == ControllerState.QUICK_STOP)
+    assert np.all(run.modes[after] == DriveMode.QUICK_STOP)
+    assert np.all(run.torques[after] == 0.0)
+    speed = np.linalg.norm(run.true_pose[1600, :3] - run.true_pose[1599, :3]) / 1e-3
+    assert speed > 0.1                                   # m/s: it was moving
+    # The winches keep their lengths (encoder counts do not change) ...
+    np.testing.assert_array_equal(run.lengths[after], np.broadcast_to(
+        run.lengths[np.argmax(after) + 1], run.lengths[after].shape))
+    # ... and the platform is held: drift < 1 mm over the last 0.5 s, cables taut.
+    last = run.t >= run.t[-1] - 0.5
+    drift = np.linalg.norm(run.true_pose[last, :3] - run.true_pose[last][0, :3], axis=1)
+    assert drift.max() < 1e-3
+    assert run.actuated_tensions[run.tension_index >= np.argmax(last)].min() > 0.5   # N
+    assert run.goal_statuses[-1][1] == offline_stack.GOAL_STATUS['ABORTED']
+    assert 'QUICK_STOP' in run.goal_statuses[-1][3]
+    with pytest.raises(offline_stack.OfflineStackError, match='estop_at'):
+        offline_stack.run_offline(trajectory, params, sim_config=_short_config(),
+                                  estop_at=float('nan'))

@@ -231,6 +231,40 @@ def test_unpowered_platform_falls_and_the_plant_stops_at_the_base():
             robot.step(np.zeros(8), 1e-3)                  # no torque: cables unwind
 
 
+def test_brakes_lock_the_motors_and_the_platform_settles_on_the_cables():
+    rng = np.random.default_rng(11)
+    params = default_robot_params()
+    robot = SimulatedRobot(params, PlantConfig(), initial_pose=[0.0, 0.0, 0.0, 0.0, 1.57])
+    for _ in range(20):                                    # moving motors, then brake
+        robot.step(robot.holding_torques + rng.normal(0.0, 0.05, 8), 1e-3)
+    assert not robot.braked
+    locked = robot.true_motor_angles
+    robot.set_state(pose_rates=rng.uniform(-0.02, 0.02, 5))
+    energies = []
+    for k in range(600):
+        torque = None if k % 2 else np.zeros(8)            # the brake holds either way
+        robot.hold_step(1e-3, torque)
+        assert robot.braked
+        np.testing.assert_array_equal(robot.true_motor_angles, locked)
+        np.testing.assert_array_equal(robot.motor_velocities, np.zeros(8))
+        energies.append(robot.kinetic_energy() + robot.gravity_potential_energy()
+                        + robot.elastic_energy())
+    # Motors locked: no work enters, cable damping dissipates (up to the bounded energy
+    # error of the integrator); the platform comes to rest.
+    dissipated = energies[0] - energies[-1]
+    assert dissipated > 0.0
+    assert max(energies) - energies[0] < 0.05 * dissipated
+    assert robot.kinetic_energy() < 0.01 * dissipated
+    assert robot.actuated_tensions.min() > 0.0                       # hanging, taut
+    # Released by a torque step; bad steps raise like step().
+    robot.step(robot.holding_torques, 1e-3)
+    assert not robot.braked
+    with pytest.raises(PlantStateError, match='dt'):
+        robot.hold_step(0.0)
+    with pytest.raises(PlantStateError, match='shape'):
+        robot.hold_step(1e-3, np.zeros(7))
+
+
 def test_mismatch_preset_perturbs_by_the_stated_amounts():
     params = default_robot_params()
     config = load_simulation_config()

@@ -23,7 +23,9 @@ Drive modes, like a servo drive with a holding brake:
 - MODE_TORQUE: the commanded torque is applied;
 - MODE_HOLD, MODE_QUICK_STOP, MODE_DISABLED, and no valid command for
   ``command_timeout`` (watchdog, also before the first command): the motors
-  are held at their angles (ideal brake), the platform hangs on the cables.
+  are held at their angles (ideal brake,
+  :meth:`cdpr_control.simulated_robot.SimulatedRobot.hold_step`, as in the
+  offline stack), the platform hangs on the cables.
 """
 
 import sys
@@ -76,7 +78,6 @@ class SimDriveNode(Node):
         self.robot = self._build_robot(pose)
         self.period = 1.0 / self.options['rate']
         self._command = None       # (torques (8,), mode, receive time [s]), swapped whole
-        self._held = None          # motor angles (8,) held while braking
         self._applied = np.zeros(8)
         self._steps = 0
         self._tension_every = self._decimation('tension_rate')
@@ -158,17 +159,13 @@ class SimDriveNode(Node):
         torque_mode = (command is not None and command[1] == MODE_TORQUE
                        and now - command[2] <= self.options['command_timeout'])
         if torque_mode:
-            self._held = None
             self._applied[:] = command[0]
             self.robot.step(self._applied, self.period)
         else:
-            if self._held is None:
-                self._held = np.array(self.robot.motor_angles, dtype=float)
-                if command is None:
-                    self._applied[:] = self.robot.holding_torques
-            # Brake: the motor angles stay where they are, the torque is what holds.
-            self.robot.step(self._applied, self.period)
-            self.robot.set_state(motor_angles=self._held, motor_velocities=np.zeros(8))
+            if command is None and not self.robot.braked:
+                self._applied[:] = self.robot.holding_torques
+            # Brake: the motors stay at their angles, the platform hangs on the cables.
+            self.robot.hold_step(self.period, self._applied)
         self._steps += 1
         self._publish_state()
 
