@@ -29,7 +29,7 @@ import enum
 import math
 import os
 
-import yaml
+from cdpr_kinematics.parameter_file import flatten_parameters, read_parameter_file
 
 #: Path of the shipped default parameter file.
 DEFAULT_CONFIG_PATH = os.path.join(
@@ -299,15 +299,6 @@ def config_from_parameter_dict(values, allow_missing=True):
     return ControllerConfig(**fields)
 
 
-def _flatten(tree, prefix, out):
-    for key, value in tree.items():
-        name = '%s.%s' % (prefix, key) if prefix else str(key)
-        if isinstance(value, dict):
-            _flatten(value, name, out)
-        else:
-            out[name] = value
-
-
 def load_controller_config(path=None, allow_missing=True):
     """
     Load and validate a controller parameter file.
@@ -325,21 +316,11 @@ def load_controller_config(path=None, allow_missing=True):
 
     """
     path = DEFAULT_CONFIG_PATH if path is None else os.fspath(path)
-    with open(path, encoding='utf-8') as handle:
-        try:
-            doc = yaml.safe_load(handle)
-        except yaml.YAMLError as exc:
-            raise ControllerConfigError('%s: not valid YAML: %s' % (path, exc)) from None
-    try:
-        tree = doc['/**']['ros__parameters']
-    except (KeyError, TypeError):
-        raise ControllerConfigError("%s: expected a ROS 2 parameter file '/**: ros__parameters:'"
-                                    % path) from None
-    if not isinstance(tree, dict) or not isinstance(tree.get(PARAMETER_PREFIX), dict):
+    tree = read_parameter_file(path, ControllerConfigError)
+    if not isinstance(tree.get(PARAMETER_PREFIX), dict):
         raise ControllerConfigError('%s: no %r section under ros__parameters'
                                     % (path, PARAMETER_PREFIX))
-    values = {}
-    _flatten({PARAMETER_PREFIX: tree[PARAMETER_PREFIX]}, '', values)
+    values = flatten_parameters(tree[PARAMETER_PREFIX], PARAMETER_PREFIX)
     try:
         return config_from_parameter_dict(values, allow_missing=allow_missing)
     except ControllerConfigError as exc:

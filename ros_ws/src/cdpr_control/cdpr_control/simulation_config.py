@@ -16,8 +16,8 @@ import math
 import pathlib
 
 from cdpr_kinematics import geometry
+from cdpr_kinematics.parameter_file import read_parameter_file
 import numpy as np
-import yaml
 
 DEFAULT_CONFIG_PATH = pathlib.Path(__file__).resolve().parent / 'config' / 'simulation.yaml'
 
@@ -251,22 +251,6 @@ def _build(cls, values, path, prefix):
         raise SimulationConfigError('%s: %s: %s' % (path, prefix, error)) from None
 
 
-def _read_parameters(path):
-    """Return the ``ros__parameters`` mapping of a ROS 2 parameter file."""
-    with open(path, 'r', encoding='utf-8') as stream:
-        try:
-            document = yaml.safe_load(stream)
-        except yaml.YAMLError as error:
-            raise SimulationConfigError('%s: not valid YAML: %s' % (path, error)) from None
-    if not isinstance(document, dict) or len(document) != 1:
-        raise SimulationConfigError('%s: expected one node entry (/**: ros__parameters: ...)'
-                                    % path)
-    node = next(iter(document.values()))
-    if not isinstance(node, dict) or not isinstance(node.get('ros__parameters'), dict):
-        raise SimulationConfigError('%s: missing ros__parameters' % path)
-    return node['ros__parameters']
-
-
 def _merge(base, update):
     merged = dict(base)
     for key, value in update.items():
@@ -300,10 +284,10 @@ def load_simulation_config(path=None):
         The file cannot be read.
 
     """
-    data = _read_parameters(DEFAULT_CONFIG_PATH)
+    data = read_parameter_file(DEFAULT_CONFIG_PATH, SimulationConfigError)
     if path is not None:
         path = pathlib.Path(path)
-        data = _merge(data, _read_parameters(path))
+        data = _merge(data, read_parameter_file(path, SimulationConfigError))
     else:
         path = DEFAULT_CONFIG_PATH
     plant = _build(PlantConfig, _section(data, 'plant', path), path, 'plant')

@@ -14,7 +14,7 @@ import os
 import pathlib
 
 from cdpr_hw_can import objects
-import yaml
+from cdpr_kinematics.parameter_file import read_parameter_file
 
 DEFAULT_CONFIG = pathlib.Path(__file__).resolve().parent / 'config' / 'can.yaml'
 
@@ -92,15 +92,6 @@ class CanConfig:
         return new
 
 
-def _parameters(document, path):
-    if not isinstance(document, dict) or len(document) != 1:
-        raise CanConfigError('%s: expected one node section "/**: ros__parameters:"' % path)
-    section = next(iter(document.values()))
-    if not isinstance(section, dict) or 'ros__parameters' not in section:
-        raise CanConfigError('%s: missing "ros__parameters"' % path)
-    return section['ros__parameters']
-
-
 def _get(params, key, kind, path):
     value = params
     for part in key.split('.'):
@@ -138,12 +129,7 @@ def load_can_config(path=None):
 
     """
     path = pathlib.Path(DEFAULT_CONFIG if path is None else path)
-    with open(path, encoding='utf-8') as stream:
-        try:
-            document = yaml.safe_load(stream)
-        except yaml.YAMLError as error:
-            raise CanConfigError('%s: not valid YAML: %s' % (path, error)) from None
-    params = _parameters(document, path)
+    params = read_parameter_file(path, CanConfigError)
     joints = _get(params, 'drives.joints', list, path)
     n = len(joints)
 

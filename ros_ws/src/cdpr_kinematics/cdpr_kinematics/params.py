@@ -25,8 +25,8 @@ from dataclasses import dataclass, field, fields
 import math
 import os
 
+from cdpr_kinematics.parameter_file import flatten_parameters, read_parameter_file
 import numpy as np
-import yaml
 
 __all__ = [
     'DEFAULT_CONFIG_PATH', 'PARAMETER_SCHEMA', 'ParameterSpec', 'RobotParams',
@@ -418,16 +418,6 @@ def params_from_parameter_dict(values, allow_missing=True):
     return RobotParams(**kwargs)
 
 
-def _flatten(tree, prefix, out):
-    for key, value in tree.items():
-        name = '%s.%s' % (prefix, key) if prefix else str(key)
-        if isinstance(value, dict):
-            _flatten(value, name, out)
-        else:
-            out[name] = value
-    return out
-
-
 def load_robot_params(path=None, allow_missing=True):
     """
     Load and validate the robot parameters from a ROS 2 parameter file.
@@ -455,21 +445,7 @@ def load_robot_params(path=None, allow_missing=True):
     """
     if path is None:
         path = DEFAULT_CONFIG_PATH
-    with open(path, 'r', encoding='utf-8') as stream:
-        text = stream.read()
-    try:
-        document = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        raise RobotParamsError('%s: invalid YAML: %s' % (path, error)) from error
-    if not isinstance(document, dict) or not document:
-        raise RobotParamsError('%s: expected a ROS 2 parameter file '
-                               '"/**: ros__parameters: ..."' % path)
-    node_key = '/**' if '/**' in document else next(iter(document))
-    node = document[node_key]
-    if not isinstance(node, dict) or not isinstance(node.get('ros__parameters'), dict):
-        raise RobotParamsError('%s: key %r has no "ros__parameters" mapping'
-                               % (path, node_key))
-    flat = _flatten(node['ros__parameters'], '', {})
+    flat = flatten_parameters(read_parameter_file(path, RobotParamsError))
     try:
         return params_from_parameter_dict(flat, allow_missing=allow_missing)
     except RobotParamsError as error:

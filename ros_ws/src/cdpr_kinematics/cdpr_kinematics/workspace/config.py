@@ -12,10 +12,10 @@ integer where a double is expected, naming the key.
 import dataclasses
 import os
 
+from cdpr_kinematics.parameter_file import read_parameter_file
 from cdpr_kinematics.workspace.acceleration_box import AccelerationBox, Scenario
 from cdpr_kinematics.workspace.errors import WorkspaceError
 import numpy as np
-import yaml
 
 #: The shipped settings file.
 DEFAULT_WORKSPACE_CONFIG = os.path.join(
@@ -163,16 +163,7 @@ def load_workspace_config(path=None):
 
     """
     path = DEFAULT_WORKSPACE_CONFIG if path is None else path
-    with open(path, 'r', encoding='utf-8') as stream:
-        text = stream.read()
-    try:
-        document = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        raise WorkspaceError('%s: not valid YAML: %s' % (path, error)) from error
-    if not isinstance(document, dict) or len(document) != 1:
-        raise WorkspaceError('%s: expected one node key (/**) with ros__parameters' % path)
-    node = next(iter(document.values()))
-    if not isinstance(node, dict) or not isinstance(node.get('ros__parameters'), dict) \
-            or 'workspace' not in node['ros__parameters']:
+    tree = read_parameter_file(path, WorkspaceError)
+    if not isinstance(tree.get('workspace'), dict):
         raise WorkspaceError('%s: expected /**: ros__parameters: workspace: ...' % path)
-    return workspace_config_from_tree(node['ros__parameters']['workspace'])
+    return workspace_config_from_tree(tree['workspace'])
