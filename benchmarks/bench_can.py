@@ -33,6 +33,7 @@ from cdpr_hw_can import drive_bridge
 from cdpr_hw_can import pdo
 from cdpr_hw_can import sim_can_rig
 import numpy as np
+from timing import median_p99_us
 
 BUDGET_US = 150.0
 
@@ -56,11 +57,6 @@ class _MemoryBus:
 
     def send(self, msg, timeout=None):
         pass
-
-
-def _stats(samples_ns):
-    arr = np.asarray(samples_ns, dtype=float) * 1e-3
-    return float(np.median(arr)), float(np.percentile(arr, 99.0))
 
 
 def bench_bridge_cycle(cycles):
@@ -255,19 +251,19 @@ def main(argv=None):
     parser.add_argument('--cycles', type=int, default=5000)
     args = parser.parse_args(argv)
     rows = []
-    rows.append(('bridge cycle, 8 drives (read + write)',) + _stats(
+    rows.append(('bridge cycle, 8 drives (read + write)',) + median_p99_us(
         bench_bridge_cycle(args.cycles)))
     hand_enc, co_enc, hand_dec, co_dec = bench_encode_decode(args.cycles)
-    rows.append(('RPDO1 encode, hand-packed struct',) + _stats(hand_enc))
-    rows.append(('RPDO1 encode + transmit, canopen PdoMap',) + _stats(co_enc))
-    rows.append(('TPDO1 decode, hand-packed struct',) + _stats(hand_dec))
-    rows.append(('TPDO1 decode, canopen Network.notify',) + _stats(co_dec))
-    rows.append(('virtual: one frame to a notifier thread',) + _stats(
+    rows.append(('RPDO1 encode, hand-packed struct',) + median_p99_us(hand_enc))
+    rows.append(('RPDO1 encode + transmit, canopen PdoMap',) + median_p99_us(co_enc))
+    rows.append(('TPDO1 decode, hand-packed struct',) + median_p99_us(hand_dec))
+    rows.append(('TPDO1 decode, canopen Network.notify',) + median_p99_us(co_dec))
+    rows.append(('virtual: one frame to a notifier thread',) + median_p99_us(
         bench_virtual_hop(min(args.cycles, 1000))))
     write_call, to_drive, round_trip = bench_virtual_latency(min(args.cycles, 1000))
-    rows.append(('virtual: write() call (8 RPDO + 4 SYNC sends)',) + _stats(write_call))
-    rows.append(('virtual: write() -> RPDO at drive 8',) + _stats(to_drive))
-    rows.append(('virtual: write() -> 8 TPDO1 back in read()',) + _stats(round_trip))
+    rows.append(('virtual: write() call (8 RPDO + 4 SYNC sends)',) + median_p99_us(write_call))
+    rows.append(('virtual: write() -> RPDO at drive 8',) + median_p99_us(to_drive))
+    rows.append(('virtual: write() -> 8 TPDO1 back in read()',) + median_p99_us(round_trip))
     print('%-46s %10s %10s %12s' % ('quantity', 'median us', 'p99 us', 'med/150us'))
     for label, med, p99 in rows:
         print('%-46s %10.2f %10.2f %12.3f' % (label, med, p99, med / BUDGET_US))

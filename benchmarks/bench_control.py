@@ -29,13 +29,9 @@ from cdpr_kinematics.params import load_robot_params
 from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
 from cdpr_kinematics.planning.circle import circle_trajectory
 import numpy as np
+from timing import median_p99_us
 
 BUDGET_US = 100.0
-
-
-def _percentiles(samples_ns):
-    arr = np.asarray(samples_ns, dtype=float) * 1e-3
-    return float(np.median(arr)), float(np.percentile(arr, 99.0))
 
 
 def bench_controller_step(params, trajectory, steps):
@@ -98,8 +94,8 @@ def main(argv=None):
         batch.append((time.perf_counter_ns() - start) / len(trajectory))
     step = bench_controller_step(params, trajectory, args.steps)
     single = bench_single_sample_feedforward(params, trajectory, 2000)
-    step_med, step_p99 = _percentiles(step)
-    single_med, single_p99 = _percentiles(single)
+    step_med, step_p99 = median_p99_us(step)
+    single_med, single_p99 = median_p99_us(single)
     batch_med = float(np.median(batch)) * 1e-3
     rows = [
         ('controller step (PID + feedforward + guards)', step_med, step_p99),

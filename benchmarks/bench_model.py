@@ -22,25 +22,7 @@ from cdpr_kinematics.jacobian import jacobian
 from cdpr_kinematics.params import RobotParams
 from cdpr_kinematics.tension_distribution import distribute_tensions, feasible_tension_interval
 import numpy as np
-
-
-def _median_us(func, number, repeat):
-    times = timeit.repeat(func, number=number, repeat=repeat)
-    return statistics.median(times) / number * 1e6
-
-
-def _interleaved_us(funcs, number, rounds):
-    """
-    Return the median time per call [us] of each function, over interleaved rounds.
-
-    On a shared machine the load changes from second to second; interleaving
-    exposes every function (and the calibration loop) to the same load.
-    """
-    samples = {name: [] for name in funcs}
-    for _ in range(rounds):
-        for name, func in funcs.items():
-            samples[name].append(timeit.timeit(func, number=number) / number * 1e6)
-    return {name: statistics.median(values) for name, values in samples.items()}
+from timing import interleaved_us, median_us
 
 
 def main(argv=None):
@@ -75,9 +57,9 @@ def main(argv=None):
                'FK, noisy lengths (+ Gauss-Newton)': 100.0, 'Jacobian J (8x7)': 30.0,
                'M + G': 50.0, 'tension distribution (nullspace)': 50.0}
     rounds = 5 if args.quick else 25
-    medians = _interleaved_us(funcs, max(number // rounds, 20), rounds)
-    lp = _median_us(lambda: distribute_tensions(jac, wrench, params.f_min, params.f_max,
-                                                method='lp'), max(number // 20, 10), repeat)
+    medians = interleaved_us(funcs, max(number // rounds, 20), rounds)
+    lp = median_us(lambda: distribute_tensions(jac, wrench, params.f_min, params.f_max,
+                                               method='lp'), max(number // 20, 10), repeat)
     print('typical desktop for the calibration lines: ~3 us and ~5 us; all figures scale')
     print('%-38s %12s %12s %8s' % ('single call', 'median [us]', 'target [us]', 'ratio'))
     for name, value in medians.items():

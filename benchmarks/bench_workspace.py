@@ -13,10 +13,8 @@ never pass/fail criteria.
 """
 
 import argparse
-import statistics
 import sys
 import time
-import timeit
 
 from cdpr_kinematics import dynamics
 from cdpr_kinematics.jacobian import jacobian
@@ -25,11 +23,7 @@ from cdpr_kinematics.workspace import (
     CollisionModel, is_feasible, scenario_hulls, SCENARIOS, WorkspaceCriterion)
 import numpy as np
 from scipy.optimize import linprog
-
-
-def _median_us(func, number, repeat):
-    times = timeit.repeat(func, number=number, repeat=repeat)
-    return statistics.median(times) / number * 1e6
+from timing import interleaved_us, median_us
 
 
 def _poses(n, seed=0):
@@ -53,20 +47,6 @@ def _lp_feasible(q, box, params):
         if result.status != 0:
             return False
     return True
-
-
-def _interleaved_us(funcs, number, rounds):
-    """
-    Return the median time per call [us] of each function, over interleaved rounds.
-
-    On a shared machine the load changes from second to second; interleaving
-    exposes every function (and the calibration loop) to the same load.
-    """
-    samples = {name: [] for name in funcs}
-    for _ in range(rounds):
-        for name, func in funcs.items():
-            samples[name].append(timeit.timeit(func, number=number) / number * 1e6)
-    return {name: statistics.median(values) for name, values in samples.items()}
 
 
 def _single_pose_table(params, boxes, rounds):
@@ -110,7 +90,7 @@ def _single_pose_table(params, boxes, rounds):
             lambda: dynamics.dynamics_terms(pose, np.zeros(5), params),
     }
     targeted = [name for name in funcs if name.startswith('is_feasible')]
-    medians = _interleaved_us(funcs, 40, rounds)
+    medians = interleaved_us(funcs, 40, rounds)
     medians['is_feasible + collisions, typical feasible goal'] /= len(goals)
     print('Single pose (planner goal check; target <= 100 us), medians of %d interleaved '
           'rounds:' % rounds)
@@ -138,9 +118,9 @@ def main(argv=None):
         _single_pose_table(params, boxes, rounds=5 if args.quick else 25)
         return 0
 
-    calib_loop = _median_us(lambda: sum([i * 1.5 for i in range(100)]), number, repeat)
+    calib_loop = median_us(lambda: sum([i * 1.5 for i in range(100)]), number, repeat)
     square = np.random.default_rng(1).normal(size=(7, 7))
-    calib_solve = _median_us(lambda: np.linalg.solve(square, square[:, :2]), number, repeat)
+    calib_solve = median_us(lambda: np.linalg.solve(square, square[:, :2]), number, repeat)
     print('calibration: 100-step Python loop %.2f us, 7x7 solve %.2f us'
           % (calib_loop, calib_solve))
     print()
@@ -170,14 +150,14 @@ def main(argv=None):
     print('  %-44s %12s' % ('evaluation', 'us per pose'))
     for name, box in boxes.items():
         criterion = WorkspaceCriterion(params, box, collisions=False)
-        cost = _median_us(lambda: criterion.evaluate(q), 1, repeat) / len(q)
+        cost = median_us(lambda: criterion.evaluate(q), 1, repeat) / len(q)
         print('  %-44s %12.2f' % ('tensions, %s (%d vertices)' % (name, len(box.vertices())),
                                   cost))
     model = CollisionModel(params, reference_pose=(0.0, 0.0, -0.0425, 0.0, 0.5 * np.pi))
-    cost = _median_us(lambda: model.check(q), 1, repeat) / len(q)
+    cost = median_us(lambda: model.check(q), 1, repeat) / len(q)
     print('  %-44s %12.2f' % ('collisions (distances + crossing test)', cost))
     full = WorkspaceCriterion(params, boxes['scenario_4'])
-    cost_full = _median_us(lambda: full.evaluate(q), 1, repeat) / len(q)
+    cost_full = median_us(lambda: full.evaluate(q), 1, repeat) / len(q)
     print('  %-44s %12.2f' % ('full criterion, scenario_4 + collisions', cost_full))
     print()
 
