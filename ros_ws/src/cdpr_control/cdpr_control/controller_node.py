@@ -18,10 +18,14 @@ Controller node: the 1 kHz joint-space loop between trajectories and drives.
   ``_measurement``; the loop reads the newest one. Requests to the controller
   (load, stop, e-stop, resume) are queued by the core and applied between cycles.
 - In: ``cdpr/joint_states`` (JointState: m, m/s), ``cdpr/cable_trajectory``
-  (JointTrajectory, latched; ignored when stale or not starting at the
+  (JointTrajectory, latched; refused when stale or not starting at the
   measured lengths). Out: ``cdpr/drive_command`` (DriveCommand, N m) every
   cycle, loop statistics and controller state on ``/diagnostics`` every
-  ``diagnostics_period``.
+  ``diagnostics_period``, and at once (:mod:`cdpr_kinematics.controller_status`)
+  when the controller's state changes (an executor timer checks every
+  ``state_check_period``; the loop thread never publishes diagnostics) or when
+  a trajectory is refused (with the refusal, its text and the trajectory's
+  stamp): the planner aborts its goal on them without waiting.
 - Services (std_srvs/Trigger): ``cdpr/stop`` (ramp to holding, latched),
   ``cdpr/resume``, ``cdpr/estop`` (quick stop now), ``cdpr/reset`` (leave FAULT
   or QUICK_STOP and hold at the measured lengths).
@@ -37,8 +41,10 @@ from cdpr_control import controller_config
 from cdpr_control.controller import (ControllerInputError, ControllerState,
                                      ControllerStateError, JointSpaceController)
 from cdpr_control.realtime_loop import RealtimeLoop
+from cdpr_kinematics import controller_status
 from cdpr_kinematics import forward_kinematics as fk
 from cdpr_kinematics import names, ros_graph
+from cdpr_kinematics.controller_status import TrajectoryRefusal
 from cdpr_kinematics.kinematics_conversions import duration_seconds, joint_state_arrays
 from cdpr_kinematics.kinematics_conversions import MessageConversionError
 from cdpr_kinematics.node_runner import run_node
@@ -60,6 +66,8 @@ CONTROLLER_OPTIONS = (
     OptionSpec('priority', 80, 'SCHED_FIFO priority of the loop thread', 1, 99),
     OptionSpec('diagnostics_period', 1.0, 'period of the loop statistics on /diagnostics [s]',
                0.1, 60.0),
+    OptionSpec('state_check_period', 0.005, 'period of the check for a controller state '
+               'change, published on /diagnostics at once [s]', 0.001, 0.1),
     OptionSpec('trajectory_max_age', 2.0, 'a trajectory older than this is ignored [s]',
                0.05, 60.0),
     OptionSpec('fk_decimation', 10, 'FK every n-th trajectory sample for the holding pose',
@@ -84,6 +92,8 @@ class ControllerNode(Node):
         self._sequence = 0
         self._last_event = 0
         self._events = []
+        self._published_state = None   # state snapshot of the last diagnostics
+        self._refusal = {}             # last trajectory refusal (controller_status keys)
         qos = ros_graph.qos_profile
         self.command_pub = self.create_publisher(DriveCommand, names.TOPIC_DRIVE_COMMAND,
                                                  qos('stream'))
@@ -98,6 +108,7 @@ class ControllerNode(Node):
         self.create_service(Trigger, ros_graph.SERVICE_ESTOP, self.estop_callback)
         self.create_service(Trigger, ros_graph.SERVICE_RESET, self.reset_callback)
         self.create_timer(self.options['diagnostics_period'], self.diagnostics_callback)
+        self.create_timer(self.options['state_check_period'], self.state_check_callback)
         self.loop = None
         if self.options['loop'] == 'thread':
             self.loop = RealtimeLoop(self.loop_callback, period=self.config.period,
@@ -157,21 +168,48 @@ class ControllerNode(Node):
         return np.asarray(fk.forward_kinematics(lengths, self.params, refine=False).pose)
 
     def trajectory_callback(self, msg):
-        """Load a trajectory into the controller unless it is stale or does not fit."""
+        """Load a trajectory into the controller, or refuse it on /diagnostics at once."""
         age = self._now() - duration_seconds(msg.header.stamp)
         if age > self.options['trajectory_max_age']:
             self.get_logger().warning('ignored a trajectory %.2f s old (latched replay?)' % age)
+            self._refuse(msg, TrajectoryRefusal.STALE,
+                         'trajectory is %.3f s old, allowed %g s (trajectory_max_age)'
+                         % (age, self.options['trajectory_max_age']))
             return
         try:
             received = conv.trajectory_from_msg(msg, rate=self.config.rate)
             trajectory = conv.cable_trajectory_from_received(
                 received, self._pose_of_lengths, self.options['fk_decimation'])
             self.controller.load(trajectory)
-        except (MessageConversionError, ControllerInputError, ControllerStateError,
-                ValueError) as error:
-            self.get_logger().error('trajectory refused: %s' % error)
+        except MessageConversionError as error:
+            self._refuse(msg, TrajectoryRefusal.MALFORMED, str(error))
+            return
+        except ControllerStateError as error:
+            self._refuse(msg, self._state_refusal(), str(error))
+            return
+        except (ControllerInputError, ValueError) as error:  # start, rate, FK of the samples
+            self._refuse(msg, TrajectoryRefusal.DOES_NOT_FIT, str(error))
             return
         self.get_logger().info('trajectory of %.3f s loaded' % received.t[-1])
+
+    def _state_refusal(self):
+        """Return why the controller's state refuses a trajectory."""
+        controller = self.controller
+        if controller.stop_latched:
+            return TrajectoryRefusal.STOP_LATCHED
+        if controller.state in (ControllerState.HOLDING, ControllerState.TRACKING,
+                                ControllerState.STOPPING):
+            return TrajectoryRefusal.BUSY        # moving, or a request still pending
+        return TrajectoryRefusal.STOPPED
+
+    def _refuse(self, msg, refusal, text):
+        """Log a trajectory refusal and publish it on /diagnostics at once."""
+        self.get_logger().error('trajectory refused (%s): %s' % (refusal.name, text))
+        self._refusal = {
+            controller_status.KEY_REFUSAL: refusal.name,
+            controller_status.KEY_REFUSED: text,
+            controller_status.KEY_STAMP: controller_status.stamp_nanoseconds(msg.header.stamp)}
+        self.diagnostics_callback()
 
     def _trigger(self, response, action, text):
         try:
@@ -206,10 +244,24 @@ class ControllerNode(Node):
                 raise ControllerStateError('reset done, but no valid measurement to hold at')
         return self._trigger(response, reset_and_engage, 'reset, holding')
 
+    def _state_snapshot(self):
+        """Return what a state change changes: (state, stop latch, last event, loop error)."""
+        controller = self.controller
+        events = controller.events
+        last = events[-1] if events else None   # appended by the loop thread, never removed
+        error = self.loop.error if self.loop is not None else None
+        return controller.state, controller.stop_latched, last, error
+
+    def state_check_callback(self):
+        """Publish the diagnostics at once when the controller's state changed."""
+        if self._state_snapshot() != self._published_state:
+            self.diagnostics_callback()
+
     def diagnostics_callback(self):
         """Publish loop statistics, controller state and new events on /diagnostics."""
+        self._published_state = self._state_snapshot()
         stats = self.loop.stats() if self.loop is not None else {'cycles': self._sequence}
-        state = self.controller.state
+        state = self._published_state[0]
         level = OK
         if state in (ControllerState.FAULT, ControllerState.QUICK_STOP):
             level = ERROR
@@ -227,9 +279,14 @@ class ControllerNode(Node):
         for event in events[-5:]:
             if event.message:
                 values['event_%s' % event.event.name.lower()] = event.message
+        if events:
+            last = events[-1]
+            values['last_event'] = ('%s: %s' % (last.event.name, last.message) if last.message
+                                    else last.event.name)
+        values.update(self._refusal)
         self.diagnostics_pub.publish(conv.diagnostic_array_msg(
             self.get_clock().now().to_msg(),
-            [(level, 'cdpr controller', message, 'controller', values)]))
+            [(level, controller_status.CONTROLLER_DIAGNOSTIC, message, 'controller', values)]))
 
     # ---------------------------------------------------------------- loop
     def timer_callback(self):

@@ -22,6 +22,13 @@ Kinematics/planner node: goals in, one cable trajectory per motion out, FK pose.
   markers on ``cdpr/markers`` at ``marker_rate``.
 - ``cdpr/run_circle`` (std_srvs/Trigger): the paper's circle, Eq. (65),
   preceded by a checked move to its start pose when the platform is elsewhere.
+- Supervision by the controller's status on ``/diagnostics``
+  (:mod:`cdpr_kinematics.controller_status`; the controller publishes it at
+  once on a refusal or a state change): the running goal is aborted at once
+  when the controller refuses its trajectory (the refusal's reason of
+  ``REFUSAL_REASONS`` and the controller's text), goes to FAULT, QUICK_STOP
+  or IDLE, or is stopped by ``cdpr/stop`` (REASON_FAULT); it succeeds only
+  once the controller no longer tracks it.
 
 QoS: see :mod:`cdpr_kinematics.ros_graph`.
 """
@@ -30,6 +37,7 @@ import dataclasses
 import math
 import sys
 
+from cdpr_kinematics import controller_status
 from cdpr_kinematics import forward_kinematics as fk
 from cdpr_kinematics import geometry, names, ros_graph, visualization
 from cdpr_kinematics import kinematics_conversions as conv
@@ -74,8 +82,8 @@ PLANNER_OPTIONS = (
 )
 
 #: Name of the controller node's DiagnosticStatus, and its states that end a motion.
-CONTROLLER_DIAGNOSTIC = 'cdpr controller'
-CONTROLLER_STOPPED_STATES = ('FAULT', 'QUICK_STOP', 'IDLE')
+CONTROLLER_DIAGNOSTIC = controller_status.CONTROLLER_DIAGNOSTIC
+CONTROLLER_STOPPED_STATES = controller_status.CONTROLLER_STOPPED_STATES
 
 
 @dataclasses.dataclass
@@ -89,6 +97,7 @@ class Motion:
     goal_handle: object = None  # action goal handle, None for a topic goal
     done: Future = None        # completed with the MoveToPose.Result
     follow_up: object = None   # CableTrajectory to run next (circle after the approach)
+    stamp_ns: int = None       # header stamp of its JointTrajectory [ns]
 
 
 class PlannerNode(Node):
@@ -185,15 +194,29 @@ class PlannerNode(Node):
         self.marker_pub.publish(conv.marker_array_msg(scene, self._stamp()))
 
     def diagnostics_callback(self, msg):
-        """Keep the controller's state; abort a motion the controller gave up."""
+        """Keep the controller's state; abort a motion the controller refused or gave up."""
         for status in msg.status:
             if status.name != CONTROLLER_DIAGNOSTIC:
                 continue
-            self._controller = {item.key: item.value for item in status.values}
-            state = self._controller.get('state', '')
-            if self._motion is not None and state in CONTROLLER_STOPPED_STATES:
-                self._finish(self._motion, GoalStatus.STATUS_ABORTED, goal_check.Reason.FAULT,
-                             'controller is %s' % state)
+            self._controller = values = {item.key: item.value for item in status.values}
+            motion = self._motion
+            if motion is None:
+                continue
+            state = values.get('state', '')
+            if values.get(controller_status.KEY_STAMP) == str(motion.stamp_ns):
+                self._finish(motion, GoalStatus.STATUS_ABORTED, controller_status.refusal_reason(
+                    values.get(controller_status.KEY_REFUSAL, '')),
+                    'controller refused the trajectory (%s): %s'
+                    % (values.get(controller_status.KEY_REFUSAL, '?'),
+                       values.get(controller_status.KEY_REFUSED, '')))
+            elif state in CONTROLLER_STOPPED_STATES:
+                self._finish(motion, GoalStatus.STATUS_ABORTED, goal_check.Reason.FAULT,
+                             'controller is %s (fault %s, last event %s)'
+                             % (state, values.get('fault', '?'), values.get('last_event', '?')))
+            elif values.get('stop_latched') == 'True':
+                self._finish(motion, GoalStatus.STATUS_ABORTED, goal_check.Reason.FAULT,
+                             'controller was stopped (/%s): call /%s before the next goal'
+                             % (ros_graph.SERVICE_STOP, ros_graph.SERVICE_RESUME))
 
     # ---------------------------------------------------------------- goals
     def _status(self, goal_id, status, reason=goal_check.Reason.NONE, message=''):
@@ -229,12 +252,16 @@ class PlannerNode(Node):
             raise goal_check.GoalRejected(goal_check.Reason.OUT_OF_RANGE, str(error)) from None
 
     def _start(self, goal_id, trajectory, goal_pose, goal_handle=None, follow_up=None):
-        self.trajectory_pub.publish(conv.cable_trajectory_msg(trajectory, self._stamp()))
-        self._motion = Motion(goal_id, trajectory, np.asarray(goal_pose, dtype=float),
-                              self._now(), goal_handle, Future(), follow_up)
+        stamp = self._stamp()
+        motion = Motion(goal_id, trajectory, np.asarray(goal_pose, dtype=float), self._now(),
+                        goal_handle, Future(), follow_up,
+                        controller_status.stamp_nanoseconds(stamp))
+        # Running before it is published: the controller may refuse it at once.
+        self._motion = motion
         self._status(goal_id, GoalStatus.STATUS_EXECUTING, message='%.3f s motion'
                      % trajectory.duration)
-        return self._motion
+        self.trajectory_pub.publish(conv.cable_trajectory_msg(trajectory, stamp))
+        return motion
 
     @staticmethod
     def _request_from(msg):
@@ -328,7 +355,10 @@ class PlannerNode(Node):
             return
         error = (np.inf if self._pose is None
                  else float(np.linalg.norm(self._pose[:3] - motion.goal_pose[:3])))
-        if error <= self.options['goal_tolerance']:
+        # Done when the controller no longer tracks it too (the next trajectory, e.g. the
+        # circle after its approach, needs it HOLDING); the settle time bounds the wait.
+        tracking = self._controller.get('state') == 'TRACKING'
+        if error <= self.options['goal_tolerance'] and not tracking:
             self._finish(motion, GoalStatus.STATUS_SUCCEEDED, goal_check.Reason.NONE,
                          'reached the goal within %.3g m' % error)
         elif elapsed >= duration + self.options['settle_time']:

@@ -1,0 +1,36 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""Tests of the controller-status conventions: refusal reasons and trajectory stamps."""
+
+import types
+
+from cdpr_kinematics import controller_status
+from cdpr_kinematics.controller_status import refusal_reason, REFUSAL_REASONS, TrajectoryRefusal
+from cdpr_kinematics.planning.goal_check import Reason
+import numpy as np
+
+
+def test_every_refusal_has_a_goal_reason_and_names_round_trip():
+    assert set(REFUSAL_REASONS) == set(TrajectoryRefusal)
+    for refusal in TrajectoryRefusal:
+        reason = refusal_reason(refusal.name)          # the name travels as text
+        assert reason is REFUSAL_REASONS[refusal]
+        assert reason in (Reason.FAULT, Reason.BUSY, Reason.OUT_OF_RANGE)
+    assert refusal_reason('BUSY') is Reason.BUSY
+    assert refusal_reason('DOES_NOT_FIT') is Reason.OUT_OF_RANGE
+    assert refusal_reason('STOPPED') is Reason.FAULT
+
+
+def test_unknown_refusal_still_aborts_as_a_fault():
+    for name in ('', 'busy', 'SOMETHING_NEW', None, 4):
+        assert refusal_reason(name) is Reason.FAULT
+
+
+def test_stamp_nanoseconds_is_exact_for_large_times():
+    rng = np.random.default_rng(7)
+    for _ in range(100):
+        total = int(rng.integers(0, 2 ** 62))
+        sec, nanosec = divmod(total, 1_000_000_000)
+        stamp = types.SimpleNamespace(sec=sec, nanosec=nanosec)
+        assert controller_status.stamp_nanoseconds(stamp) == total
+        assert str(controller_status.stamp_nanoseconds(stamp)) == str(total)
