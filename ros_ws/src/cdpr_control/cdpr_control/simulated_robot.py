@@ -38,6 +38,10 @@ rate q_dot, and the 8 motor angles theta_m [rad] with their rates.
   theta_m_dot``. Coulomb friction is set-valued (true stick-slip): it is
   integrated implicitly, so a motor whose other torques stay below K_c sticks,
   with no regularisation and no stiffness.
+* Holding brakes (:meth:`SimulatedRobot.hold_step`): ideal, they lock the
+  motors at their angles while the platform moves on the elastic cables; the
+  simulated drive node and the offline stack use them whenever a drive
+  applies no commanded torque (hold, quick stop, disabled, watchdog).
 * Integration: semi-implicit (symplectic) Euler at a fixed substep h: velocities
   from the forces at the current state (friction implicit), then positions from
   the new velocities. h = dt / n with n chosen so that h <= ``max_substep`` and
