@@ -209,7 +209,7 @@ class ControllerNode(Node):
             controller_status.KEY_REFUSAL: refusal.name,
             controller_status.KEY_REFUSED: text,
             controller_status.KEY_STAMP: controller_status.stamp_nanoseconds(msg.header.stamp)}
-        self.diagnostics_callback()
+        self._publish_diagnostics(full=False)
 
     def _trigger(self, response, action, text):
         try:
@@ -255,12 +255,23 @@ class ControllerNode(Node):
     def state_check_callback(self):
         """Publish the diagnostics at once when the controller's state changed."""
         if self._state_snapshot() != self._published_state:
-            self.diagnostics_callback()
+            self._publish_diagnostics(full=False)
 
     def diagnostics_callback(self):
         """Publish loop statistics, controller state and new events on /diagnostics."""
+        self._publish_diagnostics(full=True)
+
+    def _publish_diagnostics(self, full):
+        # full=False (state changes, refusals): the loop counters only, as the
+        # percentiles of RealtimeLoop.stats() hold the GIL for milliseconds.
         self._published_state = self._state_snapshot()
-        stats = self.loop.stats() if self.loop is not None else {'cycles': self._sequence}
+        loop = self.loop
+        if loop is None:
+            stats = {'cycles': self._sequence}
+        elif full:
+            stats = loop.stats()
+        else:
+            stats = {'cycles': int(loop.cycles), 'overruns': int(loop.overruns)}
         state = self._published_state[0]
         level = OK
         if state in (ControllerState.FAULT, ControllerState.QUICK_STOP):
