@@ -172,13 +172,6 @@ def holding_torques_batch(q, params, f_ref=None):
         raise FeedforwardError('holding poses must be finite')
     jac = jacobian.jacobian(q, params)
     wrench = dynamics.gravity_vector(q, params)
-    batch = tension_distribution.feasible_tension_interval(
+    tensions, feasible, _ = tension_distribution.distribute_tensions_batch(
         jac, wrench, params.f_min, params.f_max, f_ref=f_ref)
-    tensions = np.array(batch.tensions, dtype=float).reshape(-1, 8)
-    feasible = np.array(batch.feasible, dtype=bool).reshape(-1)
-    for k in np.flatnonzero(~np.asarray(batch.full_rank).reshape(-1)):
-        solution = tension_distribution.distribute_tensions(
-            jac[k], wrench[k], params.f_min, params.f_max, f_ref=f_ref)
-        tensions[k] = solution.tensions
-        feasible[k] = bool(solution.feasible)
     return -np.asarray(params.r_w) * tensions, feasible

@@ -492,3 +492,45 @@ def feasible_tension_interval(J, wrench, f_min, f_max, f_ref=None):
     return TensionInterval(lower=lower, upper=upper, particular=f_p, nullspace=null,
                            full_rank=full_rank, feasible=feasible, tensions=tensions,
                            margin=margin)
+
+
+def distribute_tensions_batch(J, wrench, f_min, f_max, f_ref=None):
+    """
+    Return the tensions of many poses: the batched interval, the LP where J^T is singular.
+
+    Parameters
+    ----------
+    J : array_like, shape (N, m, m-1)
+        Jacobians (e.g. (N, 8, 7)).
+    wrench : array_like, shape (N, m-1)
+        Required generalized forces [N, N m].
+    f_min, f_max : array_like, shape (m,) or scalar
+        Tension bounds [N].
+    f_ref : array_like, shape (m,), optional
+        Reference tensions, as for :func:`distribute_tensions`.
+
+    Returns
+    -------
+    tensions : ndarray, shape (N, m)
+        f solving -J^T f = wrench [N] (rank-deficient poses by the general
+        method of :func:`distribute_tensions`, one by one).
+    feasible : ndarray of bool, shape (N,)
+    margin : ndarray, shape (N,)
+        Distance to the nearest tension bound [N].
+
+    """
+    jac = np.asarray(J, dtype=float)
+    batch = feasible_tension_interval(jac, wrench, f_min, f_max, f_ref=f_ref)
+    m = jac.shape[-2]
+    tensions = np.array(batch.tensions, dtype=float).reshape(-1, m)
+    feasible = np.array(batch.feasible, dtype=bool).reshape(-1)
+    margin = np.array(batch.margin, dtype=float).reshape(-1)
+    jac = jac.reshape(-1, m, m - 1)
+    wrench = np.broadcast_to(np.asarray(wrench, dtype=float), batch.particular.shape[:-1]
+                             + (m - 1,)).reshape(-1, m - 1)
+    for k in np.flatnonzero(~np.asarray(batch.full_rank).reshape(-1)):
+        solution = distribute_tensions(jac[k], wrench[k], f_min, f_max, f_ref=f_ref)
+        tensions[k] = solution.tensions
+        feasible[k] = bool(solution.feasible)
+        margin[k] = float(solution.margin)
+    return tensions, feasible, margin

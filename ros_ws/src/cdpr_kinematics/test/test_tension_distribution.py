@@ -6,7 +6,7 @@ from cdpr_kinematics.dynamics import gravity_vector, platform_wrench
 from cdpr_kinematics.jacobian import jacobian, physical_cable_jacobian
 from cdpr_kinematics.params import RobotParams
 from cdpr_kinematics.tension_distribution import (
-    distribute_tensions, feasible_tension_interval)
+    distribute_tensions, distribute_tensions_batch, feasible_tension_interval)
 import numpy as np
 import pytest
 
@@ -191,3 +191,24 @@ def test_bound_errors_name_the_cable_and_the_values():
         distribute_tensions(np.ones((8, 7)), np.zeros(7), f_min, f_max)
     with pytest.raises(ValueError, match='wrench contains NaN'):
         distribute_tensions(np.ones((8, 7)), np.full(7, np.nan), 0.0, 50.0)
+
+
+def test_batch_equals_single_calls_including_rank_deficient_poses():
+    q = np.array([[0.0, 0.0, 0.0, 0.0, np.pi / 2], [0.1, 0.0, 0.0, 0.0, np.pi / 2],
+                  [-0.2, 0.15, 0.1, 0.2, 1.2]])
+    j = jacobian(q, PARAMS)
+    j[1, :, 4] = j[1, :, 3]               # rank 6: the general (LP) method
+    w = gravity_vector(q, PARAMS)
+    tensions, feasible, margin = distribute_tensions_batch(j, w, PARAMS.f_min, PARAMS.f_max)
+    assert tensions.shape == (3, 8) and feasible.shape == margin.shape == (3,)
+    for k in range(3):
+        single = distribute_tensions(j[k], w[k], PARAMS.f_min, PARAMS.f_max)
+        assert feasible[k] == single.feasible
+        if k == 1:                        # the LP path, taken one by one
+            np.testing.assert_array_equal(tensions[k], single.tensions)
+            assert margin[k] == single.margin
+        else:                             # the same max-margin tension, two routes
+            np.testing.assert_allclose(tensions[k], single.tensions, atol=1e-9)
+            np.testing.assert_allclose(margin[k], single.margin, atol=1e-9)
+    for k in (0, 2):
+        np.testing.assert_allclose(-j[k].T @ tensions[k], w[k], atol=1e-9)

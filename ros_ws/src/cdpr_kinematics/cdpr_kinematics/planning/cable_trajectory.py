@@ -148,19 +148,9 @@ def feedforward_tensions(q, qd, qdd, params, f_ref=None):
     qdd = np.asarray(qdd, dtype=float).reshape(-1, 5)
     jac = jacobian.jacobian(q, params)                            # (N, 8, 7), Eq. (32)
     wrench = dynamics.platform_wrench(q, qd, qdd, params)         # (N, 7), Eq. (56-58)
-    batch = tension_distribution.feasible_tension_interval(
+    # Rank-deficient samples (singular J^T) take the general LP method, one by one.
+    return tension_distribution.distribute_tensions_batch(
         jac, wrench, params.f_min, params.f_max, f_ref=f_ref)
-    tensions = np.array(batch.tensions, dtype=float).reshape(-1, N_CABLES)
-    feasible = np.array(batch.feasible, dtype=bool).reshape(-1)
-    margin = np.array(batch.margin, dtype=float).reshape(-1)
-    # Rank-deficient samples (singular J^T): the general LP method, one by one.
-    for k in np.flatnonzero(~np.asarray(batch.full_rank).reshape(-1)):
-        solution = tension_distribution.distribute_tensions(
-            jac[k], wrench[k], params.f_min, params.f_max, f_ref=f_ref)
-        tensions[k] = solution.tensions
-        feasible[k] = bool(solution.feasible)
-        margin[k] = float(solution.margin)
-    return tensions, feasible, margin
 
 
 def sample_cable_trajectory(trajectory, params, rate=CONTROL_RATE, f_ref=None):
