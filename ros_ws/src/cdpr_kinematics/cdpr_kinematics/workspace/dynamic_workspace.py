@@ -324,6 +324,16 @@ def workspace_criterion_at_centre(params, box, psi, theta, centre, collisions=Tr
                               _poses(centre, psi, theta))
 
 
+def _criterion_about(params, box, psi, theta, centre, collisions, clearance, f_min, f_max):
+    """Return the criterion about ``centre`` (estimated from the tensions if None)."""
+    if centre is None:
+        tension = WorkspaceCriterion(params, box, f_min, f_max, collisions=False)
+        provisional = collision_model(params, clearance) if collisions else None
+        centre = estimate_centre([tension], psi, theta, params, provisional)
+    return workspace_criterion_at_centre(params, box, psi, theta, centre, collisions,
+                                         clearance, f_min, f_max)
+
+
 def grid_workspace(params, box, psi=0.0, theta=0.5 * np.pi, spacing=0.02, centre=None,
                    collisions=True, clearance=DEFAULT_CLEARANCE, f_min=None, f_max=None):
     """
@@ -351,12 +361,8 @@ def grid_workspace(params, box, psi=0.0, theta=0.5 * np.pi, spacing=0.02, centre
 
     """
     psi, theta = _orientation(psi, theta, params)
-    if centre is None:
-        tension = WorkspaceCriterion(params, box, f_min, f_max, collisions=False)
-        provisional = collision_model(params, clearance) if collisions else None
-        centre = estimate_centre([tension], psi, theta, params, provisional)
-    criterion = workspace_criterion_at_centre(params, box, psi, theta, centre, collisions,
-                                              clearance, f_min, f_max)
+    criterion = _criterion_about(params, box, psi, theta, centre, collisions, clearance,
+                                 f_min, f_max)
     return grid_from_predicate(criterion.point_predicate(psi, theta), base_bounds(params),
                                spacing)
 
@@ -377,11 +383,7 @@ def workspace_slice(params, box, z, psi=0.0, theta=0.5 * np.pi, spacing=0.01, ce
 
     """
     psi, theta = _orientation(psi, theta, params)
-    if centre is None:
-        tension = WorkspaceCriterion(params, box, f_min, f_max, collisions=False)
-        provisional = collision_model(params, clearance) if collisions else None
-        centre = estimate_centre([tension], psi, theta, params, provisional)
-    criterion = workspace_criterion_at_centre(params, box, psi, theta, centre, collisions,
-                                              clearance, f_min, f_max)
+    criterion = _criterion_about(params, box, psi, theta, centre, collisions, clearance,
+                                 f_min, f_max)
     return slice_from_predicate(criterion.point_predicate(psi, theta), z, base_bounds(params),
                                 spacing)
