@@ -59,8 +59,6 @@ DRIVE_BRIDGE_OPTIONS = (
     OptionSpec('auto_activate', False, 'also activate at start (needs a homing)'),
 )
 
-MODE_TORQUE = 0  # DriveCommand.MODE_TORQUE
-
 
 class DriveBridgeNode(LifecycleNode):
     """Lifecycle shell over the CAN drive bridge core (configure / activate / deactivate)."""

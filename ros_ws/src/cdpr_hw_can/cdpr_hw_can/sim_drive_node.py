@@ -60,8 +60,6 @@ SIM_DRIVE_OPTIONS = (
     OptionSpec('realtime', True, 'try SCHED_FIFO + mlockall for the loop thread'),
 )
 
-MODE_TORQUE = 0  # DriveCommand.MODE_TORQUE
-
 
 class SimDriveNode(Node):
     """Thin shell over the simulated robot, with the drive bridge's topics."""
@@ -156,7 +154,7 @@ class SimDriveNode(Node):
         """Apply the newest command (or hold), step the plant, publish."""
         command = self._command
         now = self._now()
-        torque_mode = (command is not None and command[1] == MODE_TORQUE
+        torque_mode = (command is not None and command[1] == DriveCommand.MODE_TORQUE
                        and now - command[2] <= self.options['command_timeout'])
         if torque_mode:
             self._applied[:] = command[0]
