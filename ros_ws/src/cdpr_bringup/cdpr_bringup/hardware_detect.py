@@ -22,7 +22,7 @@ import dataclasses
 import enum
 import os
 
-import yaml
+from cdpr_kinematics.parameter_file import flatten_parameters, read_parameter_file
 
 #: ``/sys/class/net/<iface>/type`` of a SocketCAN device (linux/if_arp.h).
 ARPHRD_CAN = 280
@@ -84,14 +84,13 @@ def parse_sim_mode(value):
             'sim:=%r is not valid; allowed: auto, true, false' % (value,)) from None
 
 
-def _flatten(tree, prefix=''):
-    """Yield ``(dotted_name, value)`` of a nested parameter mapping."""
-    for key, value in tree.items():
-        name = '%s.%s' % (prefix, key) if prefix else str(key)
-        if isinstance(value, dict):
-            yield from _flatten(value, name)
-        else:
-            yield name, value
+def _can_parameters(can_config_path):
+    """Return the ``ros__parameters`` of the CAN file, read as the drive bridge reads it."""
+    try:
+        return read_parameter_file(can_config_path, HardwareDetectError)
+    except OSError as error:
+        raise HardwareDetectError(
+            'cannot read CAN configuration %s: %s' % (can_config_path, error)) from None
 
 
 def configured_can_interfaces(can_config_path):
@@ -117,30 +116,14 @@ def configured_can_interfaces(can_config_path):
         If the file cannot be read, is not a parameter file, or names no interface.
 
     """
-    try:
-        with open(can_config_path, encoding='utf-8') as stream:
-            document = yaml.safe_load(stream)
-    except (OSError, yaml.YAMLError) as error:
-        raise HardwareDetectError(
-            'cannot read CAN configuration %s: %s' % (can_config_path, error)) from None
-    if not isinstance(document, dict):
-        raise HardwareDetectError(
-            'CAN configuration %s is not a ROS 2 parameter file (a mapping '
-            '"/**: ros__parameters: ...")' % (can_config_path,))
     names = []
-    for node_entry in document.values():
-        if not isinstance(node_entry, dict):
+    for dotted, value in flatten_parameters(_can_parameters(can_config_path)).items():
+        if dotted.rsplit('.', 1)[-1] not in CHANNEL_KEYS:
             continue
-        parameters = node_entry.get('ros__parameters', {})
-        if not isinstance(parameters, dict):
-            continue
-        for dotted, value in _flatten(parameters):
-            if dotted.rsplit('.', 1)[-1] not in CHANNEL_KEYS:
-                continue
-            values = value if isinstance(value, list) else [value]
-            for item in values:
-                if isinstance(item, str) and item and item not in names:
-                    names.append(item)
+        values = value if isinstance(value, list) else [value]
+        for item in values:
+            if isinstance(item, str) and item and item not in names:
+                names.append(item)
     if not names:
         raise HardwareDetectError(
             'CAN configuration %s names no CAN interface (expected a parameter '
@@ -150,16 +133,9 @@ def configured_can_interfaces(can_config_path):
 
 def configured_can_backend(can_config_path):
     """Return the python-can interface of a CAN parameter file (``socketcan`` if unset)."""
-    try:
-        with open(can_config_path, encoding='utf-8') as stream:
-            document = yaml.safe_load(stream)
-    except (OSError, yaml.YAMLError) as error:
-        raise HardwareDetectError(
-            'cannot read CAN configuration %s: %s' % (can_config_path, error)) from None
-    for node_entry in (document or {}).values():
-        parameters = node_entry.get('ros__parameters', {}) if isinstance(node_entry, dict) else {}
-        if isinstance(parameters, dict) and isinstance(parameters.get('interface'), str):
-            return parameters['interface']
+    interface = _can_parameters(can_config_path).get('interface')
+    if isinstance(interface, str):
+        return interface
     return 'socketcan'
 
 
