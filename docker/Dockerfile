@@ -48,10 +48,12 @@ RUN apt-get update \
     ros-jazzy-rviz2 \
  && rm -rf /var/lib/apt/lists/*
 
-# Python packages rosdep has no key for on noble: from PyPI. Ubuntu 24.04
-# marks the system Python as externally managed (PEP 668), hence the flag.
+# Python packages rosdep has no key for on noble, and numba (noble's apt
+# build may predate the Python 3.12 support of numba 0.59): from PyPI. pip
+# keeps noble's numpy 1.26, which numba accepts. Ubuntu 24.04 marks the system
+# Python as externally managed (PEP 668), hence the flag.
 RUN python3 -m pip install --no-cache-dir --break-system-packages \
-    'canopen>=2.2,<3' 'mcap>=1.1,<2' 'mcap-ros2-support>=0.5,<1'
+    'canopen>=2.2,<3' 'mcap>=1.1,<2' 'mcap-ros2-support>=0.5,<1' 'numba>=0.59,<1'
 
 WORKDIR ${CDPR_WS}
 COPY ros_ws/src ${CDPR_WS}/src
@@ -61,7 +63,7 @@ COPY ros_ws/src ${CDPR_WS}/src
 RUN apt-get update \
  && (rosdep update --rosdistro ${ROS_DISTRO} || true) \
  && rosdep install --from-paths src --ignore-src -y --rosdistro ${ROS_DISTRO} \
-    --skip-keys "python3-canopen python3-mcap python3-mcap-ros2-support" \
+    --skip-keys "python3-canopen python3-mcap python3-mcap-ros2-support python3-numba" \
  && rm -rf /var/lib/apt/lists/*
 
 RUN source /opt/ros/${ROS_DISTRO}/setup.bash \

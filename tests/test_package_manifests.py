@@ -42,6 +42,7 @@ ROSDEP_KEYS = {
     'can': 'python3-can', 'canopen': 'python3-canopen', 'serial': 'python3-serial',
     'mcap': 'python3-mcap', 'mcap_ros2': 'python3-mcap-ros2-support',
     'matplotlib': 'python3-matplotlib', 'mpl_toolkits': 'python3-matplotlib',
+    'numba': 'python3-numba',
     'rclpy': 'rclpy', 'launch': 'launch',
     'launch_ros': 'launch_ros', 'tf2_ros': 'tf2_ros', 'ament_index_python': 'ament_index_python',
     'rosidl_runtime_py': 'rosidl_runtime_py', 'builtin_interfaces': 'builtin_interfaces',

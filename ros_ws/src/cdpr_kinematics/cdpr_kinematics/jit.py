@@ -1,0 +1,32 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Compiled kernels of the single-pose hot paths: one place for the numba settings.
+
+A single pose (a tension distribution, a forward-kinematics refinement, the
+planner's goal check) is a few hundred floating-point operations on arrays
+of 5 to 64 elements. numpy spends 1 to 3 us of call overhead on every such
+operation on the robot PC, so the interpreted versions of these paths cost
+100 to 600 us although the arithmetic takes well under one. The kernels are
+therefore compiled by numba (LLVM), with these settings:
+
+- ``cache=True``: the machine code is written beside the source (or to the
+  user's numba cache when that is read-only) and loaded in milliseconds by
+  the next process; only the first run after an install compiles;
+- ``error_model='numpy'``: a division by zero gives inf or NaN as in numpy
+  instead of raising, and the kernels test for it themselves;
+- no ``fastmath``: IEEE arithmetic, the operations in the order written, so
+  that a kernel agrees with the batched numpy path it mirrors to rounding.
+
+Every kernel stays a plain Python function as well (``kernel.py_func``), which
+the tests run against the compiled one.
+"""
+
+import numba
+
+__all__ = ['kernel']
+
+
+def kernel(function):
+    """Return ``function`` compiled in nopython mode with the settings above."""
+    return numba.njit(cache=True, nogil=True, error_model='numpy')(function)
