@@ -17,10 +17,9 @@ Two methods are offered.
   Choice inside the interval (for control):
 
   * default (``f_ref=None``): the lambda that maximises the smallest distance
-    of any tension to its bounds (exact 1-D max-min, see
-    :func:`_max_margin_lambda`). Every cable stays as far as possible from
-    going slack and from overload, and the choice is continuous along a
-    trajectory, as a controller needs;
+    of any tension to its bounds (exact 1-D max-min). Every cable stays as
+    far as possible from going slack and from overload, and the choice is
+    continuous along a trajectory, as a controller needs;
   * with a reference ``f_ref`` (e.g. a pretension): the tension closest to it
     in the 2-norm, ``lambda = clip(n . (f_ref - f_p), lo, hi)`` (Pott's
     closed-form method for ``f_ref = (f_min + f_max)/2``, made exact for one
@@ -29,22 +28,27 @@ Two methods are offered.
   margin t subject to ``-J^T f = w`` and ``f_min + t <= f <= f_max - t``.
   Feasible iff the optimal t >= 0.
 
+One wrench goes through the compiled kernel of
+:mod:`cdpr_kinematics.tension_nullspace`; many at once through the
+vectorised :func:`feasible_tension_interval` (an SVD per pose), with the
+same choice of lambda.
+
 Infeasible results are returned, not raised: ``feasible`` is False and
 ``violated = (cable index, 'f_min' | 'f_max')`` names the worst bound.
 """
 
 from dataclasses import dataclass
-from itertools import repeat
 import math
-from operator import gt, mul, sub, truediv
 
 from cdpr_kinematics._validation import as_batch, ModelInputError
+from cdpr_kinematics.tension_nullspace import nullspace_tensions, OK, SINGULAR
 import numpy as np
-# Imported here, not on first use, so that no call in a control loop pays for it.
-from scipy.linalg import lapack
 
 __all__ = ['TensionInterval', 'TensionSolution', 'distribute_tensions',
            'feasible_tension_interval']
+
+#: Names of the bounds in ``TensionSolution.violated``, by the kernel's bound code.
+_BOUND_NAMES = ('f_min', 'f_max')
 
 #: Relative rank tolerance of J^T (smallest / largest singular value).
 RANK_TOLERANCE = 1e-10
@@ -92,22 +96,31 @@ class TensionSolution:
     message: str = ''
 
 
-def _bounds(name, value, m):
-    """Return (array (m,), list) of a validated bound vector (scalars are broadcast)."""
+def _bound_array(name, value, m):
+    """Return a bound vector as a float array (m,) (scalars are broadcast), finite or not."""
     if type(value) is np.ndarray and value.shape == (m,) and value.dtype == np.float64:
-        values = value.tolist()
-        if all(map(math.isfinite, values)):
-            return value, values
-    array = np.asarray(value, dtype=float)
+        return value
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as error:
+        raise ModelInputError('%s must be a number or %d numbers [N], got %r'
+                              % (name, m, value)) from error
     if array.ndim == 0:
         array = np.full(m, float(array))
-    array = as_batch(name, array, (m,), allow_batch=False)
-    return array, array.tolist()
+    if array.shape != (m,):
+        raise ModelInputError('%s must have shape (%d,), got %s' % (name, m, array.shape))
+    return array
 
 
-def _check_inputs(jac, wrench, f_min, f_max, f_ref):
+def _bounds(name, value, m):
+    """Return a validated bound vector, float array (m,) (scalars are broadcast)."""
+    return as_batch(name, _bound_array(name, value, m), (m,), allow_batch=False)
+
+
+def _as_arrays(jac, wrench, f_min, f_max, f_ref):
+    """Return the inputs as float arrays of consistent shapes (values not yet checked)."""
     try:
-        jac = np.asarray(jac, dtype=float)
+        jac = np.ascontiguousarray(jac, dtype=float)
         wrench = np.asarray(wrench, dtype=float)
     except (TypeError, ValueError) as error:
         raise ModelInputError('J and wrench must be numeric arrays') from error
@@ -118,131 +131,26 @@ def _check_inputs(jac, wrench, f_min, f_max, f_ref):
     if wrench.shape != (n,):
         raise ModelInputError('wrench must have shape (%d,) to match J %s, got %s'
                               % (n, jac.shape, wrench.shape))
-    f_min, f_min_l = _bounds('f_min', f_min, m)
-    f_max, f_max_l = _bounds('f_max', f_max, m)
-    wrench_l = wrench.tolist()
-    # A NaN or an infinity anywhere makes the plain sum non-finite.
-    if not math.isfinite(sum(map(sum, jac.tolist())) + sum(wrench_l)):
-        as_batch('Jacobian J', jac, (m, n))
-        as_batch('wrench', wrench, (n,))
-        raise ModelInputError('J or wrench is too large to be finite')
-    if any(map(gt, f_min_l, f_max_l)):
-        bad = list(map(gt, f_min_l, f_max_l)).index(True)
-        raise ModelInputError('f_min[%d] = %g must not exceed f_max[%d] = %g'
-                              % (bad, f_min_l[bad], bad, f_max_l[bad]))
+    f_min = _bound_array('f_min', f_min, m)
+    f_max = _bound_array('f_max', f_max, m)
     if f_ref is not None:
-        f_ref = _bounds('f_ref', f_ref, m)[1]
-    return jac, wrench, f_min, f_max, f_ref, (wrench_l, f_min_l, f_max_l)
+        f_ref = _bound_array('f_ref', f_ref, m)
+    return jac, wrench, f_min, f_max, f_ref
 
 
-def _nullspace_basis(jac, wrench):
-    """
-    Return (f_p, n) as lists for a full-rank J^T of shape (m-1, m), or None.
-
-    A column k of ``A = -J^T`` is set aside (n_k = 1) and the square rest is
-    solved for both the null vector and a particular solution (one LAPACK
-    ``dgesv`` call through scipy: a fifth of the call overhead of
-    ``numpy.linalg.solve`` for these 7x7 systems); k is re-chosen as the
-    largest null-vector component if the first choice is poorly conditioned.
-    Returns the unit null vector (sum >= 0) and the minimum-norm particular
-    solution. The element-wise work is done by ``map`` over ``operator``
-    functions (no interpreted loop per element).
-    """
-    m = jac.shape[0]
-    k = m - 1
-    rhs = np.empty((2, m - 1))
-    for attempt in range(2):
-        # A_rest x = (w, -A_k) with A = -J^T  <=>  J_rest^T (-x) = (w, J_k):
-        # solved for -x (the right-hand sides need no negation; negation is
-        # exact in floating point, so the result is bitwise that of x).
-        rhs[0] = wrench
-        rhs[1] = jac[k]
-        j_rest = jac[:k] if k == m - 1 else np.delete(jac, k, axis=0)
-        _, _, sol, info = lapack.dgesv(j_rest.T, rhs.T)
-        if info != 0:
-            return None
-        neg_f, neg_n = sol.T.tolist()
-        sizes = list(map(abs, neg_n))
-        size = max(sizes)
-        if size <= 4.0 or attempt == 1:
-            break
-        big = sizes.index(size)                      # position in the rest
-        k = big if big < k else big + 1
-    neg_n.insert(k, -1.0)
-    neg_f.insert(k, 0.0)
-    norm = math.sqrt(sum(map(mul, neg_n, neg_n)))
-    if not (math.isfinite(norm) and norm < 1e8) or not all(map(math.isfinite, neg_f)):
-        return None                                  # rank deficient J^T
-    # n = -neg_n / norm, with the sign that makes sum(n) >= 0.
-    if sum(neg_n) <= 0.0:
-        norm = -norm
-    null = list(map(truediv, neg_n, repeat(norm)))
-    proj = sum(map(mul, neg_f, null))
-    f_p = list(map(sub, map(mul, repeat(proj), null), neg_f))
-    return f_p, null
-
-
-def _interval(f_p, null, f_min, f_max):
-    """Return lo, hi, index of lo, index of hi, fixed violation (index, bound) or None."""
-    lo, hi = -math.inf, math.inf
-    k_lo = k_hi = -1
-    fixed = None
-    worst_fixed = 0.0
-    for k, (p, nk, a, b) in enumerate(zip(f_p, null, f_min, f_max)):
-        if abs(nk) < 1e-12:
-            # This tension does not depend on lambda.
-            if p < a and a - p > worst_fixed:
-                fixed, worst_fixed = (k, 'f_min'), a - p
-            elif p > b and p - b > worst_fixed:
-                fixed, worst_fixed = (k, 'f_max'), p - b
-            continue
-        low, high = (a - p) / nk, (b - p) / nk
-        if nk < 0.0:
-            low, high = high, low
-        if low > lo:
-            lo, k_lo = low, k
-        if high < hi:
-            hi, k_hi = high, k
-    return lo, hi, k_lo, k_hi, fixed
-
-
-def _max_margin_lambda(f_p, null, f_min, f_max, lo, hi):
-    """
-    Return the lambda in [lo, hi] that maximises the smallest slack to the bounds.
-
-    Each cable contributes an increasing slack line ``alpha_k + |n_k| lambda``
-    and a decreasing one ``beta_k - |n_k| lambda``; the optimum is where the
-    lower envelopes of the two families cross (exact for piecewise-linear
-    envelopes: bracketed Newton steps on the active lines).
-    """
-    lines = [(p - a, b - p, nk) if nk > 0.0 else (b - p, p - a, -nk)
-             for p, nk, a, b in zip(f_p, null, f_min, f_max) if abs(nk) >= 1e-12]
-    inc = [(al, c) for al, _, c in lines]
-    dec = [(be, c) for _, be, c in lines]
-    if not inc:
-        return 0.0
-    left, right = lo, hi
-    lam = 0.5 * (lo + hi)
-    for _ in range(2 * len(inc) + 4):
-        e_inc = e_dec = math.inf
-        for al, c in inc:
-            v = al + c * lam
-            if v < e_inc:
-                e_inc, a_inc = v, (al, c)
-        for be, c in dec:
-            v = be - c * lam
-            if v < e_dec:
-                e_dec, a_dec = v, (be, c)
-        gap = e_inc - e_dec
-        if abs(gap) <= 1e-12 * (1.0 + abs(e_inc)):
-            break
-        if gap < 0.0:
-            left = lam
-        else:
-            right = lam
-        new = (a_dec[0] - a_inc[0]) / (a_inc[1] + a_dec[1])
-        lam = new if left < new < right else 0.5 * (left + right)
-    return lam
+def _check_values(jac, wrench, f_min, f_max, f_ref):
+    """Raise ModelInputError for NaN or infinite entries or f_min > f_max (arrays given)."""
+    m, n = jac.shape
+    as_batch('Jacobian J', jac, (m, n))
+    as_batch('wrench', wrench, (n,))
+    _bounds('f_min', f_min, m)
+    _bounds('f_max', f_max, m)
+    if f_ref is not None:
+        _bounds('f_ref', f_ref, m)
+    bad = np.flatnonzero(f_min > f_max)
+    if bad.size:
+        raise ModelInputError('f_min[%d] = %g must not exceed f_max[%d] = %g'
+                              % (bad[0], f_min[bad[0]], bad[0], f_max[bad[0]]))
 
 
 def _margin(tensions, f_min, f_max):
@@ -257,40 +165,28 @@ def _margin(tensions, f_min, f_max):
     return float(best), worst
 
 
-def _solve_nullspace(jac, wrench, f_ref, lists):
-    basis = _nullspace_basis(jac, wrench)
-    if basis is None:
+def _solve_nullspace(jac, wrench, f_min, f_max, f_ref):
+    """Return the null-space TensionSolution, or None if J^T is rank deficient."""
+    tensions = np.empty(jac.shape[0])
+    null = np.empty(jac.shape[0])
+    status, lo, hi, feasible, margin, worst, bound, residual = nullspace_tensions(
+        jac, wrench, f_min, f_max, f_min if f_ref is None else f_ref, f_ref is not None,
+        tensions, null)
+    if status == SINGULAR:
         return None
-    f_p, null = basis
-    wrench_l, f_min_l, f_max_l = lists
-    lo, hi, k_lo, k_hi, fixed = _interval(f_p, null, f_min_l, f_max_l)
-    feasible = lo <= hi and fixed is None
-    if lo > hi:
-        # Split the conflict so that both binding cables miss their bound by
-        # the same force (minimises the largest violation in N).
-        wa, wb = abs(null[k_lo]), abs(null[k_hi])
-        lam = (lo * wa + hi * wb) / (wa + wb)
-    elif f_ref is None:
-        lam = _max_margin_lambda(f_p, null, f_min_l, f_max_l, lo, hi)
-    else:
-        lam = sum([n * (r - p) for n, r, p in zip(null, f_ref, f_p)])
-        lam = min(max(lam, lo), hi)
-    tension_list = [p + lam * n for p, n in zip(f_p, null)]
-    tensions = np.array(tension_list)
-    # max |-J^T f - w| = max |f J + w|: one small matrix product.
-    residual = max(map(abs, (tensions @ jac + wrench).tolist()))
+    if status != OK:
+        # Not finite, or f_min > f_max: the validating path names the culprit.
+        _check_values(jac, wrench, f_min, f_max, f_ref)
+        raise ModelInputError('tension distribution input is not finite')
     if feasible:
-        # The smallest slack (the worst bound is only reported when infeasible).
-        margin = min(min(map(sub, tension_list, f_min_l)), min(map(sub, f_max_l, tension_list)))
         message = 'feasible, margin %.6g N' % margin
         violated = None
     else:
-        margin, worst = _margin(tension_list, f_min_l, f_max_l)
-        violated = fixed if fixed is not None else worst
+        violated = (worst, _BOUND_NAMES[bound])
         message = 'infeasible: cable %d violates %s by %.6g N' % (
             violated[0], violated[1], -margin)
     return TensionSolution(tensions, feasible, (lo, hi), margin, violated, 'nullspace',
-                           residual, np.array(null), message)
+                           residual, null, message)
 
 
 def _solve_lp(jac, wrench, f_min, f_max):
@@ -364,12 +260,15 @@ def distribute_tensions(J, wrench, f_min, f_max, f_ref=None, method='auto'):
     """
     if method not in ('auto', 'nullspace', 'lp'):
         raise ModelInputError("method must be 'auto', 'nullspace' or 'lp', got %r" % (method,))
-    jac, wrench, f_min, f_max, f_ref, lists = _check_inputs(J, wrench, f_min, f_max, f_ref)
+    jac, wrench, f_min, f_max, f_ref = _as_arrays(J, wrench, f_min, f_max, f_ref)
     m, n = jac.shape
     if method != 'lp' and m == n + 1:
-        solution = _solve_nullspace(jac, wrench, f_ref, lists)
+        # The kernel checks the values itself (NaN, f_min > f_max).
+        solution = _solve_nullspace(jac, wrench, f_min, f_max, f_ref)
         if solution is not None:
             return solution
+    else:
+        _check_values(jac, wrench, f_min, f_max, f_ref)
     if method == 'nullspace':
         raise ModelInputError(
             'nullspace method needs J of shape (n+1, n) with rank n; got %s of rank %d'
@@ -454,12 +353,12 @@ def feasible_tension_interval(J, wrench, f_min, f_max, f_ref=None):
     m, n = jac.shape[-2:]
     jac = as_batch('Jacobian J', jac, (m, n))
     wrench = as_batch('wrench', wrench, (n,))
-    f_min = _bounds('f_min', f_min, m)[0]
-    f_max = _bounds('f_max', f_max, m)[0]
+    f_min = _bounds('f_min', f_min, m)
+    f_max = _bounds('f_max', f_max, m)
     if np.any(f_min > f_max):
         raise ModelInputError('f_min must not exceed f_max')
     if f_ref is not None:
-        f_ref = _bounds('f_ref', f_ref, m)[0]
+        f_ref = _bounds('f_ref', f_ref, m)
     a_mat = -np.swapaxes(jac, -1, -2)                         # (..., n, m)
     shape = np.broadcast_shapes(a_mat.shape[:-2], wrench.shape[:-1])
     a_mat = np.broadcast_to(a_mat, shape + (n, m))

@@ -7,6 +7,7 @@ from cdpr_kinematics.jacobian import jacobian, physical_cable_jacobian
 from cdpr_kinematics.params import RobotParams
 from cdpr_kinematics.tension_distribution import (
     distribute_tensions, distribute_tensions_batch, feasible_tension_interval)
+from cdpr_kinematics.tension_nullspace import _solve_rest, nullspace_tensions
 import numpy as np
 import pytest
 
@@ -212,3 +213,51 @@ def test_batch_equals_single_calls_including_rank_deficient_poses():
             np.testing.assert_allclose(margin[k], single.margin, atol=1e-9)
     for k in (0, 2):
         np.testing.assert_allclose(-j[k].T @ tensions[k], w[k], atol=1e-9)
+
+
+def test_compiled_kernel_equals_its_python_source():
+    """The numba kernel and the same code run by the interpreter give the same numbers."""
+    rng = np.random.default_rng(31)
+    q = random_poses(rng, 30)
+    j = jacobian(q, PARAMS)
+    w = platform_wrench(q, np.zeros((30, 5)), rng.normal(0.0, 4.0, (30, 5)), PARAMS)
+    f_ref = np.full(8, 20.0)
+    for k in range(30):
+        for use_ref in (False, True):
+            outputs = []
+            for function in (nullspace_tensions, nullspace_tensions.py_func):
+                tensions, null = np.empty(8), np.empty(8)
+                status = function(j[k], w[k], PARAMS.f_min, PARAMS.f_max, f_ref, use_ref,
+                                  tensions, null)
+                outputs.append((tuple(status), tensions, null))
+            (status, tensions, null), (status_py, tensions_py, null_py) = outputs
+            assert status[:4] == pytest.approx(status_py[:4], rel=1e-13, abs=1e-12)
+            assert status[4:7] == status_py[4:7]
+            np.testing.assert_allclose(tensions, tensions_py, rtol=1e-13, atol=1e-12)
+            np.testing.assert_allclose(null, null_py, rtol=1e-13, atol=1e-15)
+
+
+def test_kernel_lu_solve_matches_numpy():
+    """The pivoted elimination of the kernel against numpy.linalg.solve, cable k set aside."""
+    rng = np.random.default_rng(32)
+    for _ in range(20):
+        jac = rng.normal(size=(8, 7))
+        wrench = rng.normal(size=7)
+        k = int(rng.integers(8))
+        a, rhs = np.empty((7, 7)), np.empty((7, 2))
+        assert _solve_rest(jac, wrench, k, a, rhs)
+        rest = np.delete(jac, k, axis=0).T
+        expected = np.linalg.solve(rest, np.column_stack([jac[k], wrench]))
+        np.testing.assert_allclose(rhs, expected, rtol=1e-10, atol=1e-12)
+    assert not _solve_rest(np.zeros((8, 7)), np.zeros(7), 7, a, rhs)
+
+
+def test_non_finite_reference_and_bounds_are_named():
+    j = jacobian(np.array([0.0, 0.0, 0.0, 0.0, np.pi / 2]), PARAMS)
+    w = np.zeros(7)
+    with pytest.raises(ValueError, match='f_ref contains NaN'):
+        distribute_tensions(j, w, PARAMS.f_min, PARAMS.f_max, f_ref=np.full(8, np.nan))
+    with pytest.raises(ValueError, match='f_max'):
+        distribute_tensions(j, w, PARAMS.f_min, np.inf)
+    with pytest.raises(ValueError, match='f_min must be a number'):
+        distribute_tensions(j, w, 'low', PARAMS.f_max)
