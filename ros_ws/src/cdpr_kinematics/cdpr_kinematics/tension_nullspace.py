@@ -22,6 +22,7 @@ components above 4 (a poorly conditioned block).
 import math
 
 from cdpr_kinematics.jit import kernel
+from cdpr_kinematics.small_linalg import solve_in_place
 import numpy as np
 
 __all__ = ['OK', 'NOT_FINITE', 'BOUNDS_CROSSED', 'SINGULAR', 'nullspace_tensions']
@@ -40,8 +41,7 @@ def _solve_rest(jac, wrench, k, a, rhs):
     Solve ``J_rest^T [x | y] = [J_k | w]`` in place; return False if singular.
 
     ``a`` (n, n) and ``rhs`` (n, 2) are work arrays; on return ``rhs[:, 0]``
-    holds x and ``rhs[:, 1]`` holds y. Gaussian elimination with partial
-    pivoting (the LAPACK ``dgesv`` algorithm, unblocked).
+    holds x and ``rhs[:, 1]`` holds y.
     """
     m, n = jac.shape
     for i in range(n):
@@ -52,34 +52,7 @@ def _solve_rest(jac, wrench, k, a, rhs):
                 col += 1
         rhs[i, 0] = jac[k, i]
         rhs[i, 1] = wrench[i]
-    for c in range(n):
-        pivot = c
-        best = abs(a[c, c])
-        for r in range(c + 1, n):
-            if abs(a[r, c]) > best:
-                best = abs(a[r, c])
-                pivot = r
-        if best == 0.0:
-            return False
-        if pivot != c:
-            for j in range(c, n):
-                a[c, j], a[pivot, j] = a[pivot, j], a[c, j]
-            for j in range(2):
-                rhs[c, j], rhs[pivot, j] = rhs[pivot, j], rhs[c, j]
-        for r in range(c + 1, n):
-            factor = a[r, c] / a[c, c]
-            if factor != 0.0:
-                for j in range(c + 1, n):
-                    a[r, j] -= factor * a[c, j]
-                rhs[r, 0] -= factor * rhs[c, 0]
-                rhs[r, 1] -= factor * rhs[c, 1]
-    for c in range(n - 1, -1, -1):
-        for j in range(2):
-            total = rhs[c, j]
-            for i in range(c + 1, n):
-                total -= a[c, i] * rhs[i, j]
-            rhs[c, j] = total / a[c, c]
-    return True
+    return solve_in_place(a, rhs)
 
 
 @kernel

@@ -6,7 +6,8 @@ from cdpr_kinematics import dynamics
 from cdpr_kinematics.jacobian import jacobian
 from cdpr_kinematics.params import RobotParams
 from cdpr_kinematics.workspace import (
-    collision, criterion, is_feasible, Reason, SCENARIOS, WorkspaceCriterion, WorkspaceError)
+    collision, collision_kernel, criterion, is_feasible, Reason, SCENARIOS, WorkspaceCriterion,
+    WorkspaceError)
 from cdpr_kinematics.workspace.feasibility import collision_model
 import numpy as np
 import pytest
@@ -27,8 +28,22 @@ def test_segment_kernel_is_bitwise_the_batched_one():
     v[:50] = 2.0 * u[:50]                     # parallel pairs
     r[50:100] = p[50:100] + 5.0 * u[50:100]   # clamped far ends
     expected = collision.segment_distances(p, u, r, v)
-    vectors = np.stack([u.T, v.T, (p - r).T])
-    np.testing.assert_array_equal(collision._segment_distances_rows(vectors), expected)
+    for function in (collision_kernel._segment_distance,
+                     collision_kernel._segment_distance.py_func):
+        kernel = [function(*p[k], *u[k], *r[k], *v[k]) for k in range(300)]
+        np.testing.assert_array_equal(kernel, expected)
+
+
+def test_compiled_collision_kernel_equals_its_python_source():
+    rng = np.random.default_rng(45)
+    model = collision_model(PARAMS)
+    crossings = 0
+    for q in wide_poses(rng, 60):
+        compiled = collision_kernel.collision_one(q, model._arrays)
+        source = collision_kernel.collision_one.py_func(q, model._arrays)
+        assert compiled == source
+        crossings += compiled[2]
+    assert 0 < crossings < 60
 
 
 def test_check_one_equals_the_batched_collision_check():

@@ -40,6 +40,7 @@ import math
 from cdpr_kinematics.geometry import (
     base_attachment_points, platform_attachment_points, platform_attachment_points_local,
     rotation_z, subplatform_angles)
+from cdpr_kinematics.workspace.collision_kernel import collision_one, CollisionArrays
 from cdpr_kinematics.workspace.errors import WorkspaceError
 import numpy as np
 
@@ -51,9 +52,6 @@ MAX_CLEARANCE = 0.1
 _PATH_SAMPLES = np.linspace(0.0, 1.0, 13)
 #: Triple products smaller than this [m^3] at the reference count as coplanar.
 _COPLANAR = 1e-12
-#: Factors of the five dot products of a segment pair (rows of (u, v, w)).
-_GRAM_LEFT = np.array([0, 0, 1, 0, 1])
-_GRAM_RIGHT = np.array([0, 1, 1, 2, 2])
 #: Sub-platform (0 or 1) of cable row i (i = 1..4 -> index 0..3), Sec. 2.2.
 SUBPLATFORM_OF_ROW = (0, 1, 0, 1)
 
@@ -107,45 +105,6 @@ def segment_distances(p, u, r, v):
     t = np.clip(t, 0.0, 1.0)
     gap = w + s[..., None] * u - t[..., None] * v
     return np.sqrt(_dot(gap, gap))
-
-
-def _segment_distances_rows(vectors):
-    """
-    Return :func:`segment_distances` for coordinate-major arrays (single-pose path).
-
-    Parameters
-    ----------
-    vectors : ndarray, shape (3, 3, N)
-        Per pair, one row per coordinate: ``u``, ``v`` (the segment vectors)
-        and ``w = p - r`` (start of the first minus start of the second) [m].
-
-    Returns
-    -------
-    ndarray, shape (N,)
-        Smallest distances [m]: the operations of :func:`segment_distances`
-        in the same order (the dot products add x, y, z in turn, as ``_dot``
-        does), so bitwise the same values, with far fewer numpy calls.
-
-    """
-    u, v, w = vectors
-    # u.u, u.v, v.v, u.w, v.w at once; the sum over the coordinate axis adds
-    # x, y, z in turn (einsum would reorder the additions).
-    a, b, c, d, e = (vectors[_GRAM_LEFT] * vectors[_GRAM_RIGHT]).sum(axis=1)
-    denom = a * c - b * b
-    parallel = denom <= 1e-14 * a * c
-    s = (b * e - c * d) / np.where(parallel, 1.0, denom)
-    s[parallel] = 0.0
-    np.minimum(np.maximum(s, 0.0, out=s), 1.0, out=s)
-    t = (b * s + e) / c
-    # Clamp t to [0, 1] and recompute s for the clamped t (-d / a or (b - d) / a).
-    low = t < 0.0
-    clamped = np.where(low, -d, b - d)
-    clamped /= a
-    np.minimum(np.maximum(clamped, 0.0, out=clamped), 1.0, out=clamped)
-    s = np.where(low | (t > 1.0), clamped, s)
-    np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)
-    gap = w + s * u - t * v
-    return np.sqrt((gap * gap).sum(axis=0))
 
 
 def _line_parameters(p, u, r, v):
@@ -216,23 +175,6 @@ def _point_rectangle_distances(x, corner, edge1, edge2):
                  / _dot(edge2, edge2), 0.0, 1.0)
     closest = k1[..., None] * edge1 + k2[..., None] * edge2
     return np.linalg.norm(rel - closest, axis=-1)
-
-
-def _point_rectangle_distance(rx, ry, rz, ax, ay, az, bx, by, bz, aa, bb, limit):
-    """
-    Return min(limit, distance of a point to a rectangle) [m] in plain floats.
-
-    ``(rx, ry, rz)`` is the point minus the corner, ``a``, ``b`` the edges and
-    ``aa``, ``bb`` their squared lengths: :func:`_point_rectangle_distances`
-    with the same operations in the same order.
-    """
-    k1 = min(max((rx * ax + ry * ay + rz * az) / aa, 0.0), 1.0)
-    k2 = min(max((rx * bx + ry * by + rz * bz) / bb, 0.0), 1.0)
-    gx = rx - (k1 * ax + k2 * bx)
-    gy = ry - (k1 * ay + k2 * by)
-    gz = rz - (k1 * az + k2 * bz)
-    distance = math.sqrt(gx * gx + gy * gy + gz * gz)
-    return distance if distance < limit else limit
 
 
 def _cable_pairs(params):
@@ -339,27 +281,19 @@ class CollisionModel:
         sigma = triple_products(p[self.pairs[:, 0]], u[self.pairs[:, 0]],
                                 p[self.pairs[:, 1]], u[self.pairs[:, 1]])
         self.reference_signs = np.where(np.abs(sigma) > _COPLANAR, np.sign(sigma), 0.0)
-        self._prepare_single_pose(b0)
+        self._prepare_single_pose()
 
-    def _prepare_single_pose(self, b0):
-        """Precompute the constant arrays of :meth:`check_one` (coordinate-major)."""
-        self._anchor_list = [tuple(row) for row in self.anchors.tolist()]
-        self._anchors_by_axis = np.ascontiguousarray(self.anchors.T)       # (3, 12)
-        # Per row i: the x, y, z of its three local attachment points.
-        self._b0_lists = [tuple(b0[i, :, axis].tolist() for axis in range(3))
-                          for i in range(4)]
-        self._plate_lists = [tuple(tuple(v) for v in plate)
-                             for plate in self._plate_local.tolist()]
-        self._cable_plate_list = self._cable_plate.tolist()
-        n_pairs = len(self.pairs)
-        # Segments 0..11: the cables; 12 + 4 s + j: edge j of the plate of sub-platform s
-        # (starts corner, corner, corner + edge1, corner + edge2; vectors edge1, edge2,
-        # edge2, edge1, as segment_rectangle_distances takes them).
-        cable = np.repeat(np.arange(12), 4)
-        edge = 12 + 4 * self._cable_plate[cable] + np.tile(np.arange(4), 12)
-        self._first = np.concatenate([self.pairs[:, 0], cable])
-        self._second = np.concatenate([self.pairs[:, 1], edge])
-        self._n_pairs = n_pairs
+    def _prepare_single_pose(self):
+        """Collect the constant arrays of :meth:`check_one` for the compiled kernel."""
+        self._arrays = CollisionArrays(
+            anchors=np.ascontiguousarray(self.anchors), b_local=self._b_local.copy(),
+            plate_local=np.ascontiguousarray(self._plate_local),
+            cable_plate=self._cable_plate.astype(np.int64),
+            pairs=self.pairs.astype(np.int64), reference_pose=self.reference_pose.copy(),
+            reference_distances=np.ascontiguousarray(self.reference_distances),
+            reference_signs=np.ascontiguousarray(self.reference_signs, dtype=float),
+            path_samples=_PATH_SAMPLES.copy(), b_radius=self._b_radius,
+            clearance=self.clearance)
 
     def cable_segments(self, q):
         """
@@ -441,14 +375,14 @@ class CollisionModel:
 
     def check_one(self, q):
         """
-        Test one pose for collisions: :meth:`check` with fewer numpy calls.
+        Test one pose for collisions: :meth:`check` as one compiled kernel.
 
-        All segment-segment distances of the pose (the cable pairs and each
-        cable against the four edges of the other plate) are one vectorised
-        evaluation on coordinate-major arrays, with the operations of
-        :func:`segment_distances` and :func:`segment_rectangle_distances` in
-        the same order; the crossing test runs its path search only when a
-        triple product changed sign since the reference pose.
+        :func:`~cdpr_kinematics.workspace.collision_kernel.collision_one`
+        does the operations of :func:`segment_distances`,
+        :func:`segment_rectangle_distances` and the crossing search in the
+        same order, pair by pair; the path search runs only for a pair whose
+        triple product changed sign since the reference pose and that can
+        touch on the way.
 
         Parameters
         ----------
@@ -473,169 +407,8 @@ class CollisionModel:
         if values is None or not all(map(math.isfinite, values)):
             raise WorkspaceError('check_one takes one finite pose (x, y, z, psi, theta) '
                                  '[m, rad] of shape (5,), got %r' % (values or q.shape,))
-        x, y, z, psi, theta = values
-        theta1 = psi - 0.5 * theta                                   # Eq. (4)-(5)
-        theta2 = psi + 0.5 * theta
-        angles = np.array([theta1, theta2, theta1, theta2])
-        cos, sin = np.cos(angles).tolist(), np.sin(angles).tolist()
-        # Segments (start, vector) in plain floats: the 12 cables (Eq. 3, as
-        # platform_attachment_points and cable_segments compute them), then
-        # per plate (as plates() does) its 4 edges.
-        sx, sy, sz, vx, vy, vz = [], [], [], [], [], []
-        for i, (row_x, row_y, row_z) in enumerate(self._b0_lists):
-            c, s = cos[i], sin[i]
-            for bx, by, bz in zip(row_x, row_y, row_z):
-                sx.append((c * bx - s * by) + x)
-                sy.append((s * bx + c * by) + y)
-                sz.append(bz + z)
-        for (ax, ay, az), px, py, pz in zip(self._anchor_list, sx, sy, sz):
-            vx.append(ax - px)
-            vy.append(ay - py)
-            vz.append(az - pz)
-        plates = []
-        for sub in (0, 1):
-            c, s = cos[sub], sin[sub]
-            (cx, cy, cz), (e1x, e1y, e1z), (e2x, e2y, e2z) = self._plate_lists[sub]
-            corner = (c * cx - s * cy + x, s * cx + c * cy + y, cz + z)
-            edge1 = (c * e1x - s * e1y, s * e1x + c * e1y, e1z)
-            edge2 = (c * e2x - s * e2y, s * e2x + c * e2y, e2z)
-            plates.append((corner, edge1, edge2))
-            for out, axis in ((sx, 0), (sy, 1), (sz, 2)):
-                out += (corner[axis], corner[axis], corner[axis] + edge1[axis],
-                        corner[axis] + edge2[axis])
-            for out, axis in ((vx, 0), (vy, 1), (vz, 2)):
-                out += (edge1[axis], edge2[axis], edge2[axis], edge1[axis])
-        segments = np.array([sx, sy, sz, vx, vy, vz])                  # (6, 20)
-        first = segments[:, self._first]
-        second = segments[:, self._second]
-        pairs = np.empty((3,) + first[:3].shape)                     # u, v, w = p - r
-        pairs[0] = first[3:]
-        pairs[1] = second[3:]
-        np.subtract(first[:3], second[:3], out=pairs[2])
-        distances = _segment_distances_rows(pairs)
-        n_pairs = self._n_pairs
-        cable = distances[:n_pairs]
-        to_edges = distances[n_pairs:].reshape(12, 4).min(axis=-1).tolist()
-        platform = self._plate_distances_one(sx, sy, sz, vx, vy, vz, plates, to_edges)
-        cable_distance = float(cable.min())
-        # Crossing test: triple products (u_k x u_l) . (p_l - p_k) of the cable pairs.
-        a, b = pairs[0, :, :n_pairs], pairs[1, :, :n_pairs]
-        w = second[:3, :n_pairs] - first[:3, :n_pairs]
-        sigma = (a[1] * b[2] - a[2] * b[1]) * w[0]
-        sigma += (a[2] * b[0] - a[0] * b[2]) * w[1]
-        sigma += (a[0] * b[1] - a[1] * b[0]) * w[2]
-        crossing = False
-        flipped = (np.sign(sigma) * self.reference_signs) < 0.0
-        if flipped.any():
-            # The reachability bound of _crossed, in plain floats: the path search
-            # runs only for a flipped pair that can touch on the way.
-            dx, dy, dz, dpsi, dtheta = (a - b for a, b in zip(
-                (x, y, z, psi, theta), self.reference_pose.tolist()))
-            travel = (math.sqrt(dx * dx + dy * dy + dz * dz)
-                      + 2.0 * (abs(dpsi) + 0.5 * abs(dtheta)) * self._b_radius)
-            limit = travel + 2.0 * self.clearance + 1e-9
-            candidates = np.flatnonzero((self.reference_distances + cable <= limit) & flipped)
-            if candidates.size:
-                crossing = self._crossed_one(q, candidates)
-        return cable_distance, platform, crossing
-
-    def _crossed_one(self, q, candidates):
-        """
-        Return :meth:`_crossed` of one pose for the candidate pairs (flipped, reachable).
-
-        The same path samples and tests, for one pose: the 2 E cables of the E
-        pairs at the 13 samples as arrays (3, 2 E, 13), their closest-point
-        parameters as in :func:`_line_parameters`.
-        """
-        samples = self.reference_pose + _PATH_SAMPLES[:, None] * (q - self.reference_pose)
-        psi, theta = samples[:, 3], samples[:, 4]
-        angles = np.empty((2, psi.size))                                # Eq. (4)-(5)
-        np.subtract(psi, 0.5 * theta, out=angles[0])
-        np.add(psi, 0.5 * theta, out=angles[1])
-        cos, sin = np.cos(angles), np.sin(angles)
-        n_pairs = candidates.size
-        cables = np.concatenate([self.pairs[candidates, 0], self.pairs[candidates, 1]])
-        # Cables tested against plate 1 belong to sub-platform 1 (angle theta1).
-        angle_row = 1 - self._cable_plate[cables]
-        c, s = cos[angle_row], sin[angle_row]                           # (2 E, 13)
-        local = self._b_local[cables]
-        lx, ly, lz = local[:, 0, None], local[:, 1, None], local[:, 2, None]
-        start = np.empty((3,) + c.shape)
-        start[0] = samples[:, 0] + c * lx - s * ly                       # Eq. (3)
-        start[1] = samples[:, 1] + s * lx + c * ly
-        start[2] = samples[:, 2] + lz
-        vector = self._anchors_by_axis[:, cables, None] - start
-        p1, p2 = start[:, :n_pairs], start[:, n_pairs:]
-        u1, u2 = vector[:, :n_pairs], vector[:, n_pairs:]
-        # triple_products(p1, u1, p2, u2): (u1 x u2) . (p2 - p1).
-        r = p2 - p1
-        sigma = (u1[1] * u2[2] - u1[2] * u2[1]) * r[0]
-        sigma += (u1[2] * u2[0] - u1[0] * u2[2]) * r[1]
-        sigma += (u1[0] * u2[1] - u1[1] * u2[0]) * r[2]
-        change = sigma[:, :-1] * sigma[:, 1:] < 0.0
-        if not change.any():
-            return False
-        # _line_parameters(p1, u1, p2, u2).
-        w = p1 - p2
-        a = (u1 * u1).sum(axis=0)
-        b = (u1 * u2).sum(axis=0)
-        cc = (u2 * u2).sum(axis=0)
-        d = (u1 * w).sum(axis=0)
-        e = (u2 * w).sum(axis=0)
-        denom = a * cc - b * b
-        ok = denom > 1e-14 * a * cc
-        safe = np.where(ok, denom, 1.0)
-        s1 = np.where(ok, (b * e - cc * d) / safe, np.nan)
-        s2 = np.where(ok, (a * e - b * d) / safe, np.nan)
-        alpha = sigma[:, :-1] / np.where(change, sigma[:, :-1] - sigma[:, 1:], 1.0)
-        at1 = s1[:, :-1] + alpha * (s1[:, 1:] - s1[:, :-1])
-        at2 = s2[:, :-1] + alpha * (s2[:, 1:] - s2[:, :-1])
-        inside = change & (at1 >= 0.0) & (at1 <= 1.0) & (at2 >= 0.0) & (at2 <= 1.0)
-        return bool(inside.any())
-
-    def _plate_distances_one(self, sx, sy, sz, vx, vy, vz, plates, to_edges):
-        """
-        Return the smallest cable-plate distance [m] of one pose, in plain floats.
-
-        The operations of :func:`segment_rectangle_distances` in the same order
-        (its edge distances ``to_edges`` (12,) come from the vectorised pass).
-        """
-        frames = []
-        for corner, (ax, ay, az), (bx, by, bz) in plates:
-            nx, ny, nz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
-            norm = math.sqrt(nx * nx + ny * ny + nz * nz)
-            frames.append((corner, (ax, ay, az), (bx, by, bz),
-                           (nx / norm, ny / norm, nz / norm),
-                           ax * ax + ay * ay + az * az, bx * bx + by * by + bz * bz))
-        best = math.inf
-        for k, plate in enumerate(self._cable_plate_list):
-            (cx, cy, cz), (ax, ay, az), (bx, by, bz), (nx, ny, nz), aa, bb = frames[plate]
-            px, py, pz, ux, uy, uz = sx[k], sy[k], sz[k], vx[k], vy[k], vz[k]
-            h0 = (px - cx) * nx + (py - cy) * ny + (pz - cz) * nz
-            h1 = h0 + (ux * nx + uy * ny + uz * nz)
-            if h0 * h1 <= 0.0 and h0 != h1:
-                s = h0 / (h0 - h1)
-                hx, hy, hz = px + s * ux - cx, py + s * uy - cy, pz + s * uz - cz
-                e1 = (hx * ax + hy * ay + hz * az) / aa
-                e2 = (hx * bx + hy * by + hz * bz) / bb
-                if 0.0 <= e1 <= 1.0 and 0.0 <= e2 <= 1.0:
-                    return 0.0                                  # pierces the plate
-            distance = to_edges[k]
-            if best < distance:
-                distance = best
-            # An end point is at least its height over the plate's plane away
-            # (a relative margin far above rounding): skip it when that cannot
-            # lower the result.
-            bound = distance * (1.0 + 1e-9) + 1e-15
-            if abs(h0) <= bound:
-                distance = _point_rectangle_distance(px - cx, py - cy, pz - cz, ax, ay, az,
-                                                     bx, by, bz, aa, bb, distance)
-            if abs(h1) <= bound:
-                distance = _point_rectangle_distance(px + ux - cx, py + uy - cy,
-                                                     pz + uz - cz, ax, ay, az, bx, by, bz,
-                                                     aa, bb, distance)
-            best = distance
-        return best
+        cable_distance, platform_distance, crossing = collision_one(q, self._arrays)
+        return cable_distance, platform_distance, crossing
 
     def _cable_points(self, q, cables):
         """Return B of the given cables (E,) at poses q (E, 5), Eq. (3), and A - B."""

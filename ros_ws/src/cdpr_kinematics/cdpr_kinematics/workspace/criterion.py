@@ -44,11 +44,10 @@ from operator import add, itemgetter
 from cdpr_kinematics import dynamics
 from cdpr_kinematics.jacobian import jacobian
 from cdpr_kinematics.workspace.acceleration_box import AccelerationBox, GENERALIZED_COLUMNS
+from cdpr_kinematics.workspace.box_margin import box_margin
 from cdpr_kinematics.workspace.errors import TensionLimitsError, WorkspaceError
 from cdpr_kinematics.workspace.reasons import Reason
 import numpy as np
-# Imported at module load so that no single-pose check pays for it.
-from scipy.linalg import lapack
 
 #: |R_ii| below this times max |R_ii| marks J^T as rank deficient.
 SINGULAR_TOLERANCE = 1e-10
@@ -321,11 +320,12 @@ def wrench_feasibility(J, wrench0, wrench_matrix, accelerations, f_min, f_max,
 
 def single_pose_margin(J, wrench0, wrench_matrix, accelerations, f_min, f_max):
     """
-    Return the tension margin of one pose [N] with as few numpy calls as possible.
+    Return the tension margin of one pose [N] (compiled kernel, :mod:`.box_margin`).
 
     Same result as ``wrench_feasibility(..., with_margin=True).margin`` for one
-    pose (the planner's goal check calls this for every goal); falls back to it
-    where the LU block is badly conditioned or a null-vector component vanishes.
+    pose, to rounding (the planner's goal check calls this for every goal);
+    falls back to it where the LU block is badly conditioned or a null-vector
+    component vanishes.
 
     Parameters
     ----------
@@ -346,42 +346,12 @@ def single_pose_margin(J, wrench0, wrench_matrix, accelerations, f_min, f_max):
         Margin [N] (-inf at a singular pose); feasible iff >= -FEASIBILITY_TOLERANCE.
 
     """
-    # One LAPACK dgesv (scipy; a fraction of numpy.linalg.solve's call overhead)
-    # of J_7^T [x | Y] = [J_8 | w0 | W]; the particular solutions are -Y (the
-    # right-hand sides are not negated, negation is exact).
-    rhs = np.empty((7, 7))
-    rhs[0] = J[7]
-    rhs[1] = wrench0
-    rhs[2:] = wrench_matrix.T
-    _, _, X, info = lapack.dgesv(J[:7].T, rhs.T)
-    if info == 0:
-        x = X[:, 0]
-        norm2 = 1.0 + float(x @ x)
-        n = np.empty(8)
-        n[:7] = -x
-        n[7] = 1.0
-        n /= math.sqrt(norm2)
-        s = np.abs(n)
-        if norm2 < _LU_CONDITION_LIMIT ** 2 and s.min() > _ZERO_COMPONENT:
-            # Tensions of cables 1..7 at the vertices: F = -(Y_0 + Y_a a); cable 8: 0.
-            neg_f = X[:, 1:2] + X[:, 2:] @ accelerations.T                # (7, K)
-            slack_lo = np.empty((8, neg_f.shape[1]))
-            slack_hi = np.empty_like(slack_lo)
-            np.add(neg_f, f_min[:7, None], out=slack_lo[:7])
-            np.negative(slack_lo[:7], out=slack_lo[:7])                 # F - f_min
-            slack_lo[7] = -f_min[7]
-            np.add(f_max[:7, None], neg_f, out=slack_hi[:7])             # f_max - F
-            slack_hi[7] = f_max[7]
-            positive = (n > 0.0)[:, None]
-            rising = np.where(positive, slack_lo, slack_hi)
-            falling = np.where(positive, slack_hi, slack_lo)
-            # Pair (p rising, q falling) meets at height r_p w_pq + f_q (1 - w_pq),
-            # w_pq = s_q / (s_p + s_q): the weights of _chebyshev_margin.
-            denom = s[:, None] + s[None, :]
-            weight_p = (s[None, :] / denom)[:, :, None]
-            weight_q = (s[:, None] / denom)[:, :, None]
-            heights = rising[:, None, :] * weight_p + falling[None, :, :] * weight_q
-            return float(heights.min())
+    # The compiled kernel (one LU solve, every vertex and bound pair); NaN where
+    # the LU block is badly conditioned: the batched path, with its QR fallback.
+    margin = box_margin(J, wrench0, wrench_matrix, accelerations, f_min, f_max,
+                        _LU_CONDITION_LIMIT, _ZERO_COMPONENT)
+    if margin == margin:
+        return margin
     result = wrench_feasibility(J[None], wrench0[None], wrench_matrix[None], accelerations,
                                 f_min, f_max, with_margin=True)
     return float(result.margin[0])
