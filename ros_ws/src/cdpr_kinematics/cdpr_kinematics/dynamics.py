@@ -34,12 +34,16 @@ import math
 
 from cdpr_kinematics._validation import as_batch
 from cdpr_kinematics.geometry import generalized_coordinates
+from cdpr_kinematics.jit import kernel, kernel_array
 import numpy as np
 
 __all__ = [
     'body_constants', 'coriolis_vector', 'dynamics_terms', 'gravity_vector', 'mass_matrix',
     'platform_wrench',
 ]
+
+#: The unused M of a kernel call without it (output argument).
+_NO_MATRIX = np.empty((7, 7))
 
 
 class _Body:
@@ -73,11 +77,34 @@ def body_constants(params):
     return bodies
 
 
-def _terms_single(q, qd, qdd, params, want_m, want_c, want_g):
-    """Return (M, c, G) as nested lists for one pose: scalar fast path, closed-form blocks."""
-    psi, theta = q[3], q[4]
-    gx, gy, gz = params.cache.get('gravity_tuple') or params.cache.setdefault(
-        'gravity_tuple', tuple(float(v) for v in params.g))
+def _body_array(params):
+    """Return the bodies as rows (mass, sigma, offset, com (3), inertia (9)), cached."""
+    array = params.cache.get('dynamics_body_array')
+    if array is None:
+        array = np.array([(body.mass, body.sigma, body.offset) + body.com
+                          + sum(body.inertia, ()) for body in body_constants(params)])
+        array.setflags(write=False)
+        params.cache['dynamics_body_array'] = array
+    return array
+
+
+def _gravity(params):
+    gravity = params.cache.get('gravity_array')
+    if gravity is None:
+        gravity = np.array(params.g, dtype=float)
+        gravity.setflags(write=False)
+        params.cache['gravity_array'] = gravity
+    return gravity
+
+
+@kernel
+def _terms_one(psi, theta, qd, bodies, gravity, want_m, want_c, m_out, c_out, g_out):
+    """
+    Fill M (7, 7) if ``want_m``, c (7,) (zeros unless ``want_c``) and G (7,) of one pose.
+
+    The closed-form blocks of Eq. (56)-(58), summed over the bodies (rows of
+    ``bodies``: mass, sigma, offset, centre of mass, inertia row-major).
+    """
     # Accumulated over the bodies; H_c columns (Eq. 37, 42, 49):
     # e_x, e_y, e_z, col3 = e_x x r, col4 = e_y x r, col5 = z x r, col6 = sigma col5.
     mt = 0.0                                  # total mass
@@ -85,15 +112,19 @@ def _terms_single(q, qd, qdd, params, want_m, want_c, want_g):
     k33 = k44 = k55 = k34 = k35 = k45 = 0.0   # sum m col_i . col_j
     s6x = s6y = 0.0                           # sum m sigma col5 (x, y)
     k36 = k46 = k56 = k66 = 0.0
-    j = [0.0] * 6                             # rotational part: w00 w01 w02 w11 w12 w22
-    j6 = [0.0, 0.0, 0.0]                      # sum sigma I_w[:, 2]
+    j0 = j1 = j2 = j3 = j4 = j5 = 0.0         # rotational part: w00 w01 w02 w11 w12 w22
+    j60 = j61 = j62 = 0.0                     # sum sigma I_w[:, 2]
     j66 = 0.0
-    c_out = [0.0] * 7
-    for body in body_constants(params):
-        m, sg = body.mass, body.sigma
-        a = psi + sg * theta + body.offset
+    for i in range(7):
+        c_out[i] = 0.0
+    for b in range(bodies.shape[0]):
+        m, sg, offset = bodies[b, 0], bodies[b, 1], bodies[b, 2]
+        cx, cy, cz = bodies[b, 3], bodies[b, 4], bodies[b, 5]
+        i00, i01, i02 = bodies[b, 6], bodies[b, 7], bodies[b, 8]
+        i10, i11, i12 = bodies[b, 9], bodies[b, 10], bodies[b, 11]
+        i22 = bodies[b, 14]
+        a = psi + sg * theta + offset
         co, si = math.cos(a), math.sin(a)
-        cx, cy, cz = body.com
         rx, ry, rz = co * cx - si * cy, si * cx + co * cy, cz
         mt += m
         sx += m * rx
@@ -101,18 +132,16 @@ def _terms_single(q, qd, qdd, params, want_m, want_c, want_g):
         sz += m * rz
         s6x -= m * sg * ry
         s6y += m * sg * rx
-        if want_m or want_c:
-            (i00, i01, i02), (i10, i11, i12), (_, _, i22) = body.inertia
-            # I_w = R I_c R^T (Eq. 36, 45, 52) for a rotation about z.
-            t00 = co * i00 - si * i10
-            t01 = co * i01 - si * i11
-            t10 = si * i00 + co * i10
-            t11 = si * i01 + co * i11
-            w00 = t00 * co - t01 * si
-            w01 = t00 * si + t01 * co
-            w11 = t10 * si + t11 * co
-            w02 = co * i02 - si * i12
-            w12 = si * i02 + co * i12
+        # I_w = R I_c R^T (Eq. 36, 45, 52) for a rotation about z.
+        t00 = co * i00 - si * i10
+        t01 = co * i01 - si * i11
+        t10 = si * i00 + co * i10
+        t11 = si * i01 + co * i11
+        w00 = t00 * co - t01 * si
+        w01 = t00 * si + t01 * co
+        w11 = t10 * si + t11 * co
+        w02 = co * i02 - si * i12
+        w12 = si * i02 + co * i12
         if want_m:
             xx, yy, zz = rx * rx, ry * ry, rz * rz
             k33 += m * (yy + zz)
@@ -125,15 +154,15 @@ def _terms_single(q, qd, qdd, params, want_m, want_c, want_g):
             k46 -= m * sg * ry * rz
             k56 += m * sg * (xx + yy)
             k66 += m * sg * sg * (xx + yy)
-            j[0] += w00
-            j[1] += w01
-            j[2] += w02
-            j[3] += w11
-            j[4] += w12
-            j[5] += i22
-            j6[0] += sg * w02
-            j6[1] += sg * w12
-            j6[2] += sg * i22
+            j0 += w00
+            j1 += w01
+            j2 += w02
+            j3 += w11
+            j4 += w12
+            j5 += i22
+            j60 += sg * w02
+            j61 += sg * w12
+            j62 += sg * i22
             j66 += sg * sg * i22
         if want_c:
             om = qd[3] + sg * qd[4]
@@ -147,28 +176,45 @@ def _terms_single(q, qd, qdd, params, want_m, want_c, want_g):
             c_out[4] += m * (rz * ax) + om2 * w02
             c_out[5] += m * (-ry * ax + rx * ay)
             c_out[6] += m * sg * (-ry * ax + rx * ay)
-    m_out = None
     if want_m:
         # Eq. (56): m H_c^T H_c + H_w^T I_w H_w, summed over the bodies.
-        m03, m04, m05 = 0.0, sz, -sy          # row x: col3..col5 x-components
-        m13, m14, m15 = -sz, 0.0, sx
-        m23, m24, m25 = sy, -sx, 0.0
-        m_out = [
-            [mt, 0.0, 0.0, m03, m04, m05, s6x],
-            [0.0, mt, 0.0, m13, m14, m15, s6y],
-            [0.0, 0.0, mt, m23, m24, m25, 0.0],
-            [m03, m13, m23, k33 + j[0], k34 + j[1], k35 + j[2], k36 + j6[0]],
-            [m04, m14, m24, k34 + j[1], k44 + j[3], k45 + j[4], k46 + j6[1]],
-            [m05, m15, m25, k35 + j[2], k45 + j[4], k55 + j[5], k56 + j6[2]],
-            [s6x, s6y, 0.0, k36 + j6[0], k46 + j6[1], k56 + j6[2], k66 + j66],
-        ]
-    g_out = None
-    if want_g:
-        # Eq. (58): G = -sum m H_c^T g; col3 . g = (e_x x r) . g etc.
-        g_out = [-mt * gx, -mt * gy, -mt * gz,
-                 -(-sz * gy + sy * gz), -(sz * gx - sx * gz), -(-sy * gx + sx * gy),
-                 -(s6x * gx + s6y * gy)]
-    return m_out, c_out, g_out
+        rows = (
+            (mt, 0.0, 0.0, 0.0, sz, -sy, s6x),
+            (0.0, mt, 0.0, -sz, 0.0, sx, s6y),
+            (0.0, 0.0, mt, sy, -sx, 0.0, 0.0),
+            (0.0, -sz, sy, k33 + j0, k34 + j1, k35 + j2, k36 + j60),
+            (sz, 0.0, -sx, k34 + j1, k44 + j3, k45 + j4, k46 + j61),
+            (-sy, sx, 0.0, k35 + j2, k45 + j4, k55 + j5, k56 + j62),
+            (s6x, s6y, 0.0, k36 + j60, k46 + j61, k56 + j62, k66 + j66),
+        )
+        for i in range(7):
+            for j in range(7):
+                m_out[i, j] = rows[i][j]
+    # Eq. (58): G = -sum m H_c^T g; col3 . g = (e_x x r) . g etc.
+    gx, gy, gz = gravity[0], gravity[1], gravity[2]
+    g_out[0] = -mt * gx
+    g_out[1] = -mt * gy
+    g_out[2] = -mt * gz
+    g_out[3] = -(-sz * gy + sy * gz)
+    g_out[4] = -(sz * gx - sx * gz)
+    g_out[5] = -(-sy * gx + sx * gy)
+    g_out[6] = -(s6x * gx + s6y * gy)
+
+
+def _terms_single(q, qd, params, want_m=True):
+    """
+    Return (M, c, G) of one pose, arrays (7, 7), (7,), (7,), by the compiled kernel.
+
+    ``q`` and ``qd`` are float arrays of shape (5,); ``qd=None``: at rest (c = 0).
+    ``M`` is None unless ``want_m``.
+    """
+    m_out = np.empty((7, 7)) if want_m else _NO_MATRIX
+    c_out = np.empty(7)
+    g_out = np.empty(7)
+    _terms_one(float(q[3]), float(q[4]), np.zeros(5) if qd is None else kernel_array(qd),
+               _body_array(params), _gravity(params), want_m, qd is not None, m_out, c_out,
+               g_out)
+    return (m_out if want_m else None), c_out, g_out
 
 
 def _terms_batch(q, qd, params):
@@ -241,7 +287,7 @@ def mass_matrix(q, params):
     """
     q = _pose(q)
     if q.ndim == 1:
-        return np.array(_terms_single(q.tolist(), None, None, params, True, False, False)[0])
+        return _terms_single(q, None, params)[0]
     return _terms_batch(q, np.zeros_like(q), params)[0]
 
 
@@ -267,8 +313,7 @@ def coriolis_vector(q, qd, params):
     q = _pose(q)
     qd = as_batch('pose rate qd', qd, (5,))
     if q.ndim == 1 and qd.ndim == 1:
-        return np.array(_terms_single(q.tolist(), qd.tolist(), None, params,
-                                      False, True, False)[1])
+        return _terms_single(q, qd, params, want_m=False)[1]
     return _terms_batch(q, qd, params)[1]
 
 
@@ -291,7 +336,7 @@ def gravity_vector(q, params):
     """
     q = _pose(q)
     if q.ndim == 1:
-        return np.array(_terms_single(q.tolist(), None, None, params, False, False, True)[2])
+        return _terms_single(q, None, params, want_m=False)[2]
     return _terms_batch(q, np.zeros_like(q), params)[2]
 
 
@@ -316,9 +361,7 @@ def dynamics_terms(q, qd, params):
     q = _pose(q)
     qd = as_batch('pose rate qd', qd, (5,))
     if q.ndim == 1 and qd.ndim == 1:
-        m_out, c_out, g_out = _terms_single(q.tolist(), qd.tolist(), None, params,
-                                            True, True, True)
-        return np.array(m_out), np.array(c_out), np.array(g_out)
+        return _terms_single(q, qd, params)
     return _terms_batch(q, qd, params)
 
 

@@ -15,7 +15,8 @@ mirror images (the +/- of Eq. 20-21, symmetric about the vertical plane of
 the diagonal) are the two branches of each sub-platform. The true pose is
 the pair of branches whose positions coincide (the sub-platforms are
 articulated at P); for noisy lengths the closest pair is averaged and
-optionally refined by Gauss-Newton steps on all 8 lengths.
+optionally refined by Gauss-Newton steps on all 8 lengths (the compiled kernel
+of :mod:`cdpr_kinematics.fk_refinement`).
 
 Branch choice: candidates are ranked first by plausibility (internal angle
 0 < theta < pi, the sub-platforms cannot pass through each other, and
@@ -28,17 +29,14 @@ paper's arccos choice (Eq. 18-21) keeps the suspended platform below them.
 """
 
 from dataclasses import dataclass, field
-from itertools import chain
 import math
-from operator import mul, sub
 
 from cdpr_kinematics._validation import as_batch, ModelInputError
+from cdpr_kinematics.fk_refinement import refine_pose
 from cdpr_kinematics.geometry import actuated_cable_geometry
-from cdpr_kinematics.inverse_kinematics import _lengths_single, cable_lengths
+from cdpr_kinematics.inverse_kinematics import cable_lengths
 from cdpr_kinematics.jacobian import pose_jacobian
 import numpy as np
-# LAPACK dgesv: far less call overhead than numpy.linalg.solve for 5x5 systems.
-from scipy.linalg import lapack
 
 __all__ = ['FKBatchResult', 'FKCandidate', 'FKResult', 'NoRealSolutionError',
            'forward_kinematics', 'forward_kinematics_batch', 'forward_kinematics_candidates']
@@ -285,93 +283,6 @@ def _candidates(values, params, tolerance):
     return _as_candidates(_raw_candidates(values, params, tolerance))
 
 
-def _lengths_and_jacobian(q, rows, with_lengths=True):
-    """
-    Return the 8 cable lengths [m] and the rows of dl/dq at pose ``q`` (plain floats).
-
-    One pass over the cables for both: the same operations, in the same
-    order, as ``inverse_kinematics._lengths_single`` (Eq. 9) and the pose
-    columns (x, y, z, psi, theta) of ``jacobian._jacobian_single`` (Eq. 32),
-    so both results are bitwise those of the two separate calls. With
-    ``with_lengths=False`` the lengths list stays empty.
-    """
-    x, y, z, psi, theta = q
-    t1 = psi - 0.5 * theta
-    t2 = psi + 0.5 * theta
-    cs = ((math.cos(t1), math.sin(t1)), (math.cos(t2), math.sin(t2)))
-    lengths = []
-    jac = []
-    for ax, ay, az, bx0, bz, plate, sigma in rows:
-        c, s = cs[plate]
-        bx = bx0 * c
-        by = bx0 * s
-        dx = ax - x - bx
-        dy = ay - y - by
-        dz = az - z - bz
-        length = math.sqrt(dx * dx + dy * dy + dz * dz)
-        inv = 1.0 / length
-        sx, sy, sz = dx * inv, dy * inv, dz * inv
-        mz = bx * sy - by * sx
-        if with_lengths:
-            lengths.append(length)
-        jac.append((-sx, -sy, -sz, -mz, -sigma * mz))
-    return lengths, jac
-
-
-def _pseudo_inverse(jac_rows):
-    """Return (J^T J)^-1 J^T of dl/dq (8 rows of 5) as 5 lists of 8, or None if singular."""
-    jac = np.array(jac_rows)
-    _, _, x, info = lapack.dgesv(jac.T @ jac, jac.T)
-    if info != 0:
-        return None
-    pinv = x.tolist()
-    if not all(map(math.isfinite, chain.from_iterable(pinv))):
-        return None
-    return pinv
-
-
-def _gauss_newton(pose, values, rows, max_iterations):
-    """
-    Refine ``pose`` (list of 5) on all 8 lengths; return (pose, residual list, iterations).
-
-    Least squares ``min |l(q) - lengths|`` by Gauss-Newton steps
-    ``dq = -(J^T J)^-1 J^T r`` (J = dl/dq, Eq. 32), stopped when a step no
-    longer lowers the cost or is below 1e-6 (m, rad). The lengths and J of a
-    trial pose come from one pass over the cables when another step will
-    follow (its lengths only otherwise); exact lengths skip J altogether.
-    """
-    residual = list(map(sub, _lengths_single(pose, rows), values))
-    cost = sum(map(mul, residual, residual))
-    iterations = 0
-    if max(map(abs, residual)) <= 1e-14:
-        return pose, residual, iterations
-    jac = _lengths_and_jacobian(pose, rows, with_lengths=False)[1]
-    while iterations < max_iterations:
-        pinv = _pseudo_inverse(jac)
-        if pinv is None:
-            break
-        step = [sum(map(mul, line, residual)) for line in pinv]
-        trial = list(map(sub, pose, step))
-        last = max(map(abs, step)) < 1e-6 or iterations + 1 >= max_iterations
-        if last:
-            trial_res = list(map(sub, _lengths_single(trial, rows), values))
-        else:
-            trial_lengths, trial_jac = _lengths_and_jacobian(trial, rows)
-            trial_res = list(map(sub, trial_lengths, values))
-        trial_cost = sum(map(mul, trial_res, trial_res))
-        if not trial_cost < cost:
-            break
-        iterations += 1
-        pose, residual, cost = trial, trial_res, trial_cost
-        # Gauss-Newton converges linearly at a rate ~ residual x curvature
-        # (about 1e-3 for 1e-4 m of noise): after a step below 1e-6 the error
-        # left is ~1e-9, far below the noise that caused the residual.
-        if last:
-            break
-        jac = trial_jac
-    return pose, residual, iterations
-
-
 def forward_kinematics(lengths, params, refine=True, tolerance=1e-3, max_iterations=8):
     """
     Return the pose that produces the given cable lengths (closed form, Eq. 10-23).
@@ -404,24 +315,22 @@ def forward_kinematics(lengths, params, refine=True, tolerance=1e-3, max_iterati
     """
     values = _check_lengths(lengths)
     raw = _raw_candidates(values, params, tolerance)
-    _, mismatch, pose, branch = raw[0]
-    rows = actuated_cable_geometry(params).rows
-    pose = list(pose)
-    iterations = 0
-    if refine:
-        pose, residual, iterations = _gauss_newton(pose, values, rows, max_iterations)
-    else:
-        residual = [a - b for a, b in zip(_lengths_single(pose, rows), values)]
-    pose[3], pose[4] = _configuration(pose[3] - 0.5 * pose[4], pose[3] + 0.5 * pose[4])
-    rms = math.sqrt(sum(map(mul, residual, residual)) / 8.0)
-    if not (math.isfinite(rms) and all(map(math.isfinite, pose))):
+    _, mismatch, start, branch = raw[0]
+    # Compiled Gauss-Newton; with 0 iterations the residual of the closed form only.
+    pose, residual, cost, iterations = refine_pose(start, values, params,
+                                                   max_iterations if refine else 0)
+    q = pose.tolist()
+    if not (math.isfinite(cost) and all(map(math.isfinite, q))):
         raise NoRealSolutionError('forward kinematics did not converge for lengths %s'
                                   % values)
+    psi, theta = _configuration(q[3] - 0.5 * q[4], q[3] + 0.5 * q[4])
+    pose[3] = psi
+    pose[4] = theta
+    rms = math.sqrt(cost / 8.0)
     # Eq. (6)
-    phi = pose[3] + (params.eta - 0.5) * pose[4] + (params.phi0 - params.theta10) \
+    phi = psi + (params.eta - 0.5) * theta + (params.phi0 - params.theta10) \
         - params.eta * (params.theta20 - params.theta10)
-    return FKResult(np.array(pose), np.array(residual), rms, mismatch, branch, iterations,
-                    phi, raw)
+    return FKResult(pose, residual, rms, mismatch, branch, iterations, phi, raw)
 
 
 @dataclass(frozen=True)

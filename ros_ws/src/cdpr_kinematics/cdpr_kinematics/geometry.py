@@ -242,7 +242,10 @@ class ActuatedCableGeometry:
             (float(a[k, 0]), float(a[k, 1]), float(a[k, 2]), float(b[k, 0]), float(b[k, 2]),
              SUBPLATFORM_OF_CABLE[k], THETA_RATE_COEFFICIENT[SUBPLATFORM_OF_CABLE[k]])
             for k in range(8))
-        for array in (self.a, self.b_local, self.sub, self.sigma, self.a_all, self.b_all):
+        # The same rows as one array (8, 7), for the compiled kernels.
+        self.row_array = np.array(self.rows, dtype=float)
+        for array in (self.a, self.b_local, self.sub, self.sigma, self.a_all, self.b_all,
+                      self.row_array):
             array.setflags(write=False)
 
 

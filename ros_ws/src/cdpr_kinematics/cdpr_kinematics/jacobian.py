@@ -22,6 +22,7 @@ import math
 from cdpr_kinematics._validation import as_batch
 from cdpr_kinematics.geometry import actuated_cable_geometry, platform_attachment_points
 from cdpr_kinematics.inverse_kinematics import actuated_cable_rates, actuated_cable_vectors
+from cdpr_kinematics.jit import kernel, kernel_array
 import numpy as np
 
 __all__ = ['jacobian', 'jacobian_dot', 'pose_jacobian', 'physical_cable_jacobian',
@@ -31,14 +32,17 @@ __all__ = ['jacobian', 'jacobian_dot', 'pose_jacobian', 'physical_cable_jacobian
 POSE_COLUMNS = (0, 1, 2, 5, 6)
 
 
-def _jacobian_single(q, rows):
-    x, y, z, psi, theta = q
-    t1 = psi - 0.5 * theta
+@kernel
+def _jacobian_one(q, rows, out):
+    """Fill J (8, 7) of one pose, Eq. (32); ``rows`` as ``ActuatedCableGeometry.row_array``."""
+    x, y, z, psi, theta = q[0], q[1], q[2], q[3], q[4]
+    t1 = psi - 0.5 * theta                                      # Eq. (4)-(5)
     t2 = psi + 0.5 * theta
-    cs = ((math.cos(t1), math.sin(t1)), (math.cos(t2), math.sin(t2)))
-    out = []
-    for ax, ay, az, bx0, bz, sub, sigma in rows:
-        c, s = cs[sub]
+    c1, s1, c2, s2 = math.cos(t1), math.sin(t1), math.cos(t2), math.sin(t2)
+    for k in range(rows.shape[0]):
+        ax, ay, az, bx0, bz, sub, sigma = (rows[k, 0], rows[k, 1], rows[k, 2], rows[k, 3],
+                                           rows[k, 4], rows[k, 5], rows[k, 6])
+        c, s = (c1, s1) if sub == 0.0 else (c2, s2)
         bx = bx0 * c
         by = bx0 * s
         dx = ax - x - bx
@@ -49,8 +53,9 @@ def _jacobian_single(q, rows):
         mx = by * sz - bz * sy
         my = bz * sx - bx * sz
         mz = bx * sy - by * sx
-        out.append((-sx, -sy, -sz, -mx, -my, -mz, -sigma * mz))
-    return out
+        out[k, 0], out[k, 1], out[k, 2] = -sx, -sy, -sz
+        out[k, 3], out[k, 4], out[k, 5] = -mx, -my, -mz
+        out[k, 6] = -sigma * mz
 
 
 def _rows_from_vectors(s, b, sigma):
@@ -83,7 +88,9 @@ def jacobian(q, params):
     q = as_batch('pose q', q, (5,))
     geo = actuated_cable_geometry(params)
     if q.ndim == 1:
-        return np.array(_jacobian_single(q.tolist(), geo.rows))
+        out = np.empty((8, 7))
+        _jacobian_one(kernel_array(q), geo.row_array, out)
+        return out
     d, b = actuated_cable_vectors(q, params)
     s = d / np.sqrt(np.sum(d * d, axis=-1, keepdims=True))
     return _rows_from_vectors(s, b, geo.sigma)

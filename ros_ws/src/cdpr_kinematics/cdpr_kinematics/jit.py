@@ -18,15 +18,28 @@ therefore compiled by numba (LLVM), with these settings:
 - no ``fastmath``: IEEE arithmetic, the operations in the order written, so
   that a kernel agrees with the batched numpy path it mirrors to rounding.
 
+numba compiles a kernel once per combination of argument types, and a
+read-only or strided array is a type of its own. The callers therefore pass
+variable inputs through :func:`kernel_array` (and constants as the same
+cached read-only arrays), so that every kernel has exactly one signature:
+compiled (or loaded from the cache) on its first call, never again later,
+e.g. inside the control loop after an event. A test pins this.
+
 Every kernel stays a plain Python function as well (``kernel.py_func``), which
 the tests run against the compiled one.
 """
 
 import numba
+import numpy as np
 
-__all__ = ['kernel']
+__all__ = ['kernel', 'kernel_array']
 
 
 def kernel(function):
     """Return ``function`` compiled in nopython mode with the settings above."""
     return numba.njit(cache=True, nogil=True, error_model='numpy')(function)
+
+
+def kernel_array(value):
+    """Return ``value`` as a new writable C-ordered float64 array, the kernels' input type."""
+    return np.array(value, dtype=np.float64, order='C')

@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import math
 
 from cdpr_kinematics._validation import as_batch, ModelInputError
+from cdpr_kinematics.jit import kernel_array
 from cdpr_kinematics.tension_nullspace import nullspace_tensions, OK, SINGULAR
 import numpy as np
 
@@ -170,8 +171,8 @@ def _solve_nullspace(jac, wrench, f_min, f_max, f_ref):
     tensions = np.empty(jac.shape[0])
     null = np.empty(jac.shape[0])
     status, lo, hi, feasible, margin, worst, bound, residual = nullspace_tensions(
-        jac, wrench, f_min, f_max, f_min if f_ref is None else f_ref, f_ref is not None,
-        tensions, null)
+        kernel_array(jac), kernel_array(wrench), kernel_array(f_min), kernel_array(f_max),
+        kernel_array(f_min if f_ref is None else f_ref), f_ref is not None, tensions, null)
     if status == SINGULAR:
         return None
     if status != OK:

@@ -4,12 +4,14 @@
 
 import math
 
+from cdpr_kinematics import fk_refinement
+from cdpr_kinematics.fk_refinement import cable_rows, gauss_newton, lengths_and_jacobian
 from cdpr_kinematics.forward_kinematics import (
     forward_kinematics, forward_kinematics_batch, forward_kinematics_candidates,
     NoRealSolutionError)
-from cdpr_kinematics.geometry import end_effector_angle, ModelInputError
+from cdpr_kinematics.geometry import actuated_cable_geometry, end_effector_angle, ModelInputError
 from cdpr_kinematics.inverse_kinematics import cable_lengths
-from cdpr_kinematics.jacobian import pose_jacobian
+from cdpr_kinematics.jacobian import jacobian, POSE_COLUMNS, pose_jacobian
 from cdpr_kinematics.params import RobotParams
 import numpy as np
 import pytest
@@ -171,17 +173,64 @@ def test_batch_reports_unreachable_samples():
         forward_kinematics_batch(lengths, PARAMS, on_error='ignore')
 
 
-def test_one_pass_lengths_and_jacobian_are_bitwise_the_model_kernels():
-    from cdpr_kinematics.forward_kinematics import _lengths_and_jacobian
-    from cdpr_kinematics.geometry import actuated_cable_geometry
-    from cdpr_kinematics.inverse_kinematics import _lengths_single
-    from cdpr_kinematics.jacobian import _jacobian_single
-    rows = actuated_cable_geometry(PARAMS).rows
-    for q in random_poses(np.random.default_rng(28), 50).tolist():
-        lengths, jac = _lengths_and_jacobian(q, rows)
-        assert lengths == _lengths_single(q, rows)
-        assert jac == [(r[0], r[1], r[2], r[5], r[6]) for r in _jacobian_single(q, rows)]
-        np.testing.assert_allclose(jac, pose_jacobian(np.array(q), PARAMS), atol=1e-15)
+def test_kernel_lengths_and_jacobian_are_bitwise_the_model_functions():
+    """The kernel's l(q) and dl/dq are bitwise cable_lengths and the pose columns of J."""
+    rows = cable_rows(PARAMS)
+    for q in random_poses(np.random.default_rng(28), 50):
+        lengths, jac = lengths_and_jacobian(q, rows)
+        np.testing.assert_array_equal(lengths, cable_lengths(q, PARAMS))
+        np.testing.assert_array_equal(jac, jacobian(q, PARAMS)[:, POSE_COLUMNS])
+        lengths_py, jac_py = lengths_and_jacobian.py_func(q, rows)
+        np.testing.assert_array_equal(lengths_py, lengths)
+        np.testing.assert_array_equal(jac_py, jac)
+
+
+def test_cable_rows_are_cached_read_only_geometry():
+    rows = cable_rows(PARAMS)
+    assert rows is cable_rows(PARAMS) and rows.shape == (8, 7) and not rows.flags.writeable
+    np.testing.assert_array_equal(rows, actuated_cable_geometry(PARAMS).rows)
+
+
+def test_normal_step_solves_the_normal_equations_or_reports_singular():
+    rng = np.random.default_rng(30)
+    for solve in (fk_refinement._normal_step, fk_refinement._normal_step.py_func):
+        for _ in range(20):
+            jac = rng.normal(size=(8, 5))
+            residual = rng.normal(size=8)
+            step, ok = solve(jac, residual)
+            assert ok
+            np.testing.assert_allclose(step, np.linalg.lstsq(jac, residual, rcond=None)[0],
+                                       rtol=1e-10, atol=1e-12)
+        jac[:, 3] = 0.0                                    # psi not observable
+        assert not solve(jac, residual)[1]
+        jac[:, 3] = np.nan
+        assert not solve(jac, residual)[1]
+
+
+def test_compiled_refinement_is_the_interpreted_one(monkeypatch):
+    """gauss_newton and its .py_func (helpers interpreted too) give the same refinement."""
+    rng = np.random.default_rng(31)
+    rows = cable_rows(PARAMS)
+    cases = []
+    for q in random_poses(rng, 30):
+        exact = cable_lengths(q, PARAMS)
+        for lengths in (exact, exact + rng.normal(0.0, 3e-4, 8)):
+            start = forward_kinematics(lengths, PARAMS, refine=False).pose
+            for max_iterations in (0, 1, 8):
+                cases.append((start, lengths, max_iterations,
+                              gauss_newton(start, lengths, rows, max_iterations)))
+    for name in ('lengths_and_jacobian', '_normal_step', '_sum_of_squares'):
+        monkeypatch.setattr(fk_refinement, name, getattr(fk_refinement, name).py_func)
+    refined = 0
+    for start, lengths, max_iterations, compiled in cases:
+        pose, residual, cost, iterations = gauss_newton.py_func(start, lengths, rows,
+                                                                max_iterations)
+        assert iterations == compiled[3] <= max_iterations
+        np.testing.assert_array_equal(pose, compiled[0])
+        np.testing.assert_array_equal(residual, compiled[1])
+        assert cost == compiled[2]
+        refined += iterations > 0
+    assert refined >= 30
 
 
 def reference_gauss_newton(pose, lengths, max_iterations=8):

@@ -40,6 +40,7 @@ import math
 from cdpr_kinematics.geometry import (
     base_attachment_points, platform_attachment_points, platform_attachment_points_local,
     rotation_z, subplatform_angles)
+from cdpr_kinematics.jit import kernel_array
 from cdpr_kinematics.workspace.collision_kernel import collision_one, CollisionArrays
 from cdpr_kinematics.workspace.errors import WorkspaceError
 import numpy as np
@@ -407,7 +408,8 @@ class CollisionModel:
         if values is None or not all(map(math.isfinite, values)):
             raise WorkspaceError('check_one takes one finite pose (x, y, z, psi, theta) '
                                  '[m, rad] of shape (5,), got %r' % (values or q.shape,))
-        cable_distance, platform_distance, crossing = collision_one(q, self._arrays)
+        cable_distance, platform_distance, crossing = collision_one(kernel_array(q),
+                                                                    self._arrays)
         return cable_distance, platform_distance, crossing
 
     def _cable_points(self, q, cables):

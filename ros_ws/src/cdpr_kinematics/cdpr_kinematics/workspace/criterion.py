@@ -39,10 +39,10 @@ tightest bound is violated by at least that much.
 
 import dataclasses
 import math
-from operator import add, itemgetter
 
 from cdpr_kinematics import dynamics
 from cdpr_kinematics.jacobian import jacobian
+from cdpr_kinematics.jit import kernel_array
 from cdpr_kinematics.workspace.acceleration_box import AccelerationBox, GENERALIZED_COLUMNS
 from cdpr_kinematics.workspace.box_margin import box_margin
 from cdpr_kinematics.workspace.errors import TensionLimitsError, WorkspaceError
@@ -55,8 +55,8 @@ SINGULAR_TOLERANCE = 1e-10
 _ZERO_COMPONENT = 1e-12
 #: Tension slack [N] below which an interval counts as empty (rounding only).
 FEASIBILITY_TOLERANCE = 1e-9
-#: Columns of a row of M for the pose accelerations (x, y, z, psi, theta).
-_POSE_COLUMNS_OF_ROW = itemgetter(*GENERALIZED_COLUMNS)
+#: Columns of M for the pose accelerations (x, y, z, psi, theta), as an index array.
+_POSE_COLUMNS = np.array(GENERALIZED_COLUMNS, dtype=np.intp)
 #: Norm of (x, 1) above which the LU fast path hands over to the QR path.
 _LU_CONDITION_LIMIT = 1e4
 
@@ -348,7 +348,8 @@ def single_pose_margin(J, wrench0, wrench_matrix, accelerations, f_min, f_max):
     """
     # The compiled kernel (one LU solve, every vertex and bound pair); NaN where
     # the LU block is badly conditioned: the batched path, with its QR fallback.
-    margin = box_margin(J, wrench0, wrench_matrix, accelerations, f_min, f_max,
+    margin = box_margin(kernel_array(J), kernel_array(wrench0), kernel_array(wrench_matrix),
+                        kernel_array(accelerations), kernel_array(f_min), kernel_array(f_max),
                         _LU_CONDITION_LIMIT, _ZERO_COMPONENT)
     if margin == margin:
         return margin
@@ -359,7 +360,7 @@ def single_pose_margin(J, wrench0, wrench_matrix, accelerations, f_min, f_max):
 
 def _single_pose_wrench_terms(q, qd, params):
     """
-    Return :func:`required_wrench_terms` of one pose from the model's scalar kernel.
+    Return :func:`required_wrench_terms` of one pose from the model's compiled kernel.
 
     ``dynamics._terms_single`` is the kernel behind ``dynamics.dynamics_terms``
     for one pose; called directly it skips the Coriolis terms at rest and the
@@ -367,14 +368,12 @@ def _single_pose_wrench_terms(q, qd, params):
     M and G (the test pins this to the public API). Returns None for
     non-finite input (the caller then takes the validating path).
     """
-    pose = q.tolist()
-    rates = None if qd is None else np.asarray(qd, dtype=float).tolist()
-    if not all(map(math.isfinite, pose if rates is None else pose + rates)):
+    rates = None if qd is None else np.asarray(qd, dtype=float)
+    if not (math.isfinite(q.sum()) and (rates is None or math.isfinite(rates.sum()))):
         return None                # the checked path raises the model's input error
-    m_out, c_out, g_out = dynamics._terms_single(pose, rates, None, params, True,
-                                                 rates is not None, True)
-    wrench0 = np.array(g_out if qd is None else list(map(add, g_out, c_out)))
-    return wrench0, np.array(list(map(_POSE_COLUMNS_OF_ROW, m_out)))
+    m_out, c_out, g_out = dynamics._terms_single(q, rates, params)
+    wrench0 = g_out if rates is None else g_out + c_out
+    return wrench0, m_out[:, _POSE_COLUMNS]
 
 
 def required_wrench_terms(q, params, qd=None):

@@ -1,0 +1,251 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Gauss-Newton refinement of a forward-kinematics pose, as one compiled kernel.
+
+Noisy cable lengths have no exact pose; the closed form of
+:mod:`cdpr_kinematics.forward_kinematics` gives a starting pose ``q`` that
+this module refines to the least-squares pose on all 8 lengths,
+
+    min_q |r(q)|^2,    r(q) = l(q) - l_measured,
+
+with Gauss-Newton steps ``q <- q - dq``, ``(J^T J) dq = J^T r``, where
+
+- ``l_k(q) = |a_k - b_k(psi, theta) - p|`` is the length of cable k,
+  Eq. (9) (midpoints a_k, b_k for a parallel pair, Eq. 30);
+- ``J = dl/dq`` (8 x 5) holds the pose columns (x, y, z, psi, theta) of the
+  Jacobian of Eq. (32): row k is ``-(s_k^T, (b_k x s_k).z, sigma_k (b_k x s_k).z)``
+  with the cable direction ``s_k = (a_k - b_k - p) / l_k`` and
+  ``sigma_k = d(theta_sub)/d(theta) = -1/2 or +1/2``.
+
+Equations are numbered as in the paper.
+The lengths and J are computed with the operations, in the order, of
+``inverse_kinematics.cable_lengths`` and ``jacobian.jacobian`` for one pose,
+so that they agree with them bitwise. The 5 x 5 normal equations are solved
+by an LU factorisation with partial pivoting (what LAPACK dgesv does) written
+out here: numpy.linalg inside a kernel would need scipy's LAPACK at JIT time.
+
+Iterations stop when
+
+- the lengths are exact already (every residual <= 1e-14 m): no step;
+- the normal matrix is singular or the step not finite;
+- a step no longer lowers the cost ``|r|^2`` (the step is then rejected);
+- an accepted step is below 1e-6 (m, rad): Gauss-Newton converges linearly
+  at a rate ~ residual x curvature (about 1e-3 for 1e-4 m of noise), so the
+  error left is ~1e-9, far below the noise that caused the residual;
+- ``max_iterations`` steps have been accepted.
+"""
+
+import math
+
+from cdpr_kinematics.geometry import actuated_cable_geometry
+from cdpr_kinematics.jit import kernel, kernel_array
+import numpy as np
+
+__all__ = ['cable_rows', 'gauss_newton', 'lengths_and_jacobian', 'refine_pose']
+
+STEP_TOLERANCE = 1e-6       # [m, rad] a smaller accepted step ends the iterations
+EXACT_TOLERANCE = 1e-14     # [m] residuals this small need no refinement
+
+
+def cable_rows(params):
+    """
+    Return the cable constants of ``params`` as the kernels take them (cached).
+
+    Parameters
+    ----------
+    params : RobotParams
+        Robot parameters.
+
+    Returns
+    -------
+    ndarray, shape (8, 7), read-only
+        Row k: (a_x, a_y, a_z, b_x, b_z, sub-platform 0 or 1, sigma) of
+        cable k in names.JOINT_NAMES order; a [m] in the base frame, b [m]
+        in the sub-platform frame (b_y = 0), sigma [-] (-1/2 or +1/2).
+
+    """
+    return actuated_cable_geometry(params).row_array
+
+
+@kernel
+def lengths_and_jacobian(q, rows):
+    """
+    Return the cable lengths (Eq. 9) and dl/dq (pose columns of Eq. 32) at one pose.
+
+    Parameters
+    ----------
+    q : ndarray, shape (5,)
+        Pose (x, y, z, psi, theta) [m, m, m, rad, rad].
+    rows : ndarray, shape (8, 7)
+        Cable constants, :func:`cable_rows`.
+
+    Returns
+    -------
+    lengths : ndarray, shape (8,)
+        ``l_k = |a_k - b_k - p|`` [m].
+    jac : ndarray, shape (8, 5)
+        ``dl/dq``, columns (x, y, z, psi, theta) [-, -, -, m, m].
+
+    """
+    x, y, z, psi, theta = q[0], q[1], q[2], q[3], q[4]
+    t1 = psi - 0.5 * theta                                  # sub-platform angles, Eq. (4)-(5)
+    t2 = psi + 0.5 * theta
+    c1, s1 = math.cos(t1), math.sin(t1)
+    c2, s2 = math.cos(t2), math.sin(t2)
+    n = rows.shape[0]
+    lengths = np.empty(n)
+    jac = np.empty((n, 5))
+    for k in range(n):
+        ax, ay, az, bx0, bz, plate, sigma = rows[k]
+        c, s = (c1, s1) if plate == 0.0 else (c2, s2)
+        bx = bx0 * c                                        # b_k rotated by its angle
+        by = bx0 * s
+        dx = ax - x - bx                                    # a_k - b_k - p, Eq. (9)
+        dy = ay - y - by
+        dz = az - z - bz
+        length = math.sqrt(dx * dx + dy * dy + dz * dz)
+        inv = 1.0 / length
+        sx, sy, sz = dx * inv, dy * inv, dz * inv           # s_k
+        mz = bx * sy - by * sx                              # (b_k x s_k).z
+        lengths[k] = length
+        jac[k, 0] = -sx                                     # Eq. (32)
+        jac[k, 1] = -sy
+        jac[k, 2] = -sz
+        jac[k, 3] = -mz
+        jac[k, 4] = -sigma * mz
+    return lengths, jac
+
+
+@kernel
+def _sum_of_squares(v):
+    total = 0.0
+    for value in v:
+        total += value * value
+    return total
+
+
+@kernel
+def _normal_step(jac, residual):
+    """
+    Return (dq, ok): the solution of (J^T J) dq = J^T r, ok False if singular.
+
+    Gaussian elimination with partial pivoting on the 5 x 5 normal matrix,
+    then back substitution. ``ok`` is False for an exactly zero pivot (as
+    LAPACK dgesv reports) or a non-finite step.
+    """
+    n = jac.shape[1]
+    a = np.empty((n, n))
+    dq = np.empty(n)
+    for i in range(n):
+        for j in range(n):
+            total = 0.0
+            for k in range(jac.shape[0]):
+                total += jac[k, i] * jac[k, j]
+            a[i, j] = total
+        total = 0.0
+        for k in range(jac.shape[0]):
+            total += jac[k, i] * residual[k]
+        dq[i] = total
+    for col in range(n):
+        pivot = col
+        for i in range(col + 1, n):
+            if abs(a[i, col]) > abs(a[pivot, col]):
+                pivot = i
+        if not abs(a[pivot, col]) > 0.0:                    # zero or NaN
+            return dq, False
+        if pivot != col:
+            for j in range(n):
+                a[col, j], a[pivot, j] = a[pivot, j], a[col, j]
+            dq[col], dq[pivot] = dq[pivot], dq[col]
+        for i in range(col + 1, n):
+            factor = a[i, col] / a[col, col]
+            for j in range(col + 1, n):
+                a[i, j] -= factor * a[col, j]
+            dq[i] -= factor * dq[col]
+    for i in range(n - 1, -1, -1):
+        total = dq[i]
+        for j in range(i + 1, n):
+            total -= a[i, j] * dq[j]
+        dq[i] = total / a[i, i]
+    for value in dq:
+        if not math.isfinite(value):
+            return dq, False
+    return dq, True
+
+
+@kernel
+def gauss_newton(pose, lengths, rows, max_iterations):
+    """
+    Refine ``pose`` to the least-squares pose of the 8 ``lengths`` (see the module).
+
+    Parameters
+    ----------
+    pose : ndarray, shape (5,)
+        Starting pose (x, y, z, psi, theta) [m, m, m, rad, rad]; not modified.
+    lengths : ndarray, shape (8,)
+        Measured cable lengths [m].
+    rows : ndarray, shape (8, 7)
+        Cable constants, :func:`cable_rows`.
+    max_iterations : int
+        Maximum number of accepted Gauss-Newton steps (0: no refinement).
+
+    Returns
+    -------
+    pose : ndarray, shape (5,)
+        Refined pose [m, m, m, rad, rad] (angles not wrapped).
+    residual : ndarray, shape (8,)
+        ``l(pose) - lengths`` [m].
+    cost : float
+        ``|residual|^2`` [m^2].
+    iterations : int
+        Accepted steps.
+
+    """
+    q = pose.copy()
+    model, jac = lengths_and_jacobian(q, rows)
+    residual = model - lengths
+    cost = _sum_of_squares(residual)
+    iterations = 0
+    if np.max(np.abs(residual)) <= EXACT_TOLERANCE:
+        return q, residual, cost, iterations
+    while iterations < max_iterations:
+        dq, ok = _normal_step(jac, residual)
+        if not ok:
+            break
+        trial = q - dq
+        trial_model, trial_jac = lengths_and_jacobian(trial, rows)
+        trial_residual = trial_model - lengths
+        trial_cost = _sum_of_squares(trial_residual)
+        if not trial_cost < cost:
+            break
+        iterations += 1
+        q, residual, cost, jac = trial, trial_residual, trial_cost, trial_jac
+        if np.max(np.abs(dq)) < STEP_TOLERANCE:
+            break
+    return q, residual, cost, iterations
+
+
+def refine_pose(pose, lengths, params, max_iterations=8):
+    """
+    Return :func:`gauss_newton` of ``pose`` for the cables of ``params``.
+
+    Parameters
+    ----------
+    pose : array_like, shape (5,)
+        Starting pose [m, m, m, rad, rad].
+    lengths : array_like, shape (8,)
+        Measured cable lengths [m].
+    params : RobotParams
+        Robot parameters.
+    max_iterations : int
+        Maximum number of Gauss-Newton steps (0: residual of ``pose`` only).
+
+    Returns
+    -------
+    tuple
+        (pose (5,), residual (8,), cost [m^2], iterations), see :func:`gauss_newton`.
+
+    """
+    return gauss_newton(kernel_array(pose), kernel_array(lengths), cable_rows(params),
+                        int(max_iterations))

@@ -1,0 +1,72 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The compiled kernels are compiled once: one signature each, whatever callers pass.
+
+numba compiles a kernel anew for every new combination of argument types (a
+read-only or strided array is a type of its own). A compilation takes
+seconds; if one happened on the first e-stop inside the 1 kHz loop, the loop
+would stall. The public functions therefore normalise their inputs
+(``jit.kernel_array``); this test calls them with lists, read-only, strided
+and Fortran-ordered arrays in a fresh interpreter and counts the signatures.
+"""
+
+import json
+import pathlib
+import subprocess
+import sys
+
+SCRIPT = r"""
+import json
+import numpy as np
+from cdpr_kinematics import dynamics, jacobian, tension_distribution
+from cdpr_kinematics import fk_refinement, forward_kinematics, inverse_kinematics
+from cdpr_kinematics import tension_nullspace
+from cdpr_kinematics.params import RobotParams
+from cdpr_kinematics.workspace import box_margin, collision_kernel, is_feasible, SCENARIOS
+
+params = RobotParams()
+base = np.array([0.05, -0.04, 0.02, 0.1, 1.5])
+frozen = base.copy()
+frozen.setflags(write=False)
+strided = np.repeat(base, 2)[::2]
+variants = [base, frozen, strided, base.tolist()]
+for q in variants:
+    J = jacobian.jacobian(q, params)
+    dynamics.dynamics_terms(q, q, params)
+    dynamics.dynamics_terms(q, np.zeros(5), params)
+    dynamics.mass_matrix(q, params)
+    dynamics.gravity_vector(q, params)
+    dynamics.coriolis_vector(q, q, params)
+    w = dynamics.gravity_vector(q, params)
+    for jac in (J, np.asfortranarray(J), J.tolist()):
+        tension_distribution.distribute_tensions(jac, w, params.f_min, params.f_max)
+        tension_distribution.distribute_tensions(jac, w.tolist(), 0.0, 60.0, f_ref=20.0)
+    read_only = J.copy()
+    read_only.setflags(write=False)
+    tension_distribution.distribute_tensions(read_only, w, params.f_min, params.f_max)
+    lengths = inverse_kinematics.cable_lengths(q, params)
+    forward_kinematics.forward_kinematics(lengths, params)
+    forward_kinematics.forward_kinematics((lengths + 1e-4).tolist(), params)
+    for box in (None, SCENARIOS['scenario_4'].box):
+        is_feasible(q, box, params)
+        is_feasible(q, box, params, qd=q)
+kernels = {
+    'jacobian._jacobian_one': jacobian._jacobian_one,
+    'dynamics._terms_one': dynamics._terms_one,
+    'tension_nullspace.nullspace_tensions': tension_nullspace.nullspace_tensions,
+    'fk_refinement.gauss_newton': fk_refinement.gauss_newton,
+    'box_margin.box_margin': box_margin.box_margin,
+    'collision_kernel.collision_one': collision_kernel.collision_one,
+}
+print(json.dumps({name: len(k.signatures) for name, k in kernels.items()}))
+"""
+
+
+def test_every_kernel_has_one_signature_after_varied_calls():
+    package = pathlib.Path(__file__).resolve().parents[1]
+    done = subprocess.run([sys.executable, '-c', SCRIPT], capture_output=True, text=True,
+                          cwd=str(package), timeout=600)
+    assert done.returncode == 0, done.stderr
+    counts = json.loads(done.stdout.strip().splitlines()[-1])
+    assert counts == dict.fromkeys(counts, 1), counts
