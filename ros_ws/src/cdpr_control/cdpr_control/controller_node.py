@@ -46,6 +46,7 @@ from cdpr_kinematics import forward_kinematics as fk
 from cdpr_kinematics import names, ros_graph
 from cdpr_kinematics.controller_status import TrajectoryRefusal
 from cdpr_kinematics.kinematics_conversions import duration_seconds, joint_state_arrays
+from cdpr_kinematics.kernel_warmup import warm_up_kernels
 from cdpr_kinematics.kinematics_conversions import MessageConversionError
 from cdpr_kinematics.node_runner import run_node
 from cdpr_kinematics.ros_parameters import (declare_options, declare_parameter_dict,
@@ -87,6 +88,8 @@ class ControllerNode(Node):
         self.params = declare_robot_parameters(self)
         self.config = self._declare_controller_config()
         self.options = declare_options(self, CONTROLLER_OPTIONS)
+        # Before the loop starts: no kernel is compiled or loaded inside it.
+        self.get_logger().info('model kernels ready in %.2f s' % warm_up_kernels(self.params))
         self.controller = JointSpaceController(self.params, self.config)
         self._measurement = None   # (lengths (8,), velocities (8,), stamp [s]), swapped whole
         self._sequence = 0

@@ -22,8 +22,8 @@ Equations are numbered as in the paper.
 The lengths and J are computed with the operations, in the order, of
 ``inverse_kinematics.cable_lengths`` and ``jacobian.jacobian`` for one pose,
 so that they agree with them bitwise. The 5 x 5 normal equations are solved
-by an LU factorisation with partial pivoting (what LAPACK dgesv does) written
-out here: numpy.linalg inside a kernel would need scipy's LAPACK at JIT time.
+by an LU factorisation with partial pivoting (what LAPACK dgesv does),
+:func:`cdpr_kinematics.small_linalg.solve_in_place`.
 
 Iterations stop when
 
@@ -40,6 +40,7 @@ import math
 
 from cdpr_kinematics.geometry import actuated_cable_geometry
 from cdpr_kinematics.jit import kernel, kernel_array
+from cdpr_kinematics.small_linalg import solve_in_place
 import numpy as np
 
 __all__ = ['cable_rows', 'gauss_newton', 'lengths_and_jacobian', 'refine_pose']
@@ -130,13 +131,13 @@ def _normal_step(jac, residual):
     """
     Return (dq, ok): the solution of (J^T J) dq = J^T r, ok False if singular.
 
-    Gaussian elimination with partial pivoting on the 5 x 5 normal matrix,
-    then back substitution. ``ok`` is False for an exactly zero pivot (as
-    LAPACK dgesv reports) or a non-finite step.
+    Gaussian elimination with partial pivoting on the 5 x 5 normal matrix
+    (:func:`~cdpr_kinematics.small_linalg.solve_in_place`). ``ok`` is False
+    for an exactly zero pivot (as LAPACK dgesv reports) or a non-finite step.
     """
     n = jac.shape[1]
     a = np.empty((n, n))
-    dq = np.empty(n)
+    rhs = np.empty((n, 1))
     for i in range(n):
         for j in range(n):
             total = 0.0
@@ -146,32 +147,13 @@ def _normal_step(jac, residual):
         total = 0.0
         for k in range(jac.shape[0]):
             total += jac[k, i] * residual[k]
-        dq[i] = total
-    for col in range(n):
-        pivot = col
-        for i in range(col + 1, n):
-            if abs(a[i, col]) > abs(a[pivot, col]):
-                pivot = i
-        if not abs(a[pivot, col]) > 0.0:                    # zero or NaN
-            return dq, False
-        if pivot != col:
-            for j in range(n):
-                a[col, j], a[pivot, j] = a[pivot, j], a[col, j]
-            dq[col], dq[pivot] = dq[pivot], dq[col]
-        for i in range(col + 1, n):
-            factor = a[i, col] / a[col, col]
-            for j in range(col + 1, n):
-                a[i, j] -= factor * a[col, j]
-            dq[i] -= factor * dq[col]
-    for i in range(n - 1, -1, -1):
-        total = dq[i]
-        for j in range(i + 1, n):
-            total -= a[i, j] * dq[j]
-        dq[i] = total / a[i, i]
+        rhs[i, 0] = total
+    ok = solve_in_place(a, rhs)
+    dq = rhs[:, 0].copy()
     for value in dq:
         if not math.isfinite(value):
             return dq, False
-    return dq, True
+    return dq, ok
 
 
 @kernel

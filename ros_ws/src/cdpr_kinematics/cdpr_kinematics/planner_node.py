@@ -41,6 +41,7 @@ from cdpr_kinematics import controller_status
 from cdpr_kinematics import forward_kinematics as fk
 from cdpr_kinematics import geometry, names, ros_graph, visualization
 from cdpr_kinematics import kinematics_conversions as conv
+from cdpr_kinematics.kernel_warmup import warm_up_kernels
 from cdpr_kinematics.node_runner import run_node
 from cdpr_kinematics.planning import circle, goal_check
 from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
@@ -108,6 +109,7 @@ class PlannerNode(Node):
         super().__init__('planner', **kwargs)
         self.params = declare_robot_parameters(self)
         self.options = declare_options(self, PLANNER_OPTIONS)
+        self.get_logger().info('model kernels ready in %.2f s' % warm_up_kernels(self.params))
         try:
             self.limits = MotionLimits(
                 linear_velocity=self.options['max_linear_velocity'],

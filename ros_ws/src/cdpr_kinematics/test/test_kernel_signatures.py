@@ -22,10 +22,22 @@ import numpy as np
 from cdpr_kinematics import dynamics, jacobian, tension_distribution
 from cdpr_kinematics import fk_refinement, forward_kinematics, inverse_kinematics
 from cdpr_kinematics import tension_nullspace
+from cdpr_kinematics.kernel_warmup import warm_up_kernels
 from cdpr_kinematics.params import RobotParams
 from cdpr_kinematics.workspace import box_margin, collision_kernel, is_feasible, SCENARIOS
 
+kernels = {
+    'jacobian._jacobian_one': jacobian._jacobian_one,
+    'dynamics._terms_one': dynamics._terms_one,
+    'tension_nullspace.nullspace_tensions': tension_nullspace.nullspace_tensions,
+    'fk_refinement.gauss_newton': fk_refinement.gauss_newton,
+    'box_margin.box_margin': box_margin.box_margin,
+    'collision_kernel.collision_one': collision_kernel.collision_one,
+}
 params = RobotParams()
+before = {name: len(k.signatures) for name, k in kernels.items()}
+seconds = warm_up_kernels(params)
+warm = {name: len(k.signatures) for name, k in kernels.items()}
 base = np.array([0.05, -0.04, 0.02, 0.1, 1.5])
 frozen = base.copy()
 frozen.setflags(write=False)
@@ -51,15 +63,8 @@ for q in variants:
     for box in (None, SCENARIOS['scenario_4'].box):
         is_feasible(q, box, params)
         is_feasible(q, box, params, qd=q)
-kernels = {
-    'jacobian._jacobian_one': jacobian._jacobian_one,
-    'dynamics._terms_one': dynamics._terms_one,
-    'tension_nullspace.nullspace_tensions': tension_nullspace.nullspace_tensions,
-    'fk_refinement.gauss_newton': fk_refinement.gauss_newton,
-    'box_margin.box_margin': box_margin.box_margin,
-    'collision_kernel.collision_one': collision_kernel.collision_one,
-}
-print(json.dumps({name: len(k.signatures) for name, k in kernels.items()}))
+after = {name: len(k.signatures) for name, k in kernels.items()}
+print(json.dumps({'before': before, 'warm': warm, 'after': after, 'seconds': seconds}))
 """
 
 
@@ -69,4 +74,9 @@ def test_every_kernel_has_one_signature_after_varied_calls():
                           cwd=str(package), timeout=600)
     assert done.returncode == 0, done.stderr
     counts = json.loads(done.stdout.strip().splitlines()[-1])
-    assert counts == dict.fromkeys(counts, 1), counts
+    # Nothing compiled at import; warm_up_kernels compiles (or loads) each kernel
+    # once, and no later call, whatever its arrays, adds a signature.
+    assert counts['before'] == dict.fromkeys(counts['before'], 0), counts
+    assert counts['warm'] == dict.fromkeys(counts['warm'], 1), counts
+    assert counts['after'] == counts['warm'], counts
+    assert counts['seconds'] > 0.0

@@ -153,7 +153,7 @@ def test_vectorised_interval_flags_rank_deficient_jacobians():
 
 
 def test_single_call_path_matches_the_vectorised_path_including_infeasible_wrenches():
-    """The list-based single call and the SVD-based batch agree pose by pose."""
+    """The compiled single call and the SVD-based batch agree pose by pose."""
     rng = np.random.default_rng(23)
     q = random_poses(rng, 120)
     qdd = rng.normal(0.0, 6.0, (120, 5))          # many wrenches beyond the bounds
