@@ -45,8 +45,8 @@ from cdpr_kinematics import controller_status
 from cdpr_kinematics import forward_kinematics as fk
 from cdpr_kinematics import names, ros_graph
 from cdpr_kinematics.controller_status import TrajectoryRefusal
-from cdpr_kinematics.kinematics_conversions import duration_seconds, joint_state_arrays
 from cdpr_kinematics.kernel_warmup import warm_up_kernels
+from cdpr_kinematics.kinematics_conversions import duration_seconds, joint_state_arrays
 from cdpr_kinematics.kinematics_conversions import MessageConversionError
 from cdpr_kinematics.node_runner import run_node
 from cdpr_kinematics.ros_parameters import (declare_options, declare_parameter_dict,

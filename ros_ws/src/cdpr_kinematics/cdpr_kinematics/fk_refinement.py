@@ -39,6 +39,7 @@ Iterations stop when
 import math
 
 from cdpr_kinematics.geometry import actuated_cable_geometry
+from cdpr_kinematics.jacobian import lengths_and_jacobian_one, POSE_COLUMNS
 from cdpr_kinematics.jit import kernel, kernel_array
 from cdpr_kinematics.small_linalg import solve_in_place
 import numpy as np
@@ -89,32 +90,14 @@ def lengths_and_jacobian(q, rows):
         ``dl/dq``, columns (x, y, z, psi, theta) [-, -, -, m, m].
 
     """
-    x, y, z, psi, theta = q[0], q[1], q[2], q[3], q[4]
-    t1 = psi - 0.5 * theta                                  # sub-platform angles, Eq. (4)-(5)
-    t2 = psi + 0.5 * theta
-    c1, s1 = math.cos(t1), math.sin(t1)
-    c2, s2 = math.cos(t2), math.sin(t2)
     n = rows.shape[0]
     lengths = np.empty(n)
+    full = np.empty((n, 7))
+    lengths_and_jacobian_one(q, rows, lengths, full)
     jac = np.empty((n, 5))
     for k in range(n):
-        ax, ay, az, bx0, bz, plate, sigma = rows[k]
-        c, s = (c1, s1) if plate == 0.0 else (c2, s2)
-        bx = bx0 * c                                        # b_k rotated by its angle
-        by = bx0 * s
-        dx = ax - x - bx                                    # a_k - b_k - p, Eq. (9)
-        dy = ay - y - by
-        dz = az - z - bz
-        length = math.sqrt(dx * dx + dy * dy + dz * dz)
-        inv = 1.0 / length
-        sx, sy, sz = dx * inv, dy * inv, dz * inv           # s_k
-        mz = bx * sy - by * sx                              # (b_k x s_k).z
-        lengths[k] = length
-        jac[k, 0] = -sx                                     # Eq. (32)
-        jac[k, 1] = -sy
-        jac[k, 2] = -sz
-        jac[k, 3] = -mz
-        jac[k, 4] = -sigma * mz
+        for j in range(5):
+            jac[k, j] = full[k, POSE_COLUMNS[j]]
     return lengths, jac
 
 

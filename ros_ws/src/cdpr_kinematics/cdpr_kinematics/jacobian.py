@@ -33,8 +33,15 @@ POSE_COLUMNS = (0, 1, 2, 5, 6)
 
 
 @kernel
-def _jacobian_one(q, rows, out):
-    """Fill J (8, 7) of one pose, Eq. (32); ``rows`` as ``ActuatedCableGeometry.row_array``."""
+def lengths_and_jacobian_one(q, rows, lengths, out):
+    """
+    Fill the cable lengths (8,) (Eq. 9) and J (8, 7) (Eq. 32) of one pose.
+
+    ``rows`` as ``ActuatedCableGeometry.row_array``: (a_x, a_y, a_z, b_x, b_z,
+    sub-platform 0 or 1, sigma) per cable. The operations of
+    ``inverse_kinematics.cable_lengths`` in the same order (bitwise the same
+    lengths); forward kinematics refines with the same kernel.
+    """
     x, y, z, psi, theta = q[0], q[1], q[2], q[3], q[4]
     t1 = psi - 0.5 * theta                                      # Eq. (4)-(5)
     t2 = psi + 0.5 * theta
@@ -43,14 +50,16 @@ def _jacobian_one(q, rows, out):
         ax, ay, az, bx0, bz, sub, sigma = (rows[k, 0], rows[k, 1], rows[k, 2], rows[k, 3],
                                            rows[k, 4], rows[k, 5], rows[k, 6])
         c, s = (c1, s1) if sub == 0.0 else (c2, s2)
-        bx = bx0 * c
+        bx = bx0 * c                                            # b_k rotated, Eq. (3)
         by = bx0 * s
-        dx = ax - x - bx
+        dx = ax - x - bx                                        # a_k - b_k - p, Eq. (9)
         dy = ay - y - by
         dz = az - z - bz
-        inv = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
-        sx, sy, sz = dx * inv, dy * inv, dz * inv
-        mx = by * sz - bz * sy
+        length = math.sqrt(dx * dx + dy * dy + dz * dz)
+        lengths[k] = length
+        inv = 1.0 / length
+        sx, sy, sz = dx * inv, dy * inv, dz * inv               # s_k
+        mx = by * sz - bz * sy                                  # b_k x s_k
         my = bz * sx - bx * sz
         mz = bx * sy - by * sx
         out[k, 0], out[k, 1], out[k, 2] = -sx, -sy, -sz
@@ -89,7 +98,7 @@ def jacobian(q, params):
     geo = actuated_cable_geometry(params)
     if q.ndim == 1:
         out = np.empty((8, 7))
-        _jacobian_one(kernel_array(q), geo.row_array, out)
+        lengths_and_jacobian_one(kernel_array(q), geo.row_array, np.empty(8), out)
         return out
     d, b = actuated_cable_vectors(q, params)
     s = d / np.sqrt(np.sum(d * d, axis=-1, keepdims=True))

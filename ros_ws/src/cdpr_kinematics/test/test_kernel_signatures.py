@@ -27,7 +27,7 @@ from cdpr_kinematics.params import RobotParams
 from cdpr_kinematics.workspace import box_margin, collision_kernel, is_feasible, SCENARIOS
 
 kernels = {
-    'jacobian._jacobian_one': jacobian._jacobian_one,
+    'jacobian.lengths_and_jacobian_one': jacobian.lengths_and_jacobian_one,
     'dynamics._terms_one': dynamics._terms_one,
     'tension_nullspace.nullspace_tensions': tension_nullspace.nullspace_tensions,
     'fk_refinement.gauss_newton': fk_refinement.gauss_newton,

@@ -46,12 +46,17 @@ def test_compiled_collision_kernel_equals_its_python_source():
     assert 0 < crossings < 60
 
 
-def test_check_one_equals_the_batched_collision_check():
+def test_compiled_collision_checks_equal_the_vectorised_reference():
     rng = np.random.default_rng(41)
     model = collision_model(PARAMS)
     counts = np.zeros(3, dtype=int)
-    for q in wide_poses(rng, 400):
-        batch = model.check(q)
+    poses = wide_poses(rng, 400)
+    compiled = model.check(poses)
+    reference = model.check_vectorised(poses)
+    for field in ('cable_distance', 'platform_distance', 'crossing'):
+        np.testing.assert_array_equal(getattr(compiled, field), getattr(reference, field))
+    for q in poses:
+        batch = model.check_vectorised(q)
         cable, platform, crossing = model.check_one(q)
         assert cable == float(batch.cable_distance)
         assert platform == float(batch.platform_distance)

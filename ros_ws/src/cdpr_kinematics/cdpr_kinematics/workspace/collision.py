@@ -41,7 +41,8 @@ from cdpr_kinematics.geometry import (
     base_attachment_points, platform_attachment_points, platform_attachment_points_local,
     rotation_z, subplatform_angles)
 from cdpr_kinematics.jit import kernel_array
-from cdpr_kinematics.workspace.collision_kernel import collision_one, CollisionArrays
+from cdpr_kinematics.workspace.collision_kernel import (
+    collision_many, collision_one, CollisionArrays)
 from cdpr_kinematics.workspace.errors import WorkspaceError
 import numpy as np
 
@@ -350,6 +351,10 @@ class CollisionModel:
         """
         Test poses for collisions.
 
+        With the crossing test, the compiled kernel runs pose by pose (the
+        operations of :meth:`check_vectorised` in the same order, so the same
+        numbers); without it, the distances come from the vectorised numpy path.
+
         Parameters
         ----------
         q : ndarray, shape (..., 5)
@@ -362,6 +367,30 @@ class CollisionModel:
         CollisionResult
             Distances and the three collision flags.
 
+        """
+        q = np.asarray(q, dtype=float)
+        if not crossing:
+            return self.check_vectorised(q, crossing=False)
+        poses = kernel_array(q.reshape(-1, 5))
+        cable = np.empty(poses.shape[0])
+        platform = np.empty(poses.shape[0])
+        crossed = np.empty(poses.shape[0], dtype=bool)
+        collision_many(poses, self._arrays, cable, platform, crossed)
+        shape = q.shape[:-1]
+        cable, platform = cable.reshape(shape), platform.reshape(shape)
+        return CollisionResult(cable_distance=cable, platform_distance=platform,
+                               cable_collision=cable < self.clearance,
+                               platform_collision=platform < self.clearance,
+                               crossing=crossed.reshape(shape))
+
+    def check_vectorised(self, q, crossing=True):
+        """
+        Test poses for collisions by numpy operations over the whole batch.
+
+        The reference implementation of the model (segment distances, plate
+        distances and the crossing search as array operations); the compiled
+        kernel behind :meth:`check` and :meth:`check_one` is tested against it.
+        Same parameters and result as :meth:`check`.
         """
         q = np.asarray(q, dtype=float)
         p, u = self.cable_segments(q)

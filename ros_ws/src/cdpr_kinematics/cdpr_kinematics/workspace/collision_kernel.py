@@ -19,7 +19,7 @@ from typing import NamedTuple
 from cdpr_kinematics.jit import kernel
 import numpy as np
 
-__all__ = ['CollisionArrays', 'collision_one']
+__all__ = ['CollisionArrays', 'collision_many', 'collision_one']
 
 
 class CollisionArrays(NamedTuple):
@@ -313,3 +313,24 @@ def collision_one(q, arrays):
                 and _crossed_on_path(q, k, m, arrays):
             return cable_distance, platform_distance, True
     return cable_distance, platform_distance, False
+
+
+@kernel
+def collision_many(poses, arrays, cable_distance, platform_distance, crossing):
+    """
+    Run :func:`collision_one` for every pose of a batch.
+
+    Parameters
+    ----------
+    poses : ndarray, shape (N, 5)
+        Finite poses [m, m, m, rad, rad].
+    arrays : CollisionArrays
+        The model's constant arrays.
+    cable_distance, platform_distance : ndarray, shape (N,)
+        Output: smallest cable-cable and cable-plate distances [m].
+    crossing : ndarray of bool, shape (N,)
+        Output: True where a cable pair crossed since the reference pose.
+
+    """
+    for i in range(poses.shape[0]):
+        cable_distance[i], platform_distance[i], crossing[i] = collision_one(poses[i], arrays)
