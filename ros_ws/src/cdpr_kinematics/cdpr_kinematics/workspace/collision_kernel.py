@@ -67,14 +67,18 @@ class CollisionArrays(NamedTuple):
 
 
 @kernel
+def _gram(ux, uy, uz, vx, vy, vz, wx, wy, wz):
+    """Return u.u, u.v, v.v, u.w, v.w of a segment pair (w = p - r: start minus start)."""
+    return (ux * ux + uy * uy + uz * uz, ux * vx + uy * vy + uz * vz,
+            vx * vx + vy * vy + vz * vz, ux * wx + uy * wy + uz * wz,
+            vx * wx + vy * wy + vz * wz)
+
+
+@kernel
 def _segment_distance(px, py, pz, ux, uy, uz, rx, ry, rz, vx, vy, vz):
     """Return the distance of segments [p, p + u] and [r, r + v] (segment_distances)."""
     wx, wy, wz = px - rx, py - ry, pz - rz
-    a = ux * ux + uy * uy + uz * uz
-    b = ux * vx + uy * vy + uz * vz
-    c = vx * vx + vy * vy + vz * vz
-    d = ux * wx + uy * wy + uz * wz
-    e = vx * wx + vy * wy + vz * wz
+    a, b, c, d, e = _gram(ux, uy, uz, vx, vy, vz, wx, wy, wz)
     denom = a * c - b * b
     if denom <= 1e-14 * a * c:
         s = 0.0
@@ -240,12 +244,7 @@ def _crossed_on_path(q, k, m, arrays):
                                                       arrays.b_local, arrays.cable_plate)
         sigma = _triple_product(p1x, p1y, p1z, u1x, u1y, u1z, p2x, p2y, p2z, u2x, u2y, u2z)
         # Closest points of the two lines (_line_parameters; NaN if parallel).
-        wx, wy, wz = p1x - p2x, p1y - p2y, p1z - p2z
-        a = u1x * u1x + u1y * u1y + u1z * u1z
-        b = u1x * u2x + u1y * u2y + u1z * u2z
-        cc = u2x * u2x + u2y * u2y + u2z * u2z
-        d = u1x * wx + u1y * wy + u1z * wz
-        e = u2x * wx + u2y * wy + u2z * wz
+        a, b, cc, d, e = _gram(u1x, u1y, u1z, u2x, u2y, u2z, p1x - p2x, p1y - p2y, p1z - p2z)
         denom = a * cc - b * b
         if denom > 1e-14 * a * cc:
             s1 = (b * e - cc * d) / denom
