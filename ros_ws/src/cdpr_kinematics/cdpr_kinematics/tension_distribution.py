@@ -121,7 +121,7 @@ def _bounds(name, value, m):
 def _as_arrays(jac, wrench, f_min, f_max, f_ref):
     """Return the inputs as float arrays of consistent shapes (values not yet checked)."""
     try:
-        jac = np.ascontiguousarray(jac, dtype=float)
+        jac = np.asarray(jac, dtype=float)       # the kernel call makes its own C copy
         wrench = np.asarray(wrench, dtype=float)
     except (TypeError, ValueError) as error:
         raise ModelInputError('J and wrench must be numeric arrays') from error

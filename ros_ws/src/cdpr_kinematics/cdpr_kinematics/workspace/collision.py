@@ -283,10 +283,10 @@ class CollisionModel:
         sigma = triple_products(p[self.pairs[:, 0]], u[self.pairs[:, 0]],
                                 p[self.pairs[:, 1]], u[self.pairs[:, 1]])
         self.reference_signs = np.where(np.abs(sigma) > _COPLANAR, np.sign(sigma), 0.0)
-        self._prepare_single_pose()
+        self._prepare_kernel_arrays()
 
-    def _prepare_single_pose(self):
-        """Collect the constant arrays of :meth:`check_one` for the compiled kernel."""
+    def _prepare_kernel_arrays(self):
+        """Collect the constant arrays of the compiled kernel (check, check_one)."""
         self._arrays = CollisionArrays(
             anchors=np.ascontiguousarray(self.anchors), b_local=self._b_local.copy(),
             plate_local=np.ascontiguousarray(self._plate_local),
