@@ -28,7 +28,8 @@ HARNESS_OVERRIDES = {'/**': {'ros__parameters': {'loop': 'timer', 'realtime': Fa
 #: What the launch file sets in simulation: the IMU listener reads the simulated IMU.
 SIM_IMU = {'imu_listener': {'ros__parameters': {'source': 'ros', 'ros_topic': 'cdpr/imu'}}}
 
-#: (module, class) of every node shell.
+#: (module, class) of every node shell. The controller creates its hardware's node
+#: (sim_drive or drive_bridge, parameter ``hardware``) in its own process.
 NODE_CLASSES = {
     'planner': ('cdpr_kinematics.planner_node', 'PlannerNode'),
     'controller': ('cdpr_control.controller_node', 'ControllerNode'),
@@ -50,9 +51,18 @@ def node_class(name):
     return getattr(importlib.import_module(module_name), class_name)
 
 
-def start_stack(graph, names=('sim_drive', 'controller', 'planner', 'imu_listener')):
-    """Create the nodes of the simulated stack on ``graph``; return them by name."""
-    return {name: node_class(name)() for name in names}
+def start_stack(graph, names=('controller', 'planner', 'imu_listener')):
+    """
+    Create the nodes of the simulated stack on ``graph``; return them by name.
+
+    The controller process's hardware node comes with the controller
+    (``nodes['sim_drive']``, or ``nodes['drive_bridge']`` with ``hardware: can``).
+    """
+    nodes = {name: node_class(name)() for name in names}
+    controller = nodes.get('controller')
+    if controller is not None:
+        nodes[controller.hardware_node.get_name()] = controller.hardware_node
+    return nodes
 
 
 def lifecycle_state(graph, node_name):

@@ -30,9 +30,14 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
-            'sim_drive_node = cdpr_hw_can.sim_drive_node:main',
-            'drive_bridge_node = cdpr_hw_can.drive_bridge_node:main',
             'imu_listener_node = cdpr_hw_can.imu_listener_node:main',
+        ],
+        # Hardware backends of the controller process (cdpr_control.hardware_plugins):
+        # their nodes run inside `ros2 run cdpr_control controller_node`, next to the
+        # real-time loop that reads and writes them every cycle.
+        'cdpr_control.hardware': [
+            'sim = cdpr_hw_can.sim_drive_node:SimDriveNode',
+            'can = cdpr_hw_can.drive_bridge_node:DriveBridgeNode',
         ],
     },
 )

@@ -19,7 +19,7 @@ set(interface_files
   "msg/SchoenfliesPoseStamped.msg"
   "msg/PoseGoal.msg"
   "msg/GoalStatus.msg"
-  "msg/DriveCommand.msg"
+  "msg/ControlSamples.msg"
   "msg/CableTensions.msg"
   "msg/EndEffectorAngle.msg"
   "action/MoveToPose.action"

@@ -56,7 +56,7 @@ class InterfaceState:
 
 @dataclasses.dataclass(frozen=True)
 class DriveDecision:
-    """Outcome of :func:`decide_drive`: which drive node the launch starts."""
+    """Outcome of :func:`decide_drive`: which hardware the controller process loads."""
 
     use_sim: bool
     reason: str
@@ -64,11 +64,9 @@ class DriveDecision:
     warning: str = ''
 
     @property
-    def executable(self):
-        """Return ``(package, executable)`` of the drive node to start."""
-        if self.use_sim:
-            return ('cdpr_hw_can', 'sim_drive_node')
-        return ('cdpr_hw_can', 'drive_bridge_node')
+    def hardware(self):
+        """Return the controller process's hardware backend: ``'sim'`` or ``'can'``."""
+        return 'sim' if self.use_sim else 'can'
 
 
 def parse_sim_mode(value):

@@ -20,7 +20,7 @@ RECORDED_TOPICS = tuple(_absolute(topic) for topic in (
     names.TOPIC_POSE_GOAL,
     names.TOPIC_GOAL_STATUS,
     names.TOPIC_CABLE_TRAJECTORY,
-    names.TOPIC_DRIVE_COMMAND,
+    names.TOPIC_CONTROL_SAMPLES,     # every 1 kHz cycle, in batches
     names.TOPIC_JOINT_STATES,
     names.TOPIC_POSE,
     names.TOPIC_DESIRED_POSE,

@@ -18,20 +18,19 @@ planner:
     circle_duration: 5.0             # [s] the paper's circle, Eq. (65)
 controller:
   ros__parameters:
-    # The control rate is controller.rate of cdpr_control/config/controller.yaml.
+    # The control rate is controller.rate of cdpr_control/config/controller.yaml; the
+    # launch file sets `hardware` (sim | can) from sim:=auto|true|false.
     loop: thread                     # RealtimeLoop thread (timer: executor timer, tests only)
     realtime: true                   # try SCHED_FIFO + mlockall, warn and carry on if refused
+    publish_rate: 100.0              # [Hz] sample batches, joint states, state changes
     diagnostics_period: 1.0          # [s] loop statistics on /diagnostics
-sim_drive:
+sim_drive:                           # in the controller's process (hardware: sim)
   ros__parameters:
-    rate: 1000.0                     # [Hz] plant step and joint-state rate
     tension_rate: 100.0              # [Hz] ground-truth cable tensions
     imu_rate: 100.0                  # [Hz] simulated end-effector IMU
     mismatch: default                # plant/model mismatch preset: none | default
     seed: 0                          # noise seed of encoder and IMU
-    loop: thread                     # RealtimeLoop thread (timer: executor timer, tests only)
-    realtime: true                   # try SCHED_FIFO + mlockall for the loop thread
-drive_bridge:
+drive_bridge:                        # in the controller's process (hardware: can)
   ros__parameters:
     diagnostics_period: 1.0          # [s] drive states and faults on /diagnostics
     auto_configure: true             # open the buses and boot the drives at start

@@ -5,14 +5,21 @@ Launch the Schoenflies CDPR stack.
 
     ros2 launch cdpr_bringup cdpr.launch.py [sim:=auto|true|false] [record:=true]
         [rviz:=true] [config:=/path/robot.yaml] [can_config:=/path/can.yaml]
-        [nodes_config:=/path/nodes.yaml] [bag_dir:=/recordings]
+        [can_interface:=virtual] [nodes_config:=/path/nodes.yaml] [bag_dir:=/recordings]
 
-``sim:=auto`` starts the real drive bridge when every CAN interface of
-``can_config`` exists and is up, else the simulated drive
-(:mod:`cdpr_bringup.hardware_detect`). ``record:=true`` records the experiment
-topics with rosbag2 (MCAP storage) into ``<bag_dir>/cdpr_<UTC time>``.
-The robot YAML (Table 1) is the single source of the model parameters: every
-node gets the same file, by default the one installed with cdpr_kinematics.
+Processes: the planner; the controller process, whose real-time thread closes
+the 1 kHz loop with the drives in the same process (``/controller`` plus the
+hardware's node: ``/sim_drive``, the simulated robot, or ``/drive_bridge``, the
+CiA 402 drives on SocketCAN); the IMU listener; with ``record:=true`` a
+``ros2 bag record`` (MCAP) into ``<bag_dir>/cdpr_<UTC time>``.
+
+``sim:=auto`` loads the drive bridge when every CAN interface of ``can_config``
+exists and is up, else the simulated robot (:mod:`cdpr_bringup.hardware_detect`).
+``can_interface:=virtual`` runs the drive bridge on python-can's in-process
+``virtual`` buses against simulated CiA 402 drives (the CAN path without
+hardware). The robot YAML (Table 1) is the single source of the model
+parameters: every node gets the same file, by default the one installed with
+cdpr_kinematics.
 """
 
 import datetime
@@ -35,9 +42,11 @@ def _share(package, *parts):
     return os.path.join(get_package_share_directory(package), *parts)
 
 
-def _node(package, executable, parameter_files):
-    return Node(package=package, executable=executable, name=executable.replace('_node', ''),
-                output='screen', emulate_tty=True, parameters=parameter_files)
+def _node(package, executable, parameter_files, name=None):
+    # A process of several nodes (the controller's) gets no name: a name remaps every
+    # node of the process.
+    return Node(package=package, executable=executable, name=name, output='screen',
+                emulate_tty=True, parameters=parameter_files)
 
 
 def _launch_setup(context):
@@ -48,24 +57,25 @@ def _launch_setup(context):
     controller_yaml = _share('cdpr_control', 'config', 'controller.yaml')
     simulation_yaml = _share('cdpr_control', 'config', 'simulation.yaml')
     imu_yaml = _share('cdpr_hw_can', 'config', 'imu.yaml')
+    can_interface = LaunchConfiguration('can_interface').perform(context)
     decision = decide_drive(sim, can_yaml)
-    package, drive_executable = decision.executable
     actions = [LogInfo(msg='[cdpr] ' + decision.reason)]
     if decision.warning:
         actions.append(LogInfo(msg='[cdpr] WARNING: ' + decision.warning))
-    # The drive nodes read simulation.yaml / can.yaml through their cores (paths as
-    # parameters); only the robot YAML and the node options are parameter files.
-    if decision.use_sim:
-        drive_files = [robot_yaml, nodes_yaml, {'simulation_config': simulation_yaml}]
-    else:
-        drive_files = [robot_yaml, nodes_yaml, {'can_config': can_yaml}]
+    # The hardware nodes read simulation.yaml / can.yaml through their cores (paths
+    # as parameters); only the robot YAML and the node options are parameter files.
+    process = {'hardware': decision.hardware, 'simulation_config': simulation_yaml,
+               'can_config': can_yaml}
+    if not decision.use_sim and can_interface:
+        process.update(interface=can_interface, simulate_drives=can_interface == 'virtual')
     actions += [
-        _node('cdpr_kinematics', 'planner_node', [robot_yaml, nodes_yaml]),
-        _node('cdpr_control', 'controller_node', [robot_yaml, controller_yaml, nodes_yaml]),
-        _node(package, drive_executable, drive_files),
+        _node('cdpr_kinematics', 'planner_node', [robot_yaml, nodes_yaml], name='planner'),
+        _node('cdpr_control', 'controller_node',
+              [robot_yaml, controller_yaml, nodes_yaml, process]),
         # imu.yaml reads the vendor driver; in simulation the simulated IMU instead.
         _node('cdpr_hw_can', 'imu_listener_node', [robot_yaml, imu_yaml, nodes_yaml]
-              + ([{'source': 'ros', 'ros_topic': SIM_IMU_TOPIC}] if decision.use_sim else [])),
+              + ([{'source': 'ros', 'ros_topic': SIM_IMU_TOPIC}] if decision.use_sim else []),
+              name='imu_listener'),
     ]
     if LaunchConfiguration('record').perform(context).lower() == 'true':
         stamp = datetime.datetime.now(datetime.timezone.utc).strftime('%Y%m%d_%H%M%S')
@@ -95,6 +105,10 @@ def generate_launch_description():
         DeclareLaunchArgument(
             'can_config', default_value=_share('cdpr_hw_can', 'config', 'can.yaml'),
             description='CAN parameter file of the drive bridge (buses, node ids, limits)'),
+        DeclareLaunchArgument(
+            'can_interface', default_value='',
+            description='python-can interface of the drive bridge instead of can_config\'s; '
+                        'virtual: simulated CiA 402 drives on in-process buses (no hardware)'),
         DeclareLaunchArgument(
             'nodes_config', default_value=_share('cdpr_bringup', 'config', 'nodes.yaml'),
             description='rates, limits and options of the node shells'),

@@ -12,11 +12,12 @@ integer nanoseconds of simulated time.
 import math
 
 from cdpr_kinematics import names
+import numpy as np
 
 #: Message type of every recorded topic (the ROS graph uses the same).
 TOPIC_TYPES = {
     names.TOPIC_JOINT_STATES: 'sensor_msgs/msg/JointState',
-    names.TOPIC_DRIVE_COMMAND: 'cdpr_msgs/msg/DriveCommand',
+    names.TOPIC_CONTROL_SAMPLES: 'cdpr_msgs/msg/ControlSamples',
     names.TOPIC_POSE: 'cdpr_msgs/msg/SchoenfliesPoseStamped',
     names.TOPIC_DESIRED_POSE: 'cdpr_msgs/msg/SchoenfliesPoseStamped',
     names.TOPIC_CABLE_TENSIONS: 'cdpr_msgs/msg/CableTensions',
@@ -56,10 +57,24 @@ def joint_state_dict(stamp_ns, lengths, velocities, torques):
             'effort': _floats(torques)}
 
 
-def drive_command_dict(stamp_ns, sequence, mode, torques):
-    """cdpr_msgs/DriveCommand: motor torques [N m] and the drive mode."""
-    return {'header': header_dict(stamp_ns, ''), 'sequence': int(sequence),
-            'mode': int(mode), 'torque': _floats(torques)}
+def control_samples_dict(stamp_ns, first_cycle, period, time, lateness, position, velocity,
+                         effort, command, reference, mode, state):
+    """
+    cdpr_msgs/ControlSamples: n consecutive loop cycles.
+
+    ``time`` (n,) is seconds after ``stamp_ns``; ``position``, ``velocity``,
+    ``effort``, ``command``, ``reference`` are (n, 8) arrays (m, m/s, N m, N m, m),
+    flattened row-major as the message declares; ``mode``, ``state`` (n,) integers.
+    """
+    return {'header': header_dict(stamp_ns, ''), 'joint_names': list(names.JOINT_NAMES),
+            'first_cycle': int(first_cycle), 'dropped': 0, 'period': float(period),
+            'time': _floats(time), 'lateness': _floats(lateness),
+            'position': np.asarray(position, dtype=float).ravel().tolist(),
+            'velocity': np.asarray(velocity, dtype=float).ravel().tolist(),
+            'effort': np.asarray(effort, dtype=float).ravel().tolist(),
+            'command': np.asarray(command, dtype=float).ravel().tolist(),
+            'reference': np.asarray(reference, dtype=float).ravel().tolist(),
+            'mode': [int(v) for v in mode], 'state': [int(v) for v in state]}
 
 
 def pose_dict(q, phi):

@@ -12,6 +12,7 @@ names ``names.JOINT_NAMES``, positions [m], velocities [m/s], accelerations
 [m/s^2], effort = feedforward cable tension [N], one point per control period.
 """
 
+import array
 import dataclasses
 
 from cdpr_kinematics import names
@@ -96,28 +97,48 @@ def trajectory_from_msg(msg, rate=1000.0):
                               arrays['effort'][:, index], float(rate))
 
 
-def drive_command_msg(stamp, sequence, mode, torques):
+def _doubles(values):
+    """Return an ``array.array('d')`` of an array (rclpy takes it without a copy loop)."""
+    out = array.array('d')
+    out.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
+    return out
+
+
+def _bytes(values):
+    """Return an ``array.array('B')`` of an array of small non-negative integers."""
+    out = array.array('B')
+    out.frombytes(np.ascontiguousarray(values, dtype=np.uint8).tobytes())
+    return out
+
+
+def control_samples_msg(stamp, batch, period):
     """
-    Return a ``cdpr_msgs/DriveCommand``.
+    Return a ``cdpr_msgs/ControlSamples`` of a batch of loop cycles.
 
     Parameters
     ----------
     stamp : builtin_interfaces/Time
-        Time of the command (node clock).
-    sequence : int
-        Command counter (uint64).
-    mode : int
-        DriveCommand.MODE_* constant.
-    torques : array_like, shape (8,)
-        Motor torques [N m] in names.JOINT_NAMES order.
+        Time of the first cycle of the batch, on the node clock.
+    batch : cdpr_control.sample_ring.SampleBatch
+        The cycles (n rows); its ``time`` is on the loop clock [s].
+    period : float
+        Nominal loop period [s].
 
     """
-    from cdpr_msgs.msg import DriveCommand
-    torque = floats(torques)
-    if len(torque) != len(names.JOINT_NAMES):
-        raise MessageConversionError('drive command needs 8 torques, got %d' % len(torque))
-    return DriveCommand(header=header(stamp), sequence=int(sequence), mode=int(mode),
-                        torque=torque)
+    from cdpr_msgs.msg import ControlSamples
+    msg = ControlSamples(header=header(stamp, ''), joint_names=list(names.JOINT_NAMES),
+                         first_cycle=int(batch.first_cycle),
+                         dropped=min(int(batch.dropped), 0xFFFFFFFF), period=float(period))
+    msg.time = _doubles(batch.time - batch.time[0])
+    msg.lateness = _doubles(batch.lateness)
+    msg.position = _doubles(batch.position)
+    msg.velocity = _doubles(batch.velocity)
+    msg.effort = _doubles(batch.effort)
+    msg.command = _doubles(batch.command)
+    msg.reference = _doubles(batch.reference)
+    msg.mode = _bytes(batch.mode)
+    msg.state = _bytes(batch.state)
+    return msg
 
 
 def key_values(values):

@@ -47,6 +47,7 @@ import math
 
 from cdpr_control.controller_config import ControllerConfig, EStopMode
 from cdpr_control.feedforward import DriveFeedforward, holding_torques, holding_torques_batch
+from cdpr_control.hardware_interface import DriveMode
 from cdpr_control.pid import Pid
 from cdpr_kinematics import drive_train
 from cdpr_kinematics.planning.cable_trajectory import CableTrajectory
@@ -95,15 +96,6 @@ class FaultKind(enum.IntEnum):
     FEEDBACK_TIMEOUT = 1
     TENSION_LIMIT = 2
     BAD_MEASUREMENT = 3
-
-
-class DriveMode(enum.IntEnum):
-    """Mode of the drive command; values of cdpr_msgs/DriveCommand MODE_*."""
-
-    TORQUE = 0
-    HOLD = 1
-    QUICK_STOP = 2
-    DISABLED = 3
 
 
 S, E = ControllerState, ControllerEvent

@@ -1,74 +1,97 @@
 # Copyright 2026 The cdpr_schoenflies authors
 # SPDX-License-Identifier: Apache-2.0
 """
-Controller node: the 1 kHz joint-space loop between trajectories and drives.
+Controller node: the 1 kHz joint-space loop closed inside this process, with the drives.
 
-    ros2 run cdpr_control controller_node --ros-args --params-file robot.yaml \
-        --params-file controller.yaml
+    ros2 run cdpr_control controller_node --ros-args -p hardware:=sim \
+        --params-file robot.yaml --params-file controller.yaml --params-file nodes.yaml
 
-- The loop (:class:`cdpr_control.controller.JointSpaceController`) runs on its
-  own thread (:class:`cdpr_control.realtime_loop.RealtimeLoop`: absolute
-  deadlines, SCHED_FIFO and mlockall when allowed, overruns counted and
-  skipped) with ``loop: thread`` (the default); ``loop: timer`` runs it from an
-  executor timer instead (deterministic, used by the ROS-less tests; rclpy
-  timers are too jittery for 1 kHz on a real robot).
-- The executor thread only handles the subscriptions and services. Data crosses
-  the threads by reference swaps (one tuple assignment is atomic in CPython):
-  the joint-state callback publishes ``(lengths, velocities, stamp)`` into
-  ``_measurement``; the loop reads the newest one. Requests to the controller
-  (load, stop, e-stop, resume) are queued by the core and applied between cycles.
-- In: ``cdpr/joint_states`` (JointState: m, m/s), ``cdpr/cable_trajectory``
-  (JointTrajectory, latched; refused when stale or not starting at the
-  measured lengths). Out: ``cdpr/drive_command`` (DriveCommand, N m) every
-  cycle, loop statistics and controller state on ``/diagnostics`` every
-  ``diagnostics_period``, and at once (:mod:`cdpr_kinematics.controller_status`)
-  when the controller's state changes (an executor timer checks every
-  ``state_check_period``; the loop thread never publishes diagnostics) or when
-  a trajectory is refused (with the refusal, its text and the trajectory's
-  stamp): the planner aborts its goal on them without waiting.
+As ros2_control's controller manager: one process, one real-time thread that
+does, every cycle, read hardware -> controller update -> write hardware
+(:class:`cdpr_control.control_loop.ControlLoop` on a
+:class:`cdpr_control.realtime_loop.RealtimeLoop`: absolute deadlines,
+SCHED_FIFO and mlockall when allowed, overruns counted and skipped). No DDS
+hop and no executor callback is inside the cycle.
+
+- ``hardware`` names the backend (:mod:`cdpr_control.hardware_plugins`):
+  ``sim``, the simulated robot (node ``/sim_drive``), or ``can``, the CiA 402
+  drives on SocketCAN (lifecycle node ``/drive_bridge``). This node creates the
+  backend's node in the same process; ``main`` spins both.
+- ``loop: thread`` (default) runs the cycle on the RealtimeLoop thread;
+  ``loop: timer`` from an executor timer (deterministic, the ROS-less tests only).
+- Around the loop, on the loop thread's slack (:mod:`cdpr_control.loop_publisher`:
+  one message after a cycle when enough time is left, the most urgent first;
+  an executor timer with ``loop: timer``), at ``publish_rate``: every cycle
+  since the last batch as one ``cdpr/control_samples`` (ControlSamples, so that
+  a recording holds every 1 kHz sample), the newest measurement on
+  ``cdpr/joint_states`` (JointState: m, m/s, N m), the hardware node's own
+  topics (``publish_jobs``), the engagement of the controller at the first
+  measurement that forward kinematics explains (IDLE -> HOLDING), and the
+  controller's state on ``/diagnostics`` as soon as it changed
+  (:mod:`cdpr_kinematics.controller_status`). Not a thread of its own: in
+  CPython it would take the GIL from the loop in the middle of cycles. If the
+  loop thread dies, it brings the drives to their safe state on its way out
+  (``HardwareInterface.loop_stopped``).
+- The executor thread serves the trajectory, the services and the loop
+  statistics every ``diagnostics_period``; with ``realtime`` it runs SCHED_FIFO
+  below the loop, so that the OS never preempts it while it holds the GIL.
+- In: ``cdpr/cable_trajectory`` (JointTrajectory, latched; refused when stale or
+  not starting at the measured lengths; the refusal goes to /diagnostics at once).
 - Services (std_srvs/Trigger): ``cdpr/stop`` (ramp to holding, latched),
   ``cdpr/resume``, ``cdpr/estop`` (quick stop now), ``cdpr/reset`` (leave FAULT
   or QUICK_STOP and hold at the measured lengths).
 
-The controller engages (IDLE -> HOLDING at the measured lengths) at the first
-joint state that forward kinematics can explain.
+Threads share: the controller's request queue (requests are applied between
+cycles), the lock-free sample ring, and counters. Nothing the executor does
+waits for the loop, and the loop never waits for the executor.
 """
 
+import os
 import sys
+import time
 
 from cdpr_control import control_conversions as conv
 from cdpr_control import controller_config
+from cdpr_control.control_loop import ControlLoop
 from cdpr_control.controller import (ControllerInputError, ControllerState,
                                      ControllerStateError, JointSpaceController)
+from cdpr_control.hardware_plugins import hardware_node_class, HardwarePluginError
+from cdpr_control.loop_publisher import Job, LoopPublisher
 from cdpr_control.realtime_loop import RealtimeLoop
 from cdpr_kinematics import controller_status
 from cdpr_kinematics import forward_kinematics as fk
 from cdpr_kinematics import names, ros_graph
 from cdpr_kinematics.controller_status import TrajectoryRefusal
 from cdpr_kinematics.kernel_warmup import warm_up_kernels
-from cdpr_kinematics.kinematics_conversions import duration_seconds, joint_state_arrays
+from cdpr_kinematics.kinematics_conversions import duration_seconds, joint_state_msg
 from cdpr_kinematics.kinematics_conversions import MessageConversionError
 from cdpr_kinematics.node_runner import run_node
 from cdpr_kinematics.ros_parameters import (declare_options, declare_parameter_dict,
                                             declare_robot_parameters, NodeParameterError,
                                             OptionSpec)
-from cdpr_msgs.msg import DriveCommand
+from cdpr_msgs.msg import ControlSamples
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 from rclpy.node import Node
+from rclpy.time import Time
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 #: Options of the controller node (gains and limits: controller.* from controller.yaml).
 CONTROLLER_OPTIONS = (
+    OptionSpec('hardware', 'sim', 'hardware backend of the loop (entry points of group '
+               'cdpr_control.hardware: sim = simulated robot, can = CiA 402 drives on CAN)'),
     OptionSpec('loop', 'thread', 'what runs the control cycle', choices=('thread', 'timer')),
     OptionSpec('realtime', True, 'try SCHED_FIFO + mlockall for the loop thread'),
     OptionSpec('priority', 80, 'SCHED_FIFO priority of the loop thread', 1, 99),
+    OptionSpec('publish_rate', 100.0, 'rate of the sample batches and joint states [Hz]',
+               1.0, 1000.0),
+    OptionSpec('publish_slack', 5e-4, 'time left in a cycle needed to publish one message '
+               'on the loop thread [s]', 0.0, 0.01),
     OptionSpec('diagnostics_period', 1.0, 'period of the loop statistics on /diagnostics [s]',
                0.1, 60.0),
-    OptionSpec('state_check_period', 0.005, 'period of the check for a controller state '
-               'change, published on /diagnostics at once [s]', 0.001, 0.1),
+    OptionSpec('stats_window', 10.0, 'loop statistics over the last ... [s]', 1.0, 600.0),
     OptionSpec('trajectory_max_age', 2.0, 'a trajectory older than this is ignored [s]',
                0.05, 60.0),
     OptionSpec('fk_decimation', 10, 'FK every n-th trajectory sample for the holding pose',
@@ -80,30 +103,50 @@ OK, WARN, ERROR = 0, 1, 2
 
 
 class ControllerNode(Node):
-    """Thin shell: measurements and trajectories in, drive commands out, 1 kHz."""
+    """The controller, its hardware's node and the loop thread of one process."""
 
     def __init__(self, **kwargs):
-        """Declare parameters, build the controller, create handles and the loop."""
+        """Declare parameters, create the hardware node, the controller, handles, the loop."""
         super().__init__('controller', **kwargs)
+        self.loop = None
+        self.hardware_node = None
         self.params = declare_robot_parameters(self)
         self.config = self._declare_controller_config()
         self.options = declare_options(self, CONTROLLER_OPTIONS)
+        try:
+            hardware_class = hardware_node_class(self.options['hardware'])
+        except HardwarePluginError as error:
+            raise NodeParameterError('parameter hardware: %s' % error) from None
+        self.hardware_node = hardware_class()
+        try:
+            self._create()
+        except BaseException:
+            self.destroy_node()    # the hardware node's handles (and buses) too
+            raise
+        self.get_logger().info('controller at %g Hz on hardware %r (%s), loop: %s'
+                               % (self.config.rate, self.options['hardware'],
+                                  self.hardware_node.get_name(), self.options['loop']))
+
+    def _create(self):
+        """Create the controller, the loop core, the ROS handles and the loop thread."""
         # Before the loop starts: no kernel is compiled or loaded inside it.
         self.get_logger().info('model kernels ready in %.2f s' % warm_up_kernels(self.params))
         self.controller = JointSpaceController(self.params, self.config)
-        self._measurement = None   # (lengths (8,), velocities (8,), stamp [s]), swapped whole
-        self._sequence = 0
-        self._last_event = 0
-        self._events = []
+        rate = self.config.rate
+        batch = max(1, int(round(rate / self.options['publish_rate'])))
+        # Two seconds of cycles, at least 20 batches: room for a slow executor.
+        self.control = ControlLoop(self.controller, self.hardware_node.hardware,
+                                   capacity=max(int(2 * rate), 20 * batch))
         self._published_state = None   # state snapshot of the last diagnostics
         self._refusal = {}             # last trajectory refusal (controller_status keys)
+        self._dropped = 0              # samples the publisher lost (ring overrun)
         qos = ros_graph.qos_profile
-        self.command_pub = self.create_publisher(DriveCommand, names.TOPIC_DRIVE_COMMAND,
-                                                 qos('stream'))
+        self.samples_pub = self.create_publisher(ControlSamples, names.TOPIC_CONTROL_SAMPLES,
+                                                 qos('samples'))
+        self.joint_pub = self.create_publisher(JointState, names.TOPIC_JOINT_STATES,
+                                               qos('stream'))
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, names.TOPIC_DIAGNOSTICS,
                                                      10)
-        self.create_subscription(JointState, names.TOPIC_JOINT_STATES,
-                                 self.joint_state_callback, qos('stream'))
         self.create_subscription(JointTrajectory, names.TOPIC_CABLE_TRAJECTORY,
                                  self.trajectory_callback, qos('trajectory'))
         self.create_service(Trigger, ros_graph.SERVICE_STOP, self.stop_callback)
@@ -111,18 +154,59 @@ class ControllerNode(Node):
         self.create_service(Trigger, ros_graph.SERVICE_ESTOP, self.estop_callback)
         self.create_service(Trigger, ros_graph.SERVICE_RESET, self.reset_callback)
         self.create_timer(self.options['diagnostics_period'], self.diagnostics_callback)
-        self.create_timer(self.options['state_check_period'], self.state_check_callback)
-        self.loop = None
+        self.publisher = self._loop_publisher(1.0 / self.options['publish_rate'])
         if self.options['loop'] == 'thread':
-            self.loop = RealtimeLoop(self.loop_callback, period=self.config.period,
-                                     realtime=self.options['realtime'],
-                                     priority=self.options['priority'],
-                                     warn=self.get_logger().warning, name='cdpr_controller')
+            self._loop_clock = time.monotonic
+            # The publishing runs in the loop thread's slack (cdpr_control.loop_publisher):
+            # a thread of its own would contend for the GIL in the middle of cycles.
+            self.loop = RealtimeLoop(
+                self.loop_callback, period=self.config.period,
+                realtime=self.options['realtime'], priority=self.options['priority'],
+                stats_window=int(self.options['stats_window'] * rate),
+                warn=self.get_logger().warning, name='cdpr_control_loop',
+                background=self.publisher, on_error=self._loop_error)
             self.loop.start()
+            self._raise_executor_priority()
         else:
+            self._loop_clock = self._now
             self.create_timer(self.config.period, self.timer_callback)
-        self.get_logger().info('controller at %g Hz, loop: %s'
-                               % (self.config.rate, self.options['loop']))
+            self.create_timer(1.0 / self.options['publish_rate'], self.publish_callback)
+
+    def _loop_publisher(self, period):
+        """Return the scheduler of everything published around the loop, most urgent first."""
+        jobs = [Job('state', self._state_job),
+                Job('engage', self._engage_job, period),
+                Job('samples', self._samples_job, period),
+                Job('joint_states', self._joint_state_job, period)]
+        make_jobs = getattr(self.hardware_node, 'publish_jobs', None)
+        if make_jobs is not None:
+            jobs += list(make_jobs())
+        return LoopPublisher(jobs, min_slack=self.options['publish_slack'])
+
+    def _raise_executor_priority(self):
+        """
+        Run this (the executor's) thread SCHED_FIFO, below the loop.
+
+        The loop waits for the GIL whenever another thread of the process holds it.
+        A thread of normal priority that the OS preempts while it holds the GIL
+        (for another process) stalls the loop for a scheduler time slice:
+        milliseconds. At SCHED_FIFO it is never preempted by normal processes, and
+        it only runs when it has work (callbacks). Threads it starts later inherit
+        the policy.
+        """
+        if not self.options['realtime']:
+            return
+        priority = max(1, self.options['priority'] - 20)
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+        except (AttributeError, OSError) as error:
+            self.get_logger().warning('executor thread stays at normal priority (%s): the '
+                                      'loop may wait for the GIL' % error)
+
+    @property
+    def composed_nodes(self):
+        """Nodes of this process besides this one (spun by the same executor)."""
+        return (self.hardware_node,)
 
     def _declare_controller_config(self):
         specs = {spec.name: spec for spec in controller_config.SCHEMA}
@@ -141,21 +225,73 @@ class ControllerNode(Node):
         except controller_config.ControllerConfigError as error:
             raise NodeParameterError('controller parameters: %s' % error) from None
 
+    # ---------------------------------------------------------------- loop
+    def timer_callback(self):
+        """Run one control cycle from an executor timer (``loop: timer``)."""
+        self.control.cycle(self._now())
+
+    def loop_callback(self, t, deadline):
+        """Run one control cycle on the RealtimeLoop thread (``loop: thread``)."""
+        self.control.cycle(t, t - deadline)
+
+    def publish_callback(self):
+        """Run every due publishing job from an executor timer (``loop: timer``)."""
+        self.publisher.run_all(self._now())
+
+    def _loop_error(self, error):
+        """Loop thread, on its way out: the drives get no more commands, safe state now."""
+        self.control.stop()
+
     # ------------------------------------------------------------ executor
     def _now(self):
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def joint_state_callback(self, msg):
-        """Swap in the newest measurement; engage the controller at the first one."""
-        try:
-            lengths, velocities = joint_state_arrays(msg)
-        except MessageConversionError as error:
-            self.get_logger().warning('ignored joint state: %s' % error,
-                                      throttle_duration_sec=5.0)
-            return
-        self._measurement = (lengths, velocities, self._now())
-        if self.controller.state is ControllerState.IDLE:
-            self._engage(lengths)
+    def _newest_measurement(self):
+        """Return (lengths (8,), velocities (8,), efforts (8,)) of the newest valid cycle."""
+        samples = self.control.samples
+        row = samples.latest()
+        if row is None:
+            return None
+        lengths = samples.position[row].copy()
+        if not np.all(np.isfinite(lengths)):
+            return None
+        return lengths, samples.velocity[row].copy(), samples.effort[row].copy()
+
+    # -------------------------------------------------------- publishing jobs
+    def _state_job(self):
+        """Publish the controller's state on /diagnostics as soon as it changed."""
+        if self._state_snapshot() == self._published_state:
+            return False
+        self._publish_diagnostics(full=False)
+        return True
+
+    def _engage_job(self):
+        """Engage the controller (IDLE -> HOLDING) at a measurement FK explains."""
+        if self.controller.state is not ControllerState.IDLE:
+            return False
+        measurement = self._newest_measurement()
+        return measurement is not None and self._engage(measurement[0])
+
+    def _samples_job(self):
+        """Publish every cycle since the last batch as one ControlSamples."""
+        batch = self.control.samples.take()
+        if batch is None:
+            return False
+        self._dropped += batch.dropped
+        # Loop clock -> node clock: the offset now, applied to the batch's first cycle.
+        now_ns = self.get_clock().now().nanoseconds
+        first_ns = now_ns + int(round((batch.time[0] - self._loop_clock()) * 1e9))
+        self.samples_pub.publish(conv.control_samples_msg(
+            Time(nanoseconds=max(0, first_ns)).to_msg(), batch, self.control.period))
+        return True
+
+    def _joint_state_job(self):
+        """Publish the newest valid measurement on cdpr/joint_states."""
+        measurement = self._newest_measurement()
+        if measurement is None:
+            return False
+        self.joint_pub.publish(joint_state_msg(self.get_clock().now().to_msg(), *measurement))
+        return True
 
     def _engage(self, lengths):
         try:
@@ -241,12 +377,17 @@ class ControllerNode(Node):
     def reset_callback(self, request, response):
         """Leave FAULT / QUICK_STOP and hold at the measured lengths."""
         def reset_and_engage():
+            measurement = self._newest_measurement()
+            if measurement is None:
+                raise ControllerStateError('no valid measurement to hold at: is the hardware '
+                                           'active (%s)?' % self.hardware_node.get_name())
             self.controller.reset()
-            measurement = self._measurement
-            if measurement is None or not self._engage(measurement[0]):
-                raise ControllerStateError('reset done, but no valid measurement to hold at')
+            if not self._engage(measurement[0]):
+                raise ControllerStateError('reset done, but forward kinematics cannot '
+                                           'explain the measured lengths: still IDLE')
         return self._trigger(response, reset_and_engage, 'reset, holding')
 
+    # --------------------------------------------------------- diagnostics
     def _state_snapshot(self):
         """Return what a state change changes: (state, stop latch, last event, loop error)."""
         controller = self.controller
@@ -255,22 +396,17 @@ class ControllerNode(Node):
         error = self.loop.error if self.loop is not None else None
         return controller.state, controller.stop_latched, last, error
 
-    def state_check_callback(self):
-        """Publish the diagnostics at once when the controller's state changed."""
-        if self._state_snapshot() != self._published_state:
-            self._publish_diagnostics(full=False)
-
     def diagnostics_callback(self):
         """Publish loop statistics, controller state and new events on /diagnostics."""
         self._publish_diagnostics(full=True)
 
     def _publish_diagnostics(self, full):
         # full=False (state changes, refusals): the loop counters only, as the
-        # percentiles of RealtimeLoop.stats() hold the GIL for milliseconds.
+        # percentiles of RealtimeLoop.stats() take a few milliseconds.
         self._published_state = self._state_snapshot()
-        loop = self.loop
+        loop, control = self.loop, self.control
         if loop is None:
-            stats = {'cycles': self._sequence}
+            stats = {'cycles': control.cycles, 'overruns': 0}
         elif full:
             stats = loop.stats()
         else:
@@ -279,16 +415,20 @@ class ControllerNode(Node):
         level = OK
         if state in (ControllerState.FAULT, ControllerState.QUICK_STOP):
             level = ERROR
-        elif self.loop is not None and (self.loop.error is not None or stats['overruns']):
+        elif stats['overruns'] or control.write_errors or self._dropped:
             level = WARN
         values = dict(stats)
         values.update(state=state.name, fault=self.controller.fault.name,
                       stop_latched=bool(self.controller.stop_latched),
-                      progress=float(self.controller.progress), commands=self._sequence)
+                      progress=float(self.controller.progress),
+                      hardware=self.options['hardware'], read_errors=control.read_errors,
+                      write_errors=control.write_errors,
+                      invalid_measurements=control.invalid_measurements,
+                      samples_dropped=self._dropped)
         message = state.name
-        if self.loop is not None and self.loop.error is not None:
+        if loop is not None and loop.error is not None:
             level = ERROR
-            message = 'loop stopped: %s' % self.loop.error
+            message = 'loop stopped: %s' % loop.error
         events = list(self.controller.events)
         for event in events[-5:]:
             if event.message:
@@ -302,38 +442,22 @@ class ControllerNode(Node):
             self.get_clock().now().to_msg(),
             [(level, controller_status.CONTROLLER_DIAGNOSTIC, message, 'controller', values)]))
 
-    # ---------------------------------------------------------------- loop
-    def timer_callback(self):
-        """Run one control cycle from an executor timer (``loop: timer``)."""
-        self.control_cycle(self._now())
-
-    def loop_callback(self, t, deadline):
-        """Run one control cycle on the RealtimeLoop thread (``loop: thread``)."""
-        self.control_cycle(self._now())
-
-    def control_cycle(self, t):
-        """One cycle: newest measurement -> controller -> DriveCommand."""
-        measurement = self._measurement
-        if measurement is None:
-            lengths = velocities = stamp = None
-        else:
-            lengths, velocities, stamp = measurement
-        torque = self.controller.update(t, lengths, velocities, stamp)
-        self._sequence += 1
-        self.command_pub.publish(conv.drive_command_msg(
-            self.get_clock().now().to_msg(), self._sequence,
-            int(self.controller.drive_mode), torque))
-
     def destroy_node(self):
-        """Stop the loop thread before the node's handles go away."""
-        loop = getattr(self, 'loop', None)  # None also when the constructor failed
-        if loop is not None:
-            loop.stop()
+        """Stop the loop thread, bring the drives to their safe state, destroy the hardware node."""
+        if self.loop is not None:      # None also when the constructor failed
+            self.loop.stop()
+            self.loop = None
+        control = getattr(self, 'control', None)
+        if control is not None:
+            control.stop()
+        if self.hardware_node is not None:
+            self.hardware_node.destroy_node()
+            self.hardware_node = None
         return super().destroy_node()
 
 
 def main(args=None):
-    """Run the controller node (``ros2 run cdpr_control controller_node``)."""
+    """Run the controller process (``ros2 run cdpr_control controller_node``)."""
     return run_node(ControllerNode, 'controller_node', args)
 
 

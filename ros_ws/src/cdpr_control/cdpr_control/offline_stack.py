@@ -57,6 +57,10 @@ __all__ = ['OfflineRun', 'OfflineStackError', 'plan_circle', 'plan_goal', 'run_o
 #: Start pose of goal runs: centre of the circle of Eq. (65), psi = 0, theta = 90 deg.
 HOME_POSE = (0.0, 0.0, 0.1, 0.0, 0.5 * math.pi)
 
+#: Rate of the sample batches, joint states and desired pose in a recording [Hz]
+#: (the controller's and planner's publish rates of nodes.yaml).
+PUBLISH_RATE = 100.0
+
 #: cdpr_msgs/GoalStatus STATUS_* values used here.
 GOAL_STATUS = {'ACCEPTED': 0, 'REJECTED': 1, 'EXECUTING': 2, 'SUCCEEDED': 3, 'ABORTED': 4}
 _REASON_FAULT = 7
@@ -448,8 +452,9 @@ def write_recording(run, path, check='first'):
     """
     Write an offline run to an MCAP file with the ROS graph's topics and types.
 
-    Topics (fully qualified, as rosbag2 records them): joint states and drive
-    commands at the control rate, desired pose at the control rate, FK pose at
+    Topics (fully qualified, as rosbag2 records them), as the ROS graph publishes
+    them: every control cycle in ``control_samples`` batches, the joint states and
+    the desired pose at :data:`PUBLISH_RATE`, FK pose at
     ``fk_rate``, IMU and end-effector angle at ``imu_rate``, ground-truth
     tensions at ``tension_rate`` (``estimated = false``), diagnostics at 1 Hz,
     the cable trajectory once (``header.stamp`` = the time the controller
@@ -491,17 +496,25 @@ def write_recording(run, path, check='first'):
         phi_ref = geometry.end_effector_angle(run.reference_pose[:, 3],
                                               run.reference_pose[:, 4], params)    # Eq. (6)
         t_list = run.t.tolist()
-        lengths, velocities = run.lengths.tolist(), run.velocities.tolist()
-        torques, modes = run.torques.tolist(), run.modes.tolist()
-        ref, phi_list = run.reference_pose.tolist(), phi_ref.tolist()
-        for k, t in enumerate(t_list):
-            stamp = _ns(t)
-            write(_topic(names.TOPIC_JOINT_STATES),
-                  md.joint_state_dict(stamp, lengths[k], velocities[k], torques[k]), stamp)
-            write(_topic(names.TOPIC_DRIVE_COMMAND),
-                  md.drive_command_dict(stamp, k, modes[k], torques[k]), stamp)
+        # As the controller process publishes: every cycle in ControlSamples batches of
+        # `batch` cycles, the newest measurement on joint_states, the desired pose, all
+        # at the publish rate (rate / batch).
+        batch = max(1, int(round(rate / PUBLISH_RATE)))
+        zero = np.zeros(len(t_list))
+        for k in range(0, len(t_list), batch):
+            rows = slice(k, min(k + batch, len(t_list)))
+            stamp = _ns(t_list[k])
+            write(_topic(names.TOPIC_CONTROL_SAMPLES), md.control_samples_dict(
+                stamp, k, 1.0 / rate, run.t[rows] - run.t[k], zero[rows], run.lengths[rows],
+                run.velocities[rows], run.torques[rows], run.torques[rows],
+                run.reference_lengths[rows], run.modes[rows], run.states[rows]), stamp)
             write(_topic(names.TOPIC_DESIRED_POSE),
-                  md.pose_stamped_dict(stamp, ref[k], phi_list[k]), stamp)
+                  md.pose_stamped_dict(stamp, run.reference_pose[k], phi_ref[k]), stamp)
+            last = rows.stop - 1
+            stamp = _ns(t_list[last])
+            write(_topic(names.TOPIC_JOINT_STATES),
+                  md.joint_state_dict(stamp, run.lengths[last], run.velocities[last],
+                                      run.torques[last]), stamp)
         fk_phi = geometry.end_effector_angle(run.fk_pose[:, 3], run.fk_pose[:, 4], params)
         for j, k in enumerate(run.fk_index.tolist()):
             if not np.isfinite(run.fk_rms[j]):

@@ -126,12 +126,23 @@ class RealtimeLoop:
         Interval of the loop's own young-generation collections [s] (None: never).
     gc_min_slack : float
         Time left before the next deadline needed to run such a collection [s].
+    background : callable, optional
+        ``background(now_s, next_deadline_s) -> bool``, called on the loop thread
+        after every cycle: work that must not run concurrently with the loop (in
+        CPython another thread contends for the GIL and preempts the cycle), done
+        in the cycle's slack instead. It decides itself whether the slack suffices
+        (the controller's publisher, :mod:`cdpr_control.loop_publisher`); its time
+        is measured apart from the cycle's (``background_p99``) and an overrun it
+        causes is counted in ``background_overruns`` too.
+    on_error : callable, optional
+        ``on_error(exception)`` on the loop thread when the callback raised, before
+        the thread ends (bring the hardware to its safe state there).
 
     """
 
     def __init__(self, callback, period=1e-3, realtime=True, priority=80, stats_window=120000,
                  warn=None, name='cdpr_rt_loop', spin_ns=50_000, switch_interval=2e-4,
-                 gc_collect_period=1.0, gc_min_slack=5e-4):
+                 gc_collect_period=1.0, gc_min_slack=5e-4, background=None, on_error=None):
         """Validate the parameters and allocate the statistics buffers."""
         period = float(period)
         if not np.isfinite(period) or not 1e-5 <= period <= 10.0:
@@ -144,6 +155,9 @@ class RealtimeLoop:
             raise RealtimeLoopError('switch_interval must be in [1e-6, 0.1] s, got %r'
                                     % switch_interval)
         self.switch_interval = switch_interval
+        self.background = background
+        self.on_error = on_error
+        self.background_overruns = 0
         if gc_collect_period is not None and not float(gc_collect_period) > 0.0:
             raise RealtimeLoopError('gc_collect_period must be > 0 s or None, got %r'
                                     % gc_collect_period)
@@ -161,6 +175,7 @@ class RealtimeLoop:
         self._window = int(stats_window)
         self._lateness = np.zeros(self._window)   # wake-up minus deadline [s]
         self._compute = np.zeros(self._window)    # callback duration [s]
+        self._background = np.zeros(self._window)  # background duration [s]
         self._index = 0
         self.cycles = 0
         self.overruns = 0
@@ -231,7 +246,9 @@ class RealtimeLoop:
             sys.setswitchinterval(float(self.switch_interval))
         period_ns = self.period_ns
         lateness, compute, window = self._lateness, self._compute, self._window
+        background_time = self._background
         callback, sleep_until, now_ns = self.callback, self._sleep_until, time.monotonic_ns
+        background = self.background
         deadline = now_ns() + period_ns
         collect_ns = (None if self.gc_collect_period is None
                       else int(self.gc_collect_period * 1e9))
@@ -246,8 +263,21 @@ class RealtimeLoop:
                 except BaseException as exc:   # noqa: B902 - kept, loop ends, caller reads it
                     self.error = exc
                     self._running.clear()
+                    if self.on_error is not None:
+                        self.on_error(exc)
                     break
-                done = now_ns()
+                done = cycle_done = now_ns()
+                if background is not None:
+                    try:
+                        background(done * 1e-9, (deadline + period_ns) * 1e-9)
+                    except BaseException as exc:   # noqa: B902 - as for the callback
+                        self.error = exc
+                        self._running.clear()
+                        if self.on_error is not None:
+                            self.on_error(exc)
+                        break
+                    done = now_ns()
+                background_time[self._index] = (done - cycle_done) * 1e-9
                 if collect_ns is not None and done >= next_collect and \
                         deadline + period_ns - done > slack_ns:
                     gc.collect(1)
@@ -256,7 +286,7 @@ class RealtimeLoop:
                     done = now_ns()
                 i = self._index
                 lateness[i] = (woke - deadline) * 1e-9
-                compute[i] = (done - woke) * 1e-9
+                compute[i] = (cycle_done - woke) * 1e-9
                 self._index = (i + 1) % window
                 self.cycles += 1
                 deadline += period_ns
@@ -264,6 +294,8 @@ class RealtimeLoop:
                     # Skip the missed deadlines: next one strictly in the future.
                     missed = (done - deadline) // period_ns + 1
                     self.overruns += int(missed)
+                    if cycle_done < deadline:
+                        self.background_overruns += int(missed)
                     deadline += int(missed) * period_ns
         finally:
             sys.setswitchinterval(old_interval)
@@ -283,7 +315,8 @@ class RealtimeLoop:
 
         Keys: cycles, overruns, overrun_ratio, period_error_p50/p99/p999/max (wake-up
         minus deadline), period_jitter_p50/p99/p999 (|period - nominal| between
-        consecutive wake-ups), compute_p50/p99/max, sched_fifo, memory_locked (now),
+        consecutive wake-ups), compute_p50/p99/max (the callback), background_p50/p99/max
+        and background_overruns (the background work), sched_fifo, memory_locked (now),
         memory_lock_granted (at start), gc_collections, sleep_method.
         """
         n = min(self.cycles, self._window)
@@ -293,21 +326,26 @@ class RealtimeLoop:
                'sched_fifo': self.sched_fifo, 'memory_locked': self.memory_locked,
                'memory_lock_granted': self.memory_lock_granted,
                'gc_collections': int(self.gc_collections),
+               'background_overruns': int(self.background_overruns),
                'sleep_method': self.sleep_method}
         if n == 0:
             for key in ('period_error_p50', 'period_error_p99', 'period_error_p999',
                         'period_error_max', 'period_jitter_p50', 'period_jitter_p99',
-                        'period_jitter_p999', 'compute_p50', 'compute_p99', 'compute_max'):
+                        'period_jitter_p999', 'compute_p50', 'compute_p99', 'compute_max',
+                        'background_p50', 'background_p99', 'background_max'):
                 out[key] = 0.0
             return out
         if self.cycles < self._window:
             late = np.array(self._lateness[:n])
             comp = np.array(self._compute[:n])
+            back = np.array(self._background[:n])
         else:       # oldest first
             late = np.roll(self._lateness, -self._index)
             comp = np.roll(self._compute, -self._index)
+            back = np.array(self._background)
         p = np.percentile(late, [50.0, 99.0, 99.9])
         c = np.percentile(comp, [50.0, 99.0])
+        b = np.percentile(back, [50.0, 99.0])
         # Jitter of the period between consecutive wake-ups: |T_k - T| = |e_k - e_k-1|
         # (cycles skipped by an overrun included, as they are whole periods apart).
         jitter = np.abs(np.diff(late)) if n > 1 else np.zeros(1)
@@ -317,5 +355,6 @@ class RealtimeLoop:
                    period_jitter_p50=float(j[0]), period_jitter_p99=float(j[1]),
                    period_jitter_p999=float(j[2]),
                    compute_p50=float(c[0]), compute_p99=float(c[1]),
-                   compute_max=float(comp.max()))
+                   compute_max=float(comp.max()), background_p50=float(b[0]),
+                   background_p99=float(b[1]), background_max=float(back.max()))
         return out

@@ -9,7 +9,8 @@ recorded on the prototype are analysed the same way:
 
 - desired cable lengths: the cable trajectory (``trajectory_msgs/JointTrajectory``,
   points ``time_from_start`` after ``header.stamp``, linear interpolation as
-  the controller does), measured ones: the joint states;
+  the controller does), measured ones: every loop cycle of the control
+  samples (``cdpr_msgs/ControlSamples``; the joint states of an older recording);
 - Cartesian error: ``|p_FK - p_d|`` of the FK pose against the desired pose
   (interpolated at the FK stamps);
 - rotation error: ``phi_IMU - phi_d`` wrapped to (-pi, pi], from the
@@ -29,6 +30,7 @@ import math
 import pathlib
 
 from cdpr_control.mcap_recording import read_messages
+from cdpr_control.offline_stack import PUBLISH_RATE
 from cdpr_control.sim_imu import wrap_angle
 from cdpr_kinematics import drive_train, geometry, names
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -79,7 +81,8 @@ class Recording:
     ----------
     joint_t : ndarray, shape (N,)
     joint_position, joint_velocity, joint_effort : ndarray, shape (N, 8)
-        Cable lengths [m], rates [m/s], motor torques [N m].
+        Cable lengths [m], rates [m/s], motor torques [N m] of every control cycle
+        (``cdpr/control_samples``), or of the joint states of an older recording.
     trajectory_start : float or None
         header.stamp of the (last) cable trajectory [s].
     trajectory_t : ndarray, shape (P,)
@@ -98,6 +101,9 @@ class Recording:
         Key/values of every diagnostic status.
     goal_statuses : list of (t, goal_id, status, reason, message)
     source : str
+    joint_source : str
+        Topic of the joint arrays: every loop cycle from the control samples, or
+        the joint states of an older recording.
 
     """
 
@@ -129,6 +135,7 @@ class Recording:
     diagnostics: list = dataclasses.field(default_factory=list)
     goal_statuses: list = dataclasses.field(default_factory=list)
     source: str = ''
+    joint_source: str = ''
 
 
 def _matches(topic, name):
@@ -167,6 +174,20 @@ def _joint_order(message_names):
     return order
 
 
+def _sample_rows(msg, stamp, order):
+    """Return (t (n,), position, velocity, effort (n, 8)) of a ControlSamples message."""
+    n = len(msg.time)
+    width = len(msg.joint_names)
+    arrays = []
+    for key in ('position', 'velocity', 'effort'):
+        values = np.asarray(getattr(msg, key), dtype=float)
+        if values.size != n * width:
+            raise ReportError('ControlSamples %s has %d values for %d cycles x %d joints'
+                              % (key, values.size, n, width))
+        arrays.append(values.reshape(n, width)[:, order])
+    return (stamp + np.asarray(msg.time, dtype=float),) + tuple(arrays)
+
+
 def load_recording(path):
     """
     Read the stack's topics of an MCAP file (offline run or rosbag2 of the prototype).
@@ -189,12 +210,18 @@ def load_recording(path):
 
     """
     rows = {key: [] for key in ('joint', 'desired', 'pose', 'imu', 'ee', 'tension')}
+    samples = []
     rec = Recording(source=str(path))
     order = None
+    sample_order = None
     estimated = []
     for topic, _, log_time, msg in read_messages(path):
         t = _stamp(msg, log_time)
-        if _matches(topic, names.TOPIC_JOINT_STATES):
+        if _matches(topic, names.TOPIC_CONTROL_SAMPLES):
+            if sample_order is None:
+                sample_order = _joint_order(msg.joint_names)
+            samples.append(_sample_rows(msg, t, sample_order))
+        elif _matches(topic, names.TOPIC_JOINT_STATES):
             if order is None:
                 order = _joint_order(msg.name)
             rows['joint'].append((t, [msg.position[k] for k in order],
@@ -232,14 +259,23 @@ def load_recording(path):
                 rec.diagnostics.append((t, values))
         elif _matches(topic, names.TOPIC_GOAL_STATUS):
             rec.goal_statuses.append((t, msg.goal_id, msg.status, msg.reason, msg.message))
-    if not rows['joint']:
-        raise ReportError('%s has no %s messages: nothing to analyse'
-                          % (path, names.TOPIC_JOINT_STATES))
-    j = rows['joint']
-    rec.joint_t = np.array([r[0] for r in j])
-    rec.joint_position = _array([r[1] for r in j], 8, 'joint position')
-    rec.joint_velocity = _array([r[2] for r in j], 8, 'joint velocity')
-    rec.joint_effort = _array([r[3] for r in j], 8, 'joint effort')
+    if samples:
+        # Every loop cycle (1 kHz); cycles without a valid measurement are left out.
+        t, position, velocity, effort = (np.concatenate(parts) for parts in zip(*samples))
+        valid = np.all(np.isfinite(position), axis=1)
+        rec.joint_t, rec.joint_position = t[valid], position[valid]
+        rec.joint_velocity, rec.joint_effort = velocity[valid], effort[valid]
+        rec.joint_source = names.TOPIC_CONTROL_SAMPLES
+    elif rows['joint']:
+        j = rows['joint']
+        rec.joint_t = np.array([r[0] for r in j])
+        rec.joint_position = _array([r[1] for r in j], 8, 'joint position')
+        rec.joint_velocity = _array([r[2] for r in j], 8, 'joint velocity')
+        rec.joint_effort = _array([r[3] for r in j], 8, 'joint effort')
+        rec.joint_source = names.TOPIC_JOINT_STATES
+    if not len(rec.joint_t):
+        raise ReportError('%s has no %s or %s messages with measurements: nothing to analyse'
+                          % (path, names.TOPIC_CONTROL_SAMPLES, names.TOPIC_JOINT_STATES))
     if rows['desired']:
         rec.desired_t = np.array([r[0] for r in rows['desired']])
         rec.desired_pose = _array([r[1] for r in rows['desired']], 5, 'desired pose')
@@ -276,14 +312,17 @@ def recording_from_run(run):
     rec.joint_position = run.lengths.copy()
     rec.joint_velocity = run.velocities.copy()
     rec.joint_effort = run.torques.copy()
+    rec.joint_source = names.TOPIC_CONTROL_SAMPLES
     rec.trajectory_start = run.trajectory_start
     rec.trajectory_t = np.array(run.trajectory.t)
     rec.trajectory_positions = np.array(run.trajectory.lengths)
     rec.trajectory_efforts = np.array(run.trajectory.tensions)
-    rec.desired_t = run.t.copy()
-    rec.desired_pose = run.reference_pose.copy()
-    rec.desired_phi = geometry.end_effector_angle(run.reference_pose[:, 3],
-                                                  run.reference_pose[:, 4], params)
+    # The desired pose at the publish rate, as recorded (offline_stack.write_recording).
+    every = max(1, int(round(run.info['control_rate'] / PUBLISH_RATE)))
+    rec.desired_t = run.t[::every].copy()
+    rec.desired_pose = run.reference_pose[::every].copy()
+    rec.desired_phi = geometry.end_effector_angle(rec.desired_pose[:, 3],
+                                                  rec.desired_pose[:, 4], params)
     ok = np.isfinite(run.fk_rms)
     rec.pose_t = run.t[run.fk_index][ok]
     rec.pose = run.fk_pose[ok]
@@ -293,7 +332,8 @@ def recording_from_run(run):
     rec.imu_yaw = run.imu_yaw.copy()
     rec.ee_t = rec.imu_t.copy()
     rec.ee_measured = rec.imu_yaw.copy()
-    rec.ee_desired = wrap_angle(rec.desired_phi[run.imu_index])
+    rec.ee_desired = wrap_angle(geometry.end_effector_angle(
+        run.reference_pose[run.imu_index, 3], run.reference_pose[run.imu_index, 4], params))
     rec.ee_error = wrap_angle(rec.ee_measured - rec.ee_desired)
     rec.tension_t = run.t[run.tension_index]
     rec.tension_actuated = run.actuated_tensions.copy()
@@ -411,7 +451,8 @@ def summarize(rec, params=None):
     """
     window = _window(rec)
     out = {'source': rec.source, 'duration_s': window[1] - window[0],
-           'samples_joint_states': int(np.sum(_in(rec.joint_t, window)))}
+           'samples_joint_states': int(np.sum(_in(rec.joint_t, window))),
+           'joint_source': rec.joint_source}
     inside = _in(rec.joint_t, window)
     desired = desired_lengths(rec, rec.joint_t[inside])
     if desired is not None and np.any(inside):

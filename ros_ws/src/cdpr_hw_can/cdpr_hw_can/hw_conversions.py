@@ -3,12 +3,10 @@
 """
 Conversions between the drive-layer cores' arrays and ROS messages.
 
-Used by the simulated drive, drive bridge and IMU listener nodes. Message
+Used by the simulated drive and IMU listener nodes. Message
 modules are imported inside the functions (this module imports without ROS);
 every float field gets a Python ``float``, fixed arrays their declared length.
 
-- ``sensor_msgs/JointState``: name = names.JOINT_NAMES, position = cable
-  length [m], velocity = cable rate [m/s], effort = motor torque [N m].
 - ``cdpr_msgs/CableTensions``: 12 physical tensions (i-major) and the 8
   actuated ones (pairs summed, Eq. 33).
 - ``sensor_msgs/Imu``: orientation = rotation by the end-effector yaw about z;
@@ -17,7 +15,6 @@ every float field gets a Python ``float``, fixed arrays their declared length.
 
 import math
 
-from cdpr_kinematics import names
 from cdpr_kinematics.kinematics_conversions import floats, header, MessageConversionError
 import numpy as np
 
@@ -47,14 +44,6 @@ def actuated_tensions(physical):
     out = np.zeros(8)
     np.add.at(out, list(PHYSICAL_TO_ACTUATED), f)
     return out
-
-
-def joint_state_msg(stamp, lengths, velocities, torques):
-    """Return a ``sensor_msgs/JointState`` of the 8 cables (m, m/s, N m)."""
-    from sensor_msgs.msg import JointState
-    return JointState(header=header(stamp, ''), name=list(names.JOINT_NAMES),
-                      position=floats(lengths), velocity=floats(velocities),
-                      effort=floats(torques))
 
 
 def cable_tensions_msg(stamp, physical, estimated=False):
@@ -98,22 +87,3 @@ def imu_msg(stamp, yaw, frame_id='imu', yaw_variance=1e-4):
 def yaw_from_quaternion(x, y, z, w):
     """Return the yaw [rad] in (-pi, pi] of a quaternion (ZYX Euler convention)."""
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-
-
-def drive_command_arrays(msg):
-    """
-    Return ``(sequence, mode, torques (8,))`` of a ``cdpr_msgs/DriveCommand``.
-
-    Raises
-    ------
-    MessageConversionError
-        Torques of the wrong length or not finite (the drive layer then holds).
-
-    """
-    torque = np.asarray(msg.torque, dtype=float)
-    if torque.shape != (8,):
-        raise MessageConversionError('DriveCommand.torque must have 8 values, got %d'
-                                     % torque.size)
-    if not np.all(np.isfinite(torque)):
-        raise MessageConversionError('DriveCommand.torque is not finite')
-    return int(msg.sequence), int(msg.mode), torque

@@ -23,7 +23,8 @@ against the model's phi at the first sample (else only the turn is matched).
 The model's configuration comes from the planner's desired pose while a
 motion runs, else from the FK pose. ``cdpr/end_effector_angle``
 (EndEffectorAngle) carries measured, desired (Eq. 6), error and its running
-min/max/mean at ``publish_rate``.
+min/max/mean, at most at ``publish_rate`` (after an IMU sample). The IMU and the
+poses are taken on a receive thread (:mod:`cdpr_kinematics.receive_thread`).
 """
 
 import math
@@ -32,6 +33,7 @@ import sys
 from cdpr_hw_can import imu_yaw
 from cdpr_kinematics import names, ros_graph
 from cdpr_kinematics.node_runner import run_node
+from cdpr_kinematics.receive_thread import ReceiveThread
 from cdpr_kinematics.ros_parameters import (declare_options, declare_robot_parameters,
                                             OptionSpec)
 from cdpr_msgs.msg import EndEffectorAngle, SchoenfliesPoseStamped
@@ -97,19 +99,23 @@ class ImuListenerNode(Node):
         self._desired = None   # ((psi, theta) [rad], receive time [s])
         self._model = None     # (psi, theta) [rad] of the FK pose
         self._reader = None
+        self._published_at = -math.inf    # [s] last EndEffectorAngle
         qos = ros_graph.qos_profile
         self.angle_pub = self.create_publisher(EndEffectorAngle, names.TOPIC_EE_ANGLE,
                                                qos('state'))
-        self.create_subscription(SchoenfliesPoseStamped, names.TOPIC_DESIRED_POSE,
-                                 self.desired_pose_callback, qos('state'))
-        self.create_subscription(SchoenfliesPoseStamped, names.TOPIC_POSE,
-                                 self.pose_callback, qos('state'))
+        # Poses and the IMU arrive at 100 Hz each: a thread of their own, not the
+        # executor (cdpr_kinematics.receive_thread).
+        self.receiver = ReceiveThread(self, 'cdpr_imu_listener')
+        self.receiver.create_subscription(SchoenfliesPoseStamped, names.TOPIC_DESIRED_POSE,
+                                          self.desired_pose_callback, qos('state'))
+        self.receiver.create_subscription(SchoenfliesPoseStamped, names.TOPIC_POSE,
+                                          self.pose_callback, qos('state'))
         if self.options['source'] == 'ros':
-            self.create_subscription(Imu, self.options['ros_topic'], self.imu_callback,
-                                     qos('sensor_in'))
+            self.receiver.create_subscription(Imu, self.options['ros_topic'],
+                                              self.imu_callback, qos('sensor_in'))
         else:
             self._reader = self._open_reader()
-        self.create_timer(1.0 / self.options['publish_rate'], self.publish_callback)
+        self.receiver.start()
 
     def _open_reader(self):
         """Start the serial (LP-BUS) or CAN reader thread of the IMU cores."""
@@ -163,8 +169,12 @@ class ImuListenerNode(Node):
                 turns = round((self.monitor.model_angle(psi, theta) - raw) / (2.0 * math.pi))
                 self.monitor.zero_offset += 2.0 * math.pi * turns
         self.last_sample = self.monitor.update(yaw, psi, theta)
+        now = self._now()
+        if now - self._published_at >= 1.0 / self.options['publish_rate']:
+            self._published_at = now
+            self.publish_angle()
 
-    def publish_callback(self):
+    def publish_angle(self):
         """Publish the latest measured angle, desired angle and statistics."""
         sample, stats = self.last_sample, self.monitor.stats
         if sample is None:
@@ -179,8 +189,11 @@ class ImuListenerNode(Node):
         self.angle_pub.publish(msg)
 
     def destroy_node(self):
-        """Close the serial / CAN reader."""
-        reader = getattr(self, '_reader', None)  # None also when the constructor failed
+        """Stop the receive thread, close the serial / CAN reader."""
+        receiver = getattr(self, 'receiver', None)   # None when the constructor failed
+        if receiver is not None:
+            receiver.stop()
+        reader = getattr(self, '_reader', None)
         if reader is not None and hasattr(reader, 'close'):
             reader.close()
         return super().destroy_node()

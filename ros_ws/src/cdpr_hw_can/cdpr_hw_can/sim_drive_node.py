@@ -1,52 +1,47 @@
 # Copyright 2026 The cdpr_schoenflies authors
 # SPDX-License-Identifier: Apache-2.0
 """
-Simulated drive node: the simulated robot behind the drive bridge's topics.
+Simulated drive node: the simulated robot when no hardware is present.
 
-    ros2 run cdpr_hw_can sim_drive_node --ros-args --params-file robot.yaml \
-        --params-file simulation.yaml
+Hardware backend ``sim`` of the controller process (entry point of group
+``cdpr_control.hardware``)::
 
-The plant (:class:`cdpr_control.simulated_robot.SimulatedRobot`, with the
-plant/model mismatch preset ``mismatch`` of simulation.yaml applied to the
-robot YAML's parameters) is stepped at ``rate`` (1 kHz) by a
-:class:`cdpr_control.realtime_loop.RealtimeLoop` thread (``loop: thread``,
-the default) or by an executor timer (``loop: timer``, deterministic: the
-ROS-less tests). Per step it applies the newest ``cdpr/drive_command`` and
-publishes ``cdpr/joint_states`` (position = cable length from the encoders
-[m], velocity = r_w x motor rate [m/s], effort = applied motor torque [N m]).
-At ``tension_rate`` it publishes the ground-truth ``cdpr/cable_tensions``
-(estimated = false), at ``imu_rate`` the simulated end-effector IMU on
-``cdpr/imu`` (sensor_msgs/Imu, yaw with noise and bias).
+    ros2 run cdpr_control controller_node --ros-args -p hardware:=sim ...
+    ros2 launch cdpr_bringup cdpr.launch.py sim:=true
 
-Drive modes, like a servo drive with a holding brake:
+The node ``/sim_drive`` lives in the controller's process: the loop thread
+steps the plant through :attr:`SimDriveNode.hardware`
+(:class:`cdpr_control.simulated_drive.SimulatedDrive`: torque -> plant step,
+hold/quick stop/disabled -> holding brakes) once per control cycle, with no
+message in between. The plant is
+:class:`cdpr_control.simulated_robot.SimulatedRobot` with the plant/model
+mismatch preset ``mismatch`` of simulation.yaml applied to the robot YAML's
+parameters, homed at ``initial_pose`` with the model's inverse kinematics.
 
-- MODE_TORQUE: the commanded torque is applied;
-- MODE_HOLD, MODE_QUICK_STOP, MODE_DISABLED, and no valid command for
-  ``command_timeout`` (watchdog, also before the first command): the motors
-  are held at their angles (ideal brake,
-  :meth:`cdpr_control.simulated_robot.SimulatedRobot.hold_step`, as in the
-  offline stack), the platform hangs on the cables.
+This node publishes what only a simulator knows, from snapshots the loop
+leaves (:meth:`SimDriveNode.publish_jobs`, run by the controller's loop
+publisher): the ground-truth ``cdpr/cable_tensions`` (estimated = false) at
+``tension_rate`` and the simulated end-effector IMU on ``cdpr/imu``
+(sensor_msgs/Imu, yaw with noise and bias) at ``imu_rate``, which the IMU
+listener reads as it reads the real sensor's driver.
+
 """
 
-import sys
-
 from cdpr_control import simulation_config
-from cdpr_control.realtime_loop import RealtimeLoop
+from cdpr_control.loop_publisher import Job
+from cdpr_control.simulated_drive import SimulatedDrive
 from cdpr_control.simulated_robot import SimulatedRobot
 from cdpr_hw_can import hw_conversions as conv
 from cdpr_kinematics import inverse_kinematics, names, ros_graph
-from cdpr_kinematics.kinematics_conversions import MessageConversionError
-from cdpr_kinematics.node_runner import run_node
 from cdpr_kinematics.ros_parameters import (declare_options, declare_robot_parameters,
                                             NodeParameterError, OptionSpec)
-from cdpr_msgs.msg import CableTensions, DriveCommand
+from cdpr_msgs.msg import CableTensions
 import numpy as np
 from rclpy.node import Node
-from sensor_msgs.msg import Imu, JointState
+from sensor_msgs.msg import Imu
 
 #: Options of the simulated drive node.
 SIM_DRIVE_OPTIONS = (
-    OptionSpec('rate', 1000.0, 'plant step and joint-state rate [Hz]', 100.0, 10000.0),
     OptionSpec('tension_rate', 100.0, 'ground-truth tension rate [Hz], 0 = off', 0.0, 1000.0),
     OptionSpec('imu_rate', 100.0, 'simulated IMU rate [Hz], 0 = off', 0.0, 1000.0),
     OptionSpec('mismatch', 'default', 'plant/model mismatch preset of simulation.yaml'),
@@ -54,18 +49,14 @@ SIM_DRIVE_OPTIONS = (
     OptionSpec('seed', 0, 'seed of the IMU noise and the mismatch signs', 0, 2 ** 31 - 1),
     OptionSpec('initial_pose', [0.0, 0.0, 0.0, 0.0, 1.5707963267948966],
                'start pose (x, y, z, psi, theta) [m, m, m, rad, rad], at rest'),
-    OptionSpec('command_timeout', 0.02, 'hold the motors without a command for [s]',
-               0.001, 10.0),
-    OptionSpec('loop', 'thread', 'what steps the plant', choices=('thread', 'timer')),
-    OptionSpec('realtime', True, 'try SCHED_FIFO + mlockall for the loop thread'),
 )
 
 
 class SimDriveNode(Node):
-    """Thin shell over the simulated robot, with the drive bridge's topics."""
+    """The simulated robot as the loop's hardware, and its ground-truth topics."""
 
     def __init__(self, **kwargs):
-        """Declare parameters, build the plant, create handles and the loop."""
+        """Declare parameters, build the plant and its hardware interface, create handles."""
         super().__init__('sim_drive', **kwargs)
         self.params = declare_robot_parameters(self)
         self.options = declare_options(self, SIM_DRIVE_OPTIONS)
@@ -74,31 +65,17 @@ class SimDriveNode(Node):
             raise NodeParameterError('parameter initial_pose must be 5 finite doubles '
                                      '(x, y, z, psi, theta), got %s' % (pose.tolist(),))
         self.robot = self._build_robot(pose)
-        self.period = 1.0 / self.options['rate']
-        self._command = None       # (torques (8,), mode, receive time [s]), swapped whole
-        self._applied = np.zeros(8)
-        self._steps = 0
-        self._tension_every = self._decimation('tension_rate')
-        self._imu_every = self._decimation('imu_rate')
+        rates = [rate for rate in (self.options['tension_rate'], self.options['imu_rate'])
+                 if rate > 0.0]
+        self.hardware = SimulatedDrive(self.robot,
+                                       snapshot_period=1.0 / max(rates) if rates else 0.0)
+        self._failure_reported = False
         qos = ros_graph.qos_profile
-        self.joint_pub = self.create_publisher(JointState, names.TOPIC_JOINT_STATES,
-                                               qos('stream'))
         self.tension_pub = self.create_publisher(CableTensions, names.TOPIC_CABLE_TENSIONS,
                                                  qos('state'))
         self.imu_pub = self.create_publisher(Imu, names.TOPIC_IMU, qos('state'))
-        self.create_subscription(DriveCommand, names.TOPIC_DRIVE_COMMAND,
-                                 self.drive_command_callback, qos('stream'))
-        self.loop = None
-        self._publish_state()
-        if self.options['loop'] == 'thread':
-            self.loop = RealtimeLoop(self.loop_callback, period=self.period,
-                                     realtime=self.options['realtime'],
-                                     warn=self.get_logger().warning, name='cdpr_sim_drive')
-            self.loop.start()
-        else:
-            self.create_timer(self.period, self.timer_callback)
-        self.get_logger().info('simulated drive at %g Hz, mismatch %r'
-                               % (self.options['rate'], self.options['mismatch']))
+        self.get_logger().info('simulated robot, mismatch %r, at %s'
+                               % (self.options['mismatch'], pose.tolist()))
 
     def _build_robot(self, pose):
         path = self.options['simulation_config'] or None
@@ -122,75 +99,45 @@ class SimDriveNode(Node):
         except ValueError as error:
             raise NodeParameterError('simulated robot: %s' % error) from None
 
-    def _decimation(self, key):
-        rate = self.options[key]
-        if rate <= 0.0:
-            return 0
-        return max(1, int(round(self.options['rate'] / rate)))
+    def _stamp(self):
+        return self.get_clock().now().to_msg()
 
-    def _now(self):
-        return self.get_clock().now().nanoseconds * 1e-9
+    def _snapshot(self):
+        """Return the newest snapshot of the loop (None before the first); report a failure."""
+        if self.hardware.failure and not self._failure_reported:
+            self._failure_reported = True
+            self.get_logger().error('simulated robot stopped, the controller loses its '
+                                    'feedback: %s' % self.hardware.failure)
+        return self.hardware.snapshot
 
-    def drive_command_callback(self, msg):
-        """Swap in the newest command (malformed ones are dropped: the watchdog holds)."""
-        try:
-            _, mode, torques = conv.drive_command_arrays(msg)
-        except MessageConversionError as error:
-            self.get_logger().warning('dropped drive command: %s' % error,
-                                      throttle_duration_sec=5.0)
-            return
-        self._command = (torques, mode, self._now())
+    def publish_jobs(self):
+        """
+        Return the publishing jobs of this node (:class:`cdpr_control.loop_publisher.Job`).
 
-    # ---------------------------------------------------------------- loop
-    def timer_callback(self):
-        """Run one plant step from an executor timer (``loop: timer``)."""
-        self.step_once()
+        The controller process runs them in the loop thread's slack, one message
+        at a time: the ground-truth tensions at ``tension_rate``, the IMU at
+        ``imu_rate``. No timer of its own: each executor wake-up costs CPU.
+        """
+        jobs = []
+        if self.options['tension_rate'] > 0.0:
+            jobs.append(Job('tensions', self.publish_tensions, 1.0 / self.options['tension_rate']))
+        if self.options['imu_rate'] > 0.0:
+            jobs.append(Job('imu', self.publish_imu, 1.0 / self.options['imu_rate']))
+        return jobs
 
-    def loop_callback(self, t, deadline):
-        """Run one plant step on the RealtimeLoop thread (``loop: thread``)."""
-        self.step_once()
+    def publish_tensions(self):
+        """Publish the ground-truth cable tensions of the newest snapshot."""
+        snapshot = self._snapshot()
+        if snapshot is None:
+            return False
+        self.tension_pub.publish(conv.cable_tensions_msg(self._stamp(), snapshot[1],
+                                                         estimated=False))
+        return True
 
-    def step_once(self):
-        """Apply the newest command (or hold), step the plant, publish."""
-        command = self._command
-        now = self._now()
-        torque_mode = (command is not None and command[1] == DriveCommand.MODE_TORQUE
-                       and now - command[2] <= self.options['command_timeout'])
-        if torque_mode:
-            self._applied[:] = command[0]
-            self.robot.step(self._applied, self.period)
-        else:
-            if command is None and not self.robot.braked:
-                self._applied[:] = self.robot.holding_torques
-            # Brake: the motors stay at their angles, the platform hangs on the cables.
-            self.robot.hold_step(self.period, self._applied)
-        self._steps += 1
-        self._publish_state()
-
-    def _publish_state(self):
-        stamp = self.get_clock().now().to_msg()
-        velocities = np.asarray(self.robot.motor_velocities) * np.asarray(self.params.r_w)
-        self.joint_pub.publish(conv.joint_state_msg(stamp, self.robot.cable_lengths,
-                                                    velocities, self._applied))
-        if self._tension_every and self._steps % self._tension_every == 0:
-            self.tension_pub.publish(conv.cable_tensions_msg(stamp, self.robot.tensions,
-                                                             estimated=False))
-        if self._imu_every and self._steps % self._imu_every == 0:
-            self.imu_pub.publish(conv.imu_msg(stamp, self.robot.imu_yaw,
-                                              names.FRAME_END_EFFECTOR))
-
-    def destroy_node(self):
-        """Stop the loop thread before the node's handles go away."""
-        loop = getattr(self, 'loop', None)  # None also when the constructor failed
-        if loop is not None:
-            loop.stop()
-        return super().destroy_node()
-
-
-def main(args=None):
-    """Run the simulated drive node (``ros2 run cdpr_hw_can sim_drive_node``)."""
-    return run_node(SimDriveNode, 'sim_drive_node', args)
-
-
-if __name__ == '__main__':
-    sys.exit(main())
+    def publish_imu(self):
+        """Publish the simulated end-effector IMU of the newest snapshot."""
+        snapshot = self._snapshot()
+        if snapshot is None:
+            return False
+        self.imu_pub.publish(conv.imu_msg(self._stamp(), snapshot[3], names.FRAME_END_EFFECTOR))
+        return True

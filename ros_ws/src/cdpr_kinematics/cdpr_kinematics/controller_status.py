@@ -5,7 +5,7 @@ The controller's status on /diagnostics as the planner reads it, and trajectory 
 
 The controller node publishes one ``diagnostic_msgs/DiagnosticStatus`` named
 :data:`CONTROLLER_DIAGNOSTIC`: every ``diagnostics_period``, at once on every
-change of its state (within ``state_check_period``), and at once when it
+change of its state (within 1/``publish_rate``), and at once when it
 refuses a cable trajectory. Keys the planner reads (values are text):
 
 - ``state`` (a ControllerState name), ``fault`` (FaultKind name),

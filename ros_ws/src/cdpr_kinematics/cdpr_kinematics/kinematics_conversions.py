@@ -145,6 +145,14 @@ def joint_state_arrays(msg):
     return lengths, rates
 
 
+def joint_state_msg(stamp, lengths, velocities, torques):
+    """Return a ``sensor_msgs/JointState`` of the 8 cables (m, m/s, N m)."""
+    from sensor_msgs.msg import JointState
+    return JointState(header=header(stamp, ''), name=list(names.JOINT_NAMES),
+                      position=floats(lengths), velocity=floats(velocities),
+                      effort=floats(torques))
+
+
 def cable_trajectory_msg(trajectory, stamp):
     """
     Return a ``trajectory_msgs/JointTrajectory`` of a CableTrajectory.
@@ -179,17 +187,17 @@ def transform_msg(stamp, parent, child, translation, yaw):
                             rotation=Quaternion(x=qx, y=qy, z=qz, w=qw)))
 
 
-def platform_transforms(scene, stamp):
+def platform_transforms(pose, bodies, stamp):
     """
     Return the TF transforms of the moving platform.
 
     cdpr_base -> cdpr_platform (P, psi), and cdpr_platform -> each body
     (sub-platform 1 at theta1 - psi = -theta/2, sub-platform 2 at +theta/2,
-    end-effector at phi - psi, Eq. 4-6), from a :class:`RobotScene`.
+    end-effector at phi - psi, Eq. 4-6), from the pose (5,) and its
+    :func:`cdpr_kinematics.visualization.platform_bodies`.
     """
-    pose = scene.pose
     transforms = [transform_msg(stamp, names.FRAME_BASE, names.FRAME_PLATFORM, pose[:3], pose[3])]
-    for body in scene.bodies:
+    for body in bodies:
         offset = body.position - pose[:3]
         c, s = math.cos(-pose[3]), math.sin(-pose[3])
         local = (c * offset[0] - s * offset[1], s * offset[0] + c * offset[1], offset[2])

@@ -16,10 +16,13 @@ Kinematics/planner node: goals in, one cable trajectory per motion out, FK pose.
   ``trajectory_msgs/JointTrajectory`` on ``cdpr/cable_trajectory`` (1 kHz
   points; effort = feedforward tension [N]); the desired pose is published
   along the motion at ``fk_rate``.
-- Forward kinematics (Eq. 10-23) of the latest ``cdpr/joint_states`` at
-  ``fk_rate``: ``cdpr/pose`` (SchoenfliesPoseStamped with the residual), TF
-  cdpr_base -> cdpr_platform -> sub-platforms / end-effector, and RViz
-  markers on ``cdpr/markers`` at ``marker_rate``.
+- Forward kinematics (Eq. 10-23) of the latest ``cdpr/joint_states`` (the
+  controller publishes the newest measurement at 100 Hz), taken on a receive
+  thread of its own (:mod:`cdpr_kinematics.receive_thread`): ``cdpr/pose``
+  (SchoenfliesPoseStamped with the residual), TF cdpr_base -> cdpr_platform ->
+  sub-platforms / end-effector, and RViz markers on ``cdpr/markers``; at
+  ``fk_rate`` and ``marker_rate`` while the platform moves, at ``idle_rate`` and
+  1 Hz while it rests.
 - ``cdpr/run_circle`` (std_srvs/Trigger): the paper's circle, Eq. (65),
   preceded by a checked move to its start pose when the platform is elsewhere.
 - Supervision by the controller's status on ``/diagnostics``
@@ -43,6 +46,7 @@ from cdpr_kinematics import geometry, names, ros_graph, visualization
 from cdpr_kinematics import kinematics_conversions as conv
 from cdpr_kinematics.kernel_warmup import warm_up_kernels
 from cdpr_kinematics.node_runner import run_node
+from cdpr_kinematics.receive_thread import ReceiveThread
 from cdpr_kinematics.planning import circle, goal_check
 from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
 from cdpr_kinematics.planning.limits import LimitsError, MotionLimits
@@ -54,7 +58,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
-from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.task import Future
 from sensor_msgs.msg import JointState
@@ -65,8 +68,12 @@ from visualization_msgs.msg import MarkerArray
 
 #: Options of the planner node (the robot parameters come from the robot YAML).
 PLANNER_OPTIONS = (
-    OptionSpec('fk_rate', 100.0, 'forward kinematics, pose and TF rate [Hz]', 1.0, 1000.0),
-    OptionSpec('marker_rate', 10.0, 'RViz marker rate [Hz], 0 = off', 0.0, 100.0),
+    OptionSpec('fk_rate', 100.0, 'forward kinematics, pose and TF rate while the platform '
+               'moves, and the supervision rate of a motion [Hz]', 1.0, 1000.0),
+    OptionSpec('idle_rate', 10.0, 'pose and TF rate while the platform rests [Hz]',
+               0.1, 1000.0),
+    OptionSpec('marker_rate', 10.0, 'RViz marker rate [Hz] while the platform moves (1 Hz '
+               'at rest), 0 = off', 0.0, 100.0),
     OptionSpec('publish_tf', True, 'publish TF of the platform, sub-platforms, end-effector'),
     OptionSpec('max_linear_velocity', 0.2, 'default limit of |v| [m/s]', 1e-3, 10.0),
     OptionSpec('max_angular_velocity', 0.5, 'default limit of psi_dot, theta_dot [rad/s]',
@@ -119,9 +126,15 @@ class PlannerNode(Node):
         except LimitsError as error:
             raise ValueError('planner limits: %s' % error) from None
         self._lengths = None   # (8,) latest measured cable lengths [m]
-        self._pose = None      # (5,) latest FK pose
+        self._pose = None      # (5,) latest FK pose, swapped whole by the receive thread
+        self._fk = None        # (lengths, pose, residual, phi, bodies) of the last FK
+        self._published_at = -math.inf   # pose and TF [s]
+        self._markers_at = -math.inf     # markers [s]
+        self._markers_pose = None
         self._motion = None
         self._controller = {}  # last 'cdpr controller' diagnostic values (state, latch)
+        # One thread (SingleThreadedExecutor): the action's execute coroutine awaits the
+        # motion's future, so no goal check and motion start ever run concurrently.
         group = ReentrantCallbackGroup()
         qos = ros_graph.qos_profile
         self.status_pub = self.create_publisher(GoalStatus, names.TOPIC_GOAL_STATUS,
@@ -135,8 +148,10 @@ class PlannerNode(Node):
         self.marker_pub = self.create_publisher(MarkerArray, names.TOPIC_MARKERS,
                                                 qos('markers'))
         self.tf_broadcaster = TransformBroadcaster(self) if self.options['publish_tf'] else None
-        self.create_subscription(JointState, names.TOPIC_JOINT_STATES,
-                                 self.joint_state_callback, qos('stream'))
+        # The measurements arrive at 100 Hz: a thread of their own, not the executor.
+        self.receiver = ReceiveThread(self, 'cdpr_planner_fk')
+        self.receiver.create_subscription(JointState, names.TOPIC_JOINT_STATES,
+                                          self.joint_state_callback, qos('stream'))
         self.create_subscription(PoseGoal, names.TOPIC_POSE_GOAL, self.pose_goal_callback,
                                  qos('command'))
         self.create_subscription(DiagnosticArray, names.TOPIC_DIAGNOSTICS,
@@ -147,9 +162,10 @@ class PlannerNode(Node):
             self, MoveToPose, names.ACTION_MOVE_TO_POSE,
             execute_callback=self.execute_callback, goal_callback=self.goal_callback,
             cancel_callback=self.cancel_callback, callback_group=group)
-        self.create_timer(1.0 / self.options['fk_rate'], self.fk_timer_callback)
-        if self.options['marker_rate'] > 0.0:
-            self.create_timer(1.0 / self.options['marker_rate'], self.marker_timer_callback)
+        # Supervision of a running motion at fk_rate; cancelled while none runs.
+        self._supervision = self.create_timer(1.0 / self.options['fk_rate'], self._supervise)
+        self._supervision.cancel()
+        self.receiver.start()
         self.get_logger().info('planner ready: goals on %s and %s'
                                % (names.TOPIC_POSE_GOAL, names.ACTION_MOVE_TO_POSE))
 
@@ -162,38 +178,57 @@ class PlannerNode(Node):
 
     # --------------------------------------------------------- measurements
     def joint_state_callback(self, msg):
-        """Keep the latest measured cable lengths (FK runs in the timer)."""
+        """
+        Forward kinematics of the newest lengths; pose, TF and markers (receive thread).
+
+        While the lengths change: FK at most at ``fk_rate``; at rest the last pose is
+        published again at ``idle_rate`` (FK of unchanged lengths gives the same pose).
+        """
         try:
-            self._lengths, _ = conv.joint_state_arrays(msg)
+            lengths, _ = conv.joint_state_arrays(msg)
         except conv.MessageConversionError as error:
             self.get_logger().warning('ignored joint state: %s' % error,
                                       throttle_duration_sec=5.0)
-
-    def fk_timer_callback(self):
-        """Run FK on the latest lengths; publish pose and TF; supervise the motion."""
-        if self._lengths is not None:
+            return
+        self._lengths = lengths
+        now = self._now()
+        since = now - self._published_at
+        last = self._fk
+        moved = last is None or not np.array_equal(lengths, last[0])
+        if moved and since >= 1.0 / self.options['fk_rate']:
             try:
-                result = fk.forward_kinematics(self._lengths, self.params, refine=True)
+                result = fk.forward_kinematics(lengths, self.params, refine=True)
             except ValueError as error:  # NoRealSolutionError and bad input
                 self.get_logger().warning('forward kinematics failed: %s' % error,
                                           throttle_duration_sec=5.0)
-            else:
-                self._pose = np.asarray(result.pose, dtype=float)
-                stamp = self._stamp()
-                phi = geometry.end_effector_angle(self._pose[3], self._pose[4], self.params)
-                self.pose_pub.publish(conv.pose_stamped_msg(self._pose, phi, stamp,
-                                                            float(result.rms)))
-                if self.tf_broadcaster is not None:
-                    scene = visualization.robot_scene(self._pose, self.params)
-                    self.tf_broadcaster.sendTransform(conv.platform_transforms(scene, stamp))
-        self._supervise()
-
-    def marker_timer_callback(self):
-        """Publish the RViz scene of the latest FK pose."""
-        if self._pose is None:
+                return
+            pose = np.asarray(result.pose, dtype=float)
+            self._fk = last = (lengths, pose, float(result.rms),
+                               geometry.end_effector_angle(pose[3], pose[4], self.params),
+                               visualization.platform_bodies(pose, self.params))
+            self._pose = pose
+        elif moved or since < 1.0 / self.options['idle_rate']:
             return
-        scene = visualization.robot_scene(self._pose, self.params)
-        self.marker_pub.publish(conv.marker_array_msg(scene, self._stamp()))
+        self._published_at = now
+        stamp = self._stamp()
+        _, pose, rms, phi, bodies = last
+        self.pose_pub.publish(conv.pose_stamped_msg(pose, phi, stamp, rms))
+        if self.tf_broadcaster is not None:
+            self.tf_broadcaster.sendTransform(conv.platform_transforms(pose, bodies, stamp))
+        self._publish_markers(now, pose, stamp)
+
+    def _publish_markers(self, now, pose, stamp):
+        """Publish the RViz scene at marker_rate while it changes, at 1 Hz at rest."""
+        rate = self.options['marker_rate']
+        if rate <= 0.0:
+            return
+        changed = self._markers_pose is None or not np.array_equal(pose, self._markers_pose)
+        if now - self._markers_at < (1.0 / rate if changed else max(1.0, 1.0 / rate)):
+            return
+        self._markers_at = now
+        self._markers_pose = pose
+        scene = visualization.robot_scene(pose, self.params)
+        self.marker_pub.publish(conv.marker_array_msg(scene, stamp))
 
     def diagnostics_callback(self, msg):
         """Keep the controller's state; abort a motion the controller refused or gave up."""
@@ -260,6 +295,8 @@ class PlannerNode(Node):
                         controller_status.stamp_nanoseconds(stamp))
         # Running before it is published: the controller may refuse it at once.
         self._motion = motion
+        if self._supervision.is_canceled():
+            self._supervision.reset()
         self._status(goal_id, GoalStatus.STATUS_EXECUTING, message='%.3f s motion'
                      % trajectory.duration)
         self.trajectory_pub.publish(conv.cable_trajectory_msg(trajectory, stamp))
@@ -370,6 +407,7 @@ class PlannerNode(Node):
 
     def _finish(self, motion, status, reason, message):
         self._motion = None
+        self._supervision.cancel()     # _start of a follow-up resets it
         self._status(motion.goal_id, status, reason, message)
         succeeded = status == GoalStatus.STATUS_SUCCEEDED
         if motion.goal_handle is not None:
@@ -403,17 +441,17 @@ class PlannerNode(Node):
                             % (approach.duration, loop.duration))
         return response
 
-
-class _TwoThreadExecutor(MultiThreadedExecutor):
-    """Two threads: the action's execute coroutine and the subscriptions."""
-
-    def __init__(self):
-        super().__init__(num_threads=2)
+    def destroy_node(self):
+        """Stop the receive thread before the handles go away."""
+        receiver = getattr(self, 'receiver', None)   # None when the constructor failed
+        if receiver is not None:
+            receiver.stop()
+        return super().destroy_node()
 
 
 def main(args=None):
     """Run the planner node (``ros2 run cdpr_kinematics planner_node``)."""
-    return run_node(PlannerNode, 'planner_node', args, executor_class=_TwoThreadExecutor)
+    return run_node(PlannerNode, 'planner_node', args)
 
 
 if __name__ == '__main__':

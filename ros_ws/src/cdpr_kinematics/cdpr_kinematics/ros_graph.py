@@ -11,7 +11,9 @@ or best-effort, both compatible with a reliable publisher):
 =============  ==========================================  ===============================
 class          topics                                      QoS
 =============  ==========================================  ===============================
-``stream``     joint states, drive commands (1 kHz)        RELIABLE, KEEP_LAST 1, VOLATILE
+``stream``     joint states (newest, 100 Hz)               RELIABLE, KEEP_LAST 1, VOLATILE
+``samples``    control samples (every 1 kHz cycle, in      RELIABLE, KEEP_LAST 100, VOLATILE
+               batches at 100 Hz)
 ``state``      pose, desired pose, tensions, EE angle,     RELIABLE, KEEP_LAST 10, VOLATILE
                simulated IMU
 ``command``    pose goals, goal status                     RELIABLE, KEEP_LAST 10, VOLATILE
@@ -21,11 +23,15 @@ class          topics                                      QoS
 ``sensor_in``  vendor IMU driver input (subscription)      BEST_EFFORT, KEEP_LAST 10
 =============  ==========================================  ===============================
 
-- The 1 kHz pair keeps only the newest sample (depth 1): an old torque or an
-  old measurement is worth nothing; reliable on one host costs little and
-  never loses the newest sample to a best-effort drop. Best effort was not
-  chosen because a reliable subscriber (``ros2 topic echo`` with defaults,
-  a recorder started with overrides) would then get nothing.
+- No topic is inside the 1 kHz loop: it is closed in one process
+  (:mod:`cdpr_control.controller_node`). The joint states keep only the newest
+  sample (depth 1): an old measurement is worth nothing to FK or RViz;
+  reliable on one host costs little. Best effort was not chosen because a
+  reliable subscriber (``ros2 topic echo`` with defaults, a recorder started
+  with overrides) would then get nothing.
+- The control samples carry every cycle for recordings: reliable with a
+  queue of one second of batches, so that a recorder that is briefly busy
+  loses nothing.
 - Goals use the default profile of ``ros2 topic pub`` (reliable, volatile,
   depth 10), so a goal typed in a terminal matches.
 - The trajectory is latched (TRANSIENT_LOCAL, depth 1) so that a controller
@@ -54,6 +60,7 @@ SERVICE_FAULT_RESET = 'cdpr/fault_reset'  # CiA 402 fault reset of every drive
 #: QoS class per topic class: (reliability, history depth, durability).
 QOS_CLASSES = {
     'stream': ('reliable', 1, 'volatile'),
+    'samples': ('reliable', 100, 'volatile'),
     'state': ('reliable', 10, 'volatile'),
     'command': ('reliable', 10, 'volatile'),
     'trajectory': ('reliable', 1, 'transient_local'),

@@ -288,13 +288,38 @@ def robot_scene(q, params, tensions=None, slack_tension=1.0):
 
     """
     pose = _check_pose(q)
+    phi = float(geometry.end_effector_angle(pose[3], pose[4], params))  # Eq. (6)
+    return RobotScene(pose, phi, base_frame_edges(params),
+                      cable_segments(pose, params, tensions, slack_tension),
+                      platform_bodies(pose, params))
+
+
+def platform_bodies(q, params):
+    """
+    Return the two sub-platforms and the end-effector of a pose (what TF needs).
+
+    Parameters
+    ----------
+    q : array_like, shape (5,)
+        Pose (x, y, z, psi, theta) [m, m, m, rad, rad].
+    params : RobotParams
+        Robot parameters (platform sizes, gear ratio eta).
+
+    Returns
+    -------
+    tuple of Body
+        Sub-platform 1 at theta1, sub-platform 2 at theta2 (Eq. 4-5), the
+        end-effector at phi (Eq. 6) below them.
+
+    """
+    pose = _check_pose(q)
     theta1, theta2 = geometry.subplatform_angles(pose[3], pose[4])  # Eq. (4)-(5)
     phi = float(geometry.end_effector_angle(pose[3], pose[4], params))  # Eq. (6)
     thickness = 0.15 * params.L_B1
     sub_size = np.array([params.L_B1, thickness, params.L_B2])
     ee_size = np.array([0.6 * params.L_B1, 0.2 * params.L_B1, 0.3 * thickness])
     below = pose[:3] - np.array([0.0, 0.0, 0.5 * params.L_B2 + ee_size[2]])
-    bodies = (
+    return (
         Body('subplatform_1', names.FRAME_SUBPLATFORM_1, pose[:3].copy(), float(theta1),
              sub_size, SUBPLATFORM_1_COLOUR),
         Body('subplatform_2', names.FRAME_SUBPLATFORM_2, pose[:3].copy(), float(theta2),
@@ -302,8 +327,6 @@ def robot_scene(q, params, tensions=None, slack_tension=1.0):
         Body('end_effector', names.FRAME_END_EFFECTOR, below, phi, ee_size,
              END_EFFECTOR_COLOUR),
     )
-    return RobotScene(pose, phi, base_frame_edges(params),
-                      cable_segments(pose, params, tensions, slack_tension), bodies)
 
 
 def yaw_quaternion(yaw):

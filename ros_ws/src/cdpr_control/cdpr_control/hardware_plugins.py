@@ -1,0 +1,64 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Hardware backends of the control process, looked up by name (pluginlib's role).
+
+A backend is a node class registered in the Python entry-point group
+:data:`HARDWARE_GROUP` by the package that implements it, so that cdpr_control
+never imports the hardware packages (they depend on it, not the other way)::
+
+    # cdpr_hw_can/setup.py
+    entry_points={'cdpr_control.hardware': [
+        'sim = cdpr_hw_can.sim_drive_node:SimDriveNode',
+        'can = cdpr_hw_can.drive_bridge_node:DriveBridgeNode']}
+
+The class is an rclpy node (a lifecycle node for real drives) whose constructor
+takes the node keyword arguments and whose ``hardware`` attribute is the
+:class:`cdpr_control.hardware_interface.HardwareInterface` the loop calls. The
+controller node creates it in its own process (:mod:`cdpr_control.controller_node`).
+
+No ROS import here.
+"""
+
+from importlib import metadata
+
+#: Entry-point group of the hardware backends.
+HARDWARE_GROUP = 'cdpr_control.hardware'
+
+
+class HardwarePluginError(ValueError):
+    """No backend of that name, or one that does not load."""
+
+
+def _entry_points():
+    points = metadata.entry_points()
+    if hasattr(points, 'select'):           # Python >= 3.10
+        return list(points.select(group=HARDWARE_GROUP))
+    return list(points.get(HARDWARE_GROUP, ()))   # pragma: no cover (3.9)
+
+
+def available_hardware():
+    """Return the names of the installed backends, sorted."""
+    return sorted({point.name for point in _entry_points()})
+
+
+def hardware_node_class(name):
+    """
+    Return the node class registered as backend ``name``.
+
+    Raises
+    ------
+    HardwarePluginError
+        No such backend installed, or its module does not import.
+
+    """
+    points = [point for point in _entry_points() if point.name == name]
+    if not points:
+        raise HardwarePluginError(
+            'no hardware backend %r in entry-point group %s; installed: %s'
+            % (name, HARDWARE_GROUP, ', '.join(available_hardware()) or 'none'))
+    try:
+        return points[0].load()
+    except (ImportError, AttributeError) as error:
+        raise HardwarePluginError('hardware backend %r (%s) does not load: %s'
+                                  % (name, points[0].value, error)) from None
