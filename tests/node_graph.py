@@ -23,6 +23,8 @@ CAN_YAML = SRC / 'cdpr_hw_can' / 'cdpr_hw_can' / 'config' / 'can.yaml'
 IMU_YAML = SRC / 'cdpr_hw_can' / 'cdpr_hw_can' / 'config' / 'imu.yaml'
 NODES_YAML = SRC / 'cdpr_bringup' / 'config' / 'nodes.yaml'
 
+#: initial_pose of the simulated drive in nodes.yaml (x, y, z, psi, theta).
+START_POSE = (0.0, 0.0, 0.0, 0.0, 1.5707963267948966)
 #: What the harness needs instead of the real-time threads.
 HARNESS_OVERRIDES = {'/**': {'ros__parameters': {'loop': 'timer', 'realtime': False}}}
 #: What the launch file sets in simulation: the IMU listener reads the simulated IMU.

@@ -8,7 +8,7 @@ point, controller busy or stopped) is published by the controller on
 /diagnostics at once, with the stamp of the trajectory; the planner aborts
 its goal with the reason of :data:`cdpr_kinematics.controller_status.REFUSAL_REASONS`
 and the controller's text. A state change (e-stop, fault) is published within
-``state_check_period``, so an e-stop aborts the goal within tens of ms of
+1/``publish_rate``, so an e-stop aborts the goal within tens of ms of
 simulated time, not at the 1 Hz diagnostics period or the motion's timeout.
 """
 
@@ -156,10 +156,15 @@ def test_planner_aborts_at_once_when_the_controller_is_busy(stack):
 
 @pytest.fixture
 def planner_alone(rosless_graph_factory):
-    # The simulated drive gives the planner a pose; the test plays the controller.
+    # The test plays the controller: its joint states give the planner a pose.
+    from cdpr_kinematics import inverse_kinematics
     with rosless_graph_factory(parameters=node_graph.shipped_parameters(),
                                init=True, history_depth=50) as graph:
-        nodes = node_graph.start_stack(graph, names=('sim_drive', 'planner'))
+        nodes = node_graph.start_stack(graph, names=('planner',))
+        lengths = inverse_kinematics.cable_lengths(np.array(node_graph.START_POSE),
+                                                   load_robot_params())
+        graph.publish_message('/' + names.TOPIC_JOINT_STATES, conv.joint_state_msg(
+            nodes['planner'].get_clock().now().to_msg(), lengths, np.zeros(8), np.zeros(8)))
         graph.advance(0.05)
         yield graph, nodes
 

@@ -47,32 +47,32 @@ def test_numpy_array_into_float64_sequence_is_caught(rosless):
 
 
 def test_fixed_array_length_and_dtype_are_checked(rosless):
-    from cdpr_msgs.msg import CableTensions, DriveCommand
-    command = DriveCommand()
+    from cdpr_msgs.msg import CableTensions
+    tensions = CableTensions()
     with pytest.raises(harness.FieldCheckError, match='exactly 8 elements'):
-        command.torque = [0.0] * 7
+        tensions.actuated = [0.0] * 7
     with pytest.raises(harness.FieldCheckError, match=r'shape \(8,\)'):
-        command.torque = np.zeros(12)
+        tensions.actuated = np.zeros(12)
     with pytest.raises(harness.FieldCheckError, match='dtype float64'):
-        command.torque = np.zeros(8, dtype=np.float32)
-    with pytest.raises(harness.FieldCheckError, match=r'torque\[3\] must be of type float'):
-        command.torque = [0.0, 0.0, 0.0, 1, 0.0, 0.0, 0.0, 0.0]
-    torque = np.linspace(-1.0, 1.0, 8)
-    command.torque = torque
-    np.testing.assert_array_equal(command.torque, torque)
+        tensions.actuated = np.zeros(8, dtype=np.float32)
+    with pytest.raises(harness.FieldCheckError, match=r'actuated\[3\] must be of type float'):
+        tensions.actuated = [0.0, 0.0, 0.0, 1, 0.0, 0.0, 0.0, 0.0]
+    actuated = np.linspace(-1.0, 1.0, 8)
+    tensions.actuated = actuated
+    np.testing.assert_array_equal(tensions.actuated, actuated)
     with pytest.raises(harness.FieldCheckError, match='exactly 12 elements'):
         CableTensions(physical=[0.0] * 8)
 
 
 def test_integer_range_and_strings_and_bytes_are_checked(rosless):
-    from cdpr_msgs.msg import DriveCommand, GoalStatus
+    from cdpr_msgs.msg import ControlSamples, GoalStatus
     from diagnostic_msgs.msg import DiagnosticStatus
     with pytest.raises(harness.FieldCheckError, match=r'\[0, 255\]'):
         GoalStatus(status=256)
     with pytest.raises(harness.FieldCheckError, match='uint64'):
-        DriveCommand(sequence=-1)
+        ControlSamples(first_cycle=-1)
     with pytest.raises(harness.FieldCheckError, match='of type int'):
-        DriveCommand(sequence=np.uint64(3))
+        ControlSamples(first_cycle=np.uint64(3))
     with pytest.raises(harness.FieldCheckError, match='of type str'):
         GoalStatus(goal_id=7)
     with pytest.raises(harness.FieldCheckError, match='bytes of length 1'):
@@ -92,12 +92,12 @@ def test_wrong_nested_type_is_caught(rosless):
 
 
 def test_unknown_field_is_caught(rosless):
-    from cdpr_msgs.msg import DriveCommand
-    command = DriveCommand()
+    from cdpr_msgs.msg import CableTensions
+    tensions = CableTensions()
     with pytest.raises(AttributeError):
-        command.torques = [0.0] * 8
-    with pytest.raises(AssertionError, match='Invalid arguments .* torques'):
-        DriveCommand(torques=[0.0] * 8)
+        tensions.tension = [0.0] * 8
+    with pytest.raises(AssertionError, match='Invalid arguments .* tension'):
+        CableTensions(tension=[0.0] * 8)
 
 
 def test_publish_rechecks_fields_mutated_after_assignment(rosless):
@@ -114,33 +114,33 @@ def test_publish_rechecks_fields_mutated_after_assignment(rosless):
 
 def test_publishing_another_type_or_mixing_types_on_a_topic_is_caught(rosless):
     import rclpy.node
-    from cdpr_msgs.msg import DriveCommand
+    from cdpr_msgs.msg import CableTensions
     from sensor_msgs.msg import JointState
     node = rclpy.node.Node('talker')
     publisher = node.create_publisher(JointState, 'cdpr/joint_states', 10)
     with pytest.raises(TypeError, match='Expected sensor_msgs/msg/JointState'):
-        publisher.publish(DriveCommand())
+        publisher.publish(CableTensions())
     with pytest.raises(harness.TopicTypeError, match='has type sensor_msgs/msg/JointState'):
-        node.create_subscription(DriveCommand, '/cdpr/joint_states', lambda m: None, 10)
+        node.create_subscription(CableTensions, '/cdpr/joint_states', lambda m: None, 10)
 
 
 def test_subscribers_receive_copies_in_order(rosless):
     import rclpy.node
-    from cdpr_msgs.msg import DriveCommand
+    from cdpr_msgs.msg import CableTensions
     talker = rclpy.node.Node('talker')
     listener = rclpy.node.Node('listener', namespace='/cdpr')
     received = []
-    listener.create_subscription(DriveCommand, 'drive_command', received.append, 10)
-    publisher = talker.create_publisher(DriveCommand, 'cdpr/drive_command', 10)
-    command = DriveCommand()
+    listener.create_subscription(CableTensions, 'cable_tensions', received.append, 10)
+    publisher = talker.create_publisher(CableTensions, 'cdpr/cable_tensions', 10)
+    tensions = CableTensions()
     for sequence in range(3):
-        command.sequence = sequence
-        command.torque[0] = float(sequence)
-        publisher.publish(command)
+        tensions.actuated[0] = float(sequence)
+        tensions.physical[0] = float(sequence)
+        publisher.publish(tensions)
     assert received == []  # callbacks run when the graph spins, not inside publish
     rosless.spin_once()
-    assert [m.sequence for m in received] == [0, 1, 2]
-    assert [m.torque[0] for m in received] == [0.0, 1.0, 2.0]  # copies, not the same object
+    assert [m.actuated[0] for m in received] == [0.0, 1.0, 2.0]  # copies, not the same object
+    assert [m.physical[0] for m in received] == [0.0, 1.0, 2.0]
 
 
 # ----------------------------------------------------------------------- QoS

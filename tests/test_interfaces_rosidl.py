@@ -130,7 +130,7 @@ def rosidl_report():
 def test_every_interface_file_is_found():
     files = _interface_files()
     names = {f[0] + '/' + f[2] for f in files}
-    for expected in ('cdpr_msgs/msg/DriveCommand.msg', 'cdpr_msgs/action/MoveToPose.action',
+    for expected in ('cdpr_msgs/msg/ControlSamples.msg', 'cdpr_msgs/action/MoveToPose.action',
                      'sensor_msgs/msg/JointState.msg', 'std_srvs/srv/Trigger.srv',
                      'action_msgs/msg/GoalStatus.msg', 'std_msgs/msg/Header.msg'):
         assert expected in names

@@ -45,7 +45,7 @@ def test_auto_uses_hardware_when_every_interface_is_up(tmp_path):
     net = _net(tmp_path, 'can1')
     decision = decide_drive('auto', can, sys_class_net=str(net))
     assert not decision.use_sim
-    assert decision.executable == ('cdpr_hw_can', 'drive_bridge_node')
+    assert decision.hardware == 'can'
     assert decision.interfaces == ('can0', 'can1')
 
 
@@ -54,7 +54,7 @@ def test_auto_falls_back_to_sim_when_one_interface_is_missing(tmp_path):
     net = _net(tmp_path, 'can0')
     decision = decide_drive('auto', can, sys_class_net=str(net))
     assert decision.use_sim
-    assert decision.executable == ('cdpr_hw_can', 'sim_drive_node')
+    assert decision.hardware == 'sim'
     assert 'can1 does not exist' in decision.reason
 
 
@@ -131,8 +131,8 @@ def test_launch_file_starts_every_node_executable():
     source = LAUNCH_FILE.read_text()
     for executable in ('planner_node', 'controller_node', 'imu_listener_node', 'rviz2'):
         assert "'%s'" % executable in source
-    # The drive executable comes from the decision.
-    assert 'decision.executable' in source
+    # The controller process loads the hardware backend the decision names.
+    assert "'hardware': decision.hardware" in source
     # The robot YAML is not copied into cdpr_bringup: it points at cdpr_kinematics.
     assert not (BRINGUP / 'config' / 'robot.yaml').exists()
     assert "_share('cdpr_kinematics', 'config', 'robot.yaml')" in source
@@ -143,7 +143,7 @@ def test_record_command_uses_mcap_and_every_experiment_topic(tmp_path):
     assert command[:4] == ['ros2', 'bag', 'record', '-s']
     assert command[4] == 'mcap'
     assert command[command.index('-o') + 1] == str(tmp_path / 'bag')
-    for topic in (names.TOPIC_JOINT_STATES, names.TOPIC_DRIVE_COMMAND, names.TOPIC_POSE,
+    for topic in (names.TOPIC_JOINT_STATES, names.TOPIC_CONTROL_SAMPLES, names.TOPIC_POSE,
                   names.TOPIC_CABLE_TRAJECTORY, names.TOPIC_IMU, names.TOPIC_EE_ANGLE):
         assert '/' + topic in RECORDED_TOPICS
     assert all(topic.startswith('/') for topic in RECORDED_TOPICS)

@@ -72,13 +72,16 @@ def test_descriptors_carry_type_range_and_description(rosless):
     node.destroy_node()
 
 
-@pytest.mark.parametrize('module_name', ['cdpr_kinematics.planner_node',
-                                         'cdpr_control.controller_node',
-                                         'cdpr_hw_can.sim_drive_node',
-                                         'cdpr_hw_can.imu_listener_node',
-                                         'cdpr_hw_can.drive_bridge_node'])
-def test_main_exits_with_one_clear_line(rosless_graph_factory, capsys, module_name):
-    overrides = {'/**': {'ros__parameters': {'robot': {'base': {'L_A2': 2}}}}}
+@pytest.mark.parametrize('module_name, hardware', [
+    ('cdpr_kinematics.planner_node', None),
+    ('cdpr_control.controller_node', 'sim'),     # the controller process with sim_drive
+    ('cdpr_control.controller_node', 'can'),     # ... and with drive_bridge
+    ('cdpr_hw_can.imu_listener_node', None)])
+def test_main_exits_with_one_clear_line(rosless_graph_factory, capsys, module_name, hardware):
+    values = {'robot': {'base': {'L_A2': 2}}}
+    if hardware is not None:
+        values['hardware'] = hardware
+    overrides = {'/**': {'ros__parameters': values}}
     with rosless_graph_factory(parameters=node_graph.shipped_parameters(overrides),
                                init=False):
         module = importlib.import_module(module_name)
@@ -86,3 +89,13 @@ def test_main_exits_with_one_clear_line(rosless_graph_factory, capsys, module_na
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
     assert 'robot.base.L_A2' in err[0] and 'wrong type' in err[0]
+
+
+def test_unknown_hardware_backend_names_the_installed_ones(rosless_graph_factory, capsys):
+    overrides = {'controller': {'ros__parameters': {'hardware': 'ethercat'}}}
+    with rosless_graph_factory(parameters=node_graph.shipped_parameters(overrides),
+                               init=False):
+        module = importlib.import_module('cdpr_control.controller_node')
+        assert module.main(args=[]) == 1
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert "no hardware backend 'ethercat'" in line and 'can, sim' in line

@@ -73,11 +73,10 @@ def _stamp(graph):
 
 
 def test_joint_state_round_trip_by_name(rosless):
-    from cdpr_hw_can import hw_conversions
     from cdpr_kinematics import kinematics_conversions
     rng = np.random.default_rng(3)
     lengths, rates, torques = rng.uniform(0.5, 1.5, 8), rng.normal(size=8), rng.normal(size=8)
-    msg = hw_conversions.joint_state_msg(_stamp(rosless), lengths, rates, torques)
+    msg = kinematics_conversions.joint_state_msg(_stamp(rosless), lengths, rates, torques)
     assert list(msg.name) == list(names.JOINT_NAMES)
     order = rng.permutation(8)
     msg.name = [msg.name[k] for k in order]
@@ -112,16 +111,53 @@ def test_imu_yaw_round_trip_across_pi(rosless):
 
 
 def test_numpy_values_leave_as_python_floats(rosless):
-    from cdpr_control import control_conversions
     from cdpr_kinematics import kinematics_conversions
     from rosless import check_message
-    torque = np.float64(0.25) * np.ones(8)
-    command = control_conversions.drive_command_msg(_stamp(rosless), np.int64(7), 0, torque)
-    check_message(command)
+    state = kinematics_conversions.joint_state_msg(
+        _stamp(rosless), np.float64(0.25) * np.ones(8), np.zeros(8, dtype=np.float32),
+        np.arange(8))
+    check_message(state)
+    assert all(type(v) is float for v in state.effort)
     pose = kinematics_conversions.pose_stamped_msg(
         inverse_kinematics.cable_lengths(np.zeros(5), PARAMS)[:5], np.float64(0.1),
         _stamp(rosless), np.float64(1e-6))
     check_message(pose)
     assert type(pose.pose.x) is float and type(pose.residual_rms) is float
-    with pytest.raises(kinematics_conversions.MessageConversionError, match='8 torques'):
-        control_conversions.drive_command_msg(_stamp(rosless), 1, 0, np.ones(7))
+
+
+def test_control_samples_carry_every_cycle_row_major(rosless):
+    from cdpr_control import control_conversions
+    from cdpr_control.sample_ring import SampleRing
+    from rosless import check_message
+    ring = SampleRing(capacity=16)
+    rng = np.random.default_rng(5)
+    rows = []
+    for k in range(12):
+        row = {key: rng.normal(size=8) for key in
+               ('position', 'velocity', 'effort', 'command', 'reference')}
+        valid = k != 4                               # cycle 4: no valid measurement
+        ring.record(100.0 + 1e-3 * k, 1e-6 * k, row['position'], row['velocity'],
+                    row['effort'], row['command'], row['reference'], k % 4, 1, valid)
+        rows.append((row, valid))
+    batch = ring.take(limit=10)
+    msg = control_conversions.control_samples_msg(_stamp(rosless), batch, 1e-3)
+    check_message(msg)
+    assert (msg.first_cycle, msg.dropped, len(msg.time)) == (0, 0, 10)
+    assert list(msg.joint_names) == list(names.JOINT_NAMES)
+    np.testing.assert_allclose(msg.time, 1e-3 * np.arange(10), atol=1e-12)
+    position = np.asarray(msg.position).reshape(10, 8)
+    for k in range(10):
+        row, valid = rows[k]
+        if valid:
+            np.testing.assert_array_equal(position[k], row['position'])
+        else:
+            assert np.all(np.isnan(position[k]))
+        np.testing.assert_array_equal(np.asarray(msg.command).reshape(10, 8)[k],
+                                      row['command'])
+    assert list(msg.mode) == [k % 4 for k in range(10)]
+    # The rest comes with the next batch; a reader that falls behind is told what it lost.
+    assert ring.take().first_cycle == 10
+    for k in range(40):
+        ring.record(0.0, 0.0, *(np.zeros(8),) * 5, 0, 1, True)
+    late = ring.take()
+    assert late.dropped == 52 - 15 - 12 and late.first_cycle + len(late) == 52

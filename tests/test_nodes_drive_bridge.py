@@ -1,25 +1,28 @@
 # Copyright 2026 The cdpr_schoenflies authors
 # SPDX-License-Identifier: Apache-2.0
 """
-The drive bridge node against eight simulated CiA 402 drives on virtual CAN buses.
+The drive bridge, the ``can`` hardware of the controller process, on virtual CAN buses.
 
-The simulated drives (cdpr_hw_can.sim_can_robot, a stand-in winch plant) run on
-their own threads in real time; the node's CAN cycle runs from the harness's
-timer (``loop: timer``). Between cycles the test sleeps a little so the
-simulated drives can answer: this checks the node's wiring (boot, homing
-refusal, homing, torque enable, joint states, watchdog on /diagnostics), not
-timing.
+The simulated CiA 402 drives (cdpr_hw_can.sim_can_robot) run on their own
+threads in real time. The first test plays the controller's loop itself
+(``hardware.read`` / ``hardware.write``, sleeping a little between cycles so
+that the drives can answer); the second runs the whole controller process with
+``hardware: can`` and ``simulate_drives: true`` from the harness's timers. They
+check the wiring (boot, homing refusal, homing, torque enable, measurements,
+engagement, life cycle, watchdog on /diagnostics), not timing.
 """
 
 import time
 import uuid
 
-from cdpr_hw_can import can_config, sim_can_rig, sim_can_robot
-from cdpr_kinematics import names
+from cdpr_control.hardware_interface import DriveMode, JointStateBuffer, ReturnType
+from cdpr_hw_can import can_config, homing, sim_can_rig, sim_can_robot
 import node_graph
 import numpy as np
 import pytest
 import yaml
+
+PERIOD = 1e-3   # [s]
 
 
 def _can_yaml(tmp_path):
@@ -35,23 +38,33 @@ def _can_yaml(tmp_path):
     return path
 
 
-def _cycles(graph, count, command=None):
-    for _ in range(count):
-        if command is not None:
-            graph.publish_message('/' + names.TOPIC_DRIVE_COMMAND, command())
-        graph.advance(0.001)
-        time.sleep(2e-4)   # s of wall time for the simulated drives' threads
+class _Loop:
+    """The controller's cycle, played by the test: read, then write (torque, mode)."""
 
+    def __init__(self, hardware):
+        self.hardware = hardware
+        self.state = JointStateBuffer()
+        self.t = 0.0
 
-def _cycles_until(graph, done, command, timeout=5.0):
-    """Cycle until ``done()``, for at least 40 cycles and at most ``timeout`` s of wall time."""
-    deadline = time.monotonic() + timeout
-    cycles = 0
-    while cycles < 40 or not done():
-        if time.monotonic() > deadline:
-            break
-        _cycles(graph, 1, command)
-        cycles += 1
+    def cycles(self, count, torques=None, mode=DriveMode.TORQUE, write=True):
+        for _ in range(count):
+            self.hardware.read(self.t, PERIOD, self.state)
+            if write:
+                self.hardware.write(self.t, PERIOD, np.zeros(8) if torques is None else torques,
+                                    mode)
+            self.t += PERIOD
+            time.sleep(2e-4)   # s of wall time for the simulated drives' threads
+        return self.state
+
+    def until(self, done, torques, timeout=5.0):
+        """Cycle until ``done()``, at least 40 cycles, at most ``timeout`` s of wall time."""
+        deadline = time.monotonic() + timeout
+        count = 0
+        while count < 40 or not done():
+            if time.monotonic() > deadline:
+                break
+            self.cycles(1, torques)
+            count += 1
 
 
 @pytest.fixture
@@ -67,6 +80,7 @@ def bench(rosless_graph_factory, tmp_path):
                                    init=True) as graph:
             node = node_graph.node_class('drive_bridge')()
             yield graph, node, plant
+            node.destroy_node()
     finally:
         sim.shutdown()
 
@@ -77,43 +91,92 @@ def _trigger(graph, name):
 
 
 def test_bridge_boots_refuses_torque_until_homed_then_runs(bench):
-    from cdpr_msgs.msg import DriveCommand
     graph, node, plant = bench
+    hardware = node.hardware
+    loop = _Loop(hardware)
     state = node_graph.lifecycle_state(graph, 'drive_bridge')
     assert state == 'inactive', [r.message for r in graph.log][-3:]
-    _cycles(graph, 60)
+    loop.cycles(60)
     assert not node_graph.lifecycle_set(graph, 'drive_bridge', 'activate')
     assert any('refusing to enable torque' in r.message and 'home' in r.message
                for r in graph.log)
     assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'inactive'
-    # No joint states before homing: the cable lengths are unknown.
-    assert not graph.topic('/' + names.TOPIC_JOINT_STATES).history
+    # Parked and not homed: no measurement the controller could use.
+    assert not loop.cycles(1).valid
     at_homing = np.array(plant.cable_lengths, dtype=float)
     homed = _trigger(graph, '/cdpr/home')
     assert homed.success, homed.message
+    assert not loop.cycles(1).valid               # homed, but the drives are parked
     assert node_graph.lifecycle_set(graph, 'drive_bridge', 'activate')
     assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'active'
-    hold = -sim_can_rig.TENSION * sim_can_rig.WINCH_RADIUS   # N m balancing the cable
-
-    def command():
-        return DriveCommand(mode=DriveCommand.MODE_TORQUE, torque=[hold] * 8)
-
+    hold = np.full(8, -sim_can_rig.TENSION * sim_can_rig.WINCH_RADIUS)   # N m on the cable
     # The drives answer from their own threads: on a loaded machine the enable
-    # sequence can take more cycles of simulated time than on a quiet one.
-    _cycles_until(graph, lambda: node.bridge.mode.name == 'ENABLED', command)
-    assert node.bridge.mode.name == 'ENABLED'
-    state = graph.last('/' + names.TOPIC_JOINT_STATES)
-    assert list(state.name) == list(names.JOINT_NAMES)
+    # sequence can take more cycles than on a quiet one.
+    loop.until(lambda: hardware.bridge.mode.name == 'ENABLED', hold)
+    assert hardware.bridge.mode.name == 'ENABLED'
+    state = loop.cycles(1, hold)
+    assert state.valid
     # Homed at the home pose: a length is the model's IK there plus how far the (stand-in)
     # winch has moved since homing, in every drive's own direction convention.
-    from cdpr_hw_can import homing
-    home = homing.home_cable_lengths(node.can_config.home_pose, node.params)
+    home = homing.home_cable_lengths(hardware.config.home_pose, node.params)
     moved = np.array(plant.cable_lengths, dtype=float) - at_homing
-    np.testing.assert_allclose(np.array(state.position) - home, moved, atol=2e-4)
-    np.testing.assert_allclose(state.effort, [hold] * 8)
-    # Commands stop: the bridge's watchdog quick-stops the drives and says so.
-    _cycles(graph, 30)
-    assert node.bridge.mode.name == 'FAULT'
+    np.testing.assert_allclose(state.position - home, moved, atol=2e-4)
+    np.testing.assert_allclose(state.effort, hold)
+    # Deactivate: parked, no longer a valid measurement.
+    assert node_graph.lifecycle_set(graph, 'drive_bridge', 'deactivate')
+    assert not loop.cycles(5, hold).valid
+    assert node_graph.lifecycle_set(graph, 'drive_bridge', 'activate')
+    loop.until(lambda: hardware.bridge.mode.name == 'ENABLED', hold)
+    # The loop stops writing: the bridge's watchdog quick-stops the drives and says so.
+    loop.cycles(30, write=False)
+    assert hardware.bridge.mode.name == 'FAULT'
+    assert hardware.write(loop.t, PERIOD, hold, DriveMode.TORQUE) is ReturnType.ERROR
     graph.advance(1.0)
     diagnostics = [status for msg in graph.messages('/diagnostics') for status in msg.status]
     assert any('no drive command' in status.message for status in diagnostics)
+    # Clean up: quick stop and buses closed; unconfigured.
+    assert node_graph.lifecycle_set(graph, 'drive_bridge', 'deactivate')
+    assert node_graph.lifecycle_set(graph, 'drive_bridge', 'cleanup')
+    assert hardware.bridge is None
+    assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'unconfigured'
+
+
+def test_controller_process_on_simulated_can_drives(rosless_graph_factory, tmp_path):
+    """hardware: can + simulate_drives: the controller engages only once torque is on."""
+    overrides = {'/**': {'ros__parameters': {
+        'hardware': 'can', 'simulate_drives': True,
+        'calibration_file': str(tmp_path / 'calibration.json')}}}
+    with rosless_graph_factory(parameters=node_graph.shipped_parameters(overrides),
+                               init=True, history_depth=50) as graph:
+        nodes = node_graph.start_stack(graph, names=('controller',))
+        controller, bridge = nodes['controller'], nodes['drive_bridge']
+        assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'inactive'
+
+        def run(seconds):
+            for _ in range(int(round(seconds / PERIOD))):
+                graph.advance(PERIOD)
+                time.sleep(2e-4)
+
+        run(0.1)
+        assert controller.controller.state.name == 'IDLE'      # parked: nothing to hold
+        assert _trigger(graph, '/cdpr/home').success
+        assert node_graph.lifecycle_set(graph, 'drive_bridge', 'activate')
+        deadline = time.monotonic() + 10.0
+        while controller.controller.state.name != 'HOLDING' and time.monotonic() < deadline:
+            run(0.02)
+        assert controller.controller.state.name == 'HOLDING'
+        assert bridge.hardware.bridge.mode.name == 'ENABLED'
+        # The loop holds the simulated robot where it was homed.
+        plant = bridge.hardware.simulator.plant
+        start = plant.true_pose.copy()
+        run(0.3)
+        assert np.linalg.norm(plant.true_pose[:3] - start[:3]) < 2e-3
+        # Deactivated under the controller: no feedback, it faults and holds; nothing falls.
+        assert node_graph.lifecycle_set(graph, 'drive_bridge', 'deactivate')
+        run(0.1)
+        assert controller.controller.state.name == 'FAULT'
+        assert controller.controller.fault.name == 'FEEDBACK_TIMEOUT'
+        assert np.linalg.norm(plant.true_pose[:3] - start[:3]) < 2e-3
+        reset = _trigger(graph, '/cdpr/reset')
+        assert not reset.success and 'no valid measurement' in reset.message
+        controller.destroy_node()

@@ -55,11 +55,15 @@ def test_yaw_unwraps_across_pi_and_matches_the_model_turn(rosless_graph_factory)
         # angle stays continuous and on the model's turn.
         assert phi == pytest.approx(target)
         np.testing.assert_allclose(errors, np.linspace(-0.05, 0.05, 21), atol=1e-9)
+        # The angle goes out with a sample, at most at publish_rate: the first sample's
+        # now, the next one's when it is due again.
+        assert graph.last('/' + names.TOPIC_EE_ANGLE).measured == pytest.approx(phi - 0.05)
         graph.advance(0.05)
+        graph.publish_message('/openzen/data', msg, qos=10)
         angle = graph.last('/' + names.TOPIC_EE_ANGLE)
         assert angle.measured == pytest.approx(phi + 0.05, abs=1e-9)
         assert angle.error_min == pytest.approx(-0.05) and angle.error_max == pytest.approx(0.05)
-        assert angle.samples == 21
+        assert angle.samples == 22
 
 
 def test_lpbus_source_without_port_fails_clearly(rosless_graph_factory):

@@ -1,60 +1,93 @@
 # Copyright 2026 The cdpr_schoenflies authors
 # SPDX-License-Identifier: Apache-2.0
 """
-The simulated drive node holds the winches on its brakes outside MODE_TORQUE.
+The simulated drive, the ``sim`` hardware of the controller process.
 
-Before the first command, on MODE_HOLD / MODE_QUICK_STOP / MODE_DISABLED and
-when the commands stop (watchdog), the node steps its plant with
-:meth:`cdpr_control.simulated_robot.SimulatedRobot.hold_step`, the same brake
-as the offline stack: the encoder lengths stay, the cables stay taut.
+Its hardware interface (:class:`cdpr_control.simulated_drive.SimulatedDrive`)
+steps the plant with the torque in DriveMode.TORQUE and holds the winches on
+their brakes in HOLD, QUICK_STOP and DISABLED
+(:meth:`cdpr_control.simulated_robot.SimulatedRobot.hold_step`, the same brake
+as the offline stack): the encoder lengths stay, the cables stay taut. A plant
+that stops (diverged, out of the base) fails the hardware: every later read and
+write is ERROR, and the controller faults on the missing feedback. The node
+publishes the ground-truth tensions and the simulated IMU from the loop's
+snapshots at their rates.
 """
 
+from cdpr_control.hardware_interface import DriveMode, JointStateBuffer, ReturnType
 from cdpr_kinematics import names
 import node_graph
 import numpy as np
 import pytest
 
-
-def _command(node, sequence, mode, torque):
-    from cdpr_control import control_conversions
-    return control_conversions.drive_command_msg(node.get_clock().now().to_msg(), sequence,
-                                                 mode, torque)
+PERIOD = 1e-3   # [s]
 
 
-def _lengths(graph):
-    return np.array(graph.last('/' + names.TOPIC_JOINT_STATES).position)
-
-
-@pytest.mark.parametrize('mode', ['MODE_HOLD', 'MODE_QUICK_STOP', 'MODE_DISABLED', 'watchdog'])
-def test_drive_node_brakes_outside_torque_mode(rosless_graph_factory, mode):
-    from cdpr_kinematics.ros_graph import qos_profile
-    rng = np.random.default_rng(5)
+@pytest.fixture
+def drive(rosless_graph_factory):
     with rosless_graph_factory(parameters=node_graph.shipped_parameters(), init=True,
-                               history_depth=20) as graph:
-        from cdpr_msgs.msg import DriveCommand
-        drive = node_graph.node_class('sim_drive')()
-        robot = drive.robot
-        graph.advance(0.05)                       # no command yet: braked
-        assert robot.braked
-        start = _lengths(graph)
-        # Torque mode: the motors move under a torque off the holding one.
-        hold = robot.holding_torques
-        for k in range(50):
-            graph.publish_message('/' + names.TOPIC_DRIVE_COMMAND, _command(
-                drive, k, DriveCommand.MODE_TORQUE, hold + rng.normal(0.0, 0.05, 8)),
-                qos=qos_profile('stream'))
-            graph.advance(1e-3)
-        assert not robot.braked
-        assert np.abs(_lengths(graph) - start).max() > 0.0
-        if mode != 'watchdog':
-            graph.publish_message('/' + names.TOPIC_DRIVE_COMMAND, _command(
-                drive, 50, getattr(DriveCommand, mode), np.zeros(8)),
-                qos=qos_profile('stream'))
-        graph.advance(0.05)      # > command_timeout: the watchdog brakes as well
-        assert robot.braked
-        held = _lengths(graph)
-        position = robot.true_pose[:3]
-        graph.advance(0.5)
-        np.testing.assert_array_equal(_lengths(graph), held)
-        assert np.linalg.norm(robot.true_pose[:3] - position) < 1e-3      # m over 0.5 s
-        assert robot.actuated_tensions.min() > 0.0
+                               history_depth=50) as graph:
+        yield graph, node_graph.node_class('sim_drive')()
+
+
+def _read(hardware, t):
+    state = JointStateBuffer()
+    assert hardware.read(t, PERIOD, state) is ReturnType.OK and state.valid
+    return state
+
+
+@pytest.mark.parametrize('mode', [DriveMode.HOLD, DriveMode.QUICK_STOP, DriveMode.DISABLED])
+def test_drive_brakes_outside_torque_mode(drive, mode):
+    graph, node = drive
+    hardware, robot = node.hardware, node.robot
+    rng = np.random.default_rng(5)
+    start = _read(hardware, 0.0).position.copy()
+    hold = robot.holding_torques
+    for k in range(50):        # torque mode: the motors move under a torque off the hold
+        assert hardware.write(k * PERIOD, PERIOD, hold + rng.normal(0.0, 0.05, 8),
+                              DriveMode.TORQUE) is ReturnType.OK
+    assert not robot.braked
+    assert np.abs(_read(hardware, 0.05).position - start).max() > 0.0
+    hardware.write(0.05, PERIOD, np.zeros(8), mode)
+    assert robot.braked
+    held = _read(hardware, 0.051).position.copy()
+    position = robot.true_pose[:3]
+    for k in range(500):
+        hardware.write(0.051 + k * PERIOD, PERIOD, np.full(8, 5.0), mode)   # torque ignored
+    state = _read(hardware, 0.6)
+    np.testing.assert_array_equal(state.position, held)
+    assert np.linalg.norm(robot.true_pose[:3] - position) < 1e-3      # m over 0.5 s
+    assert robot.actuated_tensions.min() > 0.0
+    # The drives report the load the brakes carry, -r_w f_c (Eq. 59 at rest).
+    np.testing.assert_allclose(state.effort, -np.asarray(robot.params.r_w)
+                               * robot.actuated_tensions, rtol=1e-12)
+
+
+def test_a_plant_that_stops_fails_the_hardware(drive):
+    graph, node = drive
+    hardware = node.hardware
+    # Far too much torque: the winches pay out, the platform falls out of the base.
+    t = 0.0
+    while hardware.write(t, PERIOD, np.full(8, 2.0), DriveMode.TORQUE) is ReturnType.OK:
+        t += PERIOD
+        assert t < 5.0, 'the platform never left the base'
+    assert 'left the base cuboid' in hardware.failure
+    state = JointStateBuffer()
+    assert hardware.read(t, PERIOD, state) is ReturnType.ERROR and not state.valid
+    assert hardware.write(t, PERIOD, np.zeros(8), DriveMode.HOLD) is ReturnType.ERROR
+
+
+def test_node_publishes_ground_truth_tensions_and_imu_at_their_rates(drive):
+    graph, node = drive
+    hardware = node.hardware
+    jobs = {job.name: job for job in node.publish_jobs()}
+    assert set(jobs) == {'tensions', 'imu'}
+    assert jobs['tensions'].period == pytest.approx(1.0 / node.options['tension_rate'])
+    assert not jobs['imu'].run()                   # no snapshot before the first step
+    for k in range(20):
+        hardware.write(k * PERIOD, PERIOD, node.robot.holding_torques, DriveMode.TORQUE)
+    assert jobs['tensions'].run() and jobs['imu'].run()
+    tensions = graph.last('/' + names.TOPIC_CABLE_TENSIONS)
+    assert tensions.estimated is False
+    np.testing.assert_allclose(tensions.physical, hardware.snapshot[1])
+    assert graph.last('/' + names.TOPIC_IMU).header.frame_id == names.FRAME_END_EFFECTOR

@@ -18,14 +18,21 @@ def test_simulated_stack_starts_and_publishes(rosless_graph_factory):
         graph.advance(0.15)  # s: 150 control cycles, one marker period
         # Every node took the robot parameters from the one robot YAML.
         reference = params.load_robot_params(node_graph.ROBOT_YAML)
+        assert set(nodes) == {'controller', 'sim_drive', 'planner', 'imu_listener'}
         for node in nodes.values():
             assert _declared(node, 'robot.base.L_A1') == reference.L_A1
             np.testing.assert_allclose(node.params.f_max, reference.f_max)
-        # The drive publishes joint states at 1 kHz, the controller commands at 1 kHz.
+        # The loop ran 150 cycles inside the controller's process; every one of them
+        # reached the control samples (10 per batch at 100 Hz), the newest measurement
+        # the joint states at 100 Hz.
+        batches = graph.messages('/' + names.TOPIC_CONTROL_SAMPLES)
+        cycles = [(m.first_cycle, len(m.time)) for m in batches]
+        assert cycles[0][0] == 0
+        assert all(a + n == b for (a, n), (b, _) in zip(cycles, cycles[1:]))
+        assert 148 <= sum(n for _, n in cycles) <= 151
+        assert all(len(m.position) == 8 * len(m.time) for m in batches)
         joint_states = graph.messages('/' + names.TOPIC_JOINT_STATES)
-        commands = graph.messages('/' + names.TOPIC_DRIVE_COMMAND)
-        assert 148 <= len(joint_states) <= 152
-        assert 148 <= len(commands) <= 152
+        assert 14 <= len(joint_states) <= 16
         assert list(joint_states[-1].name) == list(names.JOINT_NAMES)
         # The controller engaged at the measured lengths and holds the platform.
         assert nodes['controller'].controller.state.name == 'HOLDING'
@@ -50,7 +57,7 @@ def test_drive_bridge_node_starts_and_refuses_torque_unconfigured(rosless_graph_
         assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'unconfigured'
         # Activate is not a transition of 'unconfigured': refused, no torque, no bus.
         assert not node_graph.lifecycle_set(graph, 'drive_bridge', 'activate')
-        assert node.bridge is None
+        assert node.hardware.bridge is None and not node.hardware.active
         node.destroy_node()
 
 

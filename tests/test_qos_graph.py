@@ -12,6 +12,7 @@ late controller does not replay a stale latched trajectory.
 from cdpr_kinematics import names, ros_graph
 from cdpr_kinematics.kinematics_conversions import duration_msg
 import node_graph
+import numpy as np
 import pytest
 
 
@@ -37,12 +38,13 @@ def test_every_pair_of_the_graph_is_compatible(rosless_graph_factory):
                     assert qos.incompatibilities(publisher.qos_profile,
                                                  subscription.qos_profile) == [], topic.name
                     pairs += 1
-        # joint states (2 subs), drive command, pose (IMU listener), desired pose, IMU, ...
-        assert pairs >= 6
-        # The 1 kHz pair keeps only the newest sample, reliably.
-        for name in (names.TOPIC_JOINT_STATES, names.TOPIC_DRIVE_COMMAND):
+        # joint states (planner), trajectory, pose and desired pose (IMU listener), IMU, ...
+        assert pairs >= 5
+        # No topic inside the 1 kHz loop; the joint states keep only the newest sample,
+        # the control samples a second of batches for recorders, both reliably.
+        for name, depth in ((names.TOPIC_JOINT_STATES, 1), (names.TOPIC_CONTROL_SAMPLES, 100)):
             for endpoint in graph.topic('/' + name).publishers:
-                assert endpoint.qos_profile.depth == 1
+                assert endpoint.qos_profile.depth == depth
                 assert endpoint.qos_profile.reliability.name == 'RELIABLE'
         (trajectory_pub,) = graph.topic('/' + names.TOPIC_CABLE_TRAJECTORY).publishers
         assert trajectory_pub.qos_profile.durability.name == 'TRANSIENT_LOCAL'
@@ -78,12 +80,16 @@ def test_vendor_imu_driver_with_sensor_data_qos_reaches_the_listener(rosless_gra
 
 def test_late_controller_ignores_a_stale_latched_trajectory(rosless_graph_factory):
     with rosless_graph_factory(parameters=node_graph.shipped_parameters(), init=True) as graph:
+        import rclpy.node
+        from cdpr_kinematics import inverse_kinematics
+        from cdpr_kinematics.params import load_robot_params
         from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
-        drive = node_graph.node_class('sim_drive')()
-        graph.advance(0.01)
-        lengths = [float(v) for v in graph.last('/' + names.TOPIC_JOINT_STATES).position]
+        player = rclpy.node.Node('trajectory_player')
+        # What the simulated drive's encoders read at its start pose (homed there).
+        lengths = [float(v) for v in inverse_kinematics.cable_lengths(
+            np.array(node_graph.START_POSE), load_robot_params())]
         old = JointTrajectory(joint_names=list(names.JOINT_NAMES))
-        old.header.stamp = drive.get_clock().now().to_msg()
+        old.header.stamp = player.get_clock().now().to_msg()
         old.points = [JointTrajectoryPoint(
             positions=lengths, velocities=[0.0] * 8, accelerations=[0.0] * 8,
             effort=[10.0] * 8, time_from_start=duration_msg(k * 1e-3)) for k in range(3)]

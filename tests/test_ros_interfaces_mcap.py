@@ -4,7 +4,7 @@
 The interface definitions of the stack, read back by an independent decoder.
 
 Every definition the stack uses parses; every message type's ros2msg schema
-text is accepted by mcap-ros2-support's own parser; JointState, DriveCommand
+text is accepted by mcap-ros2-support's own parser; JointState, ControlSamples
 and MoveToPose feedback written with ``mcap_ros2.writer.Writer`` (ROS 2 CDR)
 come back field for field through ``mcap_ros2.reader.read_ros2_messages``.
 """
@@ -31,7 +31,7 @@ STACK_TYPES = (
     'tf2_msgs/msg/TFMessage', 'std_msgs/msg/Header', 'geometry_msgs/msg/TransformStamped',
     'action_msgs/msg/GoalStatusArray', 'rcl_interfaces/msg/ParameterDescriptor',
     'cdpr_msgs/msg/SchoenfliesPose', 'cdpr_msgs/msg/SchoenfliesPoseStamped',
-    'cdpr_msgs/msg/PoseGoal', 'cdpr_msgs/msg/GoalStatus', 'cdpr_msgs/msg/DriveCommand',
+    'cdpr_msgs/msg/PoseGoal', 'cdpr_msgs/msg/GoalStatus', 'cdpr_msgs/msg/ControlSamples',
     'cdpr_msgs/msg/CableTensions', 'cdpr_msgs/msg/EndEffectorAngle',
 )
 
@@ -95,9 +95,10 @@ def _write_and_read(messages):
     return list(read_ros2_messages(stream))
 
 
-def test_joint_state_and_drive_command_round_trip_through_mcap(rosless):
+def test_joint_state_and_control_samples_round_trip_through_mcap(rosless):
+    from cdpr_control import control_conversions
+    from cdpr_control.sample_ring import SampleRing
     from cdpr_kinematics import names
-    from cdpr_msgs.msg import DriveCommand
     from sensor_msgs.msg import JointState
     rng = np.random.default_rng(7)
     lengths = rng.uniform(0.5, 2.5, 8)
@@ -107,27 +108,34 @@ def test_joint_state_and_drive_command_round_trip_through_mcap(rosless):
                              velocity=[0.0] * 8, effort=torques.tolist())
     joint_state.header.stamp = stamp
     joint_state.header.frame_id = names.FRAME_BASE
-    command = DriveCommand(sequence=2 ** 40 + 3, mode=DriveCommand.MODE_TORQUE,
-                           torque=torques.copy())
-    command.header.stamp = stamp
+    ring = SampleRing(16)
+    for k in range(10):
+        ring.record(5.0 + 1e-3 * k, 2e-5, lengths + k, np.zeros(8), torques, torques - k,
+                    lengths, 0, 2, True)
+    batch = ring.take()
+    samples = control_conversions.control_samples_msg(stamp, batch, 1e-3)
+    samples.first_cycle = 2 ** 40 + 3
     read = _write_and_read([
         ('/' + names.TOPIC_JOINT_STATES, 'sensor_msgs/msg/JointState', joint_state),
-        ('/' + names.TOPIC_DRIVE_COMMAND, 'cdpr_msgs/msg/DriveCommand', command),
+        ('/' + names.TOPIC_CONTROL_SAMPLES, 'cdpr_msgs/msg/ControlSamples', samples),
     ])
     assert [r.channel.topic for r in read] == [
-        '/' + names.TOPIC_JOINT_STATES, '/' + names.TOPIC_DRIVE_COMMAND]
+        '/' + names.TOPIC_JOINT_STATES, '/' + names.TOPIC_CONTROL_SAMPLES]
     assert [r.schema.name for r in read] == [
-        'sensor_msgs/msg/JointState', 'cdpr_msgs/msg/DriveCommand']
-    decoded_state, decoded_command = (r.ros_msg for r in read)
+        'sensor_msgs/msg/JointState', 'cdpr_msgs/msg/ControlSamples']
+    decoded_state, decoded_samples = (r.ros_msg for r in read)
     assert list(decoded_state.name) == list(names.JOINT_NAMES)
     np.testing.assert_array_equal(decoded_state.position, lengths)  # float64: bit exact
     np.testing.assert_array_equal(decoded_state.effort, torques)
     assert decoded_state.header.frame_id == names.FRAME_BASE
     assert (decoded_state.header.stamp.sec, decoded_state.header.stamp.nanosec) == (
         stamp.sec, stamp.nanosec)
-    assert decoded_command.sequence == 2 ** 40 + 3
-    assert decoded_command.mode == DriveCommand.MODE_TORQUE
-    np.testing.assert_array_equal(decoded_command.torque, torques)
+    assert decoded_samples.first_cycle == 2 ** 40 + 3
+    assert list(decoded_samples.state) == [2] * 10
+    position = np.asarray(decoded_samples.position).reshape(10, 8)
+    np.testing.assert_array_equal(position, lengths + np.arange(10)[:, None])
+    np.testing.assert_array_equal(np.asarray(decoded_samples.command).reshape(10, 8)[3],
+                                  torques - 3)
 
 
 def test_nested_messages_and_sequences_round_trip(rosless):
@@ -155,17 +163,18 @@ def test_nested_messages_and_sequences_round_trip(rosless):
 def test_lookup_order_prefers_the_ament_index(tmp_path, monkeypatch):
     share = tmp_path / 'share' / 'cdpr_msgs' / 'msg'
     share.mkdir(parents=True)
-    (share / 'DriveCommand.msg').write_text('uint64 sequence\n')
+    (share / 'ControlSamples.msg').write_text('uint64 first_cycle\n')
     monkeypatch.setenv('AMENT_PREFIX_PATH', os.pathsep.join([str(tmp_path), '/nonexistent']))
     installed = InterfaceLibrary()
-    assert installed.find_file('cdpr_msgs/msg/DriveCommand') == share / 'DriveCommand.msg'
-    assert [f.name for f in installed.message('cdpr_msgs/DriveCommand').fields] == ['sequence']
+    assert installed.find_file('cdpr_msgs/msg/ControlSamples') == share / 'ControlSamples.msg'
+    assert [f.name for f in installed.message('cdpr_msgs/ControlSamples').fields] == [
+        'first_cycle']
     # Types the prefix lacks fall back to the bundled copies / the source tree.
     header_path = installed.find_file('std_msgs/msg/Header')
     assert header_path.parts[-3:] == ('std_msgs', 'msg', 'Header.msg')
     source = _library()
-    assert source.find_file('cdpr_msgs/DriveCommand').parent.parent.name == 'cdpr_msgs'
-    assert 'float64[8] torque' in definition_text('cdpr_msgs/msg/DriveCommand')
+    assert source.find_file('cdpr_msgs/ControlSamples').parent.parent.name == 'cdpr_msgs'
+    assert 'float64[] command' in definition_text('cdpr_msgs/msg/ControlSamples')
 
 
 def test_bad_names_and_bad_definitions_raise_clear_errors():

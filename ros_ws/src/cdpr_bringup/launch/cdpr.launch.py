@@ -107,7 +107,7 @@ def generate_launch_description():
             description='CAN parameter file of the drive bridge (buses, node ids, limits)'),
         DeclareLaunchArgument(
             'can_interface', default_value='',
-            description='python-can interface of the drive bridge instead of can_config\'s; '
+            description="python-can interface of the drive bridge instead of can_config's; "
                         'virtual: simulated CiA 402 drives on in-process buses (no hardware)'),
         DeclareLaunchArgument(
             'nodes_config', default_value=_share('cdpr_bringup', 'config', 'nodes.yaml'),

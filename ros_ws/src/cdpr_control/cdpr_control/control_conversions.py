@@ -16,7 +16,7 @@ import array
 import dataclasses
 
 from cdpr_kinematics import names
-from cdpr_kinematics.kinematics_conversions import (duration_seconds, floats, header,
+from cdpr_kinematics.kinematics_conversions import (duration_seconds, header,
                                                     MessageConversionError)
 import numpy as np
 
@@ -75,17 +75,17 @@ def trajectory_from_msg(msg, rate=1000.0):
               ('positions', 'velocities', 'accelerations', 'effort')}
     t = np.empty(n)
     for k, point in enumerate(msg.points):
-        for key, array in arrays.items():
+        for key, rows in arrays.items():
             values = getattr(point, key)
             if len(values) != width:
                 raise MessageConversionError(
                     'JointTrajectory point %d has %d %s for %d joints (all four arrays '
                     'are required: positions, velocities, accelerations, effort)'
                     % (k, len(values), key, width))
-            array[k] = values
+            rows[k] = values
         t[k] = duration_seconds(point.time_from_start)
-    for key, array in arrays.items():
-        if not np.all(np.isfinite(array)):
+    for key, rows in arrays.items():
+        if not np.all(np.isfinite(rows)):
             raise MessageConversionError('JointTrajectory %s contain non-finite values' % key)
     expected = np.arange(n) / float(rate)
     if np.max(np.abs(t - expected)) > 1e-6:  # s; Duration carries whole nanoseconds

@@ -443,7 +443,7 @@ class ControllerNode(Node):
             [(level, controller_status.CONTROLLER_DIAGNOSTIC, message, 'controller', values)]))
 
     def destroy_node(self):
-        """Stop the loop thread, bring the drives to their safe state, destroy the hardware node."""
+        """Stop the loop, bring the drives to their safe state, destroy the hardware node."""
         if self.loop is not None:      # None also when the constructor failed
             self.loop.stop()
             self.loop = None

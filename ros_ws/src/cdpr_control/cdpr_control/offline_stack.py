@@ -534,7 +534,7 @@ def write_recording(run, path, check='first'):
             write(_topic(names.TOPIC_IMU),
                   md.imu_dict(stamp, quaternions[j], yaw_rate, noise ** 2), stamp)
             measured = float(run.imu_yaw[j])
-            desired = float(wrap_angle(phi_list[k]))
+            desired = float(wrap_angle(phi_ref[k]))
             error = float(wrap_angle(measured - desired))
             stats.add(error)
             write(_topic(names.TOPIC_EE_ANGLE),

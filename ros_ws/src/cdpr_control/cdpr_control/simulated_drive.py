@@ -56,7 +56,7 @@ class SimulatedDrive(HardwareInterface):
         self.steps = 0
 
     def read(self, t, period, state):
-        """Encoder lengths, cable rates and applied torques of the plant."""
+        """Read the encoder lengths, cable rates and applied torques of the plant."""
         if self.failure:
             state.valid = False
             return ReturnType.ERROR

@@ -55,11 +55,16 @@ rate q_dot, and the 8 motor angles theta_m [rad] with their rates.
   estimate), and the end-effector IMU yaw (:mod:`cdpr_control.sim_imu`: Eq. 6
   of the TRUE pose plus bias and noise), one sample per plant state, taken
   when read.
-* Speed: the substeps run on plain Python floats (:func:`_cable_forces`,
-  :func:`_integrate`): for 8 cables that is several times faster than numpy
-  calls on tiny arrays. The numpy kernel :meth:`_PlantGeometry.vectors` serves
-  the Jacobian, energies and checks; a test compares both with the model
-  library's IK and Jacobian.
+* Speed: the substeps and the tensions run as compiled kernels
+  (:mod:`cdpr_control.plant_kernel`, numba), a few microseconds per 1 ms step;
+  their constants are float64 arrays prepared at construction (the drive rows
+  again when the step, and so the substep, changes), and the constructor runs
+  them once so that nothing compiles inside the control loop. The plain-float
+  functions :func:`_cable_forces` and :func:`_integrate` are their reference
+  implementation (same operations, same order), which the tests compare them
+  with. The numpy kernel :meth:`_PlantGeometry.vectors` serves the Jacobian,
+  energies and checks; a test compares both with the model library's IK and
+  Jacobian.
 * Defaults (``config/simulation.yaml``): EA = 5e4 N (1.5 mm Dyneema braid),
   1 m of cable between drum and exit point, damping time 1.5e-4 s (about 5 %
   damping at 100 Hz), 10000 encoder counts per revolution, IMU noise 0.1 deg,
@@ -73,11 +78,13 @@ rate q_dot, and the 8 motor angles theta_m [rad] with their rates.
 
 import math
 
+from cdpr_control import plant_kernel
 from cdpr_control.sim_imu import SimulatedImu
 from cdpr_control.simulation_config import (apply_mismatch, load_simulation_config,
                                             MismatchPreset, OfflineConfig, PlantConfig,
                                             SimulationConfig, SimulationConfigError)
 from cdpr_kinematics import dynamics, geometry, tension_distribution
+from cdpr_kinematics.jit import kernel_array
 import numpy as np
 
 # Configuration API (defined in cdpr_control.simulation_config).
@@ -96,6 +103,7 @@ _ACTUATED_TO_PHYSICAL = (((0, 0), (0, 1)), ((1, 0), (1, 1)), ((2, 0), (2, 1)),
 #: Actuated cable of each physical cable l_ij, i-major (names.PHYSICAL_CABLE_NAMES).
 _PHYSICAL_SOURCE = np.array([0, 0, 4, 1, 1, 5, 2, 2, 6, 3, 3, 7])
 _MAX_STEP = 0.1  # s, longest accepted step
+_NOMINAL_STEP = 1e-3  # s, the step of the 1 kHz loop: drive rows prepared at construction
 
 
 class PlantStateError(ValueError):
@@ -221,6 +229,8 @@ def _cable_forces(cables, k, d, q, qd, angle, rate, force):
     """
     Actuated cable tensions and the generalized cable force at one state (plain floats).
 
+    Reference implementation of :func:`cdpr_control.plant_kernel.cable_forces`.
+
     Parameters
     ----------
     cables : tuple of 8 tuples
@@ -277,7 +287,9 @@ def _cable_forces(cables, k, d, q, qd, angle, rate, force):
 
 def _integrate(cables, drives, rigid, k, d, tau, n, h, q, qd, theta_m, theta_md):
     """
-    Run ``n`` semi-implicit Euler substeps of length ``h``; plain floats for speed.
+    Run ``n`` semi-implicit Euler substeps of length ``h`` on plain floats.
+
+    Reference implementation of :func:`cdpr_control.plant_kernel.integrate`.
 
     Parameters
     ----------
@@ -377,9 +389,9 @@ class SimulatedRobot:
         self._inertia = np.array(params.I_m, dtype=float)
         self._coulomb = np.array(params.K_c, dtype=float)
         self._viscous = np.array(params.K_v, dtype=float)
-        self._ea = config.cable_axial_stiffness
-        self._dead = config.cable_dead_length
-        self._beta = config.cable_damping_time
+        self._ea = float(config.cable_axial_stiffness)
+        self._dead = float(config.cable_dead_length)
+        self._beta = float(config.cable_damping_time)
         self._step_rad = 2.0 * math.pi / config.encoder_counts_per_revolution
         self._counts_per_rad = 1.0 / self._step_rad
         self._length_per_count = self._r_w * self._step_rad
@@ -420,7 +432,7 @@ class SimulatedRobot:
         self._rows = self._geometry.rows(self._r_w, self._l0_offset, self._inertia,
                                          self._coulomb, self._viscous)
         self._cables = tuple(row[:10] for row in self._rows)
-        self._drives = {}
+        self._cable_rows = kernel_array(self._cables)              # (8, 10), plant_kernel
         self._r_w_list = self._r_w.tolist()
         self._offset_list = self._l0_offset.tolist()
         self._half = (0.5 * params.L_A1, 0.5 * params.L_A2, 0.5 * params.L_A3)
@@ -431,6 +443,10 @@ class SimulatedRobot:
         self._imu_yaw = None
         self._imu_time = 0.0
         self._brake_angles = None      # (8,) motor angles locked by the brakes, or None
+        self._plan = self._step_plan(_NOMINAL_STEP)
+        # The next state is written here, then swapped with the current one.
+        self._spare = (np.empty(5), np.empty(5), np.empty(5), np.empty(8), np.empty(8))
+        self._warm_up()
 
     # ------------------------------------------------------------------ set-up
 
@@ -457,6 +473,38 @@ class SimulatedRobot:
         self._omega_max = omega_max
         return min(self._config.max_substep, bound / omega_max if omega_max > 0 else math.inf)
 
+    def _step_plan(self, dt):
+        """
+        Return the substeps of a step ``dt`` [s]: (dt, n, h, drive rows).
+
+        ``n`` substeps of ``h = dt / n <= substep``; the drive rows (8, 4) of
+        Eq. (59) for this h, as :func:`cdpr_control.plant_kernel.integrate`
+        takes them.
+        """
+        n = max(1, int(math.ceil(dt / self._substep - 1e-9)))
+        h = dt / n
+        drives = kernel_array([(row[8], h / row[10], h * row[11] / row[10],
+                                1.0 / (1.0 + h * row[12] / row[10])) for row in self._rows])
+        return dt, n, h, drives
+
+    def _warm_up(self):
+        """
+        Run the plant kernels once on copies of the initial state (results discarded).
+
+        Compiles them, or loads them from numba's cache, here rather than at the
+        first step inside the control loop. Keeps the rigid-body terms of the
+        initial state, which the first step would compute anyway.
+        """
+        self._rigid = self._rigid_body_terms()
+        self._rigid_time = self._time
+        _, n, h, drives = self._plan
+        plant_kernel.advance(self._cable_rows, drives, self._rigid[0], self._rigid[1], self._ea,
+                             self._dead, self._beta, kernel_array(self._last_torque), n, h,
+                             self._q, self._qd, self._theta_m, self._theta_md, *self._spare)
+        plant_kernel.actuated_tensions(self._cable_rows, self._ea, self._dead, self._beta,
+                                       self._q, self._qd, self._theta_m, self._theta_md,
+                                       np.empty(8))
+
     # --------------------------------------------------------------- dynamics
 
     def _rigid_body_terms(self):
@@ -465,7 +513,7 @@ class SimulatedRobot:
         mass, coriolis, gravity = dynamics.dynamics_terms(self._q, self._qd, self._params)
         inv = np.linalg.inv(mass.take(idx, 0).take(idx, 1))
         bias = (coriolis + gravity).take(idx)
-        return tuple(tuple(row) for row in inv.tolist()), tuple(bias.tolist())
+        return kernel_array(inv), kernel_array(bias)
 
     def step(self, motor_torques, dt):
         """
@@ -534,36 +582,31 @@ class SimulatedRobot:
 
     def _advance(self, motor_torques, dt):
         """Integrate the plant over ``dt`` under constant motor torques (see :meth:`step`)."""
-        tau = np.asarray(motor_torques, dtype=float)
+        tau = kernel_array(motor_torques)
         if tau.shape != (8,):
             raise PlantStateError('motor_torques must have shape (8,), got %s' % (tau.shape,))
-        tau = tau.tolist()
-        if not math.isfinite(sum(tau)):
-            raise PlantStateError('motor_torques must be finite, got %s' % tau)
+        if not math.isfinite(sum(tau.tolist())):
+            raise PlantStateError('motor_torques must be finite, got %s' % tau.tolist())
         dt = float(dt)
         if not math.isfinite(dt) or not 0.0 < dt <= _MAX_STEP:
             raise PlantStateError('dt must be in (0, %g] s, got %r' % (_MAX_STEP, dt))
-        n = max(1, int(math.ceil(dt / self._substep - 1e-9)))
-        h = dt / n
+        if self._plan[0] != dt:
+            self._plan = self._step_plan(dt)
+        _, n, h, drives = self._plan
         if self._rigid is None or self._time - self._rigid_time >= self._rigid_period - 1e-12:
             self._rigid = self._rigid_body_terms()
             self._rigid_time = self._time
-        drives = self._drives.get(h)
-        if drives is None:
-            drives = tuple((row[8], h / row[10], h * row[11] / row[10],
-                            1.0 / (1.0 + h * row[12] / row[10])) for row in self._rows)
-            self._drives = {h: drives}
-        theta_m = self._theta_m.tolist()
-        k = self._stiffness(theta_m)
-        beta = self._beta
-        q, qd, qdd, theta_m, theta_md = _integrate(
-            self._cables, drives, self._rigid, k, [beta * v for v in k], tau, n, h,
-            self._q.tolist(), self._qd.tolist(), theta_m, self._theta_md.tolist())
-        if not math.isfinite(sum(q) + sum(qd) + sum(theta_m) + sum(theta_md)):
+        inv_mass, bias = self._rigid
+        q, qd, qdd, theta_m, theta_md = spare = self._spare
+        if not plant_kernel.advance(self._cable_rows, drives, inv_mass, bias, self._ea,
+                                    self._dead, self._beta, tau, n, h, self._q, self._qd,
+                                    self._theta_m, self._theta_md, *spare):
             raise PlantStateError('the simulation diverged at t = %.4f s (substep %.3g s)'
                                   % (self._time, h))
-        self._q, self._qd, self._qdd = np.array(q), np.array(qd), np.array(qdd)
-        self._theta_m, self._theta_md = np.array(theta_m), np.array(theta_md)
+        # The state arrays are never handed out (the properties copy): swap them.
+        self._spare = (self._q, self._qd, self._qdd, self._theta_m, self._theta_md)
+        self._q, self._qd, self._qdd = q, qd, qdd
+        self._theta_m, self._theta_md = theta_m, theta_md
         self._time += dt
         self._last_torque = tau
         self._tensions = None
@@ -579,23 +622,28 @@ class SimulatedRobot:
                                      half.tolist()))
 
     def _stiffness(self, theta_m):
-        """Per-strand stiffness k = EA / (l0 + l_dead) [N/m] (list of 8)."""
+        """
+        Per-strand stiffness k = EA / (l0 + l_dead) [N/m] (list of 8) at motor angles theta_m.
+
+        Reference implementation of :func:`cdpr_control.plant_kernel.strand_laws`.
+        """
         return [self._ea / (r_w * angle + offset + self._dead)
                 for r_w, angle, offset in zip(self._r_w_list, theta_m, self._offset_list)]
 
     def _outputs(self):
-        """Tensions at the current state, computed once per state (lazily)."""
+        """
+        Tensions at the current state, computed once per state (lazily).
+
+        Returns the list [actuated (8,), physical (12,) or None]: the physical
+        tensions are filled in by :attr:`tensions` when first read.
+        """
         if self._tensions is None:
-            theta_m = self._theta_m.tolist()
-            k = self._stiffness(theta_m)
-            force = [0.0] * 8
-            _cable_forces(self._cables, k, [self._beta * v for v in k], self._q.tolist(),
-                          self._qd.tolist(), theta_m, self._theta_md.tolist(), force)
-            actuated = np.array(force)
-            physical = (actuated / _STRANDS)[_PHYSICAL_SOURCE]
+            actuated = np.empty(8)
+            plant_kernel.actuated_tensions(self._cable_rows, self._ea, self._dead, self._beta,
+                                           self._q, self._qd, self._theta_m, self._theta_md,
+                                           actuated)
             actuated.setflags(write=False)
-            physical.setflags(write=False)
-            self._tensions = (actuated, physical)
+            self._tensions = [actuated, None]
         return self._tensions
 
     # -------------------------------------------------------------- interface
@@ -673,7 +721,12 @@ class SimulatedRobot:
     @property
     def tensions(self):
         """Ground-truth tensions of the 12 physical cables (12,) [N], i-major (read-only)."""
-        return self._outputs()[1]
+        outputs = self._outputs()
+        if outputs[1] is None:
+            physical = (outputs[0] / _STRANDS)[_PHYSICAL_SOURCE]
+            physical.setflags(write=False)
+            outputs[1] = physical
+        return outputs[1]
 
     @property
     def actuated_tensions(self):

@@ -33,8 +33,9 @@ def _sample_messages(rng):
     return {
         names.TOPIC_JOINT_STATES: md.joint_state_dict(stamp, rng.uniform(0.5, 1.2, 8),
                                                       rng.normal(size=8), rng.normal(size=8)),
-        names.TOPIC_DRIVE_COMMAND: md.drive_command_dict(stamp, 2 ** 40 + 3, 1,
-                                                         rng.normal(size=8)),
+        names.TOPIC_CONTROL_SAMPLES: md.control_samples_dict(
+            stamp, 2 ** 40 + 3, 1e-3, 1e-3 * np.arange(3), rng.normal(0.0, 1e-5, 3),
+            *(rng.normal(size=(3, 8)) for _ in range(5)), [0, 0, 1], [2, 2, 3]),
         names.TOPIC_POSE: md.pose_stamped_dict(stamp, rng.normal(size=5), 0.3, 1e-6),
         names.TOPIC_DESIRED_POSE: md.pose_stamped_dict(stamp, rng.normal(size=5), -0.2),
         names.TOPIC_CABLE_TENSIONS: md.cable_tensions_dict(stamp, rng.uniform(0, 50, 8),
@@ -54,6 +55,8 @@ def _as_plain(value):
         return {name: _as_plain(getattr(value, name)) for name in value.__slots__}
     if isinstance(value, (list, tuple)):
         return [_as_plain(v) for v in value]
+    if isinstance(value, (bytes, bytearray)):     # uint8[] decodes as bytes
+        return list(value)
     return value
 
 
@@ -115,18 +118,21 @@ def test_message_checks_name_the_problem():
         check_message('sensor_msgs/msg/JointState', missing)
     with pytest.raises(McapRecordingError, match='unknown: torque'):
         check_message('sensor_msgs/msg/JointState', dict(good, torque=[]))
-    command = md.drive_command_dict(0, 1, 0, np.zeros(8))
+    tensions = md.cable_tensions_dict(0, np.zeros(8), np.zeros(12), False)
     with pytest.raises(McapRecordingError, match='float'):
-        check_message('cdpr_msgs/msg/DriveCommand', dict(command, torque=[0] * 8))
+        check_message('cdpr_msgs/msg/CableTensions', dict(tensions, actuated=[0] * 8))
     with pytest.raises(McapRecordingError, match='exactly 8'):
-        check_message('cdpr_msgs/msg/DriveCommand', dict(command, torque=[0.0] * 7))
-    with pytest.raises(McapRecordingError, match='uint8'):
-        check_message('cdpr_msgs/msg/DriveCommand', dict(command, mode=256))
+        check_message('cdpr_msgs/msg/CableTensions', dict(tensions, actuated=[0.0] * 7))
     with pytest.raises(McapRecordingError, match='float'):
-        check_message('cdpr_msgs/msg/DriveCommand',
-                      dict(command, torque=list(np.zeros(8))))       # numpy floats
+        check_message('cdpr_msgs/msg/CableTensions',
+                      dict(tensions, actuated=list(np.zeros(8))))       # numpy floats
     with pytest.raises(CdrEncodingError, match='8 items'):
-        CdrEncoder('cdpr_msgs/msg/DriveCommand').encode(dict(command, torque=[0.0]))
+        CdrEncoder('cdpr_msgs/msg/CableTensions').encode(dict(tensions, actuated=[0.0]))
+    samples = md.control_samples_dict(0, 0, 1e-3, [0.0], [0.0], *(np.zeros((1, 8)),) * 5,
+                                      [0], [0])
+    check_message('cdpr_msgs/msg/ControlSamples', samples)
+    with pytest.raises(McapRecordingError, match='uint8'):
+        check_message('cdpr_msgs/msg/ControlSamples', dict(samples, mode=[256]))
 
 
 def test_recorder_misuse_is_reported(tmp_path):
@@ -135,7 +141,7 @@ def test_recorder_misuse_is_reported(tmp_path):
         recorder.write('/x', {}, 0)
     recorder.add_topic('/js', 'sensor_msgs/msg/JointState')
     with pytest.raises(McapRecordingError, match='already has type'):
-        recorder.add_topic('/js', 'cdpr_msgs/msg/DriveCommand')
+        recorder.add_topic('/js', 'cdpr_msgs/msg/ControlSamples')
     with pytest.raises(McapRecordingError, match='stamp_ns'):
         recorder.write('/js', md.joint_state_dict(0, np.ones(8), np.ones(8), np.ones(8)), -1)
     recorder.close()

@@ -51,8 +51,10 @@ def test_recording_round_trip_gives_the_same_summary(goal_run, tmp_path):
     params, trajectory, run = goal_run
     counts = offline_stack.write_recording(run, tmp_path / 'run.mcap', check='all')
     n = len(run.t)
-    assert counts['/' + names.TOPIC_JOINT_STATES] == n
-    assert counts['/' + names.TOPIC_DRIVE_COMMAND] == n
+    # Every cycle in batches of 10 (the publish rate, as the controller process does).
+    batches = -(-n // 10)
+    assert counts['/' + names.TOPIC_CONTROL_SAMPLES] == batches
+    assert counts['/' + names.TOPIC_JOINT_STATES] == batches
     assert counts['/' + names.TOPIC_CABLE_TRAJECTORY] == 1
     assert counts['/' + names.TOPIC_IMU] == len(run.imu_index)
     assert topic_types(tmp_path / 'run.mcap')['/' + names.TOPIC_GOAL_STATUS] == \

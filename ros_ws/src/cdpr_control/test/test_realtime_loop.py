@@ -143,3 +143,50 @@ def test_loop_collects_cyclic_garbage_although_gc_is_disabled():
     assert collections >= 3
     assert alive <= 0.2 * len(refs[:-30])          # old cycles were collected
     assert loop.stats()['gc_collections'] == collections
+
+
+def test_background_runs_after_each_cycle_and_is_timed_apart():
+    order = []
+    calls = []
+
+    def cycle(now, deadline):
+        order.append('cycle')
+
+    def background(now, next_deadline):
+        order.append('background')
+        calls.append(next_deadline - now)
+        return True
+
+    loop = RealtimeLoop(cycle, period=2e-3, realtime=False, background=background)
+    _run(loop, 0.05)
+    assert order[:4] == ['cycle', 'background', 'cycle', 'background']
+    assert len(calls) >= 5 and all(left < 2e-3 for left in calls)   # before the next deadline
+    stats = loop.stats()
+    assert stats['background_p50'] >= 0.0 and stats['background_overruns'] == 0
+
+
+def test_a_slow_background_overrun_is_counted_as_its_own():
+    def background(now, next_deadline):
+        if background.calls == 2:
+            time.sleep(0.0065)                     # past the next deadlines
+        background.calls += 1
+    background.calls = 0
+    loop = RealtimeLoop(lambda now, deadline: None, period=2e-3, realtime=False,
+                        background=background)
+    _run(loop, 0.06)
+    stats = loop.stats()
+    # The machine is shared: other overruns may happen too, but these three are its own.
+    assert 3 <= stats['background_overruns'] <= stats['overruns']
+
+
+def test_on_error_runs_on_the_loop_thread_before_it_ends():
+    seen = []
+
+    def cycle(now, deadline):
+        raise RuntimeError('drive lost')
+
+    loop = RealtimeLoop(cycle, period=1e-3, realtime=False,
+                        on_error=lambda error: seen.append(repr(error)))
+    _run(loop, 0.03)
+    assert seen == ["RuntimeError('drive lost')"]
+    assert isinstance(loop.error, RuntimeError) and not loop.running

@@ -1,10 +1,16 @@
 # Copyright 2026 The cdpr_schoenflies authors
 # SPDX-License-Identifier: Apache-2.0
-"""Tests of the simulated robot: energy, static equilibrium, slack cables, encoders."""
+"""Tests of the simulated robot: energy, static equilibrium, slack cables, encoders, kernels."""
 
+import json
 import math
+import pathlib
+import subprocess
+import sys
 
-from cdpr_control.simulated_robot import PlantStateError, SimulatedRobot
+from cdpr_control import plant_kernel
+from cdpr_control.simulated_robot import (_cable_forces, _integrate, PlantStateError,
+                                          SimulatedRobot)
 from cdpr_control.simulation_config import (
     apply_mismatch, load_simulation_config, MismatchPreset, PlantConfig, SimulationConfigError)
 from cdpr_kinematics import dynamics, inverse_kinematics, tension_distribution
@@ -315,3 +321,304 @@ def test_a_partial_configuration_file_overrides_the_shipped_one(tmp_path):
     path.write_text('/**:\n  ros__parameters:\n    plant:\n      max_substep: 0.5\n')
     with pytest.raises(SimulationConfigError, match=r'max_substep must be finite and in \(0'):
         load_simulation_config(path)
+
+
+# ------------------------------------------- compiled kernels vs the Python reference
+
+
+def _state(robot):
+    """(q, q_dot, theta_m, theta_m_dot) of the plant as lists (the reference's input)."""
+    return (robot.true_pose.tolist(), robot.true_pose_rates.tolist(),
+            robot.true_motor_angles.tolist(), robot.motor_velocities.tolist())
+
+
+def _reference_drives(robot, h):
+    """Drive rows of substep h (Eq. 59) as the plain-float integrator takes them."""
+    return tuple((row[8], h / row[10], h * row[11] / row[10],
+                  1.0 / (1.0 + h * row[12] / row[10])) for row in robot._rows)
+
+
+def _reference_tensions(robot, state):
+    """Actuated tensions f_c (list of 8) at ``state`` by the plain-float reference."""
+    q, qd, theta_m, theta_md = state
+    k = robot._stiffness(theta_m)
+    force = [0.0] * 8
+    _cable_forces(robot._cables, k, [robot._beta * v for v in k], q, qd, theta_m, theta_md,
+                  force)
+    return force
+
+
+def _reference_step(robot, tau, dt, state):
+    """
+    One plant step from ``state`` by the plain-float reference (:func:`_integrate`).
+
+    Uses the rigid-body terms that the plant's step used (``robot._rigid`` after
+    the step: refreshed, if at all, before the substeps).
+    """
+    n = max(1, int(math.ceil(dt / robot.substep - 1e-9)))
+    h = dt / n
+    q, qd, theta_m, theta_md = state
+    k = robot._stiffness(theta_m)
+    inv_mass, bias = robot._rigid
+    rigid = (tuple(tuple(row) for row in inv_mass.tolist()), tuple(bias.tolist()))
+    return _integrate(robot._cables, _reference_drives(robot, h), rigid, k,
+                      [robot._beta * v for v in k], [float(t) for t in tau], n, h, q, qd,
+                      theta_m, theta_md)
+
+
+def _assert_rounding(actual, expected):
+    """Equal to rounding: rtol 1e-12, and 1e-12 of the largest component absolute."""
+    expected = np.asarray(expected, dtype=float)
+    scale = max(1.0, float(np.max(np.abs(expected))))
+    np.testing.assert_allclose(actual, expected, rtol=1e-12, atol=1e-12 * scale)
+
+
+class _Branches:
+    """Counts of the set-valued branches met along the checked steps."""
+
+    def __init__(self):
+        self.slack = self.stick = self.slip = 0
+
+    def count(self, robot, forces, braked=False):
+        self.slack += sum(1 for f in forces if f == 0.0)
+        if not braked:
+            rates = robot.motor_velocities
+            self.stick += int(np.sum(rates == 0.0))
+            self.slip += int(np.sum(rates != 0.0))
+
+
+def _checked_step(robot, tau, dt, branches):
+    """robot.step(tau, dt), compared with the reference in every output."""
+    before = _state(robot)
+    robot.step(tau, dt)
+    q, qd, qdd, theta_m, theta_md = _reference_step(robot, tau, dt, before)
+    _assert_rounding(robot.true_pose, q)
+    _assert_rounding(robot.true_pose_rates, qd)
+    _assert_rounding(robot.true_pose_accelerations, qdd)
+    _assert_rounding(robot.true_motor_angles, theta_m)
+    _assert_rounding(robot.motor_velocities, theta_md)
+    _assert_rounding(robot.cable_velocities, robot.params.r_w * np.array(theta_md))
+    forces = _reference_tensions(robot, _state(robot))
+    _assert_rounding(robot.actuated_tensions, forces)
+    _assert_rounding(robot.tensions.reshape(4, 3)[:, 2], forces[4:])
+    branches.count(robot, forces)
+
+
+def _checked_hold_step(robot, dt, tau, branches):
+    """robot.hold_step(dt, tau), compared with the reference; tau None: the brake load."""
+    locked = robot._brake_angles if robot.braked else robot._theta_m
+    locked = locked.tolist()
+    q, qd = robot.true_pose.tolist(), robot.true_pose_rates.tolist()
+    before = (q, qd, locked, [0.0] * 8)                  # the brakes stop the motors
+    if tau is None:
+        tau_ref = [-r * f for r, f in zip(robot.params.r_w, _reference_tensions(robot, before))]
+    else:
+        tau_ref = list(tau)
+    robot.hold_step(dt, tau)
+    q, qd, qdd, _, _ = _reference_step(robot, tau_ref, dt, before)
+    _assert_rounding(robot.true_pose, q)
+    _assert_rounding(robot.true_pose_rates, qd)
+    _assert_rounding(robot.true_pose_accelerations, qdd)
+    assert robot.true_motor_angles.tolist() == locked
+    assert robot.motor_velocities.tolist() == [0.0] * 8
+    forces = _reference_tensions(robot, _state(robot))
+    _assert_rounding(robot.actuated_tensions, forces)
+    branches.count(robot, forces, braked=True)
+
+
+def test_compiled_substeps_agree_with_the_python_reference():
+    rng = np.random.default_rng(21)
+    params = default_robot_params()
+    branches = _Branches()
+    coulomb = np.asarray(params.K_c, dtype=float)
+    assert np.all(coulomb > 0.0)
+
+    # Around the centre: torques swinging across the breakaway torque, so that
+    # the motors alternate between sticking and slipping.
+    robot = SimulatedRobot(params, PlantConfig(), initial_pose=[0.0, 0.0, 0.0, 0.0, 1.57])
+    phase = rng.uniform(0.0, 2.0 * math.pi, 8)
+    for i in range(150):
+        _checked_step(robot, robot.holding_torques + 2.0 * coulomb * np.sin(0.1 * i + phase),
+                      1e-3, branches)
+
+    # A mismatched plant off-centre, moving, with steps of several lengths (n = 1 to 4).
+    config = load_simulation_config()
+    plant, plant_config = apply_mismatch(params, config.plant, config.preset('default'), seed=3)
+    robot = SimulatedRobot(plant, plant_config, initial_pose=[0.3, 0.0, 0.1, 0.0, 1.5708])
+    robot.set_state(pose_rates=rng.uniform(-0.02, 0.02, 5),
+                    motor_velocities=rng.uniform(-0.5, 0.5, 8))
+    for i in range(120):
+        dt = (1e-3, 2e-3, 5e-4, 1.5e-3)[i % 4]
+        _checked_step(robot, robot.holding_torques + rng.normal(0.0, 0.1, 8), dt, branches)
+
+    # A slack cable (paid out, and paying out further) while the others hold.
+    pose = [0.05, 0.05, 0.05, 0.1, 1.45]
+    robot = SimulatedRobot(params, PlantConfig(), initial_pose=pose)
+    angles = robot.true_motor_angles
+    angles[4] += 0.004 / params.r_w[4]
+    velocities = np.zeros(8)
+    velocities[4] = 0.5
+    robot.set_state(motor_angles=angles, motor_velocities=velocities)
+    torque = robot.holding_torques
+    torque[4] = 0.0
+    for _ in range(100):
+        _checked_step(robot, torque, 1e-3, branches)
+
+    # Then the brakes, from a swinging platform: the brake load and explicit torques.
+    robot.set_state(pose_rates=rng.uniform(-0.02, 0.02, 5))
+    for i in range(120):
+        _checked_hold_step(robot, 1e-3, None if i % 3 else robot.holding_torques, branches)
+    assert robot.braked
+    _checked_step(robot, robot.holding_torques, 1e-3, branches)     # released again
+    assert not robot.braked
+
+    assert branches.slack > 100
+    assert branches.stick > 100
+    assert branches.slip > 100
+
+
+def test_compiled_kernels_agree_with_the_python_reference_directly():
+    rng = np.random.default_rng(22)
+    robot = SimulatedRobot(default_robot_params(), PlantConfig(),
+                           initial_pose=[-0.2, 0.1, 0.0, -0.1, 1.7])
+    cables = robot._cable_rows
+    assert cables.shape == (8, 10) and cables.flags.c_contiguous
+    np.testing.assert_array_equal(cables, np.array(robot._cables))
+    inv_mass, bias = robot._rigid_body_terms()
+    rigid = (tuple(tuple(row) for row in inv_mass.tolist()), tuple(bias.tolist()))
+    h = 4e-4
+    drives = _reference_drives(robot, h)
+    np.testing.assert_array_equal(robot._step_plan(8e-4)[3], np.array(drives))
+    slack = 0
+    for _ in range(50):
+        q = robot.true_pose + rng.normal(0.0, 2e-3, 5)
+        qd = rng.normal(0.0, 0.05, 5)
+        angle = robot.true_motor_angles + rng.normal(0.0, 0.02, 8)
+        rate = rng.normal(0.0, 1.0, 8)
+        tau = robot.holding_torques + rng.normal(0.0, 0.2, 8)
+        k = robot._stiffness(angle.tolist())
+        d = [robot._beta * v for v in k]
+        k_out, d_out = np.empty(8), np.empty(8)
+        plant_kernel.strand_laws(cables, robot._ea, robot._dead, robot._beta, angle, k_out,
+                                 d_out)
+        _assert_rounding(k_out, k)
+        _assert_rounding(d_out, d)
+        expected_force = [0.0] * 8
+        expected = _cable_forces(robot._cables, k, d, q.tolist(), qd.tolist(), angle.tolist(),
+                                 rate.tolist(), expected_force)
+        force = np.empty(8)
+        _assert_rounding(plant_kernel.cable_forces(cables, k_out, d_out, q, qd, angle, rate,
+                                                   force), expected)
+        _assert_rounding(force, expected_force)
+        slack += expected_force.count(0.0)
+        force = np.empty(8)
+        plant_kernel.actuated_tensions(cables, robot._ea, robot._dead, robot._beta, q, qd,
+                                       angle, rate, force)
+        _assert_rounding(force, expected_force)
+        reference = _integrate(robot._cables, drives, rigid, k, d, tau.tolist(), 3, h,
+                               q.tolist(), qd.tolist(), angle.tolist(), rate.tolist())
+        state = [q.copy(), qd.copy(), np.empty(5), angle.copy(), rate.copy()]
+        plant_kernel.integrate(cables, np.array(drives), inv_mass, bias, k_out, d_out, tau, 3,
+                               h, state[0], state[1], state[2], state[3], state[4],
+                               np.empty(8))
+        for actual, wanted in zip(state, reference):
+            _assert_rounding(actual, wanted)
+        out = [np.empty(5), np.empty(5), np.empty(5), np.empty(8), np.empty(8)]
+        inputs = [a.copy() for a in (q, qd, angle, rate)]
+        assert plant_kernel.advance(cables, np.array(drives), inv_mass, bias, robot._ea,
+                                    robot._dead, robot._beta, tau, 3, h, *inputs, *out)
+        for actual, wanted in zip(out, reference):
+            _assert_rounding(actual, wanted)
+        for unchanged, original in zip(inputs, (q, qd, angle, rate)):
+            np.testing.assert_array_equal(unchanged, original)
+        # In place (outputs = inputs) gives the same.
+        inplace = [q.copy(), qd.copy(), np.empty(5), angle.copy(), rate.copy()]
+        assert plant_kernel.advance(cables, np.array(drives), inv_mass, bias, robot._ea,
+                                    robot._dead, robot._beta, tau, 3, h, inplace[0], inplace[1],
+                                    inplace[3], inplace[4], *inplace)
+        for actual, wanted in zip(inplace, out):
+            np.testing.assert_array_equal(actual, wanted)
+    assert slack > 0
+    # A non-finite state is reported, not raised.
+    out = [np.empty(5), np.empty(5), np.empty(5), np.empty(8), np.empty(8)]
+    bad = robot.true_motor_angles
+    bad[2] = np.nan
+    assert not plant_kernel.advance(cables, np.array(drives), inv_mass, bias, robot._ea,
+                                    robot._dead, robot._beta, robot.holding_torques, 1, h,
+                                    robot.true_pose, robot.true_pose_rates, bad,
+                                    robot.motor_velocities, *out)
+
+
+def test_a_diverged_step_leaves_the_state_as_it_was():
+    robot = SimulatedRobot(default_robot_params(), PlantConfig(),
+                           initial_pose=[0.0, 0.0, 0.0, 0.0, 1.57])
+    robot.step(robot.holding_torques, 1e-3)
+    before = _state(robot)
+    with pytest.raises(PlantStateError, match='diverged'):
+        robot.step(np.tile([1e308, -1e308], 4), 1e-3)      # finite, the rates overflow
+    assert _state(robot) == before
+    robot.step(robot.holding_torques, 1e-3)       # and it goes on from there
+
+
+SIGNATURE_SCRIPT = r"""
+import json
+import time
+import numpy as np
+from cdpr_control import plant_kernel
+from cdpr_control.simulated_robot import SimulatedRobot
+from cdpr_control.simulation_config import PlantConfig
+from cdpr_kinematics.params import default_robot_params
+
+called = ('advance', 'actuated_tensions')
+inner = ('integrate', 'cable_forces', 'strand_laws', '_sum')
+
+
+def counts():
+    return {name: len(getattr(plant_kernel, name).signatures) for name in called + inner}
+
+
+before = counts()
+start = time.perf_counter()
+robot = SimulatedRobot(default_robot_params())
+seconds = time.perf_counter() - start
+warm = counts()
+torque = robot.holding_torques
+frozen = torque.copy()
+frozen.setflags(write=False)
+for tau in (torque, frozen, np.repeat(torque, 2)[::2], torque.tolist(), tuple(torque),
+            torque.astype(np.float32), np.zeros(8, dtype=int), [0] * 8):
+    robot.step(tau, 1e-3)
+    robot.step(tau, np.float64(2e-3))
+    robot.hold_step(5e-4, tau)
+    robot.hold_step(1e-3)
+    robot.actuated_tensions
+    robot.tensions
+robot.set_state(pose=[0.01, 0.0, 0.0, 0.0, 1.5], pose_rates=[0.0] * 5,
+                motor_angles=robot.true_motor_angles.tolist(), motor_velocities=[0] * 8)
+robot.step(robot.actuated_tensions, 1e-3)
+other = SimulatedRobot(default_robot_params(),
+                       PlantConfig(cable_damping_time=0, cable_dead_length=1, max_substep=1e-4),
+                       initial_pose=(0.1, 0.0, 0.0, 0.0, 1.5))
+other.step(other.holding_torques, 1e-3)
+other.hold_step(1e-3)
+other.tensions
+after = counts()
+print(json.dumps({'before': before, 'warm': warm, 'after': after, 'seconds': seconds}))
+"""
+
+
+def test_plant_kernels_compile_once_at_construction():
+    package = pathlib.Path(__file__).resolve().parents[1]
+    done = subprocess.run([sys.executable, '-c', SIGNATURE_SCRIPT], capture_output=True,
+                          text=True, cwd=str(package), timeout=600)
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout.strip().splitlines()[-1])
+    before, warm, after = result['before'], result['warm'], result['after']
+    # Nothing compiles at import; the constructor compiles (or loads) the kernels the
+    # plant calls, once, and nothing later adds a signature, whatever the inputs.
+    assert before == dict.fromkeys(before, 0), result
+    assert warm['advance'] == 1 and warm['actuated_tensions'] == 1, result
+    assert after == warm, result
+    # The kernels called only from compiled code: at most one signature (zero when
+    # the callers come from numba's cache).
+    assert max(after.values()) == 1, result

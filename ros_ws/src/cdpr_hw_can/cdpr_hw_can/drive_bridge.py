@@ -335,7 +335,10 @@ class DriveBridge:
         config = self.config
         self._stop_periodic_sync()
         self.mode = BridgeMode.UNCONFIGURED
-        heartbeat_timeout = (3.0 * config.heartbeat_producer_ms * 1e-3
+        # The heartbeat consumer time of the cycle (heartbeat_consumer_factor producer
+        # periods), and at least 3 producer periods.
+        heartbeat_timeout = (max(config.heartbeat_timeout,
+                                 3.0 * config.heartbeat_producer_ms * 1e-3)
                              if heartbeat_timeout is None else heartbeat_timeout)
         for bus_name in config.bus_names:
             indices = [k for k in range(self.n) if self._bus_of[k] == bus_name]

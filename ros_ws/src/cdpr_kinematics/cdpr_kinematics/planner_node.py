@@ -46,10 +46,10 @@ from cdpr_kinematics import geometry, names, ros_graph, visualization
 from cdpr_kinematics import kinematics_conversions as conv
 from cdpr_kinematics.kernel_warmup import warm_up_kernels
 from cdpr_kinematics.node_runner import run_node
-from cdpr_kinematics.receive_thread import ReceiveThread
 from cdpr_kinematics.planning import circle, goal_check
 from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
 from cdpr_kinematics.planning.limits import LimitsError, MotionLimits
+from cdpr_kinematics.receive_thread import ReceiveThread
 from cdpr_kinematics.ros_parameters import declare_options, declare_robot_parameters
 from cdpr_kinematics.ros_parameters import OptionSpec
 from cdpr_msgs.action import MoveToPose

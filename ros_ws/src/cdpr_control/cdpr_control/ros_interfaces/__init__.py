@@ -14,7 +14,7 @@ order and :mod:`.msg_parser` for the parsed form.
 Examples
 --------
 >>> from cdpr_control.ros_interfaces import message_definition
->>> schema = message_definition('cdpr_msgs/msg/DriveCommand')
+>>> schema = message_definition('cdpr_msgs/msg/ControlSamples')
 
 """
 

@@ -1,0 +1,303 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Compiled substeps of the simulated robot (:mod:`cdpr_control.simulated_robot`).
+
+The plant runs inside the 1 kHz loop of the simulated drives: a few substeps
+of semi-implicit Euler per millisecond, each a few hundred floating-point
+operations on the 8 actuated cables. Interpreted, that is ~100 us per 1 ms
+step; these kernels do it in a few microseconds. They are compiled by numba
+with the settings of :mod:`cdpr_kinematics.jit` (``cache=True``, ``nogil``,
+numpy error model, no ``fastmath``: IEEE arithmetic in the order written).
+
+They mirror the pure-Python reference implementation of the simulated robot
+(``simulated_robot._cable_forces``, ``_integrate`` and
+``SimulatedRobot._stiffness``) operation by operation, in the same order, so
+that both give the same results to rounding; a test compares them.
+
+Model (see :mod:`cdpr_control.simulated_robot` for the assumptions):
+
+- pose q = (x, y, z, psi, theta) [m, m, m, rad, rad]; sub-platform angles
+  ``theta_1,2 = psi -/+ theta / 2`` (Eq. 4-5) and lever arms
+  ``b_k = R_z(theta_sub) 0b_k`` (Eq. 3);
+- cable k: ``d_k = a_k - p - b_k`` from B_k to A_k, length ``|d_k|`` (Eq. 9);
+  a pair of parallel cables is one actuated cable of two strands at the
+  midpoints (Eq. 30), its force the sum of both (Eq. 33);
+- strands elastic and unilateral, ``f = max(0, k (l - l0) + d (l_dot - l0_dot))``
+  with ``l0 = r_w theta_m + offset``, ``k = EA / (l0 + l_dead)``, ``d = beta k``;
+- platform, the 5 free coordinates of Eq. (55) with the physical sign:
+  ``q_ddot = M^-1 (-J^T f_c - c - G)``, M^-1 and c + G frozen over a step;
+- drive trains, Eq. (59): ``I_m theta_m_ddot = tau_m + r_w f_c - K_c sign(theta_m_dot)
+  - K_v theta_m_dot``, the Coulomb part set-valued and integrated implicitly
+  (a motor sticks while it can absorb the velocity change);
+- semi-implicit (symplectic) Euler: velocities from the forces at the current
+  state, then positions from the new velocities.
+
+Every kernel has exactly one signature: the callers pass C-ordered writable
+float64 arrays (:func:`cdpr_kinematics.jit.kernel_array`), Python floats and a
+Python int. :class:`~cdpr_control.simulated_robot.SimulatedRobot` runs
+:func:`advance` and :func:`actuated_tensions` once at construction, so that
+the compilation (or the load from numba's cache) never happens in the loop.
+"""
+
+import math
+
+from cdpr_kinematics.jit import kernel
+import numpy as np
+
+__all__ = ['CABLE_COLUMNS', 'DRIVE_COLUMNS', 'actuated_tensions', 'advance', 'cable_forces',
+           'integrate', 'strand_laws']
+
+#: Columns of the cable rows (one row per actuated cable, names.JOINT_NAMES order).
+CABLE_COLUMNS = ('a_x', 'a_y', 'a_z', 'b_x', 'b_y', 'b_z', 'sigma', 'strands', 'r_w', 'offset')
+#: Columns of the drive rows for a substep h (one row per motor).
+DRIVE_COLUMNS = ('r_w', 'h/I_m', 'h K_c/I_m', '1/(1 + h K_v/I_m)')
+
+
+@kernel
+def strand_laws(cables, ea, dead, beta, angle, k, d):
+    """
+    Fill the per-strand stiffness and damping at the motor angles ``angle``.
+
+    Parameters
+    ----------
+    cables : ndarray, shape (8, 10)
+        Cable rows, columns :data:`CABLE_COLUMNS`: base anchor a_k [m] (in T_A),
+        platform anchor 0b_k [m] (sub-platform frame), sigma =
+        d(theta_sub)/d(theta) (-1/2 or +1/2, Eq. 4-5), strands (2 for a pair,
+        Eq. 33, else 1), drum radius r_w [m], unstretched-length offset [m]
+        (``l0 = r_w theta_m + offset``).
+    ea : float
+        Axial stiffness EA of a strand [N].
+    dead : float
+        Cable length between drum and exit point l_dead [m].
+    beta : float
+        Kelvin-Voigt damping time [s].
+    angle : ndarray, shape (8,)
+        Motor angles theta_m [rad].
+    k, d : ndarray, shape (8,)
+        Output: ``k = EA / (l0 + l_dead)`` [N/m] and ``d = beta k`` [N s/m].
+
+    """
+    for i in range(cables.shape[0]):
+        k[i] = ea / (cables[i, 8] * angle[i] + cables[i, 9] + dead)
+        d[i] = beta * k[i]
+
+
+@kernel
+def cable_forces(cables, k, d, q, qd, angle, rate, force):
+    """
+    Actuated cable tensions and the generalized cable force at one state.
+
+    Parameters
+    ----------
+    cables : ndarray, shape (8, 10)
+        Cable rows, see :func:`strand_laws`.
+    k, d : ndarray, shape (8,)
+        Per-strand stiffness [N/m] and damping [N s/m].
+    q, qd : ndarray, shape (5,)
+        Pose (x, y, z, psi, theta) [m, m, m, rad, rad] and its rate [m/s, rad/s].
+    angle, rate : ndarray, shape (8,)
+        Motor angles theta_m [rad] and rates [rad/s].
+    force : ndarray, shape (8,)
+        Output: actuated tensions f_c [N] (strands summed, Eq. 33); 0 for a
+        slack cable.
+
+    Returns
+    -------
+    tuple of 5 floats
+        Generalized cable force -J^T f_c on (x, y, z, psi, theta)
+        [N, N, N, N m, N m] (pose columns of Eq. 32, physical sign of Eq. 55).
+
+    """
+    x, y, z, psi, theta = q[0], q[1], q[2], q[3], q[4]
+    vx, vy, vz, vpsi, vtheta = qd[0], qd[1], qd[2], qd[3], qd[4]
+    c1, s1 = math.cos(psi - 0.5 * theta), math.sin(psi - 0.5 * theta)      # Eq. (4)
+    c2, s2 = math.cos(psi + 0.5 * theta), math.sin(psi + 0.5 * theta)      # Eq. (5)
+    w1, w2 = vpsi - 0.5 * vtheta, vpsi + 0.5 * vtheta                       # theta_sub rates
+    gx = gy = gz = gpsi = gtheta = 0.0
+    for i in range(cables.shape[0]):
+        ax, ay, az = cables[i, 0], cables[i, 1], cables[i, 2]
+        bx, by, bz = cables[i, 3], cables[i, 4], cables[i, 5]
+        sigma, strands, r_w, offset = cables[i, 6], cables[i, 7], cables[i, 8], cables[i, 9]
+        if sigma < 0.0:                             # b = R_z(theta_sub) 0b, Eq. (3)
+            rx, ry, w = c1 * bx - s1 * by, s1 * bx + c1 * by, w1
+        else:
+            rx, ry, w = c2 * bx - s2 * by, s2 * bx + c2 * by, w2
+        dx = ax - x - rx
+        dy = ay - y - ry
+        dz = az - z - bz
+        length = math.sqrt(dx * dx + dy * dy + dz * dz)                    # Eq. (9)
+        inv = 1.0 / length
+        torsion = (dx * ry - dy * rx) * inv         # dl/dtheta_sub = -(b x s) . z
+        stretch_rate = torsion * w - (dx * vx + dy * vy + dz * vz) * inv - r_w * rate[i]
+        f = k[i] * (length - r_w * angle[i] - offset) + d[i] * stretch_rate
+        if f > 0.0:                                 # unilateral: slack carries nothing
+            f *= strands
+            fi = f * inv
+            gx += dx * fi                           # f s, s = d / |d| from B to A
+            gy += dy * fi
+            gz += dz * fi
+            gpsi -= torsion * f
+            gtheta -= sigma * torsion * f
+        else:
+            f = 0.0
+        force[i] = f
+    return gx, gy, gz, gpsi, gtheta
+
+
+@kernel
+def integrate(cables, drives, inv_mass, bias, k, d, tau, n, h, q, qd, qdd, angle, rate, force):
+    """
+    Run ``n`` semi-implicit Euler substeps of length ``h`` in place on the state.
+
+    Each substep: cable forces at the current state (:func:`cable_forces`),
+    platform rates from Eq. (55), motor rates from Eq. (59) with the Coulomb
+    friction implicit, then the positions from the new rates.
+
+    Parameters
+    ----------
+    cables : ndarray, shape (8, 10)
+        Cable rows, see :func:`strand_laws`.
+    drives : ndarray, shape (8, 4)
+        Drive rows for this ``h``, columns :data:`DRIVE_COLUMNS`: r_w [m],
+        h / I_m [s/(kg m^2)], h K_c / I_m [rad/s], 1 / (1 + h K_v / I_m) [-].
+    inv_mass : ndarray, shape (5, 5)
+        Inverse of the mass matrix of the 5 free coordinates [1/kg, 1/(kg m),
+        1/(kg m^2)] (Eq. 56), frozen over the call.
+    bias : ndarray, shape (5,)
+        c + G of the 5 free coordinates [N, N, N, N m, N m] (Eq. 57-58), frozen.
+    k, d : ndarray, shape (8,)
+        Per-strand stiffness [N/m] and damping [N s/m], frozen.
+    tau : ndarray, shape (8,)
+        Motor torques tau_m [N m].
+    n : int
+        Number of substeps (>= 1).
+    h : float
+        Substep [s].
+    q, qd : ndarray, shape (5,)
+        In: pose [m, m, m, rad, rad] and rate [m/s, rad/s] at the start; out:
+        at the end.
+    qdd : ndarray, shape (5,)
+        Output: acceleration of the last substep [m/s^2, rad/s^2].
+    angle, rate : ndarray, shape (8,)
+        In: motor angles theta_m [rad] and rates [rad/s] at the start; out: at
+        the end.
+    force : ndarray, shape (8,)
+        Output: actuated tensions f_c [N] of the last substep (at its start).
+
+    """
+    residual = np.empty(5)
+    for _ in range(n):
+        generalized = cable_forces(cables, k, d, q, qd, angle, rate, force)
+        for r in range(5):                                  # -J^T f - c - G, Eq. (55)
+            residual[r] = generalized[r] - bias[r]
+        for r in range(5):
+            qdd[r] = (inv_mass[r, 0] * residual[0] + inv_mass[r, 1] * residual[1]
+                      + inv_mass[r, 2] * residual[2] + inv_mass[r, 3] * residual[3]
+                      + inv_mass[r, 4] * residual[4])
+            qd[r] += h * qdd[r]
+        # Eq. (59): I_m theta_m_ddot = tau_m + tau_f + r_w f_c, the Coulomb part
+        # set-valued and implicit (stick if it can absorb the velocity change).
+        for i in range(angle.shape[0]):
+            r_w, h_over_inertia, stick, viscous = (drives[i, 0], drives[i, 1], drives[i, 2],
+                                                   drives[i, 3])
+            free = rate[i] + h_over_inertia * (tau[i] + r_w * force[i])
+            if free > stick:
+                rate[i] = (free - stick) * viscous
+            elif free < -stick:
+                rate[i] = (free + stick) * viscous
+            else:
+                rate[i] = 0.0
+            angle[i] += h * rate[i]
+        for r in range(5):
+            q[r] += h * qd[r]
+
+
+@kernel
+def _sum(values):
+    """Return the sum of ``values`` from left to right, as Python's ``sum``."""
+    total = 0.0
+    for value in values:
+        total += value
+    return total
+
+
+@kernel
+def advance(cables, drives, inv_mass, bias, ea, dead, beta, tau, n, h, q, qd, angle, rate,
+            q_out, qd_out, qdd_out, angle_out, rate_out):
+    """
+    Advance the plant by ``n`` substeps ``h`` under constant torques (one plant step).
+
+    The strand laws are evaluated at the motor angles of the start and frozen
+    over the step (:func:`strand_laws`); the state is copied to the outputs,
+    and :func:`integrate` runs on them.
+
+    Parameters
+    ----------
+    cables, drives, inv_mass, bias : ndarray
+        Constants and rigid-body terms, see :func:`integrate`.
+    ea, dead, beta : float
+        EA [N], l_dead [m] and the damping time [s], see :func:`strand_laws`.
+    tau : ndarray, shape (8,)
+        Motor torques tau_m [N m].
+    n : int
+        Number of substeps (>= 1).
+    h : float
+        Substep [s].
+    q, qd : ndarray, shape (5,)
+        Pose [m, m, m, rad, rad] and rate [m/s, rad/s] at the start.
+    angle, rate : ndarray, shape (8,)
+        Motor angles theta_m [rad] and rates [rad/s] at the start.
+    q_out, qd_out, qdd_out : ndarray, shape (5,)
+        Output: pose, rate, and the acceleration of the last substep
+        [m/s^2, rad/s^2] at the end. May be the input arrays themselves.
+    angle_out, rate_out : ndarray, shape (8,)
+        Output: motor angles and rates at the end. May be the inputs.
+
+    Returns
+    -------
+    bool
+        False if the state at the end has a NaN or an infinity (the sum of
+        its components is not finite: the plant diverged).
+
+    """
+    m = angle.shape[0]
+    k = np.empty(m)
+    d = np.empty(m)
+    strand_laws(cables, ea, dead, beta, angle, k, d)
+    q_out[:] = q
+    qd_out[:] = qd
+    angle_out[:] = angle
+    rate_out[:] = rate
+    qdd_out[:] = 0.0
+    force = np.zeros(m)
+    integrate(cables, drives, inv_mass, bias, k, d, tau, n, h, q_out, qd_out, qdd_out,
+              angle_out, rate_out, force)
+    return math.isfinite(_sum(q_out) + _sum(qd_out) + _sum(angle_out) + _sum(rate_out))
+
+
+@kernel
+def actuated_tensions(cables, ea, dead, beta, q, qd, angle, rate, force):
+    """
+    Fill the actuated cable tensions f_c at one state (Eq. 33), strand laws at ``angle``.
+
+    Parameters
+    ----------
+    cables : ndarray, shape (8, 10)
+        Cable rows, see :func:`strand_laws`.
+    ea, dead, beta : float
+        EA [N], l_dead [m] and the damping time [s].
+    q, qd : ndarray, shape (5,)
+        Pose [m, m, m, rad, rad] and rate [m/s, rad/s].
+    angle, rate : ndarray, shape (8,)
+        Motor angles theta_m [rad] and rates [rad/s].
+    force : ndarray, shape (8,)
+        Output: tensions f_c [N], pair strands summed; 0 for a slack cable.
+
+    """
+    m = angle.shape[0]
+    k = np.empty(m)
+    d = np.empty(m)
+    strand_laws(cables, ea, dead, beta, angle, k, d)
+    cable_forces(cables, k, d, q, qd, angle, rate, force)

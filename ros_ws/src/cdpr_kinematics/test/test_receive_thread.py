@@ -1,0 +1,30 @@
+# Copyright 2026 The cdpr_schoenflies authors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The receive thread without rclpy's wait-set API: plain subscriptions, no thread.
+
+(With real rclpy the thread itself runs in the system tests, tests/ros/.)
+"""
+
+from cdpr_kinematics.receive_thread import ReceiveThread
+
+
+class _Node:
+    """What the receive thread needs of a node: create_subscription."""
+
+    def __init__(self):
+        self.subscriptions = []
+
+    def create_subscription(self, msg_type, topic, callback, qos_profile, **kwargs):
+        self.subscriptions.append((msg_type, topic, callback, qos_profile, kwargs))
+        return len(self.subscriptions)
+
+
+def test_without_wait_sets_the_subscriptions_are_the_executors():
+    node = _Node()
+    receiver = ReceiveThread(node, 'test')
+    assert not receiver.threaded         # no rclpy in this environment
+    assert receiver.create_subscription(int, 'topic', print, 10) == 1
+    assert node.subscriptions == [(int, 'topic', print, 10, {})]   # no callback group
+    receiver.start()
+    receiver.stop()                       # nothing started, nothing to stop
