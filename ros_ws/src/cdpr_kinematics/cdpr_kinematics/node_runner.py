@@ -35,6 +35,10 @@ from rclpy.signals import SignalHandlerOptions
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
+def _never_called(number, frame):
+    """Handler of the blocked stop signals (sigtimedwait takes them first)."""
+
+
 class StopRequested(KeyboardInterrupt):
     """Raised by the stop guard's callback: a stop signal arrived."""
 
@@ -49,11 +53,18 @@ class _SignalWatcher:
         self._blocked = False
         self._thread = None
         self._done = threading.Event()
+        self._previous = {}
 
     def start(self):
         if not hasattr(signal, 'pthread_sigmask') or \
                 threading.current_thread() is not threading.main_thread():
             return
+        # A signal whose disposition is SIG_IGN is discarded even while blocked: a
+        # process started in the background of a non-interactive shell (and what it
+        # starts, ros2 launch's nodes) inherits SIGINT ignored. Give both signals a
+        # handler (it never runs: they are blocked and taken by sigtimedwait).
+        self._previous = {number: signal.signal(number, _never_called)
+                          for number in STOP_SIGNALS}
         signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
         self._blocked = True
         self._thread = threading.Thread(target=self._wait, name='cdpr_signals', daemon=True)
@@ -90,9 +101,10 @@ class _SignalWatcher:
             self._thread.join(1.0)
         if self._blocked:
             # A signal that arrives from now on (or is pending) is ignored, not fatal.
-            previous = {number: signal.signal(number, signal.SIG_IGN) for number in STOP_SIGNALS}
+            for number in STOP_SIGNALS:
+                signal.signal(number, signal.SIG_IGN)
             signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
-            for number, handler in previous.items():
+            for number, handler in self._previous.items():
                 signal.signal(number, handler)
             self._blocked = False
 
