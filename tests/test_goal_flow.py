@@ -79,7 +79,7 @@ def test_goal_on_the_topic_moves_the_platform_to_the_goal(stack):
     # The desired pose ended at the goal and the drive commands were torques.
     desired = graph.last('/' + names.TOPIC_DESIRED_POSE).pose
     assert desired.x == pytest.approx(GOAL[0], abs=1e-9)
-    assert graph.last('/' + names.TOPIC_DRIVE_COMMAND).mode == 0
+    assert graph.last('/' + names.TOPIC_CONTROL_SAMPLES).mode[-1] == 0    # MODE_TORQUE
     # No slack cable on the way (ground truth of the simulator).
     tensions = graph.messages('/' + names.TOPIC_CABLE_TENSIONS)
     assert min(min(m.actuated) for m in tensions) > 0.0

@@ -38,30 +38,49 @@ atomically. A request that the state no longer allows when it is applied (e.g. a
 load overtaken by an e-stop) is dropped; the state and the events tell.
 Measurements of the wrong shape or with NaN/inf are a fault (BAD_MEASUREMENT),
 never an exception inside the loop.
+
+The arithmetic of a cycle (measurement check, reference sample, stop ramp, PID,
+tension guard) runs in one compiled kernel, :func:`control_kernel.control_cycle`,
+on buffers preallocated here (``reference_lengths``, ``torque``, ... are rows of
+one work array); it is loaded (or compiled) in the constructor. The numpy
+implementation of the same cycle is kept as its reference (``compiled=False``;
+the tests run both side by side).
 """
 
 import collections
 import dataclasses
 import enum
+import functools
 import math
 
+from cdpr_control import control_kernel as ck
 from cdpr_control.controller_config import ControllerConfig, EStopMode
 from cdpr_control.feedforward import DriveFeedforward, holding_torques, holding_torques_batch
 from cdpr_control.hardware_interface import DriveMode
 from cdpr_control.pid import Pid
 from cdpr_kinematics import drive_train
+from cdpr_kinematics.jit import kernel_array
 from cdpr_kinematics.planning.cable_trajectory import CableTrajectory
 import numpy as np
 
 N_CABLES = 8
-# Rows of the per-sample reference table built at load().
-_LENGTH, _VELOCITY, _ACCELERATION, _TENSION, _FEEDFORWARD, _DRIVE = range(6)
-_ROWS = 6
+# Rows of the per-sample reference table built at load() (those of the kernel).
+_LENGTH, _VELOCITY, _ACCELERATION, _TENSION, _FEEDFORWARD, _DRIVE = (
+    ck.LENGTH, ck.VELOCITY, ck.ACCELERATION, ck.TENSION, ck.FEEDFORWARD, ck.DRIVE)
+_ROWS = ck.REFERENCE_ROWS
 _SHAPE = (8,)
 #: Spacing of the precomputed holding torques along a trajectory [samples].
 HOLD_STRIDE = 20
 #: Poses per model call when the holding torques are precomputed.
 HOLD_CHUNK = 8
+#: Stand-in for the table of a trajectory while none was loaded.
+_NO_TABLE = np.zeros((1, _ROWS, N_CABLES))
+_NO_TABLE.setflags(write=False)
+#: Stage of the reference in a cycle, besides the kernel's REF_* modes: the
+#: reference ends in this cycle (end of the trajectory, end of a stop).
+_FINISH = -1
+#: _measurement_kind: the measurement was refused (the controller faulted).
+_REFUSED = -1
 
 
 class ControllerState(enum.IntEnum):
@@ -180,11 +199,14 @@ class JointSpaceController:
     holding : callable, optional
         ``holding(q) -> torques (8,)`` gravity-holding torques at pose q [N m]
         (default: -r_w f_static from the model, :func:`feedforward.holding_torques`).
+    compiled : bool, optional
+        Run the arithmetic of a cycle in the compiled kernel (default) or in its
+        numpy reference implementation (slower; for the tests).
 
     """
 
-    def __init__(self, params, config=None, holding=None):
-        """Allocate every buffer used by :meth:`update`."""
+    def __init__(self, params, config=None, holding=None, compiled=True):
+        """Allocate every buffer used by :meth:`update` and load the kernel."""
         self.params = params
         self.config = ControllerConfig() if config is None else config
         cfg = self.config
@@ -202,38 +224,70 @@ class JointSpaceController:
         self.f_low = np.array(params.f_min, dtype=float) - cfg.tension_tolerance
         self.f_high = np.array(params.f_max, dtype=float) + cfg.tension_tolerance
         self._dtau = cfg.torque_rate_max * self.period
-        # Buffers.
-        self.torque = np.zeros(N_CABLES)          # output [N m]
-        self._previous_torque = np.zeros(N_CABLES)
+        # Buffers: the rows of one work array, in the kernel's layout.
+        self._work = work = kernel_array(np.zeros((ck.WORK_ROWS, N_CABLES)))
+        self.torque = work[ck.TORQUE]                    # output [N m]
+        self._previous_torque = work[ck.PREVIOUS_TORQUE]
         # Reference of this cycle, one row per quantity (views below), so that a
-        # trajectory sample is copied or interpolated with one or three operations.
-        self._ref = np.zeros((_ROWS, N_CABLES))
+        # trajectory sample is copied or interpolated at once.
+        self._ref = work[:_ROWS]
         self.reference_lengths = self._ref[_LENGTH]           # [m]
         self.reference_velocities = self._ref[_VELOCITY]      # [m/s]
         self.reference_accelerations = self._ref[_ACCELERATION]  # [m/s^2]
         self.reference_tensions = self._ref[_TENSION]         # [N]
         self._feedforward = self._ref[_FEEDFORWARD]           # [N m]
         self._drive = self._ref[_DRIVE]                       # [N m]
-        self.implied_tensions = np.zeros(N_CABLES)
+        self.implied_tensions = work[ck.IMPLIED]
         self.reference_pose = np.zeros(5)
         self._inv_r_w = 1.0 / self.r_w
         self._f_mid = 0.5 * (self.f_low + self.f_high)
         self._f_half = 0.5 * (self.f_high - self.f_low)
-        self._measurement = np.zeros((2, N_CABLES))
-        self._table = None
+        self._measurement = work[ck.MEASURED_LENGTH:ck.MEASURED_VELOCITY + 1]
+        self._table = _NO_TABLE
         self._hold_table = None
         self._index = 0
-        self._error = np.zeros(N_CABLES)
-        self._error_rate = np.zeros(N_CABLES)
-        self._lower = np.zeros(N_CABLES)
-        self._upper = np.zeros(N_CABLES)
+        self._last = 0
+        self._rate = cfg.rate
+        self._duration = 0.0
+        self._error = work[ck.ERROR]
+        self._error_rate = work[ck.ERROR_RATE]
+        self._lower = work[ck.LOWER]
+        self._upper = work[ck.UPPER]
         self._tmp = np.zeros(N_CABLES)
         self._lengths = self._measurement[0]
         self._velocities = self._measurement[1]
         self._hold_torque = np.zeros(N_CABLES)
         self._hold_lengths = np.zeros(N_CABLES)
-        self._hold_tensions = np.zeros(N_CABLES)
+        self._hold_tensions = work[ck.HOLD_TENSION]
         self._ramp_start = np.zeros(N_CABLES)
+        self._timeout_window = cfg.feedback_timeout_periods * self.period
+        # Constants and settings of the kernel.
+        self._constants = kernel_array(np.zeros((ck.CONSTANT_ROWS, N_CABLES)))
+        self._constants[ck.INV_R_W] = self._inv_r_w
+        self._constants[ck.R_W] = self.r_w
+        self._constants[ck.F_MID] = self._f_mid
+        self._constants[ck.F_HALF] = self._f_half
+        self._constants[ck.INERTIA] = self.drive.inertia
+        self._constants[ck.COULOMB] = self.drive.coulomb
+        self._constants[ck.VISCOUS] = self.drive.viscous
+        self._settings = kernel_array(np.zeros(ck.SETTINGS))
+        self._settings[ck.PERIOD] = self.period
+        self._settings[ck.TORQUE_STEP] = self._dtau
+        self._settings[ck.TORQUE_MAX] = cfg.torque_max
+        self._settings[ck.STOP_RAMP_TIME] = cfg.stop_ramp_time
+        self._settings[ck.FRICTION_VELOCITY] = self.drive.friction_velocity
+        self._settings[ck.DRIVE_FEEDFORWARD] = float(cfg.drive_feedforward)
+        self._settings[ck.TENSION_FEEDFORWARD] = float(cfg.tension_feedforward)
+        self.compiled = bool(compiled)
+        if self.compiled:
+            # Load (or compile) the kernels now, never inside the loop; then bind the
+            # arrays that never change, so a cycle is a single call.
+            ck.warm_up(N_CABLES)
+            self._cycle = functools.partial(
+                ck.control_cycle, work, self._constants, self._settings, self.pid.gains,
+                self.pid.memory, self.pid.settings)
+        else:
+            self._cycle = self._cycle_numpy
         # State.
         self.state = ControllerState.IDLE
         self.fault = FaultKind.NONE
@@ -383,7 +437,7 @@ class JointSpaceController:
     # -------------------------------------------------------------- properties
     @property
     def drive_mode(self):
-        """Return the drive mode matching the state (DriveCommand.mode)."""
+        """Return the drive mode matching the state (ControlSamples.MODE_*)."""
         if self.state is ControllerState.IDLE:
             return DriveMode.DISABLED
         if self.state is ControllerState.QUICK_STOP and \
@@ -443,20 +497,60 @@ class JointSpaceController:
         if state is ControllerState.FAULT:
             self._ramp_to_hold(t)
             return self.torque
-        if not self._read_measurement(t, measured_lengths, measured_velocities, stamp):
+        measure = self._measurement_kind(t, measured_lengths, measured_velocities, stamp)
+        if measure == _REFUSED:
             self._ramp_to_hold(t)
             return self.torque
+        # Where the reference of this cycle is on the trajectory's table (the kernel
+        # copies or interpolates it).
+        mode, k, frac, rate, virtual_time = ck.REF_HOLD, 0, 0.0, 1.0, 0.0
         if state is ControllerState.TRACKING:
-            self._reference_tracking(t)
+            virtual_time = t - self._t0
+            k, frac, end = self._grid(virtual_time)
+            mode = _FINISH if end else ck.REF_SAMPLE
         elif state is ControllerState.STOPPING:
-            self._reference_stopping(t)
-        self._control()
-        self._tension_guard(t)
+            ramp = self.config.stop_ramp_time
+            s = t - self._stop_t
+            if s >= ramp or self._trajectory is None:
+                mode = _FINISH
+            else:
+                rate = 1.0 - s / ramp                      # reference time rate 1 -> 0
+                virtual_time = min(self._duration, self._stop_start + s - 0.5 * s * s / ramp)
+                k, frac, _ = self._grid(virtual_time)
+                mode = ck.REF_STOP
+        if mode == _FINISH:
+            # The reference ends in this cycle: the measurement is checked first (a
+            # bad one is a fault, not the end of the motion), then the controller
+            # holds at the end point and the cycle controls around it.
+            if self._cycle(self._table, measure, ck.REF_HOLD, 0, 0.0, 1.0, False) \
+                    == ck.NON_FINITE:
+                return self._bad_measurement(t)
+            if measure == ck.MEASURED:
+                self._stale = 0
+            measure, mode = ck.NO_MEASUREMENT, ck.REF_HOLD
+            if state is ControllerState.TRACKING:
+                self._finish_trajectory()
+            else:
+                self._finish_stop()
+        status = self._cycle(self._table, measure, mode, k, frac, rate, True)
+        if status == ck.NON_FINITE:
+            return self._bad_measurement(t)
+        if measure == ck.MEASURED:
+            self._stale = 0
+        if mode != ck.REF_HOLD:
+            self._index = k
+            self._virtual_time = virtual_time
+            if mode == ck.REF_STOP:
+                self.reference_pose[:] = self._trajectory.q[k]
+        if status >= 0:
+            self._tension_fault(t, status)
         return self.torque
 
-    def _read_measurement(self, t, lengths, velocities, stamp):
+    def _measurement_kind(self, t, lengths, velocities, stamp):
+        # Copy a new measurement of the right shape into the work array (MEASURED),
+        # or count a missing one (EXTRAPOLATE); _REFUSED after a fault.
         fresh = lengths is not None and velocities is not None and (
-            stamp is None or t - stamp <= self.config.feedback_timeout_periods * self.period)
+            stamp is None or t - stamp <= self._timeout_window)
         if fresh:
             if type(lengths) is not np.ndarray or type(velocities) is not np.ndarray:
                 lengths = np.asarray(lengths, dtype=float)
@@ -465,23 +559,22 @@ class JointSpaceController:
                 self._fault(t, FaultKind.BAD_MEASUREMENT, -1,
                             'measurement shapes %s, %s, expected (8,)'
                             % (lengths.shape, velocities.shape))
-                return False
+                return _REFUSED
             self._lengths[:] = lengths
             self._velocities[:] = velocities
-            if not math.isfinite(self._measurement.sum()):     # NaN and inf propagate
-                self._fault(t, FaultKind.BAD_MEASUREMENT, -1, 'non-finite measurement')
-                return False
-            self._stale = 0
-            return True
+            return ck.MEASURED
         self._stale += 1
         if self._stale > self.config.feedback_timeout_periods:
             self._fault(t, FaultKind.FEEDBACK_TIMEOUT, -1,
                         'no new measurement for %d periods' % self._stale)
-            return False
+            return _REFUSED
         # A few periods without a measurement: extrapolate the last one with its rate.
-        np.multiply(self._velocities, self.period, out=self._tmp)
-        self._lengths += self._tmp
-        return True
+        return ck.EXTRAPOLATE
+
+    def _bad_measurement(self, t):
+        self._fault(t, FaultKind.BAD_MEASUREMENT, -1, 'non-finite measurement')
+        self._ramp_to_hold(t)
+        return self.torque
 
     def _apply_request(self, t, event, payload):
         key = (self.state, event)
@@ -489,6 +582,9 @@ class JointSpaceController:
             return          # refused silently: e.g. STOP while IDLE
         if event is ControllerEvent.START:
             self._trajectory, self._table, self._hold_table = payload
+            self._last = len(self._trajectory) - 1
+            self._rate = self._trajectory.rate
+            self._duration = self._trajectory.duration
             self._t0 = t
             self._virtual_time = 0.0
             self._transition(event)
@@ -573,40 +669,31 @@ class JointSpaceController:
         self.torque += self._ramp_start
         self._previous_torque[:] = self.torque
 
-    def _sample(self, traj, virtual_time):
-        # Reference at virtual_time: the table row (on the sample grid) or a linear
-        # interpolation between the two rows around it.
-        x = virtual_time * traj.rate
+    def _grid(self, virtual_time):
+        # The table row of the reference at virtual_time and the fraction of the way
+        # to the next row (0.0: on the sample grid, or within 1e-6 of it); at or
+        # beyond the end, the last row and end = True.
+        x = virtual_time * self._rate
         k = int(x)
-        last = len(traj) - 1
-        table = self._table
+        last = self._last
         if k >= last:
-            self._index = last
-            self._ref[:] = table[last]
-            return True
+            return last, 0.0, True
         frac = x - k
         if frac < 1e-6:
-            self._ref[:] = table[k]
-        elif frac > 1.0 - 1e-6:
-            k += 1
-            self._ref[:] = table[k]
-        else:
-            np.subtract(table[k + 1], table[k], out=self._ref)
-            self._ref *= frac
-            self._ref += table[k]
-        self._index = k
-        return False
+            return k, 0.0, False
+        if frac > 1.0 - 1e-6:
+            return k + 1, 0.0, False
+        return k, frac, False
 
-    def _reference_tracking(self, t):
+    def _finish_trajectory(self):
+        # The last sample is at rest: its feedforward tensions are static ones.
         traj = self._trajectory
-        self._virtual_time = t - self._t0
-        if self._sample(traj, self._virtual_time):
-            # Last sample is at rest: its feedforward tensions are static ones.
-            self.reference_pose[:] = traj.q[-1]
-            self._set_hold(traj.lengths[-1], -self.r_w * traj.tensions[-1])
-            self._trajectory = None
-            self._virtual_time = traj.duration
-            self._transition(ControllerEvent.TRAJECTORY_DONE)
+        self._index = self._last
+        self.reference_pose[:] = traj.q[-1]
+        self._set_hold(traj.lengths[-1], -self.r_w * traj.tensions[-1])
+        self._trajectory = None
+        self._virtual_time = traj.duration
+        self._transition(ControllerEvent.TRAJECTORY_DONE)
 
     def _begin_stop(self, t):
         traj = self._trajectory
@@ -620,23 +707,47 @@ class JointSpaceController:
         self._hold_tensions[:] = -self._hold_torque / self.r_w
         self._stop_t = t
 
-    def _reference_stopping(self, t):
+    def _finish_stop(self):
         traj = self._trajectory
+        k = self._stop_end_index if traj is not None else 0
+        lengths = traj.lengths[k] if traj is not None else self.reference_lengths.copy()
+        if traj is not None:
+            self.reference_pose[:] = traj.q[k]
+        self._set_hold(lengths, self._hold_torque.copy())
+        self._trajectory = None
+        self._transition(ControllerEvent.STOP_DONE)
+
+    def _tension_fault(self, t, k):
+        self._fault(t, FaultKind.TENSION_LIMIT, k,
+                    'commanded torque implies %.2f N on cable %d, allowed [%.2f, %.2f] N'
+                    % (self.implied_tensions[k], k, self.f_low[k], self.f_high[k]))
+
+    # ------------------------------------------------ numpy reference of the kernel
+    def _cycle_numpy(self, table, measure, mode, k, frac, rate, control):
+        # control_kernel.control_cycle with numpy operations on the same buffers.
+        if measure == ck.MEASURED:
+            if not math.isfinite(self._measurement.sum()):     # NaN and inf propagate
+                return ck.NON_FINITE
+        elif measure == ck.EXTRAPOLATE:
+            np.multiply(self._velocities, self.period, out=self._tmp)
+            self._lengths += self._tmp
+        if not control:
+            return ck.OK
+        if mode != ck.REF_HOLD:
+            # Reference: the table row or a linear interpolation between two rows.
+            if frac == 0.0:
+                self._ref[:] = table[k]
+            else:
+                np.subtract(table[k + 1], table[k], out=self._ref)
+                self._ref *= frac
+                self._ref += table[k]
+        if mode == ck.REF_STOP:
+            self._stop_ramp_numpy(rate)
+        self._control_numpy()
+        return self._tension_guard_numpy()
+
+    def _stop_ramp_numpy(self, rate):
         ramp = self.config.stop_ramp_time
-        s = t - self._stop_t
-        if s >= ramp or traj is None:
-            k = self._stop_end_index if traj is not None else 0
-            lengths = traj.lengths[k] if traj is not None else self.reference_lengths.copy()
-            if traj is not None:
-                self.reference_pose[:] = traj.q[k]
-            self._set_hold(lengths, self._hold_torque.copy())
-            self._trajectory = None
-            self._transition(ControllerEvent.STOP_DONE)
-            return
-        rate = 1.0 - s / ramp                      # reference time rate 1 -> 0
-        self._virtual_time = min(traj.duration, self._stop_start + s - 0.5 * s * s / ramp)
-        self._sample(traj, self._virtual_time)
-        self.reference_pose[:] = traj.q[self._index]
         # d/dt of l(tau(t)): l_dot tau_dot, l_ddot tau_dot^2 + l_dot tau_ddot.
         self.reference_accelerations *= rate * rate
         np.multiply(self.reference_velocities, -1.0 / ramp, out=self._tmp)
@@ -658,7 +769,7 @@ class JointSpaceController:
             np.multiply(self.r_w, self.reference_tensions, out=self._tmp)
             self._feedforward -= self._tmp
 
-    def _control(self):
+    def _control_numpy(self):
         cfg = self.config
         ff = self._feedforward
         np.subtract(self.reference_lengths, self._lengths, out=self._error)
@@ -673,7 +784,7 @@ class JointSpaceController:
                         out=self.torque)
         self._previous_torque[:] = self.torque
 
-    def _tension_guard(self, t):
+    def _tension_guard_numpy(self):
         # Eq. (59): f = (I_m/r_w l_ddot + K_c sgn + K_v/r_w l_dot - tau) / r_w, with the
         # drive part of the desired motion (zero while holding).
         implied = self.implied_tensions
@@ -684,7 +795,5 @@ class JointSpaceController:
         np.abs(tmp, out=tmp)
         tmp -= self._f_half
         if tmp.max() > 0.0:
-            k = int(np.argmax(tmp))
-            self._fault(t, FaultKind.TENSION_LIMIT, k,
-                        'commanded torque implies %.2f N on cable %d, allowed [%.2f, %.2f] N'
-                        % (self.implied_tensions[k], k, self.f_low[k], self.f_high[k]))
+            return int(np.argmax(tmp))
+        return ck.OK

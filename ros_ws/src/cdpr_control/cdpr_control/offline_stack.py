@@ -84,7 +84,7 @@ class OfflineRun:
     torques : ndarray, shape (N, 8)
         Commanded motor torques [N m].
     modes : ndarray of int, shape (N,)
-        DriveCommand mode of each command.
+        Drive mode of each command (cdpr_msgs/ControlSamples MODE_*).
     states : ndarray of int, shape (N,)
         ControllerState after each cycle.
     reference_lengths : ndarray, shape (N, 8)

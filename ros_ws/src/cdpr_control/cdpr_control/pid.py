@@ -22,9 +22,20 @@ Per axis, with error e = r - y and a bias b (the feedforward):
 
 The bounds ``lower`` / ``upper`` are passed every cycle, so a torque-rate limit
 (tighter bounds around the previous output) is seen by the anti-windup too.
+
+:meth:`Pid.update` is the numpy implementation, and the reference of the compiled
+step :func:`cdpr_control.control_kernel.pid_step` that the controller runs inside
+its compiled cycle: the gains, the memory (I, d, previous signal) and the scalar
+settings are kept in the kernel's layout (:attr:`Pid.gains`, :attr:`Pid.memory`,
+:attr:`Pid.settings`), with ``kp``, ``kd``, ``integral_limit``, ``integral`` and
+``derivative`` views of their rows. Both read the same arrays; the scalar settings
+(filter gain, dt / T_t, derivative_on, anti_windup) are fixed at construction for
+the compiled step.
 """
 
+from cdpr_control import control_kernel as ck
 from cdpr_control.controller_config import AntiWindup, DerivativeOn
+from cdpr_kinematics.jit import kernel_array
 import numpy as np
 
 
@@ -55,6 +66,17 @@ class Pid:
     integral_limit : float or array_like, shape (n,)
         Bound of |I| [output units].
 
+    Attributes
+    ----------
+    gains : ndarray, shape (4, n)
+        Rows kp, ki dt, kd, integral_limit (``control_kernel.KP`` ...).
+    memory : ndarray, shape (3, n)
+        Rows I, d and the previous differentiated signal (``control_kernel.INTEGRAL``
+        ...); ``integral`` and ``derivative`` are views of the first two.
+    settings : ndarray, shape (5,)
+        dt / (T_f + dt), dt, dt / T_t, +1 / -1 (derivative of the error / of -y),
+        1.0 for conditional integration (``control_kernel.PID_ALPHA`` ...).
+
     """
 
     def __init__(self, n, dt, kp, ki, kd, derivative_on=DerivativeOn.ERROR,
@@ -67,10 +89,10 @@ class Pid:
         self.dt = float(dt)
         if not np.isfinite(self.dt) or self.dt <= 0.0:
             raise PidError('dt must be finite and > 0 s, got %r' % dt)
-        self.kp = self._gain('kp', kp)
+        kp = self._gain('kp', kp)
         self.ki = self._gain('ki', ki)
-        self.kd = self._gain('kd', kd)
-        self.integral_limit = self._gain('integral_limit', integral_limit, allow_inf=True)
+        kd = self._gain('kd', kd)
+        integral_limit = self._gain('integral_limit', integral_limit, allow_inf=True)
         self.derivative_on = DerivativeOn(derivative_on)
         self.anti_windup = AntiWindup(anti_windup)
         tf = float(derivative_filter_time)
@@ -81,9 +103,26 @@ class Pid:
             raise PidError('tracking_time must be finite and > 0 s, got %r' % tt)
         self._alpha = self.dt / (tf + self.dt)
         self._inv_tt = 1.0 / tt
-        self.integral = np.zeros(self.n)
-        self.derivative = np.zeros(self.n)
-        self._previous = np.zeros(self.n)
+        # Gains, memory and settings in the layout of the compiled step.
+        self.gains = kernel_array(np.zeros((ck.GAIN_ROWS, self.n)))
+        self.gains[ck.KP] = kp
+        self.gains[ck.KI_DT] = self.ki * self.dt
+        self.gains[ck.KD] = kd
+        self.gains[ck.INTEGRAL_LIMIT] = integral_limit
+        self.kp = self.gains[ck.KP]
+        self.kd = self.gains[ck.KD]
+        self.integral_limit = self.gains[ck.INTEGRAL_LIMIT]
+        self._ki_dt = self.gains[ck.KI_DT]
+        self.memory = kernel_array(np.zeros((ck.MEMORY_ROWS, self.n)))
+        self.integral = self.memory[ck.INTEGRAL]
+        self.derivative = self.memory[ck.DERIVATIVE]
+        self._previous = self.memory[ck.PREVIOUS]
+        self.settings = kernel_array(np.zeros(ck.PID_SETTINGS))
+        self.settings[ck.PID_ALPHA] = self._alpha
+        self.settings[ck.PID_DT] = self.dt
+        self.settings[ck.PID_TRACKING] = self._inv_tt * self.dt
+        self.settings[ck.PID_SIGN] = 1.0 if self.derivative_on is DerivativeOn.ERROR else -1.0
+        self.settings[ck.PID_CONDITIONAL] = float(self.anti_windup is AntiWindup.CONDITIONAL)
         self._have_previous = False
         self._u = np.zeros(self.n)
         self._tmp = np.zeros(self.n)
@@ -91,7 +130,6 @@ class Pid:
         self._mask2 = np.zeros(self.n, dtype=bool)
         self._bleed = np.zeros(self.n)
         self._step = np.zeros(self.n)
-        self._ki_dt = self.ki * self.dt
 
     def _gain(self, name, value, allow_inf=False):
         arr = np.array(np.broadcast_to(np.asarray(value, dtype=float), (self.n,)))
@@ -110,7 +148,7 @@ class Pid:
     def update(self, error, measurement, bias, lower, upper, error_rate=None,
                measurement_rate=None, out=None):
         """
-        Run one PID step.
+        Run one PID step (numpy; the reference of ``control_kernel.pid_step``).
 
         Parameters
         ----------

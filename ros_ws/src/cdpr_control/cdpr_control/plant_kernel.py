@@ -7,8 +7,9 @@ The plant runs inside the 1 kHz loop of the simulated drives: a few substeps
 of semi-implicit Euler per millisecond, each a few hundred floating-point
 operations on the 8 actuated cables. Interpreted, that is ~100 us per 1 ms
 step; these kernels do it in a few microseconds. They are compiled by numba
-with the settings of :mod:`cdpr_kinematics.jit` (``cache=True``, ``nogil``,
-numpy error model, no ``fastmath``: IEEE arithmetic in the order written).
+with :func:`cdpr_kinematics.jit.loop_kernel` (``cache=True``, the GIL held: they
+run on the loop thread; numpy error model, no ``fastmath``: IEEE arithmetic in the
+order written).
 
 They mirror the pure-Python reference implementation of the simulated robot
 (``simulated_robot._cable_forces``, ``_integrate`` and
@@ -42,7 +43,7 @@ the compilation (or the load from numba's cache) never happens in the loop.
 
 import math
 
-from cdpr_kinematics.jit import kernel
+from cdpr_kinematics.jit import loop_kernel
 import numpy as np
 
 __all__ = ['CABLE_COLUMNS', 'DRIVE_COLUMNS', 'actuated_tensions', 'advance', 'cable_forces',
@@ -54,7 +55,7 @@ CABLE_COLUMNS = ('a_x', 'a_y', 'a_z', 'b_x', 'b_y', 'b_z', 'sigma', 'strands', '
 DRIVE_COLUMNS = ('r_w', 'h/I_m', 'h K_c/I_m', '1/(1 + h K_v/I_m)')
 
 
-@kernel
+@loop_kernel
 def strand_laws(cables, ea, dead, beta, angle, k, d):
     """
     Fill the per-strand stiffness and damping at the motor angles ``angle``.
@@ -84,7 +85,7 @@ def strand_laws(cables, ea, dead, beta, angle, k, d):
         d[i] = beta * k[i]
 
 
-@kernel
+@loop_kernel
 def cable_forces(cables, k, d, q, qd, angle, rate, force):
     """
     Actuated cable tensions and the generalized cable force at one state.
@@ -146,7 +147,7 @@ def cable_forces(cables, k, d, q, qd, angle, rate, force):
     return gx, gy, gz, gpsi, gtheta
 
 
-@kernel
+@loop_kernel
 def integrate(cables, drives, inv_mass, bias, k, d, tau, n, h, q, qd, qdd, angle, rate, force):
     """
     Run ``n`` semi-implicit Euler substeps of length ``h`` in place on the state.
@@ -214,7 +215,7 @@ def integrate(cables, drives, inv_mass, bias, k, d, tau, n, h, q, qd, qdd, angle
             q[r] += h * qd[r]
 
 
-@kernel
+@loop_kernel
 def _sum(values):
     """Return the sum of ``values`` from left to right, as Python's ``sum``."""
     total = 0.0
@@ -223,7 +224,7 @@ def _sum(values):
     return total
 
 
-@kernel
+@loop_kernel
 def advance(cables, drives, inv_mass, bias, ea, dead, beta, tau, n, h, q, qd, angle, rate,
             q_out, qd_out, qdd_out, angle_out, rate_out):
     """
@@ -277,7 +278,7 @@ def advance(cables, drives, inv_mass, bias, ea, dead, beta, tau, n, h, q, qd, an
     return math.isfinite(_sum(q_out) + _sum(qd_out) + _sum(angle_out) + _sum(rate_out))
 
 
-@kernel
+@loop_kernel
 def actuated_tensions(cables, ea, dead, beta, q, qd, angle, rate, force):
     """
     Fill the actuated cable tensions f_c at one state (Eq. 33), strand laws at ``angle``.

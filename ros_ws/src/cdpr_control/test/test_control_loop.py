@@ -8,6 +8,9 @@ fail writes: the controller then sees no measurement (extrapolates, then faults
 with FEEDBACK_TIMEOUT and holds), and every cycle still reaches the sample ring.
 """
 
+import pathlib
+import re
+
 from cdpr_control.control_loop import ControlLoop
 from cdpr_control.controller import ControllerState, FaultKind, JointSpaceController
 from cdpr_control.controller_config import load_controller_config
@@ -19,6 +22,16 @@ import pytest
 
 PARAMS = load_robot_params()
 POSE = np.array([0.0, 0.0, 0.0, 0.0, 0.5 * np.pi])
+CONTROL_SAMPLES = (pathlib.Path(__file__).resolve().parents[2] / 'cdpr_msgs' / 'msg'
+                   / 'ControlSamples.msg')
+
+
+@pytest.mark.parametrize('prefix, enum', [('MODE', DriveMode), ('STATE', ControllerState)])
+def test_sample_constants_mirror_the_enums(prefix, enum):
+    text = CONTROL_SAMPLES.read_text()
+    constants = dict(re.findall(r'^uint8 %s_(\w+)=(\d+)' % prefix, text, re.M))
+    assert {name: int(value) for name, value in constants.items()} == {
+        member.name: int(member) for member in enum}
 
 
 class _Hardware(HardwareInterface):

@@ -11,12 +11,18 @@ Coulomb slope K_c / (v_eps r_w) is unstable at 1 kHz (the simulated robot
 integrates the set-valued friction implicitly and is used in test_closed_loop).
 """
 
+import json
+import pathlib
+import subprocess
+import sys
+
 from cdpr_control.controller import (
     ControllerEvent, ControllerInputError, ControllerState, ControllerStateError, DriveMode,
     FaultKind, JointSpaceController, TRANSITIONS)
-from cdpr_control.controller_config import AntiWindup, ControllerConfig, EStopMode
+from cdpr_control.controller_config import AntiWindup, ControllerConfig, DerivativeOn, EStopMode
 from cdpr_kinematics.params import load_robot_params
-from cdpr_kinematics.planning.cable_trajectory import CableTrajectory
+from cdpr_kinematics.planning.cable_trajectory import CableTrajectory, sample_cable_trajectory
+from cdpr_kinematics.planning.circle import circle_trajectory
 from cdpr_kinematics.planning.time_laws import quintic_in_time
 import numpy as np
 import pytest
@@ -331,3 +337,261 @@ def test_stop_and_fault_use_precomputed_holding_torques(monkeypatch):
             ctrl.update(0.1, traj.lengths[100] + np.r_[np.nan, np.zeros(7)], traj.velocities[100])
             assert ctrl.fault is FaultKind.BAD_MEASUREMENT
         monkeypatch.undo()
+
+
+# ------------------------------------------- compiled cycle vs its numpy reference
+#: The robot's parameters with Coulomb friction (tanh in the stop feedforward).
+FULL = load_robot_params()
+#: PID variants: both derivative modes and both anti-windup schemes, and one
+#: without feedforward.
+VARIANTS = {
+    'error-back_calculation': {},
+    'error-conditional': {'anti_windup': AntiWindup.CONDITIONAL},
+    'measurement-back_calculation': {'derivative_on': DerivativeOn.MEASUREMENT},
+    'measurement-conditional': {'derivative_on': DerivativeOn.MEASUREMENT,
+                                'anti_windup': AntiWindup.CONDITIONAL},
+    'no-feedforward': {'drive_feedforward': False, 'tension_feedforward': False,
+                       'anti_windup': AntiWindup.CONDITIONAL},
+}
+
+
+@pytest.fixture(scope='module')
+def circle():
+    """Sample the test path of the paper, Eq. (65), in cable space at 1 kHz."""
+    return sample_cable_trajectory(circle_trajectory(), FULL)
+
+
+def _event_fields(event):
+    return (event.time, event.event, event.previous, event.state, event.fault, event.cable,
+            event.message)
+
+
+class Twins:
+    """The compiled controller and its numpy reference (compiled=False), same inputs."""
+
+    QUANTITIES = ('torque', 'reference_lengths', 'reference_velocities',
+                  'reference_accelerations', 'reference_tensions', 'implied_tensions')
+
+    def __init__(self, traj, **changes):
+        config = ControllerConfig(**changes)
+        self.pair = (JointSpaceController(FULL, config),
+                     JointSpaceController(FULL, config, compiled=False))
+        assert self.pair[0].compiled and not self.pair[1].compiled
+        for ctrl in self.pair:
+            ctrl.engage(traj.q[0], traj.lengths[0])
+        self.logs = ([], [])
+
+    def update(self, t, lengths, velocities, stamp=None):
+        for ctrl, log in zip(self.pair, self.logs):
+            ctrl.update(t, lengths, velocities, stamp)
+            log.append(np.concatenate(
+                [getattr(ctrl, name) for name in self.QUANTITIES]
+                + [ctrl.pid.integral, ctrl.pid.derivative, ctrl.reference_pose,
+                   [int(ctrl.state), ctrl.progress]]))
+
+    def call(self, method):
+        for ctrl in self.pair:
+            getattr(ctrl, method)()
+
+    def check(self):
+        compiled, reference = (np.array(log) for log in self.logs)
+        assert compiled.shape == reference.shape
+        np.testing.assert_allclose(compiled, reference, rtol=1e-12, atol=1e-12)
+        events = [[_event_fields(e) for e in ctrl.events] for ctrl in self.pair]
+        assert events[0] == events[1]
+        assert self.pair[0].fault is self.pair[1].fault
+        return self.pair[0]
+
+
+def _feed(traj, j, k):
+    # Measurement at trajectory sample j, cycle k: a small smooth tracking error and
+    # 4 mm bursts on one cable (the torque-rate limit saturates the PID), the
+    # measured lengths always longer than the reference (the tensions rise).
+    lengths = traj.lengths[j] + 2e-4 * (1.0 + np.sin(1e-2 * k + np.arange(8)))
+    velocities = traj.velocities[j] + 2e-3 * np.cos(3e-2 * k + np.arange(8))
+    if k % 700 < 60:
+        lengths[(k // 700) % 8] += 4e-3
+    return lengths, velocities
+
+
+def _follow(ctrl, k):
+    # Measurement of a plant that follows the last reference of ctrl (a stop), with
+    # the small error of _feed.
+    lengths = ctrl.reference_lengths + 2e-4 * (1.0 + np.sin(1e-2 * k + np.arange(8)))
+    return lengths, ctrl.reference_velocities + 2e-3 * np.cos(3e-2 * k + np.arange(8))
+
+
+def _jitter(k):
+    # Cycle start times off the sample grid (interpolated references), monotonic.
+    return k * DT + 0.3 * DT * np.sin(0.7 * k)
+
+
+@pytest.mark.parametrize('variant', sorted(VARIANTS))
+def test_compiled_cycle_matches_the_numpy_reference_over_the_circle(circle, variant):
+    twins = Twins(circle, tension_tolerance=1e3, **VARIANTS[variant])
+    for k in range(20):                                    # holding before the start
+        twins.update(k * DT, *_feed(circle, 0, k))
+    for ctrl in twins.pair:
+        ctrl.load(circle)
+    start = 20
+    for k in range(start, start + len(circle) + 100):
+        t = _jitter(k)
+        j = min(len(circle) - 1, k - start)
+        lengths, velocities = _feed(circle, j, k)
+        if k % 997 < 4:                                     # dropouts: extrapolation
+            lengths = velocities = None
+        twins.update(t, lengths, velocities, stamp=t if k % 3 else None)
+    ctrl = twins.check()
+    assert ctrl.state is ControllerState.HOLDING
+    assert [e.event for e in ctrl.events] == [
+        ControllerEvent.ENGAGE, ControllerEvent.START, ControllerEvent.TRAJECTORY_DONE]
+    # The anti-windup and the integral limit were exercised.
+    torques = np.array([row[:8] for row in twins.logs[0]])
+    assert np.abs(np.diff(torques, axis=0)).max() == pytest.approx(ctrl._dtau)
+
+
+@pytest.mark.parametrize('variant', sorted(VARIANTS))
+def test_compiled_cycle_matches_the_numpy_reference_through_stop_and_faults(circle, variant):
+    # A band wide enough for the derivative on the measurement (-kd l_dot while
+    # moving), narrow enough for a slack cable to trip the guard.
+    twins = Twins(circle, tension_tolerance=40.0, **VARIANTS[variant])
+    for ctrl in twins.pair:
+        ctrl.load(circle)
+    k = 0
+    for k in range(1500):
+        twins.update(_jitter(k), *_feed(circle, k, k + 100))
+    twins.call('stop')                                    # STOPPING: the ramp
+    ctrl = twins.pair[0]
+    for k in range(k + 1, k + 400):
+        twins.update(_jitter(k), *_follow(ctrl, k))
+    assert ctrl.state is ControllerState.HOLDING and ctrl.stop_latched
+    bad = ctrl.reference_lengths + np.r_[np.zeros(7), np.nan]
+    twins.update(_jitter(k + 1), bad, np.zeros(8))         # BAD_MEASUREMENT
+    for k in range(k + 2, k + 150):                       # the ramp to the holding torques
+        twins.update(_jitter(k), ctrl.reference_lengths, np.zeros(8))
+    assert ctrl.state is ControllerState.FAULT and ctrl.fault is FaultKind.BAD_MEASUREMENT
+    twins.call('reset')
+    twins.update(_jitter(k + 1), ctrl.reference_lengths, np.zeros(8))
+    for other in twins.pair:
+        other.engage(circle.q[0], circle.lengths[0])
+        other.load(circle)
+    t0 = k + 2
+    for k in range(t0, t0 + 300):                         # then a stop cut off by feedback loss
+        twins.update(_jitter(k), *_feed(circle, k - t0, k))
+    twins.call('stop')
+    for k in range(k + 1, k + 100):
+        twins.update(_jitter(k), *(_follow(ctrl, k) if k < t0 + 340 else (None, None)))
+    assert ctrl.events[-2].event is ControllerEvent.STOP
+    assert ctrl.fault is FaultKind.FEEDBACK_TIMEOUT
+    twins.call('reset')
+    for other in twins.pair:
+        other.engage(circle.q[0], circle.lengths[0])
+        other.load(circle)
+    t0 = k + 1
+    for k in range(t0, t0 + 300):                         # and a slack cable in tracking
+        lengths, velocities = _feed(circle, k - t0, k)
+        if k > t0 + 250:
+            lengths[5] -= 0.05
+        twins.update(_jitter(k), lengths, velocities)
+    ctrl = twins.check()
+    assert ctrl.fault is FaultKind.TENSION_LIMIT and ctrl.events[-1].cable == 5
+    assert [e.event for e in ctrl.events].count(ControllerEvent.STOP_DONE) == 1
+    assert [e.fault for e in ctrl.events if e.event is ControllerEvent.FAULT] == [
+        FaultKind.BAD_MEASUREMENT, FaultKind.FEEDBACK_TIMEOUT, FaultKind.TENSION_LIMIT]
+
+
+@pytest.mark.parametrize('compiled', [True, False], ids=['compiled', 'numpy'])
+def test_tension_guard_names_the_worst_of_several_cables(compiled):
+    # Three cables measured short: the PID pays them out (capped by the torque-rate
+    # limit, 0.2 N m per cycle); all three fall below f_min - tol, cable 3 the most.
+    ctrl = JointSpaceController(PARAMS, ControllerConfig(tension_tolerance=1.0),
+                                holding=lambda q: HOLD.copy(), compiled=compiled)
+    lengths = np.full(8, 1.0)
+    ctrl.engage(POSE, lengths)
+    short = lengths.copy()
+    short[[1, 3, 6]] -= [1.9e-3, 2.5e-3, 1.95e-3]
+    ctrl.update(0.0, short, np.zeros(8))
+    assert ctrl.fault is FaultKind.TENSION_LIMIT
+    assert ctrl.events[-1].cable == 3
+    implied = F0 - np.minimum(ctrl.config.kp * (lengths - short), 0.2) / PARAMS.r_w
+    np.testing.assert_allclose(ctrl.implied_tensions, implied, rtol=1e-12)
+    assert ctrl.events[-1].message == (
+        'commanded torque implies %.2f N on cable 3, allowed [-1.00, 51.00] N' % implied[3])
+
+
+SIGNATURES = r"""
+import json
+import numpy as np
+from cdpr_control import control_kernel
+from cdpr_control.controller import ControllerState, JointSpaceController
+from cdpr_control.controller_config import AntiWindup, ControllerConfig, DerivativeOn
+from cdpr_kinematics.params import load_robot_params
+from cdpr_kinematics.planning.cable_trajectory import CableTrajectory
+
+kernels = {'control_cycle': control_kernel.control_cycle, 'pid_step': control_kernel.pid_step}
+def count():
+    return {name: len(k.signatures) for name, k in kernels.items()}
+params = load_robot_params()
+before = count()
+hold = -0.15 * np.ones(8)
+ctrl = JointSpaceController(params, ControllerConfig(tension_tolerance=1e3),
+                            holding=lambda q: hold)
+warm = count()
+n = 300
+s = 0.5 - 0.5 * np.cos(np.pi * np.arange(n) / (n - 1))
+pose = np.array([0.0, 0.0, 0.1, 0.0, 0.5 * np.pi])
+start = np.full(8, 1.0)
+traj = CableTrajectory(
+    t=np.arange(n) / 1e3, q=np.tile(pose, (n, 1)), qd=np.zeros((n, 5)), qdd=np.zeros((n, 5)),
+    lengths=start + 0.01 * s[:, None], velocities=np.gradient(0.01 * s, 1e-3)[:, None]
+    * np.ones(8), accelerations=np.zeros((n, 8)), tensions=np.full((n, 8), 5.0),
+    tension_feasible=np.ones(n, bool), tension_margin=np.full(n, 5.0))
+frozen = start.copy()
+frozen.setflags(write=False)
+variants = [start, start.tolist(), frozen, np.repeat(start, 2)[::2], start.astype(np.float32),
+            np.ones(8, dtype=int), np.asfortranarray(start)]
+configs = [ControllerConfig(tension_tolerance=1e3),
+           ControllerConfig(tension_tolerance=1e3, derivative_on=DerivativeOn.MEASUREMENT,
+                            anti_windup=AntiWindup.CONDITIONAL, drive_feedforward=False)]
+t = 0.0
+for config in configs:
+    ctrl = JointSpaceController(params, config, holding=lambda q: hold)
+    ctrl.engage(pose.tolist(), frozen)
+    for i, lengths in enumerate(variants):
+        t += 1e-3
+        ctrl.update(t, lengths, variants[-1 - i])
+    ctrl.update(t + 1e-3, None, None)
+    ctrl.update(t + 2e-3, start, start * 0.0, stamp=0.0)
+    ctrl.load(traj)
+    for k in range(600):
+        t += 1e-3 + (3e-4 if k % 2 else 0.0)
+        ctrl.update(t, variants[k % len(variants)], variants[k % 3])
+        if k == 150:
+            ctrl.stop()
+    assert ctrl.state is ControllerState.HOLDING and ctrl.stop_latched
+    ctrl.resume()
+    ctrl.update(t + 1e-3, start, np.zeros(8))
+    ctrl.estop()
+    ctrl.update(t + 2e-3, start, np.zeros(8))
+    ctrl.reset()
+    ctrl.engage(pose, start)
+    ctrl.update(t + 3e-3, np.r_[np.nan, start[1:]], np.zeros(8))
+    assert ctrl.state is ControllerState.FAULT
+    ctrl.update(t + 4e-3, start, np.zeros(8))
+after = count()
+print(json.dumps({'before': before, 'warm': warm, 'after': after}))
+"""
+
+
+def test_the_kernels_are_loaded_in_the_constructor_and_never_compile_again():
+    # In a fresh interpreter: nothing is compiled at import, the constructor loads (or
+    # compiles) each kernel once, and no later call, whatever the measurement's type,
+    # layout or the state, adds a signature (a compilation inside the 1 kHz loop).
+    package = pathlib.Path(__file__).resolve().parents[1]
+    done = subprocess.run([sys.executable, '-c', SIGNATURES], capture_output=True, text=True,
+                          cwd=str(package), timeout=600)
+    assert done.returncode == 0, done.stderr
+    counts = json.loads(done.stdout.strip().splitlines()[-1])
+    assert counts['before'] == {'control_cycle': 0, 'pid_step': 0}, counts
+    assert counts['warm'] == {'control_cycle': 1, 'pid_step': 1}, counts
+    assert counts['after'] == counts['warm'], counts

@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Tests of the vectorised PID with anti-windup."""
 
+from cdpr_control import control_kernel as ck
 from cdpr_control.controller_config import AntiWindup, DerivativeOn
 from cdpr_control.pid import Pid, PidError
 import numpy as np
@@ -101,3 +102,73 @@ def test_bad_parameters_raise():
         _pid(derivative_filter_time=-0.1)
     with pytest.raises(ValueError):
         _pid(kp=[1.0, 2.0])               # wrong shape for 3 axes
+
+
+def _segments(rng, steps, n):
+    # Smooth random walks whose size changes every 50 steps: mostly saturating, with
+    # stretches where no axis saturates (plain integration) and sign reversals.
+    scale = np.repeat(rng.choice([1e-4, 2e-3, 1e-2], size=steps // 50 + 1), 50)[:steps]
+    walk = np.cumsum(rng.normal(size=(steps, n)), axis=0) * 0.1
+    walk += rng.normal(size=(steps, n)) * 0.3
+    return walk * scale[:, None]
+
+
+@pytest.mark.parametrize('rates', [True, False], ids=['rates', 'difference'])
+@pytest.mark.parametrize('derivative_on', list(DerivativeOn))
+@pytest.mark.parametrize('scheme', list(AntiWindup))
+def test_compiled_step_matches_the_numpy_reference(scheme, derivative_on, rates):
+    # control_kernel.pid_step, run by the controller's compiled cycle, against
+    # Pid.update (numpy), step by step on the same inputs.
+    rng = np.random.default_rng(11)
+    n, steps = 8, 3000
+    kw = {'n': n, 'dt': 1e-3, 'kp': rng.uniform(50.0, 150.0, n), 'ki': rng.uniform(0.0, 900.0, n),
+          'kd': rng.uniform(0.5, 3.0, n), 'derivative_on': derivative_on,
+          'derivative_filter_time': 0.002, 'anti_windup': scheme, 'tracking_time': 0.02,
+          'integral_limit': 0.3}
+    reference, compiled = Pid(**kw), Pid(**kw)
+    errors = _segments(rng, steps, n)
+    measurements = 1.0 + _segments(rng, steps, n)
+    error_rates = np.gradient(errors, 1e-3, axis=0)
+    measurement_rates = np.gradient(measurements, 1e-3, axis=0)
+    biases = rng.uniform(-0.5, 0.5, size=(steps, n))
+    centres = np.cumsum(rng.uniform(-0.05, 0.05, size=(steps, n)), axis=0)
+    out, scratch = np.zeros(n), np.zeros(n)
+    have_previous = False
+    saturated = 0
+    logs = np.zeros((2, steps, 3, n))
+    for k in range(steps):
+        e, y, bias = errors[k], measurements[k], biases[k]
+        if k % 400 < 40:
+            lower, upper = np.full(n, -np.inf), np.full(n, np.inf)
+        else:
+            lower, upper = centres[k] - 0.2, centres[k] + 0.2
+        expected = reference.update(
+            e, y, bias, lower, upper, error_rate=error_rates[k] if rates else None,
+            measurement_rate=measurement_rates[k] if rates else None)
+        have_previous = ck.pid_step(
+            compiled.gains, compiled.memory, compiled.settings, e, y, error_rates[k],
+            measurement_rates[k], rates, have_previous, bias, lower, upper, out, scratch)
+        assert have_previous == reference._have_previous
+        logs[0, k] = expected, reference.integral, reference.derivative
+        logs[1, k] = out, compiled.integral, compiled.derivative
+        saturated += bool(np.any(scratch != out))
+    for quantity in range(3):     # output, integral [output units]; derivative [error/s]
+        np.testing.assert_allclose(logs[1, :, quantity], logs[0, :, quantity], rtol=1e-12,
+                                   atol=1e-15 if quantity < 2 else 1e-12)
+    # Both branches ran: saturated steps (anti-windup) and unsaturated ones.
+    assert 0.2 * steps < saturated < 0.95 * steps
+    assert np.any(np.abs(reference.integral) == 0.3)        # the integral limit was reached
+
+
+def test_state_and_gains_are_views_of_the_kernel_arrays():
+    pid = _pid(n=8, kp=np.arange(8.0), integral_limit=0.5)
+    assert np.shares_memory(pid.integral, pid.memory[ck.INTEGRAL])
+    assert np.shares_memory(pid.derivative, pid.memory[ck.DERIVATIVE])
+    np.testing.assert_array_equal(pid.gains[ck.KP], np.arange(8.0))
+    np.testing.assert_array_equal(pid.gains[ck.KI_DT], 10.0 * 1e-3)
+    assert pid.settings[ck.PID_SIGN] == 1.0 and pid.settings[ck.PID_CONDITIONAL] == 0.0
+    pid.reset(integral=np.full(8, 0.1))
+    np.testing.assert_array_equal(pid.memory[ck.INTEGRAL], 0.1)
+    measured = _pid(derivative_on=DerivativeOn.MEASUREMENT, anti_windup=AntiWindup.CONDITIONAL)
+    assert measured.settings[ck.PID_SIGN] == -1.0
+    assert measured.settings[ck.PID_CONDITIONAL] == 1.0

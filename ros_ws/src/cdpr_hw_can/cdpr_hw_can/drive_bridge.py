@@ -89,7 +89,7 @@ class BridgeMode(enum.IntEnum):
 
 
 class CommandMode(enum.IntEnum):
-    """Modes of cdpr_msgs/DriveCommand."""
+    """Command modes of the drives (values of cdpr_msgs/ControlSamples MODE_*)."""
 
     TORQUE = 0
     HOLD = 1
@@ -783,7 +783,7 @@ class DriveBridge:
             clamped to ``torque_limit_nm``.  Used only in mode ENABLED.
         mode : CommandMode
             TORQUE, HOLD (disable operation: the drives brake), QUICK_STOP or
-            DISABLED (same values as cdpr_msgs/DriveCommand).
+            DISABLED (values of cdpr_msgs/ControlSamples MODE_*).
 
         Notes
         -----
