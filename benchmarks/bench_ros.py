@@ -340,7 +340,7 @@ def _print(figures):
     print('CPU [% of one core]      idle   circle')
     for name in ('launch',) + STACK_EXECUTABLES:
         print('  %-20s %6.1f %8.1f' % (name, idle[name], circle[name]))
-    stack = [name for name in STACK_EXECUTABLES]
+    stack = list(STACK_EXECUTABLES)
     print('  %-20s %6.1f %8.1f   (target <= %g during the circle)'
           % ('stack (3 processes)', sum(idle[n] for n in stack), sum(circle[n] for n in stack),
              TARGETS['stack_cpu_percent']))

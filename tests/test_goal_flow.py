@@ -64,11 +64,13 @@ def test_goal_on_the_topic_moves_the_platform_to_the_goal(stack):
     graph.publish_message('/' + names.TOPIC_POSE_GOAL, _goal('flow', GOAL))
     accepted = [m.status for m in _statuses(graph, 'flow')]
     assert accepted[:2] == [GoalStatus.STATUS_ACCEPTED, GoalStatus.STATUS_EXECUTING]
-    # One trajectory, handed over once, at 1 kHz with the tension as effort.
+    # One trajectory, handed over once, as waypoints every 10 ms with the tension as
+    # effort (the controller interpolates them to 1 kHz).
     trajectories = graph.messages('/' + names.TOPIC_CABLE_TRAJECTORY)
     assert len(trajectories) == 1
     points = trajectories[0].points
-    assert len(points) >= 1000
+    assert len(points) >= 100
+    assert points[1].time_from_start.nanosec == 10_000_000
     assert all(0.0 < f for f in points[len(points) // 2].effort)
     graph.run_until(lambda: _final(graph, 'flow') is not None, timeout=4.0)
     final = _final(graph, 'flow')
@@ -181,7 +183,7 @@ def test_circle_service_approaches_then_runs_the_paper_circle(fast_stack):
     # At the start of Eq. (65): x = 0.3 m, y = 0, z = 0.1 m, psi = 0, theta = pi/2.
     np.testing.assert_allclose(_pose(graph), (0.3, 0.0, 0.1, 0.0, 0.5 * math.pi), atol=2e-3)
     circle = graph.messages('/' + names.TOPIC_CABLE_TRAJECTORY)[1]
-    assert len(circle.points) == 5001   # T = 5 s at 1 kHz
+    assert len(circle.points) == 501    # T = 5 s, a waypoint every 10 ms
     graph.advance(1.25)                 # tau = t / T = 0.25
     tau = 0.25
     s = 10 * tau ** 3 - 15 * tau ** 4 + 6 * tau ** 5   # quintic time law of Eq. (65)

@@ -35,9 +35,17 @@ def test_cable_trajectory_round_trip(rosless):
         for key in ('positions', 'velocities', 'accelerations', 'effort'):
             setattr(point, key, list(reversed(getattr(point, key))))
     received = control_conversions.trajectory_from_msg(msg)
-    np.testing.assert_array_equal(received.lengths, trajectory.lengths)
-    np.testing.assert_array_equal(received.tensions, trajectory.tensions)
+    # Waypoints every 10 ms (and the end), back at 1 kHz by quintic Hermite
+    # interpolation: the waypoints exactly, the samples between far below the encoder
+    # resolution (1.4 um), the feedforward tensions within 0.1 N.
+    assert len(msg.points) == len(trajectory.t[::10]) + (1 if (len(trajectory.t) - 1) % 10
+                                                         else 0)
     np.testing.assert_allclose(received.t, trajectory.t, atol=1e-12)
+    np.testing.assert_array_equal(received.lengths[::10], trajectory.lengths[::10])
+    np.testing.assert_array_equal(received.tensions[-1], trajectory.tensions[-1])
+    assert np.abs(received.lengths - trajectory.lengths).max() < 1e-8
+    assert np.abs(received.velocities - trajectory.velocities).max() < 1e-5
+    assert np.abs(received.tensions - trajectory.tensions).max() < 0.1
     # The pose along the motion comes back by FK of every 10th sample, interpolated.
 
     def pose_of(lengths):
@@ -64,7 +72,11 @@ def test_trajectory_without_all_arrays_or_names_is_refused(rosless):
         control_conversions.trajectory_from_msg(msg)
     msg = kinematics_conversions.cable_trajectory_msg(_trajectory(), _stamp(rosless))
     msg.points[5].time_from_start = kinematics_conversions.duration_msg(0.5)
-    with pytest.raises(kinematics_conversions.MessageConversionError, match='uniform'):
+    with pytest.raises(kinematics_conversions.MessageConversionError, match='increase'):
+        control_conversions.trajectory_from_msg(msg)
+    msg = kinematics_conversions.cable_trajectory_msg(_trajectory(), _stamp(rosless))
+    msg.points[5].time_from_start = kinematics_conversions.duration_msg(0.0505)
+    with pytest.raises(kinematics_conversions.MessageConversionError, match='grid'):
         control_conversions.trajectory_from_msg(msg)
 
 

@@ -14,7 +14,8 @@ planner:
     max_linear_acceleration: 0.5     # [m/s^2]
     max_angular_acceleration: 2.0    # [rad/s^2]
     goal_tolerance: 0.002            # [m] final position error for success
-    settle_time: 0.5                 # [s] waiting after the planned end before judging
+    settle_time: 0.5                 # [s] waiting after the end of the motion before judging
+    start_timeout: 2.0               # [s] the controller may track this long past the planned end
     circle_duration: 5.0             # [s] the paper's circle, Eq. (65)
 controller:
   ros__parameters:

@@ -9,15 +9,18 @@ functions (this module imports without ROS); every float field gets a Python
 
 The cable trajectory travels as ``trajectory_msgs/JointTrajectory``: joint
 names ``names.JOINT_NAMES``, positions [m], velocities [m/s], accelerations
-[m/s^2], effort = feedforward cable tension [N], one point per control period.
+[m/s^2], effort = feedforward cable tension [N], as waypoints (every 10 ms and
+the end) that are interpolated back to the control rate
+(:mod:`cdpr_kinematics.planning.waypoints`).
 """
 
 import array
 import dataclasses
 
 from cdpr_kinematics import names
-from cdpr_kinematics.kinematics_conversions import (duration_seconds, header,
+from cdpr_kinematics.kinematics_conversions import (doubles, duration_seconds, header,
                                                     MessageConversionError)
+from cdpr_kinematics.planning import waypoints
 import numpy as np
 
 
@@ -49,10 +52,14 @@ class ReceivedTrajectory:
 
 def trajectory_from_msg(msg, rate=1000.0):
     """
-    Return the :class:`ReceivedTrajectory` of a JointTrajectory.
+    Return the :class:`ReceivedTrajectory` of a JointTrajectory, at the control rate.
 
     Joints are matched by name; every point must carry all four arrays of
-    length 8 and finite values, times must be uniform at ``rate`` from 0 s.
+    length 8 and finite values; point times start at 0 s, increase and lie on
+    the control-rate grid (k / rate). Waypoints (the planner sends one every
+    10 ms) are interpolated back to the control rate
+    (:func:`cdpr_kinematics.planning.waypoints.resample`: quintic Hermite on the
+    lengths, rates and accelerations).
 
     Raises
     ------
@@ -87,21 +94,13 @@ def trajectory_from_msg(msg, rate=1000.0):
     for key, rows in arrays.items():
         if not np.all(np.isfinite(rows)):
             raise MessageConversionError('JointTrajectory %s contain non-finite values' % key)
-    expected = np.arange(n) / float(rate)
-    if np.max(np.abs(t - expected)) > 1e-6:  # s; Duration carries whole nanoseconds
-        raise MessageConversionError('JointTrajectory points must be uniform at %g Hz from '
-                                     '0 s (time_from_start = k / rate)' % rate)
-    return ReceivedTrajectory(expected, arrays['positions'][:, index],
-                              arrays['velocities'][:, index],
-                              arrays['accelerations'][:, index],
-                              arrays['effort'][:, index], float(rate))
-
-
-def _doubles(values):
-    """Return an ``array.array('d')`` of an array (rclpy takes it without a copy loop)."""
-    out = array.array('d')
-    out.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
-    return out
+    try:
+        samples = waypoints.resample(
+            t, arrays['positions'][:, index], arrays['velocities'][:, index],
+            arrays['accelerations'][:, index], arrays['effort'][:, index], rate)
+    except waypoints.WaypointError as error:
+        raise MessageConversionError('JointTrajectory points: %s' % error) from None
+    return ReceivedTrajectory(*samples, float(rate))
 
 
 def _bytes(values):
@@ -111,7 +110,7 @@ def _bytes(values):
     return out
 
 
-def control_samples_msg(stamp, batch, period):
+def control_samples_msg(stamp, batch, period, out=None):
     """
     Return a ``cdpr_msgs/ControlSamples`` of a batch of loop cycles.
 
@@ -123,19 +122,26 @@ def control_samples_msg(stamp, batch, period):
         The cycles (n rows); its ``time`` is on the loop clock [s].
     period : float
         Nominal loop period [s].
+    out : ControlSamples, optional
+        A message made by this function before, filled again (cheaper at 100 Hz).
 
     """
-    from cdpr_msgs.msg import ControlSamples
-    msg = ControlSamples(header=header(stamp, ''), joint_names=list(names.JOINT_NAMES),
-                         first_cycle=int(batch.first_cycle),
-                         dropped=min(int(batch.dropped), 0xFFFFFFFF), period=float(period))
-    msg.time = _doubles(batch.time - batch.time[0])
-    msg.lateness = _doubles(batch.lateness)
-    msg.position = _doubles(batch.position)
-    msg.velocity = _doubles(batch.velocity)
-    msg.effort = _doubles(batch.effort)
-    msg.command = _doubles(batch.command)
-    msg.reference = _doubles(batch.reference)
+    if out is None:
+        from cdpr_msgs.msg import ControlSamples
+        out = ControlSamples(header=header(stamp, ''), joint_names=list(names.JOINT_NAMES))
+    else:
+        out.header.stamp = stamp
+    msg = out
+    msg.first_cycle = int(batch.first_cycle)
+    msg.dropped = min(int(batch.dropped), 0xFFFFFFFF)
+    msg.period = float(period)
+    msg.time = doubles(batch.time - batch.time[0])
+    msg.lateness = doubles(batch.lateness)
+    msg.position = doubles(batch.position)
+    msg.velocity = doubles(batch.velocity)
+    msg.effort = doubles(batch.effort)
+    msg.command = doubles(batch.command)
+    msg.reference = doubles(batch.reference)
     msg.mode = _bytes(batch.mode)
     msg.state = _bytes(batch.state)
     return msg

@@ -140,6 +140,7 @@ class ControllerNode(Node):
         self._published_state = None   # state snapshot of the last diagnostics
         self._refusal = {}             # last trajectory refusal (controller_status keys)
         self._dropped = 0              # samples the publisher lost (ring overrun)
+        self._samples_msg = self._joint_msg = None    # reused messages
         qos = ros_graph.qos_profile
         self.samples_pub = self.create_publisher(ControlSamples, names.TOPIC_CONTROL_SAMPLES,
                                                  qos('samples'))
@@ -281,8 +282,10 @@ class ControllerNode(Node):
         # Loop clock -> node clock: the offset now, applied to the batch's first cycle.
         now_ns = self.get_clock().now().nanoseconds
         first_ns = now_ns + int(round((batch.time[0] - self._loop_clock()) * 1e9))
-        self.samples_pub.publish(conv.control_samples_msg(
-            Time(nanoseconds=max(0, first_ns)).to_msg(), batch, self.control.period))
+        self._samples_msg = conv.control_samples_msg(
+            Time(nanoseconds=max(0, first_ns)).to_msg(), batch, self.control.period,
+            out=self._samples_msg)
+        self.samples_pub.publish(self._samples_msg)
         return True
 
     def _joint_state_job(self):
@@ -290,7 +293,9 @@ class ControllerNode(Node):
         measurement = self._newest_measurement()
         if measurement is None:
             return False
-        self.joint_pub.publish(joint_state_msg(self.get_clock().now().to_msg(), *measurement))
+        self._joint_msg = joint_state_msg(self.get_clock().now().to_msg(), *measurement,
+                                          out=self._joint_msg)
+        self.joint_pub.publish(self._joint_msg)
         return True
 
     def _engage(self, lengths):

@@ -33,6 +33,7 @@ from cdpr_control.mcap_recording import read_messages
 from cdpr_control.offline_stack import PUBLISH_RATE
 from cdpr_control.sim_imu import wrap_angle
 from cdpr_kinematics import drive_train, geometry, names
+from cdpr_kinematics.planning import waypoints
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 import numpy as np
@@ -89,6 +90,8 @@ class Recording:
         time_from_start of its points [s].
     trajectory_positions, trajectory_efforts : ndarray, shape (P, 8)
         Desired lengths [m] and feedforward tensions [N].
+    trajectory_velocities, trajectory_accelerations : ndarray, shape (P, 8)
+        Their rates [m/s] and accelerations [m/s^2] (empty if not recorded).
     desired_t, desired_pose, desired_phi : ndarray, shapes (D,), (D, 5), (D,)
     pose_t, pose, pose_phi, pose_residual : ndarray, shapes (F,), (F, 5), (F,), (F,)
     imu_t, imu_yaw : ndarray, shape (I,)
@@ -114,6 +117,8 @@ class Recording:
     trajectory_start: float = None
     trajectory_t: np.ndarray = dataclasses.field(default_factory=lambda: _empty())
     trajectory_positions: np.ndarray = dataclasses.field(default_factory=lambda: _empty(8))
+    trajectory_velocities: np.ndarray = dataclasses.field(default_factory=lambda: _empty(8))
+    trajectory_accelerations: np.ndarray = dataclasses.field(default_factory=lambda: _empty(8))
     trajectory_efforts: np.ndarray = dataclasses.field(default_factory=lambda: _empty(8))
     desired_t: np.ndarray = dataclasses.field(default_factory=lambda: _empty())
     desired_pose: np.ndarray = dataclasses.field(default_factory=lambda: _empty(5))
@@ -240,6 +245,11 @@ def load_recording(path):
             rec.trajectory_efforts = (_array([[p.effort[k] for k in traj_order]
                                               for p in points], 8, 'cable trajectory effort')
                                       if points and points[0].effort else _empty(8))
+            for key in ('velocities', 'accelerations'):
+                setattr(rec, 'trajectory_' + key,
+                        _array([[getattr(p, key)[k] for k in traj_order] for p in points], 8,
+                               'cable trajectory ' + key)
+                        if points and len(getattr(points[0], key)) else _empty(8))
         elif _matches(topic, names.TOPIC_DESIRED_POSE):
             rows['desired'].append((t, _pose_row(msg.pose), msg.pose.phi))
         elif _matches(topic, names.TOPIC_POSE):
@@ -316,6 +326,8 @@ def recording_from_run(run):
     rec.trajectory_start = run.trajectory_start
     rec.trajectory_t = np.array(run.trajectory.t)
     rec.trajectory_positions = np.array(run.trajectory.lengths)
+    rec.trajectory_velocities = np.array(run.trajectory.velocities)
+    rec.trajectory_accelerations = np.array(run.trajectory.accelerations)
     rec.trajectory_efforts = np.array(run.trajectory.tensions)
     # The desired pose at the publish rate, as recorded (offline_stack.write_recording).
     every = max(1, int(round(run.info['control_rate'] / PUBLISH_RATE)))
@@ -362,7 +374,12 @@ def _window(rec):
 
 def desired_lengths(rec, t):
     """
-    Desired cable lengths at times ``t`` from the cable trajectory (linear, clamped).
+    Desired cable lengths at times ``t`` from the cable trajectory (clamped).
+
+    The points are interpolated as the controller does: quintic Hermite on the
+    lengths, rates and accelerations (:func:`cdpr_kinematics.planning.waypoints.
+    evaluate`; the planner sends a waypoint every 10 ms), linear where a recording
+    carries no rates and accelerations.
 
     Parameters
     ----------
@@ -380,6 +397,10 @@ def desired_lengths(rec, t):
     if rec.trajectory_start is None or not len(rec.trajectory_t):
         return None
     tt = rec.trajectory_start + rec.trajectory_t
+    if rec.trajectory_velocities.shape == rec.trajectory_accelerations.shape == \
+            rec.trajectory_positions.shape:
+        return waypoints.evaluate(tt, rec.trajectory_positions, rec.trajectory_velocities,
+                                  rec.trajectory_accelerations, t)[0]
     return np.stack([np.interp(t, tt, rec.trajectory_positions[:, k]) for k in range(8)],
                     axis=-1)
 

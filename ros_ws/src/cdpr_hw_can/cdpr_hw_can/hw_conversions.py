@@ -46,14 +46,24 @@ def actuated_tensions(physical):
     return out
 
 
-def cable_tensions_msg(stamp, physical, estimated=False):
-    """Return a ``cdpr_msgs/CableTensions`` of the 12 physical tensions [N]."""
-    from cdpr_msgs.msg import CableTensions
-    return CableTensions(header=header(stamp), actuated=floats(actuated_tensions(physical)),
-                         physical=floats(physical), estimated=bool(estimated))
+def cable_tensions_msg(stamp, physical, estimated=False, out=None):
+    """
+    Return a ``cdpr_msgs/CableTensions`` of the 12 physical tensions [N].
+
+    ``out``: a message made by this function before, filled again (cheaper at 100 Hz).
+    """
+    if out is None:
+        from cdpr_msgs.msg import CableTensions
+        out = CableTensions(header=header(stamp))
+    else:
+        out.header.stamp = stamp
+    out.actuated = floats(actuated_tensions(physical))
+    out.physical = floats(physical)
+    out.estimated = bool(estimated)
+    return out
 
 
-def imu_msg(stamp, yaw, frame_id='imu', yaw_variance=1e-4):
+def imu_msg(stamp, yaw, frame_id='imu', yaw_variance=1e-4, out=None):
     """
     Return a ``sensor_msgs/Imu`` carrying only the end-effector yaw.
 
@@ -67,11 +77,19 @@ def imu_msg(stamp, yaw, frame_id='imu', yaw_variance=1e-4):
         Frame of the sensor.
     yaw_variance : float
         Variance of the yaw [rad^2] (orientation_covariance[8]).
+    out : sensor_msgs/Imu, optional
+        A message made by this function before (same frame and variance), whose
+        stamp and orientation are set again (cheaper at 100 Hz).
 
     """
+    half = 0.5 * float(yaw)
+    if out is not None:
+        out.header.stamp = stamp
+        out.orientation.z = math.sin(half)
+        out.orientation.w = math.cos(half)
+        return out
     from geometry_msgs.msg import Quaternion
     from sensor_msgs.msg import Imu
-    half = 0.5 * float(yaw)
     msg = Imu(header=header(stamp, frame_id),
               orientation=Quaternion(x=0.0, y=0.0, z=math.sin(half), w=math.cos(half)))
     covariance = [0.0] * 9

@@ -70,6 +70,7 @@ class SimDriveNode(Node):
         self.hardware = SimulatedDrive(self.robot,
                                        snapshot_period=1.0 / max(rates) if rates else 0.0)
         self._failure_reported = False
+        self._tension_msg = self._imu_msg = None     # reused messages
         qos = ros_graph.qos_profile
         self.tension_pub = self.create_publisher(CableTensions, names.TOPIC_CABLE_TENSIONS,
                                                  qos('state'))
@@ -130,8 +131,9 @@ class SimDriveNode(Node):
         snapshot = self._snapshot()
         if snapshot is None:
             return False
-        self.tension_pub.publish(conv.cable_tensions_msg(self._stamp(), snapshot[1],
-                                                         estimated=False))
+        self._tension_msg = conv.cable_tensions_msg(self._stamp(), snapshot[1], estimated=False,
+                                                    out=self._tension_msg)
+        self.tension_pub.publish(self._tension_msg)
         return True
 
     def publish_imu(self):
@@ -139,5 +141,7 @@ class SimDriveNode(Node):
         snapshot = self._snapshot()
         if snapshot is None:
             return False
-        self.imu_pub.publish(conv.imu_msg(self._stamp(), snapshot[3], names.FRAME_END_EFFECTOR))
+        self._imu_msg = conv.imu_msg(self._stamp(), snapshot[3], names.FRAME_END_EFFECTOR,
+                                     out=self._imu_msg)
+        self.imu_pub.publish(self._imu_msg)
         return True

@@ -12,9 +12,11 @@ rejects numpy scalars and ints in float64 fields); fixed arrays get lists of
 floats of the declared length.
 """
 
+import array
 import math
 
 from cdpr_kinematics import names
+from cdpr_kinematics.planning.waypoints import DEFAULT_STRIDE, waypoint_indices
 from cdpr_kinematics.visualization import yaw_quaternion
 import numpy as np
 
@@ -145,33 +147,59 @@ def joint_state_arrays(msg):
     return lengths, rates
 
 
-def joint_state_msg(stamp, lengths, velocities, torques):
-    """Return a ``sensor_msgs/JointState`` of the 8 cables (m, m/s, N m)."""
-    from sensor_msgs.msg import JointState
-    return JointState(header=header(stamp, ''), name=list(names.JOINT_NAMES),
-                      position=floats(lengths), velocity=floats(velocities),
-                      effort=floats(torques))
-
-
-def cable_trajectory_msg(trajectory, stamp):
+def doubles(values):
     """
-    Return a ``trajectory_msgs/JointTrajectory`` of a CableTrajectory.
+    Return an ``array.array('d')`` of an array-like, for a ``float64[]`` field.
+
+    rclpy takes an ``array.array`` of the right type code as it is, without a
+    check per element (what a list of floats costs).
+    """
+    out = array.array('d')
+    out.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
+    return out
+
+
+def joint_state_msg(stamp, lengths, velocities, torques, out=None):
+    """
+    Return a ``sensor_msgs/JointState`` of the 8 cables (m, m/s, N m).
+
+    ``out``: a JointState made by this function before, filled again instead of a
+    new one (cheaper at 100 Hz; publishing copies the message).
+    """
+    if out is None:
+        from sensor_msgs.msg import JointState
+        out = JointState(header=header(stamp, ''), name=list(names.JOINT_NAMES))
+    else:
+        out.header.stamp = stamp
+    out.position = doubles(lengths)
+    out.velocity = doubles(velocities)
+    out.effort = doubles(torques)
+    return out
+
+
+def cable_trajectory_msg(trajectory, stamp, stride=DEFAULT_STRIDE):
+    """
+    Return a ``trajectory_msgs/JointTrajectory`` of a CableTrajectory, as waypoints.
 
     Positions [m], velocities [m/s], accelerations [m/s^2] of the 8 actuated
     cables and, as effort, the feedforward cable tension [N] (a cable 'joint'
-    is linear, so its effort is a force). One point per sample (1 kHz).
+    is linear, so its effort is a force), every ``stride``-th sample and the last
+    (:mod:`cdpr_kinematics.planning.waypoints`: the controller interpolates them
+    back to the control rate; ``stride=1`` sends every sample).
     """
     from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
     msg = JointTrajectory(header=header(stamp), joint_names=list(names.JOINT_NAMES))
-    lengths = trajectory.lengths.tolist()
-    velocities = trajectory.velocities.tolist()
-    accelerations = trajectory.accelerations.tolist()
-    tensions = trajectory.tensions.tolist()
+    index = waypoint_indices(len(trajectory.t), stride)
+    lengths = trajectory.lengths[index]
+    velocities = trajectory.velocities[index]
+    accelerations = trajectory.accelerations[index]
+    tensions = trajectory.tensions[index]
     points = []
-    for k, t in enumerate(trajectory.t.tolist()):
+    for k, t in enumerate(trajectory.t[index].tolist()):
         points.append(JointTrajectoryPoint(
-            positions=lengths[k], velocities=velocities[k], accelerations=accelerations[k],
-            effort=tensions[k], time_from_start=duration_msg(t)))
+            positions=doubles(lengths[k]), velocities=doubles(velocities[k]),
+            accelerations=doubles(accelerations[k]), effort=doubles(tensions[k]),
+            time_from_start=duration_msg(t)))
     msg.points = points
     return msg
 

@@ -12,18 +12,28 @@ before anything moves.
 Shutdown in order, never from inside a callback. rclpy's own signal handlers
 shut the context down from the signal, while timers, loop threads and
 coroutines still publish ("publisher's context is invalid"). So ``rclpy.init``
-gets ``SignalHandlerOptions.NO``; SIGINT and SIGTERM are blocked in every
-thread (the mask is inherited by the threads rclpy and DDS start) and taken
-synchronously by one watcher thread (``signal.sigwait``), which triggers a guard
-condition. The executor runs that guard's callback between two other
-callbacks; it ends the spin. Then the nodes are destroyed (each stops its
-threads first: the controller its real-time loop and brings the drives to
-their safe state, the drive bridge closes its buses) and only then the context
-is shut down. Ctrl-C, ``ros2 launch``'s SIGINT and its SIGTERM escalation all
-take that path; further signals during the shutdown are ignored.
+gets ``SignalHandlerOptions.NO``, and SIGINT and SIGTERM get a handler of ours
+plus CPython's wake-up file descriptor (``signal.set_wakeup_fd``, what asyncio
+uses): whichever thread the kernel hands the signal to, CPython's C handler
+writes its number into a socket, and a watcher thread that reads it triggers a
+guard condition. The executor runs that guard's callback between two other
+callbacks; it ends the spin. (Python-level handlers alone would wait until the
+main thread leaves ``rcl_wait``; a blocked signal with ``sigwait`` misses the
+signals that the kernel hands to threads started before the mask.) Then the
+nodes are destroyed (each stops its threads first: the controller its
+real-time loop and brings the drives to their safe state, the drive bridge
+closes its buses) and only then the context is shut down. Ctrl-C,
+``ros2 launch``'s SIGINT and its SIGTERM escalation all take that path; further
+signals during the shutdown are ignored.
+
+A signal whose disposition is SIG_IGN is discarded by the kernel: a process
+started in the background of a non-interactive shell (and every node that
+``ros2 launch`` starts from there) inherits SIGINT ignored. Installing our
+handler replaces that, as rclpy's own handlers do.
 """
 
 import signal
+import socket
 import sys
 import threading
 
@@ -35,8 +45,8 @@ from rclpy.signals import SignalHandlerOptions
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
-def _never_called(number, frame):
-    """Handler of the blocked stop signals (sigtimedwait takes them first)."""
+def _noted(number, frame):
+    """Python-level handler of the stop signals: the watcher thread does the work."""
 
 
 class StopRequested(KeyboardInterrupt):
@@ -44,41 +54,46 @@ class StopRequested(KeyboardInterrupt):
 
 
 class _SignalWatcher:
-    """Block the stop signals and wait for them on a thread of their own."""
+    """Route the stop signals to a guard condition through CPython's wake-up fd."""
 
     def __init__(self):
         self.signal = None
         self._guards = []
         self._lock = threading.Lock()
-        self._blocked = False
         self._thread = None
-        self._done = threading.Event()
+        self._done = False
         self._previous = {}
+        self._previous_fd = None
+        self._sockets = None
 
     def start(self):
-        if not hasattr(signal, 'pthread_sigmask') or \
-                threading.current_thread() is not threading.main_thread():
-            return
-        # A signal whose disposition is SIG_IGN is discarded even while blocked: a
-        # process started in the background of a non-interactive shell (and what it
-        # starts, ros2 launch's nodes) inherits SIGINT ignored. Give both signals a
-        # handler (it never runs: they are blocked and taken by sigtimedwait).
-        self._previous = {number: signal.signal(number, _never_called)
-                          for number in STOP_SIGNALS}
-        signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
-        self._blocked = True
+        if threading.current_thread() is not threading.main_thread():
+            return      # signal handlers can only be set from the main thread
+        reader, writer = socket.socketpair()
+        writer.setblocking(False)
+        reader.settimeout(0.5)
+        self._sockets = (reader, writer)
+        self._previous = {number: signal.signal(number, _noted) for number in STOP_SIGNALS}
+        self._previous_fd = signal.set_wakeup_fd(writer.fileno(), warn_on_full_buffer=False)
         self._thread = threading.Thread(target=self._wait, name='cdpr_signals', daemon=True)
         self._thread.start()
 
     def _wait(self):
-        number = None
-        while number is None and not self._done.is_set():
-            info = signal.sigtimedwait(STOP_SIGNALS, 0.5)
-            number = None if info is None else info.si_signo
-        if number is None:
+        reader = self._sockets[0]
+        while not self._done:
+            try:
+                data = reader.recv(64)
+            except socket.timeout:
+                continue
+            except OSError:        # closed by finish()
+                return
+            numbers = [number for number in data if number in STOP_SIGNALS]
+            if numbers:
+                break
+        else:
             return
         with self._lock:
-            self.signal = number
+            self.signal = numbers[0]
             guards = list(self._guards)
         for guard in guards:
             guard.trigger()
@@ -95,18 +110,18 @@ class _SignalWatcher:
             guard.trigger()
 
     def finish(self):
-        """Unblock the signals again (a test runs ``main`` in its own process)."""
-        self._done.set()
+        """Restore the previous handlers (a test runs ``main`` in its own process)."""
+        if self._sockets is None:
+            return
+        self._done = True
         if self._thread is not None:
             self._thread.join(1.0)
-        if self._blocked:
-            # A signal that arrives from now on (or is pending) is ignored, not fatal.
-            for number in STOP_SIGNALS:
-                signal.signal(number, signal.SIG_IGN)
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
-            for number, handler in self._previous.items():
-                signal.signal(number, handler)
-            self._blocked = False
+        signal.set_wakeup_fd(self._previous_fd if self._previous_fd is not None else -1)
+        for number, handler in self._previous.items():
+            signal.signal(number, handler)
+        for sock in self._sockets:
+            sock.close()
+        self._sockets = None
 
 
 def run_node(node_class, executable, args=None, executor_class=None):

@@ -83,7 +83,10 @@ PLANNER_OPTIONS = (
                '[rad/s^2]', 1e-3, 1000.0),
     OptionSpec('goal_tolerance', 0.002, 'final position error accepted as success [m]',
                1e-5, 0.1),
-    OptionSpec('settle_time', 0.5, 'time after the planned end before judging [s]', 0.0, 10.0),
+    OptionSpec('settle_time', 0.5, 'time after the end of the motion before judging [s]',
+               0.0, 10.0),
+    OptionSpec('start_timeout', 2.0, 'longest the controller may track a motion beyond its '
+               'planned end (it started late) [s]', 0.1, 60.0),
     OptionSpec('circle_duration', 5.0, 'period T of the circle, Eq. (65) [s]', 1.0, 60.0),
     OptionSpec('control_rate', 1000.0, 'sample rate of the cable trajectory [Hz]',
                100.0, 10000.0),
@@ -106,6 +109,7 @@ class Motion:
     done: Future = None        # completed with the MoveToPose.Result
     follow_up: object = None   # CableTrajectory to run next (circle after the approach)
     stamp_ns: int = None       # header stamp of its JointTrajectory [ns]
+    settling_since: float = None  # [s] after start: the controller stopped tracking it
 
 
 class PlannerNode(Node):
@@ -395,12 +399,23 @@ class PlannerNode(Node):
         error = (np.inf if self._pose is None
                  else float(np.linalg.norm(self._pose[:3] - motion.goal_pose[:3])))
         # Done when the controller no longer tracks it too (the next trajectory, e.g. the
-        # circle after its approach, needs it HOLDING); the settle time bounds the wait.
-        tracking = self._controller.get('state') == 'TRACKING'
-        if error <= self.options['goal_tolerance'] and not tracking:
+        # circle after its approach, needs it HOLDING). It may have started the motion
+        # later than its publication (loading it takes time on a busy machine): the
+        # settle time counts from when it stops tracking, within start_timeout.
+        if self._controller.get('state') == 'TRACKING':
+            if elapsed < duration + self.options['start_timeout']:
+                return
+            self._finish(motion, GoalStatus.STATUS_ABORTED, goal_check.Reason.TIMEOUT,
+                         'the controller still tracks the motion %.2f s after its planned end '
+                         '(start_timeout %g s)' % (elapsed - duration,
+                                                   self.options['start_timeout']))
+            return
+        if motion.settling_since is None:
+            motion.settling_since = elapsed
+        if error <= self.options['goal_tolerance']:
             self._finish(motion, GoalStatus.STATUS_SUCCEEDED, goal_check.Reason.NONE,
                          'reached the goal within %.3g m' % error)
-        elif elapsed >= duration + self.options['settle_time']:
+        elif elapsed >= motion.settling_since + self.options['settle_time']:
             self._finish(motion, GoalStatus.STATUS_ABORTED, goal_check.Reason.TIMEOUT,
                          'final position error %.4g m > tolerance %g m'
                          % (error, self.options['goal_tolerance']))

@@ -1,14 +1,17 @@
 # Copyright 2026 The cdpr_schoenflies authors
 # SPDX-License-Identifier: Apache-2.0
 """
-Stop signals reach the node runner's watcher, even when the shell made SIGINT ignored.
+Stop signals reach the node runner's watcher, whichever thread the kernel picks.
 
 A process started in the background of a non-interactive shell (and every node
-``ros2 launch`` starts from there) inherits SIGINT as SIG_IGN; a blocked but
-ignored signal is discarded by the kernel. The watcher gives both stop signals
-a handler, blocks them, and takes them with sigtimedwait on its own thread,
-which triggers the guard condition that ends the spin. Run in a child process
-with minimal stand-ins for the rclpy names the runner imports (no ROS here).
+``ros2 launch`` starts from there) inherits SIGINT as SIG_IGN, which the kernel
+discards; and a process-directed signal goes to any thread, also one started
+before the runner (DDS, imports). The watcher gives both stop signals a handler
+and CPython's wake-up fd, and reads the fd on its own thread, which triggers the
+guard condition that ends the spin. Run in a child process with minimal
+stand-ins for the rclpy names the runner imports (no ROS here), a thread
+started before the watcher, and the main thread busy in a C call (a sleep), as
+it is inside ``rcl_wait``.
 """
 
 import signal
@@ -18,7 +21,7 @@ import textwrap
 
 import pytest
 
-CHILD = textwrap.dedent('''
+CHILD = textwrap.dedent("""
     import signal, sys, threading, types
     rclpy = types.ModuleType('rclpy')
     executors = types.ModuleType('rclpy.executors')
@@ -29,8 +32,11 @@ CHILD = textwrap.dedent('''
     rclpy.executors, rclpy.signals = executors, signals
     sys.modules.update({'rclpy': rclpy, 'rclpy.executors': executors,
                         'rclpy.signals': signals})
+    import time
     from cdpr_kinematics import node_runner
 
+    early = threading.Thread(target=time.sleep, args=(30.0,), daemon=True)
+    early.start()                      # a thread from before the runner (DDS, imports)
     triggered = threading.Event()
 
     class Guard:
@@ -47,13 +53,13 @@ CHILD = textwrap.dedent('''
     node = Node()
     watcher.watch(node)
     print('ready', flush=True)
-    assert triggered.wait(10.0), 'no signal seen'
+    assert triggered.wait(10.0), 'no signal seen'   # the main thread waits in C
     try:
         node.callback()
     except node_runner.StopRequested as stop:
         print('stopped', watcher.signal, flush=True)
     watcher.finish()
-''')
+""")
 
 
 @pytest.mark.parametrize('number', [signal.SIGINT, signal.SIGTERM])
