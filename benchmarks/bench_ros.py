@@ -1,5 +1,16 @@
 # Copyright 2026 The cdpr_schoenflies authors
-# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 """
 Benchmark of the whole stack on real ROS 2 Jazzy: the circle of Eq. (65) through ROS.
 
@@ -18,6 +29,11 @@ of its own:
    the deadlines, and the max cable-length error |l - l_ref| of the loop, against
    the offline run of the same circle with the same plant
    (:func:`cdpr_control.offline_stack.run_offline`).
+
+Before the stack starts, a bare 1 kHz RealtimeLoop with an empty cycle runs in
+this process for ``--baseline-seconds``: what the machine itself allows (on a
+shared virtual machine the hypervisor takes the CPU away now and then: its
+"steal" time, from /proc/stat, is printed for every phase).
 
 Figures, not assertions (targets of the issue beside them). Runs in the
 environment of the real-ROS stage (``make bench-ros``): ../shared/ros2/env.sh
@@ -49,6 +65,41 @@ def _check_environment():
     if 'cyclonedds-localhost' not in uri:
         sys.exit('bench_ros: CYCLONEDDS_URI does not point at the loopback configuration of '
                  '../shared/ros2/env.sh (got %r): refusing to start ROS (network rule)' % uri)
+
+
+def _steal_ticks():
+    """Return (steal, total) jiffies of all CPUs (/proc/stat): time the hypervisor took."""
+    with open('/proc/stat') as stream:
+        fields = [int(v) for v in stream.readline().split()[1:]]
+    return fields[7], sum(fields[:8])
+
+
+class StealMeter:
+    """Share of the CPU time the hypervisor gave to other guests [%], between start and stop."""
+
+    def start(self):
+        self._start = _steal_ticks()
+
+    def stop(self):
+        steal, total = _steal_ticks()
+        return 100.0 * (steal - self._start[0]) / max(1, total - self._start[1])
+
+
+def _baseline_loop(seconds):
+    """Run a bare 1 kHz RealtimeLoop (no ROS, empty cycle): what the machine itself allows."""
+    from cdpr_control.realtime_loop import RealtimeLoop
+    steal = StealMeter()
+    steal.start()
+    loop = RealtimeLoop(lambda now, deadline: None, period=1e-3, realtime=True,
+                        stats_window=int(seconds * 1000) + 100)
+    loop.start()
+    time.sleep(seconds)
+    loop.stop()
+    stats = loop.stats()
+    return {'cycles': stats['cycles'], 'overrun_percent': 100.0 * stats['overrun_ratio'],
+            'period_error_p99_us': 1e6 * stats['period_error_p99'],
+            'period_error_p999_us': 1e6 * stats['period_error_p999'],
+            'sched_fifo': stats['sched_fifo'], 'steal_percent': steal.stop()}
 
 
 def _cpu_ticks(pid):
@@ -261,11 +312,14 @@ def _offline_circle_error():
 def run(args):
     _check_environment()
     os.environ.setdefault('ROS_DOMAIN_ID', str(20 + os.getpid() % 70))
+    baseline = _baseline_loop(args.baseline_seconds)
     log = tempfile.NamedTemporaryFile('w', prefix='cdpr_bench_ros_', suffix='.log',
                                       delete=False)
     launch = subprocess.Popen(['ros2', 'launch', 'cdpr_bringup', 'cdpr.launch.py', 'sim:=true'],
                               stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-    figures = {'launch_log': log.name, 'ros_domain_id': os.environ['ROS_DOMAIN_ID']}
+    figures = {'launch_log': log.name, 'ros_domain_id': os.environ['ROS_DOMAIN_ID'],
+               'baseline_loop': baseline}
+    steal = StealMeter()
     client = None
     try:
         pids = _stack_pids(launch.pid)
@@ -275,8 +329,10 @@ def run(args):
         time.sleep(2.0)
         meter = CpuMeter(pids)
         meter.start()
+        steal.start()
         time.sleep(args.idle_seconds)
         figures['idle_cpu_percent'] = meter.stop()
+        figures['idle_steal_percent'] = steal.stop()
         # Goal-to-motion latency: to the first loop cycle in TRACKING after the goal.
         latencies = []
         for k in range(args.goals):
@@ -302,9 +358,11 @@ def run(args):
                                 for _, gid, status, _ in client.statuses), 60.0,
                     'the circle to start')
         meter.start()
+        steal.start()
         client.wait(lambda: client.final_status('circle/circle') is not None, 60.0,
                     'the circle to end')
         figures['circle_cpu_percent'] = meter.stop()
+        figures['circle_steal_percent'] = steal.stop()
         end = client.final_status('circle/circle')
         if end[1] != 3:
             raise RuntimeError('the circle did not succeed: %s' % end[2])
@@ -314,7 +372,12 @@ def run(args):
         segment = _last_tracking_segment(window)
         circle = {key: value[segment] for key, value in window.items()}
         figures['loop_during_circle'] = _loop_figures(circle)
-        ros_error = float(np.max(np.abs(circle['position'] - circle['reference'])))
+        error = np.max(np.abs(circle['position'] - circle['reference']), axis=1)
+        ros_error = float(np.max(error))
+        since = circle['t'] - circle['t'][0] if len(circle['t']) else np.zeros(0)
+        figures['tracking_error_by_half_second_mm'] = [
+            round(1e3 * float(np.max(error[(since >= 0.5 * k) & (since < 0.5 * k + 0.5)])), 3)
+            for k in range(int(since[-1] / 0.5) + 1)] if len(since) else []
         offline_error = _offline_circle_error()
         figures['tracking'] = {'max_cable_length_error_mm': 1e3 * ros_error,
                                'offline_max_cable_length_error_mm': 1e3 * offline_error,
@@ -336,6 +399,13 @@ def run(args):
 
 
 def _print(figures):
+    base = figures['baseline_loop']
+    print('Baseline: a bare 1 kHz loop, no ROS (%d cycles): overruns %.3f %%, period error '
+          'p99 / p99.9 = %.0f / %.0f us, SCHED_FIFO %s; hypervisor steal %.1f %%'
+          % (base['cycles'], base['overrun_percent'], base['period_error_p99_us'],
+             base['period_error_p999_us'], base['sched_fifo'], base['steal_percent']))
+    print('Hypervisor steal during idle / circle: %.1f / %.1f %% of the CPU time'
+          % (figures['idle_steal_percent'], figures['circle_steal_percent']))
     idle, circle = figures['idle_cpu_percent'], figures['circle_cpu_percent']
     print('CPU [% of one core]      idle   circle')
     for name in ('launch',) + STACK_EXECUTABLES:
@@ -362,6 +432,8 @@ def _print(figures):
           % (tracking['max_cable_length_error_mm'],
              tracking['offline_max_cable_length_error_mm'], tracking['ratio'],
              TARGETS['tracking_ratio']))
+    print('  max error per half second of the circle [mm]: %s'
+          % figures['tracking_error_by_half_second_mm'])
     print('launch exit code after SIGINT: %s; log: %s' % (figures['launch_exit_code'],
                                                           figures['launch_log']))
 
@@ -369,6 +441,7 @@ def _print(figures):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--idle-seconds', type=float, default=10.0)
+    parser.add_argument('--baseline-seconds', type=float, default=10.0)
     parser.add_argument('--goals', type=int, default=5)
     parser.add_argument('--json', action='store_true')
     args = parser.parse_args(argv)

@@ -1,5 +1,16 @@
 # Copyright 2026 The cdpr_schoenflies authors
-# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 """
 End to end under the harness: goal -> planner -> controller -> simulated drive -> FK.
 
@@ -37,6 +48,10 @@ def _final(graph, goal_id):
         if msg.status in final:
             return msg
     return None
+
+
+def _seconds(stamp):
+    return stamp.sec + 1e-9 * stamp.nanosec
 
 
 def _pose(graph):
@@ -185,9 +200,12 @@ def test_circle_service_approaches_then_runs_the_paper_circle(fast_stack):
     circle = graph.messages('/' + names.TOPIC_CABLE_TRAJECTORY)[1]
     assert len(circle.points) == 501    # T = 5 s, a waypoint every 10 ms
     graph.advance(1.25)                 # tau = t / T = 0.25
-    tau = 0.25
+    message = graph.last('/' + names.TOPIC_DESIRED_POSE)
+    # The desired pose goes out at fk_rate: tau of its own stamp (after the circle's).
+    tau = (_seconds(message.header.stamp) - _seconds(circle.header.stamp)) / 5.0
+    assert tau == pytest.approx(0.25, abs=0.02 / 5.0)
     s = 10 * tau ** 3 - 15 * tau ** 4 + 6 * tau ** 5   # quintic time law of Eq. (65)
-    desired = graph.last('/' + names.TOPIC_DESIRED_POSE).pose
+    desired = message.pose
     assert desired.x == pytest.approx(0.3 * math.cos(2 * math.pi * s), abs=2e-3)
     assert desired.y == pytest.approx(0.3 * math.sin(2 * math.pi * s), abs=2e-3)
     assert desired.theta == pytest.approx(0.5 * math.pi + math.radians(30)

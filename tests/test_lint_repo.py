@@ -1,5 +1,16 @@
 # Copyright 2026 The cdpr_schoenflies authors
-# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 """The ament linters over the code outside the packages: tests/, benchmarks/, conftest.py."""
 
 import os
@@ -43,8 +54,9 @@ def test_every_python_file_outside_the_packages_has_the_licence_header():
     missing = []
     for path in [ROOT / 'conftest.py', *sorted((ROOT / 'tests').rglob('*.py')),
                  *sorted((ROOT / 'benchmarks').rglob('*.py'))]:
-        head = path.read_text(encoding='utf-8').splitlines()[:3]
+        head = path.read_text(encoding='utf-8').splitlines()[:14]
         if not (head and head[0].startswith('# Copyright ')
-                and any('SPDX-License-Identifier: Apache-2.0' in line for line in head)):
+                and '# Licensed under the Apache License, Version 2.0 (the "License");' in head
+                and '# limitations under the License.' in head):
             missing.append(str(path.relative_to(ROOT)))
     assert not missing, missing

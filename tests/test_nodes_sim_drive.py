@@ -1,5 +1,16 @@
 # Copyright 2026 The cdpr_schoenflies authors
-# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 """
 The simulated drive, the ``sim`` hardware of the controller process.
 
@@ -91,3 +102,15 @@ def test_node_publishes_ground_truth_tensions_and_imu_at_their_rates(drive):
     assert tensions.estimated is False
     np.testing.assert_allclose(tensions.physical, hardware.snapshot[1])
     assert graph.last('/' + names.TOPIC_IMU).header.frame_id == names.FRAME_END_EFFECTOR
+
+
+def test_the_plant_does_not_wait_for_a_late_loop(drive):
+    graph, node = drive
+    hardware, robot = node.hardware, node.robot
+    hold = robot.holding_torques
+    hardware.write(0.0, PERIOD, hold, DriveMode.TORQUE)
+    before = robot.time
+    hardware.write(3 * PERIOD, PERIOD, hold, DriveMode.TORQUE)   # two cycles skipped
+    assert robot.time - before == pytest.approx(3 * PERIOD)
+    hardware.write(3.0, PERIOD, hold, DriveMode.TORQUE)          # a stall: bounded, counted
+    assert hardware.lagged == 1

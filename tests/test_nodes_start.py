@@ -1,5 +1,16 @@
 # Copyright 2026 The cdpr_schoenflies authors
-# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 """Every node shell starts under the ROS-less harness with the shipped configuration."""
 
 from cdpr_kinematics import names, params
@@ -24,7 +35,7 @@ def test_simulated_stack_starts_and_publishes(rosless_graph_factory):
             np.testing.assert_allclose(node.params.f_max, reference.f_max)
         # The loop ran 150 cycles inside the controller's process; every one of them
         # reached the control samples (10 per batch at 100 Hz), the newest measurement
-        # the joint states at 100 Hz.
+        # the joint states at 50 Hz.
         batches = graph.messages('/' + names.TOPIC_CONTROL_SAMPLES)
         cycles = [(m.first_cycle, len(m.time)) for m in batches]
         assert cycles[0][0] == 0
@@ -32,7 +43,7 @@ def test_simulated_stack_starts_and_publishes(rosless_graph_factory):
         assert 148 <= sum(n for _, n in cycles) <= 151
         assert all(len(m.position) == 8 * len(m.time) for m in batches)
         joint_states = graph.messages('/' + names.TOPIC_JOINT_STATES)
-        assert 14 <= len(joint_states) <= 16
+        assert 7 <= len(joint_states) <= 9
         assert list(joint_states[-1].name) == list(names.JOINT_NAMES)
         # The controller engaged at the measured lengths and holds the platform.
         assert nodes['controller'].controller.state.name == 'HOLDING'

@@ -6,7 +6,8 @@
 # SI units: m, rad, s, Hz.
 planner:
   ros__parameters:
-    fk_rate: 100.0                   # [Hz] forward kinematics and pose/TF publication
+    fk_rate: 50.0                    # [Hz] FK, pose/TF while moving; supervision of a motion
+    idle_rate: 10.0                  # [Hz] pose/TF while the platform rests
     marker_rate: 10.0                # [Hz] RViz markers (0 = off)
     publish_tf: true                 # TF cdpr_base -> platform, sub-platforms, end-effector
     max_linear_velocity: 0.2         # [m/s] default limit of a goal
@@ -23,7 +24,8 @@ controller:
     # launch file sets `hardware` (sim | can) from sim:=auto|true|false.
     loop: thread                     # RealtimeLoop thread (timer: executor timer, tests only)
     realtime: true                   # try SCHED_FIFO + mlockall, warn and carry on if refused
-    publish_rate: 100.0              # [Hz] sample batches, joint states, state changes
+    publish_rate: 100.0              # [Hz] sample batches (every cycle), state changes
+    joint_state_rate: 50.0           # [Hz] the newest measurement on cdpr/joint_states
     diagnostics_period: 1.0          # [s] loop statistics on /diagnostics
 sim_drive:                           # in the controller's process (hardware: sim)
   ros__parameters:

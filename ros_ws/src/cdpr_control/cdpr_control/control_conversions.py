@@ -1,5 +1,16 @@
 # Copyright 2026 The cdpr_schoenflies authors
-# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 """
 Conversions between the controller core's arrays and ROS messages.
 
@@ -50,21 +61,40 @@ class ReceivedTrajectory:
     rate: float
 
 
-def trajectory_from_msg(msg, rate=1000.0):
+@dataclasses.dataclass(frozen=True, eq=False)
+class TrajectoryWaypoints:
     """
-    Return the :class:`ReceivedTrajectory` of a JointTrajectory, at the control rate.
+    The points of a JointTrajectory, in the stack's joint order (names.JOINT_NAMES).
+
+    Attributes
+    ----------
+    t : ndarray, shape (M,)
+        time_from_start of the points [s].
+    positions, velocities, accelerations : ndarray, shape (M, 8)
+        Cable lengths [m], rates [m/s], accelerations [m/s^2].
+    effort : ndarray, shape (M, 8)
+        Feedforward cable tensions [N].
+
+    """
+
+    t: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray
+    accelerations: np.ndarray
+    effort: np.ndarray
+
+
+def trajectory_waypoints(msg):
+    """
+    Return the :class:`TrajectoryWaypoints` of a JointTrajectory (no interpolation).
 
     Joints are matched by name; every point must carry all four arrays of
-    length 8 and finite values; point times start at 0 s, increase and lie on
-    the control-rate grid (k / rate). Waypoints (the planner sends one every
-    10 ms) are interpolated back to the control rate
-    (:func:`cdpr_kinematics.planning.waypoints.resample`: quintic Hermite on the
-    lengths, rates and accelerations).
+    length 8 and finite values.
 
     Raises
     ------
     MessageConversionError
-        Missing joints, wrong array lengths, non-finite values, wrong time base.
+        Missing joints, wrong array lengths, non-finite values, no points.
 
     """
     joint_names = list(msg.joint_names)
@@ -94,13 +124,36 @@ def trajectory_from_msg(msg, rate=1000.0):
     for key, rows in arrays.items():
         if not np.all(np.isfinite(rows)):
             raise MessageConversionError('JointTrajectory %s contain non-finite values' % key)
+    return TrajectoryWaypoints(t, *(arrays[key][:, index] for key in
+                                    ('positions', 'velocities', 'accelerations', 'effort')))
+
+
+def received_from_waypoints(points, rate=1000.0):
+    """
+    Return the :class:`ReceivedTrajectory` of waypoints, at the control rate.
+
+    Point times start at 0 s, increase and lie on the control-rate grid
+    (k / rate); waypoints (the planner sends one every 10 ms) are interpolated
+    back to the control rate (:func:`cdpr_kinematics.planning.waypoints.resample`:
+    quintic Hermite on the lengths, rates and accelerations).
+
+    Raises
+    ------
+    MessageConversionError
+        A wrong time base.
+
+    """
     try:
-        samples = waypoints.resample(
-            t, arrays['positions'][:, index], arrays['velocities'][:, index],
-            arrays['accelerations'][:, index], arrays['effort'][:, index], rate)
+        samples = waypoints.resample(points.t, points.positions, points.velocities,
+                                     points.accelerations, points.effort, rate)
     except waypoints.WaypointError as error:
         raise MessageConversionError('JointTrajectory points: %s' % error) from None
     return ReceivedTrajectory(*samples, float(rate))
+
+
+def trajectory_from_msg(msg, rate=1000.0):
+    """Return the :class:`ReceivedTrajectory` of a JointTrajectory, at the control rate."""
+    return received_from_waypoints(trajectory_waypoints(msg), rate)
 
 
 def _bytes(values):

@@ -1,5 +1,16 @@
 # Copyright 2026 The cdpr_schoenflies authors
-# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 """
 Joint-space controller of the 8 actuated cable lengths at 1 kHz (Section 6).
 
@@ -142,6 +153,28 @@ del S, E, _state
 
 class ControllerStateError(ValueError):
     """A request that the current state does not allow (e.g. load while tracking)."""
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class PreparedMotion:
+    """
+    A trajectory with the tables the loop reads (:meth:`JointSpaceController.prepare`).
+
+    Attributes
+    ----------
+    trajectory : CableTrajectory
+        The motion.
+    table : ndarray, shape (N, 6, 8)
+        Per sample: lengths [m], rates [m/s], accelerations [m/s^2], tensions [N],
+        feedforward torque and its drive-train part [N m] (Eq. 60).
+    hold_table : ndarray, shape (N, 8) or None
+        Gravity-holding torques along the path [N m] (None: a custom holding model).
+
+    """
+
+    trajectory: object
+    table: np.ndarray
+    hold_table: object
 
 
 class ControllerInputError(ValueError):
@@ -334,9 +367,37 @@ class JointSpaceController:
         self.stop_latched = False
         self._transition(ControllerEvent.ENGAGE)
 
-    def load(self, trajectory):
+    def prepare(self, trajectory):
         """
-        Queue a trajectory; it starts at the next :meth:`update` (HOLDING only).
+        Return the :class:`PreparedMotion` of a trajectory: the tables the loop reads.
+
+        A pure function of the trajectory and this controller's parameters and
+        configuration (no state): the controller process builds it in a worker
+        process (:mod:`cdpr_control.trajectory_preparation`), away from the loop.
+
+        Raises
+        ------
+        ControllerInputError
+            Not a CableTrajectory, or its rate differs from the control rate.
+
+        """
+        if not isinstance(trajectory, CableTrajectory):
+            raise ControllerInputError('load needs a CableTrajectory, got %s'
+                                       % type(trajectory).__name__)
+        if abs(trajectory.rate - self.config.rate) > 1e-9 * self.config.rate:
+            raise ControllerInputError('trajectory rate %g Hz differs from the control rate '
+                                       '%g Hz' % (trajectory.rate, self.config.rate))
+        return PreparedMotion(trajectory, self._build_table(trajectory),
+                              self._build_hold_table(trajectory))
+
+    def load(self, motion):
+        """
+        Queue a motion; it starts at the next :meth:`update` (HOLDING only).
+
+        Parameters
+        ----------
+        motion : CableTrajectory or PreparedMotion
+            A trajectory (prepared here) or the result of :meth:`prepare`.
 
         Raises
         ------
@@ -347,9 +408,9 @@ class JointSpaceController:
             is farther than ``start_tolerance`` from the hold set point.
 
         """
-        if not isinstance(trajectory, CableTrajectory):
-            raise ControllerInputError('load needs a CableTrajectory, got %s'
-                                       % type(trajectory).__name__)
+        if not isinstance(motion, PreparedMotion):
+            motion = self.prepare(motion)
+        trajectory = motion.trajectory
         if abs(trajectory.rate - self.config.rate) > 1e-9 * self.config.rate:
             raise ControllerInputError('trajectory rate %g Hz differs from the control rate '
                                        '%g Hz' % (trajectory.rate, self.config.rate))
@@ -364,7 +425,10 @@ class JointSpaceController:
             raise ControllerInputError(
                 'trajectory starts %.4f m away from the hold set point on cable %d '
                 '(allowed %.4f m)' % (offset[k], k, self.config.start_tolerance))
-        payload = (trajectory, self._build_table(trajectory), self._build_hold_table(trajectory))
+        for table in (motion.table, motion.hold_table):
+            if table is not None:
+                table.setflags(write=False)    # as built (a pickled copy is writable)
+        payload = (trajectory, motion.table, motion.hold_table)
         self._requests.append((ControllerEvent.START, payload))
 
     def _build_hold_table(self, traj):

@@ -1,5 +1,16 @@
 # Copyright 2026 The cdpr_schoenflies authors
-# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 """
 Controller node: the 1 kHz joint-space loop closed inside this process, with the drives.
 
@@ -24,7 +35,8 @@ hop and no executor callback is inside the cycle.
   an executor timer with ``loop: timer``), at ``publish_rate``: every cycle
   since the last batch as one ``cdpr/control_samples`` (ControlSamples, so that
   a recording holds every 1 kHz sample), the newest measurement on
-  ``cdpr/joint_states`` (JointState: m, m/s, N m), the hardware node's own
+  ``cdpr/joint_states`` (JointState: m, m/s, N m) at ``joint_state_rate``
+  (50 Hz: forward kinematics, TF and RViz need no more), the hardware node's own
   topics (``publish_jobs``), the engagement of the controller at the first
   measurement that forward kinematics explains (IDLE -> HOLDING), and the
   controller's state on ``/diagnostics`` as soon as it changed
@@ -35,8 +47,12 @@ hop and no executor callback is inside the cycle.
 - The executor thread serves the trajectory, the services and the loop
   statistics every ``diagnostics_period``; with ``realtime`` it runs SCHED_FIFO
   below the loop, so that the OS never preempts it while it holds the GIL.
-- In: ``cdpr/cable_trajectory`` (JointTrajectory, latched; refused when stale or
-  not starting at the measured lengths; the refusal goes to /diagnostics at once).
+- In: ``cdpr/cable_trajectory`` (JointTrajectory waypoints, latched; refused
+  when stale or not starting at the measured lengths; the refusal goes to
+  /diagnostics at once). The executor thread extracts the points; a worker
+  process makes them ready for the loop (:mod:`cdpr_control.trajectory_preparation`:
+  1 kHz samples, poses, tables), since numerics in a thread of this process would
+  hold the GIL off the loop.
 - Services (std_srvs/Trigger): ``cdpr/stop`` (ramp to holding, latched),
   ``cdpr/resume``, ``cdpr/estop`` (quick stop now), ``cdpr/reset`` (leave FAULT
   or QUICK_STOP and hold at the measured lengths).
@@ -58,6 +74,7 @@ from cdpr_control.controller import (ControllerInputError, ControllerState,
 from cdpr_control.hardware_plugins import hardware_node_class, HardwarePluginError
 from cdpr_control.loop_publisher import Job, LoopPublisher
 from cdpr_control.realtime_loop import RealtimeLoop
+from cdpr_control.trajectory_preparation import TrajectoryPreparationError, TrajectoryPreparer
 from cdpr_kinematics import controller_status
 from cdpr_kinematics import forward_kinematics as fk
 from cdpr_kinematics import names, ros_graph
@@ -85,9 +102,11 @@ CONTROLLER_OPTIONS = (
     OptionSpec('loop', 'thread', 'what runs the control cycle', choices=('thread', 'timer')),
     OptionSpec('realtime', True, 'try SCHED_FIFO + mlockall for the loop thread'),
     OptionSpec('priority', 80, 'SCHED_FIFO priority of the loop thread', 1, 99),
-    OptionSpec('publish_rate', 100.0, 'rate of the sample batches and joint states [Hz]',
-               1.0, 1000.0),
-    OptionSpec('publish_slack', 5e-4, 'time left in a cycle needed to publish one message '
+    OptionSpec('publish_rate', 100.0, 'rate of the sample batches [Hz] (every cycle, in '
+               'batches)', 1.0, 1000.0),
+    OptionSpec('joint_state_rate', 50.0, 'rate of the newest measurement on joint_states '
+               '[Hz]', 1.0, 1000.0),
+    OptionSpec('publish_slack', 7.5e-4, 'time left in a cycle needed to publish one message '
                'on the loop thread [s]', 0.0, 0.01),
     OptionSpec('diagnostics_period', 1.0, 'period of the loop statistics on /diagnostics [s]',
                0.1, 60.0),
@@ -132,6 +151,11 @@ class ControllerNode(Node):
         # Before the loop starts: no kernel is compiled or loaded inside it.
         self.get_logger().info('model kernels ready in %.2f s' % warm_up_kernels(self.params))
         self.controller = JointSpaceController(self.params, self.config)
+        # Received trajectories are prepared in a worker process beside the loop
+        # (cdpr_control.trajectory_preparation), inline with loop: timer.
+        self.preparer = TrajectoryPreparer(self.params, self.config,
+                                           self.options['fk_decimation'],
+                                           separate_process=self.options['loop'] == 'thread')
         rate = self.config.rate
         batch = max(1, int(round(rate / self.options['publish_rate'])))
         # Two seconds of cycles, at least 20 batches: room for a slow executor.
@@ -178,7 +202,8 @@ class ControllerNode(Node):
         jobs = [Job('state', self._state_job),
                 Job('engage', self._engage_job, period),
                 Job('samples', self._samples_job, period),
-                Job('joint_states', self._joint_state_job, period)]
+                Job('joint_states', self._joint_state_job,
+                    1.0 / self.options['joint_state_rate'])]
         make_jobs = getattr(self.hardware_node, 'publish_jobs', None)
         if make_jobs is not None:
             jobs += list(make_jobs())
@@ -308,9 +333,6 @@ class ControllerNode(Node):
         self.get_logger().info('engaged: holding at the measured cable lengths')
         return True
 
-    def _pose_of_lengths(self, lengths):
-        return np.asarray(fk.forward_kinematics(lengths, self.params, refine=False).pose)
-
     def trajectory_callback(self, msg):
         """Load a trajectory into the controller, or refuse it on /diagnostics at once."""
         age = self._now() - duration_seconds(msg.header.stamp)
@@ -321,11 +343,10 @@ class ControllerNode(Node):
                          % (age, self.options['trajectory_max_age']))
             return
         try:
-            received = conv.trajectory_from_msg(msg, rate=self.config.rate)
-            trajectory = conv.cable_trajectory_from_received(
-                received, self._pose_of_lengths, self.options['fk_decimation'])
-            self.controller.load(trajectory)
-        except MessageConversionError as error:
+            points = conv.trajectory_waypoints(msg)
+            motion = self.preparer.prepare(points, self.config.rate)
+            self.controller.load(motion)
+        except (MessageConversionError, TrajectoryPreparationError) as error:
             self._refuse(msg, TrajectoryRefusal.MALFORMED, str(error))
             return
         except ControllerStateError as error:
@@ -334,7 +355,7 @@ class ControllerNode(Node):
         except (ControllerInputError, ValueError) as error:  # start, rate, FK of the samples
             self._refuse(msg, TrajectoryRefusal.DOES_NOT_FIT, str(error))
             return
-        self.get_logger().info('trajectory of %.3f s loaded' % received.t[-1])
+        self.get_logger().info('trajectory of %.3f s loaded' % motion.trajectory.duration)
 
     def _state_refusal(self):
         """Return why the controller's state refuses a trajectory."""
@@ -455,6 +476,9 @@ class ControllerNode(Node):
         control = getattr(self, 'control', None)
         if control is not None:
             control.stop()
+        preparer = getattr(self, 'preparer', None)
+        if preparer is not None:
+            preparer.close()
         if self.hardware_node is not None:
             self.hardware_node.destroy_node()
             self.hardware_node = None

@@ -1,5 +1,16 @@
 # Copyright 2026 The cdpr_schoenflies authors
-# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 """
 A periodic loop on a dedicated thread with absolute deadlines (ros2_control style).
 
@@ -31,8 +42,9 @@ A periodic loop on a dedicated thread with absolute deadlines (ros2_control styl
   loop for a scheduler time slice (priority inversion through the GIL, measured
   as multi-ms outliers on a loaded machine by ``benchmarks/bench_loop.py``):
   threads that share the process with the loop should wake up rarely.
-- Statistics from a preallocated ring buffer of the last ``stats_window`` cycles:
-  period error (wake-up time minus deadline) percentiles, compute time, overruns.
+- Statistics of the last ``stats_window`` cycles from sliding-window histograms
+  (:mod:`cdpr_control.loop_statistics`, O(1) per cycle): period error (wake-up
+  time minus deadline) percentiles, jitter, compute time, overruns.
 """
 
 import ctypes
@@ -43,6 +55,7 @@ import sys
 import threading
 import time
 
+from cdpr_control.loop_statistics import WindowedHistogram
 import numpy as np
 
 MCL_CURRENT = 1
@@ -173,10 +186,11 @@ class RealtimeLoop:
         self.warnings = []
         self._warn = warn
         self._window = int(stats_window)
-        self._lateness = np.zeros(self._window)   # wake-up minus deadline [s]
-        self._compute = np.zeros(self._window)    # callback duration [s]
-        self._background = np.zeros(self._window)  # background duration [s]
-        self._index = 0
+        # Sliding-window histograms of integer ns (loop_statistics: no numpy, O(1)).
+        self._lateness = WindowedHistogram(self._window)     # wake-up minus deadline
+        self._jitter = WindowedHistogram(self._window)       # |change of the lateness|
+        self._compute = WindowedHistogram(self._window)      # callback duration
+        self._background = WindowedHistogram(self._window)   # background duration
         self.cycles = 0
         self.overruns = 0
         self.error = None
@@ -245,8 +259,9 @@ class RealtimeLoop:
         if self.switch_interval is not None:
             sys.setswitchinterval(float(self.switch_interval))
         period_ns = self.period_ns
-        lateness, compute, window = self._lateness, self._compute, self._window
-        background_time = self._background
+        add_lateness, add_jitter = self._lateness.add, self._jitter.add
+        add_compute, add_background = self._compute.add, self._background.add
+        previous_late = None
         callback, sleep_until, now_ns = self.callback, self._sleep_until, time.monotonic_ns
         background = self.background
         deadline = now_ns() + period_ns
@@ -277,17 +292,20 @@ class RealtimeLoop:
                             self.on_error(exc)
                         break
                     done = now_ns()
-                background_time[self._index] = (done - cycle_done) * 1e-9
+                add_background(done - cycle_done)
                 if collect_ns is not None and done >= next_collect and \
                         deadline + period_ns - done > slack_ns:
                     gc.collect(1)
                     self.gc_collections += 1
                     next_collect = done + collect_ns
                     done = now_ns()
-                i = self._index
-                lateness[i] = (woke - deadline) * 1e-9
-                compute[i] = (cycle_done - woke) * 1e-9
-                self._index = (i + 1) % window
+                late = woke - deadline
+                add_lateness(late)
+                if previous_late is not None:
+                    add_jitter(late - previous_late if late > previous_late
+                               else previous_late - late)
+                previous_late = late
+                add_compute(cycle_done - woke)
                 self.cycles += 1
                 deadline += period_ns
                 if done >= deadline:
@@ -317,9 +335,12 @@ class RealtimeLoop:
         minus deadline), period_jitter_p50/p99/p999 (|period - nominal| between
         consecutive wake-ups), compute_p50/p99/max (the callback), background_p50/p99/max
         and background_overruns (the background work), sched_fifo, memory_locked (now),
-        memory_lock_granted (at start), gc_collections, sleep_method.
+        memory_lock_granted (at start), gc_collections, sleep_method. The timings are
+        over the last ``stats_window`` cycles, from histograms
+        (:mod:`cdpr_control.loop_statistics`): each value is the upper edge of its
+        bin (1 us below 1 ms, 10 us below 10 ms). Plain Python, no numpy: the loop's
+        own process may call it without keeping the loop from the GIL.
         """
-        n = min(self.cycles, self._window)
         out = {'cycles': int(self.cycles), 'overruns': int(self.overruns),
                'overrun_ratio': (self.overruns / (self.cycles + self.overruns)
                                  if self.cycles else 0.0),
@@ -328,33 +349,13 @@ class RealtimeLoop:
                'gc_collections': int(self.gc_collections),
                'background_overruns': int(self.background_overruns),
                'sleep_method': self.sleep_method}
-        if n == 0:
-            for key in ('period_error_p50', 'period_error_p99', 'period_error_p999',
-                        'period_error_max', 'period_jitter_p50', 'period_jitter_p99',
-                        'period_jitter_p999', 'compute_p50', 'compute_p99', 'compute_max',
-                        'background_p50', 'background_p99', 'background_max'):
-                out[key] = 0.0
-            return out
-        if self.cycles < self._window:
-            late = np.array(self._lateness[:n])
-            comp = np.array(self._compute[:n])
-            back = np.array(self._background[:n])
-        else:       # oldest first
-            late = np.roll(self._lateness, -self._index)
-            comp = np.roll(self._compute, -self._index)
-            back = np.array(self._background)
-        p = np.percentile(late, [50.0, 99.0, 99.9])
-        c = np.percentile(comp, [50.0, 99.0])
-        b = np.percentile(back, [50.0, 99.0])
-        # Jitter of the period between consecutive wake-ups: |T_k - T| = |e_k - e_k-1|
-        # (cycles skipped by an overrun included, as they are whole periods apart).
-        jitter = np.abs(np.diff(late)) if n > 1 else np.zeros(1)
-        j = np.percentile(jitter, [50.0, 99.0, 99.9])
-        out.update(period_error_p50=float(p[0]), period_error_p99=float(p[1]),
-                   period_error_p999=float(p[2]), period_error_max=float(late.max()),
-                   period_jitter_p50=float(j[0]), period_jitter_p99=float(j[1]),
-                   period_jitter_p999=float(j[2]),
-                   compute_p50=float(c[0]), compute_p99=float(c[1]),
-                   compute_max=float(comp.max()), background_p50=float(b[0]),
-                   background_p99=float(b[1]), background_max=float(back.max()))
+        p50, p99, p999, peak = self._lateness.percentiles((50.0, 99.0, 99.9))
+        j50, j99, j999, _ = self._jitter.percentiles((50.0, 99.0, 99.9))
+        c50, c99, c_max = self._compute.percentiles((50.0, 99.0))
+        b50, b99, b_max = self._background.percentiles((50.0, 99.0))
+        out.update(period_error_p50=p50, period_error_p99=p99, period_error_p999=p999,
+                   period_error_max=peak, period_jitter_p50=j50, period_jitter_p99=j99,
+                   period_jitter_p999=j999, compute_p50=c50, compute_p99=c99,
+                   compute_max=c_max, background_p50=b50, background_p99=b99,
+                   background_max=b_max)
         return out

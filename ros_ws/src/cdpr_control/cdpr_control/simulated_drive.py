@@ -1,5 +1,16 @@
 # Copyright 2026 The cdpr_schoenflies authors
-# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 """
 The simulated robot behind the hardware interface: what "no hardware present" runs.
 
@@ -10,8 +21,12 @@ servo drives with holding brakes:
 
 - ``read``: encoder cable lengths (quantised), cable rates r_w theta_m_dot, and
   the torque applied in the last step as effort; always valid while the plant runs;
-- ``write`` in :attr:`DriveMode.TORQUE`: one plant step of ``period`` under the
-  torques (:meth:`SimulatedRobot.step`);
+- ``write`` in :attr:`DriveMode.TORQUE`: one plant step under the torques
+  (:meth:`SimulatedRobot.step`), as long as the whole periods since the last
+  write: the world does not wait for a late loop (after a skipped cycle the last
+  torque acts for two periods, as a drive without a new set point keeps it), up
+  to :data:`MAX_STEP_PERIODS` periods (beyond, the plant lags and ``lagged``
+  counts);
 - ``write`` in HOLD, QUICK_STOP or DISABLED: the brakes hold the motors
   (:meth:`SimulatedRobot.hold_step`), the platform hangs on the cables, and the
   drives report the load torque the brakes carry, -r_w f_c (Eq. 59 at rest).
@@ -29,6 +44,9 @@ to publish at its own rate, off the loop thread.
 from cdpr_control.hardware_interface import DriveMode, HardwareInterface, ReturnType
 from cdpr_control.simulated_robot import PlantStateError
 import numpy as np
+
+#: Longest plant step of one write, in loop periods (after skipped cycles).
+MAX_STEP_PERIODS = 20
 
 
 class SimulatedDrive(HardwareInterface):
@@ -54,6 +72,8 @@ class SimulatedDrive(HardwareInterface):
         self.failure = ''
         self.snapshot = None      # (time [s], physical (12,), actuated (8,), imu yaw [rad])
         self.steps = 0
+        self.lagged = 0           # writes later than MAX_STEP_PERIODS periods
+        self._last_write = None   # loop time of the last write [s]
 
     def read(self, t, period, state):
         """Read the encoder lengths, cable rates and applied torques of the plant."""
@@ -69,18 +89,26 @@ class SimulatedDrive(HardwareInterface):
         return ReturnType.OK
 
     def write(self, t, period, torques, mode):
-        """Step the plant by ``period`` under the torques, or with the brakes holding."""
+        """Step the plant under the torques, or with the brakes holding (module docstring)."""
         if self.failure:
             return ReturnType.ERROR
         robot = self.robot
+        last, self._last_write = self._last_write, t
+        # Whole periods since the last write (the deadlines lie on a grid of periods;
+        # the jitter of a wake-up is not physical time to integrate).
+        periods = 1 if last is None else max(1, int(round((t - last) / period)))
+        if periods > MAX_STEP_PERIODS:
+            self.lagged += 1
+            periods = MAX_STEP_PERIODS
+        dt = periods * period
         try:
             if mode == DriveMode.TORQUE:
                 self._applied[:] = torques
-                robot.step(self._applied, period)
+                robot.step(self._applied, dt)
             else:
                 # The brakes carry the cable load (-r_w f_c, Eq. 59 at rest), as in the
                 # offline stack; that is also the torque a drive reports while holding.
-                robot.hold_step(period)
+                robot.hold_step(dt)
                 np.multiply(robot.actuated_tensions, -self._r_w, out=self._applied)
         except PlantStateError as error:
             self.failure = 'plant stopped: %s' % error
@@ -89,6 +117,6 @@ class SimulatedDrive(HardwareInterface):
         if self._snapshot_period > 0.0 and t >= self._next_snapshot:
             following = self._next_snapshot + self._snapshot_period
             self._next_snapshot = following if following > t else t + self._snapshot_period
-            self.snapshot = (t + period, np.array(robot.tensions),
+            self.snapshot = (t + dt, np.array(robot.tensions),
                              np.array(robot.actuated_tensions), float(robot.imu_yaw))
         return ReturnType.OK

@@ -1,12 +1,24 @@
 # Copyright 2026 The cdpr_schoenflies authors
-# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 
 """
 Copyright and licence header check (ROS convention).
 
-On a ROS 2 machine ``ament_copyright`` runs; it is not on PyPI, so elsewhere the
-same rule (a copyright line and the SPDX Apache-2.0 identifier in the first lines
-of every Python file of the package) is checked directly.
+On a ROS 2 machine ``ament_copyright`` runs (it wants the Apache-2.0 header
+text in every file, an SPDX line alone is not enough); it is not on PyPI, so
+elsewhere the same rule (a copyright line, then the Apache-2.0 header) is checked
+directly.
 """
 
 import pathlib
@@ -34,6 +46,7 @@ def test_copyright():
 
 
 def _has_header(text):
-    head = text.splitlines()[:5]
-    return (any(line.startswith('# Copyright ') for line in head)
-            and any('SPDX-License-Identifier: Apache-2.0' in line for line in head))
+    head = text.splitlines()[:14]
+    return (bool(head) and head[0].startswith('# Copyright ')
+            and '# Licensed under the Apache License, Version 2.0 (the "License");' in head
+            and '# limitations under the License.' in head)

@@ -1,5 +1,16 @@
 # Copyright 2026 The cdpr_schoenflies authors
-# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 """
 Tests of the real-time loop runner (behaviour, never timings).
 
@@ -167,15 +178,16 @@ def test_background_runs_after_each_cycle_and_is_timed_apart():
 
 def test_a_slow_background_overrun_is_counted_as_its_own():
     def background(now, next_deadline):
-        if background.calls == 2:
+        if background.calls in (2, 12, 22):
             time.sleep(0.0065)                     # past the next deadlines
         background.calls += 1
     background.calls = 0
     loop = RealtimeLoop(lambda now, deadline: None, period=2e-3, realtime=False,
                         background=background)
-    _run(loop, 0.06)
+    _run(loop, 0.12)
     stats = loop.stats()
-    # The machine is shared: other overruns may happen too, but these three are its own.
+    # The machine is shared: a late wake-up may make one of them the cycle's own
+    # overrun, and other overruns happen too; but the background's are counted apart.
     assert 3 <= stats['background_overruns'] <= stats['overruns']
 
 

@@ -1,5 +1,16 @@
 # Copyright 2026 The cdpr_schoenflies authors
-# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 """
 The CiA 402 drives on CAN behind the loop's hardware interface (ros2_control style).
 
@@ -33,8 +44,12 @@ holds it (no blocking lock in the 1 kHz path).
 ``simulate_drives``: with the ``virtual`` python-can interface the bridge's
 buses exist only inside this process, so the simulated CiA 402 drives
 (:class:`cdpr_hw_can.sim_can_robot.SimCanRobot`, driving the simulated robot
-at the configuration's home pose) are started here, on private channels, for
-tests and demonstrations of the CAN path without hardware.
+at the configuration's home pose) run here, on private channels, for tests and
+demonstrations of the CAN path without hardware. They are polled by the loop
+thread itself after each write (:meth:`SimCanRobot.poll`: they answer the RPDOs
+and the SYNC within the cycle), not by threads of their own, which would contend
+with the loop for the interpreter lock; between cycles of a life-cycle
+transition (boot's SDO exchanges) the loop keeps polling them.
 """
 
 import threading
@@ -77,6 +92,7 @@ class CanDriveHardware(HardwareInterface):
         self.winch_radius = np.asarray(winch_radius, dtype=float)
         self.plant_factory = plant_factory
         self.lock = threading.Lock()
+        self._simulator_lock = threading.Lock()
         self.bridge = None
         self.config = None
         self.buses = {}
@@ -116,26 +132,46 @@ class CanDriveHardware(HardwareInterface):
                     interface='virtual', sync_mode='bridge',
                     channels={name: 'cdpr-%s-%s' % (name, tag) for name in config.bus_names})
                 interface = None
+            booting = threading.Event()
             try:
                 if simulate_drives:
-                    self.simulator = self._start_simulator(config)
+                    simulator = self._make_simulator(config)
+                    with self._simulator_lock:
+                        self.simulator = simulator
+                    # The loop may not run yet (a node that configures in its
+                    # constructor): the drives answer the boot's SDOs from here.
+                    threading.Thread(target=self._poll_while, args=(booting,), daemon=True,
+                                     name='cdpr_sim_drives_boot').start()
                 self.buses = drive_bridge.open_buses(config, interface=interface)
                 bridge = drive_bridge.DriveBridge(config, self.winch_radius, self.buses)
                 bridge.boot()
             except BaseException:
+                booting.set()
                 self._close()
                 raise
+            booting.set()
             self.config = config
             self.bridge = bridge
             self.active = False
 
-    def _start_simulator(self, config):
+    def _make_simulator(self, config):
         from cdpr_hw_can import sim_can_robot
         plant = self.plant_factory(config.home_pose)
-        simulator = sim_can_robot.SimCanRobot(config, plant,
-                                              sim_can_robot.open_sim_buses(config))
-        simulator.start()
-        return simulator
+        return sim_can_robot.SimCanRobot(config, plant, sim_can_robot.open_sim_buses(config))
+
+    def _poll_while(self, done):
+        while not done.wait(5e-4):
+            self._poll_simulator()
+
+    def _poll_simulator(self):
+        # Loop thread: the simulated drives answer (never during their set-up/removal).
+        if self.simulator is None or not self._simulator_lock.acquire(blocking=False):
+            return
+        try:
+            if self.simulator is not None:
+                self.simulator.poll()
+        finally:
+            self._simulator_lock.release()
 
     def activate(self):
         """
@@ -174,9 +210,10 @@ class CanDriveHardware(HardwareInterface):
         for bus in self.buses.values():
             bus.shutdown()
         self.buses = {}
-        if self.simulator is not None:
-            self.simulator.shutdown()
-            self.simulator = None
+        with self._simulator_lock:
+            simulator, self.simulator = self.simulator, None
+        if simulator is not None:
+            simulator.shutdown()
 
     def fault_reset(self):
         """
@@ -226,10 +263,12 @@ class CanDriveHardware(HardwareInterface):
         """One RPDO1 per drive and the SYNC; parked drives get the parking controlwords."""
         if not self.lock.acquire(blocking=False):
             self.skipped_cycles += 1
+            self._poll_simulator()
             return ReturnType.OK
         try:
             bridge = self.bridge
             if bridge is None:
+                self._poll_simulator()
                 return ReturnType.OK
             if self._reenable and bridge.mode is BridgeMode.DISABLED:
                 self._reenable = False
@@ -247,6 +286,7 @@ class CanDriveHardware(HardwareInterface):
                 else:
                     self._applied[:] = 0.0
                 bridge.write(torques, command)
+            self._poll_simulator()
             return ReturnType.ERROR if bridge.mode is BridgeMode.FAULT else ReturnType.OK
         finally:
             self.lock.release()

@@ -1,5 +1,16 @@
 # Copyright 2026 The cdpr_schoenflies authors
-# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 """
 Eight simulated CiA 402 drives on python-can buses, driving a plant.
 
@@ -182,6 +193,27 @@ class SimCanRobot:
     def __exit__(self, *exc):
         """Stop the simulator."""
         self.stop()
+
+    def poll(self):
+        """
+        Handle every frame waiting on the simulator's buses and send due heartbeats.
+
+        The alternative to :meth:`start`'s threads: called by the control loop's own
+        thread after each write (``CanDriveHardware`` with ``simulate_drives``), the
+        drives answer within the cycle and no other Python thread contends with
+        the loop for the interpreter lock. Never blocks.
+        """
+        for name, bus in self.buses.items():
+            while True:
+                try:
+                    msg = bus.recv(0.0)
+                except can.CanError:
+                    self.listener_errors += 1
+                    break
+                if msg is None:
+                    break
+                self.handle(name, msg)
+        self.tick()
 
     def _tick_loop(self):
         while self._running:

@@ -1,5 +1,16 @@
 # Copyright 2026 The cdpr_schoenflies authors
-# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 """
 The ``main()`` of every node executable of the stack, written once.
 
@@ -110,7 +121,13 @@ class _SignalWatcher:
             guard.trigger()
 
     def finish(self):
-        """Restore the previous handlers (a test runs ``main`` in its own process)."""
+        """
+        Hand the signals back: to a handler somebody had installed, else ignore them.
+
+        A process on its way out gets Ctrl-C's SIGINT twice (the terminal's, to the
+        whole process group, and the one ros2 launch forwards): the default
+        handler would turn a late second one into a traceback or exit status -2.
+        """
         if self._sockets is None:
             return
         self._done = True
@@ -118,7 +135,8 @@ class _SignalWatcher:
             self._thread.join(1.0)
         signal.set_wakeup_fd(self._previous_fd if self._previous_fd is not None else -1)
         for number, handler in self._previous.items():
-            signal.signal(number, handler)
+            default = handler in (signal.SIG_DFL, signal.default_int_handler, None)
+            signal.signal(number, signal.SIG_IGN if default else handler)
         for sock in self._sockets:
             sock.close()
         self._sockets = None
@@ -150,7 +168,7 @@ def run_node(node_class, executable, args=None, executor_class=None):
     watcher = _SignalWatcher()
     watcher.start()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node = None
+    node = executor = None
     status = 0
     try:
         node = node_class()
@@ -167,6 +185,8 @@ def run_node(node_class, executable, args=None, executor_class=None):
         status = 1
     finally:
         try:
+            if executor is not None:
+                executor.shutdown()      # its guard conditions go before the context
             if node is not None:
                 node.destroy_node()
         finally:

@@ -1,5 +1,16 @@
 # Copyright 2026 The cdpr_schoenflies authors
-# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 """
 Kinematics/planner node: goals in, one cable trajectory per motion out, FK pose.
 
@@ -68,7 +79,7 @@ from visualization_msgs.msg import MarkerArray
 
 #: Options of the planner node (the robot parameters come from the robot YAML).
 PLANNER_OPTIONS = (
-    OptionSpec('fk_rate', 100.0, 'forward kinematics, pose and TF rate while the platform '
+    OptionSpec('fk_rate', 50.0, 'forward kinematics, pose and TF rate while the platform '
                'moves, and the supervision rate of a motion [Hz]', 1.0, 1000.0),
     OptionSpec('idle_rate', 10.0, 'pose and TF rate while the platform rests [Hz]',
                0.1, 1000.0),
@@ -136,6 +147,7 @@ class PlannerNode(Node):
         self._markers_at = -math.inf     # markers [s]
         self._markers_pose = None
         self._motion = None
+        self._pending = None     # (start time [s], goal id, CableTrajectory): next motion
         self._controller = {}  # last 'cdpr controller' diagnostic values (state, latch)
         # One thread (SingleThreadedExecutor): the action's execute coroutine awaits the
         # motion's future, so no goal check and motion start ever run concurrently.
@@ -240,10 +252,19 @@ class PlannerNode(Node):
             if status.name != CONTROLLER_DIAGNOSTIC:
                 continue
             self._controller = values = {item.key: item.value for item in status.values}
+            state = values.get('state', '')
             motion = self._motion
             if motion is None:
+                pending = self._pending
+                if pending is not None and (state in CONTROLLER_STOPPED_STATES
+                                            or values.get('stop_latched') == 'True'):
+                    self._pending = None      # the next motion does not start
+                    self._status(pending[1], GoalStatus.STATUS_ABORTED,
+                                 goal_check.Reason.FAULT,
+                                 'not started: the controller is %s%s' % (
+                                     state, ' (stopped)' if values.get('stop_latched') ==
+                                     'True' else ''))
                 continue
-            state = values.get('state', '')
             if values.get(controller_status.KEY_STAMP) == str(motion.stamp_ns):
                 self._finish(motion, GoalStatus.STATUS_ABORTED, controller_status.refusal_reason(
                     values.get(controller_status.KEY_REFUSAL, '')),
@@ -269,6 +290,9 @@ class PlannerNode(Node):
         if self._motion is not None:
             raise goal_check.GoalRejected(goal_check.Reason.BUSY,
                                           'motion %r still running' % self._motion.goal_id)
+        if self._pending is not None:
+            raise goal_check.GoalRejected(goal_check.Reason.BUSY,
+                                          'motion %r is about to start' % self._pending[1])
         state = self._controller.get('state', '')
         if state in CONTROLLER_STOPPED_STATES:
             raise goal_check.GoalRejected(
@@ -370,6 +394,13 @@ class PlannerNode(Node):
         """Publish desired pose / feedback; finish the motion when it is over."""
         motion = self._motion
         if motion is None:
+            pending = self._pending
+            if pending is not None and self._now() >= pending[0]:
+                self._pending = None
+                follow_up = pending[2]
+                self._start(pending[1], follow_up, follow_up.q[-1])
+            elif pending is None:
+                self._supervision.cancel()
             return
         elapsed = self._now() - motion.start
         duration = motion.trajectory.duration
@@ -434,8 +465,12 @@ class PlannerNode(Node):
                 motion.goal_handle.abort()
         motion.done.set_result(self._result(succeeded, reason, message, motion.goal_pose))
         if succeeded and motion.follow_up is not None:
-            self._start(motion.goal_id + '/circle', motion.follow_up,
-                        motion.follow_up.q[-1])
+            # The next motion (the circle after its approach) starts from rest: after
+            # settle_time at the reached pose, as the offline run starts its motions.
+            self._pending = (self._now() + self.options['settle_time'],
+                             motion.goal_id + '/circle', motion.follow_up)
+        if self._pending is not None and self._supervision.is_canceled():
+            self._supervision.reset()
 
     # --------------------------------------------------------------- circle
     def circle_callback(self, request, response):

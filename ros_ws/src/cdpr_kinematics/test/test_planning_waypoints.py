@@ -1,5 +1,16 @@
 # Copyright 2026 The cdpr_schoenflies authors
-# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 """
 Waypoints every 10 ms give the 1 kHz cable trajectory back (quintic Hermite).
 
@@ -58,3 +69,18 @@ def test_a_bad_time_base_is_refused(times, match):
     values = np.zeros((len(times), 8))
     with pytest.raises(waypoints.WaypointError, match=match):
         waypoints.resample(times, values, values, values, values, 1000.0)
+
+
+def test_the_hermite_basis_is_scipys_quintic():
+    from scipy.interpolate import BPoly
+    rng = np.random.default_rng(11)
+    t = np.cumsum(rng.uniform(0.005, 0.02, 12)) - 0.005
+    t[0] = 0.0
+    values = [rng.normal(size=(12, 8)) for _ in range(3)]
+    at = np.linspace(0.0, t[-1], 777)
+    ours = waypoints.evaluate(t, *values, at, derivatives=3)
+    for j in range(8):
+        poly = BPoly.from_derivatives(t, np.stack([v[:, j] for v in values], axis=1))
+        for order in range(3):
+            np.testing.assert_allclose(ours[order][:, j], poly(at, order), rtol=1e-9,
+                                       atol=1e-9 * 10 ** (2 * order))

@@ -1,5 +1,16 @@
 # Copyright 2026 The cdpr_schoenflies authors
-# SPDX-License-Identifier: Apache-2.0
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
 """
 A cable trajectory as waypoints, and back to the control rate.
 
@@ -11,17 +22,21 @@ As joint_trajectory_controller does, the trajectory travels as waypoints
 instead, every ``stride`` samples (10 ms at 1 kHz, and always the last sample),
 each with the lengths, rates and accelerations, and the receiver puts the
 control-rate samples back by quintic Hermite interpolation: on each interval the
-polynomial that matches l, l_dot and l_ddot at both ends (``scipy.interpolate.
-BPoly.from_derivatives``). For the smooth motions of the planner that is exact
-far below the encoder resolution (the tests bound it); the feedforward tensions,
-a smooth function of the motion, are interpolated by cubic Hermite on their
-values and finite-difference slopes.
+polynomial that matches l, l_dot and l_ddot at both ends. For the smooth
+motions of the planner that is exact far below the encoder resolution (the tests
+bound it); the feedforward tensions, a smooth function of the motion, are
+interpolated by cubic Hermite on their values and finite-difference slopes.
+
+The Hermite basis is written out here, vectorised over samples and cables
+(about 5 ms for the circle): ``scipy.interpolate.BPoly.from_derivatives`` builds
+the same quintic (a test compares them) but loops over the intervals in Python,
+80 ms per cable for the circle, in the controller's executor thread beside the
+loop.
 
 Shapes: N samples, M waypoints, 8 cables; SI units (s, m, m/s, m/s^2, N).
 """
 
 import numpy as np
-from scipy.interpolate import BPoly, CubicHermiteSpline
 
 #: Samples between two waypoints at the control rate (10 ms at 1 kHz).
 DEFAULT_STRIDE = 10
@@ -56,9 +71,20 @@ def waypoint_indices(n, stride=DEFAULT_STRIDE):
     return index
 
 
+def _intervals(t, at):
+    """Return (interval index k (N,), s = (at - t_k) / h_k (N,), h_k (N,)) of times ``at``."""
+    k = np.clip(np.searchsorted(t, at, side='right') - 1, 0, len(t) - 2)
+    h = t[k + 1] - t[k]
+    return k, (at - t[k]) / h, h
+
+
 def evaluate(t, lengths, velocities, accelerations, at, derivatives=1):
     """
     Evaluate the quintic Hermite interpolant of waypoints (and its derivatives).
+
+    On [t_k, t_k+1], with s = (t - t_k) / h, h = t_k+1 - t_k:
+    l(t) = H00 l_k + h H10 l_dot_k + h^2 H20 l_ddot_k + H01 l_k+1 + h H11 l_dot_k+1
+    + h^2 H21 l_ddot_k+1, the quintic Hermite basis of s.
 
     Parameters
     ----------
@@ -79,19 +105,45 @@ def evaluate(t, lengths, velocities, accelerations, at, derivatives=1):
     """
     t = np.asarray(t, dtype=float)
     at = np.clip(np.asarray(at, dtype=float), t[0], t[-1])
-    lengths, velocities, accelerations = (np.asarray(a, dtype=float)
-                                          for a in (lengths, velocities, accelerations))
-    out = [np.empty((len(at), lengths.shape[1])) for _ in range(derivatives)]
+    values = [np.asarray(a, dtype=float) for a in (lengths, velocities, accelerations)]
     if len(t) == 1:
-        for order, rows in enumerate((lengths, velocities, accelerations)[:derivatives]):
-            out[order][:] = rows[0]
-        return out
-    for j in range(lengths.shape[1]):
-        poly = BPoly.from_derivatives(       # quintic Hermite: l, l_dot, l_ddot at both ends
-            t, np.stack([lengths[:, j], velocities[:, j], accelerations[:, j]], axis=1))
-        for order in range(derivatives):
-            out[order][:, j] = poly(at, order)
+        return [np.repeat(rows[:1], len(at), axis=0) for rows in values[:derivatives]]
+    k, s, h = _intervals(t, at)
+    p0, v0, a0 = (rows[k] for rows in values)
+    p1, v1, a1 = (rows[k + 1] for rows in values)
+    h = h[:, None]
+    v0, v1, a0, a1 = h * v0, h * v1, h * h * a0, h * h * a1     # in units of s
+    s = s[:, None]
+    s2 = s * s
+    s3 = s2 * s
+    out = [p0 + (p1 - p0) * (10 * s3 - 15 * s3 * s + 6 * s3 * s2)
+           + v0 * (s - 6 * s3 + 8 * s3 * s - 3 * s3 * s2)
+           + a0 * (0.5 * s2 - 1.5 * s3 + 1.5 * s3 * s - 0.5 * s3 * s2)
+           + v1 * (-4 * s3 + 7 * s3 * s - 3 * s3 * s2)
+           + a1 * (0.5 * s3 - s3 * s + 0.5 * s3 * s2)]
+    if derivatives > 1:
+        out.append(((p1 - p0) * (30 * s2 - 60 * s3 + 30 * s3 * s)
+                    + v0 * (1 - 18 * s2 + 32 * s3 - 15 * s3 * s)
+                    + a0 * (s - 4.5 * s2 + 6 * s3 - 2.5 * s3 * s)
+                    + v1 * (-12 * s2 + 28 * s3 - 15 * s3 * s)
+                    + a1 * (1.5 * s2 - 4 * s3 + 2.5 * s3 * s)) / h)
+    if derivatives > 2:
+        out.append(((p1 - p0) * (60 * s - 180 * s2 + 120 * s3)
+                    + v0 * (-36 * s + 96 * s2 - 60 * s3)
+                    + a0 * (1 - 9 * s + 18 * s2 - 10 * s3)
+                    + v1 * (-24 * s + 84 * s2 - 60 * s3)
+                    + a1 * (3 * s - 12 * s2 + 10 * s3)) / (h * h))
     return out
+
+
+def _cubic_hermite(t, values, at):
+    """Cubic Hermite interpolant of ``values`` (M, 8) at ``at``, finite-difference slopes."""
+    slopes = np.gradient(values, t, axis=0)
+    k, s, h = _intervals(t, at)
+    s, h = s[:, None], h[:, None]
+    s2, s3 = s * s, s * s * s
+    return ((2 * s3 - 3 * s2 + 1) * values[k] + (s3 - 2 * s2 + s) * h * slopes[k]
+            + (-2 * s3 + 3 * s2) * values[k + 1] + (s3 - s2) * h * slopes[k + 1])
 
 
 def resample(t, lengths, velocities, accelerations, tensions, rate):
@@ -137,8 +189,7 @@ def resample(t, lengths, velocities, accelerations, tensions, rate):
     lengths, velocities, accelerations, tensions = (
         np.asarray(a, dtype=float) for a in (lengths, velocities, accelerations, tensions))
     out = np.stack(evaluate(knots, lengths, velocities, accelerations, out_t, derivatives=3))
-    slopes = np.gradient(tensions, knots, axis=0) if len(knots) > 1 else np.zeros_like(tensions)
-    force = (CubicHermiteSpline(knots, tensions, slopes, axis=0)(out_t) if len(knots) > 1
+    force = (_cubic_hermite(knots, tensions, out_t) if len(knots) > 1
              else np.repeat(tensions, n, axis=0))
     on_grid = np.round(knots * rate).astype(int)
     # The waypoints themselves exactly (no rounding of the polynomial evaluation).
