@@ -1,5 +1,6 @@
 # Quick start: `make demo` (set up .venv and run the offline simulation),
-# `make test` (set up if needed, then the whole test suite).
+# `make test` (set up if needed, then the whole test suite: the ROS-less suite,
+# `make test-fast`, then the real-ROS stage, `make test-ros`).
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
@@ -7,7 +8,7 @@ PKGS   := cdpr_kinematics cdpr_control cdpr_hw_can cdpr_bringup
 STAMP  := $(VENV)/.installed
 SETUP_PY := $(foreach p,$(PKGS),ros_ws/src/$(p)/setup.py)
 
-.PHONY: setup demo test test-compat bench clean
+.PHONY: setup demo test test-fast test-ros test-compat bench clean clean-ros
 
 setup: $(STAMP)
 
@@ -22,8 +23,24 @@ $(STAMP): requirements.txt requirements-test.txt $(SETUP_PY) scripts/install_sys
 demo: setup
 	$(BIN)/cdpr sim circle --out runs/demo
 
+# Both stages run (a failure of the first does not hide the second); either fails it.
 test: setup
-	$(BIN)/python -m pytest
+	@fast=0; $(MAKE) --no-print-directory test-fast || fast=$$?; \
+	ros=0; $(MAKE) --no-print-directory test-ros || ros=$$?; \
+	echo "make test: ROS-less suite exit $$fast, real-ROS stage exit $$ros"; \
+	test $$fast = 0 && test $$ros = 0
+
+# The ROS-less suite (.venv, no ROS 2): everything but the system tests tests/ros/.
+test-fast: setup
+	$(BIN)/python -m pytest --ignore=tests/ros
+
+# The real-ROS stage (scripts/ros_stage.sh): ROS 2 Jazzy from ../shared/ros2, .venv-ros,
+# colcon build + colcon test of ros_ws, then the system tests tests/ros/ against
+# `ros2 launch` of the stack. Fails without ../shared/ros2; CDPR_SKIP_ROS=1 skips it
+# (loudly). ROS_PYTEST_ARGS go to the system tests' pytest (e.g. -k lifecycle -x).
+ROS_PYTEST_ARGS ?=
+test-ros:
+	bash scripts/ros_stage.sh $(ROS_PYTEST_ARGS)
 
 # Same suite on Python 3.12 with numpy 1.26 (the other end of the supported
 # range); skipped with a message where no python3.12 is installed.
@@ -43,10 +60,15 @@ test-compat:
 	bash scripts/install_system_deps.sh; \
 	$(COMPAT_VENV)/bin/python -c 'import sys, numpy, scipy; print("test-compat: Python", sys.version.split()[0], "numpy", numpy.__version__, "scipy", scipy.__version__)'; \
 	echo "test-compat: linters deselected here (the PyPI ament_flake8 pins flake8 4.0.1, which does not run on 3.12); they run in 'make test'"; \
-	$(COMPAT_VENV)/bin/python -m pytest -p no:cacheprovider -m 'not linter'
+	echo "test-compat: the system tests tests/ros/ need ROS 2 (Python 3.11 only); they run in 'make test-ros'"; \
+	$(COMPAT_VENV)/bin/python -m pytest -p no:cacheprovider -m 'not linter' --ignore=tests/ros
 
 bench: setup
 	$(BIN)/python benchmarks/run_all.py
 
 clean:
 	rm -rf $(VENV) $(COMPAT_VENV) runs build install log .pytest_cache
+
+# The colcon workspace's build/install/log and the ROS venv of `make test-ros`.
+clean-ros:
+	rm -rf ros_ws/build ros_ws/install ros_ws/log .venv-ros
