@@ -740,6 +740,27 @@ def call_trigger(stack, service, timeout=60.0):
     return match.group(1) == 'True', match.group(3), result
 
 
+def wait_steady_loop(stack, quiet=2.0, timeout=30.0):
+    """
+    Wait until the loop's overrun counter stays put for ``quiet`` s (bounded).
+
+    The first seconds after a launch, the other processes still load their kernels
+    and the machine has no core to spare; a measurement of every 1 kHz cycle starts
+    after that. Returns the overruns seen (or None without loop statistics).
+    """
+    observer = stack.observer
+    deadline = time.monotonic() + timeout
+    last, since = None, time.monotonic()
+    while time.monotonic() < deadline:
+        overruns = observer.controller_values().get('overruns')
+        if overruns != last:
+            last, since = overruns, time.monotonic()
+        elif time.monotonic() - since >= quiet:
+            break
+        time.sleep(0.1)
+    return last
+
+
 def make_ready_for_goal(stack, timeout=30.0):
     """Bring the controller to HOLDING without a stop latch (reset / resume if needed)."""
     observer = stack.observer

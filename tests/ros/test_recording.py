@@ -57,8 +57,10 @@ def stack(launch_stack):
 def recorded(stack):
     """Send the goal, stop the stack by SIGINT; return (Stopped, bag folder, goal status)."""
     ros_stack.make_ready_for_goal(stack)
+    ros_stack.wait_steady_loop(stack)
     # Two subscribers of the goal topic: the planner and the recorder (`ros2 topic pub
     # -w 1` could match the recorder alone and the planner miss the goal).
+    stack.goal_since = time.time()       # wall clock: the samples' stamps
     since = publish_goal(stack, 'rec_goal', GOAL, 2.0, wait_matching=2)
     try:
         final = stack.observer.wait_final_status('rec_goal', 60.0, since=since)
@@ -122,7 +124,7 @@ def test_cdpr_report_summarises_the_bag(stack, recorded):
     assert summary['max_cable_length_error_m'] is not None, summary
 
 
-def test_control_samples_hold_every_loop_cycle(recorded):
+def test_control_samples_hold_every_loop_cycle(stack, recorded):
     from mcap.reader import make_reader
     from mcap_ros2.reader import read_ros2_messages
     _, bag, _ = recorded
@@ -153,12 +155,18 @@ def test_control_samples_hold_every_loop_cycle(recorded):
     assert not gaps, '%d gaps between batches, e.g. %s' % (len(gaps), gaps[:5])
     assert not bad, '%d malformed batches, e.g. %s' % (len(bad), bad[:5])
     first, last = batches[0], batches[-1]
-    cycles = last[0] + last[1] - first[0]
     span = (last[3] + last[4][-1]) - (first[3] + first[4][0])
-    assert span > 0 and abs(cycles / span - 1000.0) <= 50.0, (
+    # Every cycle from the goal on (the stack's start-up, with every process loading
+    # its kernels at once, is not what the rate is about; its cycles are in the bag).
+    steady = [b for b in batches if b[3] >= stack.goal_since]
+    assert steady, 'no samples after the goal'
+    cycles = steady[-1][0] + steady[-1][1] - steady[0][0]
+    steady_span = (steady[-1][3] + steady[-1][4][-1]) - (steady[0][3] + steady[0][4][0])
+    assert steady_span > 0 and abs(cycles / steady_span - 1000.0) <= 50.0, (
         '%d cycles over %.3f s of sample time: %.1f per second; the loop reported %s cycles, '
         '%s overruns (last /diagnostics in the bag)' % (
-            cycles, span, cycles / span, controller.get('cycles'), controller.get('overruns')))
+            cycles, steady_span, cycles / steady_span, controller.get('cycles'),
+            controller.get('overruns')))
     # The samples cover the recording (every topic's messages), but for a batch or so at
     # either end.
     with open(path, 'rb') as stream:

@@ -53,6 +53,7 @@ transition (boot's SDO exchanges) the loop keeps polling them.
 """
 
 import threading
+import time
 import uuid
 
 from cdpr_control.hardware_interface import DriveMode, HardwareInterface, ReturnType
@@ -101,6 +102,7 @@ class CanDriveHardware(HardwareInterface):
         self._applied = np.zeros(len(self.winch_radius))
         self._zero = np.zeros(len(self.winch_radius))
         self._reenable = False    # enable again once a fault reset has finished
+        self._loop_polls = False  # the loop polls the simulated drives itself
         self.skipped_cycles = 0
 
     # ------------------------------------------------------------ life cycle
@@ -132,24 +134,23 @@ class CanDriveHardware(HardwareInterface):
                     interface='virtual', sync_mode='bridge',
                     channels={name: 'cdpr-%s-%s' % (name, tag) for name in config.bus_names})
                 interface = None
-            booting = threading.Event()
             try:
                 if simulate_drives:
                     simulator = self._make_simulator(config)
                     with self._simulator_lock:
                         self.simulator = simulator
                     # The loop may not run yet (a node that configures in its
-                    # constructor): the drives answer the boot's SDOs from here.
-                    threading.Thread(target=self._poll_while, args=(booting,), daemon=True,
-                                     name='cdpr_sim_drives_boot').start()
+                    # constructor): the drives answer the boot's SDOs, and send their
+                    # heartbeats, from a thread until the loop polls them itself.
+                    self._loop_polls = False
+                    threading.Thread(target=self._poll_while, daemon=True,
+                                     name='cdpr_sim_drives_until_the_loop_runs').start()
                 self.buses = drive_bridge.open_buses(config, interface=interface)
                 bridge = drive_bridge.DriveBridge(config, self.winch_radius, self.buses)
                 bridge.boot()
             except BaseException:
-                booting.set()
                 self._close()
                 raise
-            booting.set()
             self.config = config
             self.bridge = bridge
             self.active = False
@@ -159,12 +160,16 @@ class CanDriveHardware(HardwareInterface):
         plant = self.plant_factory(config.home_pose)
         return sim_can_robot.SimCanRobot(config, plant, sim_can_robot.open_sim_buses(config))
 
-    def _poll_while(self, done):
-        while not done.wait(5e-4):
-            self._poll_simulator()
+    def _poll_while(self):
+        # Until the loop polls (or the simulator goes): then the loop's thread alone.
+        while not self._loop_polls and self.simulator is not None:
+            self._poll_simulator(loop=False)
+            time.sleep(5e-4)
 
-    def _poll_simulator(self):
-        # Loop thread: the simulated drives answer (never during their set-up/removal).
+    def _poll_simulator(self, loop=True):
+        # The simulated drives answer (never during their set-up or removal).
+        if loop:
+            self._loop_polls = True
         if self.simulator is None or not self._simulator_lock.acquire(blocking=False):
             return
         try:

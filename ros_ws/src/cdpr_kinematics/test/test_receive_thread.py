@@ -14,9 +14,11 @@
 """
 The receive thread without rclpy's wait-set API: plain subscriptions, no thread.
 
-(With real rclpy the thread itself runs in the system tests, tests/ros/.)
+The API is taken away explicitly, so that this runs the same with and without ROS
+(with real rclpy the thread itself runs in the system tests, tests/ros/).
 """
 
+from cdpr_kinematics import receive_thread
 from cdpr_kinematics.receive_thread import ReceiveThread
 
 
@@ -31,10 +33,11 @@ class _Node:
         return len(self.subscriptions)
 
 
-def test_without_wait_sets_the_subscriptions_are_the_executors():
+def test_without_wait_sets_the_subscriptions_are_the_executors(monkeypatch):
+    monkeypatch.setattr(receive_thread, '_wait_set_api', lambda: None)
     node = _Node()
     receiver = ReceiveThread(node, 'test')
-    assert not receiver.threaded         # no rclpy in this environment
+    assert not receiver.threaded
     assert receiver.create_subscription(int, 'topic', print, 10) == 1
     assert node.subscriptions == [(int, 'topic', print, 10, {})]   # no callback group
     receiver.start()
