@@ -25,10 +25,15 @@ of its own:
 3. the circle: ``cdpr/run_circle`` (approach, then the circle); over the circle
    itself: CPU per process and in total, the loop's period error (the per-cycle
    ``lateness`` of the control samples: wake-up minus deadline) p50 / p99 /
-   p99.9, overruns (deadlines skipped: gaps in the cycles' wake-up times) in % of
+   p99.9, overruns (deadlines skipped: gaps in the cycles' deadlines) in % of
    the deadlines, and the max cable-length error |l - l_ref| of the loop, against
    the offline run of the same circle with the same plant
    (:func:`cdpr_control.offline_stack.run_offline`).
+
+The simulated robot starts (and is homed) at the circle's start pose, as the
+offline run is: with the plant's geometric mismatch, the encoders' error
+pattern depends on where the robot was homed, so a run homed elsewhere is not
+the same experiment. The latency goals are small moves around that pose.
 
 Before the stack starts, a bare 1 kHz RealtimeLoop with an empty cycle runs in
 this process for ``--baseline-seconds``: what the machine itself allows (on a
@@ -298,6 +303,26 @@ def _last_tracking_segment(samples):
     return slice(start, end)
 
 
+def _circle_start():
+    """Return the start pose of the circle of Eq. (65) (x, y, z, psi, theta)."""
+    from cdpr_kinematics.params import load_robot_params
+    from cdpr_control import offline_stack
+    return [float(v) for v in offline_stack.plan_circle(load_robot_params()).q[0]]
+
+
+def _nodes_config(start_pose, path):
+    """Write the shipped nodes.yaml with the simulated robot starting at ``start_pose``."""
+    import yaml
+    from ament_index_python.packages import get_package_share_directory
+    shipped = os.path.join(get_package_share_directory('cdpr_bringup'), 'config', 'nodes.yaml')
+    with open(shipped) as stream:
+        document = yaml.safe_load(stream)
+    document['sim_drive']['ros__parameters']['initial_pose'] = list(start_pose)
+    with open(path, 'w') as stream:
+        yaml.safe_dump(document, stream)
+    return path
+
+
 def _offline_circle_error():
     from cdpr_control import offline_stack
     from cdpr_kinematics.params import load_robot_params
@@ -315,7 +340,10 @@ def run(args):
     baseline = _baseline_loop(args.baseline_seconds)
     log = tempfile.NamedTemporaryFile('w', prefix='cdpr_bench_ros_', suffix='.log',
                                       delete=False)
-    launch = subprocess.Popen(['ros2', 'launch', 'cdpr_bringup', 'cdpr.launch.py', 'sim:=true'],
+    start_pose = _circle_start()
+    nodes_yaml = _nodes_config(start_pose, log.name + '.nodes.yaml')
+    launch = subprocess.Popen(['ros2', 'launch', 'cdpr_bringup', 'cdpr.launch.py', 'sim:=true',
+                               'nodes_config:=%s' % nodes_yaml],
                               stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     figures = {'launch_log': log.name, 'ros_domain_id': os.environ['ROS_DOMAIN_ID'],
                'baseline_loop': baseline}
@@ -336,8 +364,8 @@ def run(args):
         # Goal-to-motion latency: to the first loop cycle in TRACKING after the goal.
         latencies = []
         for k in range(args.goals):
-            goal = (0.02 if k % 2 == 0 else 0.0, 0.0, 0.01 if k % 2 == 0 else 0.0, 0.0,
-                    0.5 * math.pi)
+            offset = np.array([-0.02, 0.0, 0.01, 0.0, 0.0]) if k % 2 == 0 else 0.0
+            goal = np.array(start_pose) + offset
             goal_id = 'bench_%d' % k
             t0 = time.time()
             client.send_goal(goal_id, goal, 1.0)
@@ -378,6 +406,10 @@ def run(args):
         figures['tracking_error_by_half_second_mm'] = [
             round(1e3 * float(np.max(error[(since >= 0.5 * k) & (since < 0.5 * k + 0.5)])), 3)
             for k in range(int(since[-1] / 0.5) + 1)] if len(since) else []
+        skipped = np.maximum(np.round(np.diff(circle['t']) / 1e-3) - 1, 0)
+        figures['overruns_by_half_second'] = [
+            int(np.sum(skipped[(since[1:] >= 0.5 * k) & (since[1:] < 0.5 * k + 0.5)]))
+            for k in range(int(since[-1] / 0.5) + 1)] if len(since) > 1 else []
         offline_error = _offline_circle_error()
         figures['tracking'] = {'max_cable_length_error_mm': 1e3 * ros_error,
                                'offline_max_cable_length_error_mm': 1e3 * offline_error,
@@ -434,6 +466,8 @@ def _print(figures):
              TARGETS['tracking_ratio']))
     print('  max error per half second of the circle [mm]: %s'
           % figures['tracking_error_by_half_second_mm'])
+    print('  overruns per half second of the circle:       %s'
+          % figures['overruns_by_half_second'])
     print('launch exit code after SIGINT: %s; log: %s' % (figures['launch_exit_code'],
                                                           figures['launch_log']))
 

@@ -10,6 +10,7 @@ FROM ros:jazzy-ros-base
 SHELL ["/bin/bash", "-o", "pipefail", "-c"]
 ENV DEBIAN_FRONTEND=noninteractive \
     ROS_DISTRO=jazzy \
+    RMW_IMPLEMENTATION=rmw_cyclonedds_cpp \
     CDPR_WS=/cdpr_ws \
     CDPR_RECORDINGS=/recordings \
     PYTHONUNBUFFERED=1
@@ -32,6 +33,7 @@ RUN apt-get update \
     can-utils \
     iproute2 \
     ros-jazzy-launch-ros \
+    ros-jazzy-rmw-cyclonedds-cpp \
     ros-jazzy-ros2bag \
     ros-jazzy-rosbag2-storage-mcap \
     ros-jazzy-tf2-ros \
@@ -57,6 +59,12 @@ RUN python3 -m pip install --no-cache-dir --break-system-packages \
 
 WORKDIR ${CDPR_WS}
 COPY ros_ws/src ${CDPR_WS}/src
+# The system tests of the real-ROS stage (tests/ros, run by `docker compose run test`)
+# and what they import (tests/, pytest.ini, conftest.py), and the loopback DDS
+# configuration they insist on.
+COPY tests /cdpr_src/tests
+COPY pytest.ini conftest.py /cdpr_src/
+COPY docker/cyclonedds-localhost.xml /cdpr_src/docker/cyclonedds-localhost.xml
 
 # Remaining system dependencies from the package.xml files; keys rosdep cannot
 # resolve on noble were installed by pip above.
@@ -67,7 +75,15 @@ RUN apt-get update \
  && rm -rf /var/lib/apt/lists/*
 
 RUN source /opt/ros/${ROS_DISTRO}/setup.bash \
- && colcon build --symlink-install --event-handlers console_direct+
+ && colcon build --symlink-install --event-handlers console_direct+ \
+ && source install/setup.bash \
+ && python3 -c 'from cdpr_kinematics.params import load_robot_params; \
+from cdpr_kinematics.kernel_warmup import warm_up_kernels; \
+from cdpr_control.controller import JointSpaceController; \
+from cdpr_control.controller_config import load_controller_config; \
+from cdpr_control.simulated_robot import SimulatedRobot; \
+p = load_robot_params(); warm_up_kernels(p); \
+JointSpaceController(p, load_controller_config()); SimulatedRobot(p)'
 
 COPY docker/entrypoint.sh /cdpr_entrypoint.sh
 COPY docker/colcon_test.sh /cdpr_colcon_test.sh

@@ -4,7 +4,7 @@
 #   docker compose up stack                     # sim:=auto (hardware if can0.. are up)
 #   SIM=true docker compose up stack            # force the simulated drive
 #   RECORD=true docker compose up stack         # also record a bag into ./recordings
-#   docker compose run --rm test                # colcon build + colcon test
+#   docker compose run --rm test                # colcon build + colcon test + system tests
 #
 # SocketCAN interfaces are network interfaces: host networking gives the
 # container access to them. Bring them up on the HOST first, e.g.
@@ -25,6 +25,7 @@ services:
       memlock: -1               # mlockall of the real-time threads
     environment:
       - ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-0}
+      - RMW_IMPLEMENTATION=rmw_cyclonedds_cpp
       - CDPR_RECORDINGS=/recordings
       - DISPLAY=${DISPLAY:-}
     volumes:
@@ -36,13 +37,18 @@ services:
     command: >
       ros2 launch cdpr_bringup cdpr.launch.py
       sim:=${SIM:-auto} record:=${RECORD:-false} rviz:=${RVIZ:-false}
-      bag_dir:=/recordings
+      can_interface:=${CAN_INTERFACE:-} bag_dir:=/recordings
   test:
     image: cdpr:jazzy
     build:
       context: ..
       dockerfile: docker/Dockerfile
-    network_mode: host
+    network_mode: host            # the system tests keep DDS on 127.0.0.1 (colcon_test.sh)
+    cap_add:
+      - SYS_NICE
+    ulimits:
+      rtprio: 99
+      memlock: -1
     volumes:
       - ./recordings:/recordings
     command: ["colcon-test"]

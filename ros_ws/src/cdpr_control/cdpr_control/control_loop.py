@@ -67,7 +67,10 @@ class ControlLoop:
 
     def cycle(self, t, lateness=0.0):
         """
-        Run one cycle at loop time ``t`` [s]; ``lateness`` is the wake-up delay [s].
+        Run one cycle at loop time ``t`` [s].
+
+        ``t`` is the cycle's deadline, on the grid of periods; ``lateness`` is how
+        late the thread woke up for it [s].
 
         Returns
         -------

@@ -257,8 +257,15 @@ class ControllerNode(Node):
         self.control.cycle(self._now())
 
     def loop_callback(self, t, deadline):
-        """Run one control cycle on the RealtimeLoop thread (``loop: thread``)."""
-        self.control.cycle(t, t - deadline)
+        """
+        Run one control cycle on the RealtimeLoop thread (``loop: thread``).
+
+        The cycle runs at its deadline's time, on the grid of periods (a sampled-data
+        controller: the reference of cycle k is the one of t_k = t_0 + k T, whatever
+        the wake-up's jitter; a skipped deadline is a gap of the grid). The wake-up's
+        lateness goes to the samples.
+        """
+        self.control.cycle(deadline, t - deadline)
 
     def publish_callback(self):
         """Run every due publishing job from an executor timer (``loop: timer``)."""
