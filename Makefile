@@ -8,7 +8,7 @@ PKGS   := cdpr_kinematics cdpr_control cdpr_hw_can cdpr_bringup
 STAMP  := $(VENV)/.installed
 SETUP_PY := $(foreach p,$(PKGS),ros_ws/src/$(p)/setup.py)
 
-.PHONY: setup demo test test-fast test-ros test-compat bench clean clean-ros
+.PHONY: setup demo test test-fast test-ros test-compat bench bench-ros clean clean-ros
 
 setup: $(STAMP)
 
@@ -63,8 +63,15 @@ test-compat:
 	echo "test-compat: the system tests tests/ros/ need ROS 2 (Python 3.11 only); they run in 'make test-ros'"; \
 	$(COMPAT_VENV)/bin/python -m pytest -p no:cacheprovider -m 'not linter' --ignore=tests/ros
 
+# Every benchmark without ROS, then the whole stack through real ROS 2 (bench-ros).
 bench: setup
 	$(BIN)/python benchmarks/run_all.py
+	$(MAKE) --no-print-directory bench-ros
+
+# benchmarks/bench_ros.py in the real-ROS stage's environment (builds ros_ws first).
+BENCH_ROS_ARGS ?=
+bench-ros:
+	bash scripts/ros_stage.sh --bench $(BENCH_ROS_ARGS)
 
 clean:
 	rm -rf $(VENV) $(COMPAT_VENV) runs build install log .pytest_cache

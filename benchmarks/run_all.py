@@ -15,7 +15,9 @@
 Run every benchmark script of this folder in turn (``make bench``).
 
 Each ``bench_*.py`` prints its own table of medians and ratios measured in
-one run; timings are figures to read, never pass/fail criteria.  Options
+one run; timings are figures to read, never pass/fail criteria. ``bench_ros.py``
+runs in the real-ROS environment instead (``make bench-ros``, which ``make bench``
+runs after these).  Options
 after ``--`` are not forwarded: run a script directly for its own options
 (for example ``python benchmarks/bench_loop.py --seconds 60``).
 """
@@ -33,6 +35,9 @@ def main(argv=None):
     scripts = sorted(HERE.glob('bench_*.py'))
     if names:
         scripts = [s for s in scripts if s.stem in names or s.stem[6:] in names]
+    else:
+        # bench_ros needs real ROS 2 and its environment: `make bench-ros`.
+        scripts = [s for s in scripts if s.stem != 'bench_ros']
     failed = 0
     for script in scripts:
         print('=' * 72)

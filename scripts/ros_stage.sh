@@ -22,6 +22,8 @@
 # Without ../shared/ros2 the stage FAILS: it never passes silently. The only opt-out
 # is CDPR_SKIP_ROS=1, which says loudly that the stage was skipped on request.
 # Extra arguments go to the pytest of step 6 (e.g. `-k lifecycle -x`).
+# `ros_stage.sh --bench [args]` (`make bench-ros`) does steps 1-5, then runs
+# benchmarks/bench_ros.py with the arguments instead of the tests.
 set -euo pipefail
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -143,6 +145,12 @@ warm_up_kernels(params)                                  # planner, FK, workspac
 JointSpaceController(params, load_controller_config())   # the loop: controller kernel
 SimulatedRobot(params)                                   # the loop: plant kernel
 print("ros_stage: kernels ready in %.1f s" % (time.monotonic() - start))'
+if [[ ${1:-} == --bench ]]; then
+    shift
+    cd "$repo"
+    step "benchmarks/bench_ros.py $*"
+    exec python3 benchmarks/bench_ros.py "$@"
+fi
 step "colcon test (ros_ws)"
 # The packages' tests do not need each other's results: with drop_test_deps colcon
 # runs two of them at once (2 cores) instead of one after the other.
