@@ -255,3 +255,21 @@ def test_action_goal_refused_by_the_controller_ends_with_its_reason(stack):
     assert not result.result.success
     assert result.result.reason == GoalStatus.REASON_BUSY
     assert 'state is TRACKING' in result.result.message
+
+
+def test_lost_feedback_during_a_motion_faults_aborts_and_logs_an_error(stack):
+    from cdpr_msgs.msg import GoalStatus
+    graph, nodes = stack
+    graph.publish_message('/' + names.TOPIC_POSE_GOAL, _goal('moving', GOAL, duration=1.5))
+    graph.advance(0.5)
+    assert nodes['controller'].controller.state.name == 'TRACKING'
+    nodes['sim_drive'].hardware.failure = 'plant stopped: injected by the test'
+    graph.run_until(lambda: _final(graph, 'moving') is not None, timeout=0.1)
+    final = _final(graph, 'moving')
+    assert final.status == GoalStatus.STATUS_ABORTED
+    assert final.reason == GoalStatus.REASON_FAULT
+    assert nodes['controller'].controller.fault.name == 'FEEDBACK_TIMEOUT'
+    errors = [r.message for r in graph.log if r.level == 'ERROR' and r.logger == 'controller']
+    assert len(errors) == 1 and errors[0].startswith('FAULT FEEDBACK_TIMEOUT: '), errors
+    graph.advance(0.2)                                   # logged once, not every cycle
+    assert len([r for r in graph.log if r.level == 'ERROR' and r.logger == 'controller']) == 1

@@ -26,6 +26,7 @@ snapshots at their rates.
 """
 
 from cdpr_control.hardware_interface import DriveMode, JointStateBuffer, ReturnType
+from cdpr_control.simulated_drive import MAX_STEP_PERIODS
 from cdpr_kinematics import names
 import node_graph
 import numpy as np
@@ -112,5 +113,14 @@ def test_the_plant_does_not_wait_for_a_late_loop(drive):
     before = robot.time
     hardware.write(3 * PERIOD, PERIOD, hold, DriveMode.TORQUE)   # two cycles skipped
     assert robot.time - before == pytest.approx(3 * PERIOD)
-    hardware.write(3.0, PERIOD, hold, DriveMode.TORQUE)          # a stall: bounded, counted
+    before = robot.time
+    hardware.write(3 * PERIOD + 0.25, PERIOD, hold, DriveMode.TORQUE)   # a 250 ms stall
+    assert robot.time - before == pytest.approx(0.25)
+    assert hardware.lagged == 0
+    before = robot.time
+    hardware.write(4.0, PERIOD, hold, DriveMode.TORQUE)          # a long stall: bounded, counted
+    assert robot.time - before == pytest.approx(MAX_STEP_PERIODS * PERIOD)
     assert hardware.lagged == 1
+    node._snapshot()                                             # the publishing jobs say so
+    assert any(record.level == 'WARN' and 'lags the loop clock' in record.message
+               for record in graph.log)

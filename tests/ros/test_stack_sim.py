@@ -110,18 +110,52 @@ def test_goal_by_cdpr_cli_converges(stack):
         result.describe()
 
 
-def test_circle_runs_through_ros(stack):
+#: A wake-up this late [s] is a stall of the machine, not of the stack: the world (the
+#: simulated plant) moves on under the last torque, and the PID's correction after it
+#: can trip the tension guard, as it would on the robot.
+STALL = 0.04
+
+
+def _largest_stall(stack, since):
+    """Return the largest period_error_max [s] on /diagnostics after ``since``."""
+    time.sleep(1.5)      # the next full loop statistics
+    values = stack.observer.diagnostics_since(since)
+    return max([float(v['period_error_max']) for v in values if 'period_error_max' in v],
+               default=0.0)
+
+
+def _run_circle(stack):
+    """Run /cdpr/run_circle; return (final status rows of both goals, timeline, since)."""
     make_ready_for_goal(stack)
     since = time.monotonic()
     ok, message, result = call_trigger(stack, '/cdpr/run_circle')
     assert ok, 'run_circle refused: %r\n%s' % (message, result.describe())
+    finals = []
     for goal_id in ('circle', 'circle/circle'):
         final = _final(stack, goal_id, since, timeout=90.0)
-        assert final[2] == SUCCEEDED, '%s. Timeline: %s' % (
-            describe_status(final), ros_stack.goal_timeline(stack, goal_id, since))
+        finals.append(final)
+        if final[2] != SUCCEEDED:
+            return finals, ros_stack.goal_timeline(stack, goal_id, since), since
+    return finals, '', since
+
+
+def test_circle_runs_through_ros(stack):
+    finals, timeline, since = _run_circle(stack)
+    if finals[-1][2] == ABORTED and 'TENSION_LIMIT' in finals[-1][4]:
+        # The guard is right to trip after a stall; the test is about the stack, so
+        # it runs the circle once more then (and says so), never otherwise.
+        stall = _largest_stall(stack, since)
+        # The fault is in the log with its reason, never silent.
+        assert re.search(r'ERROR\].*\[controller\]: FAULT TENSION_LIMIT: ', stack.output())
+        if stall >= STALL:
+            print('circle aborted by the tension guard after a %.0f ms stall of the loop '
+                  'thread: once more' % (stall * 1e3))
+            finals, timeline, since = _run_circle(stack)
+    final = finals[-1]
+    assert final[2] == SUCCEEDED, '%s. Timeline: %s' % (describe_status(final), timeline)
     rows = stack.observer.statuses_of(prefix='circle', since=since)
-    finals = [r for r in rows if r[2] in (REJECTED, SUCCEEDED, ABORTED, ros_stack.CANCELED)]
-    assert finals and all(r[2] == SUCCEEDED for r in finals), \
+    ends = [r for r in rows if r[2] in (REJECTED, SUCCEEDED, ABORTED, ros_stack.CANCELED)]
+    assert ends and all(r[2] == SUCCEEDED for r in ends), \
         'circle statuses: %s' % [describe_status(r) for r in rows]
 
 

@@ -69,7 +69,7 @@ import time
 from cdpr_control import control_conversions as conv
 from cdpr_control import controller_config
 from cdpr_control.control_loop import ControlLoop
-from cdpr_control.controller import (ControllerInputError, ControllerState,
+from cdpr_control.controller import (ControllerEvent, ControllerInputError, ControllerState,
                                      ControllerStateError, JointSpaceController)
 from cdpr_control.hardware_plugins import hardware_node_class, HardwarePluginError
 from cdpr_control.loop_publisher import Job, LoopPublisher
@@ -293,9 +293,15 @@ class ControllerNode(Node):
     # -------------------------------------------------------- publishing jobs
     def _state_job(self):
         """Publish the controller's state on /diagnostics as soon as it changed."""
-        if self._state_snapshot() == self._published_state:
+        previous = self._published_state
+        if self._state_snapshot() == previous:
             return False
         self._publish_diagnostics(full=False)
+        if self._published_state[0] is ControllerState.FAULT and (
+                previous is None or previous[0] is not ControllerState.FAULT):
+            faults = [e for e in self.controller.events if e.event is ControllerEvent.FAULT]
+            self.get_logger().error('FAULT %s: %s' % (
+                self.controller.fault.name, faults[-1].message if faults else ''))
         return True
 
     def _engage_job(self):

@@ -25,8 +25,11 @@ servo drives with holding brakes:
   (:meth:`SimulatedRobot.step`), as long as the whole periods since the last
   write: the world does not wait for a late loop (after a skipped cycle the last
   torque acts for two periods, as a drive without a new set point keeps it), up
-  to :data:`MAX_STEP_PERIODS` periods (beyond, the plant lags and ``lagged``
-  counts);
+  to :data:`MAX_STEP_PERIODS` periods, in steps of at most :data:`CHUNK_PERIODS`
+  (beyond, the plant lags behind the loop's clock and ``lagged`` counts: the
+  reference then runs ahead of the plant, which a real robot never sees; a cap of
+  20 periods made a 25 ms stall of this virtual machine look like a 5 ms jump of
+  the reference and trip the tension guard);
 - ``write`` in HOLD, QUICK_STOP or DISABLED: the brakes hold the motors
   (:meth:`SimulatedRobot.hold_step`), the platform hangs on the cables, and the
   drives report the load torque the brakes carry, -r_w f_c (Eq. 59 at rest).
@@ -45,8 +48,10 @@ from cdpr_control.hardware_interface import DriveMode, HardwareInterface, Return
 from cdpr_control.simulated_robot import PlantStateError
 import numpy as np
 
-#: Longest plant step of one write, in loop periods (after skipped cycles).
-MAX_STEP_PERIODS = 20
+#: Longest time one write integrates, in loop periods (after skipped cycles; 1 s).
+MAX_STEP_PERIODS = 1000
+#: Longest single plant step, in loop periods (SimulatedRobot.step takes dt <= 0.1 s).
+CHUNK_PERIODS = 100
 
 
 class SimulatedDrive(HardwareInterface):
@@ -104,11 +109,16 @@ class SimulatedDrive(HardwareInterface):
         try:
             if mode == DriveMode.TORQUE:
                 self._applied[:] = torques
-                robot.step(self._applied, dt)
-            else:
-                # The brakes carry the cable load (-r_w f_c, Eq. 59 at rest), as in the
-                # offline stack; that is also the torque a drive reports while holding.
-                robot.hold_step(dt)
+            while periods > 0:      # one step per write but after a stall (~140 us / 0.1 s)
+                chunk = min(periods, CHUNK_PERIODS)
+                periods -= chunk
+                if mode == DriveMode.TORQUE:
+                    robot.step(self._applied, chunk * period)
+                else:
+                    # The brakes carry the cable load (-r_w f_c, Eq. 59 at rest), as in the
+                    # offline stack; also the torque a drive reports while holding.
+                    robot.hold_step(chunk * period)
+            if mode != DriveMode.TORQUE:
                 np.multiply(robot.actuated_tensions, -self._r_w, out=self._applied)
         except PlantStateError as error:
             self.failure = 'plant stopped: %s' % error

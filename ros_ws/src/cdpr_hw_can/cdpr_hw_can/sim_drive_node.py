@@ -40,7 +40,7 @@ listener reads as it reads the real sensor's driver.
 
 from cdpr_control import simulation_config
 from cdpr_control.loop_publisher import Job
-from cdpr_control.simulated_drive import SimulatedDrive
+from cdpr_control.simulated_drive import MAX_STEP_PERIODS, SimulatedDrive
 from cdpr_control.simulated_robot import SimulatedRobot
 from cdpr_hw_can import hw_conversions as conv
 from cdpr_kinematics import inverse_kinematics, names, ros_graph
@@ -81,6 +81,7 @@ class SimDriveNode(Node):
         self.hardware = SimulatedDrive(self.robot,
                                        snapshot_period=1.0 / max(rates) if rates else 0.0)
         self._failure_reported = False
+        self._lagged_reported = 0
         self._tension_msg = self._imu_msg = None     # reused messages
         qos = ros_graph.qos_profile
         self.tension_pub = self.create_publisher(CableTensions, names.TOPIC_CABLE_TENSIONS,
@@ -120,6 +121,12 @@ class SimDriveNode(Node):
             self._failure_reported = True
             self.get_logger().error('simulated robot stopped, the controller loses its '
                                     'feedback: %s' % self.hardware.failure)
+        lagged = self.hardware.lagged
+        if lagged != self._lagged_reported:
+            self._lagged_reported = lagged
+            self.get_logger().warning('the loop stalled for more than %d periods %d time(s): '
+                                      'the simulated robot now lags the loop clock'
+                                      % (MAX_STEP_PERIODS, lagged))
         return self.hardware.snapshot
 
     def publish_jobs(self):
