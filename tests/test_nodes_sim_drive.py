@@ -25,6 +25,8 @@ publishes the ground-truth tensions and the simulated IMU from the loop's
 snapshots at their rates.
 """
 
+import copy
+
 from cdpr_control.hardware_interface import DriveMode, JointStateBuffer, ReturnType
 from cdpr_control.simulated_drive import MAX_STEP_PERIODS
 from cdpr_kinematics import names
@@ -118,9 +120,29 @@ def test_the_plant_does_not_wait_for_a_late_loop(drive):
     assert robot.time - before == pytest.approx(0.25)
     assert hardware.lagged == 0
     before = robot.time
-    hardware.write(4.0, PERIOD, hold, DriveMode.TORQUE)          # a long stall: bounded, counted
-    assert robot.time - before == pytest.approx(MAX_STEP_PERIODS * PERIOD)
+    hardware.write(4.0, PERIOD, hold, DriveMode.TORQUE)   # a long stall: bounded, counted
+    assert robot.time - before == pytest.approx((MAX_STEP_PERIODS + 1) * PERIOD)
     assert hardware.lagged == 1
     node._snapshot()                                             # the publishing jobs say so
     assert any(record.level == 'WARN' and 'lags the loop clock' in record.message
                for record in graph.log)
+
+
+def test_after_a_skipped_cycle_the_read_sees_the_plant_at_the_loop_time(drive):
+    # The last torque acts until the late cycle reads; the new torque acts from then on.
+    graph, node = drive
+    hardware, robot = node.hardware, node.robot
+    twin = copy.deepcopy(robot)
+    pull = np.asarray(robot.holding_torques) * 1.02
+    state = JointStateBuffer()
+    assert hardware.read(0.0, PERIOD, state) is ReturnType.OK
+    assert hardware.write(0.0, PERIOD, pull, DriveMode.TORQUE) is ReturnType.OK
+    assert hardware.read(3 * PERIOD, PERIOD, state) is ReturnType.OK   # two cycles skipped
+    assert robot.time == pytest.approx(3 * PERIOD)
+    twin.step(pull, PERIOD)
+    twin.step(pull, 2 * PERIOD)
+    np.testing.assert_allclose(state.position, twin.cable_lengths, atol=1e-12)
+    np.testing.assert_allclose(state.effort, pull)
+    assert hardware.write(3 * PERIOD, PERIOD, robot.holding_torques, DriveMode.TORQUE) \
+        is ReturnType.OK
+    assert robot.time == pytest.approx(4 * PERIOD)
