@@ -30,7 +30,7 @@ r_w and I_m are not given in the paper: the defaults are documented in
 ``config/robot.yaml``.
 """
 
-from cdpr_kinematics._validation import as_batch, ModelInputError
+from cdpr_kinematics.validation import as_batch, ModelInputError
 import numpy as np
 
 __all__ = [

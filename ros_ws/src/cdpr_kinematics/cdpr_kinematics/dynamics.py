@@ -43,7 +43,7 @@ Corrections to the printed equations, following physics:
 
 import math
 
-from cdpr_kinematics._validation import as_batch
+from cdpr_kinematics.validation import as_batch
 from cdpr_kinematics.geometry import generalized_coordinates
 from cdpr_kinematics.jit import kernel, kernel_array
 import numpy as np

@@ -29,7 +29,7 @@ Conventions (SI units):
 
 import math
 
-from cdpr_kinematics._validation import as_batch, ModelInputError
+from cdpr_kinematics.validation import as_batch, ModelInputError
 import numpy as np
 
 __all__ = [

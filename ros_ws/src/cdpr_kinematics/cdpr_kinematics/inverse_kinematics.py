@@ -22,7 +22,7 @@ A single pose takes a scalar fast path (no small-array numpy overhead).
 
 import math
 
-from cdpr_kinematics._validation import as_batch
+from cdpr_kinematics.validation import as_batch
 from cdpr_kinematics.geometry import (
     actuated_cable_geometry, platform_attachment_points, subplatform_angles)
 import numpy as np

@@ -30,7 +30,7 @@ Note: Eq. (30) prints ``(b_3 x s_4)`` in the row of l4; that is a typo for
 
 import math
 
-from cdpr_kinematics._validation import as_batch
+from cdpr_kinematics.validation import as_batch
 from cdpr_kinematics.geometry import actuated_cable_geometry, platform_attachment_points
 from cdpr_kinematics.inverse_kinematics import actuated_cable_rates, actuated_cable_vectors
 from cdpr_kinematics.jit import kernel, kernel_array

@@ -51,7 +51,7 @@ Infeasible results are returned, not raised: ``feasible`` is False and
 from dataclasses import dataclass
 import math
 
-from cdpr_kinematics._validation import as_batch, ModelInputError
+from cdpr_kinematics.validation import as_batch, ModelInputError
 from cdpr_kinematics.jit import kernel_array
 from cdpr_kinematics.tension_nullspace import nullspace_tensions, OK, SINGULAR
 import numpy as np
