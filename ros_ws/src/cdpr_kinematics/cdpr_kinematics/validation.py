@@ -93,8 +93,9 @@ def real(name, value, error=ValueError, low=None, high=None, low_open=False,
     if low is not None and (number <= low if low_open else number < low) or (
             high is not None and (number >= high if high_open else number > high)):
         raise error('%s = %r is outside %s%s, %s%s' % (
-            name, number, '(' if low_open else '[', '-inf' if low is None else '%g' % low,
-            'inf' if high is None else '%g' % high, ')' if high_open else ']'))
+            name, number, '(' if low_open or low is None else '[',
+            '-inf' if low is None else '%g' % low, 'inf' if high is None else '%g' % high,
+            ')' if high_open or high is None else ']'))
     return number
 
 
