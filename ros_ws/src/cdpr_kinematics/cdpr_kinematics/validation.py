@@ -64,6 +64,8 @@ def real(name, value, error=ValueError, low=None, high=None, low_open=False,
         Exception class raised (a ``ValueError`` subclass of the boundary).
     low, high : float, optional
         Allowed range (inclusive unless ``low_open`` / ``high_open``).
+    low_open, high_open : bool
+        If True, the bound itself is outside the range.
     finite : bool
         If True, NaN and +-inf are refused.
 
