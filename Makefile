@@ -8,7 +8,7 @@ PKGS   := cdpr_kinematics cdpr_control cdpr_hw_can cdpr_bringup
 STAMP  := $(VENV)/.installed
 SETUP_PY := $(foreach p,$(PKGS),ros_ws/src/$(p)/setup.py)
 
-.PHONY: setup demo test test-fast test-ros test-compat bench bench-ros clean clean-ros
+.PHONY: setup demo test test-fast test-ros test-compat bench bench-ros fuzz clean clean-ros
 
 setup: $(STAMP)
 
@@ -72,6 +72,14 @@ bench: setup
 BENCH_ROS_ARGS ?=
 bench-ros:
 	bash scripts/ros_stage.sh --bench $(BENCH_ROS_ARGS)
+
+# The property-based tests of every input boundary (tests/properties) with the
+# hypothesis profile 'fuzz': FUZZ_EXAMPLES examples per property instead of the 60
+# of `make test`; prints the statistics of each property.
+FUZZ_EXAMPLES ?= 3000
+fuzz: setup
+	HYPOTHESIS_PROFILE=fuzz FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/python -m pytest -q \
+	    -p no:cacheprovider tests/properties --hypothesis-show-statistics --durations=15
 
 clean:
 	rm -rf $(VENV) $(COMPAT_VENV) runs build install log .pytest_cache
