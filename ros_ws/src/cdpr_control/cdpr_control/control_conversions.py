@@ -235,6 +235,11 @@ def diagnostic_array_msg(stamp, statuses):
     return DiagnosticArray(header=header(stamp, ''), status=status_list)
 
 
+def key_samples(n, decimation):
+    """Return the indices of the samples with an FK pose: every ``decimation``-th, the last."""
+    return np.array(sorted(set(range(0, n, int(decimation))) | {n - 1}), dtype=int)
+
+
 def cable_trajectory_from_received(received, pose_of_lengths, decimation=10):
     """
     Build the controller's CableTrajectory from a received trajectory.
@@ -265,7 +270,7 @@ def cable_trajectory_from_received(received, pose_of_lengths, decimation=10):
     n = received.t.shape[0]
     if int(decimation) < 1:
         raise MessageConversionError('decimation must be >= 1, got %r' % (decimation,))
-    keys = sorted(set(range(0, n, int(decimation))) | {n - 1})
+    keys = key_samples(n, decimation)
     poses = np.array([pose_of_lengths(received.lengths[k]) for k in keys], dtype=float)
     q = np.stack([np.interp(received.t, received.t[keys], poses[:, j]) for j in range(5)],
                  axis=1)

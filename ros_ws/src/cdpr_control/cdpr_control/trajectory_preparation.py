@@ -41,6 +41,7 @@ import signal
 
 from cdpr_control import control_conversions as conv
 from cdpr_control.controller import JointSpaceController
+from cdpr_control.trajectory_admission import check_limits, check_workspace
 from cdpr_kinematics import forward_kinematics as fk
 import numpy as np
 
@@ -69,6 +70,9 @@ def prepare_motion(controller, points, rate, decimation):
     ------
     MessageConversionError
         A wrong time base or decimation.
+    TrajectoryAdmissionError
+        The motion leaves the cable limits, the tension guard's band or the
+        dynamic feasible workspace (:mod:`cdpr_control.trajectory_admission`).
     ValueError
         No forward kinematics solution along the motion, or the controller refuses
         the trajectory (rate).
@@ -76,11 +80,15 @@ def prepare_motion(controller, points, rate, decimation):
     """
     received = conv.received_from_waypoints(points, rate)
     params = controller.params
+    tolerance = controller.config.tension_tolerance
+    check_limits(received, params, tolerance)
 
     def pose_of_lengths(lengths):
         return np.asarray(fk.forward_kinematics(lengths, params, refine=False).pose)
 
     trajectory = conv.cable_trajectory_from_received(received, pose_of_lengths, decimation)
+    check_workspace(trajectory, params, tolerance,
+                    conv.key_samples(len(trajectory.t), decimation))
     return controller.prepare(trajectory)
 
 
