@@ -38,14 +38,35 @@ def test_units_are_converted_to_si():
 
 
 @pytest.mark.parametrize('argv, match', [
-    (('nan', 0, 0, 0, 1.5), 'X'),
-    ((0, 0, 'inf', 0, 1.5), 'Z'),
-    ((0, 0, 0, 0, 1.5, '--duration', -1), 'duration'),
-    ((0, 0, 0, 0, 1.5, '--timeout', 0), 'timeout'),
+    (('nan', 0, 0, 0, 1.5), 'argument x:'),
+    ((0, 0, 'inf', 0, 1.5), 'argument z:'),
+    ((0, 0, 0, 'abc', 1.5), 'argument psi:'),
+    ((0, 0, 0, 0, 1.5, '--duration', -1), 'argument --duration:'),
+    ((0, 0, 0, 0, 1.5, '--duration', '-1e-3'), 'argument --duration:'),
+    ((0, 0, 0, 0, 1.5, '--max-linear-velocity', 'inf'), 'argument --max-linear-velocity:'),
+    ((0, 0, 0, 0, 1.5, '--timeout', 0), 'argument --timeout:'),
 ])
-def test_bad_numbers_are_refused_before_any_ros(argv, match):
+def test_bad_numbers_are_refused_by_the_parser_naming_the_argument(argv, match, capsys):
+    with pytest.raises(SystemExit) as exc:
+        _args(*argv)
+    assert exc.value.code == 2 and match in capsys.readouterr().err
+
+
+@pytest.mark.parametrize('field, value, match', [
+    ('x', float('nan'), 'X'), ('z', float('inf'), 'Z'), ('psi', 'abc', 'PSI'),
+    ('theta', True, 'THETA'), ('duration', -1.0, 'duration'),
+    ('max_angular_velocity', None, 'max-angular-velocity'), ('timeout', 0.0, 'timeout'),
+])
+def test_goal_values_refuse_bad_fields_before_any_ros(field, value, match):
+    args = _args(0, 0, 0, 0, 1.5)
+    setattr(args, field, value)
     with pytest.raises(goal_cli.GoalArgumentError, match=match):
-        goal_cli.goal_values(_args(*argv))
+        goal_cli.goal_values(args)
+
+
+def test_negative_numbers_with_exponents_are_coordinates():
+    values = goal_cli.goal_values(_args('-1e-3', '-2.5E-2', '-0', '-1e-1', '1.5'))
+    assert values['pose'] == pytest.approx((-1e-3, -2.5e-2, 0.0, -0.1, 1.5))
 
 
 def test_without_ros_the_command_says_what_to_do(capsys):
@@ -53,9 +74,11 @@ def test_without_ros_the_command_says_what_to_do(capsys):
     assert cli.main(['goal', '0.1', '0', '0', '0', '1.5708']) == goal_cli.EXIT_USAGE
     err = capsys.readouterr().err
     assert 'source /opt/ros/jazzy/setup.bash' in err and 'docker' in err
-    # Bad numbers are reported as one line by the dispatcher, exit 2 too.
-    assert cli.main(['goal', 'nan', '0', '0', '0', '1.5']) == 2
-    assert 'not a finite number' in capsys.readouterr().err
+    # Bad numbers are refused by the parser (usage and one error line), exit 2 too.
+    with pytest.raises(SystemExit) as exc:
+        cli.main(['goal', 'nan', '0', '0', '0', '1.5'])
+    assert exc.value.code == 2
+    assert 'argument x: value must be finite' in capsys.readouterr().err
 
 
 def _run(graph, *argv):

@@ -20,11 +20,11 @@ Each module listed in :data:`SUBCOMMAND_MODULES` exposes
 arguments and returns the exit status.
 """
 
-import argparse
 import importlib
 import sys
 
 from cdpr_bringup import __version__
+from cdpr_kinematics.cli_args import ArgumentParser, one_line
 
 #: Modules that contribute subcommands, in the order of ``cdpr --help``.
 SUBCOMMAND_MODULES = (
@@ -38,7 +38,7 @@ SUBCOMMAND_MODULES = (
 
 def build_parser(modules=SUBCOMMAND_MODULES):
     """Return the argument parser with every subcommand registered."""
-    parser = argparse.ArgumentParser(
+    parser = ArgumentParser(
         prog='cdpr',
         description='Schoenflies cable-driven parallel robot: model, workspace, '
                     'simulation, CAN tools and terminal goals. '
@@ -62,7 +62,7 @@ def main(argv=None):
         return int(args.func(args) or 0)
     except (ValueError, OSError) as error:
         # Bad input or unreadable files: a clear one-line message, no traceback.
-        print('cdpr %s: error: %s' % (args.command, error), file=sys.stderr)
+        print('cdpr %s: error: %s' % (args.command, one_line(error)), file=sys.stderr)
         return 2
 
 

@@ -35,6 +35,9 @@ import time
 import uuid
 
 from cdpr_kinematics import names
+from cdpr_kinematics.cli_args import (
+    add_parser, finite_float, non_negative_float, positive_float)
+from cdpr_kinematics.validation import real
 
 #: Exit status of ``cdpr goal``.
 EXIT_SUCCEEDED, EXIT_FAILED, EXIT_USAGE, EXIT_TIMEOUT = 0, 1, 2, 3
@@ -69,24 +72,20 @@ def goal_values(args):
     angle = math.pi / 180.0 if args.deg else 1.0
     raw = (args.x, args.y, args.z, args.psi, args.theta)
     scale = (length, length, length, angle, angle)
-    for label, value in zip(('X', 'Y', 'Z', 'PSI', 'THETA'), raw):
-        if not math.isfinite(value):
-            raise GoalArgumentError('%s = %r is not a finite number' % (label, value))
-    pose = tuple(float(v * s) for v, s in zip(raw, scale))
+    pose = tuple(real(label, value, error=GoalArgumentError) * s
+                 for label, value, s in zip(('X', 'Y', 'Z', 'PSI', 'THETA'), raw, scale))
     limits = {
-        'duration': args.duration,
-        'max_linear_velocity': args.max_linear_velocity * length,
-        'max_angular_velocity': args.max_angular_velocity * angle,
-        'max_linear_acceleration': args.max_linear_acceleration * length,
-        'max_angular_acceleration': args.max_angular_acceleration * angle,
+        'duration': (args.duration, 1.0),
+        'max_linear_velocity': (args.max_linear_velocity, length),
+        'max_angular_velocity': (args.max_angular_velocity, angle),
+        'max_linear_acceleration': (args.max_linear_acceleration, length),
+        'max_angular_acceleration': (args.max_angular_acceleration, angle),
     }
-    for key, value in limits.items():
-        if not math.isfinite(value) or value < 0.0:
-            raise GoalArgumentError('--%s = %r must be finite and >= 0 (0 = default)'
-                                    % (key.replace('_', '-'), value))
-    if not math.isfinite(args.timeout) or args.timeout <= 0.0:
-        raise GoalArgumentError('--timeout = %r must be finite and > 0 s' % args.timeout)
-    return dict(pose=pose, **{key: float(value) for key, value in limits.items()})
+    values = {key: real('--%s (0 = default)' % key.replace('_', '-'), value,
+                        error=GoalArgumentError, low=0.0) * s
+              for key, (value, s) in limits.items()}
+    real('--timeout [s]', args.timeout, error=GoalArgumentError, low=0.0, low_open=True)
+    return dict(pose=pose, **values)
 
 
 def build_goal_message(values, goal_id, stamp=None):
@@ -235,8 +234,8 @@ def _goal_command(args):
 
 def register(subparsers):
     """Add ``cdpr goal`` to the ``cdpr`` parser."""
-    parser = subparsers.add_parser(
-        'goal', help='send a pose goal to the running stack and wait for the result',
+    parser = add_parser(
+        subparsers, 'goal', help='send a pose goal to the running stack and wait for the result',
         description='Publish a cdpr_msgs/PoseGoal on %s and wait for its final status on '
                     '%s. Needs ROS 2 (source it, or run inside the docker image).'
                     % (names.TOPIC_POSE_GOAL, names.TOPIC_GOAL_STATUS),
@@ -244,21 +243,21 @@ def register(subparsers):
     for name, text in (('x', 'x of P [m, or mm with --mm]'), ('y', 'y of P'),
                        ('z', 'z of P'), ('psi', 'rotation psi [rad, or deg with --deg]'),
                        ('theta', 'internal angle theta')):
-        parser.add_argument(name, type=float, help=text)
-    parser.add_argument('--duration', type=float, default=0.0,
+        parser.add_argument(name, type=finite_float, help=text)
+    parser.add_argument('--duration', type=non_negative_float, default=0.0,
                         help='motion time [s]; 0 = shortest within the limits')
     parser.add_argument('--deg', action='store_true', help='angles in degrees')
     parser.add_argument('--mm', action='store_true', help='lengths in millimetres')
-    parser.add_argument('--max-linear-velocity', type=float, default=0.0,
+    parser.add_argument('--max-linear-velocity', type=non_negative_float, default=0.0,
                         help='[m/s] (mm/s with --mm), 0 = configured default')
-    parser.add_argument('--max-angular-velocity', type=float, default=0.0,
+    parser.add_argument('--max-angular-velocity', type=non_negative_float, default=0.0,
                         help='[rad/s] (deg/s with --deg), 0 = configured default')
-    parser.add_argument('--max-linear-acceleration', type=float, default=0.0,
+    parser.add_argument('--max-linear-acceleration', type=non_negative_float, default=0.0,
                         help='[m/s^2] (mm/s^2 with --mm), 0 = configured default')
-    parser.add_argument('--max-angular-acceleration', type=float, default=0.0,
+    parser.add_argument('--max-angular-acceleration', type=non_negative_float, default=0.0,
                         help='[rad/s^2] (deg/s^2 with --deg), 0 = configured default')
     parser.add_argument('--no-wait', action='store_true',
                         help='return once the goal is sent')
-    parser.add_argument('--timeout', type=float, default=60.0,
+    parser.add_argument('--timeout', type=positive_float, default=60.0,
                         help='give up waiting for the result after this many seconds')
     parser.set_defaults(func=_goal_command)

@@ -304,12 +304,27 @@ def read_messages(path, topics=None):
     (topic, type_name, log_time_ns, message)
         ``message`` is the decoded object (fields as attributes).
 
+    Raises
+    ------
+    McapRecordingError
+        The file is not an MCAP file (empty, foreign, truncated) or a message
+        cannot be decoded.
+    OSError
+        If it cannot be opened.
+
     """
     with open(path, 'rb') as stream:
-        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        try:
+            # Reads the magic (and the summary) at once: an empty, truncated or
+            # foreign file fails here (EndOfFile, InvalidMagic, struct.error ...).
+            reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        except Exception as error:  # noqa: B902 - mcap raises several types; re-raised typed
+            raise McapRecordingError('%s is not a readable MCAP file: %s'
+                                     % (path, str(error) or type(error).__name__)) from error
         try:
             for schema, channel, record, message in reader.iter_decoded_messages(
                     topics=None if topics is None else list(topics)):
                 yield channel.topic, schema.name, record.log_time, message
         except Exception as error:  # noqa: B902 - decoder errors of any type, re-raised typed
-            raise McapRecordingError('%s: cannot decode: %s' % (path, error)) from error
+            raise McapRecordingError('%s: cannot decode: %s'
+                                     % (path, str(error) or type(error).__name__)) from error

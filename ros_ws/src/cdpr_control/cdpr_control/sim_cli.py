@@ -30,6 +30,8 @@ import pathlib
 import sys
 import time
 
+from cdpr_kinematics.cli_args import (
+    add_parser, finite_float, integer_type, non_negative_float, one_line)
 from cdpr_kinematics.planning.goal_check import GoalRejected
 
 DEFAULT_OUT = {'circle': 'runs/circle', 'goal': 'runs/goal'}
@@ -47,7 +49,8 @@ def _common_sim_arguments(parser):
                              '(default: default)')
     parser.add_argument('--json', action='store_true',
                         help='print the summary as JSON on stdout (SI units)')
-    parser.add_argument('--seed', type=int, default=0, help='seed of the IMU noise')
+    parser.add_argument('--seed', type=integer_type(low=0, high=2 ** 32 - 1), default=0,
+                        help='seed of the IMU noise')
     parser.add_argument('--realtime', action='store_true',
                         help='pace the loop at the control rate in wall-clock time '
                              '(RealtimeLoop; overruns counted); default: unpaced')
@@ -60,29 +63,31 @@ def _common_sim_arguments(parser):
 
 def register(subparsers):
     """Add ``sim`` (circle, goal) and ``report`` to the ``cdpr`` parser."""
-    sim = subparsers.add_parser(
-        'sim', help='offline run of the whole stack (no ROS): trajectory, controller, '
+    sim = add_parser(
+        subparsers, 'sim', help='offline run of the whole stack (no ROS): trajectory, controller, '
                     'simulated robot, FK; MCAP + figures',
         description='Run planning -> controller -> simulated robot -> FK at 1 kHz in '
                     'simulated time, record the ROS topics to DIR/run.mcap and plot.')
     motions = sim.add_subparsers(dest='motion', metavar='MOTION')
     motions.required = True
-    circle = motions.add_parser('circle', help="the paper's test circle, Eq. (65)")
-    circle.add_argument('--duration', type=float, default=5.0, metavar='T',
+    circle = add_parser(motions, 'circle', help="the paper's test circle, Eq. (65)")
+    # Finite at parsing; > 0 checked by run_circle_command (status 2, one line).
+    circle.add_argument('--duration', type=finite_float, default=5.0, metavar='T',
                         help='period T of the circle [s] (default 5, as in the paper)')
     _common_sim_arguments(circle)
     circle.set_defaults(func=run_circle_command)
-    goal = motions.add_parser('goal', help='a checked point-to-point move from the home pose')
+    goal = add_parser(motions, 'goal', help='a checked point-to-point move from the home pose')
     for name, unit in (('x', 'm'), ('y', 'm'), ('z', 'm'), ('psi', 'rad'), ('theta', 'rad')):
-        goal.add_argument(name, type=float, help='goal %s [%s] (see --mm, --deg)' % (name, unit))
-    goal.add_argument('--duration', type=float, default=0.0, metavar='T',
+        goal.add_argument(name, type=finite_float,
+                          help='goal %s [%s] (see --mm, --deg)' % (name, unit))
+    goal.add_argument('--duration', type=non_negative_float, default=0.0, metavar='T',
                       help='motion time [s] (default 0: from the configured limits)')
     goal.add_argument('--mm', action='store_true', help='x, y, z are in millimetres')
     goal.add_argument('--deg', action='store_true', help='psi, theta are in degrees')
     _common_sim_arguments(goal)
     goal.set_defaults(func=run_goal_command)
-    report_parser = subparsers.add_parser(
-        'report', help='summary and figures (Figs. 8-10) of a ROS 2 MCAP recording',
+    report_parser = add_parser(
+        subparsers, 'report', help='summary and figures (Figs. 8-10) of a ROS 2 MCAP recording',
         description='Analyse an offline run or a rosbag2 MCAP of the prototype with the '
                     'same metrics and figures.')
     report_parser.add_argument('bag', metavar='BAG',
@@ -108,9 +113,14 @@ def _simulate(args, plan, motion):
     from cdpr_control import offline_stack, report
     from cdpr_control.simulation_config import load_simulation_config
     import numpy as np
-    params = _load_params(args)
-    sim_config = load_simulation_config(args.sim_config)
-    sim_config.preset(args.mismatch)                 # unknown preset: error before planning
+    try:
+        params = _load_params(args)
+        sim_config = load_simulation_config(args.sim_config)
+        sim_config.preset(args.mismatch)             # unknown preset: error before planning
+    except (ValueError, OSError) as error:
+        # RobotParamsError, SimulationConfigError, ControllerConfigError ...: one line.
+        print('cdpr sim %s: error: %s' % (motion, one_line(error)), file=sys.stderr)
+        return 2
     out = pathlib.Path(args.out or DEFAULT_OUT[motion])
     try:
         trajectory = plan(params)

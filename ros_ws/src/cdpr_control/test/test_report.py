@@ -156,3 +156,22 @@ def test_recording_without_joint_states_is_rejected(tmp_path):
         recorder.write('/cdpr/imu', md.imu_dict(1, [0.0, 0.0, 0.0, 1.0], 0.0, 0.0), 1)
     with pytest.raises(report.ReportError, match='joint_states'):
         report.load_recording(path)
+
+
+@pytest.mark.parametrize('content', [
+    b'',                                                   # empty: mcap EndOfFile
+    bytes(np.random.default_rng(3).integers(0, 256, 512, dtype=np.uint8)),  # InvalidMagic
+    b'/**:\n  ros__parameters:\n    robot: {}\n',          # a YAML file
+    b'\x89MCAP0\r\n\x01\x02',                              # the magic, then truncated
+])
+def test_a_file_that_is_not_mcap_is_one_line_error_naming_it(tmp_path, capsys, content):
+    from cdpr_bringup.cli import main
+    from cdpr_control.mcap_recording import McapRecordingError
+    path = tmp_path / 'bad.mcap'
+    path.write_bytes(content)
+    with pytest.raises(McapRecordingError, match='bad.mcap'):
+        report.load_recording(path)
+    assert main(['report', str(path), '--no-plots']) == 2
+    err = capsys.readouterr().err
+    assert err.count('\n') == 1 and 'Traceback' not in err
+    assert err.startswith('cdpr report: error: ') and str(path) in err

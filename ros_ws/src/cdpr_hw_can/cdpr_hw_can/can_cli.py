@@ -30,28 +30,17 @@ import time
 
 from cdpr_hw_can import busload
 from cdpr_hw_can import can_config
+from cdpr_kinematics.cli_args import add_parser, non_negative_float, positive_float, real_type
 
-
-def _ceiling(text):
-    value = float(text)
-    if not 0.0 < value <= 100.0 or not math.isfinite(value):
-        raise ValueError('--ceiling must be in (0, 100] %%, got %s' % text)
-    return value
-
-
-def _rate(text):
-    value = float(text)
-    if not value > 0.0 or not math.isfinite(value):
-        raise ValueError('--rate must be a finite rate > 0 Hz, got %s' % text)
-    return value
+#: ``--ceiling``: the largest accepted bus load [%], in (0, 100].
+ceiling_percent = real_type(low=0.0, high=100.0, low_open=True, name='load in (0, 100] %')
 
 
 def busload_command(args):
     """Print the bus-load table; return 0 if accepted, 1 if a bus is over the ceiling."""
     config = can_config.load_can_config(args.config)
-    rate = config.rate_hz if args.rate is None else _rate(args.rate)
-    ceiling = (config.load_ceiling_percent if args.ceiling is None
-               else _ceiling(args.ceiling))
+    rate = config.rate_hz if args.rate is None else args.rate
+    ceiling = config.load_ceiling_percent if args.ceiling is None else args.ceiling
     loads = busload.config_loads(config, rate, ceiling)
     accepted = all(load.accepted for load in loads)
     advice = busload.fit_advice(config, rate, ceiling)
@@ -111,20 +100,22 @@ def sim_drives_command(args):
 
 def register(subparsers):
     """Add ``cdpr can busload`` and ``cdpr can sim-drives``."""
-    parser = subparsers.add_parser('can', help='CAN bus tools: bus load, simulated drives')
+    parser = add_parser(subparsers, 'can', help='CAN bus tools: bus load, simulated drives')
     sub = parser.add_subparsers(dest='can_command', metavar='CAN_COMMAND')
     parser.set_defaults(func=lambda args: parser.print_help() or 2)
-    load = sub.add_parser('busload', help='worst-case load of each CAN bus')
+    load = add_parser(sub, 'busload', help='worst-case load of each CAN bus')
     load.add_argument('--config', default=None, help='CAN parameter file (default: shipped)')
-    load.add_argument('--rate', default=None, help='control / SYNC rate [Hz]')
-    load.add_argument('--ceiling', default=None, help='largest accepted load [%%]')
+    load.add_argument('--rate', type=positive_float, default=None, help='control / SYNC rate [Hz]')
+    load.add_argument('--ceiling', type=ceiling_percent, default=None,
+                      help='largest accepted load [%%]')
     load.add_argument('--json', action='store_true', help='print JSON')
     load.set_defaults(func=busload_command)
-    sim = sub.add_parser('sim-drives', help='run the simulated CiA 402 drives')
+    sim = add_parser(sub, 'sim-drives', help='run the simulated CiA 402 drives')
     sim.add_argument('--config', default=None, help='CAN parameter file (default: shipped)')
     sim.add_argument('--interface', default=None,
                      help='python-can interface (e.g. udp_multicast, virtual)')
     sim.add_argument('--channels', default=None,
                      help='comma-separated channel per configured bus')
-    sim.add_argument('--duration', type=float, default=0.0, help='stop after [s] (0: never)')
+    sim.add_argument('--duration', type=non_negative_float, default=0.0,
+                     help='stop after [s] (0: never)')
     sim.set_defaults(func=sim_drives_command)

@@ -43,9 +43,9 @@ Corrections to the printed equations, following physics:
 
 import math
 
-from cdpr_kinematics.validation import as_batch
-from cdpr_kinematics.geometry import generalized_coordinates
+from cdpr_kinematics.geometry import finite_output, generalized_coordinates
 from cdpr_kinematics.jit import kernel, kernel_array
+from cdpr_kinematics.validation import as_batch
 import numpy as np
 
 __all__ = [
@@ -279,6 +279,14 @@ def _pose(q):
     return as_batch('pose q', q, (5,))
 
 
+def _finite(terms):
+    """Raise ModelInputError if M, c or G overflowed (huge rates); return them."""
+    for name, value in zip(('mass matrix M', 'velocity products c', 'gravity G'), terms):
+        if value is not None:
+            finite_output(name, value)
+    return terms
+
+
 def mass_matrix(q, params):
     """
     Return the mass matrix M(X), Eq. (56).
@@ -298,8 +306,8 @@ def mass_matrix(q, params):
     """
     q = _pose(q)
     if q.ndim == 1:
-        return _terms_single(q, None, params)[0]
-    return _terms_batch(q, np.zeros_like(q), params)[0]
+        return finite_output('mass matrix M', _terms_single(q, None, params)[0])
+    return finite_output('mass matrix M', _terms_batch(q, np.zeros_like(q), params)[0])
 
 
 def coriolis_vector(q, qd, params):
@@ -324,8 +332,9 @@ def coriolis_vector(q, qd, params):
     q = _pose(q)
     qd = as_batch('pose rate qd', qd, (5,))
     if q.ndim == 1 and qd.ndim == 1:
-        return _terms_single(q, qd, params, want_m=False)[1]
-    return _terms_batch(q, qd, params)[1]
+        return finite_output('velocity products c',
+                             _terms_single(q, qd, params, want_m=False)[1])
+    return finite_output('velocity products c', _terms_batch(q, qd, params)[1])
 
 
 def gravity_vector(q, params):
@@ -347,8 +356,8 @@ def gravity_vector(q, params):
     """
     q = _pose(q)
     if q.ndim == 1:
-        return _terms_single(q, None, params, want_m=False)[2]
-    return _terms_batch(q, np.zeros_like(q), params)[2]
+        return finite_output('gravity G', _terms_single(q, None, params, want_m=False)[2])
+    return finite_output('gravity G', _terms_batch(q, np.zeros_like(q), params)[2])
 
 
 def dynamics_terms(q, qd, params):
@@ -372,8 +381,8 @@ def dynamics_terms(q, qd, params):
     q = _pose(q)
     qd = as_batch('pose rate qd', qd, (5,))
     if q.ndim == 1 and qd.ndim == 1:
-        return _terms_single(q, qd, params)
-    return _terms_batch(q, qd, params)
+        return _finite(_terms_single(q, qd, params))
+    return _finite(_terms_batch(q, qd, params))
 
 
 def platform_wrench(q, qd, qdd, params):
@@ -399,4 +408,5 @@ def platform_wrench(q, qd, qdd, params):
     qdd = as_batch('pose acceleration qdd', qdd, (5,))
     m_out, c_out, g_out = dynamics_terms(q, qd, params)
     xdd = generalized_coordinates(qdd)
-    return np.einsum('...ij,...j->...i', m_out, xdd) + c_out + g_out
+    return finite_output('platform wrench',
+                         np.einsum('...ij,...j->...i', m_out, xdd) + c_out + g_out)

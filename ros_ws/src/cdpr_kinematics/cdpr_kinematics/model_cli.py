@@ -19,9 +19,11 @@ and angles (inputs and outputs alike, rates included). ``--json`` prints one
 JSON object for scripts (always SI units, keys named with their unit).
 """
 
+import functools
 import json
 import math
 
+from cdpr_kinematics.cli_args import add_parser, finite_float, positive_float
 from cdpr_kinematics.drive_train import motor_torques
 from cdpr_kinematics.dynamics import dynamics_terms
 from cdpr_kinematics.forward_kinematics import forward_kinematics
@@ -72,14 +74,14 @@ def _add_common(parser):
 
 
 def _pose_argument(parser, name, help_text, required):
-    parser.add_argument(name, nargs=5, type=float, required=required,
+    parser.add_argument(name, nargs=5, type=finite_float, required=required,
                         metavar=('X', 'Y', 'Z', 'PSI', 'THETA'), help=help_text)
 
 
 def register(subparsers):
     """Add the ``model``, ``ik`` and ``fk`` subcommands to the ``cdpr`` parser."""
-    model = subparsers.add_parser(
-        'model', help='cable lengths, J, M, G, tensions and motor torques at a pose',
+    model = add_parser(
+        subparsers, 'model', help='cable lengths, J, M, G, tensions and motor torques at a pose',
         description='Evaluate the robot model at one state: inverse kinematics, Jacobian '
                     '(Eq. 32), mass matrix, velocity products and gravity (Eq. 56-58), '
                     'tension distribution (-J^T f = M X_ddot + c + G) and motor torques '
@@ -91,16 +93,16 @@ def register(subparsers):
     _add_common(model)
     model.set_defaults(func=run_model)
 
-    ik = subparsers.add_parser('ik', help='inverse kinematics: cable lengths of a pose',
-                               description='Cable lengths of a pose, Eq. (9).')
+    ik = add_parser(subparsers, 'ik', help='inverse kinematics: cable lengths of a pose',
+                    description='Cable lengths of a pose, Eq. (9).')
     _pose_argument(ik, '--pose', 'pose x y z [m] psi theta [rad]', True)
     _add_common(ik)
     ik.set_defaults(func=run_ik)
 
-    fk = subparsers.add_parser('fk', help='forward kinematics: pose from 8 cable lengths',
-                               description='Closed-form forward kinematics, Eq. (10-23), '
-                                           'refined by Gauss-Newton on all 8 lengths.')
-    fk.add_argument('--lengths', nargs=8, type=float, required=True,
+    fk = add_parser(subparsers, 'fk', help='forward kinematics: pose from 8 cable lengths',
+                    description='Closed-form forward kinematics, Eq. (10-23), '
+                                'refined by Gauss-Newton on all 8 lengths.')
+    fk.add_argument('--lengths', nargs=8, type=positive_float, required=True,
                     metavar=('L1', 'L2', 'L3', 'L4', 'L13', 'L23', 'L33', 'L43'),
                     help='actuated cable lengths [m] in the order l1 l2 l3 l4 l13 l23 l33 l43')
     fk.add_argument('--no-refine', action='store_true',
@@ -185,6 +187,16 @@ def model_report(q, qd, qdd, params):
     }
 
 
+def _quiet_overflow(run):
+    """Run without numpy's overflow warnings: the model refuses non-finite results itself."""
+    @functools.wraps(run)
+    def quiet(args):
+        with np.errstate(over='ignore', invalid='ignore', divide='ignore'):
+            return run(args)
+    return quiet
+
+
+@_quiet_overflow
 def run_model(args):
     """Print the model at ``--pose`` (and ``--vel``, ``--acc``); return 0."""
     units = _Units(args)
@@ -217,6 +229,7 @@ def run_model(args):
     return 0
 
 
+@_quiet_overflow
 def run_ik(args):
     """Print the cable lengths at ``--pose``; return 0."""
     units = _Units(args)
@@ -238,6 +251,7 @@ def run_ik(args):
     return 0
 
 
+@_quiet_overflow
 def run_fk(args):
     """Print the pose that produces ``--lengths``; return 0 (errors raise ValueError)."""
     units = _Units(args)

@@ -51,9 +51,10 @@ Infeasible results are returned, not raised: ``feasible`` is False and
 from dataclasses import dataclass
 import math
 
-from cdpr_kinematics.validation import as_batch, ModelInputError
+from cdpr_kinematics.geometry import finite_output
 from cdpr_kinematics.jit import kernel_array
 from cdpr_kinematics.tension_nullspace import nullspace_tensions, OK, SINGULAR
+from cdpr_kinematics.validation import as_batch, ModelInputError
 import numpy as np
 
 __all__ = ['TensionInterval', 'TensionSolution', 'distribute_tensions',
@@ -265,7 +266,7 @@ def distribute_tensions(J, wrench, f_min, f_max, f_ref=None, method='auto'):
     Raises
     ------
     ModelInputError
-        Wrong shapes, NaN, ``f_min > f_max``, unknown method, or
+        Wrong shapes, NaN, tensions that overflow, ``f_min > f_max``, unknown method, or
         ``'nullspace'`` requested for a system that does not have exactly one
         degree of redundancy at full rank.
 
@@ -278,14 +279,20 @@ def distribute_tensions(J, wrench, f_min, f_max, f_ref=None, method='auto'):
         # The kernel checks the values itself (NaN, f_min > f_max).
         solution = _solve_nullspace(jac, wrench, f_min, f_max, f_ref)
         if solution is not None:
-            return solution
+            return _finite_solution(solution)
     else:
         _check_values(jac, wrench, f_min, f_max, f_ref)
     if method == 'nullspace':
         raise ModelInputError(
             'nullspace method needs J of shape (n+1, n) with rank n; got %s of rank %d'
             % (jac.shape, np.linalg.matrix_rank(jac)))
-    return _solve_lp(jac, wrench, f_min, f_max)
+    return _finite_solution(_solve_lp(jac, wrench, f_min, f_max))
+
+
+def _finite_solution(solution):
+    """Raise ModelInputError if the tensions overflowed (a wrench near 1e308)."""
+    finite_output('cable tensions', solution.tensions)
+    return solution
 
 
 class TensionInterval:

@@ -29,49 +29,54 @@ import os
 import sys
 import time
 
+from cdpr_kinematics.cli_args import (
+    add_parser, finite_float, non_negative_float, positive_float, positive_int)
 import numpy as np
 
 
 def register(subparsers):
     """Add the ``workspace`` subcommand to the ``cdpr`` parser."""
-    parser = subparsers.add_parser(
-        'workspace', help='dynamic feasible workspace: volumes, 3-D hulls, z-slices, meshes',
+    parser = add_parser(
+        subparsers, 'workspace',
+        help='dynamic feasible workspace: volumes, 3-D hulls, z-slices, meshes',
         description='Dynamic feasible workspace of the Schoenflies CDPR (Section 5, Eq. 61-64) '
                     'by the hull method: rays from a centre, line search and bisection, volume '
                     'from tetrahedra. SI units (m, rad, N).')
     parser.add_argument('--scenario', nargs='+', metavar='S',
                         help='scenarios by number or name (default: all of the config file)')
-    parser.add_argument('--box', nargs=10, type=float, metavar='A',
+    parser.add_argument('--box', nargs=10, type=finite_float, metavar='A',
                         help='custom acceleration box: 5 lower then 5 upper bounds of '
                              '(x_dd, y_dd, z_dd, psi_dd, theta_dd) [m/s^2, rad/s^2]')
     parser.add_argument('--config', metavar='YAML',
                         help='workspace settings (default: the shipped config/workspace.yaml)')
     parser.add_argument('--robot', metavar='YAML',
                         help='robot parameters (default: the shipped config/robot.yaml)')
-    parser.add_argument('--directions', type=int, metavar='N',
+    parser.add_argument('--directions', type=positive_int, metavar='N',
                         help='number of rays: 12, 42, 162, 642, 2562, ...')
-    parser.add_argument('--accuracy', type=float, metavar='M',
+    parser.add_argument('--accuracy', type=positive_float, metavar='M',
                         help='boundary accuracy [m] (e.g. 0.001)')
-    parser.add_argument('--step', type=float, metavar='M', help='coarse line-search step [m]')
-    parser.add_argument('--psi', type=float, metavar='RAD', help='platform orientation [rad]')
-    parser.add_argument('--theta', type=float, metavar='RAD', help='internal angle [rad]')
-    parser.add_argument('--centre', nargs=3, type=float, metavar=('X', 'Y', 'Z'),
+    parser.add_argument('--step', type=positive_float, metavar='M',
+                        help='coarse line-search step [m]')
+    parser.add_argument('--psi', type=finite_float, metavar='RAD',
+                        help='platform orientation [rad]')
+    parser.add_argument('--theta', type=finite_float, metavar='RAD', help='internal angle [rad]')
+    parser.add_argument('--centre', nargs=3, type=finite_float, metavar=('X', 'Y', 'Z'),
                         help='hull centre [m] (default: estimated)')
     parser.add_argument('--no-collisions', action='store_true',
                         help='leave out the collision tests (n_c = 0)')
-    parser.add_argument('--clearance', type=float, metavar='M',
+    parser.add_argument('--clearance', type=non_negative_float, metavar='M',
                         help='collision clearance [m]')
-    parser.add_argument('--f-min', nargs='+', type=float, metavar='N',
+    parser.add_argument('--f-min', nargs='+', type=non_negative_float, metavar='N',
                         help='lower tension bound(s) [N]: 1 or 8 values')
-    parser.add_argument('--f-max', nargs='+', type=float, metavar='N',
+    parser.add_argument('--f-max', nargs='+', type=positive_float, metavar='N',
                         help='upper tension bound(s) [N]: 1 or 8 values')
-    parser.add_argument('--grid', type=float, metavar='M',
+    parser.add_argument('--grid', type=positive_float, metavar='M',
                         help='also evaluate a grid of this spacing [m] (volume cross-check)')
     parser.add_argument('--plot', metavar='DIR',
                         help='write PNG pictures (3-D hulls, z-slices) and STL/PLY meshes here')
-    parser.add_argument('--slices', nargs='+', type=float, metavar='Z',
+    parser.add_argument('--slices', nargs='+', type=finite_float, metavar='Z',
                         help='heights of the z-slices [m] (default: 6 across each hull)')
-    parser.add_argument('--slice-spacing', type=float, default=0.015, metavar='M',
+    parser.add_argument('--slice-spacing', type=positive_float, default=0.015, metavar='M',
                         help='grid spacing of the z-slices [m] (default 0.015)')
     parser.add_argument('--json', action='store_true', help='print the results as JSON')
     parser.set_defaults(func=run_workspace)
@@ -123,7 +128,7 @@ def run_workspace(args):
                'box': scenario.box.as_dict()}
         row.update(hull.summary())
         row['reduction_vs_first_percent'] = 100.0 * (1.0 - hull.volume / first)
-        if args.grid:
+        if args.grid is not None:
             row.update(_grid_row(params, scenario, psi, theta, result.centre, options,
                                  args.grid))
         rows.append(row)

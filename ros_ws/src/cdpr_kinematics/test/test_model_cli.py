@@ -97,3 +97,43 @@ def test_bad_parameter_file_raises_value_error(tmp_path, capsys):
     path.write_text('/**:\n  ros__parameters:\n    robot:\n      base:\n        L_A1: 1\n')
     with pytest.raises(ValueError, match='integer'):
         run(['ik', '--pose', '0', '0', '0', '0', '1.5', '--params', str(path)], capsys)
+
+
+def test_negative_numbers_with_exponents_are_values(capsys):
+    _, out = run(['ik', '--pose', '-1e-3', '-2.5E-2', '0', '-0.0', '1.5708', '--json'], capsys)
+    expected = cable_lengths(np.array([-1e-3, -2.5e-2, 0.0, 0.0, 1.5708]), PARAMS)
+    np.testing.assert_allclose(json.loads(out)['cable_lengths_m'], expected)
+
+
+@pytest.mark.parametrize('command', ['ik', 'model'])
+def test_finite_pose_with_infinite_result_is_refused(capsys, command):
+    from cdpr_bringup.cli import main
+    from cdpr_kinematics.validation import ModelInputError
+    with pytest.raises(ModelInputError, match='not finite'):
+        run([command, '--pose', '1e200', '0', '0', '0', '1.5708'], capsys)
+    assert main([command, '--pose', '1e200', '0', '0', '0', '1.5708']) == 2
+    captured = capsys.readouterr()
+    assert 'inf' not in captured.out
+    assert captured.err.count('\n') == 1 and 'not finite' in captured.err
+
+
+def test_huge_rates_are_refused_not_printed(capsys):
+    from cdpr_kinematics.validation import ModelInputError
+    with pytest.raises(ModelInputError, match='not finite'):
+        run(['model', '--pose', '0', '0', '0', '0', '1.5708',
+             '--vel', '1e200', '0', '0', '0', '0'], capsys)
+
+
+@pytest.mark.parametrize('argv, option', [
+    (['ik', '--pose', 'abc', '0', '0', '0', '1.5'], '--pose'),
+    (['ik', '--pose', 'nan', '0', '0', '0', '1.5'], '--pose'),
+    (['ik', '--pose', '-inf', '0', '0', '0', '1.5'], '--pose'),
+    (['model', '--pose', '0', '0', '0', '0', '1.5', '--acc', '0', '0', 'inf', '0', '0'],
+     '--acc'),
+    (['fk', '--lengths'] + ['0.9'] * 7 + ['-0.9'], '--lengths'),
+])
+def test_bad_numbers_name_their_option(capsys, argv, option):
+    with pytest.raises(SystemExit) as exc:
+        run(argv, capsys)
+    assert exc.value.code == 2
+    assert 'argument %s:' % option in capsys.readouterr().err

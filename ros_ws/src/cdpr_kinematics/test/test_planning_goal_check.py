@@ -98,3 +98,84 @@ def test_trajectory_must_start_at_the_current_pose():
     with pytest.raises(GoalRejected) as info:
         check_start(traj, HOME + [0.01, 0, 0, 0, 0])
     assert info.value.reason is Reason.OUT_OF_RANGE
+
+
+_OK_POSE = (0.05, 0.0, 0.1, 0.0, 1.5)
+
+
+@pytest.mark.parametrize('field', ['duration', 'max_linear_velocity', 'max_angular_velocity',
+                                   'max_linear_acceleration', 'max_angular_acceleration'])
+@pytest.mark.parametrize('value', ['abc', [1.0], None, {}, True, '1.0', object()])
+def test_a_scalar_that_is_not_a_number_is_out_of_range_naming_the_field(field, value):
+    request = GoalRequest(pose=_OK_POSE, **{field: value})
+    with pytest.raises(GoalRejected) as exc:
+        plan_checked_move(HOME, request, PARAMS)
+    assert exc.value.reason is Reason.OUT_OF_RANGE
+    assert field in exc.value.message
+
+
+@pytest.mark.parametrize('pose', ['abc', None, {}, [1.0], (0.0, 0.0, 0.1, 0.0, True),
+                                  (0.0, 0.0, 0.1, 0.0, '1.5'), [[0.0], [0.0], 0.1, 0.0, 1.5]])
+def test_a_goal_pose_that_is_not_five_numbers_is_out_of_range(pose):
+    with pytest.raises(GoalRejected) as exc:
+        plan_checked_move(HOME, GoalRequest(pose=pose), PARAMS)
+    assert exc.value.reason is Reason.OUT_OF_RANGE and 'pose' in exc.value.message
+
+
+@pytest.mark.parametrize('current', ['abc', None, {}, [1.0], (0.0, 0.0, 0.1, 0.0, '1.57'),
+                                     (0.0, 0.0, 0.1, 0.0, float('nan'))])
+def test_an_unusable_current_pose_is_not_finite(current):
+    with pytest.raises(GoalRejected) as exc:
+        plan_checked_move(current, GoalRequest(pose=_OK_POSE), PARAMS)
+    assert exc.value.reason is Reason.NOT_FINITE and 'current pose' in exc.value.message
+    trajectory = circle_trajectory()
+    with pytest.raises(GoalRejected) as exc:
+        check_start(trajectory, current)
+    assert exc.value.reason is Reason.NOT_FINITE
+
+
+def test_a_request_of_another_type_is_rejected():
+    with pytest.raises(GoalRejected) as exc:
+        plan_checked_move(HOME, {'pose': _OK_POSE}, PARAMS)
+    assert exc.value.reason is Reason.OUT_OF_RANGE
+
+
+@pytest.mark.parametrize('value', ['abc', None, [0.5], True, float('nan'), -1.0])
+def test_limits_refuse_what_is_not_a_finite_positive_number(value):
+    from cdpr_kinematics.planning.limits import LimitsError
+    with pytest.raises(LimitsError, match='linear_velocity'):
+        MotionLimits(linear_velocity=value)
+    with pytest.raises(LimitsError, match='angular_velocity'):
+        MotionLimits().with_overrides(angular_velocity=value)
+
+
+@pytest.mark.parametrize('call', [
+    lambda: point_to_point(HOME, _OK_POSE, duration='abc'),
+    lambda: point_to_point(HOME, _OK_POSE, duration=True),
+    lambda: point_to_point(HOME, ['a'] * 5),
+    lambda: point_to_point(HOME, _OK_POSE, limits={'linear_velocity': 1.0}),
+    lambda: circle_trajectory(period='5'),
+    lambda: circle_trajectory(radius=None),
+    lambda: circle_trajectory().evaluate('abc'),
+])
+def test_planning_entry_points_raise_trajectory_error_for_bad_types(call):
+    from cdpr_kinematics.planning.pose_trajectory import TrajectoryError
+    with pytest.raises(TrajectoryError):
+        call()
+
+
+def test_time_laws_and_waypoints_raise_their_errors_for_bad_types():
+    from cdpr_kinematics.planning import time_laws, waypoints
+    for call in (lambda: time_laws.quintic('abc'), lambda: time_laws.quintic([None]),
+                 lambda: time_laws.quintic_in_time(0.5, '1'),
+                 lambda: time_laws.quintic_in_time(0.5, True),
+                 lambda: time_laws.quintic_min_duration(1.0, None, 1.0)):
+        with pytest.raises(time_laws.TimeLawError):
+            call()
+    for call in (lambda: waypoints.waypoint_indices('10'),
+                 lambda: waypoints.waypoint_indices(10.5),
+                 lambda: waypoints.waypoint_indices(10, True),
+                 lambda: waypoints.resample([0.0, 0.01], 'abc', 0, 0, 0, 1000.0),
+                 lambda: waypoints.resample([0.0, 0.01], *([np.zeros((2, 8))] * 4), 'abc')):
+        with pytest.raises(waypoints.WaypointError):
+            call()

@@ -70,3 +70,25 @@ def test_custom_box_and_bad_input_give_clear_errors(capsys):
         assert main(['workspace', '--directions', '12'] + extra) == 2
         error = capsys.readouterr().err
         assert 'cdpr workspace: error:' in error and message in error
+
+
+@pytest.mark.parametrize('extra, option', [
+    (['--grid', '0'], '--grid'),                   # was silently ignored
+    (['--grid', '-0.01'], '--grid'),
+    (['--accuracy', 'nan'], '--accuracy'),
+    (['--directions', '0'], '--directions'),
+    (['--directions', '12.0'], '--directions'),
+    (['--slice-spacing', '0'], '--slice-spacing'),
+    (['--theta', 'inf'], '--theta'),
+])
+def test_bad_numbers_are_refused_naming_the_option(capsys, extra, option):
+    with pytest.raises(SystemExit) as exc:
+        main(['workspace', '--directions', '12'] + extra)
+    assert exc.value.code == 2
+    assert 'argument %s:' % option in capsys.readouterr().err
+
+
+def test_negative_exponent_numbers_are_values(capsys):
+    assert main(['workspace', '--box', '-1e-1', '0', '0', '0', '0', '0', '0', '0', '0', '0',
+                 '--directions', '12', '--accuracy', '0.01', '--no-collisions', '--json']) == 0
+    assert json.loads(capsys.readouterr().out)['scenarios'][0]['box']

@@ -26,7 +26,8 @@ where the cables leave their pulleys); the model library's base attachment point
 
 import math
 
-from cdpr_kinematics.planning.pose_trajectory import PathTrajectory
+from cdpr_kinematics.planning.pose_trajectory import PathTrajectory, TrajectoryError
+from cdpr_kinematics.validation import real
 import numpy as np
 
 CIRCLE_NAME = 'circle'
@@ -92,7 +93,16 @@ def circle_trajectory(period=CIRCLE_PERIOD, radius=CIRCLE_RADIUS, height=CIRCLE_
     PathTrajectory
         Starts and ends at rest at (radius, 0, height, 0, pi/2).
 
+    Raises
+    ------
+    TrajectoryError
+        An argument that is not a finite number (or a period <= 0, a radius < 0).
+
     """
+    period = real('circle period [s]', period, error=TrajectoryError, low=0.0, low_open=True)
+    radius = real('circle radius [m]', radius, error=TrajectoryError, low=0.0)
+    height = real('circle height [m]', height, error=TrajectoryError)
+
     def path(s):
         return circle_path(s, radius=radius, height=height)
     return PathTrajectory(path, period, name=CIRCLE_NAME)

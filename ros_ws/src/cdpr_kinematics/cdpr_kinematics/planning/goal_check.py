@@ -17,7 +17,10 @@ Validation of a goal and of its planned motion before anything moves.
 Order of the checks (the first failure is the reason of the rejection):
 
 1. numbers finite (``NOT_FINITE``) and in range (``OUT_OF_RANGE``): duration, limits,
-   psi, theta;
+   psi, theta; a field that is not a number at all (a string, a list where a
+   number belongs, ``None``, a dict, a bool: ``True`` is not 1.0) or a pose of
+   the wrong shape is ``OUT_OF_RANGE``, a current pose that is not 5 finite
+   numbers ``NOT_FINITE`` (unknown);
 2. goal position inside the base cuboid (``OUTSIDE_WORKSPACE``);
 3. after planning and sampling: cable lengths within [l_min, l_max] of the robot
    parameters (``CABLE_LIMITS``);
@@ -38,6 +41,7 @@ from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
 from cdpr_kinematics.planning.limits import LimitsError, MotionLimits
 from cdpr_kinematics.planning.point_to_point import MAX_MOVE_DURATION, point_to_point
 from cdpr_kinematics.planning.pose_trajectory import TrajectoryError
+from cdpr_kinematics.validation import real, real_array
 import numpy as np
 
 #: Allowed range of psi [rad]; theta is bounded by params.theta_min / theta_max.
@@ -102,43 +106,68 @@ class GoalRequest:
     max_angular_acceleration: float = 0.0
 
 
+class _NotANumber(ValueError):
+    """A field's type or shape is wrong (re-raised as GoalRejected OUT_OF_RANGE)."""
+
+
+_SCALAR_FIELDS = ('duration', 'max_linear_velocity', 'max_angular_velocity',
+                  'max_linear_acceleration', 'max_angular_acceleration')
+
+
+def _pose_field(name, value, reason):
+    """Return ``value`` as 5 floats (maybe not finite); GoalRejected(reason) if not."""
+    try:
+        if isinstance(value, (list, tuple)):
+            # Element by element: numpy would take (0.1, ..., True) as floats.
+            for label, item in zip(('x', 'y', 'z', 'psi', 'theta'), value):
+                real('%s %s' % (name, label), item, error=_NotANumber, finite=False)
+        return real_array(name, value, shape=(5,), error=_NotANumber, finite=False)
+    except _NotANumber as error:
+        raise GoalRejected(reason, '%s (x, y, z, psi, theta): %s' % (name, error)) from None
+
+
+def _scalar_field(name, value):
+    """Return ``value`` as a float (maybe not finite); OUT_OF_RANGE if not a number."""
+    try:
+        return real(name, value, error=_NotANumber, finite=False)
+    except _NotANumber as error:
+        raise GoalRejected(Reason.OUT_OF_RANGE, str(error)) from None
+
+
 def check_request_numbers(request, params, base_limits=None):
     """
-    Check finiteness and ranges of a goal request; return its MotionLimits.
+    Check types, finiteness and ranges of a goal request; return its MotionLimits.
 
     Raises
     ------
     GoalRejected
-        NOT_FINITE, OUT_OF_RANGE.
+        NOT_FINITE (NaN or +-inf), OUT_OF_RANGE (out of range, or not a number:
+        a string, ``None``, a bool, a container, a pose of the wrong shape).
 
     """
     base_limits = MotionLimits() if base_limits is None else base_limits
-    try:
-        pose = np.asarray(request.pose, dtype=float)
-    except (TypeError, ValueError):
-        raise GoalRejected(Reason.OUT_OF_RANGE, 'pose is not numeric') from None
-    if pose.shape != (5,):
-        raise GoalRejected(Reason.OUT_OF_RANGE,
-                           'pose must be (x, y, z, psi, theta), got shape %s' % (pose.shape,))
-    scalars = {
-        'duration': request.duration,
-        'max_linear_velocity': request.max_linear_velocity,
-        'max_angular_velocity': request.max_angular_velocity,
-        'max_linear_acceleration': request.max_linear_acceleration,
-        'max_angular_acceleration': request.max_angular_acceleration,
-    }
+    if not isinstance(base_limits, MotionLimits):
+        raise GoalRejected(Reason.OUT_OF_RANGE, 'base limits must be MotionLimits, got %r'
+                           % (base_limits,))
+    missing = [key for key in ('pose',) + _SCALAR_FIELDS if not hasattr(request, key)]
+    if missing:
+        raise GoalRejected(Reason.OUT_OF_RANGE, 'goal request %s lacks %s'
+                           % (type(request).__name__, ', '.join(missing)))
+    pose = _pose_field('pose', request.pose, Reason.OUT_OF_RANGE)
+    scalars = {label: _scalar_field(label, getattr(request, label))
+               for label in _SCALAR_FIELDS}
     for label, value in zip(('x', 'y', 'z', 'psi', 'theta'), pose):
         if not math.isfinite(value):
             raise GoalRejected(Reason.NOT_FINITE, 'pose %s is %r' % (label, float(value)))
     for label, value in scalars.items():
-        if not math.isfinite(float(value)):
-            raise GoalRejected(Reason.NOT_FINITE, '%s is %r' % (label, float(value)))
-        if float(value) < 0.0:
+        if not math.isfinite(value):
+            raise GoalRejected(Reason.NOT_FINITE, '%s is %r' % (label, value))
+        if value < 0.0:
             raise GoalRejected(Reason.OUT_OF_RANGE, '%s must be >= 0 (0 = default), got %g'
-                               % (label, float(value)))
-    if float(request.duration) > MAX_MOVE_DURATION:
+                               % (label, value))
+    if scalars['duration'] > MAX_MOVE_DURATION:
         raise GoalRejected(Reason.OUT_OF_RANGE, 'duration %g s outside [0, %g] s'
-                           % (float(request.duration), MAX_MOVE_DURATION))
+                           % (scalars['duration'], MAX_MOVE_DURATION))
     if not PSI_RANGE[0] <= pose[3] <= PSI_RANGE[1]:
         raise GoalRejected(Reason.OUT_OF_RANGE, 'psi %g rad outside [%g, %g] rad'
                            % (pose[3], PSI_RANGE[0], PSI_RANGE[1]))
@@ -147,8 +176,8 @@ def check_request_numbers(request, params, base_limits=None):
                            % (pose[4], params.theta_min, params.theta_max))
     try:
         return base_limits.with_overrides(
-            request.max_linear_velocity, request.max_angular_velocity,
-            request.max_linear_acceleration, request.max_angular_acceleration)
+            scalars['max_linear_velocity'], scalars['max_angular_velocity'],
+            scalars['max_linear_acceleration'], scalars['max_angular_acceleration'])
     except LimitsError as exc:
         raise GoalRejected(Reason.OUT_OF_RANGE, str(exc)) from None
 
@@ -160,11 +189,14 @@ def check_inside_base(pose, params):
     Raises
     ------
     GoalRejected
-        OUTSIDE_WORKSPACE.
+        OUTSIDE_WORKSPACE; OUT_OF_RANGE (not 5 numbers), NOT_FINITE.
 
     """
     half = 0.5 * np.array([params.L_A1, params.L_A2, params.L_A3])
-    position = np.asarray(pose, dtype=float)[:3]
+    position = _pose_field('pose', pose, Reason.OUT_OF_RANGE)[:3]
+    if not np.all(np.isfinite(position)):
+        raise GoalRejected(Reason.NOT_FINITE, 'pose position %s is not finite'
+                           % (position.tolist(),))
     outside = np.abs(position) > half
     if np.any(outside):
         k = int(np.argmax(outside))
@@ -245,10 +277,15 @@ def check_start(trajectory, current_pose, tolerance=START_TOLERANCE):
     Raises
     ------
     GoalRejected
-        OUT_OF_RANGE.
+        OUT_OF_RANGE; NOT_FINITE (current pose unknown: not 5 finite numbers).
 
     """
-    error = np.abs(np.asarray(trajectory.start_pose) - np.asarray(current_pose, dtype=float))
+    current = _pose_field('current pose', current_pose, Reason.NOT_FINITE)
+    if not np.all(np.isfinite(current)):
+        raise GoalRejected(Reason.NOT_FINITE, 'current pose unknown or not finite: %s'
+                           % (current.tolist(),))
+    tolerance = _scalar_field('start tolerance', tolerance)
+    error = np.abs(np.asarray(trajectory.start_pose) - current)
     if not np.all(error <= tolerance):
         raise GoalRejected(Reason.OUT_OF_RANGE,
                            'trajectory %r starts %.4g away from the current pose (allowed %g)'
@@ -287,14 +324,18 @@ def plan_checked_move(current_pose, request, params, base_limits=None, rate=1000
 
     """
     limits = check_request_numbers(request, params, base_limits)
-    current = np.asarray(current_pose, dtype=float)
-    if current.shape != (5,) or not np.all(np.isfinite(current)):
+    current = _pose_field('current pose', current_pose, Reason.NOT_FINITE)
+    if not np.all(np.isfinite(current)):
         raise GoalRejected(Reason.NOT_FINITE, 'current pose unknown or not finite: %s'
                            % (current.tolist(),))
+    rate = _scalar_field('rate [Hz]', rate)
+    if not (math.isfinite(rate) and rate > 0.0):
+        raise GoalRejected(Reason.OUT_OF_RANGE, 'rate must be finite and > 0 Hz, got %r'
+                           % rate)
     goal = np.asarray(request.pose, dtype=float)
     check_inside_base(goal, params)
     try:
-        trajectory = point_to_point(current, goal, limits, request.duration)
+        trajectory = point_to_point(current, goal, limits, float(request.duration))
     except TrajectoryError as exc:
         raise GoalRejected(Reason.OUT_OF_RANGE, str(exc)) from None
     cable_trajectory = sample_cable_trajectory(trajectory, params, rate=rate, f_ref=f_ref)

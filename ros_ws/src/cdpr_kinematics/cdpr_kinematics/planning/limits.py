@@ -27,16 +27,15 @@ Cable-length and internal-angle limits are robot parameters (``params.l_min``,
 import dataclasses
 import math
 
+from cdpr_kinematics.validation import real
+
 
 class LimitsError(ValueError):
-    """A limit is not finite or outside its allowed range."""
+    """A limit is not a number (str, None, bool, container), not finite or out of range."""
 
 
 def _check_positive(name, value, upper=math.inf):
-    value = float(value)
-    if not math.isfinite(value) or value <= 0.0 or value > upper:
-        raise LimitsError('%s must be finite and in (0, %g], got %r' % (name, upper, value))
-    return value
+    return real(name, value, error=LimitsError, low=0.0, low_open=True, high=upper)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -77,16 +76,19 @@ class MotionLimits:
         This is the PoseGoal / MoveToPose convention: 0 means "configured default".
         A requested limit above the configured one is clamped to the configured one
         (a goal may slow a motion down, never speed it up beyond the configuration).
+
+        Raises
+        ------
+        LimitsError
+            An argument that is not a real number, not finite, or negative.
+
         """
         changes = {}
         for name, value in (('linear_velocity', linear_velocity),
                             ('angular_velocity', angular_velocity),
                             ('linear_acceleration', linear_acceleration),
                             ('angular_acceleration', angular_acceleration)):
-            value = float(value)
-            if not math.isfinite(value) or value < 0.0:
-                raise LimitsError('%s must be finite and >= 0 (0 = default), got %r'
-                                  % (name, value))
+            value = real('%s (0 = default)' % name, value, error=LimitsError, low=0.0)
             if value > 0.0:
                 changes[name] = min(value, getattr(self, name))
         return dataclasses.replace(self, **changes)

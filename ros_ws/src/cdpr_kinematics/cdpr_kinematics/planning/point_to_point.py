@@ -22,12 +22,11 @@ follows the same s(t), so the peaks of all coordinates are reached together and 
 limits are exact, not conservative.
 """
 
-import math
-
 from cdpr_kinematics.planning.limits import MotionLimits
 from cdpr_kinematics.planning.pose_trajectory import check_pose, PathTrajectory
 from cdpr_kinematics.planning.pose_trajectory import TrajectoryError
 from cdpr_kinematics.planning.time_laws import quintic_min_duration
+from cdpr_kinematics.validation import real
 import numpy as np
 
 #: Shortest duration of any move [s] (a zero-length move still lasts this long).
@@ -85,14 +84,21 @@ def point_to_point(start, goal, limits=None, duration=0.0, name='point_to_point'
     PathTrajectory
         q(s) = start + s (goal - start), s of Eq. (65)'s quintic law.
 
+    Raises
+    ------
+    TrajectoryError
+        A pose that is not 5 finite numbers, a duration that is not a number in
+        [0, MAX_MOVE_DURATION], limits that are not MotionLimits, or a move
+        longer than MAX_MOVE_DURATION.
+
     """
     limits = MotionLimits() if limits is None else limits
+    if not isinstance(limits, MotionLimits):
+        raise TrajectoryError('limits must be MotionLimits, got %r' % (limits,))
     start = check_pose(start, 'start pose')
     goal = check_pose(goal, 'goal pose')
-    duration = float(duration)
-    if not math.isfinite(duration) or duration < 0.0 or duration > MAX_MOVE_DURATION:
-        raise TrajectoryError('requested duration must be in [0, %g] s (0 = from limits), '
-                              'got %r' % (MAX_MOVE_DURATION, duration))
+    duration = real('requested duration [s] (0 = from limits)', duration,
+                    error=TrajectoryError, low=0.0, high=MAX_MOVE_DURATION)
     t_min = min_move_duration(start, goal, limits)
     total = max(duration, t_min, MIN_MOVE_DURATION)
     if total > MAX_MOVE_DURATION:

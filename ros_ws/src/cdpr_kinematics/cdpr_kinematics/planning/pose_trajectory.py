@@ -24,9 +24,8 @@ rates). Three concrete kinds:
 - :class:`HoldTrajectory`: a constant pose.
 """
 
-import math
-
 from cdpr_kinematics.planning.time_laws import quintic_in_time
+from cdpr_kinematics.validation import real, real_array
 import numpy as np
 
 POSE_SIZE = 5
@@ -47,8 +46,13 @@ def check_pose(q, name='pose'):
     name : str
         Name used in the error message.
 
+    Raises
+    ------
+    TrajectoryError
+        Not 5 numbers (strings, None, bools, ragged, wrong shape), or not finite.
+
     """
-    arr = np.asarray(q, dtype=float)
+    arr = real_array(name, q, error=TrajectoryError, finite=False)
     if arr.shape != (POSE_SIZE,):
         raise TrajectoryError('%s must have shape (5,) = (x, y, z, psi, theta), got %s'
                               % (name, arr.shape))
@@ -58,7 +62,7 @@ def check_pose(q, name='pose'):
 
 
 def _check_times(t):
-    t = np.asarray(t, dtype=float)
+    t = real_array('trajectory times', t, error=TrajectoryError, finite=False)
     if not np.all(np.isfinite(t)):
         raise TrajectoryError('trajectory times must be finite')
     return t
@@ -74,9 +78,7 @@ class PoseTrajectory:
 
     def __init__(self, duration, name='trajectory'):
         """Store the duration [s] (finite, >= 0) and a name for messages and logs."""
-        duration = float(duration)
-        if not math.isfinite(duration) or duration < 0.0:
-            raise TrajectoryError('duration must be finite and >= 0 s, got %r' % duration)
+        duration = real('duration [s]', duration, error=TrajectoryError, low=0.0)
         self.duration = duration
         self.name = str(name)
 

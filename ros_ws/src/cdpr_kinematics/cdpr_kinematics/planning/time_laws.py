@@ -26,6 +26,7 @@ path acceleration ``10/sqrt(3) D/T^2``; :func:`quintic_min_duration` inverts the
 
 import math
 
+from cdpr_kinematics.validation import real, real_array
 import numpy as np
 
 #: Peak of ds/dtau of the quintic law (at tau = 1/2).
@@ -35,7 +36,7 @@ QUINTIC_PEAK_ACCELERATION = 10.0 / math.sqrt(3.0)
 
 
 class TimeLawError(ValueError):
-    """Invalid argument of a time law (non-finite, negative duration or limit)."""
+    """Invalid argument of a time law (not a number, non-finite, negative duration or limit)."""
 
 
 def quintic(tau):
@@ -54,7 +55,7 @@ def quintic(tau):
         and ``dds`` by T^2 to get the time derivatives.
 
     """
-    tau = np.asarray(tau, dtype=float)
+    tau = real_array('quintic: tau', tau, error=TimeLawError, finite=False)
     if not np.all(np.isfinite(tau)):
         raise TimeLawError('quintic: tau must be finite')
     inside = (tau > 0.0) & (tau < 1.0)
@@ -85,10 +86,10 @@ def quintic_in_time(t, duration):
         Path parameter [-], its rate [1/s] and its second derivative [1/s^2].
 
     """
-    duration = float(duration)
-    if not math.isfinite(duration) or duration <= 0.0:
-        raise TimeLawError('quintic: duration must be finite and > 0 s, got %r' % duration)
-    s, ds, dds = quintic(np.asarray(t, dtype=float) / duration)
+    duration = real('quintic: duration [s]', duration, error=TimeLawError, low=0.0,
+                    low_open=True)
+    t = real_array('quintic: time t', t, error=TimeLawError, finite=False)
+    s, ds, dds = quintic(t / duration)
     return s, ds / duration, dds / (duration * duration)
 
 
@@ -111,7 +112,10 @@ def quintic_min_duration(distance, max_velocity, max_acceleration):
         T_min = max(15/8 D / v_max, sqrt(10/sqrt(3) D / a_max)) [s]; 0 for D = 0.
 
     """
-    values = (float(distance), float(max_velocity), float(max_acceleration))
+    values = tuple(real('quintic_min_duration: %s' % name, value, error=TimeLawError,
+                        finite=False)
+                   for name, value in (('distance', distance), ('max_velocity', max_velocity),
+                                       ('max_acceleration', max_acceleration)))
     if not all(math.isfinite(v) for v in values):
         raise TimeLawError('quintic_min_duration: arguments must be finite, got %r'
                            % (values,))

@@ -36,6 +36,7 @@ loop.
 Shapes: N samples, M waypoints, 8 cables; SI units (s, m, m/s, m/s^2, N).
 """
 
+from cdpr_kinematics.validation import integer, real, real_array
 import numpy as np
 
 #: Samples between two waypoints at the control rate (10 ms at 1 kHz).
@@ -61,10 +62,14 @@ def waypoint_indices(n, stride=DEFAULT_STRIDE):
     -------
     ndarray of int, shape (M,)
 
+    Raises
+    ------
+    WaypointError
+        ``n`` or ``stride`` not an integer >= 1 (a float, a bool, a string ...).
+
     """
-    n, stride = int(n), int(stride)
-    if n < 1 or stride < 1:
-        raise WaypointError('need n >= 1 samples and stride >= 1, got %r, %r' % (n, stride))
+    n = integer('number of samples n', n, error=WaypointError, low=1)
+    stride = integer('waypoint stride', stride, error=WaypointError, low=1)
     index = np.arange(0, n, stride)
     if index[-1] != n - 1:
         index = np.append(index, n - 1)
@@ -170,14 +175,20 @@ def resample(t, lengths, velocities, accelerations, tensions, rate):
     Raises
     ------
     WaypointError
-        Times not from 0, not increasing, or off the control-rate grid.
+        Times not from 0, not increasing, or off the control-rate grid; values
+        that are not real numbers of shape (M, 8), or not finite.
 
     """
-    t = np.asarray(t, dtype=float)
-    rate = float(rate)
+    t = real_array('waypoint times', t, error=WaypointError)
+    rate = real('rate [Hz]', rate, error=WaypointError, low=0.0, low_open=True)
     grid = np.round(t * rate)
     if t.ndim != 1 or len(t) < 1 or grid[0] != 0.0 or np.any(np.diff(grid) < 1):
         raise WaypointError('waypoint times must start at 0 s and increase')
+    m = len(t)
+    lengths, velocities, accelerations, tensions = (
+        real_array(name, value, shape=(m, 8), error=WaypointError)
+        for name, value in (('lengths', lengths), ('velocities', velocities),
+                            ('accelerations', accelerations), ('tensions', tensions)))
     if np.max(np.abs(t * rate - grid)) > 1e-3:      # 1 us at 1 kHz (Duration is ns)
         raise WaypointError('waypoint times must lie on the %g Hz grid (k / rate)' % rate)
     knots = grid / rate
