@@ -15,7 +15,7 @@
 The planner learns at once why the controller will not run its motion.
 
 A refused cable trajectory (stale, malformed, not starting at the hold set
-point, controller busy or stopped) is published by the controller on
+point, lengths that fit no pose, controller busy or stopped) is published by the controller on
 /diagnostics at once, with the stamp of the trajectory; the planner aborts
 its goal with the reason of :data:`cdpr_kinematics.controller_status.REFUSAL_REASONS`
 and the controller's text. A state change (e-stop, fault) is published within
@@ -79,10 +79,12 @@ def _pose(graph):
     return np.array([msg.x, msg.y, msg.z, msg.psi, msg.theta])
 
 
-def _trajectory_msg(graph, node, lengths_offset=0.0, age=0.0, joint_names=None):
-    """Return a checked move from the current FK pose to OTHER, stamped ``age`` s ago."""
+def _trajectory_msg(graph, node, lengths_offset=0.0, age=0.0, joint_names=None,
+                    start_offset=0.0):
+    """Return a checked move from the current FK pose (+ x offset) to OTHER, ``age`` s old."""
+    start = _pose(graph) + np.array([start_offset, 0.0, 0.0, 0.0, 0.0])
     trajectory = goal_check.plan_checked_move(
-        _pose(graph), goal_check.GoalRequest(pose=OTHER), load_robot_params())
+        start, goal_check.GoalRequest(pose=OTHER), load_robot_params())
     stamp_ns = node.get_clock().now().nanoseconds - int(round(age * 1e9))
     stamp = node.get_clock().now().to_msg()
     stamp.sec, stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
@@ -105,7 +107,8 @@ def stack(rosless_graph_factory):
 
 
 @pytest.mark.parametrize('case, refusal, text', [
-    ('off_start', TrajectoryRefusal.DOES_NOT_FIT, 'away from the hold set point on cable 3'),
+    ('off_start', TrajectoryRefusal.DOES_NOT_FIT, 'away from the hold set point on cable'),
+    ('fits_no_pose', TrajectoryRefusal.DOES_NOT_FIT, 'fit no pose'),
     ('stale', TrajectoryRefusal.STALE, 'trajectory_max_age'),
     ('malformed', TrajectoryRefusal.MALFORMED, 'lacks joints'),
 ])
@@ -114,7 +117,8 @@ def test_controller_publishes_a_refusal_at_once(stack, case, refusal, text):
     graph, nodes = stack
     before = _lengths(graph)
     msg = _trajectory_msg(graph, nodes['planner'],
-                          lengths_offset=0.01 if case == 'off_start' else 0.0,
+                          start_offset=0.01 if case == 'off_start' else 0.0,
+                          lengths_offset=0.01 if case == 'fits_no_pose' else 0.0,
                           age=3.0 if case == 'stale' else 0.0,
                           joint_names=['a'] * 8 if case == 'malformed' else None)
     published = len(_controller_statuses(graph))

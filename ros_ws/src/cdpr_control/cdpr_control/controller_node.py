@@ -48,7 +48,9 @@ hop and no executor callback is inside the cycle.
   statistics every ``diagnostics_period``; with ``realtime`` it runs SCHED_FIFO
   below the loop, so that the OS never preempts it while it holds the GIL.
 - In: ``cdpr/cable_trajectory`` (JointTrajectory waypoints, latched; refused
-  when stale or not starting at the measured lengths; the refusal goes to
+  when stale, not starting at the measured lengths, or not admissible: outside the
+  cable or tension limits or the dynamic feasible workspace, or lengths that fit no
+  pose, :mod:`cdpr_control.trajectory_admission`; the refusal goes to
   /diagnostics at once). The executor thread extracts the points; a worker
   process makes them ready for the loop (:mod:`cdpr_control.trajectory_preparation`:
   1 kHz samples, poses, tables), since numerics in a thread of this process would
