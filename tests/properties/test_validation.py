@@ -75,7 +75,8 @@ def test_real_array_returns_good_vectors_as_floats(value):
 
 def test_real_array_refuses_object_bool_and_text_arrays():
     for value in (np.array([1.0, 'a'], dtype=object), np.array([True, False]),
-                  np.array(['1', '2']), [1.0, None], [[1.0], [1.0, 2.0]], [2 ** 1100]):
+                  np.array(['1', '2']), [1.0, None], [[1.0], [1.0, 2.0]], [2 ** 1100],
+                  [0.1, True], ((0.0,), (np.bool_(True),))):
         with pytest.raises(ValueError):
             real_array('v', value)
 

@@ -124,6 +124,15 @@ def integer(name, value, error=ValueError, low=None, high=None):
     return number
 
 
+def _leaves(items):
+    """Yield the leaves of nested lists and tuples."""
+    for item in items:
+        if isinstance(item, (list, tuple)):
+            yield from _leaves(item)
+        else:
+            yield item
+
+
 def real_array(name, value, shape=None, tail=None, error=ValueError, finite=True,
                low=None, high=None):
     """
@@ -162,6 +171,10 @@ def real_array(name, value, shape=None, tail=None, error=ValueError, finite=True
     if isinstance(value, (str, bytes, dict, set)) or value is None:
         raise error('%s must be an array of numbers, got %s'
                     % (name, _describe(value)))
+    if isinstance(value, (list, tuple)) and any(
+            isinstance(item, (bool, np.bool_)) for item in _leaves(value)):
+        # numpy would make (0.1, True) the float array (0.1, 1.0).
+        raise error('%s must hold real numbers, not bools: %s' % (name, _describe(value)))
     try:
         raw = np.asarray(value)
     except (TypeError, ValueError, OverflowError):   # ragged nesting (numpy >= 1.24)
