@@ -25,8 +25,9 @@ written).
 
 Per cycle, in the states that track a reference (:func:`control_cycle`):
 
-1. measurement: check that the new one is finite, or extrapolate the last one
-   with its rate, ``l += l_dot T``;
+1. measurement: check that the new one is plausible (every length within
+   ``[LENGTH_LOW, LENGTH_HIGH]``, every rate within ``+-RATE_BOUND``; NaN fails
+   both comparisons), or extrapolate the last one with its rate, ``l += l_dot T``;
 2. reference: a row of the trajectory's table or a linear interpolation
    between two rows; while stopping, scaled to the slowed-down reference time
    tau(t) (``d/dt l(tau) = l_dot tau_dot``, ``l_ddot tau_dot^2 + l_dot tau_ddot``)
@@ -81,17 +82,19 @@ WORK_ROWS = 17
 
 # Rows of the controller's constant array, shape (CONSTANT_ROWS, n).
 #: 1 / r_w [1/m], r_w [m], centre and half width of [f_min - tol, f_max + tol] [N],
-#: I_m / r_w [kg m], K_c [N m], K_v / r_w [N s].
+#: I_m / r_w [kg m], K_c [N m], K_v / r_w [N s], and the plausible range of a
+#: measured cable length [LENGTH_LOW, LENGTH_HIGH] [m].
 INV_R_W, R_W, F_MID, F_HALF, INERTIA, COULOMB, VISCOUS = range(7)
-CONSTANT_ROWS = 7
+LENGTH_LOW, LENGTH_HIGH = 7, 8
+CONSTANT_ROWS = 9
 
 # Slots of the controller's settings vector, shape (SETTINGS,).
 #: Control period T [s], largest torque step per cycle [N m], torque bound [N m],
-#: stop ramp time [s], v_eps of tanh(l_dot / v_eps) [m/s], and the feedforward
-#: switches (1.0 = on, 0.0 = off).
+#: stop ramp time [s], v_eps of tanh(l_dot / v_eps) [m/s], the feedforward
+#: switches (1.0 = on, 0.0 = off) and the bound of a plausible measured |l_dot| [m/s].
 PERIOD, TORQUE_STEP, TORQUE_MAX, STOP_RAMP_TIME, FRICTION_VELOCITY = range(5)
-DRIVE_FEEDFORWARD, TENSION_FEEDFORWARD = 5, 6
-SETTINGS = 7
+DRIVE_FEEDFORWARD, TENSION_FEEDFORWARD, RATE_BOUND = 5, 6, 7
+SETTINGS = 8
 
 # Rows of the PID gains, shape (GAIN_ROWS, n): kp, ki dt, kd, bound of |I|.
 KP, KI_DT, KD, INTEGRAL_LIMIT = range(4)
@@ -112,8 +115,10 @@ NO_MEASUREMENT, MEASURED, EXTRAPOLATE = range(3)
 #: a table sample on the stop ramp.
 REF_HOLD, REF_SAMPLE, REF_STOP = range(3)
 #: Status of :func:`control_cycle` (a value >= 0 is the cable that violates the
-#: tension guard).
-OK, NON_FINITE = -1, -2
+#: tension guard). IMPLAUSIBLE: the measurement is NaN, infinite or out of its
+#: plausible range (NON_FINITE is its former name).
+OK, IMPLAUSIBLE = -1, -2
+NON_FINITE = IMPLAUSIBLE
 
 
 @loop_kernel
@@ -256,16 +261,17 @@ def control_cycle(work, constants, settings, gains, memory, pid_settings, table,
         tensions of the rest point of a stop [N].
     constants : ndarray, shape (CONSTANT_ROWS, n)
         Rows INV_R_W [1/m], R_W [m], F_MID, F_HALF [N], INERTIA [kg m],
-        COULOMB [N m], VISCOUS [N s].
+        COULOMB [N m], VISCOUS [N s], LENGTH_LOW, LENGTH_HIGH [m].
     settings : ndarray, shape (SETTINGS,)
         PERIOD [s], TORQUE_STEP [N m], TORQUE_MAX [N m], STOP_RAMP_TIME [s],
-        FRICTION_VELOCITY [m/s], DRIVE_FEEDFORWARD, TENSION_FEEDFORWARD (1.0 on).
+        FRICTION_VELOCITY [m/s], DRIVE_FEEDFORWARD, TENSION_FEEDFORWARD (1.0 on),
+        RATE_BOUND [m/s].
     gains, memory, pid_settings : ndarray
         The PID's, see :func:`pid_step`.
     table : ndarray, shape (N, REFERENCE_ROWS, n), read-only
         Reference per trajectory sample, rows as the reference rows of ``work``.
     measure : int
-        NO_MEASUREMENT, MEASURED (check it is finite) or EXTRAPOLATE.
+        NO_MEASUREMENT, MEASURED (check it is plausible) or EXTRAPOLATE.
     mode : int
         REF_HOLD (keep the reference), REF_SAMPLE or REF_STOP.
     k : int
@@ -280,21 +286,22 @@ def control_cycle(work, constants, settings, gains, memory, pid_settings, table,
     Returns
     -------
     int
-        NON_FINITE (a NaN or inf in the measurement; nothing else done), the
+        IMPLAUSIBLE (a length outside [LENGTH_LOW, LENGTH_HIGH], a rate beyond
+        +-RATE_BOUND, or a NaN; nothing else done), the
         first cable whose implied tension is the farthest outside the allowed
         band (tension guard), or OK.
 
     """
     n = work.shape[1]
-    # Measurement: finite (NaN and inf propagate into the sum), or extrapolated.
+    # Measurement: plausible on every axis (a NaN fails every comparison, +-inf
+    # the bounds), or extrapolated.
     if measure == MEASURED:
-        total = 0.0
+        bound = settings[RATE_BOUND]
         for i in range(n):
-            total += work[MEASURED_LENGTH, i]
-        for i in range(n):
-            total += work[MEASURED_VELOCITY, i]
-        if not math.isfinite(total):
-            return NON_FINITE
+            length = work[MEASURED_LENGTH, i]
+            if not (constants[LENGTH_LOW, i] <= length <= constants[LENGTH_HIGH, i]
+                    and abs(work[MEASURED_VELOCITY, i]) <= bound):
+                return IMPLAUSIBLE
     elif measure == EXTRAPOLATE:
         period = settings[PERIOD]
         for i in range(n):
@@ -391,6 +398,7 @@ def warm_up(n=8):
     start = time.perf_counter()
     work = kernel_array(np.zeros((WORK_ROWS, n)))
     constants = kernel_array(np.ones((CONSTANT_ROWS, n)))
+    constants[LENGTH_LOW] = -1.0             # the zero measurement is plausible
     settings = kernel_array(np.ones(SETTINGS))
     gains = kernel_array(np.ones((GAIN_ROWS, n)))
     memory = kernel_array(np.zeros((MEMORY_ROWS, n)))

@@ -37,18 +37,55 @@ States (:class:`ControllerState`) and their output:
 - QUICK_STOP (e-stop): immediately the holding torques of the current reference
   pose without feedback (``estop_mode: hold``), or zero torque and a CiA 402 quick
   stop of the drives (``estop_mode: zero``). Leave with :meth:`reset` (-> IDLE).
-- FAULT (feedback timeout, tension guard, bad measurement): the torque ramps from its
-  last value to the holding torques of the reference pose over ``fault_ramp_time``
-  and stays there, without feedback (the feedback may be what failed). Leave with
-  :meth:`reset` (-> IDLE).
+- FAULT (feedback timeout, tension guard, bad measurement, bad time): the torque
+  ramps from its last value to the holding torques of the reference pose over
+  ``fault_ramp_time`` and stays there, without feedback (the feedback may be what
+  failed). The ramp advances one period per cycle, whatever the clock says, so that
+  a clock that stalls, steps back or jumps can neither freeze nor skip it. Leave
+  with :meth:`reset` (-> IDLE).
 
 Requests from other threads (:meth:`load`, :meth:`stop`, :meth:`estop`,
 :meth:`resume`) are validated where they are made and queued;
 :meth:`update` applies them between cycles, so a trajectory is swapped in
 atomically. A request that the state no longer allows when it is applied (e.g. a
 load overtaken by an e-stop) is dropped; the state and the events tell.
-Measurements of the wrong shape or with NaN/inf are a fault (BAD_MEASUREMENT),
-never an exception inside the loop.
+The requests refuse bad arguments with :class:`ControllerInputError` (a pose,
+lengths or a trajectory that is not numbers of the right shape, not finite, or
+out of the plausible range below) and :class:`ControllerStateError`; nothing
+of :meth:`update` raises: its bad inputs are faults, never an exception inside
+the loop.
+
+Bad time and implausible measurements, and why the reaction is safe:
+
+- Time. While engaged (HOLDING, TRACKING, STOPPING) the time ``t`` of
+  :meth:`update` must be a real number that never decreases and advances by at
+  most the feedback timeout, ``feedback_timeout_periods`` periods, per cycle (the
+  first cycle after :meth:`engage` takes any finite time). Anything else (not a
+  number, NaN, +-inf, a step back, a jump ahead) is a fault, BAD_TIME, and the
+  cycle runs at the last good time. The reference is never sampled at a bad
+  time: stepping 0.5 s back while tracking used to move it 48 mm along the
+  path in one cycle. A jump beyond the feedback timeout means that the loop did
+  not run for longer than the controller may run on an extrapolated measurement
+  (and than the drives' watchdog allows), so it is a fault too rather than a
+  reference that catches up in one step. In IDLE, FAULT and QUICK_STOP the time
+  does not enter the output: any finite time is taken, a bad one ignored.
+- Measurements. A new measurement must be two arrays of real numbers of shape
+  (8,) (lists, dicts, text, ragged or object arrays that are not are refused),
+  each cable length within ``[l_min - LENGTH_MARGIN, l_max + LENGTH_MARGIN]``
+  of the RobotParams and each rate within ``+-RATE_BOUND`` (which also refuses
+  NaN and +-inf): every axis on its own, so one cable at 1e308 m is caught.
+  Anything else is a fault, BAD_MEASUREMENT, naming the cable. A stamp that is
+  not a finite number or differs from ``t`` by more than the feedback timeout
+  (either way) makes the measurement not new: it is extrapolated, then
+  FEEDBACK_TIMEOUT.
+- FAULT is the safe state of a cable robot: the command ramps continuously (no
+  torque step) from its last value to the gravity-holding torques
+  ``-r_w f_static`` of the pose the reference had reached, the torques that hold
+  the platform at rest there with every cable tension from the tension
+  distribution, within [f_min, f_max]: the cables stay taut and none is
+  overloaded. No feedback enters the command, so the bad time or measurement
+  cannot, and the reference does not move: nothing jumps. The platform comes to
+  rest near that pose until :meth:`reset`.
 
 The arithmetic of a cycle (measurement check, reference sample, stop ramp, PID,
 tension guard) runs in one compiled kernel, :func:`control_kernel.control_cycle`,
@@ -72,6 +109,7 @@ from cdpr_control.pid import Pid
 from cdpr_kinematics import drive_train
 from cdpr_kinematics.jit import kernel_array
 from cdpr_kinematics.planning.cable_trajectory import CableTrajectory
+from cdpr_kinematics.validation import real, real_array
 import numpy as np
 
 N_CABLES = 8
@@ -92,6 +130,18 @@ _NO_TABLE.setflags(write=False)
 _FINISH = -1
 #: _measurement_kind: the measurement was refused (the controller faulted).
 _REFUSED = -1
+#: dtype of a measurement that is copied without conversion.
+_FLOAT = np.dtype(np.float64)
+#: Margin of a plausible measured cable length around [l_min, l_max] of the
+#: RobotParams [m]: some 20 times the trajectory start tolerance, beyond any
+#: tracking error the tension guard lets pass and any homing offset, while a
+#: length the cable cannot have (a sign flip, encoder counts read as metres,
+#: 1e308) is caught on the cable where it occurs.
+LENGTH_MARGIN = 0.1
+#: Bound of a plausible measured cable rate |l_dot| [m/s]: 50 times the default
+#: speed limit of a goal (0.2 m/s), about the top speed of the motors at the
+#: winch radius (3200 rpm at r_w = 30 mm).
+RATE_BOUND = 10.0
 
 
 class ControllerState(enum.IntEnum):
@@ -120,12 +170,13 @@ class ControllerEvent(enum.IntEnum):
 
 
 class FaultKind(enum.IntEnum):
-    """Why the controller faulted."""
+    """Why the controller faulted (see the module docstring)."""
 
     NONE = 0
-    FEEDBACK_TIMEOUT = 1
-    TENSION_LIMIT = 2
-    BAD_MEASUREMENT = 3
+    FEEDBACK_TIMEOUT = 1   # no new measurement for feedback_timeout_periods periods
+    TENSION_LIMIT = 2      # the command implies a slack or overloaded cable (Eq. 59)
+    BAD_MEASUREMENT = 3    # not numbers of shape (8,), or implausible on some axis
+    BAD_TIME = 4           # time not finite, back, or ahead by more than the timeout
 
 
 S, E = ControllerState, ControllerEvent
@@ -148,6 +199,8 @@ for _state in (S.HOLDING, S.TRACKING, S.STOPPING):
 TRANSITIONS[(S.IDLE, E.ESTOP)] = S.QUICK_STOP
 TRANSITIONS[(S.QUICK_STOP, E.ESTOP)] = S.QUICK_STOP
 TRANSITIONS[(S.FAULT, E.ESTOP)] = S.QUICK_STOP
+#: States whose output depends on the time and on the measurement (they can fault).
+_ENGAGED = frozenset(s for s, e in TRANSITIONS if e is E.FAULT)
 del S, E, _state
 
 
@@ -211,12 +264,23 @@ class EventRecord:
 
 
 def _vector(name, value):
-    arr = np.asarray(value, dtype=float)
-    if arr.shape != (N_CABLES,):
-        raise ControllerInputError('%s must have shape (8,), got %s' % (name, arr.shape))
-    if not np.all(np.isfinite(arr)):
-        raise ControllerInputError('%s must be finite' % name)
-    return arr
+    return real_array(name, value, shape=_SHAPE, error=ControllerInputError)
+
+
+def _as_time(value):
+    # A time [s] as a float; NaN for anything that is not a real number (the
+    # caller faults on it or ignores it, it never raises in the loop).
+    if isinstance(value, float):
+        return float(value)
+    try:
+        return real('time', value, ControllerInputError, finite=False)
+    except ControllerInputError:
+        return math.nan
+
+
+def _describe(value):
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + '...'
 
 
 class JointSpaceController:
@@ -294,6 +358,12 @@ class JointSpaceController:
         self._hold_tensions = work[ck.HOLD_TENSION]
         self._ramp_start = np.zeros(N_CABLES)
         self._timeout_window = cfg.feedback_timeout_periods * self.period
+        # Plausible measurements: lengths within [l_min - LENGTH_MARGIN, l_max +
+        # LENGTH_MARGIN], |rates| <= RATE_BOUND (the kernel checks every axis).
+        self.length_low = np.array(params.l_min, dtype=float) - LENGTH_MARGIN
+        self.length_high = np.array(params.l_max, dtype=float) + LENGTH_MARGIN
+        # Largest step of the time from one cycle to the next while engaged [s].
+        self._time_step = self._timeout_window
         # Constants and settings of the kernel.
         self._constants = kernel_array(np.zeros((ck.CONSTANT_ROWS, N_CABLES)))
         self._constants[ck.INV_R_W] = self._inv_r_w
@@ -303,6 +373,8 @@ class JointSpaceController:
         self._constants[ck.INERTIA] = self.drive.inertia
         self._constants[ck.COULOMB] = self.drive.coulomb
         self._constants[ck.VISCOUS] = self.drive.viscous
+        self._constants[ck.LENGTH_LOW] = self.length_low
+        self._constants[ck.LENGTH_HIGH] = self.length_high
         self._settings = kernel_array(np.zeros(ck.SETTINGS))
         self._settings[ck.PERIOD] = self.period
         self._settings[ck.TORQUE_STEP] = self._dtau
@@ -311,6 +383,7 @@ class JointSpaceController:
         self._settings[ck.FRICTION_VELOCITY] = self.drive.friction_velocity
         self._settings[ck.DRIVE_FEEDFORWARD] = float(cfg.drive_feedforward)
         self._settings[ck.TENSION_FEEDFORWARD] = float(cfg.tension_feedforward)
+        self._settings[ck.RATE_BOUND] = RATE_BOUND
         self.compiled = bool(compiled)
         if self.compiled:
             # Load (or compile) the kernels now, never inside the loop; then bind the
@@ -330,11 +403,13 @@ class JointSpaceController:
         self._trajectory = None
         self._t0 = 0.0
         self._virtual_time = 0.0
-        self._event_time = 0.0
         self._stop_end_time = 0.0
-        self._last_time = None
         self._stale = 0
+        self._ramp_cycles = 0
         self.time = 0.0
+        # Last time accepted by update; NaN: the next finite one is taken as it is
+        # (a NaN fails every comparison of the time check).
+        self._clock = math.nan
 
     # ----------------------------------------------------------------- requests
     def engage(self, pose, lengths):
@@ -348,13 +423,20 @@ class JointSpaceController:
         lengths : array_like, shape (8,)
             Measured cable lengths [m], the hold set point.
 
+        Raises
+        ------
+        ControllerStateError
+            Not IDLE.
+        ControllerInputError
+            Pose or lengths not finite real numbers of their shape, lengths outside
+            the plausible range, or holding torques that are not.
+
         """
         if self.state is not ControllerState.IDLE:
             raise ControllerStateError('engage needs state IDLE, state is %s' % self.state.name)
-        pose = np.asarray(pose, dtype=float)
-        if pose.shape != (5,) or not np.all(np.isfinite(pose)):
-            raise ControllerInputError('pose must be finite with shape (5,)')
+        pose = real_array('pose', pose, shape=(5,), error=ControllerInputError)
         lengths = _vector('lengths', lengths)
+        self._check_lengths('lengths', lengths)
         hold = _vector('holding torques', self._holding(pose))
         self.pid.reset()
         self.reference_pose[:] = pose
@@ -365,7 +447,21 @@ class JointSpaceController:
         self._velocities[:] = 0.0
         self._stale = 0
         self.stop_latched = False
+        self._clock = math.nan          # the first time after engage is taken as it is
         self._transition(ControllerEvent.ENGAGE)
+
+    def _check_lengths(self, name, lengths):
+        # Cable lengths [m], shape (8,) or (N, 8), within the plausible range.
+        outside = (lengths < self.length_low) | (lengths > self.length_high)
+        if outside.any():
+            index = tuple(int(i) for i in np.argwhere(outside)[0])
+            cable = index[-1]
+            raise ControllerInputError(
+                '%s: cable %d%s is %r m, outside the plausible [%.3f, %.3f] m '
+                '(l_min - %g m, l_max + %g m)' % (
+                    name, cable, ' at sample %d' % index[0] if len(index) > 1 else '',
+                    float(lengths[index]), self.length_low[cable], self.length_high[cable],
+                    LENGTH_MARGIN, LENGTH_MARGIN))
 
     def prepare(self, trajectory):
         """
@@ -378,17 +474,45 @@ class JointSpaceController:
         Raises
         ------
         ControllerInputError
-            Not a CableTrajectory, or its rate differs from the control rate.
+            Not a CableTrajectory, its rate differs from the control rate, or its
+            cable lengths or rates leave the plausible range of a measurement
+            (tracking it would end in BAD_MEASUREMENT).
 
         """
+        self._check_trajectory(trajectory)
+        return PreparedMotion(trajectory, self._build_table(trajectory),
+                              self._build_hold_table(trajectory))
+
+    def _check_trajectory(self, trajectory):
         if not isinstance(trajectory, CableTrajectory):
             raise ControllerInputError('load needs a CableTrajectory, got %s'
                                        % type(trajectory).__name__)
         if abs(trajectory.rate - self.config.rate) > 1e-9 * self.config.rate:
             raise ControllerInputError('trajectory rate %g Hz differs from the control rate '
                                        '%g Hz' % (trajectory.rate, self.config.rate))
-        return PreparedMotion(trajectory, self._build_table(trajectory),
-                              self._build_hold_table(trajectory))
+        self._check_lengths('trajectory', trajectory.lengths)
+        speed = np.abs(trajectory.velocities).max(axis=0)
+        if not np.all(speed <= RATE_BOUND):
+            cable = int(np.argmax(speed))
+            raise ControllerInputError('trajectory: cable %d moves at %r m/s, more than the '
+                                       'plausible %g m/s' % (cable, speed[cable], RATE_BOUND))
+
+    def _check_prepared(self, motion):
+        # A PreparedMotion from elsewhere (pickled by the worker process): the tables
+        # must be those the kernel reads (one signature: C-ordered float64).
+        trajectory = motion.trajectory
+        self._check_trajectory(trajectory)
+        n = len(trajectory)
+        for name, table, shape in (('table', motion.table, (n, _ROWS, N_CABLES)),
+                                   ('hold_table', motion.hold_table, (n, N_CABLES))):
+            if table is None and name == 'hold_table':
+                continue                 # the holding torques come from the callable
+            if not (isinstance(table, np.ndarray) and table.dtype == _FLOAT
+                    and table.shape == shape and table.flags.c_contiguous):
+                raise ControllerInputError(
+                    'PreparedMotion.%s must be a C-ordered float64 array of shape %s, '
+                    'got %s' % (name, shape, _describe(table) if not isinstance(
+                        table, np.ndarray) else '%s %s' % (table.dtype, table.shape)))
 
     def load(self, motion):
         """
@@ -404,16 +528,16 @@ class JointSpaceController:
         ControllerStateError
             Not HOLDING, stop latched, or a trajectory already queued.
         ControllerInputError
-            Not a CableTrajectory, rate differs from the control rate, or its start
-            is farther than ``start_tolerance`` from the hold set point.
+            Not a CableTrajectory (see :meth:`prepare`) or a PreparedMotion with
+            tables of the wrong type or shape, or its start is farther than
+            ``start_tolerance`` from the hold set point.
 
         """
         if not isinstance(motion, PreparedMotion):
             motion = self.prepare(motion)
+        else:
+            self._check_prepared(motion)
         trajectory = motion.trajectory
-        if abs(trajectory.rate - self.config.rate) > 1e-9 * self.config.rate:
-            raise ControllerInputError('trajectory rate %g Hz differs from the control rate '
-                                       '%g Hz' % (trajectory.rate, self.config.rate))
         if self.state is not ControllerState.HOLDING or self._requests:
             raise ControllerStateError('load needs state HOLDING with no pending request, '
                                        'state is %s' % self.state.name)
@@ -527,17 +651,23 @@ class JointSpaceController:
         """
         Run one control cycle.
 
+        Never raises on its inputs: what is wrong with them is a fault (see the
+        module docstring), and the output stays finite.
+
         Parameters
         ----------
         t : float
-            Controller time [s] (monotonic).
+            Controller time [s]: monotonic, at most ``feedback_timeout_periods``
+            periods after the last cycle's while engaged (else BAD_TIME).
         measured_lengths : ndarray, shape (8,) or None
-            Cable lengths from the encoders [m]; None = no new measurement.
+            Cable lengths from the encoders [m]; None = no new measurement. Outside
+            ``[l_min - LENGTH_MARGIN, l_max + LENGTH_MARGIN]``: BAD_MEASUREMENT.
         measured_velocities : ndarray, shape (8,) or None
-            Cable rates [m/s].
+            Cable rates [m/s]; beyond ``+-RATE_BOUND``: BAD_MEASUREMENT.
         stamp : float, optional
-            Time of the measurement [s] (default t); older than
-            ``feedback_timeout_periods`` periods counts as no new measurement.
+            Time of the measurement [s] (default t); more than
+            ``feedback_timeout_periods`` periods away from t (older or newer), or
+            not a finite number, counts as no new measurement.
             Without a new measurement the last one is extrapolated with its rate
             for up to ``feedback_timeout_periods`` periods, then FEEDBACK_TIMEOUT.
 
@@ -548,7 +678,11 @@ class JointSpaceController:
             keep it.
 
         """
-        self.time = t = float(t)
+        # Time check (a NaN fails the comparison); the slow path faults if need be.
+        clock = self._clock
+        if type(t) is not float or not clock <= t <= clock + self._time_step:
+            t = self._checked_time(t)
+        self._clock = self.time = t
         while self._requests:
             event, payload = self._requests.popleft()
             self._apply_request(t, event, payload)
@@ -559,11 +693,11 @@ class JointSpaceController:
         if state is ControllerState.QUICK_STOP:
             return self.torque
         if state is ControllerState.FAULT:
-            self._ramp_to_hold(t)
+            self._ramp_to_hold()
             return self.torque
         measure = self._measurement_kind(t, measured_lengths, measured_velocities, stamp)
         if measure == _REFUSED:
-            self._ramp_to_hold(t)
+            self._ramp_to_hold()
             return self.torque
         # Where the reference of this cycle is on the trajectory's table (the kernel
         # copies or interpolates it).
@@ -587,7 +721,7 @@ class JointSpaceController:
             # bad one is a fault, not the end of the motion), then the controller
             # holds at the end point and the cycle controls around it.
             if self._cycle(self._table, measure, ck.REF_HOLD, 0, 0.0, 1.0, False) \
-                    == ck.NON_FINITE:
+                    == ck.IMPLAUSIBLE:
                 return self._bad_measurement(t)
             if measure == ck.MEASURED:
                 self._stale = 0
@@ -597,7 +731,7 @@ class JointSpaceController:
             else:
                 self._finish_stop()
         status = self._cycle(self._table, measure, mode, k, frac, rate, True)
-        if status == ck.NON_FINITE:
+        if status == ck.IMPLAUSIBLE:
             return self._bad_measurement(t)
         if measure == ck.MEASURED:
             self._stale = 0
@@ -610,16 +744,54 @@ class JointSpaceController:
             self._tension_fault(t, status)
         return self.torque
 
+    def _checked_time(self, value):
+        # Slow path of the time check of update: value is not a float, or not within
+        # [clock, clock + time step]. Return the time the cycle runs at: value, or
+        # the last good time after a BAD_TIME fault (or while not engaged).
+        t = _as_time(value)
+        clock = self._clock
+        if clock <= t <= clock + self._time_step:
+            return t                              # a numpy float or an int, in range
+        finite = math.isfinite(t)
+        engaged = self.state in _ENGAGED
+        if finite and (not engaged or clock != clock):
+            return t                              # not engaged, or first after engage
+        if engaged:
+            if not finite:
+                message = 'controller time %s is not a finite number' % _describe(value)
+            elif t < clock:
+                message = 'controller time went back %.6g s, from %.9g s to %.9g s' % (
+                    clock - t, clock, t)
+            else:
+                message = ('controller time jumped %.6g s ahead, from %.9g s to %.9g s, '
+                           'more than the feedback timeout %.6g s'
+                           % (t - clock, clock, t, self._time_step))
+            self._fault(self.time, FaultKind.BAD_TIME, -1, message)
+        return self.time
+
     def _measurement_kind(self, t, lengths, velocities, stamp):
-        # Copy a new measurement of the right shape into the work array (MEASURED),
-        # or count a missing one (EXTRAPOLATE); _REFUSED after a fault.
-        fresh = lengths is not None and velocities is not None and (
-            stamp is None or t - stamp <= self._timeout_window)
+        # Copy a new measurement of the right type and shape into the work array
+        # (MEASURED), or count a missing one (EXTRAPOLATE); _REFUSED after a fault.
+        fresh = lengths is not None and velocities is not None
+        if fresh and stamp is not None:
+            if type(stamp) is not float:
+                stamp = _as_time(stamp)               # NaN if not a number: not fresh
+            window = self._timeout_window
+            fresh = -window <= t - stamp <= window
         if fresh:
-            if type(lengths) is not np.ndarray or type(velocities) is not np.ndarray:
-                lengths = np.asarray(lengths, dtype=float)
-                velocities = np.asarray(velocities, dtype=float)
-            if lengths.shape != _SHAPE or velocities.shape != _SHAPE:
+            if type(lengths) is not np.ndarray or type(velocities) is not np.ndarray or \
+                    lengths.dtype is not _FLOAT or velocities.dtype is not _FLOAT:
+                # Lists, other dtypes, junk: converted, or a fault.
+                try:
+                    lengths = real_array('measured lengths', lengths, shape=_SHAPE,
+                                         error=ControllerInputError, finite=False)
+                    velocities = real_array('measured velocities', velocities,
+                                            shape=_SHAPE, error=ControllerInputError,
+                                            finite=False)
+                except ControllerInputError as error:
+                    self._fault(t, FaultKind.BAD_MEASUREMENT, -1, str(error))
+                    return _REFUSED
+            elif lengths.shape != _SHAPE or velocities.shape != _SHAPE:
                 self._fault(t, FaultKind.BAD_MEASUREMENT, -1,
                             'measurement shapes %s, %s, expected (8,)'
                             % (lengths.shape, velocities.shape))
@@ -636,8 +808,22 @@ class JointSpaceController:
         return ck.EXTRAPOLATE
 
     def _bad_measurement(self, t):
-        self._fault(t, FaultKind.BAD_MEASUREMENT, -1, 'non-finite measurement')
-        self._ramp_to_hold(t)
+        # The kernel found an implausible axis: name the first one.
+        lengths, velocities = self._lengths, self._velocities
+        low, high = self.length_low, self.length_high
+        for i in range(N_CABLES):
+            if not low[i] <= lengths[i] <= high[i]:
+                message = ('measured length of cable %d is %r m, outside the plausible '
+                           '[%.3f, %.3f] m' % (i, float(lengths[i]), low[i], high[i]))
+                break
+            if not abs(velocities[i]) <= RATE_BOUND:
+                message = ('measured rate of cable %d is %r m/s, beyond the plausible '
+                           '+-%g m/s' % (i, float(velocities[i]), RATE_BOUND))
+                break
+        else:                                   # not reached: the kernel's test is this
+            i, message = -1, 'implausible measurement'
+        self._fault(t, FaultKind.BAD_MEASUREMENT, i, message)
+        self._ramp_to_hold()
         return self.torque
 
     def _apply_request(self, t, event, payload):
@@ -677,7 +863,6 @@ class JointSpaceController:
     def _transition(self, event, fault=FaultKind.NONE, cable=-1, message=''):
         previous = self.state
         self.state = TRANSITIONS[(previous, event)]
-        self._event_time = self.time
         self.events.append(EventRecord(self.time, event, previous, self.state, fault, cable,
                                        message))
 
@@ -706,6 +891,7 @@ class JointSpaceController:
             return
         self.fault = kind
         self._ramp_start[:] = self._previous_torque
+        self._ramp_cycles = 0
         self._hold_torque[:] = self._event_holding()
         self._trajectory = None
         self._transition(ControllerEvent.FAULT, kind, cable, message)
@@ -725,9 +911,13 @@ class JointSpaceController:
         self.reference_tensions[:] = self._hold_tensions
         self._feedforward[:] = hold_torque
 
-    def _ramp_to_hold(self, t):
+    def _ramp_to_hold(self):
+        # The torque of the n-th cycle since the fault: a linear ramp over
+        # fault_ramp_time, one period per cycle (not the clock: it may be what failed).
         ramp = self.config.fault_ramp_time
-        alpha = 1.0 if ramp <= 0.0 else min(1.0, (t - self._event_time) / ramp)
+        n = self._ramp_cycles
+        self._ramp_cycles = n + 1
+        alpha = 1.0 if ramp <= 0.0 else min(1.0, n * self.period / ramp)
         np.subtract(self._hold_torque, self._ramp_start, out=self.torque)
         self.torque *= alpha
         self.torque += self._ramp_start
@@ -738,6 +928,10 @@ class JointSpaceController:
         # to the next row (0.0: on the sample grid, or within 1e-6 of it); at or
         # beyond the end, the last row and end = True.
         x = virtual_time * self._rate
+        if x < 0.0:
+            # Not reached (the time never goes back while engaged), but the kernel
+            # does not check bounds: a negative row would read outside the table.
+            x = 0.0
         k = int(x)
         last = self._last
         if k >= last:
@@ -785,13 +979,17 @@ class JointSpaceController:
         self._fault(t, FaultKind.TENSION_LIMIT, k,
                     'commanded torque implies %.2f N on cable %d, allowed [%.2f, %.2f] N'
                     % (self.implied_tensions[k], k, self.f_low[k], self.f_high[k]))
+        self._ramp_cycles = 1        # this cycle's torque is the ramp's start
 
     # ------------------------------------------------ numpy reference of the kernel
     def _cycle_numpy(self, table, measure, mode, k, frac, rate, control):
         # control_kernel.control_cycle with numpy operations on the same buffers.
         if measure == ck.MEASURED:
-            if not math.isfinite(self._measurement.sum()):     # NaN and inf propagate
-                return ck.NON_FINITE
+            # Plausible on every axis (a NaN fails every comparison).
+            lengths = self._lengths
+            if not ((lengths >= self.length_low).all() and (lengths <= self.length_high).all()
+                    and (np.abs(self._velocities) <= RATE_BOUND).all()):
+                return ck.IMPLAUSIBLE
         elif measure == ck.EXTRAPOLATE:
             np.multiply(self._velocities, self.period, out=self._tmp)
             self._lengths += self._tmp

@@ -22,6 +22,7 @@ Coulomb slope K_c / (v_eps r_w) is unstable at 1 kHz (the simulated robot
 integrates the set-valued friction implicitly and is used in test_closed_loop).
 """
 
+import dataclasses
 import json
 import pathlib
 import subprocess
@@ -228,6 +229,158 @@ def test_bad_measurement_faults_without_raising(bad):
     tau = ctrl.update(0.0, bad, plant.v)
     assert ctrl.fault is FaultKind.BAD_MEASUREMENT and np.all(np.isfinite(tau))
     assert ctrl.state is ControllerState.FAULT
+
+
+@pytest.mark.parametrize('bad', [
+    ['a'] * 8, ['1.0'] * 8, [[1.0], [1.0, 2.0]] + [1.0] * 6, {'l': 1.0}, 'abcdefgh', 1.0,
+    np.array(['1.0'] * 8), np.array([object()] * 8), np.ones(8, dtype=bool),
+    np.ones(8, dtype=complex), np.ones((8, 1)), [True] * 8])
+@pytest.mark.parametrize('which', ['lengths', 'velocities'])
+def test_a_measurement_that_is_not_numbers_faults_without_raising(bad, which):
+    ctrl, plant = _engaged()
+    args = (bad, plant.v) if which == 'lengths' else (plant.length, bad)
+    tau = ctrl.update(0.0, *args)
+    assert ctrl.state is ControllerState.FAULT and ctrl.fault is FaultKind.BAD_MEASUREMENT
+    np.testing.assert_array_equal(tau, HOLD)           # the ramp starts at the hold torques
+    assert which in ctrl.events[-1].message or 'shape' in ctrl.events[-1].message
+
+
+def _tracking(compiled, cycles=800):
+    # 0.8 s into a 2 s ramp of +-0.2 m (up to 0.19 m/s): the reference moves.
+    ctrl = JointSpaceController(PARAMS, ControllerConfig(), holding=lambda q: HOLD.copy(),
+                                compiled=compiled)
+    plant = WinchDouble(np.full(8, 1.0))
+    ctrl.engage(POSE, plant.length)
+    traj = _trajectory(plant.length.copy(), np.linspace(-0.2, 0.2, 8), duration=2.0)
+    ctrl.load(traj)
+    t = _run(ctrl, plant, cycles) - DT                  # time of the last cycle
+    assert ctrl.state is ControllerState.TRACKING and ctrl.time == t
+    return ctrl, plant, t
+
+
+def _assert_faulted_in_place(ctrl, plant, t_bad, kind, words):
+    # The cycle at the bad input: FAULT, the reference where it was, the torque
+    # where it was; then the ramp to the holding torques, whatever the time does.
+    reference, torque, time = ctrl.reference_lengths.copy(), ctrl.torque.copy(), ctrl.time
+    tau = ctrl.update(t_bad, plant.length, plant.v)
+    assert ctrl.state is ControllerState.FAULT and ctrl.fault is kind
+    if kind is FaultKind.BAD_TIME:
+        assert ctrl.time == time == ctrl.events[-1].time     # ran at the last good time
+    assert words in ctrl.events[-1].message, ctrl.events[-1].message
+    np.testing.assert_array_equal(ctrl.reference_lengths, reference)
+    np.testing.assert_array_equal(tau, torque)
+    previous = tau.copy()
+    for k in range(1, 120):
+        tau = ctrl.update(t_bad + k * DT if kind is FaultKind.BAD_MEASUREMENT else
+                          time - 3.0 * k * DT, plant.length, plant.v)
+        assert np.abs(tau - previous).max() <= np.abs(torque - HOLD).max() * DT / 0.1 + 1e-12
+        previous = tau.copy()
+    np.testing.assert_allclose(tau, HOLD, rtol=0.0, atol=1e-12)
+    np.testing.assert_array_equal(ctrl.reference_lengths, reference)
+    assert ctrl.state is ControllerState.FAULT
+
+
+@pytest.mark.parametrize('compiled', [True, False], ids=['compiled', 'numpy'])
+@pytest.mark.parametrize('back', [0.5, 10.0, 1e-6])
+def test_time_going_back_while_tracking_faults_and_the_reference_stays(compiled, back):
+    # Before: 0.5 s back wrapped the sample index (the reference jumped along the
+    # path), 10 s back raised IndexError.
+    ctrl, plant, t = _tracking(compiled)
+    _assert_faulted_in_place(ctrl, plant, t - back, FaultKind.BAD_TIME, 'went back')
+
+
+@pytest.mark.parametrize('compiled', [True, False], ids=['compiled', 'numpy'])
+@pytest.mark.parametrize('bad', [np.nan, np.inf, -np.inf, '0.9', None, [0.9], True,
+                                 10 ** 400])
+def test_a_time_that_is_not_a_finite_number_faults_while_tracking(compiled, bad):
+    # Before: int(nan) and int(inf) raised inside update.
+    ctrl, plant, _ = _tracking(compiled)
+    _assert_faulted_in_place(ctrl, plant, bad, FaultKind.BAD_TIME, 'not a finite number')
+
+
+@pytest.mark.parametrize('compiled', [True, False], ids=['compiled', 'numpy'])
+def test_a_time_jump_beyond_the_feedback_timeout_faults_and_one_within_it_does_not(compiled):
+    ctrl, plant, t = _tracking(compiled)
+    window = ctrl.config.feedback_timeout_periods * DT
+    index = ctrl._index
+    ctrl.update(t + window, plant.length, plant.v)          # a late cycle: allowed
+    assert ctrl.state is ControllerState.TRACKING and ctrl._index == index + 10
+    _assert_faulted_in_place(ctrl, plant, t + 2.5 * window, FaultKind.BAD_TIME, 'jumped')
+
+
+def test_the_time_is_free_when_not_engaged_and_for_the_first_cycle_after_engage():
+    ctrl = _controller()
+    for t in (5.0, 1.0, np.nan, 'x', None, np.float32(2.0), 3):
+        assert not ctrl.update(t, np.ones(8), np.zeros(8)).any()     # IDLE: zero torque
+    assert ctrl.state is ControllerState.IDLE and ctrl.time == 3.0
+    ctrl.engage(POSE, np.ones(8))
+    ctrl.update(-100.0, np.ones(8), np.zeros(8))         # the first time after engage
+    ctrl.update(np.float64(-100.0 + DT), np.ones(8), np.zeros(8))
+    assert ctrl.state is ControllerState.HOLDING and ctrl.time == -100.0 + DT
+    ctrl.update(-101.0, np.ones(8), np.zeros(8))         # HOLDING is engaged: checked
+    assert ctrl.fault is FaultKind.BAD_TIME
+
+
+@pytest.mark.parametrize('compiled', [True, False], ids=['compiled', 'numpy'])
+@pytest.mark.parametrize('cable, row, value, words', [
+    (3, 0, 1e308, 'length of cable 3'), (0, 0, -1e308, 'length of cable 0'),
+    (7, 0, 2.0 + 0.1001, 'length of cable 7'), (5, 0, 0.05 - 0.1001, 'length of cable 5'),
+    (2, 1, 1e308, 'rate of cable 2'), (6, 1, -10.01, 'rate of cable 6'),
+    (1, 1, np.nan, 'rate of cable 1'), (4, 0, np.inf, 'length of cable 4')])
+def test_one_implausible_axis_faults_and_names_its_cable(compiled, cable, row, value, words):
+    # Before: one cable at 1e308 m passed (only the sum of all 16 values was checked).
+    ctrl, plant, t = _tracking(compiled)
+    plant.length = plant.length.copy()
+    plant.v = plant.v.copy()
+    (plant.length, plant.v)[row][cable] = value
+    _assert_faulted_in_place(ctrl, plant, t + DT, FaultKind.BAD_MEASUREMENT, words)
+    assert ctrl.events[-1].cable == cable
+
+
+@pytest.mark.parametrize('compiled', [True, False], ids=['compiled', 'numpy'])
+def test_measurements_at_the_edge_of_the_plausible_range_are_taken(compiled):
+    for lengths in (PARAMS.l_max + 0.1, PARAMS.l_min - 0.1):
+        ctrl = JointSpaceController(PARAMS, ControllerConfig(), holding=lambda q: HOLD.copy(),
+                                    compiled=compiled)
+        ctrl.engage(POSE, lengths)
+        for k in range(5):
+            ctrl.update(k * DT, lengths, np.full(8, 10.0) * (-1) ** k)
+        assert ctrl.state is ControllerState.HOLDING, ctrl.events[-1]
+        beyond = lengths + np.sign(lengths - 1.0) * 1e-9
+        ctrl.update(5 * DT, beyond, np.zeros(8))
+        assert ctrl.fault is FaultKind.BAD_MEASUREMENT
+        with pytest.raises(ControllerInputError, match='outside the plausible'):
+            _controller().engage(POSE, beyond)
+
+
+def test_load_and_prepare_refuse_bad_motions():
+    ctrl, plant = _engaged()
+    far = _trajectory(plant.length.copy(), np.r_[np.zeros(7), 1.2])       # to 2.2 m
+    with pytest.raises(ControllerInputError, match='cable 7 at sample .* outside the plaus'):
+        ctrl.prepare(far)
+    good = ctrl.prepare(_trajectory(plant.length.copy(), np.full(8, 0.01)))
+    for table in ('junk', good.table[:, :5], good.table.astype(np.float32),
+                  np.asfortranarray(good.table), good.table[::2]):
+        bad = dataclasses.replace(good, table=table)
+        with pytest.raises(ControllerInputError, match='PreparedMotion.table'):
+            ctrl.load(bad)
+    with pytest.raises(ControllerInputError, match='PreparedMotion.hold_table'):
+        ctrl.load(dataclasses.replace(good, hold_table=np.zeros((3, 8))))
+    with pytest.raises(ControllerInputError, match='CableTrajectory'):
+        ctrl.load(dataclasses.replace(good, trajectory={'lengths': []}))
+    ctrl.load(good)
+    assert ctrl.state is ControllerState.HOLDING
+
+
+@pytest.mark.parametrize('pose, lengths', [
+    ('abcde', np.ones(8)), ({'x': 0.0}, np.ones(8)), ([0.0, 0.0, 0.1, 0.0, '1.5'], np.ones(8)),
+    ([[0.0], [0.0, 0.1], 0.0, 1.5], np.ones(8)), (POSE, ['1.0'] * 8), (POSE, None),
+    (POSE, [True] * 8), (POSE, np.full(8, 1e308)), (POSE, np.full(8, -1.0))])
+def test_engage_refuses_what_is_not_a_pose_and_plausible_lengths(pose, lengths):
+    ctrl = _controller()
+    with pytest.raises(ControllerInputError):
+        ctrl.engage(pose, lengths)
+    assert ctrl.state is ControllerState.IDLE
 
 
 def test_torque_and_torque_rate_limits_hold_every_cycle():
@@ -573,6 +726,7 @@ for config in configs:
         ctrl.update(t, lengths, variants[-1 - i])
     ctrl.update(t + 1e-3, None, None)
     ctrl.update(t + 2e-3, start, start * 0.0, stamp=0.0)
+    t += 2e-3                                   # the time never goes back
     ctrl.load(traj)
     for k in range(600):
         t += 1e-3 + (3e-4 if k % 2 else 0.0)
