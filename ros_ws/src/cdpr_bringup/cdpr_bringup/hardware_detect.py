@@ -33,7 +33,8 @@ import dataclasses
 import enum
 import os
 
-from cdpr_kinematics.parameter_file import flatten_parameters, read_parameter_file
+from cdpr_kinematics.parameter_file import (flatten_parameters, guess_file_kind,
+                                            read_parameter_file)
 
 #: ``/sys/class/net/<iface>/type`` of a SocketCAN device (linux/if_arp.h).
 ARPHRD_CAN = 280
@@ -41,6 +42,9 @@ ARPHRD_CAN = 280
 IFF_UP = 0x1
 #: Parameter names (last dotted segment) that name CAN interfaces in can.yaml.
 CHANNEL_KEYS = ('channel', 'channels', 'interfaces', 'buses')
+#: Top-level sections of the other configuration files: a file holding one is
+#: not a CAN configuration (a robot or controller file given as can_config:=).
+OTHER_KIND_SECTIONS = ('robot', 'controller', 'plant', 'mismatch', 'offline', 'workspace')
 
 
 class SimMode(str, enum.Enum):
@@ -94,12 +98,29 @@ def parse_sim_mode(value):
 
 
 def _can_parameters(can_config_path):
-    """Return the ``ros__parameters`` of the CAN file, read as the drive bridge reads it."""
+    """
+    Return the ``ros__parameters`` of the CAN file, read as the drive bridge reads it.
+
+    The file-level checks are those of every loader (UTF-8, layout, no null);
+    only the interface names are needed here, so the layout of the buses is
+    free (``channels: [...]`` or ``buses.can0.channel``), but a file of
+    another kind (a robot parameter file ...) is refused.
+    """
     try:
-        return read_parameter_file(can_config_path, HardwareDetectError)
+        parameters = read_parameter_file(can_config_path, HardwareDetectError)
     except OSError as error:
         raise HardwareDetectError(
             'cannot read CAN configuration %s: %s' % (can_config_path, error)) from None
+    other = sorted(set(parameters) & set(OTHER_KIND_SECTIONS))
+    if other:
+        raise HardwareDetectError(
+            '%s is not a CAN configuration: it has the section %r; it looks like %s'
+            % (can_config_path, other[0], guess_file_kind(parameters)))
+    interface = parameters.get('interface', 'socketcan')
+    if not isinstance(interface, str) or not interface:
+        raise HardwareDetectError('%s: interface must be the name of a python-can interface '
+                                  '(a string), got %r' % (can_config_path, interface))
+    return parameters
 
 
 def configured_can_interfaces(can_config_path):
@@ -122,7 +143,8 @@ def configured_can_interfaces(can_config_path):
     Raises
     ------
     HardwareDetectError
-        If the file cannot be read, is not a parameter file, or names no interface.
+        If the file cannot be read, is not a parameter file (not UTF-8 YAML, a
+        null, a file of another kind), or names no interface.
 
     """
     names = []
@@ -131,7 +153,10 @@ def configured_can_interfaces(can_config_path):
             continue
         values = value if isinstance(value, list) else [value]
         for item in values:
-            if isinstance(item, str) and item and item not in names:
+            if not isinstance(item, str) or not item:
+                raise HardwareDetectError('%s: %s must name CAN interfaces (strings), got %r'
+                                          % (can_config_path, dotted, value))
+            if item not in names:
                 names.append(item)
     if not names:
         raise HardwareDetectError(
@@ -142,10 +167,7 @@ def configured_can_interfaces(can_config_path):
 
 def configured_can_backend(can_config_path):
     """Return the python-can interface of a CAN parameter file (``socketcan`` if unset)."""
-    interface = _can_parameters(can_config_path).get('interface')
-    if isinstance(interface, str):
-        return interface
-    return 'socketcan'
+    return _can_parameters(can_config_path).get('interface', 'socketcan')
 
 
 def _read_text(path):

@@ -40,12 +40,17 @@ import enum
 import math
 import os
 
-from cdpr_kinematics.parameter_file import flatten_parameters, read_parameter_file
+from cdpr_kinematics.parameter_file import (check_known_keys, FileKind, flatten_parameters,
+                                            read_parameter_file)
 
 #: Path of the shipped default parameter file.
 DEFAULT_CONFIG_PATH = os.path.join(
     os.path.dirname(os.path.abspath(__file__)), 'config', 'controller.yaml')
 PARAMETER_PREFIX = 'controller'
+#: A controller parameter file holds the ``controller`` section and nothing else.
+CONTROLLER_FILE = FileKind('controller parameter file', sections=(PARAMETER_PREFIX,),
+                           required=(PARAMETER_PREFIX,),
+                           example='cdpr_control/config/controller.yaml')
 
 
 class ControllerConfigError(ValueError):
@@ -216,10 +221,13 @@ class ParameterSpec:
                                             % (where, self.range_text()))
             number = int(value)
         else:
-            if strict and not isinstance(value, float):
+            if strict and isinstance(value, int):
                 raise ControllerConfigError(
                     '%s: must be a double (ROS parameters are typed: write %s.0)'
                     % (where, value))
+            if strict and not isinstance(value, float):
+                raise ControllerConfigError('%s: must be a double in %s'
+                                            % (where, self.range_text()))
             try:
                 number = float(value)
             except (TypeError, ValueError):
@@ -325,12 +333,20 @@ def load_controller_config(path=None, allow_missing=True):
     -------
     ControllerConfig
 
+    Raises
+    ------
+    ControllerConfigError
+        Not UTF-8 YAML, not a controller parameter file (no ``controller``
+        section, other top-level names), a null, an unknown key, a wrong type
+        or an out-of-range value; the message names the file and the key.
+    OSError
+        The file cannot be read.
+
     """
     path = DEFAULT_CONFIG_PATH if path is None else os.fspath(path)
-    tree = read_parameter_file(path, ControllerConfigError)
-    if not isinstance(tree.get(PARAMETER_PREFIX), dict):
-        raise ControllerConfigError('%s: no %r section under ros__parameters'
-                                    % (path, PARAMETER_PREFIX))
+    tree = read_parameter_file(path, ControllerConfigError, CONTROLLER_FILE)
+    check_known_keys(tree, _SPEC_BY_NAME, path, ControllerConfigError,
+                     noun='controller parameter')
     values = flatten_parameters(tree[PARAMETER_PREFIX], PARAMETER_PREFIX)
     try:
         return config_from_parameter_dict(values, allow_missing=allow_missing)

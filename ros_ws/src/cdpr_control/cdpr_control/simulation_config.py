@@ -27,10 +27,17 @@ import math
 import pathlib
 
 from cdpr_kinematics import geometry
-from cdpr_kinematics.parameter_file import read_parameter_file
+from cdpr_kinematics.parameter_file import FileKind, read_parameter_file
+from cdpr_kinematics.validation import integer, real, real_array
 import numpy as np
 
 DEFAULT_CONFIG_PATH = pathlib.Path(__file__).resolve().parent / 'config' / 'simulation.yaml'
+
+
+#: A simulation configuration: any of the three sections (a file given to
+#: ``cdpr sim --sim-config`` overrides the shipped values it names).
+SIMULATION_FILE = FileKind('simulation configuration', sections=('plant', 'mismatch', 'offline'),
+                           require_any=True, example='cdpr_control/config/simulation.yaml')
 
 
 class SimulationConfigError(ValueError):
@@ -38,9 +45,7 @@ class SimulationConfigError(ValueError):
 
 
 def _finite(name, value, low=-math.inf, high=math.inf, low_open=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise SimulationConfigError('%s must be a number, got %r' % (name, value))
-    value = float(value)
+    value = real(name, value, SimulationConfigError, finite=False)    # a real number first
     ok = math.isfinite(value) and value <= high and (value > low if low_open else value >= low)
     if not ok:
         bracket = '(' if low_open else '['
@@ -50,10 +55,10 @@ def _finite(name, value, low=-math.inf, high=math.inf, low_open=False):
 
 
 def _offsets(name, value):
-    array = np.zeros((4, 3, 3)) if value is None else np.array(value, dtype=float)
-    if array.shape != (4, 3, 3) or not np.all(np.isfinite(array)):
-        raise SimulationConfigError('%s must be a finite array of shape (4, 3, 3) [m], got %s'
-                                    % (name, array.shape))
+    if value is None:
+        array = np.zeros((4, 3, 3))
+    else:
+        array = np.array(real_array(name, value, shape=(4, 3, 3), error=SimulationConfigError))
     if np.max(np.abs(array)) > 0.05:
         raise SimulationConfigError('%s must stay within 0.05 m, got %g m'
                                     % (name, np.max(np.abs(array))))
@@ -114,10 +119,9 @@ class PlantConfig:
         _finite('cable_axial_stiffness', self.cable_axial_stiffness, 1.0, 1e9)
         _finite('cable_dead_length', self.cable_dead_length, 0.0, 100.0)
         _finite('cable_damping_time', self.cable_damping_time, 0.0, 0.1)
-        counts = self.encoder_counts_per_revolution
-        if isinstance(counts, bool) or not isinstance(counts, int) or not 1 <= counts <= 2 ** 31:
-            raise SimulationConfigError(
-                'encoder_counts_per_revolution must be an integer in [1, 2^31], got %r' % counts)
+        object.__setattr__(self, 'encoder_counts_per_revolution', integer(
+            'encoder_counts_per_revolution', self.encoder_counts_per_revolution,
+            SimulationConfigError, low=1, high=2 ** 31))
         _finite('imu_noise_std', self.imu_noise_std, 0.0, 1.0)
         _finite('imu_bias', self.imu_bias, -math.pi, math.pi)
         _finite('imu_bias_random_walk', self.imu_bias_random_walk, 0.0, 1.0)
@@ -175,6 +179,9 @@ class MismatchPreset:
 
     def __post_init__(self):
         """Validate the ranges."""
+        if not isinstance(self.name, str) or not self.name:
+            raise SimulationConfigError('mismatch preset name must be a non-empty string, '
+                                        'got %r' % (self.name,))
         for name in ('mass_error', 'inertia_error', 'motor_inertia_error', 'friction_error'):
             _finite('mismatch %s.%s' % (self.name, name), getattr(self, name), 0.0, 0.9)
         _finite('mismatch %s.attachment_error' % self.name, self.attachment_error, 0.0, 0.01)
@@ -182,6 +189,8 @@ class MismatchPreset:
         _finite('mismatch %s.cable_axial_stiffness' % self.name, self.cable_axial_stiffness,
                 1.0, 1e9)
         _finite('mismatch %s.cable_damping_time' % self.name, self.cable_damping_time, 0.0, 0.1)
+        for name in _PRESET_FIELDS:
+            object.__setattr__(self, name, float(getattr(self, name)))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -218,6 +227,12 @@ class OfflineConfig:
         _finite('control_rate', self.control_rate, 10.0, 20000.0)
         for name in ('fk_rate', 'imu_rate', 'tension_rate', 'diagnostics_rate'):
             _finite(name, getattr(self, name), 0.0, self.control_rate, low_open=True)
+        for name in ('settle_time', 'final_hold_time', 'control_rate', 'fk_rate', 'imu_rate',
+                     'tension_rate', 'diagnostics_rate'):
+            object.__setattr__(self, name, float(getattr(self, name)))
+        object.__setattr__(self, 'mismatch_seed', integer(
+            'mismatch_seed', self.mismatch_seed, SimulationConfigError, low=0,
+            high=2 ** 63 - 1))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -243,8 +258,8 @@ def _section(data, key, path):
     return value
 
 
-def _build(cls, values, path, prefix):
-    fields = {f.name for f in dataclasses.fields(cls)}
+def _build(cls, values, path, prefix, internal=(), extra=None):
+    fields = {f.name for f in dataclasses.fields(cls)} - set(internal)
     unknown = sorted(set(values) - fields)
     if unknown:
         raise SimulationConfigError('%s: unknown %s parameter(s) %s (allowed: %s)'
@@ -257,8 +272,8 @@ def _build(cls, values, path, prefix):
             raise SimulationConfigError('%s: %s.%s = %r is an integer; write a double (%r)'
                                         % (path, prefix, name, value, float(value)))
     try:
-        return cls(**values)
-    except TypeError as error:
+        return cls(**values, **(extra or {}))
+    except (TypeError, SimulationConfigError) as error:
         raise SimulationConfigError('%s: %s: %s' % (path, prefix, error)) from None
 
 
@@ -290,24 +305,30 @@ def load_simulation_config(path=None):
     Raises
     ------
     SimulationConfigError
-        Malformed file, unknown keys or values out of range.
+        Not UTF-8 YAML, not a simulation configuration (none of the sections
+        ``plant``, ``mismatch``, ``offline``, or other top-level names), a
+        null, unknown keys, wrong types or values out of range; the message
+        names the file and the key.
     OSError
         The file cannot be read.
 
     """
-    data = read_parameter_file(DEFAULT_CONFIG_PATH, SimulationConfigError)
+    data = read_parameter_file(DEFAULT_CONFIG_PATH, SimulationConfigError, SIMULATION_FILE)
     if path is not None:
         path = pathlib.Path(path)
-        data = _merge(data, read_parameter_file(path, SimulationConfigError))
+        data = _merge(data, read_parameter_file(path, SimulationConfigError, SIMULATION_FILE))
     else:
         path = DEFAULT_CONFIG_PATH
-    plant = _build(PlantConfig, _section(data, 'plant', path), path, 'plant')
+    # The attachment-point offsets are set by apply_mismatch, not by a file
+    # (a ROS 2 parameter cannot hold a (4, 3, 3) array).
+    plant = _build(PlantConfig, _section(data, 'plant', path), path, 'plant',
+                   internal=('base_attachment_offsets', 'platform_attachment_offsets'))
     presets = {}
     for name, values in _section(data, 'mismatch', path).items():
         if not isinstance(values, dict):
             raise SimulationConfigError('%s: mismatch.%s must be a mapping' % (path, name))
-        presets[name] = _build(MismatchPreset, dict(values, name=name), path,
-                               'mismatch.%s' % name)
+        presets[name] = _build(MismatchPreset, values, path, 'mismatch.%s' % name,
+                               internal=('name',), extra={'name': name})
     if 'none' not in presets:
         presets['none'] = MismatchPreset(name='none')
     offline = _build(OfflineConfig, _section(data, 'offline', path), path, 'offline')

@@ -80,3 +80,42 @@ def test_not_a_parameter_file(tmp_path):
         load_controller_config(path)
     with pytest.raises(ControllerConfigError):
         ControllerConfig(torque_max=-1.0)
+
+
+# ------------------------------------------------ bad files never load defaults (issue 12)
+
+def _write_text(tmp_path, text):
+    path = tmp_path / 'controller.yaml'
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize('text, match', [
+    ('/**:\n  ros__parameters:\n    controller:\n      pid:\n        kp:\n',
+     'controller.pid.kp is null'),
+    ('/**:\n  ros__parameters:\n    controller: null\n', 'controller is null'),
+    ('/**:\n  ros__parameters:\n    controller: 5\n', "'controller' must be a section"),
+    ('/**:\n  ros__parameters:\n    controller:\n      pid: 5.0\n',
+     'controller.pid must be a section'),
+    ('/**:\n  ros__parameters:\n    controller:\n      rate: {hz: 1.0}\n',
+     'controller.rate must be a value'),
+    ('/**:\n  ros__parameters:\n    controller:\n      pid:\n        kp: [1.0]\n',
+     r'controller.pid.kp = \[1.0\]: must be a double in'),
+    ('/**:\n  ros__parameters:\n    controller: {}\n    robot: {}\n',
+     "unknown top-level parameter.*'robot'"),
+    ('/**:\n  ros__parameters:\n    robot:\n      base: {L_A1: 1.0}\n',
+     "is not a controller parameter file: no 'controller' section; it looks like a robot"),
+])
+def test_nulls_wrong_sections_and_other_kinds_are_refused(tmp_path, text, match):
+    path = _write_text(tmp_path, text)
+    with pytest.raises(ControllerConfigError, match=match) as info:
+        load_controller_config(path)
+    assert str(path) in str(info.value)
+
+
+def test_a_binary_controller_file_names_the_file(tmp_path):
+    path = tmp_path / 'controller.yaml'
+    path.write_bytes('/**:\n  ros__parameters:\n    controller: {}\n'.encode('utf-16'))
+    with pytest.raises(ControllerConfigError, match='UTF-16') as info:
+        load_controller_config(path)
+    assert str(path) in str(info.value)

@@ -14,6 +14,8 @@
 """Tests of ``cdpr sim`` and ``cdpr report`` through the ``cdpr`` entry point."""
 
 import json
+import pathlib
+import re
 
 from cdpr_bringup.cli import main
 import pytest
@@ -77,3 +79,44 @@ def test_bad_arguments_give_one_line_errors(tmp_path, capsys, short_config):
     assert 'no such file' in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(['sim'])                                # a motion is required
+
+
+CAN_YAML = (pathlib.Path(__file__).resolve().parents[2] / 'cdpr_hw_can' / 'cdpr_hw_can'
+            / 'config' / 'can.yaml')
+
+
+@pytest.mark.parametrize('option', ['--sim-config', '--params'])
+def test_a_file_of_the_wrong_kind_exits_with_a_clear_error_and_no_simulation(
+        tmp_path, capsys, option):
+    out = tmp_path / 'goal'
+    status = main(['sim', 'goal', '30', '-20', '120', '3', '92', '--mm', '--deg',
+                   '--duration', '0.5', '--out', str(out), '--no-plots', option, str(CAN_YAML)])
+    captured = capsys.readouterr()
+    assert status == 2
+    kind = 'simulation configuration' if option == '--sim-config' else 'robot parameter file'
+    assert '%s is not a %s' % (CAN_YAML, kind) in captured.err
+    assert 'it looks like a CAN configuration' in captured.err
+    assert 'Traceback' not in captured.err
+    assert not out.exists()                         # nothing simulated, nothing recorded
+
+
+@pytest.mark.parametrize('text, match', [
+    ('/**:\n  ros__parameters:\n    offline:\n      settle_time:\n',
+     'offline.settle_time is null'),
+    ('/**:\n  ros__parameters:\n    offline:\n      mismatch_seed: 1.5\n',
+     'offline: mismatch_seed must be an integer'),
+    ('/**:\n  ros__parameters:\n    offline: 5\n', "'offline' must be a section"),
+    ('/**:\n  ros__parameters:\n    mismatch:\n      default:\n        mass_error: [0.1]\n',
+     'mass_error must be a number'),
+    ('/**:\n  ros__parameters:\n    plant:\n      imu_bias: 0.0\n    can: {}\n',
+     "unknown top-level parameter.*'can'"),
+])
+def test_bad_simulation_files_exit_with_an_error_naming_the_file_and_key(
+        tmp_path, capsys, text, match):
+    path = tmp_path / 'bad.yaml'
+    path.write_text(text)
+    out = tmp_path / 'circle'
+    assert main(['sim', 'circle', '--out', str(out), '--sim-config', str(path)]) == 2
+    err = capsys.readouterr().err
+    assert str(path) in err and re.search(match, err), err
+    assert not out.exists()

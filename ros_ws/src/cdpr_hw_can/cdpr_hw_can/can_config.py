@@ -20,12 +20,12 @@ lists in :data:`cdpr_kinematics.names.JOINT_NAMES` order.
 """
 
 import dataclasses
-import math
 import os
 import pathlib
 
 from cdpr_hw_can import objects
-from cdpr_kinematics.parameter_file import read_parameter_file
+from cdpr_kinematics.parameter_file import check_known_keys, FileKind, read_parameter_file
+from cdpr_kinematics.validation import integer, real, real_array
 
 DEFAULT_CONFIG = pathlib.Path(__file__).resolve().parent / 'config' / 'can.yaml'
 
@@ -103,22 +103,48 @@ class CanConfig:
         return new
 
 
+#: Top-level values of a CAN configuration (``drives`` and ``imu`` are sections).
+TOP_LEVEL_KEYS = ('interface', 'bus_names', 'channels', 'bitrate', 'rate_hz',
+                  'load_ceiling_percent', 'sync_mode', 'heartbeat_producer_ms',
+                  'heartbeat_consumer_factor', 'watchdog_cycles', 'stale_cycles', 'sdo_timeout',
+                  'enable_timeout', 'fault_reset_retries', 'calibration_file', 'home_pose')
+DRIVE_KEYS = ('joints', 'node_ids', 'buses', 'direction_signs', 'rated_torque_nm',
+              'counts_per_rev', 'gear_ratios', 'torque_limit_nm')
+IMU_KEYS = ('enabled', 'bus', 'node_id', 'rate_hz', 'frames_per_sample')
+#: Every parameter of a CAN configuration file, dotted.
+KNOWN_PARAMETERS = (TOP_LEVEL_KEYS + tuple('drives.' + key for key in DRIVE_KEYS)
+                    + tuple('imu.' + key for key in IMU_KEYS))
+#: A CAN configuration: flat keys plus the ``drives`` and ``imu`` sections, all required.
+CAN_FILE = FileKind('CAN configuration', sections=('drives', 'imu'), keys=TOP_LEVEL_KEYS,
+                    required=TOP_LEVEL_KEYS + ('drives', 'imu'),
+                    example='cdpr_hw_can/config/can.yaml')
+
+
 def _get(params, key, kind, path):
+    """Return parameter ``key`` of the file, of ROS type ``kind`` (float, int, str, bool, list)."""
     value = params
     for part in key.split('.'):
         if not isinstance(value, dict) or part not in value:
             raise CanConfigError('%s: missing parameter "%s"' % (path, key))
         value = value[part]
+    return _typed(key, value, kind, path)
+
+
+def _typed(key, value, kind, path):
     if kind is float and isinstance(value, int) and not isinstance(value, bool):
         # ROS 2 would reject an int against a double parameter: say so here too.
         raise CanConfigError('%s: parameter "%s" must be a double written with a decimal '
                              'point (ROS 2 parameters are typed), got %r' % (path, key, value))
+    where = '%s: parameter "%s"' % (path, key)
+    if kind is float:
+        return real(where, value, CanConfigError)
+    if kind is int:
+        return integer(where, value, CanConfigError)
     if kind is list:
         if not isinstance(value, list):
-            raise CanConfigError('%s: parameter "%s" must be a list' % (path, key))
+            raise CanConfigError('%s must be a list, got %r' % (where, value))
     elif not isinstance(value, kind) or isinstance(value, bool) != (kind is bool):
-        raise CanConfigError('%s: parameter "%s" must be %s, got %r'
-                             % (path, key, kind.__name__, value))
+        raise CanConfigError('%s must be %s, got %r' % (where, kind.__name__, value))
     return value
 
 
@@ -134,13 +160,17 @@ def load_can_config(path=None):
     Raises
     ------
     CanConfigError
-        Missing or out-of-range values (the message names the parameter).
+        Not UTF-8 YAML, not a CAN configuration (missing or unknown keys), a
+        null, a wrong type (an integer where a double belongs, a list where a
+        number belongs), a non-finite or out-of-range value; the message
+        names the file and the parameter.
     OSError
         Unreadable file.
 
     """
     path = pathlib.Path(DEFAULT_CONFIG if path is None else path)
-    params = read_parameter_file(path, CanConfigError)
+    params = read_parameter_file(path, CanConfigError, CAN_FILE)
+    check_known_keys(params, KNOWN_PARAMETERS, path, CanConfigError)
     joints = _get(params, 'drives.joints', list, path)
     n = len(joints)
 
@@ -149,13 +179,10 @@ def load_can_config(path=None):
         if len(values) != n:
             raise CanConfigError('%s: drives.%s has %d entries, drives.joints has %d'
                                  % (path, key, len(values), n))
-        for value in values:
-            ok = isinstance(value, kind) and not isinstance(value, bool)
-            if not ok:
-                raise CanConfigError('%s: drives.%s entries must be %s, got %r'
-                                     % (path, key, kind.__name__, value))
-        return values
+        return [_typed('drives.%s[%d]' % (key, k), value, kind, path)
+                for k, value in enumerate(values)]
 
+    joints = per_drive('joints', str)
     node_ids = per_drive('node_ids', int)
     buses = per_drive('buses', str)
     signs = per_drive('direction_signs', int)
@@ -165,10 +192,16 @@ def load_can_config(path=None):
     limits = per_drive('torque_limit_nm', float)
     drives = tuple(DriveConfig(*fields) for fields in zip(
         joints, node_ids, buses, signs, rated, counts, gears, limits))
-    bus_names = _get(params, 'bus_names', list, path)
-    channels = _get(params, 'channels', list, path)
+    bus_names = [_typed('bus_names[%d]' % k, v, str, path)
+                 for k, v in enumerate(_get(params, 'bus_names', list, path))]
+    channels = [_typed('channels[%d]' % k, v, str, path)
+                for k, v in enumerate(_get(params, 'channels', list, path))]
     if len(bus_names) != len(channels):
         raise CanConfigError('%s: bus_names and channels differ in length' % path)
+    if len(set(bus_names)) != len(bus_names):
+        raise CanConfigError('%s: bus_names must not repeat a name, got %s' % (path, bus_names))
+    home_pose = [_typed('home_pose[%d]' % k, v, float, path)
+                 for k, v in enumerate(_get(params, 'home_pose', list, path))]
     imu = ImuCanConfig(
         enabled=_get(params, 'imu.enabled', bool, path),
         bus=_get(params, 'imu.bus', str, path),
@@ -190,69 +223,101 @@ def load_can_config(path=None):
         enable_timeout=_get(params, 'enable_timeout', float, path),
         fault_reset_retries=_get(params, 'fault_reset_retries', int, path),
         calibration_file=os.path.expanduser(_get(params, 'calibration_file', str, path)),
-        home_pose=tuple(float(v) for v in _get(params, 'home_pose', list, path)),
+        home_pose=tuple(home_pose),
         drives=drives,
         imu=imu)
-    _validate(config)
+    try:
+        _validate(config)
+    except CanConfigError as error:
+        raise CanConfigError('%s: %s' % (path, error)) from None
     return config
 
 
 def _validate(config):
+    """Check every field of a CanConfig: type, finiteness and range (also after replace)."""
     def check(condition, message):
         if not condition:
             raise CanConfigError(message)
 
-    check(config.rate_hz > 0 and math.isfinite(config.rate_hz),
-          'rate_hz must be finite and > 0, got %r' % config.rate_hz)
-    check(10000 <= config.bitrate <= 1000000,
-          'bitrate must be 10000..1000000 bit/s (classic CAN), got %r' % config.bitrate)
-    check(0.0 < config.load_ceiling_percent <= 100.0,
-          'load_ceiling_percent must be in (0, 100], got %r' % config.load_ceiling_percent)
+    def number(name, value, low=None, high=None, low_open=False):
+        return real(name, value, CanConfigError, low=low, high=high, low_open=low_open)
+
+    def count(name, value, low=None, high=None):
+        return integer(name, value, CanConfigError, low=low, high=high)
+
+    def text(name, value):
+        check(isinstance(value, str) and value, '%s must be a non-empty string, got %r'
+              % (name, value))
+
+    text('interface', config.interface)
+    check(isinstance(config.channels, dict) and config.channels,
+          'channels must name at least one bus')
+    for bus, channel in config.channels.items():
+        text('bus_names entry', bus)
+        text('channels entry of bus %s' % bus, channel)
+    number('rate_hz', config.rate_hz, 0.0, 20000.0, low_open=True)
+    check(not isinstance(config.bitrate, bool) and isinstance(config.bitrate, int)
+          and 10000 <= config.bitrate <= 1000000,
+          'bitrate must be 10000..1000000 bit/s (classic CAN), got %r' % (config.bitrate,))
+    number('load_ceiling_percent', config.load_ceiling_percent, 0.0, 100.0, low_open=True)
     check(config.sync_mode in ('bridge', 'periodic'),
-          "sync_mode must be 'bridge' or 'periodic', got %r" % config.sync_mode)
-    check(1 <= config.heartbeat_producer_ms <= 65535,
-          'heartbeat_producer_ms must be 1..65535, got %r' % config.heartbeat_producer_ms)
-    check(config.heartbeat_consumer_factor >= 1.0,
-          'heartbeat_consumer_factor must be >= 1, got %r' % config.heartbeat_consumer_factor)
-    check(config.watchdog_cycles >= 1,
-          'watchdog_cycles must be >= 1, got %r' % config.watchdog_cycles)
-    check(config.stale_cycles >= 1, 'stale_cycles must be >= 1, got %r' % config.stale_cycles)
-    check(config.sdo_timeout > 0 and config.enable_timeout > 0,
-          'sdo_timeout and enable_timeout must be > 0')
-    check(config.fault_reset_retries >= 1,
-          'fault_reset_retries must be >= 1, got %r' % config.fault_reset_retries)
-    check(len(config.home_pose) == 5 and all(math.isfinite(v) for v in config.home_pose),
-          'home_pose must be 5 finite numbers (x, y, z, psi, theta)')
+          "sync_mode must be 'bridge' or 'periodic', got %r" % (config.sync_mode,))
+    count('heartbeat_producer_ms', config.heartbeat_producer_ms, 1, 65535)
+    number('heartbeat_consumer_factor', config.heartbeat_consumer_factor, 1.0, 1000.0)
+    count('watchdog_cycles', config.watchdog_cycles, 1, 1000000)
+    count('stale_cycles', config.stale_cycles, 1, 1000000)
+    number('sdo_timeout', config.sdo_timeout, 0.0, 3600.0, low_open=True)
+    number('enable_timeout', config.enable_timeout, 0.0, 3600.0, low_open=True)
+    count('fault_reset_retries', config.fault_reset_retries, 1, 1000)
+    check(isinstance(config.calibration_file, str),
+          'calibration_file must be a string, got %r' % (config.calibration_file,))
+    real_array('home_pose (x, y, z, psi, theta)', config.home_pose, shape=(5,),
+               error=CanConfigError, low=-100.0, high=100.0)
     check(len(config.drives) >= 1, 'at least one drive must be configured')
     used = {}
-    for drive in config.drives:
-        check(objects.NODE_ID_MIN <= drive.node_id <= objects.NODE_ID_MAX,
-              'drive %s: node id %d outside 1..127' % (drive.joint, drive.node_id))
-        check(drive.bus in config.channels,
-              'drive %s: bus %r is not in bus_names %s'
-              % (drive.joint, drive.bus, list(config.channels)))
+    joints = set()
+    for k, drive in enumerate(config.drives):
+        text('drives.joints[%d]' % k, drive.joint)
+        check(drive.joint not in joints, 'drives.joints names %s twice' % drive.joint)
+        joints.add(drive.joint)
+        node_id = count('drives.node_ids[%d]' % k, drive.node_id)
+        check(objects.NODE_ID_MIN <= node_id <= objects.NODE_ID_MAX,
+              'drives.node_ids[%d]: drive %s: node id %d outside 1..127'
+              % (k, drive.joint, node_id))
+        check(isinstance(drive.bus, str) and drive.bus in config.channels,
+              'drives.buses[%d]: drive %s: bus %r is not in bus_names %s'
+              % (k, drive.joint, drive.bus, list(config.channels)))
         key = (drive.bus, drive.node_id)
-        check(key not in used, 'drives %s and %s share node id %d on %s'
-              % (used.get(key), drive.joint, drive.node_id, drive.bus))
+        check(key not in used, 'drives.node_ids[%d]: drives %s and %s share node id %d on %s'
+              % (k, used.get(key), drive.joint, drive.node_id, drive.bus))
         used[key] = drive.joint
-        check(drive.sign in (1, -1), 'drive %s: direction sign must be +1 or -1, got %r'
-              % (drive.joint, drive.sign))
-        check(drive.rated_torque > 0 and drive.counts_per_rev > 0 and drive.gear_ratio > 0,
-              'drive %s: rated_torque_nm, counts_per_rev, gear_ratios must be > 0'
-              % drive.joint)
-        check(0 < drive.torque_limit <= 32.767 * drive.rated_torque * drive.gear_ratio,
-              'drive %s: torque_limit_nm must be > 0 and within the INTEGER16 range of '
-              '0x6071' % drive.joint)
+        check(not isinstance(drive.sign, bool) and drive.sign in (1, -1),
+              'drives.direction_signs[%d]: drive %s: direction sign must be +1 or -1, got %r'
+              % (k, drive.joint, drive.sign))
+        rated = number('drives.rated_torque_nm[%d]' % k, drive.rated_torque, 0.0, 1000.0,
+                       low_open=True)
+        count('drives.counts_per_rev[%d]' % k, drive.counts_per_rev, 1, 2 ** 31)
+        gear = number('drives.gear_ratios[%d]' % k, drive.gear_ratio, 0.0, 1000.0,
+                      low_open=True)
+        limit = number('drives.torque_limit_nm[%d]' % k, drive.torque_limit)
+        check(0 < limit <= 32.767 * rated * gear,
+              'drives.torque_limit_nm[%d] = %r: drive %s: torque_limit_nm must be > 0 and '
+              'within the INTEGER16 range of 0x6071 (32.767 * rated_torque_nm * gear_ratios '
+              '= %g N m)' % (k, limit, drive.joint, 32.767 * rated * gear))
     imu = config.imu
+    check(isinstance(imu.enabled, bool), 'imu.enabled must be true or false, got %r'
+          % (imu.enabled,))
     if imu.enabled:
-        check(imu.bus in config.channels, 'imu.bus %r is not in bus_names' % imu.bus)
-        check(objects.NODE_ID_MIN <= imu.node_id <= objects.NODE_ID_MAX,
-              'imu.node_id %d outside 1..127' % imu.node_id)
+        check(isinstance(imu.bus, str) and imu.bus in config.channels,
+              'imu.bus %r is not in bus_names' % (imu.bus,))
+        node_id = count('imu.node_id', imu.node_id)
+        check(objects.NODE_ID_MIN <= node_id <= objects.NODE_ID_MAX,
+              'imu.node_id %d outside 1..127' % node_id)
         check((imu.bus, imu.node_id) not in used,
               'imu.node_id %d on %s is used by drive %s'
               % (imu.node_id, imu.bus, used.get((imu.bus, imu.node_id))))
-        check(imu.rate_hz > 0 and 1 <= imu.frames_per_sample <= 4,
-              'imu.rate_hz must be > 0 and imu.frames_per_sample 1..4')
+        number('imu.rate_hz', imu.rate_hz, 0.0, 10000.0, low_open=True)
+        count('imu.frames_per_sample', imu.frames_per_sample, 1, 4)
 
 
 def drives_on_bus(config, bus):

@@ -36,7 +36,8 @@ from dataclasses import dataclass, field, fields
 import math
 import os
 
-from cdpr_kinematics.parameter_file import flatten_parameters, read_parameter_file
+from cdpr_kinematics.parameter_file import (check_known_keys, FileKind, flatten_parameters,
+                                            read_parameter_file, strict_real_array)
 import numpy as np
 
 __all__ = [
@@ -51,6 +52,11 @@ DEFAULT_CONFIG_PATH = os.path.join(
 
 #: Namespace of the robot parameters inside ``ros__parameters``.
 PARAMETER_PREFIX = 'robot'
+
+#: A robot parameter file holds the ``robot`` section and nothing else.
+ROBOT_FILE = FileKind('robot parameter file', sections=(PARAMETER_PREFIX,),
+                      required=(PARAMETER_PREFIX,),
+                      example='cdpr_kinematics/config/robot.yaml')
 
 
 class RobotParamsError(ValueError):
@@ -166,6 +172,8 @@ PARAMETER_SCHEMA = (
           'shortest admissible cable length (not in the paper)'),
     _spec('cables.l_max', 'l_max', 'vec8', (2.0,) * 8, 0.0, 100.0, 'm',
           'longest admissible cable length (not in the paper)', low_open=True),
+    _spec('cables.diameter', 'cable_diameter', 'scalar', 0.002, 0.0, 0.05, 'm',
+          'cable diameter for the collision check of goals (not in the paper)'),
 )
 
 _SPEC_BY_NAME = {spec.name: spec for spec in PARAMETER_SCHEMA}
@@ -204,11 +212,16 @@ def _convert(spec, value):
     n = spec.length()
     if spec.kind == 'scalar':
         return _check_number(spec, value, spec.name)
-    if spec.kind == 'inertia' and np.shape(value) == (3, 3):
-        value = _inertia_values(value)
-    if isinstance(value, (str, bytes)) or np.ndim(value) != 1 or len(value) != n:
+    if not isinstance(value, (list, tuple, np.ndarray)):
         raise RobotParamsError('%s must be a list of %d numbers, got %r'
                                % (spec.name, n, value))
+    array = strict_real_array(spec.name, value, error=RobotParamsError, finite=False)
+    if spec.kind == 'inertia' and array.shape == (3, 3):
+        array = np.array(_inertia_values(array))
+    if array.shape != (n,):
+        raise RobotParamsError('%s must be a list of %d numbers, got %r'
+                               % (spec.name, n, value))
+    value = array.tolist()
     items = [_check_number(spec, v, '%s[%d]' % (spec.name, k)) for k, v in enumerate(value)]
     if spec.kind == 'inertia':
         array = _inertia_matrix(items)
@@ -259,6 +272,9 @@ class RobotParams:
         Tension bounds of the actuated cables [N].
     l_min, l_max : ndarray, shape (8,)
         Cable length bounds [m] (not in the paper).
+    cable_diameter : float
+        Cable diameter [m] (not in the paper): two cable axes closer than it,
+        or a cable axis closer than half of it to a plate, touch.
 
     """
 
@@ -292,6 +308,7 @@ class RobotParams:
     f_max: np.ndarray = None
     l_min: np.ndarray = None
     l_max: np.ndarray = None
+    cable_diameter: float = 0.002
     #: Per-object memo of derived constants (filled by the model modules).
     cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
@@ -421,6 +438,9 @@ def params_from_parameter_dict(values, allow_missing=True):
                 raise RobotParamsError(
                     '%s: %r is an integer; write it as a double (e.g. %r) because '
                     'rclpy parameters are statically typed' % (name, item, float(item)))
+        if value is None:
+            raise RobotParamsError('%s is null: give a value (or leave the name out for '
+                                   'the default)' % name)
         kwargs[spec.attr] = value
     if not allow_missing:
         missing = [spec.name for spec in PARAMETER_SCHEMA if spec.attr not in kwargs]
@@ -448,15 +468,19 @@ def load_robot_params(path=None, allow_missing=True):
     Raises
     ------
     RobotParamsError
-        Malformed YAML, wrong layout, unknown key, integer for a double,
-        out-of-range value (the message names the key and the range).
+        Not UTF-8 YAML, wrong layout, not a robot parameter file (no
+        ``robot`` section, other top-level names), a null, unknown key,
+        integer for a double, ragged list, out-of-range value (the message
+        names the file, the key and the range).
     OSError
         If the file cannot be read.
 
     """
     if path is None:
         path = DEFAULT_CONFIG_PATH
-    flat = flatten_parameters(read_parameter_file(path, RobotParamsError))
+    tree = read_parameter_file(path, RobotParamsError, ROBOT_FILE)
+    check_known_keys(tree, _SPEC_BY_NAME, path, RobotParamsError, noun='robot parameter')
+    flat = flatten_parameters(tree[PARAMETER_PREFIX], PARAMETER_PREFIX)
     try:
         return params_from_parameter_dict(flat, allow_missing=allow_missing)
     except RobotParamsError as error:

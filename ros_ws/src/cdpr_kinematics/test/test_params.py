@@ -155,3 +155,59 @@ def test_arrays_are_read_only():
     params = RobotParams()
     with pytest.raises(ValueError):
         params.r_w[0] = 1.0
+
+
+# ------------------------------------------------ bad files never load defaults (issue 12)
+
+CAN_YAML = DEFAULT_CONFIG_PATH.replace(
+    'cdpr_kinematics/cdpr_kinematics/config/robot.yaml', 'cdpr_hw_can/cdpr_hw_can/config/can.yaml')
+
+
+@pytest.mark.parametrize('text, match', [
+    ('/**:\n  ros__parameters:\n    robot:\n      base:\n        L_A1:\n',
+     'robot.base.L_A1 is null'),
+    ('/**:\n  ros__parameters:\n    robot: null\n', 'robot is null'),
+    ('/**:\n  ros__parameters:\n    robot: 5\n', "'robot' must be a section"),
+    ('/**:\n  ros__parameters:\n    robot: {}\n    controller: {rate: 1.0}\n',
+     "unknown top-level parameter.*'controller'"),
+    ('/**:\n  ros__parameters:\n    robot:\n      gravity: [[0.0], [1.0, 2.0], 3.0]\n',
+     r'robot.gravity\[0\] is a list'),
+    ('/**:\n  ros__parameters:\n    robot:\n      drive:\n        winch_radius: {a: 0.1}\n',
+     'robot.drive.winch_radius must be a value'),
+    ('/**:\n  ros__parameters:\n    robot:\n      base: 1.0\n', 'robot.base must be a section'),
+])
+def test_nulls_and_non_mappings_are_refused_not_defaulted(tmp_path, text, match):
+    path = _write(tmp_path, text)
+    with pytest.raises(RobotParamsError, match=match) as info:
+        load_robot_params(path)
+    assert str(path) in str(info.value)
+
+
+def test_a_can_file_given_as_robot_parameters_is_refused():
+    with pytest.raises(RobotParamsError, match=r"is not a robot parameter file: no 'robot' "
+                                               r'section; it looks like a CAN configuration'):
+        load_robot_params(CAN_YAML)
+
+
+def test_binary_and_utf16_robot_files_name_the_file(tmp_path):
+    path = tmp_path / 'robot.yaml'
+    for data in (_document().encode('utf-16'), bytes(range(256))):
+        path.write_bytes(data)
+        with pytest.raises(RobotParamsError, match='not a UTF-8 text file') as info:
+            load_robot_params(path)
+        assert str(path) in str(info.value)
+
+
+@pytest.mark.parametrize('value', [
+    [[0.0], [1.0, 2.0], 3.0], [[0.0, 1.0], [2.0]], [0.0, 'a', 1.0], [0.0, None, -9.81],
+    [True, 0.0, -9.81], {'x': 0.0}, 'down', None])
+def test_ragged_or_non_numeric_vectors_raise_the_documented_error(value):
+    if value is None:      # None in Python is the field's default
+        assert RobotParams(g=value).g.tolist() == [0.0, 0.0, -9.81]
+        with pytest.raises(RobotParamsError, match='robot.gravity is null'):
+            params_from_parameter_dict({'robot.gravity': None})
+        return
+    with pytest.raises(RobotParamsError, match='robot.gravity'):
+        RobotParams(g=value)
+    with pytest.raises(RobotParamsError, match='robot.subplatform_1.inertia'):
+        RobotParams(I_c1=[value] * 3)

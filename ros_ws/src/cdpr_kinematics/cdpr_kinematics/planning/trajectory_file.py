@@ -37,6 +37,7 @@ import pathlib
 import re
 
 from cdpr_kinematics.names import POSE_COORDINATES
+from cdpr_kinematics.parameter_file import strict_real_array
 from cdpr_kinematics.planning.limits import MotionLimits
 from cdpr_kinematics.planning.pose_trajectory import SplineTrajectory, TrajectoryError
 import numpy as np
@@ -53,6 +54,8 @@ MAX_SAMPLES = 1_000_000
 #: Resolution of the limit check [s].
 CHECK_PERIOD = 1e-3
 
+#: libyaml's safe loader when available (same types as yaml.safe_load, faster).
+_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
 _HEADER = re.compile(r'^\s*([A-Za-z_]+)\s*(?:\[\s*([A-Za-z]+)\s*\])?\s*$')
 
 
@@ -60,26 +63,48 @@ class TrajectoryFileError(TrajectoryError):
     """A trajectory file is malformed, inconsistent or too fast for the limits."""
 
 
-def _unit_factor(column, unit):
+def _unit_factor(column, unit, path=''):
     table = TIME_UNITS if column == 't' else (
         LENGTH_UNITS if column in ('x', 'y', 'z') else ANGLE_UNITS)
     if unit is None:
         return 1.0
-    if unit not in table:
-        raise TrajectoryFileError('unit %r of column %r not allowed (allowed: %s)'
-                                  % (unit, column, ', '.join(sorted(table))))
+    if not isinstance(unit, str) or unit not in table:
+        raise TrajectoryFileError('%sunit %r of column %r not allowed (allowed: %s)'
+                                  % ('%s: ' % path if path else '', unit, column,
+                                     ', '.join(sorted(table))))
     return table[unit]
+
+
+def _read_text(path):
+    """Return the text of a trajectory file; TrajectoryFileError naming it if not UTF-8."""
+    with open(path, 'rb') as handle:       # OSError names the file
+        data = handle.read()
+    try:
+        text = data.decode('utf-8-sig')
+    except UnicodeDecodeError as exc:
+        raise TrajectoryFileError('%s: not a UTF-8 text file (byte 0x%02x at offset %d)'
+                                  % (path, data[exc.start], exc.start)) from None
+    if '\x00' in text:
+        raise TrajectoryFileError('%s: not a text file (it holds NUL characters)' % path)
+    return text
 
 
 def _read_csv(path):
     rows = []
-    with open(path, newline='', encoding='utf-8') as handle:
-        lines = [line for line in handle if line.strip() and not line.lstrip().startswith('#')]
-    reader = csv.reader(lines)
-    try:
-        header = next(reader)
-    except StopIteration:
-        raise TrajectoryFileError('%s: empty file' % path) from None
+    lines = [(number, line) for number, line in enumerate(
+        _read_text(path).splitlines(), start=1)
+        if line.strip() and not line.lstrip().startswith('#')]
+    if not lines:
+        raise TrajectoryFileError('%s: empty file' % path)
+
+    def cells(number, line):
+        try:
+            return next(csv.reader([line]))
+        except (csv.Error, StopIteration) as exc:
+            raise TrajectoryFileError('%s: line %d is not CSV: %s' % (path, number, exc)) \
+                from None
+
+    header = cells(*lines[0])
     names, factors = [], []
     for cell in header:
         match = _HEADER.match(cell)
@@ -91,51 +116,81 @@ def _read_csv(path):
     if sorted(names) != sorted(COLUMNS):
         raise TrajectoryFileError('%s: columns must be %s (any order), got %s'
                                   % (path, ', '.join(COLUMNS), ', '.join(names)))
-    for number, row in enumerate(reader, start=2):
+    for number, line in lines[1:]:
+        row = cells(number, line)
         if len(row) != len(names):
-            raise TrajectoryFileError('%s: row %d has %d values, expected %d'
+            raise TrajectoryFileError('%s: line %d has %d values, expected %d'
                                       % (path, number, len(row), len(names)))
         try:
-            rows.append([float(v) for v in row])
+            values = [float(v) for v in row]
         except ValueError:
-            raise TrajectoryFileError('%s: row %d is not numeric: %r'
+            raise TrajectoryFileError('%s: line %d is not numeric: %r'
                                       % (path, number, row)) from None
+        bad = [names[k] for k, v in enumerate(values) if not math.isfinite(v)]
+        if bad:
+            raise TrajectoryFileError('%s: line %d: %s not finite (%r)'
+                                      % (path, number, ', '.join(bad), row))
+        rows.append(values)
+        if len(rows) > MAX_SAMPLES:
+            raise TrajectoryFileError('%s: more than %d samples' % (path, MAX_SAMPLES))
     data = np.array(rows, dtype=float).reshape(-1, len(names))
     order = [names.index(c) for c in COLUMNS]
-    scale = np.array([_unit_factor(names[k], factors[k]) for k in order])
+    scale = np.array([_unit_factor(names[k], factors[k], path) for k in order])
     return data[:, order] * scale
 
 
-def _read_yaml(path):
-    with open(path, encoding='utf-8') as handle:
-        try:
-            doc = yaml.safe_load(handle)
-        except yaml.YAMLError as exc:
-            raise TrajectoryFileError('%s: not valid YAML: %s' % (path, exc)) from None
-    if not isinstance(doc, dict):
-        raise TrajectoryFileError('%s: expected a mapping with "points" or columns' % path)
-    units = doc.get('units', {}) or {}
-    if not isinstance(units, dict) or set(units) - {'time', 'length', 'angle'}:
-        raise TrajectoryFileError('%s: "units" must map time/length/angle to a unit' % path)
+def _samples_array(path, name, value, error_shape):
+    """Return the samples ``value`` as a float array, TrajectoryFileError naming ``name``."""
     try:
-        if 'points' in doc:
-            data = np.array(doc['points'], dtype=float)
-        else:
-            missing = [c for c in COLUMNS if c not in doc]
-            if missing:
-                raise TrajectoryFileError('%s: missing columns %s' % (path, missing))
-            data = np.stack([np.asarray(doc[c], dtype=float) for c in COLUMNS], axis=-1)
-    except (TypeError, ValueError) as exc:
-        if isinstance(exc, TrajectoryFileError):
-            raise
-        raise TrajectoryFileError('%s: samples are not numeric rows of %d values: %s'
-                                  % (path, len(COLUMNS), exc)) from None
+        return strict_real_array(name, value, error=TrajectoryFileError, finite=False)
+    except TrajectoryFileError as exc:
+        raise TrajectoryFileError('%s: %s (%s)' % (path, exc, error_shape)) from None
+
+
+def _read_yaml(path):
+    try:
+        doc = yaml.load(_read_text(path), Loader=_LOADER)
+    except yaml.YAMLError as exc:
+        raise TrajectoryFileError('%s: not valid YAML: %s' % (path, exc)) from None
+    except (ValueError, TypeError, OverflowError, RecursionError) as exc:
+        raise TrajectoryFileError('%s: invalid YAML value: %s' % (path, exc)) from None
+    if not isinstance(doc, dict):
+        raise TrajectoryFileError('%s: expected a mapping with "points" or columns %s, got %s'
+                                  % (path, ', '.join(COLUMNS), type(doc).__name__))
+    layout = {'points'} if 'points' in doc else set(COLUMNS)
+    unknown = sorted(str(key) for key in set(doc) - layout - {'units'})
+    if unknown:
+        raise TrajectoryFileError('%s: unknown key(s) %s of a trajectory file (allowed: units '
+                                  'and either points or the columns %s)'
+                                  % (path, ', '.join(unknown), ', '.join(COLUMNS)))
+    units = doc.get('units', {})
+    if not isinstance(units, dict) or set(units) - {'time', 'length', 'angle'}:
+        raise TrajectoryFileError('%s: "units" must map time/length/angle to a unit, got %r'
+                                  % (path, units))
+    rows_text = 'samples must be rows of %d values: %s' % (len(COLUMNS), ', '.join(COLUMNS))
+    if 'points' in doc:
+        data = _samples_array(path, 'points', doc['points'], rows_text)
+    else:
+        missing = [c for c in COLUMNS if c not in doc]
+        if missing:
+            raise TrajectoryFileError('%s: missing columns %s' % (path, missing))
+        columns = [_samples_array(path, c, doc[c], 'a column is a list of numbers')
+                   for c in COLUMNS]
+        shapes = {column.shape for column in columns}
+        if len(shapes) != 1 or columns[0].ndim != 1:
+            raise TrajectoryFileError('%s: the columns %s must be lists of equal length, got '
+                                      'shapes %s' % (path, ', '.join(COLUMNS),
+                                                     [c.shape for c in columns]))
+        data = np.stack(columns, axis=-1)
     if data.ndim != 2 or data.shape[1] != len(COLUMNS):
-        raise TrajectoryFileError('%s: samples must be rows of %d values (%s), got shape %s'
-                                  % (path, len(COLUMNS), ', '.join(COLUMNS), data.shape))
-    scale = np.array([_unit_factor('t', units.get('time'))]
-                     + [_unit_factor('x', units.get('length'))] * 3
-                     + [_unit_factor('psi', units.get('angle'))] * 2)
+        raise TrajectoryFileError('%s: %s, got shape %s' % (path, rows_text, data.shape))
+    bad = np.flatnonzero(~np.all(np.isfinite(data), axis=1))
+    if bad.size:
+        raise TrajectoryFileError('%s: %s %d is not finite: %s' % (
+            path, 'points row' if 'points' in doc else 'sample', bad[0], data[bad[0]].tolist()))
+    scale = np.array([_unit_factor('t', units.get('time'), path)]
+                     + [_unit_factor('x', units.get('length'), path)] * 3
+                     + [_unit_factor('psi', units.get('angle'), path)] * 2)
     return data * scale
 
 
@@ -154,6 +209,16 @@ def read_trajectory_samples(path):
         Sample times [s], starting at 0, strictly increasing.
     q : ndarray, shape (N, 5)
         Poses [m, m, m, rad, rad].
+
+    Raises
+    ------
+    TrajectoryFileError
+        Not UTF-8 text, invalid CSV or YAML, unknown columns, keys or units, a
+        value that is not a number (text, bool, null), ragged rows, non-finite
+        samples, times not strictly increasing, too many samples or too long;
+        the message names the file and the line, row or key.
+    OSError
+        The file cannot be read.
 
     """
     path = pathlib.Path(path)
@@ -204,8 +269,8 @@ def trajectory_from_samples(t, q, limits=None, name='file'):
 
     """
     limits = MotionLimits() if limits is None else limits
-    t = np.asarray(t, dtype=float)
-    q = np.asarray(q, dtype=float)
+    t = strict_real_array('sample times t', t, error=TrajectoryFileError)
+    q = strict_real_array('sample poses q', q, error=TrajectoryFileError)
     if t.ndim != 1 or q.shape != (t.size, 5) or t.size < 2:
         raise TrajectoryFileError('samples must be t (N,) and q (N, 5) with N >= 2, got %s '
                                   'and %s' % (t.shape, q.shape))

@@ -23,7 +23,8 @@ integer where a double is expected, naming the key.
 import dataclasses
 import os
 
-from cdpr_kinematics.parameter_file import read_parameter_file
+from cdpr_kinematics.parameter_file import check_known_keys, FileKind, read_parameter_file
+from cdpr_kinematics.validation import integer, real_array
 from cdpr_kinematics.workspace.acceleration_box import AccelerationBox, Scenario
 from cdpr_kinematics.workspace.errors import WorkspaceError
 import numpy as np
@@ -31,6 +32,16 @@ import numpy as np
 #: The shipped settings file.
 DEFAULT_WORKSPACE_CONFIG = os.path.join(
     os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'config', 'workspace.yaml')
+
+#: A workspace configuration holds the ``workspace`` section and nothing else.
+WORKSPACE_FILE = FileKind('workspace configuration', sections=('workspace',),
+                          required=('workspace',),
+                          example='cdpr_kinematics/config/workspace.yaml')
+#: Every key of the ``workspace`` section (``*``: a scenario's name).
+KNOWN_KEYS = ('orientation.psi', 'orientation.theta', 'hull.directions', 'hull.accuracy',
+              'hull.step', 'collisions.enabled', 'collisions.clearance', 'cables.f_min',
+              'cables.f_max', 'scenarios.names', 'scenarios.*.description',
+              'scenarios.*.acceleration_min', 'scenarios.*.acceleration_max')
 
 
 @dataclasses.dataclass(frozen=True)
@@ -104,13 +115,14 @@ def _double(tree, path, low=-np.inf, high=np.inf):
     return value
 
 
-def _doubles(tree, path, length):
+def _doubles(tree, path, length, low=None, high=None):
     value = _get(tree, path)
     if not isinstance(value, list) or len(value) != length or not all(
             isinstance(v, float) and not isinstance(v, bool) for v in value):
         raise WorkspaceError('workspace.%s must be a list of %d doubles (decimal points), got %r'
                              % (path, length, value))
-    return np.array(value, dtype=float)
+    return real_array('workspace.' + path, value, shape=(length,), error=WorkspaceError,
+                      low=low, high=high)
 
 
 def workspace_config_from_tree(tree):
@@ -120,12 +132,14 @@ def workspace_config_from_tree(tree):
     Raises
     ------
     WorkspaceError
-        For a missing key, a wrong type or an out-of-range value.
+        For a missing or unknown key, a wrong type or an out-of-range value.
 
     """
-    directions = _get(tree, 'hull.directions')
-    if isinstance(directions, bool) or not isinstance(directions, int):
-        raise WorkspaceError('workspace.hull.directions = %r must be an integer' % (directions,))
+    if not isinstance(tree, dict):
+        raise WorkspaceError('the workspace settings must be a mapping, got %r' % (tree,))
+    check_known_keys(tree, KNOWN_KEYS, None, WorkspaceError, 'workspace')
+    directions = integer('workspace.hull.directions', _get(tree, 'hull.directions'),
+                         WorkspaceError, low=1, high=1000000)
     enabled = _get(tree, 'collisions.enabled')
     if not isinstance(enabled, bool):
         raise WorkspaceError('workspace.collisions.enabled = %r must be true or false'
@@ -133,11 +147,21 @@ def workspace_config_from_tree(tree):
     names = _get(tree, 'scenarios.names')
     if not isinstance(names, list) or not names or not all(isinstance(n, str) for n in names):
         raise WorkspaceError('workspace.scenarios.names must be a non-empty list of strings')
+    if len(set(names)) != len(names):
+        raise WorkspaceError('workspace.scenarios.names repeats a name: %s' % names)
+    listed = set(names) | {'names'}
+    unlisted = sorted(set(_get(tree, 'scenarios')) - listed)
+    if unlisted:
+        raise WorkspaceError('workspace.scenarios.%s is not listed in workspace.scenarios.names'
+                             % unlisted[0])
     psi = _double(tree, 'orientation.psi', -2 * np.pi, 2 * np.pi)
     theta = _double(tree, 'orientation.theta', 0.0, np.pi)
     scenarios = {}
     for name in names:
         description = _get(tree, 'scenarios.%s.description' % name)
+        if not isinstance(description, str):
+            raise WorkspaceError('workspace.scenarios.%s.description must be a string, got %r'
+                                 % (name, description))
         box = AccelerationBox(_doubles(tree, 'scenarios.%s.acceleration_min' % name, 5),
                               _doubles(tree, 'scenarios.%s.acceleration_max' % name, 5))
         scenarios[name] = Scenario(name=name, box=box, description=str(description),
@@ -147,7 +171,8 @@ def workspace_config_from_tree(tree):
         accuracy=_double(tree, 'hull.accuracy', 1e-6, 0.1),
         step=_double(tree, 'hull.step', 1e-4, 0.5),
         collisions=enabled, clearance=_double(tree, 'collisions.clearance', 0.0, 0.1),
-        f_min=_doubles(tree, 'cables.f_min', 8), f_max=_doubles(tree, 'cables.f_max', 8),
+        f_min=_doubles(tree, 'cables.f_min', 8, 0.0, 1.0e5),
+        f_max=_doubles(tree, 'cables.f_max', 8, 0.0, 1.0e5),
         scenarios=scenarios)
 
 
@@ -168,13 +193,17 @@ def load_workspace_config(path=None):
     Raises
     ------
     WorkspaceError
-        Malformed YAML or settings.
+        Not UTF-8 YAML, not a workspace configuration (no ``workspace``
+        section, other top-level names), a null, a missing or unknown key, a
+        wrong type or an out-of-range value; the message names the file and
+        the key.
     OSError
         If the file cannot be read.
 
     """
     path = DEFAULT_WORKSPACE_CONFIG if path is None else path
-    tree = read_parameter_file(path, WorkspaceError)
-    if not isinstance(tree.get('workspace'), dict):
-        raise WorkspaceError('%s: expected /**: ros__parameters: workspace: ...' % path)
-    return workspace_config_from_tree(tree['workspace'])
+    tree = read_parameter_file(path, WorkspaceError, WORKSPACE_FILE)
+    try:
+        return workspace_config_from_tree(tree['workspace'])
+    except WorkspaceError as error:
+        raise type(error)('%s: %s' % (path, error)) from None
