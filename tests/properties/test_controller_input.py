@@ -38,7 +38,7 @@ import math
 
 from cdpr_control.controller import (ControllerInputError, ControllerState,
                                      ControllerStateError, FaultKind, JointSpaceController,
-                                     RATE_BOUND)
+                                     MAX_TIME_STEP, RATE_BOUND)
 from cdpr_control.controller_config import ControllerConfig
 from cdpr_kinematics.params import load_robot_params
 from cdpr_kinematics.planning.cable_trajectory import CableTrajectory
@@ -54,6 +54,8 @@ CONFIG = ControllerConfig()
 DT = CONFIG.period
 #: Feedback timeout: the largest step of the time while engaged [s].
 WINDOW = CONFIG.feedback_timeout_periods * DT
+#: Largest accepted step of the time while engaged (a late loop) [s].
+STEP = max(WINDOW, MAX_TIME_STEP)
 F0 = 5.0                                 # N, tension of the trajectory
 HOLD = -PARAMS.r_w * F0                  # holding torques of the test's model [N m]
 POSE = np.array([0.0, 0.0, 0.1, 0.0, np.pi / 2])
@@ -129,7 +131,7 @@ class Run:
             periods = max(1.0, (ctrl.time - self.time) / DT)
             assert moved <= self.step_max * periods * (1.0 + 1e-9) + 1e-12
         if before in ENGAGED and ctrl.state in ENGAGED:
-            assert self.time <= ctrl.time <= self.time + WINDOW
+            assert self.time <= ctrl.time <= self.time + STEP
         self.reference = ctrl.reference_lengths.copy()
         self.torque = tau.copy()
         self.time = ctrl.time
@@ -163,12 +165,12 @@ def _plausible(value, low, high, shape=(8,)):
 
 # ------------------------------------------------------------------- strategies
 def time_steps():
-    """Return steps of the time: good, late within the timeout, or bad."""
+    """Return steps of the time: good, late within MAX_TIME_STEP, or bad."""
     return st.one_of(
         st.just(('good', 1)),
-        st.tuples(st.just('late'), st.integers(2, CONFIG.feedback_timeout_periods - 1)),
+        st.tuples(st.just('late'), st.integers(2, int(STEP / DT) - 1)),
         st.tuples(st.just('back'), st.floats(1e-9, 100.0)),
-        st.tuples(st.just('ahead'), st.floats(WINDOW * 1.001, 1e6)),
+        st.tuples(st.just('ahead'), st.floats(STEP * 1.001, 1e6)),
         st.tuples(st.just('junk'), bad_real()))
 
 

@@ -141,15 +141,17 @@ def _run_circle(stack):
 
 def test_circle_runs_through_ros(stack):
     finals, timeline, since = _run_circle(stack)
-    if finals[-1][2] == ABORTED and 'TENSION_LIMIT' in finals[-1][4]:
-        # The guard is right to trip after a stall; the test is about the stack, so
-        # it runs the circle once more then (and says so), never otherwise.
+    kind = next((k for k in ('TENSION_LIMIT', 'BAD_TIME') if k in finals[-1][4]), None)
+    if finals[-1][2] == ABORTED and kind:
+        # The tension guard is right to trip after a stall, and a stall beyond the
+        # controller's MAX_TIME_STEP is a fault (BAD_TIME); the test is about the
+        # stack, so it runs the circle once more then (and says so), never otherwise.
         stall = _largest_stall(stack, since)
         # The fault is in the log with its reason, never silent.
-        assert re.search(r'ERROR\].*\[controller\]: FAULT TENSION_LIMIT: ', stack.output())
+        assert re.search(r'ERROR\].*\[controller\]: FAULT %s: ' % kind, stack.output())
         if stall >= STALL:
-            print('circle aborted by the tension guard after a %.0f ms stall of the loop '
-                  'thread: once more' % (stall * 1e3))
+            print('circle aborted (%s) after a %.0f ms stall of the loop thread: once more'
+                  % (kind, stall * 1e3))
             finals, timeline, since = _run_circle(stack)
     final = finals[-1]
     assert final[2] == SUCCEEDED, '%s. Timeline: %s' % (describe_status(final), timeline)

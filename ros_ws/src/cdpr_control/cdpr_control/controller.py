@@ -59,15 +59,16 @@ Bad time and implausible measurements, and why the reaction is safe:
 
 - Time. While engaged (HOLDING, TRACKING, STOPPING) the time ``t`` of
   :meth:`update` must be a real number that never decreases and advances by at
-  most the feedback timeout, ``feedback_timeout_periods`` periods, per cycle (the
-  first cycle after :meth:`engage` takes any finite time). Anything else (not a
+  most :data:`MAX_TIME_STEP` (50 ms, or the feedback timeout if longer) per cycle
+  (the first cycle after :meth:`engage` takes any finite time). Anything else (not a
   number, NaN, +-inf, a step back, a jump ahead) is a fault, BAD_TIME, and the
   cycle runs at the last good time. The reference is never sampled at a bad
   time: stepping 0.5 s back while tracking used to move it 48 mm along the
-  path in one cycle. A jump beyond the feedback timeout means that the loop did
-  not run for longer than the controller may run on an extrapolated measurement
-  (and than the drives' watchdog allows), so it is a fault too rather than a
-  reference that catches up in one step. In IDLE, FAULT and QUICK_STOP the time
+  path in one cycle. A step ahead within the bound is a late loop: the robot
+  moved on meanwhile under the last torque, so the reference follows the clock
+  (on CAN the drives' own watchdog, 10 cycles, faults a stalled loop first). A
+  longer jump is a clock step or a loop that ran blind for too long, so it is a
+  fault rather than a reference that catches up in one step. In IDLE, FAULT and QUICK_STOP the time
   does not enter the output: any finite time is taken, a bad one ignored.
 - Measurements. A new measurement must be two arrays of real numbers of shape
   (8,) (lists, dicts, text, ragged or object arrays that are not are refused),
@@ -142,6 +143,14 @@ LENGTH_MARGIN = 0.1
 #: speed limit of a goal (0.2 m/s), about the top speed of the motors at the
 #: winch radius (3200 rpm at r_w = 30 mm).
 RATE_BOUND = 10.0
+#: Largest step of the time from one cycle to the next while engaged [s] (at least
+#: the feedback timeout). A late loop (the OS held the thread off for some ms) is a
+#: step ahead that the robot lived through: it moved on under the last torque, so
+#: the reference follows the clock. Stalls of up to 40 ms on the development VM
+#: left the tracking within 0.4 mm; from about 60 ms the tension guard trips. A
+#: longer step is not a late loop but a clock step, or a loop that ran blind for
+#: too long: BAD_TIME.
+MAX_TIME_STEP = 0.05
 
 
 class ControllerState(enum.IntEnum):
@@ -176,7 +185,7 @@ class FaultKind(enum.IntEnum):
     FEEDBACK_TIMEOUT = 1   # no new measurement for feedback_timeout_periods periods
     TENSION_LIMIT = 2      # the command implies a slack or overloaded cable (Eq. 59)
     BAD_MEASUREMENT = 3    # not numbers of shape (8,), or implausible on some axis
-    BAD_TIME = 4           # time not finite, back, or ahead by more than the timeout
+    BAD_TIME = 4           # time not finite, back, or ahead by more than MAX_TIME_STEP
 
 
 S, E = ControllerState, ControllerEvent
@@ -363,7 +372,7 @@ class JointSpaceController:
         self.length_low = np.array(params.l_min, dtype=float) - LENGTH_MARGIN
         self.length_high = np.array(params.l_max, dtype=float) + LENGTH_MARGIN
         # Largest step of the time from one cycle to the next while engaged [s].
-        self._time_step = self._timeout_window
+        self._time_step = max(self._timeout_window, MAX_TIME_STEP)
         # Constants and settings of the kernel.
         self._constants = kernel_array(np.zeros((ck.CONSTANT_ROWS, N_CABLES)))
         self._constants[ck.INV_R_W] = self._inv_r_w
@@ -657,8 +666,8 @@ class JointSpaceController:
         Parameters
         ----------
         t : float
-            Controller time [s]: monotonic, at most ``feedback_timeout_periods``
-            periods after the last cycle's while engaged (else BAD_TIME).
+            Controller time [s]: monotonic, at most :data:`MAX_TIME_STEP` after the
+            last cycle's while engaged (else BAD_TIME).
         measured_lengths : ndarray, shape (8,) or None
             Cable lengths from the encoders [m]; None = no new measurement. Outside
             ``[l_min - LENGTH_MARGIN, l_max + LENGTH_MARGIN]``: BAD_MEASUREMENT.
@@ -764,7 +773,7 @@ class JointSpaceController:
                     clock - t, clock, t)
             else:
                 message = ('controller time jumped %.6g s ahead, from %.9g s to %.9g s, '
-                           'more than the feedback timeout %.6g s'
+                           'more than the longest late cycle %.6g s'
                            % (t - clock, clock, t, self._time_step))
             self._fault(self.time, FaultKind.BAD_TIME, -1, message)
         return self.time

@@ -30,7 +30,7 @@ import sys
 
 from cdpr_control.controller import (
     ControllerEvent, ControllerInputError, ControllerState, ControllerStateError, DriveMode,
-    FaultKind, JointSpaceController, TRANSITIONS)
+    FaultKind, JointSpaceController, MAX_TIME_STEP, TRANSITIONS)
 from cdpr_control.controller_config import AntiWindup, ControllerConfig, DerivativeOn, EStopMode
 from cdpr_kinematics.params import load_robot_params
 from cdpr_kinematics.planning.cable_trajectory import CableTrajectory, sample_cable_trajectory
@@ -299,13 +299,15 @@ def test_a_time_that_is_not_a_finite_number_faults_while_tracking(compiled, bad)
 
 
 @pytest.mark.parametrize('compiled', [True, False], ids=['compiled', 'numpy'])
-def test_a_time_jump_beyond_the_feedback_timeout_faults_and_one_within_it_does_not(compiled):
+def test_a_time_jump_beyond_the_longest_late_cycle_faults_and_one_within_it_does_not(compiled):
     ctrl, plant, t = _tracking(compiled)
-    window = ctrl.config.feedback_timeout_periods * DT
     index = ctrl._index
-    ctrl.update(t + window, plant.length, plant.v)          # a late cycle: allowed
-    assert ctrl.state is ControllerState.TRACKING and ctrl._index == index + 10
-    _assert_faulted_in_place(ctrl, plant, t + 2.5 * window, FaultKind.BAD_TIME, 'jumped')
+    late = 40                                 # periods: a late loop (the OS held it off)
+    assert late * DT < MAX_TIME_STEP
+    ctrl.update(t + late * DT, plant.length, plant.v)       # allowed: the reference follows
+    assert ctrl.state is ControllerState.TRACKING and ctrl._index == index + late
+    _assert_faulted_in_place(ctrl, plant, t + late * DT + 1.5 * MAX_TIME_STEP,
+                             FaultKind.BAD_TIME, 'jumped')
 
 
 def test_the_time_is_free_when_not_engaged_and_for_the_first_cycle_after_engage():

@@ -130,7 +130,10 @@ def test_cli_busload_json(capsys, tmp_path):
     assert report['accepted'] is False and 'at most 1 drive' in report['advice']
     assert cli.main(['can', 'busload', '--config', str(tmp_path / 'missing.yaml')]) == 2
     assert 'missing.yaml' in capsys.readouterr().err
-    assert cli.main(['can', 'busload', '--ceiling', '150']) == 2
+    with pytest.raises(SystemExit) as usage:       # refused by its argument type
+        cli.main(['can', 'busload', '--ceiling', '150'])
+    assert usage.value.code == 2
+    assert 'argument --ceiling' in capsys.readouterr().err
 
 
 def test_cli_sim_drives_runs_and_stops(capsys, tmp_path):
