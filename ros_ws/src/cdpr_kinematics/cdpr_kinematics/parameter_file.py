@@ -385,9 +385,8 @@ def strict_real_array(name, value, error=ValueError, **checks):
     Return :func:`cdpr_kinematics.validation.real_array` of nested lists, strictly.
 
     Every element of nested lists or tuples must be a real number that is not
-    a bool: numpy silently converts ``[True, 1.0]`` to ``[1.0, 1.0]``, which
-    ``real_array`` cannot see. The message names the element, e.g.
-    ``points[3][2] = True is not a number``.
+    a bool (``real_array`` refuses them too); here the message names the element
+    of the file, e.g. ``points[3][2] = True is not a number``.
 
     Parameters
     ----------
