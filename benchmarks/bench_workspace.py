@@ -17,8 +17,10 @@ Benchmark of the dynamic feasible workspace (issue 4): hulls, batch and single-p
 Prints, measured in this one run: the four scenarios of Eq. (64) at 642
 directions and 1 mm accuracy with collisions (time per scenario and total,
 target < 10 s), the cost per pose of the batched criterion (target <= 20 us),
-the single-pose check for the planner (target <= 100 us), and a linear program
-per box vertex (scipy HiGHS, the CASPR-style way) for the ratio. A calibration
+the single-pose check for the planner (target <= 100 us), a linear program
+per box vertex (scipy HiGHS, the CASPR-style way) for the ratio, and the
+rotation map (issue 16: a 5 mm grid over the base at z = 0, 256 theta cells,
+target < 10 s; ``--rotation-map`` runs only that table). A calibration
 line shows how fast the machine is at the moment. Timings are figures to read,
 never pass/fail criteria.
 """
@@ -31,7 +33,7 @@ from cdpr_kinematics import dynamics
 from cdpr_kinematics.jacobian import jacobian
 from cdpr_kinematics.params import RobotParams
 from cdpr_kinematics.workspace import (
-    CollisionModel, is_feasible, scenario_hulls, SCENARIOS, WorkspaceCriterion)
+    CollisionModel, is_feasible, rotation_map, scenario_hulls, SCENARIOS, WorkspaceCriterion)
 import numpy as np
 from scipy.optimize import linprog
 from timing import interleaved_us, median_us
@@ -114,6 +116,27 @@ def _single_pose_table(params, boxes, rounds):
             print('  %-46s %12.1f %12s %8s' % (name, value, '-', '-'))
 
 
+def _rotation_map_table(params, boxes, runs):
+    """Print the rotation map at z = 0 over a 5 mm grid: median wall and CPU time."""
+    rotation_map(params, 0.0, boxes['scenario_4'], spacing=0.1)           # warm caches
+    print('Rotation map, 5 mm grid over the base at z = 0 (241 x 241 nodes), 256 theta '
+          'cells, psi = 0 (target < 10 s); median of %d runs:' % runs)
+    header = ('setting', 'wall s', 'cpu s', 'evaluations', 'full columns', 'us/eval',
+              'area m^2')
+    print('  %-34s %9s %8s %12s %12s %9s %9s' % header)
+    for name in ('scenario_1', 'scenario_4'):
+        for label, clearance in (('clearance 0', 0.0), ('cable diameter', None)):
+            maps = [rotation_map(params, 0.0, boxes[name], spacing=0.005, clearance=clearance)
+                    for _ in range(runs)]
+            wall = float(np.median([m.elapsed for m in maps]))
+            cpu = float(np.median([m.cpu_time for m in maps]))
+            m = maps[0]
+            print('  %-34s %9.2f %8.2f %12d %12d %9.1f %9.4f'
+                  % ('%s, %s' % (name, label), wall, cpu, m.n_evaluations, m.full_columns,
+                     1e6 * cpu / m.n_evaluations, m.feasible_area()))
+    print('  brute force would be %d evaluations per map' % (241 * 241 * 257))
+
+
 def main(argv=None):
     """Run the benchmark, print the table, return 0."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
@@ -121,12 +144,17 @@ def main(argv=None):
     parser.add_argument('--fine', action='store_true', help='also 2562 directions')
     parser.add_argument('--single-pose', action='store_true',
                         help='only the single-pose table (seconds instead of minutes)')
+    parser.add_argument('--rotation-map', action='store_true',
+                        help='only the rotation-map table')
     args = parser.parse_args(argv)
     number, repeat = (100, 3) if args.quick else (500, 5)
     params = RobotParams()
     boxes = {name: s.box for name, s in SCENARIOS.items()}
     if args.single_pose:
         _single_pose_table(params, boxes, rounds=5 if args.quick else 25)
+        return 0
+    if args.rotation_map:
+        _rotation_map_table(params, boxes, runs=1 if args.quick else 3)
         return 0
 
     calib_loop = median_us(lambda: sum([i * 1.5 for i in range(100)]), number, repeat)
@@ -186,6 +214,8 @@ def main(argv=None):
     print()
 
     _single_pose_table(params, boxes, rounds=5 if args.quick else 25)
+    print()
+    _rotation_map_table(params, boxes, runs=1 if args.quick else 3)
     return 0
 
 

@@ -19,7 +19,10 @@ one run; timings are figures to read, never pass/fail criteria. ``bench_ros.py``
 runs in the real-ROS environment instead (``make bench-ros``, which ``make bench``
 runs after these).  Options
 after ``--`` are not forwarded: run a script directly for its own options
-(for example ``python benchmarks/bench_loop.py --seconds 60``).
+(for example ``python benchmarks/bench_loop.py --seconds 60``, or
+``python benchmarks/bench_workspace.py --rotation-map`` for the rotation map
+alone). ``python benchmarks/run_all.py workspace:--rotation-map`` passes
+options to one script (``name:--option,--option``).
 """
 
 import pathlib
@@ -32,6 +35,11 @@ HERE = pathlib.Path(__file__).resolve().parent
 def main(argv=None):
     """Run each benchmark in a subprocess; return the number that failed."""
     names = list(argv if argv is not None else sys.argv[1:])
+    options = {}
+    for k, name in enumerate(names):
+        if ':' in name:
+            names[k], extra = name.split(':', 1)
+            options[names[k]] = [o for o in extra.split(',') if o]
     scripts = sorted(HERE.glob('bench_*.py'))
     if names:
         scripts = [s for s in scripts if s.stem in names or s.stem[6:] in names]
@@ -43,7 +51,8 @@ def main(argv=None):
         print('=' * 72)
         print(script.name, flush=True)
         print('=' * 72, flush=True)
-        rc = subprocess.call([sys.executable, str(script)])
+        extra = options.get(script.stem, options.get(script.stem[6:], []))
+        rc = subprocess.call([sys.executable, str(script)] + extra)
         if rc != 0:
             print('%s exited with %d' % (script.name, rc), flush=True)
             failed += 1

@@ -17,13 +17,16 @@ import dataclasses
 import pathlib
 import re
 
+from cdpr_kinematics.geometry import end_effector_angle
 from cdpr_kinematics.params import load_robot_params
 from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
 from cdpr_kinematics.planning.circle import circle_trajectory
 from cdpr_kinematics.planning.goal_check import (
-    check_cable_trajectory, check_start, GoalRejected, GoalRequest, plan_checked_move, Reason)
+    angle_hint, check_cable_trajectory, check_start, GoalRejected, GoalRequest,
+    plan_checked_move, Reason)
 from cdpr_kinematics.planning.limits import MotionLimits
 from cdpr_kinematics.planning.point_to_point import point_to_point
+from cdpr_kinematics.workspace import feasible_theta_intervals, is_feasible
 import numpy as np
 import pytest
 
@@ -179,3 +182,75 @@ def test_time_laws_and_waypoints_raise_their_errors_for_bad_types():
                  lambda: waypoints.resample([0.0, 0.01], *([np.zeros((2, 8))] * 4), 'abc')):
         with pytest.raises(waypoints.WaypointError):
             call()
+
+
+def _interval_hint(message):
+    """Return the (theta_lo, theta_hi) pairs [rad] named by a rejection message."""
+    pairs = re.findall(r'theta in \[([-\d.]+), ([-\d.]+)\] rad\)', message)
+    return [(float(a), float(b)) for a, b in pairs]
+
+
+def test_theta_out_of_range_names_the_phi_interval_feasible_at_the_position():
+    with pytest.raises(GoalRejected) as info:
+        plan_checked_move(HOME, GoalRequest(pose=(0.1, 0.05, 0.1, 0.0, 3.1)), PARAMS)
+    assert info.value.reason == Reason.OUT_OF_RANGE
+    message = info.value.message
+    assert 'feasible at rest' in message and 'phi in [' in message
+    intervals = _interval_hint(message)
+    assert intervals
+    # A goal inside a named interval works (at the goal, at rest).
+    lo, hi = intervals[-1]
+    theta = 0.5 * (lo + hi)
+    assert PARAMS.theta_min - 1e-4 <= lo < hi <= PARAMS.theta_max + 1e-4   # 4 decimals
+    goal = (0.1, 0.05, 0.1, 0.0, theta)
+    assert is_feasible(goal, None, PARAMS, clearance=PARAMS.cable_diameter).feasible
+
+
+def _partly_feasible_goal():
+    """Return a goal position whose static theta set is one run, not the whole range."""
+    for x, y in ((-0.5, 0.52), (0.52, -0.5), (-0.52, -0.45), (0.45, 0.52)):
+        theta, _ = feasible_theta_intervals(PARAMS, [x, y, 0.0], 0.0,
+                                            clearance=PARAMS.cable_diameter)
+        if len(theta) == 1 and theta[0, 1] - theta[0, 0] < 2.0:
+            lo, hi = theta[0]
+            bad = lo - 0.3 if lo - 0.3 > PARAMS.theta_min else hi + 0.3
+            if bad < PARAMS.theta_max:
+                return (x, y, 0.0, 0.0, bad), theta[0]
+    pytest.fail('no partly feasible position found')
+
+
+def test_goal_outside_the_workspace_at_its_theta_names_the_feasible_phi_interval():
+    goal, expected = _partly_feasible_goal()
+    with pytest.raises(GoalRejected) as info:
+        plan_checked_move(HOME, GoalRequest(pose=goal), PARAMS)
+    assert info.value.reason == Reason.OUTSIDE_WORKSPACE
+    message = info.value.message
+    assert 'at P = %s m' % np.round(goal[:3], 4).tolist() in message
+    np.testing.assert_allclose(_interval_hint(message), [expected], atol=1e-4)
+    phi = end_effector_angle(0.0, np.array(expected), PARAMS)
+    assert 'phi in [%.1f, %.1f] deg' % tuple(np.degrees(np.sort(phi))) in message
+    inside = goal[:4] + (float(np.mean(expected)),)
+    assert is_feasible(inside, None, PARAMS, clearance=PARAMS.cable_diameter).feasible
+
+
+def test_angle_hint_is_empty_when_the_angle_is_not_what_fails():
+    assert angle_hint((0.0, 0.0, 0.1, 0.0, 1.5), PARAMS) == ''        # feasible theta
+    assert angle_hint((0.9, 0.0, 0.1, 0.0, 1.5), PARAMS) == ''        # outside the base
+    assert 'no theta' in angle_hint((0.58, 0.58, -0.38, 0.0, 1.5), PARAMS)
+
+
+def test_goal_check_keeps_the_cables_one_diameter_apart():
+    # Near the wall two cable axes pass between 0 and 2 mm apart: the paper's
+    # criterion (centre lines) accepts the pose, the goal check does not.
+    thin = PARAMS.replace(cable_diameter=0.0)
+    for x in np.linspace(0.45, 0.6, 31):
+        pose = (x, 0.0, 0.0, 0.0, 0.5 * np.pi)
+        paper = is_feasible(pose, None, PARAMS, clearance=0.0)
+        physical = is_feasible(pose, None, PARAMS, clearance=PARAMS.cable_diameter)
+        if paper.feasible and not physical.feasible:
+            break
+    else:
+        pytest.fail('no pose between the two criteria')
+    with pytest.raises(GoalRejected, match='clearance 0.002 m'):
+        plan_checked_move(HOME, GoalRequest(pose=pose), PARAMS)
+    assert plan_checked_move(HOME, GoalRequest(pose=pose), thin).q[-1][0] == pose[0]

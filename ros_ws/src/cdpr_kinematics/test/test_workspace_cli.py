@@ -92,3 +92,45 @@ def test_negative_exponent_numbers_are_values(capsys):
     assert main(['workspace', '--box', '-1e-1', '0', '0', '0', '0', '0', '0', '0', '0', '0',
                  '--directions', '12', '--accuracy', '0.01', '--no-collisions', '--json']) == 0
     assert json.loads(capsys.readouterr().out)['scenarios'][0]['box']
+
+
+def test_presets_use_the_paper_clearance_and_cable_diameter_the_robots(capsys):
+    base = ['workspace', '--scenario', '1', '--directions', '42', '--accuracy', '0.004',
+            '--json']
+    assert main(base) == 0
+    paper = json.loads(capsys.readouterr().out)
+    assert main(base + ['--cable-diameter']) == 0
+    cables = json.loads(capsys.readouterr().out)
+    assert paper['clearance_m'] == 0.0 and cables['clearance_m'] == 0.002
+    # 2 mm cables touch near the centre where centre lines do not: a smaller volume.
+    assert cables['scenarios'][0]['volume_m3'] < 0.95 * paper['scenarios'][0]['volume_m3']
+
+
+def test_rotation_map_writes_heat_map_and_json(tmp_path, capsys):
+    code = main(['workspace', '--rotation-map', '--z', '0.05', '--scenario', '4',
+                 '--spacing', '0.1', '--theta-cells', '32', '--plot', str(tmp_path), '--json'])
+    assert code == 0
+    report = json.loads(capsys.readouterr().out)
+    (row,) = report['scenarios']
+    assert row['name'] == 'scenario_4' and report['z_m'] == 0.05
+    spans = np.array(row['phi_range_deg'], dtype=float)
+    assert spans.shape == (len(row['x_m']), len(row['y_m']))
+    assert np.nanmax(spans) > 360.0 and np.isnan(spans).any()
+    assert 0.0 < row['full_turn_area_m2'] < row['feasible_area_m2']
+    for point in row['points']:
+        for (t0, t1), (p0, p1) in zip(point['theta_rad'], point['phi_rad']):
+            assert p1 - p0 == pytest.approx(3.75 * (t1 - t0))
+    data = (tmp_path / 'rotation_map_scenario_4.png').read_bytes()
+    assert data[:8] == b'\x89PNG\r\n\x1a\n' and len(data) > 10000
+    saved = json.loads((tmp_path / 'rotation_map_scenario_4.json').read_text())
+    assert saved['phi_range_deg'] == row['phi_range_deg']
+
+
+def test_full_turn_volume_sums_the_areas_of_the_heights(capsys):
+    code = main(['workspace', '--rotation-map', '--full-turn-volume', '--z-step', '0.2',
+                 '--scenario', '1', '--spacing', '0.1', '--theta-cells', '32', '--json'])
+    assert code == 0
+    full = json.loads(capsys.readouterr().out)['scenarios'][0]['full_turn']
+    assert len(full['z_m']) == 4
+    assert full['volume_m3'] == pytest.approx(sum(full['area_m2']) * 0.2)
+    assert 0.0 < full['volume_m3'] < 1.152

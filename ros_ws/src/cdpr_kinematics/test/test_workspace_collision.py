@@ -143,3 +143,25 @@ def test_bad_collision_settings_are_rejected():
         CollisionModel(PARAMS, reference_pose=[0.0, 0.0, np.nan, 0.0, 1.0])
     with pytest.raises(WorkspaceError, match='collides'):
         CollisionModel(PARAMS, reference_pose=[0.0, 0.0, 0.0, 0.5 * np.pi, 0.5 * np.pi])
+
+
+def test_clearance_is_a_cable_diameter_two_axes_one_diameter_a_plate_one_radius():
+    from cdpr_kinematics.workspace import load_workspace_config, PAPER_CLEARANCE
+    model = CollisionModel(PARAMS, reference_pose=HOME)
+    assert model.clearance == PARAMS.cable_diameter > 0.0       # default: robot.yaml
+    assert model.plate_clearance == 0.5 * PARAMS.cable_diameter
+    thick = CollisionModel(PARAMS.replace(cable_diameter=0.006), reference_pose=HOME)
+    assert (thick.clearance, thick.plate_clearance) == (0.006, 0.003)
+    # The Table 2 presets: the paper's criterion, centre lines.
+    assert load_workspace_config().clearance == PAPER_CLEARANCE == 0.0
+    # Flags at the two thresholds, on poses near the wall and near the plates.
+    rng = np.random.default_rng(7)
+    q = np.tile(HOME, (400, 1))
+    q[:, :3] += rng.uniform([-0.6, -0.6, -0.3], [0.6, 0.6, 0.3], size=(400, 3))
+    q[:, 3] = rng.uniform(-0.4, 0.4, 400)
+    for check in (thick.check, thick.check_vectorised):
+        result = check(q)
+        np.testing.assert_array_equal(result.cable_collision, result.cable_distance < 0.006)
+        np.testing.assert_array_equal(result.platform_collision,
+                                      result.platform_distance < 0.003)
+    assert np.any((result.platform_distance >= 0.003) & (result.platform_distance < 0.006))

@@ -48,3 +48,9 @@
         # Cable length limits: not in the paper (longest diagonal of the base is 1.88 m).
         l_min: [0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05]  # [m]
         l_max: [2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0]          # [m]
+        # Cable diameter: not in the paper; 2 mm, a usual braided UHMWPE line for a
+        # 50 N cable. The planner's goal check and the controller's admission keep
+        # two cable axes at least one diameter apart (the cables do not rub) and a
+        # cable axis half a diameter from a sub-platform plate (the plate is the
+        # plane rectangle of its attachment points, its thickness not modelled).
+        diameter: 0.002      # [m]

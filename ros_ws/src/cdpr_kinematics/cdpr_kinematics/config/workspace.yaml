@@ -14,11 +14,15 @@
         step: 0.02                    # [m] coarse line-search step along a ray
       collisions:
         enabled: true                 # n_c = 0 of Eq. (63)
-        # [m] smallest cable-cable / cable-plate axis distance: contact of two
-        # cables of an assumed 2 mm diameter (the paper gives no diameter).
-        # The volumes depend strongly on it (cables 13 and 22 pass about 15 mm
-        # apart at the centre, by the offset dL_B): see the README.
-        clearance: 0.002
+        # [m] smallest distance of two cable axes; a cable axis and a plate
+        # need half of it (a cable of diameter `clearance`). 0.0 is the paper's
+        # criterion of Table 2 and Fig. 6: n_c counts cable centre lines that
+        # touch each other or the platform (the paper gives no cable diameter).
+        # The volumes depend on it (cables 13 and 22 pass about 15 mm apart at
+        # the centre, by the offset dL_B): see the README. The robot's goal
+        # check uses robot.cables.diameter instead (`cdpr workspace
+        # --cable-diameter` for that setting).
+        clearance: 0.0
       cables:
         # Tension bounds of the actuated cables, Eq. (62) (Table 1: 0 N and 50 N).
         f_min: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]          # [N]

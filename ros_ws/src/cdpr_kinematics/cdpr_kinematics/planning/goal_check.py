@@ -29,6 +29,14 @@ Order of the checks (the first failure is the reason of the rejection):
    acceleration box around the planned acceleration (``OUTSIDE_WORKSPACE``);
 5. feedforward tensions within [f_min, f_max] at every sample (``TENSION_LIMITS``).
 
+The collision part of 4 keeps the cables one diameter apart (``robot.cables.diameter``,
+a cable axis half a diameter from a plate): the physical criterion, stricter than
+the paper's centre lines of the workspace presets. When a goal is rejected for
+its angle (theta out of range, or a pose outside the workspace at its theta),
+the message names the theta and phi (Eq. 6) intervals feasible at rest at that
+position (:func:`angle_hint`), so that a goal can be sent that works; the
+interval search runs only when rejecting.
+
 :class:`Reason` mirrors the ``REASON_*`` constants of ``cdpr_msgs/GoalStatus`` (no
 ROS import here; a test compares the values with the .msg file).
 """
@@ -172,8 +180,9 @@ def check_request_numbers(request, params, base_limits=None):
         raise GoalRejected(Reason.OUT_OF_RANGE, 'psi %g rad outside [%g, %g] rad'
                            % (pose[3], PSI_RANGE[0], PSI_RANGE[1]))
     if not params.theta_min <= pose[4] <= params.theta_max:
-        raise GoalRejected(Reason.OUT_OF_RANGE, 'theta %g rad outside [%g, %g] rad'
-                           % (pose[4], params.theta_min, params.theta_max))
+        raise GoalRejected(Reason.OUT_OF_RANGE, 'theta %g rad outside [%g, %g] rad%s'
+                           % (pose[4], params.theta_min, params.theta_max,
+                              angle_hint(pose, params)))
     try:
         return base_limits.with_overrides(
             scalars['max_linear_velocity'], scalars['max_angular_velocity'],
@@ -202,6 +211,50 @@ def check_inside_base(pose, params):
         k = int(np.argmax(outside))
         raise GoalRejected(Reason.OUTSIDE_WORKSPACE, '%s = %.4f m outside the base [%.4f, %.4f] m'
                            % ('xyz'[k], position[k], -half[k], half[k]))
+
+
+def angle_hint(pose, params):
+    """
+    Return text naming the feasible theta and phi intervals at a pose's position, or ''.
+
+    The intervals are those of the dynamic feasible workspace at rest (static
+    box, Eq. 63, the cable diameter as clearance) at P and psi of ``pose``, on
+    the theta lattice of :func:`cdpr_kinematics.workspace.feasible_theta_intervals`
+    (0.625 deg of theta); phi from Eq. (6). Empty when P is outside the base
+    or not finite, or when ``pose``'s theta lies in a feasible interval (the
+    angle is not what fails).
+
+    Parameters
+    ----------
+    pose : array_like, shape (5,)
+        (x, y, z, psi, theta) [m, m, m, rad, rad].
+    params : RobotParams
+        Model parameters.
+
+    Returns
+    -------
+    str
+        ``'; at P = ... with psi = ...: feasible phi in [a, b] deg (theta in [c, d] rad)'``,
+        ``'; no theta ... is feasible at P = ...'`` or ``''``.
+
+    """
+    from cdpr_kinematics.workspace import feasible_theta_intervals
+    pose = np.asarray(pose, dtype=float)
+    half = 0.5 * np.array([params.L_A1, params.L_A2, params.L_A3])
+    if not (np.all(np.isfinite(pose)) and np.all(np.abs(pose[:3]) <= half)):
+        return ''
+    theta, phi = feasible_theta_intervals(params, pose[:3], float(pose[3]),
+                                          clearance=params.cable_diameter)
+    where = 'at P = %s m with psi = %.4g rad' % (np.round(pose[:3], 4).tolist(), pose[3])
+    if len(theta) == 0:
+        return ('; no theta in [%.4g, %.4g] rad is feasible %s'
+                % (params.theta_min, params.theta_max, where))
+    if np.any((theta[:, 0] <= pose[4]) & (pose[4] <= theta[:, 1])):
+        return ''
+    parts = ['phi in [%.1f, %.1f] deg (theta in [%.4f, %.4f] rad)'
+             % (math.degrees(p[0]), math.degrees(p[1]), t[0], t[1])
+             for t, p in zip(theta, phi)]
+    return '; feasible at rest %s: %s' % (where, ' or '.join(parts))
 
 
 def _acceleration_box(qdd, margin):
@@ -253,16 +306,22 @@ def check_cable_trajectory(cable_trajectory, params, acceleration_margin=None,
         indices.append(len(traj) - 1)
     # All samples in one vectorised evaluation (Eq. 63 per sample, the same
     # criterion as is_feasible); the single-pose call only words the rejection.
+    # Collisions with the physical cable diameter (the cables must not rub).
     batch = trajectory_feasibility(traj.q[indices], traj.qd[indices], traj.qdd[indices],
-                                   params, acceleration_margin=margin, with_margin=False)
+                                   params, acceleration_margin=margin, with_margin=False,
+                                   clearance=params.cable_diameter)
     if not np.all(batch.feasible):
         k = indices[int(np.argmin(batch.feasible))]
         result = is_feasible(traj.q[k], _acceleration_box(traj.qdd[k], margin), params,
-                             qd=traj.qd[k])
+                             qd=traj.qd[k], clearance=params.cable_diameter)
+        # The angles that work: at the goal (the last sample) if its theta fails
+        # there at rest, else at the failing sample.
+        hint = angle_hint(traj.q[-1], params) or angle_hint(traj.q[k], params)
         raise GoalRejected(Reason.OUTSIDE_WORKSPACE,
                            'pose %s at t = %.3f s is outside the dynamic feasible '
-                           'workspace (%s)' % (np.round(traj.q[k], 4).tolist(), traj.t[k],
-                                               result.reason), time=float(traj.t[k]))
+                           'workspace (%s)%s' % (np.round(traj.q[k], 4).tolist(), traj.t[k],
+                                                 result.reason, hint),
+                           time=float(traj.t[k]))
     if not np.all(traj.tension_feasible):
         k = int(np.argmin(traj.tension_feasible))
         raise GoalRejected(Reason.TENSION_LIMITS,

@@ -27,12 +27,13 @@ Single pose (used by the planner)::
 
 Batches (trajectory samples): :func:`trajectory_feasibility` (q, qd, qdd of the
 samples, one call), or :class:`WorkspaceCriterion` ``.evaluate``.
-Hulls: :func:`scenario_hulls`, :func:`workspace_hull`.
+Hulls: :func:`scenario_hulls`, :func:`workspace_hull`. End-effector rotation
+over a grid at one height: :func:`rotation_map` (feasible theta and phi, Eq. 6).
 """
 
 from cdpr_kinematics.workspace.acceleration_box import AccelerationBox, Scenario, SCENARIOS
 from cdpr_kinematics.workspace.collision import (
-    CollisionModel, CollisionResult, DEFAULT_CLEARANCE)
+    CollisionModel, CollisionResult, DEFAULT_CLEARANCE, PAPER_CLEARANCE, resolve_clearance)
 from cdpr_kinematics.workspace.config import load_workspace_config, WorkspaceConfig
 from cdpr_kinematics.workspace.criterion import (
     tension_feasibility, tension_limits, TensionFeasibility)
@@ -48,6 +49,8 @@ from cdpr_kinematics.workspace.grid import grid_from_predicate, GridWorkspace
 from cdpr_kinematics.workspace.hull import hull_from_predicate, WorkspaceHull
 from cdpr_kinematics.workspace.mesh_io import read_ply, read_stl, write_ply, write_stl
 from cdpr_kinematics.workspace.reasons import Reason
+from cdpr_kinematics.workspace.rotation_map import (
+    feasible_theta_intervals, rotation_map, RotationMap)
 
 
 def plot_hull(*args, **kwargs):
@@ -62,6 +65,12 @@ def plot_hulls(*args, **kwargs):
     return plots.plot_hulls(*args, **kwargs)
 
 
+def plot_rotation_map(*args, **kwargs):
+    """Write a rotation map heat map (PNG); see :func:`.plots.plot_rotation_map`."""
+    from cdpr_kinematics.workspace import plots
+    return plots.plot_rotation_map(*args, **kwargs)
+
+
 def plot_slices(*args, **kwargs):
     """Write z-slices (PNG); see :func:`.plots.plot_slices`."""
     from cdpr_kinematics.workspace import plots
@@ -71,11 +80,12 @@ def plot_slices(*args, **kwargs):
 __all__ = [
     'AccelerationBox', 'AccelerationBoxError', 'BatchFeasibility', 'CentreError',
     'CollisionModel', 'CollisionResult', 'DEFAULT_CLEARANCE', 'FeasibilityResult',
-    'GridWorkspace', 'Reason', 'SCENARIOS', 'Scenario', 'ScenarioHulls', 'TensionFeasibility',
-    'TensionLimitsError', 'WorkspaceConfig', 'WorkspaceCriterion', 'WorkspaceError',
-    'WorkspaceHull', 'base_bounds', 'estimate_centre', 'grid_from_predicate', 'grid_workspace',
-    'hull_from_predicate', 'is_feasible', 'load_workspace_config', 'plot_hull', 'plot_hulls',
-    'plot_slices', 'read_ply', 'read_stl', 'scenario_hulls', 'tension_feasibility',
-    'tension_limits', 'trajectory_feasibility', 'workspace_hull', 'workspace_slice',
-    'write_ply', 'write_stl',
+    'GridWorkspace', 'PAPER_CLEARANCE', 'Reason', 'RotationMap', 'Scenario', 'ScenarioHulls',
+    'SCENARIOS', 'TensionFeasibility', 'TensionLimitsError', 'WorkspaceConfig',
+    'WorkspaceCriterion', 'WorkspaceError', 'WorkspaceHull', 'base_bounds', 'estimate_centre',
+    'feasible_theta_intervals', 'grid_from_predicate', 'grid_workspace', 'hull_from_predicate',
+    'is_feasible', 'load_workspace_config', 'plot_hull', 'plot_hulls', 'plot_rotation_map',
+    'plot_slices', 'read_ply', 'read_stl', 'resolve_clearance', 'rotation_map',
+    'scenario_hulls', 'tension_feasibility', 'tension_limits', 'trajectory_feasibility',
+    'workspace_hull', 'workspace_slice', 'write_ply', 'write_stl',
 ]

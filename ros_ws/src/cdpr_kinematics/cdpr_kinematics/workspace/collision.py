@@ -29,8 +29,15 @@ Model (after the distance tests the paper cites, its ref. [28]):
   left out: a cable leaving a corner of a convex plate can touch it elsewhere
   only while lying in its plane. The end-effector hangs below P, away from the
   cables, and is not modelled.
-- A pose collides when a cable pair or a cable and a plate are closer than the
-  clearance (default 2 mm: two radii of an assumed 2 mm cable; configurable).
+- A pose collides when two cable axes are closer than the clearance ``c``, or a
+  cable axis is closer than ``c / 2`` to a plate: ``c`` is the diameter of the
+  cables (two radii between two axes, one radius between an axis and the plane
+  of a plate; the plate's thickness is not modelled). ``c = 0`` is the paper's
+  n_c of Eq. (63), which gives no cable diameter: centre lines that touch each
+  other or the platform (the Table 2 presets of ``config/workspace.yaml``).
+  The default (``clearance=None``) is the robot's cable diameter
+  ``robot.cables.diameter``, the physical criterion of the planner's goal check
+  and the controller's admission: a real robot must not let its cables rub.
 - Crossing test: two thin cables can pass through each other between two
   probes without ever being close at a probe. The sign of the triple product
   ``(d_1 x d_2) . (B_2 - B_1)`` (d = A - B) changes exactly when the two cable
@@ -57,8 +64,10 @@ from cdpr_kinematics.workspace.collision_kernel import (
 from cdpr_kinematics.workspace.errors import WorkspaceError
 import numpy as np
 
-#: Default clearance between cables, and between a cable and a plate [m].
-DEFAULT_CLEARANCE = 0.002
+#: Default clearance: None, the robot's cable diameter (``RobotParams.cable_diameter``).
+DEFAULT_CLEARANCE = None
+#: Clearance of the paper's criterion (Table 2, Fig. 6): cable centre lines [m].
+PAPER_CLEARANCE = 0.0
 #: Largest clearance accepted [m].
 MAX_CLEARANCE = 0.1
 #: Path parameters at which the crossing test samples the way from the reference.
@@ -190,6 +199,26 @@ def _point_rectangle_distances(x, corner, edge1, edge2):
     return np.linalg.norm(rel - closest, axis=-1)
 
 
+def resolve_clearance(params, clearance=DEFAULT_CLEARANCE):
+    """
+    Return the cable-axis clearance [m]: ``clearance``, or the cable diameter if None.
+
+    Raises
+    ------
+    WorkspaceError
+        Unless it is a number in [0, MAX_CLEARANCE].
+
+    """
+    if clearance is None:
+        clearance = params.cable_diameter
+    if isinstance(clearance, bool) or not isinstance(clearance, (int, float, np.floating,
+                                                                 np.integer)) \
+            or not (math.isfinite(clearance) and 0.0 <= clearance <= MAX_CLEARANCE):
+        raise WorkspaceError('collision clearance must be in [0, %g] m, got %r'
+                             % (MAX_CLEARANCE, clearance))
+    return float(clearance)
+
+
 def _cable_pairs(params):
     """Return the (k, l) index pairs of the 12 cables that can collide, shape (P, 2)."""
     a = base_attachment_points(params).reshape(12, 3)
@@ -242,8 +271,10 @@ class CollisionModel:
     ----------
     params : RobotParams
         Geometry (Eq. 1-3).
-    clearance : float
-        Smallest allowed distance [m], in [0, MAX_CLEARANCE].
+    clearance : float or None
+        Smallest allowed distance of two cable axes [m], in [0, MAX_CLEARANCE]
+        (the cable diameter); a cable axis and a plate need half of it. None:
+        ``params.cable_diameter``.
     reference_pose : array_like, shape (5,)
         Collision-free pose from which the crossing test follows the path
         (the workspace centre) [m, m, m, rad, rad].
@@ -257,11 +288,10 @@ class CollisionModel:
 
     def __init__(self, params, clearance=DEFAULT_CLEARANCE, reference_pose=None):
         """Precompute the cable pairs, the plates and the reference signs."""
-        if not (np.isfinite(clearance) and 0.0 <= clearance <= MAX_CLEARANCE):
-            raise WorkspaceError('collision clearance must be in [0, %g] m, got %r'
-                                 % (MAX_CLEARANCE, clearance))
         self.params = params
-        self.clearance = float(clearance)
+        self.clearance = resolve_clearance(params, clearance)
+        #: Smallest allowed distance of a cable axis to a plate [m]: one cable radius.
+        self.plate_clearance = 0.5 * self.clearance
         self.anchors = base_attachment_points(params).reshape(12, 3)
         self.pairs = _cable_pairs(params)
         b0 = platform_attachment_points_local(params)
@@ -286,7 +316,7 @@ class CollisionModel:
         pair_distances, platform = self._distances(p, u, reference)
         self.reference_distances = pair_distances
         ref = (float(pair_distances.min()), float(platform))
-        if ref[0] < self.clearance or ref[1] < self.clearance:
+        if ref[0] < self.clearance or ref[1] < self.plate_clearance:
             raise WorkspaceError(
                 'collision reference pose %s collides (cable distance %.4g m, platform %.4g m, '
                 'clearance %.4g m); choose a collision-free workspace centre'
@@ -391,7 +421,7 @@ class CollisionModel:
         cable, platform = cable.reshape(shape), platform.reshape(shape)
         return CollisionResult(cable_distance=cable, platform_distance=platform,
                                cable_collision=cable < self.clearance,
-                               platform_collision=platform < self.clearance,
+                               platform_collision=platform < self.plate_clearance,
                                crossing=crossed.reshape(shape))
 
     def check_vectorised(self, q, crossing=True):
@@ -411,7 +441,7 @@ class CollisionModel:
         cable = cable.min(axis=-1)
         return CollisionResult(cable_distance=cable, platform_distance=platform,
                                cable_collision=cable < self.clearance,
-                               platform_collision=platform < self.clearance,
+                               platform_collision=platform < self.plate_clearance,
                                crossing=crossing)
 
     def check_one(self, q):

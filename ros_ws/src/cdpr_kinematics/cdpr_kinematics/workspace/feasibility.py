@@ -32,7 +32,8 @@ import math
 
 from cdpr_kinematics.jacobian import jacobian
 from cdpr_kinematics.workspace.acceleration_box import AccelerationBox
-from cdpr_kinematics.workspace.collision import CollisionModel, DEFAULT_CLEARANCE
+from cdpr_kinematics.workspace.collision import (
+    CollisionModel, DEFAULT_CLEARANCE, resolve_clearance)
 from cdpr_kinematics.workspace.criterion import (
     check_box, FEASIBILITY_TOLERANCE, required_wrench_terms, single_pose_margin,
     tension_feasibility, tension_limits, wrench_feasibility)
@@ -51,7 +52,7 @@ def collision_model(params, clearance=DEFAULT_CLEARANCE, reference_pose=None):
     """Return a :class:`CollisionModel`, memoised on ``params`` per clearance and reference."""
     reference = DEFAULT_REFERENCE_POSE if reference_pose is None else tuple(
         float(v) for v in np.asarray(reference_pose, dtype=float))
-    key = ('workspace.collision_model', float(clearance), reference)
+    key = ('workspace.collision_model', resolve_clearance(params, clearance), reference)
     model = params.cache.get(key)
     if model is None:
         model = CollisionModel(params, clearance, reference)
@@ -143,8 +144,9 @@ class WorkspaceCriterion:
         Tension bounds [N], Eq. (62); default from ``params``.
     collisions : bool
         Include the collision tests (n_c = 0 of Eq. 63).
-    clearance : float
-        Collision clearance [m].
+    clearance : float or None
+        Smallest distance of two cable axes [m] (half of it to a plate); None:
+        the robot's cable diameter; 0: the paper's centre lines.
     reference_pose : array_like, shape (5,), optional
         Start of the crossing test's path (the workspace centre).
 
@@ -302,9 +304,10 @@ class WorkspaceCriterion:
             return FeasibilityResult(False, margin, 'two cables %.4g m apart, clearance %.4g m'
                                      % (cable_distance, limit), Reason.CABLE_COLLISION,
                                      distance)
-        if platform_distance < limit:
+        if platform_distance < self.collisions.plate_clearance:
             return FeasibilityResult(False, margin, 'a cable %.4g m from the other sub-platform,'
-                                     ' clearance %.4g m' % (platform_distance, limit),
+                                     ' clearance %.4g m' % (platform_distance,
+                                                            self.collisions.plate_clearance),
                                      Reason.PLATFORM_COLLISION, distance)
         if crossing:
             return FeasibilityResult(False, margin, 'cables pass through each other on the way '
@@ -362,8 +365,9 @@ def is_feasible(q, acc_box, params, qd=None, f_min=None, f_max=None, collisions=
         Tension bounds [N]; default from ``params``.
     collisions : bool
         Include the collision tests.
-    clearance : float
-        Collision clearance [m].
+    clearance : float or None
+        Smallest distance of two cable axes [m] (half of it to a plate); None:
+        the robot's cable diameter ``params.cable_diameter``.
     reference_pose : array_like, shape (5,), optional
         Start of the crossing test's path; default :data:`DEFAULT_REFERENCE_POSE`.
 

@@ -184,3 +184,48 @@ def _draw_hull_section(ax, hull, z):
             segments.append(points)
     for p0, p1 in segments:
         ax.plot([p0[0], p1[0]], [p0[1], p1[1]], color='navy', linewidth=1.0)
+
+
+def plot_rotation_map(rotation_map, bounds, path, title='Rotation map'):
+    """
+    Write the reachable end-effector rotation over a grid at one height as PNG.
+
+    Parameters
+    ----------
+    rotation_map : RotationMap
+        The map (:func:`cdpr_kinematics.workspace.rotation_map.rotation_map`).
+    bounds : ndarray, shape (2, 3)
+        Base cuboid [m] (drawn as the frame).
+    path : str or path-like
+        Output PNG.
+    title : str
+        Figure title.
+
+    """
+    span = np.degrees(rotation_map.phi_range())                   # (nx, ny), NaN: none
+    x, y = rotation_map.x, rotation_map.y
+    dx = x[1] - x[0] if len(x) > 1 else 1.0
+    dy = y[1] - y[0] if len(y) > 1 else 1.0
+    figure, ax = pyplot.subplots(figsize=(6.4, 5.4), dpi=110)
+    cmap = pyplot.get_cmap('viridis').with_extremes(bad='0.85')
+    top = max(360.0, float(np.nanmax(span)) if np.any(np.isfinite(span)) else 360.0)
+    image = ax.imshow(np.ma.masked_invalid(span).T, origin='lower', cmap=cmap, vmin=0.0,
+                      vmax=top, interpolation='nearest',
+                      extent=(x[0] - dx / 2, x[-1] + dx / 2, y[0] - dy / 2, y[-1] + dy / 2))
+    if np.any(span >= 360.0 - 1e-9):
+        ax.contour(x, y, (np.nan_to_num(span, nan=0.0) >= 360.0 - 1e-9).T.astype(float),
+                   levels=[0.5], colors='white', linewidths=1.0)
+    ax.plot([bounds[0, 0], bounds[1, 0], bounds[1, 0], bounds[0, 0], bounds[0, 0]],
+            [bounds[0, 1], bounds[0, 1], bounds[1, 1], bounds[1, 1], bounds[0, 1]],
+            color='0.3', linewidth=1.0)
+    bar = figure.colorbar(image, ax=ax)
+    bar.set_label('widest feasible phi interval [deg] (white line: 360 deg)')
+    ax.set_xlabel('x [m]')
+    ax.set_ylabel('y [m]')
+    ax.set_aspect('equal')
+    ax.set_title('%s\nz = %+.3f m, psi = %.3g rad; full turn on %.3f m$^2$ (grey: none)'
+                 % (title, rotation_map.z, rotation_map.psi, rotation_map.full_turn_area()),
+                 fontsize=9)
+    figure.tight_layout()
+    figure.savefig(path)
+    pyplot.close(figure)
