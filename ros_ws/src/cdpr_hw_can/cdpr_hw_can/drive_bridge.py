@@ -35,6 +35,35 @@ Faults arrive as typed :class:`cdpr_hw_can.events.Event` in a bounded queue
 every drive in quick stop (the safe state: torque off, drive brakes) until
 :meth:`DriveBridge.fault_reset` and :meth:`DriveBridge.enable`.  Torque
 control is refused until a valid homing calibration exists.
+
+What the receive path refuses (counted in :attr:`DriveBridge.counters`, never
+raised, never decoded):
+
+* extended (29-bit) frames, even with an id equal to a drive's COB-ID: CANopen
+  CiA 301 objects are 11-bit frames (``extended``); remote frames and ids of
+  no configured object (``unknown``); error frames go to the bus-state
+  handling (``error_frames``).
+* TPDOs with an implausible timestamp.  The frames are stamped on the wall
+  clock (``wall_clock``, python-can's ``time.time``; a timestamp of 0 means
+  "not stamped" and is not checked); at each :meth:`DriveBridge.read` a stamp
+  must lie within ``[wall - stale_cycles * period, wall + FUTURE_STAMP_TOLERANCE]``.
+  Older frames are ``stale``; NaN, infinite or future stamps are
+  ``bad_stamp``.  Each such frame is refused on its own: it does not become
+  the reference of the order check, so one bad stamp (say 2 s in the future)
+  costs that frame only, never the good frames after it.
+* TPDOs older than the previous accepted one of the same COB-ID
+  (``out_of_order``), unless that previous stamp now lies ahead of the wall
+  clock: then the clock stepped back (NTP step, manual setting), the order
+  reference is resynchronised to the new frame and ``clock_steps`` counts it
+  (event CLOCK_STEP, a warning).  Frames in flight when the clock steps carry
+  stamps of the old time base: they are refused as ``stale`` (forward step) or
+  ``bad_stamp`` (backward step), the frames after them are decoded again.
+
+A step therefore costs at most the frames in flight at that moment.  A wall
+clock that stays wrong (frozen, or far off the frames' stamps) refuses every
+TPDO: the feedback stops being ``fresh`` (counted in ``missed_tpdo``) and the
+controller's feedback timeout takes the robot to its safe state, as for any
+loss of feedback.  Nothing here faults the drives on its own.
 """
 
 import dataclasses
@@ -71,6 +100,11 @@ CAN_ERR_CRTL_ACTIVE = 0x40
 
 #: Events of one kind and drive logged at most this often [s] (counters always count).
 EVENT_THROTTLE = 1.0
+
+#: How far a TPDO's timestamp may lie ahead of the wall clock read at the start of
+#: :meth:`DriveBridge.read` [s]: frames stamped while the bus is drained, scheduling
+#: jitter. Frames further in the future are refused (module docstring).
+FUTURE_STAMP_TOLERANCE = 0.01
 
 _CW_QUICK_STOP = cia402.controlword_for(cia402.Command.QUICK_STOP)
 _CW_SHUTDOWN = cia402.controlword_for(cia402.Command.SHUTDOWN)
@@ -211,8 +245,11 @@ class DriveBridge:
         self._cycles_since_write = 0
         self._bus_off = set()
         self.counters = dict.fromkeys((
-            'stale', 'out_of_order', 'malformed', 'unknown', 'clamped', 'send_failed',
-            'missed_tpdo', 'error_frames', 'foreign', 'cycles'), 0)
+            'stale', 'out_of_order', 'bad_stamp', 'clock_steps', 'malformed', 'unknown',
+            'extended', 'clamped', 'send_failed', 'missed_tpdo', 'error_frames', 'foreign',
+            'cycles'), 0)
+        # Plausible TPDO ages [s]: -FUTURE_STAMP_TOLERANCE <= wall - stamp <= this.
+        self._stale_window = config.stale_cycles * self._period
         self.feedback = Feedback(
             time=0.0, lengths=np.full(n, np.nan), velocities=np.zeros(n),
             angles=np.zeros(n), counts=self._counts, statuswords=self._statusword,
@@ -557,8 +594,9 @@ class DriveBridge:
                     continue
                 key = (bus_name, msg.arbitration_id)
                 entry = rx.get(key)
-                if entry is None or msg.is_remote_frame:
-                    self.counters['unknown'] += 1
+                if entry is None or msg.is_remote_frame or msg.is_extended_id:
+                    # A 29-bit frame is no CANopen object, whatever its id.
+                    self.counters['extended' if msg.is_extended_id else 'unknown'] += 1
                     continue
                 entry[0](entry[1], key, msg, wall)
         self._statusword[:] = self._sw_list
@@ -587,23 +625,42 @@ class DriveBridge:
         return fb
 
     def _accept_tpdo(self, k, key, msg, wall):
-        """Return True for an in-order, recent TPDO (others are counted and dropped)."""
+        """Return True for a plausible, in-order TPDO (module docstring; others counted)."""
         ts = msg.timestamp
         last = self._last_ts.get(key)
         if last is not None and ts < last:
-            self.counters['out_of_order'] += 1
-            self._event(EventKind.OUT_OF_ORDER_FRAME, Severity.WARN,
-                        'TPDO 0x%03X older than the previous one: ignored'
-                        % msg.arbitration_id, k, throttle=True)
-            return False
-        if ts and wall - ts > self.config.stale_cycles * self._period:
-            self.counters['stale'] += 1
-            self._event(EventKind.STALE_FRAME, Severity.WARN,
-                        'TPDO 0x%03X %.1f ms old: ignored'
-                        % (msg.arbitration_id, 1e3 * (wall - ts)), k, throttle=True)
+            if not last > wall:
+                self.counters['out_of_order'] += 1
+                self._event(EventKind.OUT_OF_ORDER_FRAME, Severity.WARN,
+                            'TPDO 0x%03X older than the previous one: ignored'
+                            % msg.arbitration_id, k, throttle=True)
+                return False
+            # The previous stamp lies ahead of the clock: the clock stepped back.
+            self.counters['clock_steps'] += 1
+            self._event(EventKind.CLOCK_STEP, Severity.WARN,
+                        'TPDO 0x%03X: previous stamp %.3f s ahead of the clock (clock '
+                        'stepped back): order check resynchronised'
+                        % (msg.arbitration_id, last - wall), k, throttle=True)
+            del self._last_ts[key]
+        # One chained comparison on the hot path; False for NaN too.
+        if ts and not -FUTURE_STAMP_TOLERANCE <= wall - ts <= self._stale_window:
+            self._refuse_stamp(k, msg, wall)
             return False
         self._last_ts[key] = ts
         return True
+
+    def _refuse_stamp(self, k, msg, wall):
+        age = wall - msg.timestamp
+        if age > self._stale_window:
+            self.counters['stale'] += 1
+            self._event(EventKind.STALE_FRAME, Severity.WARN,
+                        'TPDO 0x%03X %.1f ms old: ignored'
+                        % (msg.arbitration_id, 1e3 * age), k, throttle=True)
+        else:       # NaN, +-inf or in the future
+            self.counters['bad_stamp'] += 1
+            self._event(EventKind.BAD_STAMP, Severity.WARN,
+                        'TPDO 0x%03X stamped %r, clock %r: implausible, ignored'
+                        % (msg.arbitration_id, msg.timestamp, wall), k, throttle=True)
 
     def _on_tpdo1(self, k, key, msg, wall):
         if not self._accept_tpdo(k, key, msg, wall):

@@ -47,6 +47,7 @@ ERROR_CODES = {
     0x8130: 'life guard or heartbeat error',
     0x8140: 'recovered from bus off',
     0x8150: 'CAN-ID collision',
+    0x8200: 'protocol error (e.g. invalid PDO mapping)',
     0x8210: 'PDO not processed due to length error',
     0x8220: 'PDO length exceeded',
     0x8250: 'RPDO timeout',

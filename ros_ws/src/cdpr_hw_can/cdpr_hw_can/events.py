@@ -57,6 +57,8 @@ class EventKind(enum.IntEnum):
     MALFORMED_FRAME = 40      # PDO of the wrong length and the like
     STALE_FRAME = 41
     OUT_OF_ORDER_FRAME = 42
+    BAD_STAMP = 43            # NaN, infinite or future timestamp of a frame
+    CLOCK_STEP = 44           # the wall clock stepped back: order check resynchronised
     QUICK_STOP = 50           # the bridge commanded a quick stop
     CALIBRATED = 60
     CALIBRATION_INVALID = 61

@@ -21,6 +21,13 @@ configurable CAN mapping: 16-bit precision gives four int16 slots per frame
 32-bit precision two float32 slots.  The mapping here is a list of slot names
 like ``'quaternion.w'`` or ``'euler.z'`` (empty string = unused slot), in the
 order TPDO1 slot 1, slot 2, ..., TPDO2 slot 1, ...
+
+:meth:`ImuCanDecoder.feed` takes the id and data of an 11-bit data frame: the
+caller drops extended, remote and error frames first
+(:meth:`cdpr_hw_can.imu_readers.CanYawReader.on_message` does).  The values
+are decoded as sent; their plausibility is checked by
+:func:`cdpr_hw_can.imu_yaw.check_orientation` on the components of
+:attr:`ImuCanDecoder.mapped`.
 """
 
 import struct
@@ -87,6 +94,11 @@ class ImuCanDecoder:
         self.precision_bits = precision_bits
         self.per_frame = per_frame
         self.slots = [_slot(name) for name in mapping]
+        #: field -> indices of its components the mapping carries (others stay NaN).
+        self.mapped = {}
+        for slot in self.slots:
+            if slot is not None:
+                self.mapped[slot[0]] = tuple(sorted({*self.mapped.get(slot[0], ()), slot[1]}))
         self.n_frames = -(-len(mapping) // per_frame)
         self.cob_ids = tuple(od.COB_TPDO[n] + node_id for n in range(self.n_frames))
         self._layout = _INT16x4 if precision_bits == 16 else _FLOAT32x2

@@ -16,7 +16,11 @@ Reader threads of the LPMS-IG1: serial LP-BUS and CAN, calling back with yaw sam
 
 Each reader decodes samples with :mod:`cdpr_hw_can.lpbus` or
 :mod:`cdpr_hw_can.imu_can` and calls ``callback(yaw)`` [rad, in (-pi, pi]] from
-its own thread; bad frames are counted, never raised.  The IMU listener node
+its own thread; bad frames are counted, never raised.  Every sample passes
+:func:`cdpr_hw_can.imu_yaw.check_orientation` first: a non-finite or
+out-of-range quaternion or Euler angle is counted (``implausible``), never
+passed on.  The CAN reader takes 11-bit data frames only: extended, remote and
+error frames are counted in ``ignored_frames``.  The IMU listener node
 opens them through ``lpbus.open_yaw_reader`` / ``imu_can.open_yaw_reader``.
 """
 
@@ -25,6 +29,7 @@ import threading
 from cdpr_hw_can import imu_can
 from cdpr_hw_can import imu_yaw
 from cdpr_hw_can import lpbus
+from cdpr_kinematics import validation
 
 #: Defaults of the reader options (the node may pass a subset).
 DEFAULT_OPTIONS = {
@@ -36,13 +41,31 @@ DEFAULT_OPTIONS = {
 }
 
 
-def yaw_of_sample(fields):
-    """Return the yaw [rad] of decoded IMU fields: from the quaternion, else Euler z."""
+def yaw_of_sample(fields, mapped=None):
+    """
+    Return the yaw [rad] of decoded IMU fields: from the quaternion, else Euler z.
+
+    ``mapped``: the components the sensor sends (see
+    :func:`cdpr_hw_can.imu_yaw.check_orientation`); the yaw returned is always finite.
+
+    Raises
+    ------
+    imu_yaw.ImuYawError
+        An implausible orientation (:func:`cdpr_hw_can.imu_yaw.check_orientation`),
+        or no finite yaw in it.
+    lpbus.LpBusError
+        Neither a quaternion nor Euler angles in the sample.
+
+    """
+    imu_yaw.check_orientation(fields, mapped)
     if 'quaternion' in fields:
-        return imu_yaw.yaw_from_quaternion(fields['quaternion'])
-    if 'euler' in fields:
-        return imu_yaw.wrap_angle(float(fields['euler'][2]))
-    raise lpbus.LpBusError('IMU sample has neither quaternion nor Euler angles: enable one')
+        yaw = imu_yaw.yaw_from_quaternion(fields['quaternion'])
+    elif 'euler' in fields:
+        yaw = imu_yaw.wrap_angle(float(fields['euler'][2]))
+    else:
+        raise lpbus.LpBusError('IMU sample has neither quaternion nor Euler angles: '
+                               'enable one')
+    return validation.real('IMU yaw', yaw, error=imu_yaw.ImuYawError)
 
 
 class LpBusYawDecoder:
@@ -56,7 +79,8 @@ class LpBusYawDecoder:
         self.degrees = bool(degrees)
         self.sensor_id = sensor_id
         self.parser = lpbus.LpBusParser()
-        self.bad_payloads = 0
+        self.bad_payloads = 0       # payloads not matching the fields, or implausible
+        self.implausible = 0        # of which: orientation refused (non-finite, range)
         self.last = None
 
     def feed(self, data):
@@ -72,7 +96,10 @@ class LpBusYawDecoder:
                                                   self.low_precision, self.degrees)
                 out.append(yaw_of_sample(sample.fields))
                 self.last = sample
-            except (lpbus.LpBusError, imu_yaw.ImuYawError):
+            except imu_yaw.ImuYawError:
+                self.bad_payloads += 1
+                self.implausible += 1
+            except lpbus.LpBusError:
                 self.bad_payloads += 1
         return out
 
@@ -127,24 +154,37 @@ class CanYawReader:
         self.bus = bus if bus is not None else can.Bus(interface=options['can_interface'],
                                                        channel=options['can_channel'])
         self._callback = callback
-        self.bad_samples = 0
+        self.bad_samples = 0        # complete samples refused
+        self.implausible = 0        # of which: orientation refused (non-finite, range)
+        self.ignored_frames = 0     # extended, remote and error frames
         reader = self
 
         class _Listener(can.Listener):
 
             def on_message_received(self, msg):
-                reader.on_frame(msg.arbitration_id, msg.data)
+                reader.on_message(msg)
 
         self._notifier = can.Notifier(self.bus, [_Listener()], timeout=0.05)
 
+    def on_message(self, msg):
+        """Decode one python-can message: 11-bit data frames only (module docstring)."""
+        if msg.is_extended_id or msg.is_remote_frame or msg.is_error_frame:
+            self.ignored_frames += 1
+            return
+        self.on_frame(msg.arbitration_id, msg.data)
+
     def on_frame(self, arbitration_id, data):
-        """Decode one frame; call back when a sample completes."""
+        """Decode the data of one 11-bit data frame; call back when a sample completes."""
         fields = self.decoder.feed(arbitration_id, data)
         if fields is None:
             return
         try:
-            yaw = yaw_of_sample(fields)
-        except (lpbus.LpBusError, imu_yaw.ImuYawError):
+            yaw = yaw_of_sample(fields, self.decoder.mapped)
+        except imu_yaw.ImuYawError:
+            self.bad_samples += 1
+            self.implausible += 1
+            return
+        except lpbus.LpBusError:
             self.bad_samples += 1
             return
         self._callback(yaw)

@@ -26,16 +26,66 @@ vendor driver's sensor_msgs/Imu, from LP-BUS or from the CAN output):
    equals the model's phi (Eq. (6)) at a known pose (phi0 at the home pose);
 4. error = phi_measured - phi_desired(psi, theta) (Eq. (6)), with running
    min / max / mean / RMS (the paper: -2.05 deg ... 2.81 deg, mean 0.54 deg).
+
+The readers check every orientation axis before a yaw leaves them
+(:func:`check_orientation`): a quaternion must be finite with a norm within
+:data:`QUATERNION_NORM_TOLERANCE` of 1, Euler angles finite and within
++-(pi + :data:`EULER_TOLERANCE`) rad.  Anything else is refused with
+:class:`ImuYawError` (the readers count it), never passed on.
 """
 
 import dataclasses
 import math
 
+from cdpr_kinematics import validation
 import numpy as np
+
+#: Largest accepted | |q| - 1 | of a sensor quaternion (int16 output: ~2e-4).
+QUATERNION_NORM_TOLERANCE = 0.02
+#: Rounding margin of Euler angles beyond +-pi [rad] (float32, int16 scaling).
+EULER_TOLERANCE = 1e-3
+_EULER_LIMIT = math.pi + EULER_TOLERANCE
 
 
 class ImuYawError(ValueError):
-    """A non-finite or degenerate orientation sample."""
+    """A non-finite, out-of-range or degenerate orientation sample."""
+
+
+def check_orientation(fields, mapped=None):
+    """
+    Check the orientation fields of a decoded IMU sample (module docstring).
+
+    Parameters
+    ----------
+    fields : dict
+        ``'quaternion'`` (w, x, y, z) and / or ``'euler'`` (roll, pitch, yaw) [rad];
+        other fields are ignored.
+    mapped : dict, optional
+        Field -> indices of the Euler components the sensor sends (a CAN mapping
+        may carry the yaw alone; the others stay NaN and are not checked).  By
+        default every component is checked.
+
+    Raises
+    ------
+    ImuYawError
+        A field of the wrong shape, non-finite, a quaternion that is not of unit
+        norm within the tolerance, or an angle beyond +-pi.
+
+    """
+    if 'quaternion' in fields:
+        q = validation.real_array('IMU quaternion', fields['quaternion'], shape=(4,),
+                                  error=ImuYawError)
+        norm = math.sqrt(float(q @ q))
+        if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
+            raise ImuYawError('IMU quaternion norm %.6g is not 1 (tolerance %g): %s'
+                              % (norm, QUATERNION_NORM_TOLERANCE, q.tolist()))
+    if 'euler' in fields:
+        euler = validation.real_array('IMU Euler angles [rad]', fields['euler'], shape=(3,),
+                                      error=ImuYawError, finite=False)
+        if mapped is not None and 'euler' in mapped:
+            euler = euler[list(mapped['euler'])]
+        validation.real_array('IMU Euler angles [rad]', euler, error=ImuYawError,
+                              low=-_EULER_LIMIT, high=_EULER_LIMIT)
 
 
 def wrap_angle(angle):

@@ -28,6 +28,12 @@ The plant is any object with the ``SimulatedRobot`` interface of the contract
 (``step(motor_torques, dt)``, ``motor_angles``, ``motor_velocities``);
 :func:`simulated_robot_plant` builds the real one lazily and
 :class:`cdpr_hw_can.winch_plant.WinchPlant` is a stand-in.
+
+Error, remote and extended (29-bit) frames are counted in ``ignored_frames``
+and reach no drive. Every other frame reaches every drive of its bus: an
+exception of one drive's frame handling is counted in ``drive_errors`` (the
+last one kept in ``last_drive_error``) and does not keep the frame from the
+others.
 """
 
 import threading
@@ -125,6 +131,9 @@ class SimCanRobot:
         self.cycles = 0
         self.send_errors = 0
         self.listener_errors = 0
+        self.ignored_frames = 0          # error, remote and extended frames
+        self.drive_errors = 0            # exceptions of a drive's frame handling
+        self.last_drive_error = None
         self.dropped_rx = dict.fromkeys(config.bus_names, 0)
         self._drop_rx = dict.fromkeys(config.bus_names, 0)
         self._cycle_done = threading.Condition(self._lock)
@@ -230,7 +239,9 @@ class SimCanRobot:
     # ------------------------------------------------------------ frames
     def handle(self, bus_name, msg):
         """Handle one frame received on ``bus_name`` (called by the notifier thread)."""
-        if msg.is_error_frame or msg.is_remote_frame:
+        if msg.is_error_frame or msg.is_remote_frame or msg.is_extended_id:
+            # Not CANopen objects (29-bit frames included, whatever their id).
+            self.ignored_frames += 1
             return
         with self._lock:
             if bus_name in self.bus_off:
@@ -242,7 +253,12 @@ class SimCanRobot:
             now = self._clock()
             data = bytes(msg.data)
             for sim in self._drives_on[bus_name]:
-                sim.on_frame(msg.arbitration_id, data, now)
+                # Every drive sees the frame, whatever another one does with it.
+                try:
+                    sim.on_frame(msg.arbitration_id, data, now)
+                except Exception as error:   # noqa: B902 - a defect of one drive only
+                    self.drive_errors += 1
+                    self.last_drive_error = error
             if msg.arbitration_id == od.COB_SYNC and not data:
                 self._synced.add(bus_name)
                 if self._live_buses - self.bus_off <= self._synced:

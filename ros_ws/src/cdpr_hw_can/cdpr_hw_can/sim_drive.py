@@ -27,6 +27,14 @@ Fault injection: :meth:`SimDrive.inject_fault` (EMCY + FAULT),
 (drive gone), :attr:`SimDrive.stuck_fault` (fault reset refused),
 :meth:`SimDrive.drop_tpdos`, :meth:`SimDrive.corrupt_tpdo_length`.
 Frames are sent through a ``send(arbitration_id, data)`` callable.
+
+An NMT start while a PDO mapping is invalid (an object that cannot be
+mapped, such as the unwritten entry 0x00000000, more than 4 entries, or more
+than 64 bits) leaves the drive in PRE-OPERATIONAL without PDOs and sends an
+EMCY: :data:`EMCY_PDO_MAPPING` (0x8200, protocol error) for an entry, or
+:data:`EMCY_PDO_LENGTH_EXCEEDED` (0x8220) for the length, error register 0x11
+(generic, communication).  Extended (29-bit) frames are ignored: CANopen
+objects are 11-bit frames.
 """
 
 import struct
@@ -79,8 +87,23 @@ _MAPPABLE = {
     (od.OD_VELOCITY_ACTUAL_VALUE, 0, 32): 'i', (od.OD_TORQUE_ACTUAL_VALUE, 0, 16): 'h',
 }
 
+#: EMCY codes of an invalid PDO mapping at NMT start (CiA 301 Table 21).
+EMCY_PDO_MAPPING = 0x8200            # protocol error: an entry that cannot be mapped
+EMCY_PDO_LENGTH_EXCEEDED = 0x8220    # PDO length exceeded: more than 64 bits
+EMCY_REGISTER_COMMUNICATION = 0x11   # error register 0x1001: generic + communication
+PDO_MAX_BITS = 64
+PDO_MAX_ENTRIES = 4
+
 _SDO = struct.Struct('<BHB4s')
 _U32 = struct.Struct('<I')
+
+
+class _PdoMappingError(ValueError):
+    """An invalid PDO mapping found at NMT start; ``code`` is the EMCY error code."""
+
+    def __init__(self, code, message):
+        super().__init__(message)
+        self.code = code
 
 
 class SimDrive:
@@ -148,6 +171,8 @@ class SimDrive:
         self.sync_count = 0
         self.last_rpdo_time = None
         self.sdo_requests = 0
+        self.ignored_frames = 0         # extended frames: not CANopen objects
+        self.mapping_error = None       # why the last NMT start was refused
 
     # ----------------------------------------------------------------- values
     @property
@@ -200,9 +225,17 @@ class SimDrive:
             self.sign * self.winch_torque / rated * 1000.0))
 
     # --------------------------------------------------------------- frames
-    def on_frame(self, arbitration_id, data, now):
-        """Handle one received frame (SYNC, NMT, RPDO, SDO); ``now`` [s]."""
+    def on_frame(self, arbitration_id, data, now, is_extended_id=False):
+        """
+        Handle one received frame (SYNC, NMT, RPDO, SDO); ``now`` [s].
+
+        Extended (29-bit) frames are counted in :attr:`ignored_frames` and
+        otherwise ignored.
+        """
         if self.silent:
+            return
+        if is_extended_id:
+            self.ignored_frames += 1
             return
         if arbitration_id == od.COB_NMT:
             self._on_nmt(data)
@@ -245,16 +278,27 @@ class SimDrive:
             self._send(od.COB_HEARTBEAT + self.node_id,
                        nmt.encode_heartbeat(nmt.NmtState.BOOT_UP))
             return
-        self.nmt_state = nmt.STATE_AFTER_COMMAND[command]
-        if self.nmt_state is nmt.NmtState.OPERATIONAL:
-            self._apply_pdo_mapping()
-        else:
-            self._rpdos, self._tpdos = {}, []
-            if self.state is State.OPERATION_ENABLED:
-                self._fault(0x8100, 0x11)   # communication error reaction
-
-    def _apply_pdo_mapping(self):
+        target_state = nmt.STATE_AFTER_COMMAND[command]
+        if target_state is nmt.NmtState.OPERATIONAL:
+            try:
+                self._rpdos, self._tpdos = self._build_pdos()
+            except _PdoMappingError as error:
+                # Refused start: no half-built PDOs, stay (or fall back to) PRE-OPERATIONAL.
+                self.mapping_error = str(error)
+                self.send_emcy(error.code, EMCY_REGISTER_COMMUNICATION)
+                target_state = nmt.NmtState.PRE_OPERATIONAL
+            else:
+                self.mapping_error = None
+                self.nmt_state = target_state
+                return
+        self.nmt_state = target_state
         self._rpdos, self._tpdos = {}, []
+        if self.state is State.OPERATION_ENABLED:
+            self._fault(0x8100, 0x11)   # communication error reaction
+
+    def _build_pdos(self):
+        """Return (RPDOs by COB-ID, TPDOs) of the mapping; raise _PdoMappingError."""
+        rpdos, tpdos = {}, []
         for n in range(4):
             for base_comm, base_map, receive in (
                     (od.OD_RPDO_COMMUNICATION, od.OD_RPDO_MAPPING, True),
@@ -263,17 +307,31 @@ class SimDrive:
                 count = self.values[(base_map + n, 0)]
                 if cob & od.PDO_COB_ID_INVALID or count == 0:
                     continue
-                keys, fmt = [], '<'
+                name = '%s 0x%04X' % ('RPDO' if receive else 'TPDO', base_map + n)
+                if not 0 < count <= PDO_MAX_ENTRIES:
+                    raise _PdoMappingError(EMCY_PDO_MAPPING, '%s maps %r objects, at most %d'
+                                           % (name, count, PDO_MAX_ENTRIES))
+                keys, fmt, bits = [], '<', 0
                 for sub in range(1, count + 1):
                     entry = self.values[(base_map + n, sub)]
                     key = (entry >> 16, (entry >> 8) & 0xFF, entry & 0xFF)
-                    fmt += _MAPPABLE[key]
+                    code = _MAPPABLE.get(key)
+                    if code is None:
+                        raise _PdoMappingError(
+                            EMCY_PDO_MAPPING, '%s:%d = 0x%08X is not a mappable object'
+                            % (name, sub, entry))
+                    fmt += code
+                    bits += key[2]
                     keys.append(key[:2])
+                if bits > PDO_MAX_BITS:
+                    raise _PdoMappingError(EMCY_PDO_LENGTH_EXCEEDED, '%s maps %d bits, at most %d'
+                                           % (name, bits, PDO_MAX_BITS))
                 layout = (struct.Struct(fmt), tuple(keys))
                 if receive:
-                    self._rpdos[cob & 0x7FF] = layout
+                    rpdos[cob & 0x7FF] = layout
                 else:
-                    self._tpdos.append((cob & 0x7FF, layout))
+                    tpdos.append((cob & 0x7FF, layout))
+        return rpdos, tpdos
 
     def _on_rpdo(self, cob, data, now):
         layout, keys = self._rpdos[cob]

@@ -524,3 +524,119 @@ def test_fault_reset_without_heartbeat_fails_with_a_reason(tmp_path):
         assert rig.bridge.mode is BridgeMode.FAULT
     finally:
         rig.close()
+
+
+def scripted_bridge(tmp_path, now, **changes):
+    """Return (bridge, buses) on scripted buses, the wall clock read from ``now[0]``."""
+    config = sim_can_rig.virtual_config(tmp_path, **changes)
+    buses = {name: ScriptedBus() for name in config.bus_names}
+    bridge = drive_bridge.DriveBridge(config, np.full(8, 0.03), buses,
+                                      wall_clock=lambda: now[0])
+    return bridge, buses
+
+
+def tpdo1_frame(position, timestamp, cob=0x181, extended=False):
+    """Return a TPDO1 of drive node 1 (OPERATION_ENABLED, ``position`` increments)."""
+    data = cia402.statusword_for_state(State.OPERATION_ENABLED).to_bytes(2, 'little') + \
+        int(position).to_bytes(4, 'little', signed=True)
+    return can.Message(arbitration_id=cob, data=data, is_extended_id=extended,
+                       timestamp=timestamp)
+
+
+def test_a_future_stamp_costs_that_frame_only(tmp_path):
+    """Issue 12: a TPDO stamped 2 s ahead made every later good frame 'out of order'."""
+    now = [1000.0]
+    bridge, buses = scripted_bridge(tmp_path, now)
+    buses['can0'].incoming = [tpdo1_frame(100, 1000.0)]
+    bridge.read()
+    now[0] = 1000.001
+    buses['can0'].incoming = [tpdo1_frame(666, 1002.001)]
+    bridge.read()
+    assert bridge.feedback.counts[0] == 100 and not bridge.feedback.fresh[0]
+    assert bridge.counters['bad_stamp'] == 1
+    assert EventKind.BAD_STAMP in kinds(bridge.drain_events())
+    for step in range(1, 4):
+        now[0] = 1000.001 + 1e-3 * step
+        buses['can0'].incoming = [tpdo1_frame(100 + step, now[0])]
+        bridge.read()
+        assert bridge.feedback.counts[0] == 100 + step and bridge.feedback.fresh[0]
+    assert bridge.counters['out_of_order'] == 0
+
+
+@pytest.mark.parametrize('stamp', [float('nan'), float('inf'), -float('inf')])
+def test_non_finite_stamps_are_refused_one_by_one(tmp_path, stamp):
+    now = [1000.0]
+    bridge, buses = scripted_bridge(tmp_path, now)
+    buses['can0'].incoming = [tpdo1_frame(1, stamp), tpdo1_frame(2, 1000.0),
+                              tpdo1_frame(3, stamp)]
+    bridge.read()
+    assert bridge.feedback.counts[0] == 2 and bridge.feedback.fresh[0]
+    refused = ('bad_stamp', 'stale', 'out_of_order')
+    assert sum(bridge.counters[name] for name in refused) == 2
+    now[0] = 1000.001
+    buses['can0'].incoming = [tpdo1_frame(4, now[0])]
+    bridge.read()
+    assert bridge.feedback.counts[0] == 4
+
+
+def test_a_clock_step_back_resynchronises_the_order_check(tmp_path):
+    """Wall clock and stamps step back 10 s: the frames after the step are decoded."""
+    now = [1000.0]
+    bridge, buses = scripted_bridge(tmp_path, now)
+    buses['can0'].incoming = [tpdo1_frame(100, 1000.0)]
+    bridge.read()
+    now[0] = 990.001
+    # A frame in flight (old time base) and one stamped after the step.
+    buses['can0'].incoming = [tpdo1_frame(101, 1000.0005), tpdo1_frame(102, 990.0008)]
+    bridge.read()
+    assert bridge.feedback.counts[0] == 102 and bridge.feedback.fresh[0]
+    assert bridge.counters['bad_stamp'] == 1 and bridge.counters['clock_steps'] == 1
+    assert bridge.counters['out_of_order'] == 0
+    assert EventKind.CLOCK_STEP in kinds(bridge.drain_events())
+    now[0] = 990.002
+    buses['can0'].incoming = [tpdo1_frame(103, 990.0018)]
+    bridge.read()
+    assert bridge.feedback.counts[0] == 103 and bridge.counters['clock_steps'] == 1
+
+
+def test_a_clock_step_forward_costs_the_frames_in_flight(tmp_path):
+    now = [1000.0]
+    bridge, buses = scripted_bridge(tmp_path, now)
+    buses['can0'].incoming = [tpdo1_frame(100, 1000.0)]
+    bridge.read()
+    now[0] = 1010.0
+    buses['can0'].incoming = [tpdo1_frame(101, 1000.0005), tpdo1_frame(102, 1009.9999)]
+    bridge.read()
+    assert bridge.feedback.counts[0] == 102
+    assert bridge.counters['stale'] == 1 and bridge.counters['out_of_order'] == 0
+
+
+def test_a_wrong_wall_clock_stops_the_feedback(tmp_path):
+    """A frozen wall clock refuses every later TPDO: no fresh feedback (controller times out)."""
+    now = [1000.0]
+    bridge, buses = scripted_bridge(tmp_path, now)
+    for step in range(5):
+        buses['can0'].incoming = [tpdo1_frame(step, 1000.0 + 0.02 * (step + 1))]
+        bridge.read()
+        assert not bridge.feedback.fresh[0]
+    assert bridge.counters['bad_stamp'] == 5 and bridge.feedback.counts[0] == 0
+
+
+def test_extended_frame_with_a_tpdo_id_is_not_decoded(tmp_path):
+    """Issue 12: a 29-bit frame 0x181 was decoded as drive 1's TPDO1."""
+    now = [1000.0]
+    bridge, buses = scripted_bridge(tmp_path, now)
+    bridge.drain_events()           # no calibration yet
+    buses['can0'].incoming = [
+        tpdo1_frame(7, 1000.0, extended=True),
+        can.Message(arbitration_id=0x701, data=b'\x00', is_extended_id=True, timestamp=1000.0),
+        can.Message(arbitration_id=0x081, data=bytes(8), is_extended_id=True,
+                    timestamp=1000.0),
+    ]
+    bridge.read()
+    assert bridge.feedback.counts[0] == 0 and not bridge.feedback.fresh[0]
+    assert bridge.counters['extended'] == 3 and bridge.counters['unknown'] == 0
+    assert not bridge.drain_events()
+    buses['can0'].incoming = [tpdo1_frame(8, 1000.0)]
+    bridge.read()
+    assert bridge.feedback.counts[0] == 8

@@ -77,3 +77,11 @@ def test_emcy_round_trip_and_reasons():
     assert emcy.describe_error_code(0xA000) == 'unknown error code'
     with pytest.raises(emcy.EmcyFrameError, match='7 data bytes'):
         emcy.decode_emcy(bytes(7))
+
+
+def test_emcy_of_an_invalid_pdo_mapping_is_described():
+    """The simulated drive's EMCY at an NMT start with an invalid mapping (issue 12)."""
+    assert emcy.describe_error_code(0x8200).startswith('protocol error')
+    assert emcy.describe_error_code(0x8220) == 'PDO length exceeded'
+    reason = emcy.decode_emcy(emcy.encode_emcy(0x8200, 0x11)).reason()
+    assert 'PDO mapping' in reason and 'communication' in reason

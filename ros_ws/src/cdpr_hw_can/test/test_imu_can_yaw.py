@@ -13,6 +13,7 @@
 # limitations under the License.
 """IMU CAN frames, yaw from quaternions across +-pi, unwrapping and the Eq. (6) error."""
 
+import contextlib
 import math
 import threading
 import uuid
@@ -155,3 +156,57 @@ def test_yaw_from_an_imu_message():
         msg = SimpleNamespace(orientation=SimpleNamespace(x=x, y=y, z=z, w=w))
         assert imu_yaw.wrap_angle(imu_yaw.yaw_from_imu_message(msg) - yaw) == pytest.approx(
             0.0, abs=1e-9)
+
+
+@contextlib.contextmanager
+def can_reader(mapping, precision_bits):
+    """Yield (reader, yaws) of a CAN reader on a private virtual bus."""
+    yaws = []
+    bus = can.Bus(interface='virtual', channel='imu-' + uuid.uuid4().hex[:8],
+                  receive_own_messages=False)
+    reader = imu_readers.CanYawReader({'can_node_id': 32, 'can_mapping': mapping,
+                                       'can_precision_bits': precision_bits},
+                                      yaws.append, bus=bus)
+    try:
+        yield reader, yaws
+    finally:
+        reader.close()
+        bus.shutdown()
+
+
+@pytest.mark.parametrize('bad', [math.nan, math.inf, -math.inf, 4.0])
+def test_can_euler_at_32_bit_refuses_implausible_yaw(bad):
+    """Issue 12: a NaN or inf yaw reached the callbacks (CAN Euler at 32 bit)."""
+    with can_reader(('euler.x', 'euler.y', 'euler.z'), 32) as (reader, yaws):
+        for yaw in (bad, 1.25):
+            for cob, data in reader.decoder.encode({'euler': [0.0, 0.0, yaw]}):
+                reader.on_message(can.Message(arbitration_id=cob, data=data,
+                                              is_extended_id=False))
+    assert yaws == [pytest.approx(1.25, abs=1e-6)]
+    assert reader.bad_samples == 1 and reader.implausible == 1
+
+
+def test_can_yaw_only_mapping_checks_the_mapped_axis():
+    """Roll and pitch are not sent: only the yaw is checked, and it must be finite."""
+    with can_reader(('euler.z',), 32) as (reader, yaws):
+        for yaw in (-2.5, math.nan):
+            for cob, data in reader.decoder.encode({'euler': [0.0, 0.0, yaw]}):
+                reader.on_frame(cob, data)
+    assert yaws == [pytest.approx(-2.5, abs=1e-6)] and reader.implausible == 1
+    with can_reader(('euler.x',), 32) as (reader, yaws):       # no yaw at all
+        for cob, data in reader.decoder.encode({'euler': [0.5, 0.0, 0.0]}):
+            reader.on_frame(cob, data)
+    assert yaws == [] and reader.bad_samples == 1
+
+
+def test_can_reader_ignores_extended_remote_and_error_frames():
+    with can_reader(('euler.z', 'temperature'), 32) as (reader, yaws):
+        ((cob, data),) = reader.decoder.encode({'euler': [0, 0, 0.5], 'temperature': 30.0})
+        reader.on_message(can.Message(arbitration_id=cob, data=data, is_extended_id=True))
+        reader.on_message(can.Message(arbitration_id=cob, is_remote_frame=True,
+                                      is_extended_id=False))
+        reader.on_message(can.Message(arbitration_id=cob, data=data, is_error_frame=True,
+                                      is_extended_id=False))
+        assert yaws == [] and reader.ignored_frames == 3
+        reader.on_message(can.Message(arbitration_id=cob, data=data, is_extended_id=False))
+    assert yaws == [pytest.approx(0.5, abs=1e-6)] and reader.ignored_frames == 3

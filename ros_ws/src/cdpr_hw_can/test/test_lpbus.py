@@ -149,3 +149,48 @@ def test_serial_reader_thread_calls_back():
     reader.close()
     assert port.closed
     assert np.allclose(got, 0.1 * np.arange(5), atol=1e-6)
+
+
+def euler_frame(count, euler, low_precision=False):
+    """Return an LP-BUS data frame with Euler angles only."""
+    return lpbus.encode_frame(1, lpbus.CMD_GET_SENSOR_DATA, lpbus.encode_sensor_data(
+        count, {'euler': np.asarray(euler, dtype=float)}, low_precision))
+
+
+@pytest.mark.parametrize('bad', [np.nan, np.inf, -np.inf, 10.0, -3.2])
+@pytest.mark.parametrize('axis', [0, 1, 2])
+def test_euler_only_refuses_implausible_angles(bad, axis):
+    """Issue 12: a NaN or inf yaw reached the callbacks with Euler angles only."""
+    decoder = imu_readers.LpBusYawDecoder(fields=('euler',))
+    euler = [0.1, -0.2, 0.5]
+    euler[axis] = bad
+    yaws = decoder.feed(euler_frame(1, euler) + euler_frame(2, [0.0, 0.0, -0.7]))
+    assert yaws == [pytest.approx(-0.7, abs=1e-6)]
+    assert decoder.bad_payloads == 1 and decoder.implausible == 1
+
+
+@pytest.mark.parametrize('quaternion', [[2.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0],
+                                        [np.nan, 0.0, 0.0, 1.0], [0.9, 0.0, 0.0, 0.0]])
+def test_quaternions_off_the_unit_sphere_are_refused(quaternion):
+    decoder = imu_readers.LpBusYawDecoder(fields=('quaternion',))
+    good = quaternion_about_z(0.25)
+    stream = b''.join(lpbus.encode_frame(1, lpbus.CMD_GET_SENSOR_DATA,
+                                         lpbus.encode_sensor_data(k, {'quaternion': q}))
+                      for k, q in enumerate((quaternion, good)))
+    assert decoder.feed(stream) == [pytest.approx(0.25, abs=1e-6)]
+    assert decoder.implausible == 1
+
+
+def test_a_good_quaternion_with_a_bad_euler_field_is_refused():
+    decoder = imu_readers.LpBusYawDecoder()
+    payload = lpbus.encode_sensor_data(1, {'quaternion': quaternion_about_z(0.1),
+                                           'euler': [0.0, np.nan, 0.1]})
+    assert decoder.feed(lpbus.encode_frame(1, lpbus.CMD_GET_SENSOR_DATA, payload)) == []
+    assert decoder.implausible == 1
+
+
+def test_low_precision_limits_are_accepted():
+    """int16 Euler output at +-pi (raw +-31416) is plausible."""
+    decoder = imu_readers.LpBusYawDecoder(fields=('euler',), low_precision=True)
+    yaws = decoder.feed(euler_frame(1, [np.pi, -np.pi / 2, -np.pi], low_precision=True))
+    assert len(yaws) == 1 and abs(abs(yaws[0]) - np.pi) < 1e-3 and decoder.implausible == 0

@@ -13,9 +13,14 @@
 # limitations under the License.
 """Simulated-over-CAN mode with the real plant (cdpr_control SimulatedRobot) and the IK homing."""
 
+import can
+from cdpr_hw_can import emcy
 from cdpr_hw_can import homing
+from cdpr_hw_can import nmt
+from cdpr_hw_can import objects as od
 from cdpr_hw_can import sim_can_rig
 from cdpr_hw_can import sim_can_robot
+from cdpr_hw_can import sim_drive
 from cdpr_hw_can.drive_bridge import BridgeMode
 import numpy as np
 import pytest
@@ -56,3 +61,102 @@ def test_bridge_holds_the_platform_at_home_over_can(tmp_path):
         assert not [e for e in rig.bridge.drain_events() if e.severity == 2]
     finally:
         rig.close()
+
+
+class RecordingBus:
+    """A python-can bus stand-in that records the frames the simulator sends."""
+
+    def __init__(self):
+        """Create an empty record."""
+        self.sent = []
+
+    def send(self, msg, timeout=None):
+        """Record (arbitration id, data)."""
+        self.sent.append((msg.arbitration_id, bytes(msg.data)))
+
+    def recv(self, timeout=None):
+        """Nothing to receive."""
+        return None
+
+
+def sim_robot(tmp_path):
+    """Return a SimCanRobot on recording buses with the stand-in winch plant."""
+    config = sim_can_rig.virtual_config(tmp_path)
+    buses = {name: RecordingBus() for name in config.bus_names}
+    return sim_can_robot.SimCanRobot(config, sim_can_rig.make_plant(), buses), buses
+
+
+START_ALL = nmt.encode_nmt(nmt.NmtCommand.START_REMOTE_NODE, 0)
+
+
+def frame(arbitration_id, data=b'', **flags):
+    """Return a python-can message."""
+    return can.Message(arbitration_id=arbitration_id, data=data,
+                       is_extended_id=flags.pop('is_extended_id', False), **flags)
+
+
+def test_nmt_start_with_an_invalid_mapping_stays_pre_operational(tmp_path):
+    """Issue 12: KeyError (0, 0, 0) at a broadcast start; the other drive never saw it."""
+    robot, buses = sim_robot(tmp_path)
+    first, second = robot._drives_on['can0'][:2]
+    # Two objects announced in TPDO3, none written: entries 0x00000000.
+    first.values[(od.OD_TPDO_MAPPING + 2, 0)] = 2
+    first.values[(od.OD_TPDO_COMMUNICATION + 2, 1)] = od.COB_TPDO[2] + first.node_id
+    robot.handle('can0', frame(od.COB_NMT, START_ALL))
+    assert robot.drive_errors == 0
+    assert first.nmt_state is nmt.NmtState.PRE_OPERATIONAL
+    assert not first._tpdos and not first._rpdos
+    assert 'not a mappable object' in first.mapping_error
+    assert second.nmt_state is nmt.NmtState.OPERATIONAL
+    emergencies = [emcy.decode_emcy(data) for cob, data in buses['can0'].sent
+                   if cob == od.COB_EMCY + first.node_id]
+    assert [(e.code, e.register) for e in emergencies] == [(sim_drive.EMCY_PDO_MAPPING, 0x11)]
+    # The heartbeat says so too.
+    first.values[(od.OD_PRODUCER_HEARTBEAT_TIME, 0)] = 100
+    first.tick(1.0)
+    assert (od.COB_HEARTBEAT + first.node_id, bytes([0x7F])) in buses['can0'].sent
+
+
+def test_nmt_start_with_a_too_long_mapping_sends_pdo_length_exceeded(tmp_path):
+    robot, buses = sim_robot(tmp_path)
+    drive = robot.drives[0]
+    entry = (od.OD_POSITION_ACTUAL_VALUE << 16) | 32
+    for sub in range(1, 4):                                 # 3 x 32 bit = 96 bit
+        drive.values[(od.OD_TPDO_MAPPING + 3, sub)] = entry
+    drive.values[(od.OD_TPDO_MAPPING + 3, 0)] = 3
+    drive.values[(od.OD_TPDO_COMMUNICATION + 3, 1)] = od.COB_TPDO[3] + drive.node_id
+    drive.on_frame(od.COB_NMT, nmt.encode_nmt(nmt.NmtCommand.START_REMOTE_NODE,
+                                              drive.node_id), 0.0)
+    assert drive.nmt_state is nmt.NmtState.PRE_OPERATIONAL
+    bus = robot.config.drives[0].bus
+    assert (od.COB_EMCY + drive.node_id,
+            emcy.encode_emcy(sim_drive.EMCY_PDO_LENGTH_EXCEEDED, 0x11)) in buses[bus].sent
+
+
+def test_a_failing_drive_does_not_keep_a_frame_from_the_others(tmp_path):
+    robot, _ = sim_robot(tmp_path)
+    first, second = robot._drives_on['can0'][:2]
+
+    def broken(*args):
+        raise RuntimeError('a defect of this drive')
+
+    first.on_frame = broken
+    robot.handle('can0', frame(od.COB_NMT, START_ALL))
+    assert robot.drive_errors == 1 and isinstance(robot.last_drive_error, RuntimeError)
+    assert second.nmt_state is nmt.NmtState.OPERATIONAL
+
+
+def test_extended_remote_and_error_frames_reach_no_drive(tmp_path):
+    robot, buses = sim_robot(tmp_path)
+    drive = robot._drives_on['can0'][0]
+    start = nmt.encode_nmt(nmt.NmtCommand.START_REMOTE_NODE, 0)
+    robot.handle('can0', frame(od.COB_NMT, start, is_extended_id=True))
+    robot.handle('can0', frame(od.COB_NMT, start, is_remote_frame=True))
+    robot.handle('can0', frame(od.COB_SDO_RX + drive.node_id,
+                               bytes([0x40, 0x41, 0x60, 0, 0, 0, 0, 0]), is_extended_id=True))
+    robot.handle('can0', frame(0x40, bytes(8), is_error_frame=True))
+    assert robot.ignored_frames == 4
+    assert drive.nmt_state is nmt.NmtState.PRE_OPERATIONAL
+    assert drive.sdo_requests == 0 and not buses['can0'].sent
+    assert drive.on_frame(od.COB_NMT, start, 0.0, is_extended_id=True) is None
+    assert drive.ignored_frames == 1 and drive.nmt_state is nmt.NmtState.PRE_OPERATIONAL
