@@ -15,8 +15,9 @@
 Hypothesis profiles of the property-based tests of every input boundary.
 
 ``ci`` (the default, ``make test``): few examples per property, so that the
-whole folder stays within about a minute. ``fuzz`` (``make fuzz``): ``FUZZ_EXAMPLES``
-(3000) per property, for a longer search; ``HYPOTHESIS_PROFILE`` selects. No example database is
+whole folder stays within about a minute, derandomised (the same examples in
+every run: a CI result is reproducible). ``fuzz`` (``make fuzz``): ``FUZZ_EXAMPLES``
+(3000) per property, random, for a longer search; ``HYPOTHESIS_PROFILE`` selects. No example database is
 written (a clean clone stays clean; failures print their reproducing example).
 """
 
@@ -31,9 +32,10 @@ if HERE not in sys.path:        # the shared strategies module
     sys.path.insert(0, HERE)
 
 settings.register_profile(
-    'ci', max_examples=60, deadline=None, database=None, derandomize=False,
+    'ci', max_examples=60, deadline=None, database=None, derandomize=True,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 settings.register_profile(
-    'fuzz', max_examples=int(os.environ.get('FUZZ_EXAMPLES', '3000')), deadline=None, database=None,
+    'fuzz', max_examples=int(os.environ.get('FUZZ_EXAMPLES', '3000')), deadline=None,
+    database=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 settings.load_profile(os.environ.get('HYPOTHESIS_PROFILE', 'ci'))
