@@ -30,6 +30,14 @@ Two phases, as in ros2_control's hardware interfaces:
   bus.  The CiA 402 state machine advances one controlword per cycle
   (enable, quick stop, fault reset with retries); nothing waits.
 
+After an EMCY with an error code the bridge reads the drive's error register
+0x1001 by one expedited SDO upload, sent and answered within the cycle (no
+wait): the event ERROR_REGISTER tells its bits and whether they agree with the
+register the EMCY carried.  Only EMCY frames cost this; SDO responses nobody
+asked for are counted as ``unknown``.  No SDO is sent to a drive the bridge has
+not seen in NMT OPERATIONAL or PRE-OPERATIONAL (CiA 301: a STOPPED node
+answers NMT only).
+
 Faults arrive as typed :class:`cdpr_hw_can.events.Event` in a bounded queue
 (:meth:`DriveBridge.drain_events`); those of :data:`events.FAULT_KINDS` put
 every drive in quick stop (the safe state: torque off, drive brakes) until
@@ -68,6 +76,7 @@ loss of feedback.  Nothing here faults the drives on its own.
 
 import dataclasses
 import enum
+import struct
 import time
 
 import can
@@ -105,6 +114,8 @@ EVENT_THROTTLE = 1.0
 #: :meth:`DriveBridge.read` [s]: frames stamped while the bus is drained, scheduling
 #: jitter. Frames further in the future are refused (module docstring).
 FUTURE_STAMP_TOLERANCE = 0.01
+
+_SDO_REQUEST = struct.Struct('<BHB4s')
 
 _CW_QUICK_STOP = cia402.controlword_for(cia402.Command.QUICK_STOP)
 _CW_SHUTDOWN = cia402.controlword_for(cia402.Command.SHUTDOWN)
@@ -261,6 +272,7 @@ class DriveBridge:
             self._rx[(d.bus, od.COB_TPDO2 + d.node_id)] = (self._on_tpdo2, k)
             self._rx[(d.bus, od.COB_HEARTBEAT + d.node_id)] = (self._on_heartbeat_frame, k)
             self._rx[(d.bus, od.COB_EMCY + d.node_id)] = (self._on_emcy_frame, k)
+            self._rx[(d.bus, od.COB_SDO_TX + d.node_id)] = (self._on_sdo_response, k)
         imu = config.imu
         if imu.enabled:
             # The IMU's TPDOs share a bus with drives; its own listener reads them.
@@ -272,6 +284,12 @@ class DriveBridge:
                                        is_extended_id=False) for d in drives]
         self._sync_msg = can.Message(arbitration_id=od.COB_SYNC, data=b'',
                                      is_extended_id=False)
+        # Expedited SDO upload request of the error register 0x1001 (sent after an EMCY).
+        self._error_register_msgs = [can.Message(
+            arbitration_id=od.COB_SDO_RX + d.node_id,
+            data=_SDO_REQUEST.pack(od.SDO_CCS_UPLOAD_INITIATE, od.OD_ERROR_REGISTER, 0,
+                                   bytes(4)), is_extended_id=False) for d in drives]
+        self._emcy_register = [None] * n    # register of the EMCY awaiting the read-back
         self._periodic = []
         self.calibration = None
         self._offsets = np.full(n, np.nan)
@@ -733,6 +751,51 @@ class DriveBridge:
         else:
             self._event(EventKind.EMCY, Severity.ERROR, 'EMCY: ' + emergency.reason(), k,
                         emergency.code)
+            self._read_error_register(k, emergency.register)
+
+    def _read_error_register(self, k, emcy_register):
+        """Send the SDO upload request of 0x1001 to drive ``k`` (answer in read())."""
+        if self._hb_state[k] not in (nmt.NmtState.OPERATIONAL, nmt.NmtState.PRE_OPERATIONAL):
+            return      # STOPPED (or unknown): SDO not allowed
+        bus_name = self._bus_of[k]
+        if bus_name in self._bus_off:
+            return
+        self._emcy_register[k] = emcy_register
+        try:
+            self.buses[bus_name].send(self._error_register_msgs[k], timeout=0.0)
+        except can.CanError as error:
+            self._emcy_register[k] = None
+            self._send_failed(bus_name, error)
+
+    def _on_sdo_response(self, k, key, msg, wall):
+        expected = self._emcy_register[k]
+        data = msg.data
+        if expected is None or len(data) != 8:
+            self.counters['unknown'] += 1
+            return
+        command, index, subindex, payload = _SDO_REQUEST.unpack(bytes(data))
+        if (index, subindex) != (od.OD_ERROR_REGISTER, 0):
+            self.counters['unknown'] += 1
+            return
+        self._emcy_register[k] = None
+        if command == od.SDO_ABORT:
+            self._event(EventKind.ERROR_REGISTER, Severity.WARN,
+                        'error register 0x1001 not readable after the EMCY: SDO abort '
+                        '0x%08X' % struct.unpack('<I', payload)[0], k)
+            return
+        if command & 0xE0 != od.SDO_SCS_UPLOAD_INITIATE or not command & od.SDO_EXPEDITED:
+            self.counters['malformed'] += 1
+            return
+        register = payload[0]
+        bits = ', '.join(emcy.describe_error_register(register)) or 'none'
+        if register == expected:
+            message = 'error register 0x1001 = 0x%02X (%s), as the EMCY said' % (register,
+                                                                               bits)
+        else:
+            message = ('error register 0x1001 = 0x%02X (%s), the EMCY said 0x%02X'
+                       % (register, bits, expected))
+        self._event(EventKind.ERROR_REGISTER, Severity.WARN if register else Severity.OK,
+                    message, k, register)
 
     def _on_error_frame(self, bus_name, msg):
         self.counters['error_frames'] += 1

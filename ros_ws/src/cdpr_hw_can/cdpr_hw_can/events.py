@@ -46,6 +46,7 @@ class EventKind(enum.IntEnum):
     DRIVE_FAULT = 15          # statusword reports FAULT
     FAULT_RESET_FAILED = 16   # no fault reset after the configured retries
     FAULT_CLEARED = 17
+    ERROR_REGISTER = 18       # 0x1001 read by SDO after an EMCY
     BUS_OFF = 20
     BUS_ERROR_PASSIVE = 21
     BUS_ERROR_WARNING = 22

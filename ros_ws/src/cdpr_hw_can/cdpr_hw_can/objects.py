@@ -56,11 +56,18 @@ OD_COMMUNICATION_CYCLE_PERIOD = 0x1006    # u32, microseconds
 OD_COB_ID_EMCY = 0x1014
 OD_CONSUMER_HEARTBEAT_TIME = 0x1016       # sub n: u32 (node id << 16 | ms)
 OD_PRODUCER_HEARTBEAT_TIME = 0x1017       # u16, milliseconds
-OD_IDENTITY = 0x1018
+OD_IDENTITY = 0x1018                      # record: sub 1..4 u32
+OD_COMMUNICATION_AREA_END = 0x2000        # 0x1000..0x1FFF: communication profile area
 OD_RPDO_COMMUNICATION = 0x1400            # + n - 1
 OD_RPDO_MAPPING = 0x1600                  # + n - 1
 OD_TPDO_COMMUNICATION = 0x1800            # + n - 1
 OD_TPDO_MAPPING = 0x1A00                  # + n - 1
+
+#: Subindices of the identity object 0x1018.
+IDENTITY_SUB_VENDOR_ID = 1
+IDENTITY_SUB_PRODUCT_CODE = 2
+IDENTITY_SUB_REVISION = 3
+IDENTITY_SUB_SERIAL_NUMBER = 4
 
 #: Subindices of the PDO communication parameter records.
 PDO_SUB_COB_ID = 1
@@ -80,6 +87,7 @@ OD_MAX_TORQUE = 0x6072                    # u16, per mille of rated torque
 OD_MOTOR_RATED_TORQUE = 0x6076            # u32, mN m
 OD_TORQUE_ACTUAL_VALUE = 0x6077           # i16, per mille of rated torque
 OD_INTERPOLATION_TIME_PERIOD = 0x60C2     # record: sub 1 u8 value, sub 2 i8 exponent
+OD_SUPPORTED_DRIVE_MODES = 0x6502         # u32, bit per mode
 
 #: Modes of operation (0x6060).
 MODE_CYCLIC_SYNC_POSITION = 8
@@ -107,7 +115,11 @@ SDO_ABORT_COMMAND_INVALID = 0x05040001
 SDO_ABORT_READ_ONLY = 0x06010002
 SDO_ABORT_WRITE_ONLY = 0x06010001
 SDO_ABORT_OBJECT_DOES_NOT_EXIST = 0x06020000
+SDO_ABORT_CANNOT_BE_MAPPED = 0x06040041       # object cannot be mapped to the PDO
+SDO_ABORT_PDO_LENGTH_EXCEEDED = 0x06040042    # number and length exceed the PDO length
+SDO_ABORT_PARAMETER_INCOMPATIBLE = 0x06040043  # general parameter incompatibility
 SDO_ABORT_LENGTH_MISMATCH = 0x06070010
+SDO_ABORT_SUBINDEX_DOES_NOT_EXIST = 0x06090011
 SDO_ABORT_VALUE_RANGE = 0x06090030
 SDO_ABORT_GENERAL = 0x08000000
 SDO_ABORT_STATE = 0x08000022

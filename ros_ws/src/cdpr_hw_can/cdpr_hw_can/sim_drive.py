@@ -35,6 +35,28 @@ EMCY: :data:`EMCY_PDO_MAPPING` (0x8200, protocol error) for an entry, or
 :data:`EMCY_PDO_LENGTH_EXCEEDED` (0x8220) for the length, error register 0x11
 (generic, communication).  Extended (29-bit) frames are ignored: CANopen
 objects are 11-bit frames.
+
+CiA 301 / 402 as real drives speak it (issue 13):
+
+* NMT STOPPED: only NMT commands are processed and only the heartbeat is sent
+  (no SDO answer, no PDO, no EMCY).
+* Reset communication restores the communication area 0x1000..0x1FFF to its
+  power-on values (0x1017, PDO parameters, ...), reset node and power-on every
+  object (0x6060, 0x6072, ...).  The error register 0x1001 is a status: it is
+  kept on reset communication, cleared on reset node.
+* 0x1018 identity (vendor id, product code, revision, serial number) and
+  0x6502 supported drive modes (CSP, CSV, CST).
+* SDO abort codes (CiA 301 Table 22): 0x06020000 object does not exist,
+  0x06090011 sub-index does not exist (of an existing object), 0x06010002
+  read-only, 0x06070010 wrong length, 0x06090030 value range, 0x08000022
+  mapping written in OPERATIONAL, and for PDO mappings written by SDO
+  0x06040041 (object cannot be mapped: unknown, wrong length, or read-only
+  such as 0x6041 in an RPDO), 0x06040042 (more than 4 objects or 64 bits) and
+  0x06040043 (sub-index 0 = N with an empty entry among 1..N: the number of
+  objects is incompatible with the entries).  A client's abort transfer
+  (command specifier 4) is not answered.
+* 0x1001 error register: the register of the last EMCY sent; the EMCY "error
+  reset" (after a fault reset) clears it.
 """
 
 import struct
@@ -70,6 +92,12 @@ _OBJECTS = {
     (od.OD_TORQUE_ACTUAL_VALUE, 0): ('<h', False),
     (od.OD_INTERPOLATION_TIME_PERIOD, 1): ('<B', True),
     (od.OD_INTERPOLATION_TIME_PERIOD, 2): ('<b', True),
+    (od.OD_IDENTITY, 0): ('<B', False),
+    (od.OD_IDENTITY, od.IDENTITY_SUB_VENDOR_ID): ('<I', False),
+    (od.OD_IDENTITY, od.IDENTITY_SUB_PRODUCT_CODE): ('<I', False),
+    (od.OD_IDENTITY, od.IDENTITY_SUB_REVISION): ('<I', False),
+    (od.OD_IDENTITY, od.IDENTITY_SUB_SERIAL_NUMBER): ('<I', False),
+    (od.OD_SUPPORTED_DRIVE_MODES, 0): ('<I', False),
 }
 for _n in range(4):
     for _base in (od.OD_RPDO_COMMUNICATION, od.OD_TPDO_COMMUNICATION):
@@ -80,12 +108,26 @@ for _n in range(4):
         for _sub in range(1, 5):
             _OBJECTS[(_base + _n, _sub)] = ('<I', True)
 
-#: Objects that may be mapped into PDOs -> struct format character.
-_MAPPABLE = {
+#: Indices of the objects the drive knows (a missing sub-index of one: 0x06090011).
+_INDICES = frozenset(index for index, _ in _OBJECTS)
+
+#: Objects that may be mapped into RPDOs (writable) -> struct format character.
+_RPDO_MAPPABLE = {
     (od.OD_CONTROLWORD, 0, 16): 'H', (od.OD_TARGET_TORQUE, 0, 16): 'h',
+}
+#: Objects that may be mapped into TPDOs (readable) -> struct format character.
+_TPDO_MAPPABLE = {
+    **_RPDO_MAPPABLE,
     (od.OD_STATUSWORD, 0, 16): 'H', (od.OD_POSITION_ACTUAL_VALUE, 0, 32): 'i',
     (od.OD_VELOCITY_ACTUAL_VALUE, 0, 32): 'i', (od.OD_TORQUE_ACTUAL_VALUE, 0, 16): 'h',
 }
+
+#: Identity 0x1018 of the simulated drive (vendor id 0: none assigned by CiA).
+VENDOR_ID = 0x00000000
+PRODUCT_CODE = 0x0CD9402A
+REVISION = 0x00010000
+#: Supported drive modes 0x6502 (CiA 402): bit 7 CSP, bit 8 CSV, bit 9 CST.
+SUPPORTED_DRIVE_MODES = 0x00000380
 
 #: EMCY codes of an invalid PDO mapping at NMT start (CiA 301 Table 21).
 EMCY_PDO_MAPPING = 0x8200            # protocol error: an entry that cannot be mapped
@@ -110,7 +152,8 @@ class SimDrive:
     """One simulated drive with node id ``node_id`` (see the module docstring)."""
 
     def __init__(self, node_id, send, rated_torque, counts_per_rev, gear_ratio=1.0,
-                 sign=1, rpdo_timeout_syncs=20):
+                 sign=1, rpdo_timeout_syncs=20, vendor_id=VENDOR_ID,
+                 product_code=PRODUCT_CODE, revision=REVISION, serial_number=None):
         """
         Create a drive in NMT PRE-OPERATIONAL, CiA 402 SWITCH_ON_DISABLED.
 
@@ -130,6 +173,8 @@ class SimDrive:
             +1 / -1: direction of the motor relative to paying cable out.
         rpdo_timeout_syncs : int
             SYNCs without RPDO1 in OPERATION_ENABLED before an RPDO-timeout fault.
+        vendor_id, product_code, revision, serial_number : int
+            Identity object 0x1018 sub 1..4 (serial number default: the node id).
 
         """
         od.cob_id(0, node_id)
@@ -147,11 +192,19 @@ class SimDrive:
         self.values[(od.OD_MOTOR_RATED_TORQUE, 0)] = int(round(self.rated_torque * 1000))
         self.values[(od.OD_MAX_TORQUE, 0)] = 3000
         self.values[(od.OD_QUICK_STOP_OPTION_CODE, 0)] = 6   # ramp, stay in QUICK STOP ACTIVE
+        self.values[(od.OD_IDENTITY, 0)] = od.IDENTITY_SUB_SERIAL_NUMBER
+        self.values[(od.OD_IDENTITY, od.IDENTITY_SUB_VENDOR_ID)] = vendor_id
+        self.values[(od.OD_IDENTITY, od.IDENTITY_SUB_PRODUCT_CODE)] = product_code
+        self.values[(od.OD_IDENTITY, od.IDENTITY_SUB_REVISION)] = revision
+        self.values[(od.OD_IDENTITY, od.IDENTITY_SUB_SERIAL_NUMBER)] = (
+            node_id if serial_number is None else serial_number)
+        self.values[(od.OD_SUPPORTED_DRIVE_MODES, 0)] = SUPPORTED_DRIVE_MODES
         for n in range(4):
             self.values[(od.OD_RPDO_COMMUNICATION + n, 1)] = (
                 od.COB_RPDO[n] + node_id) | od.PDO_COB_ID_INVALID
             self.values[(od.OD_TPDO_COMMUNICATION + n, 1)] = (
                 od.COB_TPDO[n] + node_id) | od.PDO_COB_ID_INVALID
+        self._defaults = dict(self.values)    # restored by reset communication / node
         self.nmt_state = nmt.NmtState.PRE_OPERATIONAL
         self.state = State.SWITCH_ON_DISABLED
         self.heartbeat_enabled = True
@@ -230,7 +283,8 @@ class SimDrive:
         Handle one received frame (SYNC, NMT, RPDO, SDO); ``now`` [s].
 
         Extended (29-bit) frames are counted in :attr:`ignored_frames` and
-        otherwise ignored.
+        otherwise ignored.  In NMT STOPPED only NMT commands are processed (CiA
+        301 §7.3.2.2.4.4: no SDO, SYNC, PDO or EMCY; the heartbeat goes on).
         """
         if self.silent:
             return
@@ -239,6 +293,8 @@ class SimDrive:
             return
         if arbitration_id == od.COB_NMT:
             self._on_nmt(data)
+        elif self.nmt_state is nmt.NmtState.STOPPED:
+            return
         elif arbitration_id == od.COB_SYNC:
             self._on_sync()
         elif arbitration_id == od.COB_SDO_RX + self.node_id:
@@ -256,10 +312,16 @@ class SimDrive:
             self._send(od.COB_HEARTBEAT + self.node_id, nmt.encode_heartbeat(self.nmt_state))
 
     def power_on(self):
-        """Send the boot-up message (the encoder count starts from the current angle)."""
+        """
+        Start with the default values and send the boot-up message.
+
+        The encoder count starts from the current angle.
+        """
         self._angle0 = self.angle
+        self._restore_defaults(communication_only=False)
         self.nmt_state = nmt.NmtState.PRE_OPERATIONAL
         self.state = State.SWITCH_ON_DISABLED
+        self._rpdos, self._tpdos = {}, []
         self._send(od.COB_HEARTBEAT + self.node_id, nmt.encode_heartbeat(nmt.NmtState.BOOT_UP))
 
     def _on_nmt(self, data):
@@ -270,9 +332,16 @@ class SimDrive:
         if target not in (0, self.node_id):
             return
         if command in (nmt.NmtCommand.RESET_NODE, nmt.NmtCommand.RESET_COMMUNICATION):
-            if command is nmt.NmtCommand.RESET_NODE:
+            # CiA 301 §7.3.2.2.4.2: reset communication restores the communication
+            # area (0x1000..0x1FFF) to its power-on values, reset node every object.
+            reset_node = command is nmt.NmtCommand.RESET_NODE
+            if reset_node:
                 self._angle0 = self.angle
                 self.state = State.SWITCH_ON_DISABLED
+                self._last_controlword = 0
+            self._restore_defaults(communication_only=not reset_node)
+            self.mapping_error = None
+            self._next_heartbeat = 0.0
             self.nmt_state = nmt.NmtState.PRE_OPERATIONAL
             self._rpdos, self._tpdos = {}, []
             self._send(od.COB_HEARTBEAT + self.node_id,
@@ -291,14 +360,24 @@ class SimDrive:
                 self.mapping_error = None
                 self.nmt_state = target_state
                 return
+        if self.state is State.OPERATION_ENABLED:
+            # Communication error reaction; its EMCY leaves before the drive stops.
+            self._fault(0x8100, 0x11)
         self.nmt_state = target_state
         self._rpdos, self._tpdos = {}, []
-        if self.state is State.OPERATION_ENABLED:
-            self._fault(0x8100, 0x11)   # communication error reaction
+
+    def _restore_defaults(self, communication_only):
+        # The error register 0x1001 is a status, not a parameter: it keeps telling
+        # of a FAULT that a reset communication does not clear.
+        for key, value in self._defaults.items():
+            if not communication_only or (key[0] < od.OD_COMMUNICATION_AREA_END
+                                          and key[0] != od.OD_ERROR_REGISTER):
+                self.values[key] = value
 
     def _build_pdos(self):
         """Return (RPDOs by COB-ID, TPDOs) of the mapping; raise _PdoMappingError."""
         rpdos, tpdos = {}, []
+        mappable = {True: _RPDO_MAPPABLE, False: _TPDO_MAPPABLE}
         for n in range(4):
             for base_comm, base_map, receive in (
                     (od.OD_RPDO_COMMUNICATION, od.OD_RPDO_MAPPING, True),
@@ -315,7 +394,7 @@ class SimDrive:
                 for sub in range(1, count + 1):
                     entry = self.values[(base_map + n, sub)]
                     key = (entry >> 16, (entry >> 8) & 0xFF, entry & 0xFF)
-                    code = _MAPPABLE.get(key)
+                    code = mappable[receive].get(key)
                     if code is None:
                         raise _PdoMappingError(
                             EMCY_PDO_MAPPING, '%s:%d = 0x%08X is not a mappable object'
@@ -354,9 +433,12 @@ class SimDrive:
             if rising_reset and not self.stuck_fault:
                 self.state = State.SWITCH_ON_DISABLED
                 self.values[(od.OD_ERROR_CODE, 0)] = 0
-                self.values[(od.OD_ERROR_REGISTER, 0)] = 0
-                self.send_emcy(emcy.ERROR_RESET, 0)
+                self.send_emcy(emcy.ERROR_RESET, 0)     # clears 0x1001 too
             return
+        if rising_reset and self.values[(od.OD_ERROR_REGISTER, 0)]:
+            # A fault reset outside FAULT acknowledges the communication errors
+            # (EMCY 0x8210, refused PDO mapping) that left 0x1001 set.
+            self.send_emcy(emcy.ERROR_RESET, 0)
         command = cia402.command_from_controlword(controlword, self.state)
         new = cia402.next_state(self.state, command)
         if new is State.OPERATION_ENABLED and self.state is not new:
@@ -390,9 +472,12 @@ class SimDrive:
         command, index, subindex, payload = _SDO.unpack(request)
         key = (index, subindex)
         ccs = command & 0xE0
+        if ccs == od.SDO_ABORT:
+            return      # CiA 301 §7.2.4.3.17: an abort transfer is not confirmed
         if key not in _OBJECTS and ccs in (od.SDO_CCS_DOWNLOAD_INITIATE,
                                            od.SDO_CCS_UPLOAD_INITIATE):
-            self._sdo_abort(index, subindex, od.SDO_ABORT_OBJECT_DOES_NOT_EXIST)
+            self._sdo_abort(index, subindex, od.SDO_ABORT_SUBINDEX_DOES_NOT_EXIST
+                            if index in _INDICES else od.SDO_ABORT_OBJECT_DOES_NOT_EXIST)
             return
         if ccs == od.SDO_CCS_UPLOAD_INITIATE:
             self._refresh_actuals()
@@ -429,20 +514,46 @@ class SimDrive:
 
     def _check_write(self, key, value):
         index, subindex = key
-        is_map = (od.OD_RPDO_MAPPING <= index < od.OD_RPDO_MAPPING + 4
-                  or od.OD_TPDO_MAPPING <= index < od.OD_TPDO_MAPPING + 4)
+        receive = od.OD_RPDO_MAPPING <= index < od.OD_RPDO_MAPPING + 4
+        is_map = receive or od.OD_TPDO_MAPPING <= index < od.OD_TPDO_MAPPING + 4
         if is_map and self.nmt_state is nmt.NmtState.OPERATIONAL:
             return od.SDO_ABORT_STATE
-        if is_map and subindex >= 1:
-            entry = (value >> 16, (value >> 8) & 0xFF, value & 0xFF)
-            if entry not in _MAPPABLE:
-                return od.SDO_ABORT_VALUE_RANGE
-        if is_map and subindex == 0 and value > 4:
-            return od.SDO_ABORT_VALUE_RANGE
+        if is_map:
+            return self._check_mapping(index, subindex, value, receive)
         if key == (od.OD_MODES_OF_OPERATION, 0) and value not in (
                 od.MODE_CYCLIC_SYNC_POSITION, od.MODE_CYCLIC_SYNC_VELOCITY,
                 od.MODE_CYCLIC_SYNC_TORQUE):
             return od.SDO_ABORT_VALUE_RANGE
+        return 0
+
+    def _check_mapping(self, index, subindex, value, receive):
+        """
+        Return the SDO abort code of writing ``value`` to mapping ``index``:``subindex``, or 0.
+
+        CiA 301 §7.4.7.1 / Table 22: an object that cannot be mapped into this
+        PDO (unknown, wrong length, or read-only such as 0x6041 in an RPDO) is
+        0x06040041; more than 4 entries or more than 64 bits is 0x06040042; a
+        sub-index 0 of N with an empty entry (0x00000000) among 1..N is
+        0x06040043 (general parameter incompatibility: the number of mapped
+        objects contradicts the entries).  An empty entry beyond N is allowed
+        (that is how a mapping is cleared).
+        """
+        mappable = _RPDO_MAPPABLE if receive else _TPDO_MAPPABLE
+        count = self.values[(index, 0)]
+        entries = [self.values[(index, sub)] for sub in range(1, PDO_MAX_ENTRIES + 1)]
+        if subindex == 0:
+            if value > PDO_MAX_ENTRIES:
+                return od.SDO_ABORT_PDO_LENGTH_EXCEEDED
+            count = value
+        else:
+            if value and (value >> 16, (value >> 8) & 0xFF, value & 0xFF) not in mappable:
+                return od.SDO_ABORT_CANNOT_BE_MAPPED
+            entries[subindex - 1] = value
+        used = entries[:count]
+        if not all(used):
+            return od.SDO_ABORT_PARAMETER_INCOMPATIBLE
+        if sum(entry & 0xFF for entry in used) > PDO_MAX_BITS:
+            return od.SDO_ABORT_PDO_LENGTH_EXCEEDED
         return 0
 
     def _sdo_abort(self, index, subindex, code):
@@ -451,14 +562,21 @@ class SimDrive:
 
     # ------------------------------------------------------- fault injection
     def send_emcy(self, code, register):
-        """Send an EMCY frame with ``code`` and error ``register``."""
+        """
+        Send an EMCY frame with ``code`` and error ``register``.
+
+        The error register 0x1001 takes ``register`` (the EMCY frame carries
+        0x1001, CiA 301 §7.2.7.3.1).  Nothing is sent in NMT STOPPED.
+        """
+        self.values[(od.OD_ERROR_REGISTER, 0)] = register
+        if self.nmt_state is nmt.NmtState.STOPPED:
+            return
         self._send(od.COB_EMCY + self.node_id, emcy.encode_emcy(code, register))
 
     def _fault(self, code, register):
         # Transition 13 then 14: FAULT_REACTION_ACTIVE is passed within one call.
         self.state = State.FAULT
         self.values[(od.OD_ERROR_CODE, 0)] = code
-        self.values[(od.OD_ERROR_REGISTER, 0)] = register
         self.send_emcy(code, register)
 
     def inject_fault(self, code=0x2310, register=0x03):

@@ -135,6 +135,28 @@ def test_emcy_fault_quick_stops_and_fault_reset_recovers(rig):
     assert EventKind.FAULT_CLEARED in kinds(rig.bridge.drain_events())
 
 
+def test_emcy_is_followed_by_a_read_of_the_error_register(rig):
+    """Issue 13: one SDO upload of 0x1001 after the EMCY; its bits named in an event."""
+    rig.sim.inject_emcy(4, code=0x4310, register=0x09)
+    rig.cycle(rig.hold_torque(), count=3)
+    events = [e for e in rig.bridge.drain_events() if e.kind is EventKind.ERROR_REGISTER]
+    assert [(e.joint, e.code, e.severity) for e in events] == [('cable_13', 0x09,
+                                                                 Severity.WARN)]
+    assert events[0].message == ('error register 0x1001 = 0x09 (generic, temperature), '
+                                 'as the EMCY said')
+    assert rig.bridge.counters['unknown'] == 0
+    # A register that disagrees with the EMCY's is reported as such.
+    rig.bridge._on_emcy(0, bytes((0x10, 0x23, 0x03, 0, 0, 0, 0, 0)))
+    rig.sim.drives[0].values[(od.OD_ERROR_REGISTER, 0)] = 0x01
+    rig.cycle(count=3)
+    events = [e for e in rig.bridge.drain_events() if e.kind is EventKind.ERROR_REGISTER]
+    assert [e.message for e in events] == [
+        'error register 0x1001 = 0x01 (generic), the EMCY said 0x03']
+    # An SDO response nobody asked for is not decoded.
+    rig.bridge._on_sdo_response(0, None, can.Message(data=bytes(8)), 0.0)
+    assert rig.bridge.counters['unknown'] == 1
+
+
 def test_lost_heartbeat_is_a_fault(rig):
     rig.sim.lose_heartbeat(5)
     timeout = rig.config.heartbeat_timeout
