@@ -105,6 +105,13 @@ def test_rejected_goal_exits_1_with_the_reason(stack, capsys):
     assert goal.header.frame_id == names.FRAME_BASE
 
 
+def test_goal_rejected_for_its_angle_prints_the_feasible_phi_interval(stack, capsys):
+    assert _run(stack, 0.1, 0.05, 0.1, 0.0, 3.1) == goal_cli.EXIT_FAILED
+    out = capsys.readouterr().out
+    assert 'rejected (out_of_range)' in out and 'theta 3.1 rad outside' in out
+    assert 'feasible at rest at P = [0.1, 0.05, 0.1] m with psi = 0 rad: phi in [' in out
+
+
 def test_goal_succeeds_and_exits_0(stack, capsys):
     assert _run(stack, 20, 0, 10, 0, 90, '--mm', '--deg', '--duration', 1.0) == 0
     out = capsys.readouterr().out
