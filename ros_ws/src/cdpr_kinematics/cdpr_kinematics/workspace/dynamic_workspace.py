@@ -200,8 +200,9 @@ def scenario_hulls(params, boxes, psi=0.0, theta=0.5 * np.pi, n_directions=642,
         Common centre [m]; default :func:`estimate_centre`.
     collisions : bool
         Include n_c = 0 (cable and platform collisions).
-    clearance : float
-        Collision clearance [m].
+    clearance : float or None
+        Smallest distance of two cable axes [m] (half of it to a plate); 0: the
+        paper's centre lines (the Table 2 presets); None: the robot's cable diameter.
     f_min, f_max : float or array_like, shape (8,), optional
         Tension bounds [N]; default from ``params``.
     qd : array_like, shape (5,), optional
