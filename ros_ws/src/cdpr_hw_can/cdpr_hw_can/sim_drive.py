@@ -14,6 +14,9 @@
 """
 A simulated CiA 402 servo drive: object dictionary, SDO server, NMT, PDOs, EMCY.
 
+The object dictionary is the EDS :data:`cdpr_hw_can.eds.SIM_DRIVE_EDS`
+(CiA 306): objects, data types, access, PDO mapping flags and default values.
+
 The drive behaves on the bus like the real ones as far as the bridge can
 tell: expedited SDO upload/download of its object dictionary, NMT commands and
 heartbeat producer, PDO mapping written by SDO and applied at NMT start,
@@ -62,6 +65,7 @@ CiA 301 / 402 as real drives speak it (issue 13):
 import struct
 
 from cdpr_hw_can import cia402
+from cdpr_hw_can import eds as eds_file
 from cdpr_hw_can import emcy
 from cdpr_hw_can import nmt
 from cdpr_hw_can import objects as od
@@ -69,65 +73,9 @@ import numpy as np
 
 State = cia402.State
 
-#: Formats of the objects the drive knows: (index, subindex) -> (struct format, writable).
-_OBJECTS = {
-    (od.OD_DEVICE_TYPE, 0): ('<I', False),
-    (od.OD_ERROR_REGISTER, 0): ('<B', False),
-    (od.OD_COB_ID_SYNC, 0): ('<I', True),
-    (od.OD_COMMUNICATION_CYCLE_PERIOD, 0): ('<I', True),
-    (od.OD_COB_ID_EMCY, 0): ('<I', False),
-    (od.OD_CONSUMER_HEARTBEAT_TIME, 1): ('<I', True),
-    (od.OD_PRODUCER_HEARTBEAT_TIME, 0): ('<H', True),
-    (od.OD_ERROR_CODE, 0): ('<H', False),
-    (od.OD_CONTROLWORD, 0): ('<H', True),
-    (od.OD_STATUSWORD, 0): ('<H', False),
-    (od.OD_QUICK_STOP_OPTION_CODE, 0): ('<h', True),
-    (od.OD_MODES_OF_OPERATION, 0): ('<b', True),
-    (od.OD_MODES_OF_OPERATION_DISPLAY, 0): ('<b', False),
-    (od.OD_POSITION_ACTUAL_VALUE, 0): ('<i', False),
-    (od.OD_VELOCITY_ACTUAL_VALUE, 0): ('<i', False),
-    (od.OD_TARGET_TORQUE, 0): ('<h', True),
-    (od.OD_MAX_TORQUE, 0): ('<H', True),
-    (od.OD_MOTOR_RATED_TORQUE, 0): ('<I', False),
-    (od.OD_TORQUE_ACTUAL_VALUE, 0): ('<h', False),
-    (od.OD_INTERPOLATION_TIME_PERIOD, 1): ('<B', True),
-    (od.OD_INTERPOLATION_TIME_PERIOD, 2): ('<b', True),
-    (od.OD_IDENTITY, 0): ('<B', False),
-    (od.OD_IDENTITY, od.IDENTITY_SUB_VENDOR_ID): ('<I', False),
-    (od.OD_IDENTITY, od.IDENTITY_SUB_PRODUCT_CODE): ('<I', False),
-    (od.OD_IDENTITY, od.IDENTITY_SUB_REVISION): ('<I', False),
-    (od.OD_IDENTITY, od.IDENTITY_SUB_SERIAL_NUMBER): ('<I', False),
-    (od.OD_SUPPORTED_DRIVE_MODES, 0): ('<I', False),
-}
-for _n in range(4):
-    for _base in (od.OD_RPDO_COMMUNICATION, od.OD_TPDO_COMMUNICATION):
-        _OBJECTS[(_base + _n, od.PDO_SUB_COB_ID)] = ('<I', True)
-        _OBJECTS[(_base + _n, od.PDO_SUB_TRANSMISSION_TYPE)] = ('<B', True)
-    for _base in (od.OD_RPDO_MAPPING, od.OD_TPDO_MAPPING):
-        _OBJECTS[(_base + _n, 0)] = ('<B', True)
-        for _sub in range(1, 5):
-            _OBJECTS[(_base + _n, _sub)] = ('<I', True)
-
-#: Indices of the objects the drive knows (a missing sub-index of one: 0x06090011).
-_INDICES = frozenset(index for index, _ in _OBJECTS)
-
-#: Objects that may be mapped into RPDOs (writable) -> struct format character.
-_RPDO_MAPPABLE = {
-    (od.OD_CONTROLWORD, 0, 16): 'H', (od.OD_TARGET_TORQUE, 0, 16): 'h',
-}
-#: Objects that may be mapped into TPDOs (readable) -> struct format character.
-_TPDO_MAPPABLE = {
-    **_RPDO_MAPPABLE,
-    (od.OD_STATUSWORD, 0, 16): 'H', (od.OD_POSITION_ACTUAL_VALUE, 0, 32): 'i',
-    (od.OD_VELOCITY_ACTUAL_VALUE, 0, 32): 'i', (od.OD_TORQUE_ACTUAL_VALUE, 0, 16): 'h',
-}
-
-#: Identity 0x1018 of the simulated drive (vendor id 0: none assigned by CiA).
-VENDOR_ID = 0x00000000
-PRODUCT_CODE = 0x0CD9402A
-REVISION = 0x00010000
-#: Supported drive modes 0x6502 (CiA 402): bit 7 CSP, bit 8 CSV, bit 9 CST.
-SUPPORTED_DRIVE_MODES = 0x00000380
+#: The modes of operation 0x6060 accepts (CSP, CSV, CST; 0x6502 of the EDS says so).
+_MODES = (od.MODE_CYCLIC_SYNC_POSITION, od.MODE_CYCLIC_SYNC_VELOCITY,
+          od.MODE_CYCLIC_SYNC_TORQUE)
 
 #: EMCY codes of an invalid PDO mapping at NMT start (CiA 301 Table 21).
 EMCY_PDO_MAPPING = 0x8200            # protocol error: an entry that cannot be mapped
@@ -152,8 +100,8 @@ class SimDrive:
     """One simulated drive with node id ``node_id`` (see the module docstring)."""
 
     def __init__(self, node_id, send, rated_torque, counts_per_rev, gear_ratio=1.0,
-                 sign=1, rpdo_timeout_syncs=20, vendor_id=VENDOR_ID,
-                 product_code=PRODUCT_CODE, revision=REVISION, serial_number=None):
+                 sign=1, rpdo_timeout_syncs=20, eds=eds_file.SIM_DRIVE_EDS, vendor_id=None,
+                 product_code=None, revision=None, serial_number=None):
         """
         Create a drive in NMT PRE-OPERATIONAL, CiA 402 SWITCH_ON_DISABLED.
 
@@ -173,8 +121,12 @@ class SimDrive:
             +1 / -1: direction of the motor relative to paying cable out.
         rpdo_timeout_syncs : int
             SYNCs without RPDO1 in OPERATION_ENABLED before an RPDO-timeout fault.
-        vendor_id, product_code, revision, serial_number : int
-            Identity object 0x1018 sub 1..4 (serial number default: the node id).
+        eds : str
+            EDS (CiA 306) the drive answers from: its objects, types, access,
+            PDO mapping flags and default values.
+        vendor_id, product_code, revision, serial_number : int, optional
+            Identity object 0x1018 sub 1..4 instead of the EDS's (a drive of
+            another identity); the serial number defaults to the node id.
 
         """
         od.cob_id(0, node_id)
@@ -185,25 +137,23 @@ class SimDrive:
         self.gear_ratio = float(gear_ratio)
         self.sign = int(sign)
         self.rpdo_timeout_syncs = int(rpdo_timeout_syncs)
-        self.values = dict.fromkeys(_OBJECTS, 0)
-        self.values[(od.OD_DEVICE_TYPE, 0)] = 0x00020192      # CiA 402 servo drive
-        self.values[(od.OD_COB_ID_SYNC, 0)] = od.COB_SYNC
-        self.values[(od.OD_COB_ID_EMCY, 0)] = od.COB_EMCY + node_id
+        self.eds = eds
+        self.objects = objects = eds_file.entries(eds, node_id)
+        self._indices = frozenset(index for index, _ in objects)
+        # Objects that may be mapped -> struct format character: readable ones in
+        # TPDOs, writable ones in RPDOs (CiA 301 §7.4.7.1).
+        mappable = {(e.index, e.subindex, e.bits): e.fmt[1] for e in objects.values()
+                    if e.pdo_mappable}
+        self._mappable = {
+            True: {key: code for key, code in mappable.items() if objects[key[:2]].writable},
+            False: {key: code for key, code in mappable.items() if objects[key[:2]].readable}}
+        self.values = {key: entry.default for key, entry in objects.items()}
         self.values[(od.OD_MOTOR_RATED_TORQUE, 0)] = int(round(self.rated_torque * 1000))
-        self.values[(od.OD_MAX_TORQUE, 0)] = 3000
-        self.values[(od.OD_QUICK_STOP_OPTION_CODE, 0)] = 6   # ramp, stay in QUICK STOP ACTIVE
-        self.values[(od.OD_IDENTITY, 0)] = od.IDENTITY_SUB_SERIAL_NUMBER
-        self.values[(od.OD_IDENTITY, od.IDENTITY_SUB_VENDOR_ID)] = vendor_id
-        self.values[(od.OD_IDENTITY, od.IDENTITY_SUB_PRODUCT_CODE)] = product_code
-        self.values[(od.OD_IDENTITY, od.IDENTITY_SUB_REVISION)] = revision
-        self.values[(od.OD_IDENTITY, od.IDENTITY_SUB_SERIAL_NUMBER)] = (
-            node_id if serial_number is None else serial_number)
-        self.values[(od.OD_SUPPORTED_DRIVE_MODES, 0)] = SUPPORTED_DRIVE_MODES
-        for n in range(4):
-            self.values[(od.OD_RPDO_COMMUNICATION + n, 1)] = (
-                od.COB_RPDO[n] + node_id) | od.PDO_COB_ID_INVALID
-            self.values[(od.OD_TPDO_COMMUNICATION + n, 1)] = (
-                od.COB_TPDO[n] + node_id) | od.PDO_COB_ID_INVALID
+        identity = (vendor_id, product_code, revision,
+                    node_id if serial_number is None else serial_number)
+        for sub, value in enumerate(identity, start=od.IDENTITY_SUB_VENDOR_ID):
+            if value is not None:
+                self.values[(od.OD_IDENTITY, sub)] = value
         self._defaults = dict(self.values)    # restored by reset communication / node
         self.nmt_state = nmt.NmtState.PRE_OPERATIONAL
         self.state = State.SWITCH_ON_DISABLED
@@ -377,7 +327,7 @@ class SimDrive:
     def _build_pdos(self):
         """Return (RPDOs by COB-ID, TPDOs) of the mapping; raise _PdoMappingError."""
         rpdos, tpdos = {}, []
-        mappable = {True: _RPDO_MAPPABLE, False: _TPDO_MAPPABLE}
+        mappable = self._mappable
         for n in range(4):
             for base_comm, base_map, receive in (
                     (od.OD_RPDO_COMMUNICATION, od.OD_RPDO_MAPPING, True),
@@ -474,14 +424,18 @@ class SimDrive:
         ccs = command & 0xE0
         if ccs == od.SDO_ABORT:
             return      # CiA 301 §7.2.4.3.17: an abort transfer is not confirmed
-        if key not in _OBJECTS and ccs in (od.SDO_CCS_DOWNLOAD_INITIATE,
-                                           od.SDO_CCS_UPLOAD_INITIATE):
+        entry = self.objects.get(key)
+        if entry is None and ccs in (od.SDO_CCS_DOWNLOAD_INITIATE,
+                                     od.SDO_CCS_UPLOAD_INITIATE):
             self._sdo_abort(index, subindex, od.SDO_ABORT_SUBINDEX_DOES_NOT_EXIST
-                            if index in _INDICES else od.SDO_ABORT_OBJECT_DOES_NOT_EXIST)
+                            if index in self._indices else od.SDO_ABORT_OBJECT_DOES_NOT_EXIST)
             return
         if ccs == od.SDO_CCS_UPLOAD_INITIATE:
+            if not entry.readable:
+                self._sdo_abort(index, subindex, od.SDO_ABORT_WRITE_ONLY)
+                return
             self._refresh_actuals()
-            fmt = _OBJECTS[key][0]
+            fmt = entry.fmt
             data = struct.pack(fmt, self.values[key])
             size = len(data)
             head = (od.SDO_SCS_UPLOAD_INITIATE | ((4 - size) << 2) | od.SDO_EXPEDITED
@@ -492,7 +446,7 @@ class SimDrive:
             if not command & od.SDO_EXPEDITED:
                 self._sdo_abort(index, subindex, od.SDO_ABORT_COMMAND_INVALID)
                 return
-            fmt, writable = _OBJECTS[key]
+            fmt, writable = entry.fmt, entry.writable
             size = struct.calcsize(fmt)
             if command & od.SDO_SIZE_INDICATED and 4 - ((command >> 2) & 3) != size:
                 self._sdo_abort(index, subindex, od.SDO_ABORT_LENGTH_MISMATCH)
@@ -520,9 +474,7 @@ class SimDrive:
             return od.SDO_ABORT_STATE
         if is_map:
             return self._check_mapping(index, subindex, value, receive)
-        if key == (od.OD_MODES_OF_OPERATION, 0) and value not in (
-                od.MODE_CYCLIC_SYNC_POSITION, od.MODE_CYCLIC_SYNC_VELOCITY,
-                od.MODE_CYCLIC_SYNC_TORQUE):
+        if key == (od.OD_MODES_OF_OPERATION, 0) and value not in _MODES:
             return od.SDO_ABORT_VALUE_RANGE
         return 0
 
@@ -538,7 +490,7 @@ class SimDrive:
         objects contradicts the entries).  An empty entry beyond N is allowed
         (that is how a mapping is cleared).
         """
-        mappable = _RPDO_MAPPABLE if receive else _TPDO_MAPPABLE
+        mappable = self._mappable[receive]
         count = self.values[(index, 0)]
         entries = [self.values[(index, sub)] for sub in range(1, PDO_MAX_ENTRIES + 1)]
         if subindex == 0:
