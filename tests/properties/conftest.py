@@ -17,7 +17,8 @@ Hypothesis profiles of the property-based tests of every input boundary.
 ``ci`` (the default, ``make test``): few examples per property, so that the
 whole folder stays within about a minute, derandomised (the same examples in
 every run: a CI result is reproducible). ``fuzz`` (``make fuzz``): ``FUZZ_EXAMPLES``
-(3000) per property, random, for a longer search; ``HYPOTHESIS_PROFILE`` selects. No example database is
+(3000) per property, random, for a longer search; ``HYPOTHESIS_PROFILE``
+selects. No example database is
 written (a clean clone stays clean; failures print their reproducing example).
 """
 

@@ -42,11 +42,11 @@ paper's arccos choice (Eq. 18-21) keeps the suspended platform below them.
 from dataclasses import dataclass, field
 import math
 
-from cdpr_kinematics.validation import as_batch, ModelInputError
 from cdpr_kinematics.fk_refinement import refine_pose
 from cdpr_kinematics.geometry import actuated_cable_geometry
 from cdpr_kinematics.inverse_kinematics import cable_lengths
 from cdpr_kinematics.jacobian import pose_jacobian
+from cdpr_kinematics.validation import as_batch, ModelInputError
 import numpy as np
 
 __all__ = ['FKBatchResult', 'FKCandidate', 'FKResult', 'NoRealSolutionError',
