@@ -130,9 +130,24 @@ def yaw_from_quaternion(q):
 
 
 def yaw_from_imu_message(msg):
-    """Return the yaw [rad] of a sensor_msgs/Imu-shaped message (``msg.orientation``)."""
+    """
+    Return the yaw [rad] of a sensor_msgs/Imu-shaped message (``msg.orientation``).
+
+    Raises
+    ------
+    ImuYawError
+        The message says it has no orientation (``orientation_covariance[0] ==
+        -1``, REP 145), or the quaternion is not finite or not of unit norm
+        (:func:`check_orientation`).
+
+    """
+    covariance = getattr(msg, 'orientation_covariance', None)
+    if covariance is not None and len(covariance) and covariance[0] == -1.0:
+        raise ImuYawError('IMU message without orientation (orientation_covariance[0] = -1)')
     o = msg.orientation
-    return yaw_from_quaternion((o.w, o.x, o.y, o.z))
+    quaternion = (o.w, o.x, o.y, o.z)
+    check_orientation({'quaternion': quaternion})
+    return yaw_from_quaternion(quaternion)
 
 
 class YawUnwrapper:

@@ -158,6 +158,22 @@ def test_yaw_from_an_imu_message():
             0.0, abs=1e-9)
 
 
+
+def test_a_ros_imu_message_without_a_valid_orientation_is_refused():
+    from types import SimpleNamespace
+
+    def message(w, x, y, z, covariance0=0.0):
+        return SimpleNamespace(orientation=SimpleNamespace(x=x, y=y, z=z, w=w),
+                               orientation_covariance=[covariance0] + [0.0] * 8)
+
+    assert imu_yaw.yaw_from_imu_message(message(1.0, 0.0, 0.0, 0.0)) == 0.0
+    for bad, text in ((message(0.0, 0.0, 0.0, 0.0), 'norm'),        # an all-zero Imu()
+                      (message(2.0, 0.0, 0.0, 0.0), 'norm'),
+                      (message(math.nan, 0.0, 0.0, 1.0), 'NaN'),
+                      (message(1.0, 0.0, 0.0, 0.0, -1.0), 'without orientation')):
+        with pytest.raises(imu_yaw.ImuYawError, match=text):
+            imu_yaw.yaw_from_imu_message(bad)
+
 @contextlib.contextmanager
 def can_reader(mapping, precision_bits):
     """Yield (reader, yaws) of a CAN reader on a private virtual bus."""
