@@ -158,7 +158,6 @@ def test_yaw_from_an_imu_message():
             0.0, abs=1e-9)
 
 
-
 def test_a_ros_imu_message_without_a_valid_orientation_is_refused():
     from types import SimpleNamespace
 
