@@ -173,6 +173,7 @@ def test_a_ros_imu_message_without_a_valid_orientation_is_refused():
         with pytest.raises(imu_yaw.ImuYawError, match=text):
             imu_yaw.yaw_from_imu_message(bad)
 
+
 @contextlib.contextmanager
 def can_reader(mapping, precision_bits):
     """Yield (reader, yaws) of a CAN reader on a private virtual bus."""
