@@ -165,10 +165,12 @@ def _plausible(value, low, high, shape=(8,)):
 
 # ------------------------------------------------------------------- strategies
 def time_steps():
-    """Return steps of the time: good, late within MAX_TIME_STEP, or bad."""
+    """Return steps of the time: good, late, a stall within MAX_TIME_STEP, or bad."""
     return st.one_of(
         st.just(('good', 1)),
-        st.tuples(st.just('late'), st.integers(2, int(STEP / DT) - 1)),
+        st.tuples(st.just('late'), st.integers(2, CONFIG.feedback_timeout_periods - 1)),
+        st.tuples(st.just('stall'), st.integers(CONFIG.feedback_timeout_periods,
+                                                int(STEP / DT) - 1)),
         st.tuples(st.just('back'), st.floats(1e-9, 100.0)),
         st.tuples(st.just('ahead'), st.floats(STEP * 1.001, 1e6)),
         st.tuples(st.just('junk'), bad_real()))
@@ -206,7 +208,7 @@ def test_any_time_sequence_never_jumps_and_a_bad_time_faults_at_once(
     ctrl = run.ctrl
     for kind, value in steps:
         clock = ctrl.time
-        if kind in ('good', 'late'):
+        if kind in ('good', 'late', 'stall'):
             t = clock + value * DT
         elif kind == 'back':
             t = clock - value
@@ -218,13 +220,19 @@ def test_any_time_sequence_never_jumps_and_a_bad_time_faults_at_once(
         if before in ENGAGED:
             if kind in ('good', 'late'):
                 assert ctrl.state in ENGAGED and ctrl.time == t
+            elif kind == 'stall':
+                # Accepted: the reference follows the clock. The plant of this test
+                # stood still meanwhile, so the tension guard may rightly trip.
+                assert ctrl.time == t
+                assert ctrl.state in ENGAGED or ctrl.fault is FaultKind.TENSION_LIMIT
             else:
                 assert ctrl.state is ControllerState.FAULT and ctrl.fault is FaultKind.BAD_TIME
                 assert ctrl.time == clock and ctrl.events[-1].time == clock
     if ctrl.state is ControllerState.FAULT:
         run.settle()
     else:
-        assert ctrl.fault is FaultKind.NONE and all(k in ('good', 'late') for k, _ in steps)
+        assert ctrl.fault is FaultKind.NONE and all(k in ('good', 'late', 'stall')
+                                                    for k, _ in steps)
 
 
 @given(compiled_or_numpy, st.integers(1, 120), st.booleans(),

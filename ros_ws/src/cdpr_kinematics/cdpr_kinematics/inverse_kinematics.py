@@ -24,7 +24,7 @@ import math
 
 from cdpr_kinematics.geometry import (
     actuated_cable_geometry, finite_output, platform_attachment_points, subplatform_angles)
-from cdpr_kinematics.validation import as_batch
+from cdpr_kinematics.validation import as_batch, ModelInputError
 import numpy as np
 
 __all__ = [
@@ -38,6 +38,9 @@ def _lengths_single(q, rows):
     x, y, z, psi, theta = q
     t1 = psi - 0.5 * theta
     t2 = psi + 0.5 * theta
+    if not (math.isfinite(t1) and math.isfinite(t2)):      # finite psi, theta can overflow
+        raise ModelInputError('sub-platform angles psi -+ theta/2 overflow: psi = %r, '
+                              'theta = %r' % (psi, theta))
     cs = ((math.cos(t1), math.sin(t1)), (math.cos(t2), math.sin(t2)))
     out = []
     for ax, ay, az, bx, bz, sub, _ in rows:
