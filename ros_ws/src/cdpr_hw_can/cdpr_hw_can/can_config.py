@@ -17,6 +17,13 @@ Configuration of the CAN side: buses, drives, timing and safety limits.
 Read from a ROS 2 parameter file (``/**: ros__parameters: ...``), by default
 the shipped ``cdpr_hw_can/config/can.yaml``.  Per-drive values are parallel
 lists in :data:`cdpr_kinematics.names.JOINT_NAMES` order.
+
+Each drive names the EDS (or DCF, CiA 306) that describes it, ``drives.eds``:
+a relative path is looked up next to the configuration file, then among the
+package's shipped files (``cdpr_sim_drive.eds``).  ``drives.vendor_ids``,
+``drives.product_codes`` and ``drives.revision_numbers`` are the identity
+(0x1018 sub 1..3) the bridge expects of each node at boot; a node that
+answers another identity is not configured, not started, never enabled.
 """
 
 import dataclasses
@@ -27,7 +34,8 @@ from cdpr_hw_can import objects
 from cdpr_kinematics.parameter_file import check_known_keys, FileKind, read_parameter_file
 from cdpr_kinematics.validation import integer, real, real_array
 
-DEFAULT_CONFIG = pathlib.Path(__file__).resolve().parent / 'config' / 'can.yaml'
+CONFIG_DIR = pathlib.Path(__file__).resolve().parent / 'config'
+DEFAULT_CONFIG = CONFIG_DIR / 'can.yaml'
 
 
 class CanConfigError(ValueError):
@@ -46,6 +54,15 @@ class DriveConfig:
     counts_per_rev: int        # encoder increments per motor revolution
     gear_ratio: float          # motor revolutions per winch revolution
     torque_limit: float        # clamp of the winch torque command [N m]
+    eds: str = str(CONFIG_DIR / 'cdpr_sim_drive.eds')   # EDS / DCF of the drive
+    vendor_id: int = 0x00000000        # expected 0x1018 sub 1
+    product_code: int = 0x0CD9402A     # expected 0x1018 sub 2
+    revision_number: int = 0x00010000  # expected 0x1018 sub 3
+
+    @property
+    def identity(self):
+        """Return the expected (vendor id, product code, revision number)."""
+        return (self.vendor_id, self.product_code, self.revision_number)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -109,7 +126,8 @@ TOP_LEVEL_KEYS = ('interface', 'bus_names', 'channels', 'bitrate', 'rate_hz',
                   'heartbeat_consumer_factor', 'watchdog_cycles', 'stale_cycles', 'sdo_timeout',
                   'enable_timeout', 'fault_reset_retries', 'calibration_file', 'home_pose')
 DRIVE_KEYS = ('joints', 'node_ids', 'buses', 'direction_signs', 'rated_torque_nm',
-              'counts_per_rev', 'gear_ratios', 'torque_limit_nm')
+              'counts_per_rev', 'gear_ratios', 'torque_limit_nm', 'eds', 'vendor_ids',
+              'product_codes', 'revision_numbers')
 IMU_KEYS = ('enabled', 'bus', 'node_id', 'rate_hz', 'frames_per_sample')
 #: Every parameter of a CAN configuration file, dotted.
 KNOWN_PARAMETERS = (TOP_LEVEL_KEYS + tuple('drives.' + key for key in DRIVE_KEYS)
@@ -190,8 +208,13 @@ def load_can_config(path=None):
     counts = per_drive('counts_per_rev', int)
     gears = per_drive('gear_ratios', float)
     limits = per_drive('torque_limit_nm', float)
+    eds_files = [resolve_eds(name, path.parent) for name in per_drive('eds', str)]
+    vendors = per_drive('vendor_ids', int)
+    products = per_drive('product_codes', int)
+    revisions = per_drive('revision_numbers', int)
     drives = tuple(DriveConfig(*fields) for fields in zip(
-        joints, node_ids, buses, signs, rated, counts, gears, limits))
+        joints, node_ids, buses, signs, rated, counts, gears, limits, eds_files, vendors,
+        products, revisions))
     bus_names = [_typed('bus_names[%d]' % k, v, str, path)
                  for k, v in enumerate(_get(params, 'bus_names', list, path))]
     channels = [_typed('channels[%d]' % k, v, str, path)
@@ -231,6 +254,20 @@ def load_can_config(path=None):
     except CanConfigError as error:
         raise CanConfigError('%s: %s' % (path, error)) from None
     return config
+
+
+def resolve_eds(name, directory):
+    """
+    Return the path of EDS / DCF ``name``: as given if absolute, else in ``directory``.
+
+    A relative name missing from ``directory`` is looked up among the
+    package's shipped files (:data:`CONFIG_DIR`); ``~`` is expanded.
+    """
+    candidate = pathlib.Path(os.path.expanduser(name))
+    if not candidate.is_absolute():
+        local = pathlib.Path(directory) / candidate
+        candidate = local if local.is_file() else CONFIG_DIR / candidate
+    return str(candidate)
 
 
 def _validate(config):
@@ -304,6 +341,13 @@ def _validate(config):
               'drives.torque_limit_nm[%d] = %r: drive %s: torque_limit_nm must be > 0 and '
               'within the INTEGER16 range of 0x6071 (32.767 * rated_torque_nm * gear_ratios '
               '= %g N m)' % (k, limit, drive.joint, 32.767 * rated * gear))
+        check(isinstance(drive.eds, str) and os.path.isfile(drive.eds),
+              'drives.eds[%d]: drive %s: EDS file %r does not exist'
+              % (k, drive.joint, drive.eds))
+        for key, value in (('vendor_ids', drive.vendor_id),
+                           ('product_codes', drive.product_code),
+                           ('revision_numbers', drive.revision_number)):
+            count('drives.%s[%d]' % (key, k), value, 0, 0xFFFFFFFF)
     imu = config.imu
     check(isinstance(imu.enabled, bool), 'imu.enabled must be true or false, got %r'
           % (imu.enabled,))

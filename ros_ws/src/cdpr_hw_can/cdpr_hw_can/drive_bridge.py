@@ -17,7 +17,13 @@ The drive bridge: CiA 402 torque control of the eight winch drives over CAN.
 Two phases, as in ros2_control's hardware interfaces:
 
 * bring-up (:meth:`DriveBridge.boot`): NMT and SDO configuration of every
-  drive through the ``canopen`` library (blocking waits are fine here): mode
+  drive through the ``canopen`` library (blocking waits are fine here), each
+  node's object dictionary built from its EDS / DCF (``drives.eds``).  First
+  every node's identity is read, 0x1000 device type (against the EDS) and
+  0x1018 vendor id, product code, revision number (against ``drives.vendor_ids``,
+  ``product_codes``, ``revision_numbers``): one wrong node and no drive is
+  configured or started, :class:`DriveBootError` names the node and the values,
+  the bridge stays UNCONFIGURED (enable refused).  Then: mode
   of operation cyclic synchronous torque (0x6060 = 10), interpolation period
   0x60C2, communication cycle 0x1006, heartbeat 0x1017, max torque 0x6072, PDO
   mapping of :mod:`cdpr_hw_can.pdo` with transmission type 1; then NMT start.
@@ -76,12 +82,14 @@ loss of feedback.  Nothing here faults the drives on its own.
 
 import dataclasses
 import enum
+import os
 import struct
 import time
 
 import can
 from cdpr_hw_can import busload
 from cdpr_hw_can import cia402
+from cdpr_hw_can import eds
 from cdpr_hw_can import emcy
 from cdpr_hw_can import homing
 from cdpr_hw_can import nmt
@@ -394,7 +402,9 @@ class DriveBridge:
         Raises
         ------
         DriveBootError
-            A drive did not answer, aborted an SDO, or sent no heartbeat.
+            A drive did not answer, aborted an SDO, or sent no heartbeat; an EDS
+            not readable; a node whose device type or identity differs from
+            the configuration (then no drive is configured or started).
 
         """
         import canopen
@@ -406,51 +416,107 @@ class DriveBridge:
         heartbeat_timeout = (max(config.heartbeat_timeout,
                                  3.0 * config.heartbeat_producer_ms * 1e-3)
                              if heartbeat_timeout is None else heartbeat_timeout)
-        for bus_name in config.bus_names:
-            indices = [k for k in range(self.n) if self._bus_of[k] == bus_name]
-            if not indices:
-                continue
-            network = canopen.Network(self.buses[bus_name])
-            network.NOTIFIER_CYCLE = 0.01
-            network.connect()
-            try:
+        networks = []
+        try:
+            for bus_name in config.bus_names:
+                indices = [k for k in range(self.n) if self._bus_of[k] == bus_name]
+                if not indices:
+                    continue
+                network = canopen.Network(self.buses[bus_name])
+                network.NOTIFIER_CYCLE = 0.01
+                network.connect()
                 nodes = []
+                networks.append((bus_name, network, nodes))
                 for k in indices:
-                    node = canopen.RemoteNode(self.node_ids[k], canopen.ObjectDictionary())
+                    node = canopen.RemoteNode(self.node_ids[k], self._object_dictionary(k))
                     node.sdo.RESPONSE_TIMEOUT = config.sdo_timeout
                     network.add_node(node)
                     nodes.append((k, node))
+            # Every node's identity first: a wrong node is never configured, and no
+            # bus is started while one is wrong (the drives stay PRE-OPERATIONAL).
+            for bus_name, network, nodes in networks:
                 network.nmt.send_command(od.NMT_ENTER_PRE_OPERATIONAL)
+            wrong = [self._identity_error(k, node) for _, _, nodes in networks
+                     for k, node in nodes]
+            wrong = [message for message in wrong if message]
+            if wrong:
+                raise DriveBootError('; '.join(wrong))
+            for bus_name, network, nodes in networks:
                 for k, node in nodes:
                     self._configure_drive(k, node)
                 network.nmt.send_command(od.NMT_START_REMOTE_NODE)
                 for k, node in nodes:
-                    # A heartbeat sent just before the drive processed NMT start still
-                    # says PRE-OPERATIONAL: wait for OPERATIONAL until the deadline.
-                    deadline = time.monotonic() + heartbeat_timeout
-                    state = None
-                    while state != 'OPERATIONAL' and time.monotonic() < deadline:
-                        try:
-                            state = node.nmt.wait_for_heartbeat(
-                                max(deadline - time.monotonic(), 1e-3))
-                        except canopen.nmt.NmtError as error:
-                            raise DriveBootError('drive %s (node %d on %s): no heartbeat: %s'
-                                                 % (self.joints[k], self.node_ids[k],
-                                                    bus_name, error)) from None
-                    if state != 'OPERATIONAL':
-                        raise DriveBootError('drive %s (node %d on %s) is %s after NMT start'
-                                             % (self.joints[k], self.node_ids[k], bus_name,
-                                                state))
-                    self._hb_time[k] = self._clock()
-                    self._hb_state[k] = nmt.NmtState.OPERATIONAL
-                    self._event(EventKind.BOOTED, Severity.OK, 'drive configured, CST mode',
-                                k)
-            finally:
+                    self._wait_operational(k, node, bus_name, heartbeat_timeout)
+        finally:
+            for _, network, _ in networks:
                 network.notifier.stop(1.0)
                 network.notifier = None
         self.mode = BridgeMode.DISABLED
         if config.sync_mode == 'periodic':
             self._start_periodic_sync()
+
+    def _wait_operational(self, k, node, bus_name, heartbeat_timeout):
+        import canopen
+        # A heartbeat sent just before the drive processed NMT start still says
+        # PRE-OPERATIONAL: wait for OPERATIONAL until the deadline.
+        deadline = time.monotonic() + heartbeat_timeout
+        state = None
+        while state != 'OPERATIONAL' and time.monotonic() < deadline:
+            try:
+                state = node.nmt.wait_for_heartbeat(max(deadline - time.monotonic(), 1e-3))
+            except canopen.nmt.NmtError as error:
+                raise DriveBootError('drive %s (node %d on %s): no heartbeat: %s'
+                                     % (self.joints[k], self.node_ids[k], bus_name,
+                                        error)) from None
+        if state != 'OPERATIONAL':
+            raise DriveBootError('drive %s (node %d on %s) is %s after NMT start'
+                                 % (self.joints[k], self.node_ids[k], bus_name, state))
+        self._hb_time[k] = self._clock()
+        self._hb_state[k] = nmt.NmtState.OPERATIONAL
+        self._event(EventKind.BOOTED, Severity.OK, 'drive configured, CST mode', k)
+
+    def _object_dictionary(self, k):
+        """Return the object dictionary of drive ``k`` from its EDS / DCF (drives.eds)."""
+        try:
+            return eds.import_od(self.config.drives[k].eds, self.node_ids[k])
+        except eds.EdsError as error:
+            raise DriveBootError('drive %s (node %d): %s' % (self.joints[k], self.node_ids[k],
+                                                             error)) from None
+
+    def _identity_error(self, k, node):
+        """
+        Return why node ``k`` is not the configured drive, or ''.
+
+        Reads 0x1000 device type (expected: the EDS's default) and 0x1018 sub 1..3
+        (expected: drives.vendor_ids, product_codes, revision_numbers).
+        """
+        import canopen
+        drive = self.config.drives[k]
+        where = 'drive %s (node %d on %s)' % (drive.joint, drive.node_id, drive.bus)
+        expected = [('device type 0x1000', od.OD_DEVICE_TYPE, 0, None)]
+        device_type = node.object_dictionary.get(od.OD_DEVICE_TYPE)
+        if device_type is not None and device_type.default is not None:
+            expected[0] = expected[0][:3] + (device_type.default,)
+        expected += [
+            ('vendor id 0x1018:1', od.OD_IDENTITY, od.IDENTITY_SUB_VENDOR_ID, drive.vendor_id),
+            ('product code 0x1018:2', od.OD_IDENTITY, od.IDENTITY_SUB_PRODUCT_CODE,
+             drive.product_code),
+            ('revision number 0x1018:3', od.OD_IDENTITY, od.IDENTITY_SUB_REVISION,
+             drive.revision_number)]
+        wrong = []
+        for name, index, subindex, value in expected:
+            try:
+                data = node.sdo.upload(index, subindex)
+            except (canopen.SdoAbortedError, canopen.SdoCommunicationError) as error:
+                raise DriveBootError('%s: SDO read of the %s failed: %s'
+                                     % (where, name, error)) from None
+            actual = int.from_bytes(bytes(data[:4]), 'little')
+            if value is not None and actual != value:
+                wrong.append('%s 0x%08X, expected 0x%08X' % (name, actual, value))
+        if not wrong:
+            return ''
+        return ('%s is not the configured drive (%s; EDS %s): not configured, not '
+                'started' % (where, ', '.join(wrong), os.path.basename(drive.eds)))
 
     def _configure_drive(self, k, node):
         import canopen
@@ -789,8 +855,8 @@ class DriveBridge:
         register = payload[0]
         bits = ', '.join(emcy.describe_error_register(register)) or 'none'
         if register == expected:
-            message = 'error register 0x1001 = 0x%02X (%s), as the EMCY said' % (register,
-                                                                               bits)
+            message = ('error register 0x1001 = 0x%02X (%s), as the EMCY said'
+                       % (register, bits))
         else:
             message = ('error register 0x1001 = 0x%02X (%s), the EMCY said 0x%02X'
                        % (register, bits, expected))

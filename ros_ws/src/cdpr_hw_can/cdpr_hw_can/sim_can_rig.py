@@ -56,12 +56,13 @@ def make_plant():
 class Rig:
     """Simulated drives + bridge on virtual buses, stepped in lock-step by the test."""
 
-    def __init__(self, config, plant=None):
-        """Open both sides of every bus and start the simulated drives."""
+    def __init__(self, config, plant=None, drive_options=None):
+        """Open both sides of every bus and start the simulated drives (options: SimCanRobot)."""
         self.config = config
         self.plant = make_plant() if plant is None else plant
         self.sim = sim_can_robot.SimCanRobot(
-            config, self.plant, sim_can_robot.open_sim_buses(config))
+            config, self.plant, sim_can_robot.open_sim_buses(config),
+            drive_options=drive_options)
         self.bridge_buses = drive_bridge.open_buses(config)
         self.sim.start()
         self.bridge = drive_bridge.DriveBridge(config, np.full(8, WINCH_RADIUS),

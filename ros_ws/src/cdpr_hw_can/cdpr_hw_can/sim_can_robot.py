@@ -87,7 +87,7 @@ class SimCanRobot:
     """The simulated drives of a :class:`CanConfig`, on the given buses, driving ``plant``."""
 
     def __init__(self, config, plant, buses, hold_gains=None, rpdo_timeout_syncs=20,
-                 clock=time.monotonic):
+                 clock=time.monotonic, drive_options=None):
         """
         Create the drives (NMT pre-operational, encoders counting from here).
 
@@ -106,6 +106,9 @@ class SimCanRobot:
             SYNCs without RPDO before a drive faults (EMCY 0x8250).
         clock : callable
             Monotonic clock [s] for heartbeats.
+        drive_options : dict, optional
+            Joint index -> extra :class:`SimDrive` arguments (``eds``,
+            ``product_code``, ...): a drive of another identity.
 
         """
         self.config = config
@@ -118,10 +121,12 @@ class SimCanRobot:
         self._lock = threading.RLock()
         self.drives = []
         self._bus_of = []
-        for drive in config.drives:
+        drive_options = {} if drive_options is None else drive_options
+        for k, drive in enumerate(config.drives):
             self.drives.append(SimDrive(
                 drive.node_id, self._sender(drive.bus), drive.rated_torque,
-                drive.counts_per_rev, drive.gear_ratio, drive.sign, rpdo_timeout_syncs))
+                drive.counts_per_rev, drive.gear_ratio, drive.sign, rpdo_timeout_syncs,
+                **drive_options.get(k, {})))
             self._bus_of.append(drive.bus)
         self._drives_on = {b: [self.drives[k] for k in can_config.drives_on_bus(config, b)]
                            for b in config.bus_names}

@@ -14,6 +14,7 @@
 """The CAN configuration file: kind, keys, types and ranges (issue 12)."""
 
 import math
+import os
 import pathlib
 
 from cdpr_hw_can import can_config
@@ -36,6 +37,18 @@ def test_the_shipped_file_loads():
     config = load_can_config()
     assert config.watchdog_cycles == 10 and len(config.drives) == 8
     assert all(math.isfinite(d.gear_ratio) for d in config.drives)
+    # The shipped EDS, and the identity the simulated drive answers.
+    shipped = os.path.join(os.path.dirname(can_config.DEFAULT_CONFIG), 'cdpr_sim_drive.eds')
+    assert {d.eds for d in config.drives} == {shipped}
+    assert {d.identity for d in config.drives} == {(0, 0x0CD9402A, 0x00010000)}
+
+
+def test_a_relative_eds_is_found_next_to_the_file_first(tmp_path):
+    path = _load(tmp_path, "eds: ['cdpr_sim_drive.eds',", "eds: ['vendor.eds',")
+    (tmp_path / 'vendor.eds').write_text('', encoding='utf-8')
+    config = load_can_config(path)
+    assert config.drives[0].eds == str(tmp_path / 'vendor.eds')
+    assert config.drives[1].eds == str(can_config.CONFIG_DIR / 'cdpr_sim_drive.eds')
 
 
 @pytest.mark.parametrize('old, new, match', [
@@ -70,6 +83,14 @@ def test_the_shipped_file_loads():
      r"unknown top-level parameter\(s\) 'bitrates'"),
     ('    imu:\n      enabled: true', '    imu: 5\n    imu_:\n      enabled: true',
      'unknown top-level'),
+    ("eds: ['cdpr_sim_drive.eds',", "eds: ['real_drive.eds',",
+     r"drives.eds\[0\]: drive cable_1: EDS file '.*real_drive.eds' does not exist"),
+    ("eds: ['cdpr_sim_drive.eds',", 'eds: [3,', 'drives.eds mixes integer, string values'),
+    ('vendor_ids: [0,', 'vendor_ids: [-1,', r'drives.vendor_ids\[0\] = -1 is outside'),
+    ('product_codes: [215564330,', 'product_codes: [4294967296,',
+     r'drives.product_codes\[0\] = 4294967296 is outside'),
+    ('revision_numbers: [65536, 65536,', 'revision_numbers: [65536,',
+     'drives.revision_numbers has 7 entries, drives.joints has 8'),
 ])
 def test_bad_values_and_unknown_keys_name_the_file_and_the_key(tmp_path, old, new, match):
     path = _load(tmp_path, old, new)

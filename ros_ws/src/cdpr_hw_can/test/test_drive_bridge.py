@@ -13,6 +13,7 @@
 # limitations under the License.
 """The drive bridge against 8 simulated CiA 402 drives on virtual CAN buses."""
 
+import dataclasses
 import time
 
 import can
@@ -20,6 +21,7 @@ from cdpr_hw_can import busload
 from cdpr_hw_can import cia402
 from cdpr_hw_can import drive_bridge
 from cdpr_hw_can import homing
+from cdpr_hw_can import nmt
 from cdpr_hw_can import objects as od
 from cdpr_hw_can import sim_can_rig
 from cdpr_hw_can.drive_bridge import BridgeMode
@@ -140,8 +142,8 @@ def test_emcy_is_followed_by_a_read_of_the_error_register(rig):
     rig.sim.inject_emcy(4, code=0x4310, register=0x09)
     rig.cycle(rig.hold_torque(), count=3)
     events = [e for e in rig.bridge.drain_events() if e.kind is EventKind.ERROR_REGISTER]
-    assert [(e.joint, e.code, e.severity) for e in events] == [('cable_13', 0x09,
-                                                                 Severity.WARN)]
+    assert [(e.joint, e.code, e.severity) for e in events] == [
+        ('cable_13', 0x09, Severity.WARN)]
     assert events[0].message == ('error register 0x1001 = 0x09 (generic, temperature), '
                                  'as the EMCY said')
     assert rig.bridge.counters['unknown'] == 0
@@ -413,6 +415,63 @@ def test_boot_fails_clearly_without_drives(tmp_path):
     finally:
         for bus in buses.values():
             bus.shutdown()
+
+
+@pytest.mark.parametrize('options, wrong', [
+    ({'product_code': 0x12345678}, 'product code 0x1018:2 0x12345678, expected 0x0CD9402A'),
+    ({'vendor_id': 0x0000009A, 'revision': 0x00020000},
+     'vendor id 0x1018:1 0x0000009A, expected 0x00000000, revision number 0x1018:3 '
+     '0x00020000, expected 0x00010000'),
+])
+def test_a_node_of_another_identity_is_never_configured(tmp_path, options, wrong):
+    """Issue 13: drive 6 (node 6 on can2) answers another identity: no bus starts."""
+    rig = sim_can_rig.Rig(sim_can_rig.virtual_config(tmp_path), drive_options={5: options})
+    try:
+        with pytest.raises(drive_bridge.DriveBootError) as error:
+            rig.bridge.boot()
+        assert str(error.value) == (
+            'drive cable_23 (node 6 on can2) is not the configured drive (%s; EDS '
+            'cdpr_sim_drive.eds): not configured, not started' % wrong)
+        assert rig.bridge.mode is BridgeMode.UNCONFIGURED
+        with pytest.raises(drive_bridge.BridgeError, match='boot'):
+            rig.bridge.enable()
+        rig.cycle(count=3)
+        for sim in rig.sim.drives:
+            assert sim.nmt_state is nmt.NmtState.PRE_OPERATIONAL and not sim.torque_enabled
+            assert sim.values[(od.OD_MODES_OF_OPERATION, 0)] == 0     # never configured
+            assert sim.rpdo_count == 0
+    finally:
+        rig.close()
+
+
+def test_a_device_type_other_than_the_eds_is_refused(tmp_path):
+    rig = sim_can_rig.Rig(sim_can_rig.virtual_config(tmp_path))
+    try:
+        rig.sim.drives[0].values[(od.OD_DEVICE_TYPE, 0)] = 0x00000191     # a CiA 401 I/O
+        with pytest.raises(drive_bridge.DriveBootError,
+                           match=r'^drive cable_1 \(node 1 on can0\) is not the configured '
+                                 r'drive \(device type 0x1000 0x00000191, expected '
+                                 r'0x00020192; EDS'):
+            rig.bridge.boot()
+    finally:
+        rig.close()
+
+
+def test_boot_reads_the_eds_named_in_the_configuration(tmp_path):
+    config = sim_can_rig.virtual_config(tmp_path)
+    broken = tmp_path / 'broken.eds'
+    broken.write_text('[1000]\nObjectType=0x7\n', encoding='utf-8')
+    drives = list(config.drives)
+    drives[3] = dataclasses.replace(drives[3], eds=str(broken))
+    rig = sim_can_rig.Rig(config.replace(drives=tuple(drives)))
+    try:
+        with pytest.raises(drive_bridge.DriveBootError,
+                           match=r"drive cable_4 \(node 4\): EDS file '.*broken.eds' is not "
+                                 r'valid'):
+            rig.bridge.boot()
+        assert rig.bridge.mode is BridgeMode.UNCONFIGURED
+    finally:
+        rig.close()
 
 
 def test_interpolation_period_encoding():

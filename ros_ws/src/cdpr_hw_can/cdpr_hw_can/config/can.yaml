@@ -34,6 +34,19 @@
       counts_per_rev: [131072, 131072, 131072, 131072, 131072, 131072, 131072, 131072]
       gear_ratios: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
       torque_limit_nm: [2.5, 2.5, 2.5, 2.5, 2.5, 2.5, 2.5, 2.5]
+      # EDS / DCF (CiA 306) of each drive: the bridge's object dictionary.  Relative
+      # paths: next to this file, then the package's config/.  A real drive: its
+      # vendor's EDS, and its identity below (cdpr_bringup README, "Real drives").
+      eds: ['cdpr_sim_drive.eds', 'cdpr_sim_drive.eds', 'cdpr_sim_drive.eds',
+            'cdpr_sim_drive.eds', 'cdpr_sim_drive.eds', 'cdpr_sim_drive.eds',
+            'cdpr_sim_drive.eds', 'cdpr_sim_drive.eds']
+      # Identity 0x1018 expected at boot (decimal; ROS 2 integers): a node that
+      # answers another one is refused. Vendor-ID 0 (none), product code
+      # 0x0CD9402A, revision 0x00010000: the simulated drive (cdpr_sim_drive.eds).
+      vendor_ids: [0, 0, 0, 0, 0, 0, 0, 0]
+      product_codes: [215564330, 215564330, 215564330, 215564330,
+                      215564330, 215564330, 215564330, 215564330]
+      revision_numbers: [65536, 65536, 65536, 65536, 65536, 65536, 65536, 65536]
     imu:
       enabled: true               # LPMS-IG1 CAN output (CANopen-style TPDOs)
       bus: 'can3'
