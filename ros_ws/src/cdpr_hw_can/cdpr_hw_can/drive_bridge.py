@@ -451,6 +451,14 @@ class DriveBridge:
             for _, network, _ in networks:
                 network.notifier.stop(1.0)
                 network.notifier = None
+        # canopen saw the heartbeats until now: the consumer starts from the last one
+        # (its age on the frames' wall clock), not from the bus's NMT start.
+        wall, now = self._wall(), self._clock()
+        for _, _, nodes in networks:
+            for k, node in nodes:
+                stamp = node.nmt.timestamp
+                age = wall - stamp if stamp else 0.0
+                self._hb_time[k] = now - min(max(age, 0.0), self.config.heartbeat_timeout)
         self.mode = BridgeMode.DISABLED
         if config.sync_mode == 'periodic':
             self._start_periodic_sync()
