@@ -30,8 +30,7 @@ r_w and I_m are not given in the paper: the defaults are documented in
 ``config/robot.yaml``.
 """
 
-from cdpr_kinematics.geometry import finite_output
-from cdpr_kinematics.validation import as_batch, ModelInputError
+from cdpr_kinematics.validation import as_batch, finite_result, ModelInputError
 import numpy as np
 
 __all__ = [
@@ -70,8 +69,8 @@ def friction_torques(l_dot, params, smoothing=None):
 
     """
     l_dot = as_batch('cable velocities l_dot', l_dot, (8,))
-    return finite_output('friction torques', params.K_c * _friction_sign(l_dot, smoothing)
-                         + params.K_v / params.r_w * l_dot)
+    return finite_result('friction torques', params.K_c * _friction_sign(l_dot, smoothing)
+                         + params.K_v / params.r_w * l_dot, ModelInputError)
 
 
 def motor_torques(l_dot, l_ddot, tensions, params, smoothing=None):
@@ -99,9 +98,9 @@ def motor_torques(l_dot, l_ddot, tensions, params, smoothing=None):
     """
     l_ddot = as_batch('cable accelerations l_ddot', l_ddot, (8,))
     tensions = as_batch('cable tensions', tensions, (8,))
-    return finite_output('motor torques', params.I_m / params.r_w * l_ddot
+    return finite_result('motor torques', params.I_m / params.r_w * l_ddot
                          + friction_torques(l_dot, params, smoothing)
-                         - params.r_w * tensions)
+                         - params.r_w * tensions, ModelInputError)
 
 
 def cable_tensions_from_torques(torques, l_dot, l_ddot, params, smoothing=None):
@@ -132,9 +131,9 @@ def cable_tensions_from_torques(torques, l_dot, l_ddot, params, smoothing=None):
     """
     torques = as_batch('motor torques', torques, (8,))
     l_ddot = as_batch('cable accelerations l_ddot', l_ddot, (8,))
-    return finite_output('cable tensions', (params.I_m / params.r_w * l_ddot
+    return finite_result('cable tensions', (params.I_m / params.r_w * l_ddot
                                             + friction_torques(l_dot, params, smoothing)
-                                            - torques) / params.r_w)
+                                            - torques) / params.r_w, ModelInputError)
 
 
 def motor_angles_from_cable_lengths(lengths, params):
@@ -145,10 +144,10 @@ def motor_angles_from_cable_lengths(lengths, params):
     caller's business.
     """
     lengths = as_batch('cable lengths', lengths, (8,))
-    return finite_output('motor angles', lengths / params.r_w)
+    return finite_result('motor angles', lengths / params.r_w, ModelInputError)
 
 
 def cable_lengths_from_motor_angles(angles, params):
     """Return the cable lengths l = r_w theta_m [m] (shape (..., 8)) of motor angles [rad]."""
     angles = as_batch('motor angles', angles, (8,))
-    return finite_output('cable lengths', angles * params.r_w)
+    return finite_result('cable lengths', angles * params.r_w, ModelInputError)

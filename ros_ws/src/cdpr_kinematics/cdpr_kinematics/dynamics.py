@@ -43,9 +43,9 @@ Corrections to the printed equations, following physics:
 
 import math
 
-from cdpr_kinematics.geometry import finite_output, generalized_coordinates
+from cdpr_kinematics.geometry import generalized_coordinates
 from cdpr_kinematics.jit import kernel, kernel_array
-from cdpr_kinematics.validation import as_batch
+from cdpr_kinematics.validation import as_batch, finite_result, ModelInputError
 import numpy as np
 
 __all__ = [
@@ -283,7 +283,7 @@ def _finite(terms):
     """Raise ModelInputError if M, c or G overflowed (huge rates); return them."""
     for name, value in zip(('mass matrix M', 'velocity products c', 'gravity G'), terms):
         if value is not None:
-            finite_output(name, value)
+            finite_result(name, value, ModelInputError)
     return terms
 
 
@@ -306,8 +306,9 @@ def mass_matrix(q, params):
     """
     q = _pose(q)
     if q.ndim == 1:
-        return finite_output('mass matrix M', _terms_single(q, None, params)[0])
-    return finite_output('mass matrix M', _terms_batch(q, np.zeros_like(q), params)[0])
+        return finite_result('mass matrix M', _terms_single(q, None, params)[0], ModelInputError)
+    return finite_result('mass matrix M', _terms_batch(q, np.zeros_like(q), params)[0],
+                         ModelInputError)
 
 
 def coriolis_vector(q, qd, params):
@@ -332,9 +333,9 @@ def coriolis_vector(q, qd, params):
     q = _pose(q)
     qd = as_batch('pose rate qd', qd, (5,))
     if q.ndim == 1 and qd.ndim == 1:
-        return finite_output('velocity products c',
-                             _terms_single(q, qd, params, want_m=False)[1])
-    return finite_output('velocity products c', _terms_batch(q, qd, params)[1])
+        return finite_result('velocity products c',
+                             _terms_single(q, qd, params, want_m=False)[1], ModelInputError)
+    return finite_result('velocity products c', _terms_batch(q, qd, params)[1], ModelInputError)
 
 
 def gravity_vector(q, params):
@@ -356,8 +357,10 @@ def gravity_vector(q, params):
     """
     q = _pose(q)
     if q.ndim == 1:
-        return finite_output('gravity G', _terms_single(q, None, params, want_m=False)[2])
-    return finite_output('gravity G', _terms_batch(q, np.zeros_like(q), params)[2])
+        return finite_result('gravity G', _terms_single(q, None, params, want_m=False)[2],
+                             ModelInputError)
+    return finite_result('gravity G', _terms_batch(q, np.zeros_like(q), params)[2],
+                         ModelInputError)
 
 
 def dynamics_terms(q, qd, params):
@@ -408,5 +411,6 @@ def platform_wrench(q, qd, qdd, params):
     qdd = as_batch('pose acceleration qdd', qdd, (5,))
     m_out, c_out, g_out = dynamics_terms(q, qd, params)
     xdd = generalized_coordinates(qdd)
-    return finite_output('platform wrench',
-                         np.einsum('...ij,...j->...i', m_out, xdd) + c_out + g_out)
+    return finite_result('platform wrench',
+                         np.einsum('...ij,...j->...i', m_out, xdd) + c_out + g_out,
+                         ModelInputError)

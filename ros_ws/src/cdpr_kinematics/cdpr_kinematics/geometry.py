@@ -35,7 +35,7 @@ import numpy as np
 __all__ = [
     'ModelInputError', 'SUBPLATFORM_OF_CABLE', 'THETA_RATE_COEFFICIENT',
     'actuated_cable_geometry', 'base_attachment_points', 'configuration_from_subplatform_angles',
-    'end_effector_angle', 'finite_output', 'generalized_coordinates',
+    'end_effector_angle', 'generalized_coordinates',
     'platform_attachment_points',
     'platform_attachment_points_local', 'rotation_z', 'subplatform_angles', 'wrap_angle',
 ]
@@ -48,31 +48,6 @@ THETA_RATE_COEFFICIENT = (-0.5, 0.5)
 
 #: (i, j) index pairs (0-based) of the actuated cables; pairs use the midpoint of j = 1, 2.
 _ACTUATED = ((0, None), (1, None), (2, None), (3, None), (0, 2), (1, 2), (2, 2), (3, 2))
-
-
-#: Up to this many elements, an output is checked through a Python sum (cheaper).
-_SMALL_OUTPUT = 64
-
-
-def finite_output(name, value, error=ModelInputError):
-    """
-    Return ``value`` (an ndarray) after checking that no element is NaN or infinite.
-
-    The model's entry points check their results with it: finite input can
-    overflow (a pose of 1e200 m gives infinite cable lengths). Cheap on the hot
-    paths: a sum, which is finite if every element is (the exact
-    :func:`validation.finite_result` runs only when the sum is not).
-
-    Raises
-    ------
-    ModelInputError
-        (or ``error``) Some element is not finite.
-
-    """
-    total = sum(value.ravel().tolist()) if value.size <= _SMALL_OUTPUT else value.sum()
-    if not math.isfinite(total):
-        finite_result(name, value, error)
-    return value
 
 
 def wrap_angle(angle):
@@ -184,7 +159,8 @@ def end_effector_angle(psi, theta, params):
     offset = (params.phi0 - params.theta10) - params.eta * (params.theta20 - params.theta10)
     psi = real_array('psi', psi, error=ModelInputError)
     theta = real_array('theta', theta, error=ModelInputError)
-    return finite_output('end-effector angle phi', psi + (params.eta - 0.5) * theta + offset)
+    return finite_result('end-effector angle phi', psi + (params.eta - 0.5) * theta + offset,
+                         ModelInputError)
 
 
 def generalized_coordinates(q):
@@ -235,7 +211,7 @@ def platform_attachment_points(q, params):
     out[..., 1] = s * b0[:, :, 0] + c * b0[:, :, 1]
     out[..., 2] = b0[:, :, 2]
     # psi -+ theta/2 can overflow (psi, theta near 1e308): cos(inf) is NaN.
-    return finite_output('platform attachment points', out)
+    return finite_result('platform attachment points', out, ModelInputError)
 
 
 class ActuatedCableGeometry:

@@ -23,8 +23,8 @@ A single pose takes a scalar fast path (no small-array numpy overhead).
 import math
 
 from cdpr_kinematics.geometry import (
-    actuated_cable_geometry, finite_output, platform_attachment_points, subplatform_angles)
-from cdpr_kinematics.validation import as_batch, ModelInputError
+    actuated_cable_geometry, platform_attachment_points, subplatform_angles)
+from cdpr_kinematics.validation import as_batch, finite_result, ModelInputError
 import numpy as np
 
 __all__ = [
@@ -110,9 +110,7 @@ def cable_lengths(q, params):
     geo = actuated_cable_geometry(params)
     if q.ndim == 1:
         out = _lengths_single(q.tolist(), geo.rows)
-        if not math.isfinite(sum(out)):          # the cheap check of finite_output
-            finite_output('cable lengths', np.array(out))
-        return np.array(out)
+        return np.array(finite_result('cable lengths', out, ModelInputError))
     # Batched kernel on (..., 8) component arrays (cheaper than (..., 8, 3) norms).
     theta1, theta2 = subplatform_angles(q[..., 3], q[..., 4])
     c = np.stack([np.cos(theta1), np.cos(theta2)], axis=-1)[..., geo.sub]
@@ -128,7 +126,7 @@ def cable_lengths(q, params):
     dz *= dz
     dx += dy
     dx += dz
-    return finite_output('cable lengths', np.sqrt(dx, out=dx))
+    return finite_result('cable lengths', np.sqrt(dx, out=dx), ModelInputError)
 
 
 def physical_cable_lengths(q, params):
@@ -152,7 +150,8 @@ def physical_cable_lengths(q, params):
     geo = actuated_cable_geometry(params)
     b = platform_attachment_points(q, params)
     d = geo.a_all - b - q[..., None, None, :3]
-    return finite_output('physical cable lengths', np.sqrt(np.sum(d * d, axis=-1)))
+    return finite_result('physical cable lengths', np.sqrt(np.sum(d * d, axis=-1)),
+                         ModelInputError)
 
 
 def cable_unit_vectors(q, params):
@@ -178,7 +177,8 @@ def cable_unit_vectors(q, params):
     b = platform_attachment_points(q, params)
     d = geo.a_all - b - q[..., None, None, :3]
     # A length that overflows would give a unit vector of 0 (finite, wrong).
-    length = finite_output('cable lengths', np.sqrt(np.sum(d * d, axis=-1, keepdims=True)))
+    length = finite_result('cable lengths', np.sqrt(np.sum(d * d, axis=-1, keepdims=True)),
+                           ModelInputError)
     return d / length
 
 
@@ -202,7 +202,7 @@ def actuated_cable_rates(q, qd, params):
     """
     geo = actuated_cable_geometry(params)
     d, b = actuated_cable_vectors(q, params)
-    length = finite_output('cable lengths', np.sqrt(np.sum(d * d, axis=-1)))
+    length = finite_result('cable lengths', np.sqrt(np.sum(d * d, axis=-1)), ModelInputError)
     s = d / length[..., None]
     # Angular rate of each cable's sub-platform about z: psi_dot + sigma theta_dot.
     w = qd[..., 3:4] + geo.sigma * qd[..., 4:5]                    # (..., 8)
@@ -236,7 +236,7 @@ def cable_velocities(q, qd, params):
     q = as_batch('pose q', q, (5,))
     qd = as_batch('pose rate qd', qd, (5,))
     _, _, _, s, ddot, _, _ = actuated_cable_rates(q, qd, params)
-    return finite_output('cable velocities', np.sum(s * ddot, axis=-1))
+    return finite_result('cable velocities', np.sum(s * ddot, axis=-1), ModelInputError)
 
 
 def cable_accelerations(q, qd, qdd, params):
@@ -272,6 +272,7 @@ def cable_accelerations(q, qd, qdd, params):
     bddot[..., 2] = 0.0
     dddot = -qdd[..., None, :3] - bddot
     ldot = np.sum(s * ddot, axis=-1)
-    return finite_output(
+    return finite_result(
         'cable accelerations',
-        np.sum(s * dddot, axis=-1) + (np.sum(ddot * ddot, axis=-1) - ldot * ldot) / length)
+        np.sum(s * dddot, axis=-1) + (np.sum(ddot * ddot, axis=-1) - ldot * ldot) / length,
+        ModelInputError)

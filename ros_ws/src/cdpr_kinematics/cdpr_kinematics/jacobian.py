@@ -31,10 +31,10 @@ Note: Eq. (30) prints ``(b_3 x s_4)`` in the row of l4; that is a typo for
 import math
 
 from cdpr_kinematics.geometry import (
-    actuated_cable_geometry, finite_output, platform_attachment_points)
+    actuated_cable_geometry, platform_attachment_points)
 from cdpr_kinematics.inverse_kinematics import actuated_cable_rates, actuated_cable_vectors
 from cdpr_kinematics.jit import kernel, kernel_array
-from cdpr_kinematics.validation import as_batch
+from cdpr_kinematics.validation import as_batch, finite_result, ModelInputError
 import numpy as np
 
 __all__ = ['jacobian', 'jacobian_dot', 'pose_jacobian', 'physical_cable_jacobian',
@@ -114,11 +114,13 @@ def jacobian(q, params):
         lengths_and_jacobian_one(kernel_array(q), geo.row_array, lengths, out)
         # An overflowing length gives unit vectors of 0 (finite, but wrong) or NaN;
         # with finite lengths every row is (unit vector, bounded moment arm).
-        finite_output('cable lengths', lengths)
+        finite_result('cable lengths', lengths, ModelInputError)
         return out
     d, b = actuated_cable_vectors(q, params)
-    length = finite_output('cable lengths', np.sqrt(np.sum(d * d, axis=-1, keepdims=True)))
-    return finite_output('Jacobian J', _rows_from_vectors(d / length, b, geo.sigma))
+    length = finite_result('cable lengths', np.sqrt(np.sum(d * d, axis=-1, keepdims=True)),
+                           ModelInputError)
+    return finite_result('Jacobian J', _rows_from_vectors(d / length, b, geo.sigma),
+                         ModelInputError)
 
 
 def pose_jacobian(q, params):
@@ -163,7 +165,7 @@ def jacobian_dot(q, qd, params):
     out[..., 0:3] = -sdot
     out[..., 3:6] = -mdot
     out[..., 6] = -geo.sigma * mdot[..., 2]
-    return finite_output('J_dot', out)
+    return finite_result('J_dot', out, ModelInputError)
 
 
 def physical_cable_jacobian(q, params):
@@ -189,8 +191,9 @@ def physical_cable_jacobian(q, params):
     geo = actuated_cable_geometry(params)
     b = platform_attachment_points(q, params)
     d = geo.a_all - b - q[..., None, None, :3]
-    s = d / finite_output('cable lengths', np.sqrt(np.sum(d * d, axis=-1, keepdims=True)))
+    s = d / finite_result('cable lengths', np.sqrt(np.sum(d * d, axis=-1, keepdims=True)),
+                          ModelInputError)
     sigma = np.repeat(np.array([-0.5, 0.5, -0.5, 0.5]), 3)
     rows = _rows_from_vectors(s.reshape(s.shape[:-3] + (12, 3)),
                               b.reshape(b.shape[:-3] + (12, 3)), sigma)
-    return finite_output('physical cable Jacobian', rows)
+    return finite_result('physical cable Jacobian', rows, ModelInputError)

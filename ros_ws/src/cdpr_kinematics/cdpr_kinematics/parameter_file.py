@@ -34,21 +34,17 @@ subclass) with the file's name in the message:
 :func:`check_known_keys` refuses unknown keys below the top level (with ``*``
 for names the file chooses, such as mismatch presets). The values themselves
 are checked by each loader with :mod:`cdpr_kinematics.validation`;
-:func:`strict_real_array` is its ``real_array`` for lists read from a file,
-naming the first element that is not a number (numpy would take ``[true, 1.0]``
-for ``[1.0, 1.0]``).
+``real_array`` names the first element of a list that is not a number
+(``points[3][2] = True``).
 """
 
 import dataclasses
 import fnmatch
-import numbers
 
-from cdpr_kinematics.validation import real_array
-import numpy as np
 import yaml
 
 __all__ = ['FileKind', 'check_known_keys', 'flatten_parameters', 'guess_file_kind',
-           'read_parameter_file', 'strict_real_array']
+           'read_parameter_file']
 
 #: Range of a ROS 2 integer parameter (int64).
 INT64_MIN, INT64_MAX = -2 ** 63, 2 ** 63 - 1
@@ -364,53 +360,6 @@ def check_known_keys(tree, known, path, error, prefix='', noun='parameter'):
             raise error('%s%s must be a section (a mapping of parameters), got %r'
                         % (where, full(name), value))
         raise error('%sunknown %s %s' % (where, noun, full(name)))
-
-
-def _first_non_number(value, name):
-    """Return ``(where, item)`` of the first bool or non-number in nested lists, or None."""
-    stack = [(name, value)]
-    while stack:
-        where, item = stack.pop()
-        if isinstance(item, (list, tuple)):
-            stack.extend(reversed([('%s[%d]' % (where, k), v) for k, v in enumerate(item)]))
-        elif isinstance(item, np.ndarray) and item.ndim:
-            continue        # real_array checks the dtype of an array
-        elif isinstance(item, (bool, np.bool_)) or not isinstance(item, numbers.Real):
-            return where, item
-    return None
-
-
-def strict_real_array(name, value, error=ValueError, **checks):
-    """
-    Return :func:`cdpr_kinematics.validation.real_array` of nested lists, strictly.
-
-    Every element of nested lists or tuples must be a real number that is not
-    a bool (``real_array`` refuses them too); here the message names the element
-    of the file, e.g. ``points[3][2] = True is not a number``.
-
-    Parameters
-    ----------
-    name : str
-        Name of the field (the dotted key).
-    value : array_like
-        Nested lists/tuples of numbers, or a numpy array.
-    error : type
-        Exception class raised.
-    **checks
-        ``shape``, ``tail``, ``finite``, ``low``, ``high`` of ``real_array``.
-
-    Raises
-    ------
-    error
-        A bool, None, text or container where a number belongs; what
-        ``real_array`` refuses (ragged nesting, shape, non-finite, range).
-
-    """
-    if isinstance(value, (list, tuple)):
-        bad = _first_non_number(value, name)
-        if bad is not None:
-            raise error('%s = %r is not a number' % bad)
-    return real_array(name, value, error=error, **checks)
 
 
 def flatten_parameters(tree, prefix=''):

@@ -37,7 +37,8 @@ import math
 import os
 
 from cdpr_kinematics.parameter_file import (check_known_keys, FileKind, flatten_parameters,
-                                            read_parameter_file, strict_real_array)
+                                            read_parameter_file)
+from cdpr_kinematics.validation import real_array
 import numpy as np
 
 __all__ = [
@@ -215,7 +216,7 @@ def _convert(spec, value):
     if not isinstance(value, (list, tuple, np.ndarray)):
         raise RobotParamsError('%s must be a list of %d numbers, got %r'
                                % (spec.name, n, value))
-    array = strict_real_array(spec.name, value, error=RobotParamsError, finite=False)
+    array = real_array(spec.name, value, error=RobotParamsError, finite=False)
     if spec.kind == 'inertia' and array.shape == (3, 3):
         array = np.array(_inertia_values(array))
     if array.shape != (n,):

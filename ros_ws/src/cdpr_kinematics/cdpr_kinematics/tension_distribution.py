@@ -51,10 +51,9 @@ Infeasible results are returned, not raised: ``feasible`` is False and
 from dataclasses import dataclass
 import math
 
-from cdpr_kinematics.geometry import finite_output
 from cdpr_kinematics.jit import kernel_array
 from cdpr_kinematics.tension_nullspace import nullspace_tensions, OK, SINGULAR
-from cdpr_kinematics.validation import as_batch, ModelInputError
+from cdpr_kinematics.validation import as_batch, finite_result, ModelInputError
 import numpy as np
 
 __all__ = ['TensionInterval', 'TensionSolution', 'distribute_tensions',
@@ -291,7 +290,7 @@ def distribute_tensions(J, wrench, f_min, f_max, f_ref=None, method='auto'):
 
 def _finite_solution(solution):
     """Raise ModelInputError if the tensions overflowed (a wrench near 1e308)."""
-    finite_output('cable tensions', solution.tensions)
+    finite_result('cable tensions', solution.tensions, ModelInputError)
     return solution
 
 

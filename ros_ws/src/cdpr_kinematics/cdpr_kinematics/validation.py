@@ -124,13 +124,19 @@ def integer(name, value, error=ValueError, low=None, high=None):
     return number
 
 
-def _leaves(items):
-    """Yield the leaves of nested lists and tuples."""
-    for item in items:
+def _first_non_number(name, value):
+    """Return ``(where, item)`` of the first bool or non-number in nested lists, or None."""
+    stack = [(name, value)]
+    while stack:
+        where, item = stack.pop()
         if isinstance(item, (list, tuple)):
-            yield from _leaves(item)
-        else:
-            yield item
+            stack.extend(reversed([('%s[%d]' % (where, k), v) for k, v in enumerate(item)]))
+        elif isinstance(item, np.ndarray) and item.ndim:
+            continue        # the dtype of an array is checked below
+        elif isinstance(item, (bool, np.bool_)) or not isinstance(
+                item[()] if isinstance(item, np.ndarray) else item, numbers.Real):
+            return where, item
+    return None
 
 
 def real_array(name, value, shape=None, tail=None, error=ValueError, finite=True,
@@ -164,17 +170,20 @@ def real_array(name, value, shape=None, tail=None, error=ValueError, finite=True
     Raises
     ------
     error
-        Strings, bools, None, dicts, objects or complex numbers anywhere; a
-        ragged nesting; the wrong shape; non-finite or out-of-range elements.
+        Strings, bools, None, dicts, objects or complex numbers anywhere (the
+        first one named by its index, ``points[3][2] = True``); a ragged
+        nesting; the wrong shape; non-finite or out-of-range elements.
 
     """
     if isinstance(value, (str, bytes, dict, set)) or value is None:
         raise error('%s must be an array of numbers, got %s'
                     % (name, _describe(value)))
-    if isinstance(value, (list, tuple)) and any(
-            isinstance(item, (bool, np.bool_)) for item in _leaves(value)):
-        # numpy would make (0.1, True) the float array (0.1, 1.0).
-        raise error('%s must hold real numbers, not bools: %s' % (name, _describe(value)))
+    if isinstance(value, (list, tuple)):
+        # Named per element (``points[3][2] = True``); numpy would also make
+        # (0.1, True) the float array (0.1, 1.0).
+        bad = _first_non_number(name, value)
+        if bad is not None:
+            raise error('%s = %s is not a number' % (bad[0], _describe(bad[1])))
     try:
         raw = np.asarray(value)
     except (TypeError, ValueError, OverflowError):   # ragged nesting (numpy >= 1.24)
@@ -208,11 +217,17 @@ def real_array(name, value, shape=None, tail=None, error=ValueError, finite=True
     return array
 
 
+#: Up to this many elements an output is summed in Python (cheaper than numpy's calls).
+_SMALL_OUTPUT = 64
+
+
 def finite_result(name, value, error=ValueError):
     """
     Return ``value`` unchanged after checking that every element is finite.
 
-    For outputs: finite inputs can overflow (Eq. 1 of a pose of 1e200 m).
+    For outputs: finite inputs can overflow (Eq. 1 of a pose of 1e200 m). Cheap on
+    the model's hot paths: a sum, which is finite if every element is; the exact
+    element check runs only when it is not (a sum of finite values can overflow).
 
     Raises
     ------
@@ -220,10 +235,18 @@ def finite_result(name, value, error=ValueError):
         Some element is NaN or infinite.
 
     """
-    array = np.asarray(value, dtype=float)
-    if not np.isfinite(array).all():
-        raise error('%s is not finite (the input is too large for the model): %s'
-                    % (name, _describe(array)))
+    if isinstance(value, np.ndarray):
+        total = sum(value.ravel().tolist()) if value.size <= _SMALL_OUTPUT else value.sum()
+    else:
+        try:
+            total = sum(value)          # a flat list of floats (the single-pose paths)
+        except TypeError:               # a scalar or a nesting: the exact check decides
+            total = math.nan
+    if not math.isfinite(total):
+        array = np.asarray(value, dtype=float)
+        if not np.isfinite(array).all():
+            raise error('%s is not finite (the input is too large for the model): %s'
+                        % (name, _describe(array)))
     return value
 
 

@@ -37,9 +37,9 @@ import pathlib
 import re
 
 from cdpr_kinematics.names import POSE_COORDINATES
-from cdpr_kinematics.parameter_file import strict_real_array
 from cdpr_kinematics.planning.limits import MotionLimits
 from cdpr_kinematics.planning.pose_trajectory import SplineTrajectory, TrajectoryError
+from cdpr_kinematics.validation import real_array
 import numpy as np
 from scipy.interpolate import CubicSpline
 import yaml
@@ -142,7 +142,7 @@ def _read_csv(path):
 def _samples_array(path, name, value, error_shape):
     """Return the samples ``value`` as a float array, TrajectoryFileError naming ``name``."""
     try:
-        return strict_real_array(name, value, error=TrajectoryFileError, finite=False)
+        return real_array(name, value, error=TrajectoryFileError, finite=False)
     except TrajectoryFileError as exc:
         raise TrajectoryFileError('%s: %s (%s)' % (path, exc, error_shape)) from None
 
@@ -269,8 +269,8 @@ def trajectory_from_samples(t, q, limits=None, name='file'):
 
     """
     limits = MotionLimits() if limits is None else limits
-    t = strict_real_array('sample times t', t, error=TrajectoryFileError)
-    q = strict_real_array('sample poses q', q, error=TrajectoryFileError)
+    t = real_array('sample times t', t, error=TrajectoryFileError)
+    q = real_array('sample poses q', q, error=TrajectoryFileError)
     if t.ndim != 1 or q.shape != (t.size, 5) or t.size < 2:
         raise TrajectoryFileError('samples must be t (N,) and q (N, 5) with N >= 2, got %s '
                                   'and %s' % (t.shape, q.shape))
