@@ -51,23 +51,6 @@ def config():
     return sim_can_rig.virtual_config(tempfile.mkdtemp(prefix='cdpr-props-'))
 
 
-class ScriptedBus:
-    """A python-can bus stand-in: scripted incoming frames, sent frames recorded."""
-
-    def __init__(self):
-        """Create an empty bus."""
-        self.incoming = []
-        self.sent = []
-
-    def recv(self, timeout=None):
-        """Return the next scripted frame, or None."""
-        return self.incoming.pop(0) if self.incoming else None
-
-    def send(self, msg, timeout=None):
-        """Record (arbitration id, data)."""
-        self.sent.append((msg.arbitration_id, bytes(msg.data)))
-
-
 # ----------------------------------------------------------------- strategies
 def drive_ids():
     """Return the COB-IDs a drive of the shipped configuration uses or listens to."""
@@ -119,7 +102,7 @@ def tpdo2(node_id, velocity, timestamp):
 def homed_bridge(now, enabled=False):
     """Return (bridge, buses): homed on scripted buses, wall clock ``now[0]``."""
     cfg = config()
-    buses = {name: ScriptedBus() for name in cfg.bus_names}
+    buses = {name: sim_can_rig.ScriptedBus() for name in cfg.bus_names}
     # One clock for both (a test's clock steps move both): heartbeats stay recent.
     bridge = drive_bridge.DriveBridge(cfg, np.full(8, 0.03), buses, clock=lambda: now[0],
                                       wall_clock=lambda: now[0],
@@ -233,7 +216,7 @@ def test_extended_frames_never_change_the_bridge(messages, enabled):
 def sim_robot():
     """Return (robot, buses): the simulated drives on recording buses."""
     cfg = config()
-    buses = {name: ScriptedBus() for name in cfg.bus_names}
+    buses = {name: sim_can_rig.ScriptedBus() for name in cfg.bus_names}
     return sim_can_robot.SimCanRobot(cfg, sim_can_rig.make_plant(), buses), buses
 
 

@@ -16,7 +16,8 @@ A bench rig for the "simulated over CAN" mode: bridge + simulated drives on ``vi
 
 Used by the tests and the benchmark: the shipped configuration moved to
 private virtual channels, the stand-in winch plant, and a lock-step cycle
-(bridge read, bridge write, wait for the plant step).
+(bridge read, bridge write, wait for the plant step). :class:`ScriptedBus` is the
+bus of the tests that script the frames a bridge receives.
 """
 
 import os
@@ -44,6 +45,23 @@ def virtual_config(calibration_dir, **changes):
         'calibration_file': os.path.join(str(calibration_dir), 'calibration.json')}
     options.update(changes)
     return config.replace(**options)
+
+
+class ScriptedBus:
+    """A python-can bus stand-in: scripted incoming frames, sent frames recorded."""
+
+    def __init__(self):
+        """Create an empty script."""
+        self.incoming = []
+        self.sent = []
+
+    def recv(self, timeout=None):
+        """Return the next scripted frame, or None."""
+        return self.incoming.pop(0) if self.incoming else None
+
+    def send(self, msg, timeout=None):
+        """Record (arbitration id, data) of a sent frame."""
+        self.sent.append((msg.arbitration_id, bytes(msg.data)))
 
 
 def make_plant():

@@ -222,26 +222,9 @@ def test_dropped_and_short_frames_are_counted_never_fatal(rig):
     assert rig.bridge.counters['malformed'] == 5
 
 
-class ScriptedBus:
-    """A python-can bus stand-in that returns scripted frames and records sent ones."""
-
-    def __init__(self):
-        """Create an empty script."""
-        self.incoming = []
-        self.sent = []
-
-    def recv(self, timeout=None):
-        """Return the next scripted frame or None."""
-        return self.incoming.pop(0) if self.incoming else None
-
-    def send(self, msg, timeout=None):
-        """Record a copy of the frame."""
-        self.sent.append((msg.arbitration_id, bytes(msg.data)))
-
-
 def test_stale_and_out_of_order_frames_are_ignored(tmp_path):
     config = sim_can_rig.virtual_config(tmp_path, stale_cycles=3)
-    buses = {name: ScriptedBus() for name in config.bus_names}
+    buses = {name: sim_can_rig.ScriptedBus() for name in config.bus_names}
     now = [1000.0]
     bridge = drive_bridge.DriveBridge(config, np.full(8, 0.03), buses,
                                       wall_clock=lambda: now[0])
@@ -278,7 +261,7 @@ def test_stale_and_out_of_order_frames_are_ignored(tmp_path):
 def test_rpdo_bytes_on_the_wire(tmp_path):
     """Exact RPDO1 bytes: controlword 0x000F, target torque in per mille, signs applied."""
     config = sim_can_rig.virtual_config(tmp_path)
-    buses = {name: ScriptedBus() for name in config.bus_names}
+    buses = {name: sim_can_rig.ScriptedBus() for name in config.bus_names}
     bridge = drive_bridge.DriveBridge(config, np.full(8, 0.03), buses)
     bridge.mode = BridgeMode.ENABLED      # as after boot() and enable()
     bridge.write(np.array([0.127, 0.127, -1.27, 0.0, 0.0, 0.0, 0.0, 2.5]))
@@ -610,7 +593,7 @@ def test_fault_reset_without_heartbeat_fails_with_a_reason(tmp_path):
 def scripted_bridge(tmp_path, now, **changes):
     """Return (bridge, buses) on scripted buses, the wall clock read from ``now[0]``."""
     config = sim_can_rig.virtual_config(tmp_path, **changes)
-    buses = {name: ScriptedBus() for name in config.bus_names}
+    buses = {name: sim_can_rig.ScriptedBus() for name in config.bus_names}
     bridge = drive_bridge.DriveBridge(config, np.full(8, 0.03), buses,
                                       wall_clock=lambda: now[0])
     return bridge, buses
