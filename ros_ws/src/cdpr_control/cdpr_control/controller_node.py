@@ -66,6 +66,7 @@ waits for the loop, and the loop never waits for the executor.
 
 import os
 import sys
+import threading
 import time
 
 from cdpr_control import control_conversions as conv
@@ -165,6 +166,9 @@ class ControllerNode(Node):
                                    capacity=max(int(2 * rate), 20 * batch))
         self._published_state = None   # state snapshot of the last diagnostics
         self._refusal = {}             # last trajectory refusal (controller_status keys)
+        # IDLE -> HOLDING is made by the loop's engage job and by the reset service
+        # (executor thread): one at a time, or both pass the IDLE check.
+        self._engage_lock = threading.Lock()
         self._dropped = 0              # samples the publisher lost (ring overrun)
         self._samples_msg = self._joint_msg = None    # reused messages
         qos = ros_graph.qos_profile
@@ -311,7 +315,8 @@ class ControllerNode(Node):
         if self.controller.state is not ControllerState.IDLE:
             return False
         measurement = self._newest_measurement()
-        return measurement is not None and self._engage(measurement[0])
+        # Never wait in the loop thread: if the reset service is engaging, it does it.
+        return measurement is not None and self._engage(measurement[0], blocking=False)
 
     def _samples_job(self):
         """Publish every cycle since the last batch as one ControlSamples."""
@@ -338,13 +343,21 @@ class ControllerNode(Node):
         self.joint_pub.publish(self._joint_msg)
         return True
 
-    def _engage(self, lengths):
+    def _engage(self, lengths, blocking=True):
+        # True if HOLDING at the measured lengths afterwards (also when the other
+        # thread engaged meanwhile); False if busy (not blocking) or refused.
+        if not self._engage_lock.acquire(blocking=blocking):
+            return False
         try:
+            if self.controller.state is not ControllerState.IDLE:
+                return self.controller.state is ControllerState.HOLDING
             pose = fk.forward_kinematics(lengths, self.params, refine=True).pose
             self.controller.engage(pose, lengths)
         except ValueError as error:  # no FK solution or controller refusal: stay IDLE
             self.get_logger().warning('cannot engage: %s' % error, throttle_duration_sec=5.0)
             return False
+        finally:
+            self._engage_lock.release()
         self.get_logger().info('engaged: holding at the measured cable lengths')
         return True
 
