@@ -53,6 +53,7 @@ from cdpr_control.mcap_recording import McapRecorder
 from cdpr_control.sim_imu import quaternion_from_yaw, wrap_angle
 from cdpr_control.simulated_robot import PlantStateError, SimulatedRobot
 from cdpr_control.simulation_config import apply_mismatch, load_simulation_config
+from cdpr_control.simulation_truth import simulation_truth, TRUTH_METADATA, truth_metadata
 from cdpr_kinematics import geometry, inverse_kinematics, names
 from cdpr_kinematics.forward_kinematics import forward_kinematics, NoRealSolutionError
 from cdpr_kinematics.params import load_robot_params
@@ -123,6 +124,10 @@ class OfflineRun:
     goal_statuses : list of (time [s], status, reason, message)
     info : dict
         Run description (preset, feedforward, seeds, wall times).
+    model_params, plant_params : RobotParams
+        The controller's model and the plant's parameters.
+    truth : dict
+        The plant's true geometry, :func:`cdpr_control.simulation_truth.simulation_truth`.
 
     """
 
@@ -150,6 +155,7 @@ class OfflineRun:
     info: dict
     model_params: object = None
     plant_params: object = None
+    truth: dict = None
 
 
 def plan_circle(params, period=5.0):
@@ -244,7 +250,7 @@ def _run_paced(cycle, n_cycles, dt):
 
 def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
                 sim_config=None, controller_config=None, seed=0, goal_id='', paced=False,
-                estop_at=None):
+                estop_at=None, nominal_params=None, mismatch_seed=None):
     """
     Run trajectory -> controller -> plant -> FK at the control rate.
 
@@ -277,6 +283,17 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
         Time of an emergency stop request [s] (simulated, from the start of the
         run, within it); None: no e-stop. The run goes on to its planned end with
         the controller in QUICK_STOP (the drives hold, see below).
+    nominal_params : RobotParams, optional
+        The nominal parameters the PLANT is made from with the mismatch preset
+        (default: ``params``). ``cdpr sim`` passes the shipped robot.yaml (or
+        ``--plant-params``), so that a calibrated ``params`` changes the
+        controller's model, not the truth.
+    mismatch_seed : int, optional
+        Seed of the mismatch (default: ``offline.mismatch_seed`` of the configuration).
+
+    The plant's encoders are homed at the preset's ``homing_pose`` (default:
+    the start pose) with the NOMINAL parameters' inverse kinematics (Eq. 9).
+    ``info['truth']`` holds the true geometry (:mod:`cdpr_control.simulation_truth`).
 
     Drive modes other than TORQUE (HOLD, QUICK_STOP, DISABLED) engage the
     holding brakes of the plant (:meth:`SimulatedRobot.hold_step`), as the
@@ -291,8 +308,10 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
     sim_config = load_simulation_config() if sim_config is None else sim_config
     offline = sim_config.offline
     preset = sim_config.preset(mismatch)
-    plant_params, plant_config = apply_mismatch(params, sim_config.plant, preset,
-                                                seed=offline.mismatch_seed)
+    nominal = params if nominal_params is None else nominal_params
+    mismatch_seed = offline.mismatch_seed if mismatch_seed is None else int(mismatch_seed)
+    plant_params, plant_config = apply_mismatch(nominal, sim_config.plant, preset,
+                                                seed=mismatch_seed)
     config = load_controller_config() if controller_config is None else controller_config
     if not feedforward:
         config = config.replace(drive_feedforward=False, tension_feedforward=False)
@@ -302,9 +321,11 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
                                 % (trajectory.rate, rate))
     dt = 1.0 / rate
     start_pose = np.array(trajectory.q[0])
-    home = inverse_kinematics.cable_lengths(start_pose, params)          # Eq. (9), model
+    homing_pose = start_pose if preset.homing_pose is None else np.array(preset.homing_pose)
+    home = inverse_kinematics.cable_lengths(homing_pose, nominal)       # Eq. (9), nominal
     robot = SimulatedRobot(plant_params, plant_config, initial_pose=start_pose, seed=seed,
-                           home_lengths=home)
+                           home_lengths=home, homing_pose=preset.homing_pose)
+    truth = simulation_truth(robot, nominal, mismatch, mismatch_seed)
     controller = JointSpaceController(params, config)
     controller.engage(start_pose, robot.cable_lengths)
 
@@ -426,7 +447,7 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
     simulated = executed * dt
     info = {
         'trajectory': trajectory.name, 'mismatch': mismatch, 'feedforward': bool(feedforward),
-        'seed': seed, 'mismatch_seed': offline.mismatch_seed, 'control_rate': rate,
+        'seed': seed, 'mismatch_seed': mismatch_seed, 'control_rate': rate,
         'cycles': executed, 'simulated_time': simulated, 'loop_wall_time': wall,
         'real_time_factor': simulated / wall if wall > 0 else math.inf,
         'plant_substep': robot.substep, 'plant_omega_max': robot.highest_natural_frequency,
@@ -447,7 +468,7 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
         tensions=np.array(tensions).reshape(-1, 12),
         actuated_tensions=np.array(actuated).reshape(-1, 8), trajectory=trajectory,
         trajectory_start=float(trajectory_start), goal_statuses=statuses, info=info,
-        model_params=params, plant_params=plant_params)
+        model_params=params, plant_params=plant_params, truth=truth)
 
 
 def _topic(name):
@@ -495,6 +516,8 @@ def write_recording(run, path, check='first'):
                 continue
             recorder.add_topic(_topic(name), type_name)
         recorder.add_metadata('cdpr_offline_run', run.info)
+        if run.truth is not None:
+            recorder.add_metadata(TRUTH_METADATA, truth_metadata(run.truth))
         write = recorder.write
         for status in run.goal_statuses:
             stamp = _ns(status[0])

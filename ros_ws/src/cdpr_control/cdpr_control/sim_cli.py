@@ -45,8 +45,12 @@ def _common_sim_arguments(parser):
     parser.add_argument('--no-feedforward', action='store_true',
                         help='PID only: no drive-train and tension feedforward (comparison)')
     parser.add_argument('--mismatch', default='default', metavar='PRESET',
-                        help='plant/model mismatch preset of simulation.yaml: none | default '
-                             '(default: default)')
+                        help='plant/model mismatch preset of simulation.yaml: none | default | '
+                             'geometry-1mm | geometry-3mm (default: default)')
+    parser.add_argument('--mismatch-seed', type=integer_type(low=0, high=2 ** 32 - 1),
+                        default=None, metavar='N',
+                        help='seed of the mismatch draw (default: offline.mismatch_seed of '
+                             'the simulation configuration)')
     parser.add_argument('--json', action='store_true',
                         help='print the summary as JSON on stdout (SI units)')
     parser.add_argument('--seed', type=integer_type(low=0, high=2 ** 32 - 1), default=0,
@@ -56,7 +60,12 @@ def _common_sim_arguments(parser):
                              '(RealtimeLoop; overruns counted); default: unpaced')
     parser.add_argument('--no-plots', action='store_true', help='skip the PNG figures')
     parser.add_argument('--params', metavar='FILE', default=None,
-                        help='robot parameter file of the model (default: shipped robot.yaml)')
+                        help="robot parameter file of the controller's model, e.g. a "
+                             'calibrated one (default: shipped robot.yaml)')
+    parser.add_argument('--plant-params', metavar='FILE', default=None,
+                        help='nominal robot parameters the PLANT is made from with the '
+                             'mismatch preset (default: shipped robot.yaml; not --params, '
+                             'so that a calibrated model does not change the truth)')
     parser.add_argument('--sim-config', metavar='FILE', default=None,
                         help='simulation parameter file (default: shipped simulation.yaml)')
 
@@ -113,8 +122,10 @@ def _simulate(args, plan, motion):
     from cdpr_control import offline_stack, report
     from cdpr_control.simulation_config import load_simulation_config
     import numpy as np
+    from cdpr_kinematics.params import load_robot_params
     try:
         params = _load_params(args)
+        nominal = load_robot_params(args.plant_params)
         sim_config = load_simulation_config(args.sim_config)
         sim_config.preset(args.mismatch)             # unknown preset: error before planning
     except (ValueError, OSError) as error:
@@ -131,7 +142,7 @@ def _simulate(args, plan, motion):
     run = offline_stack.run_offline(
         trajectory, params, mismatch=args.mismatch, feedforward=not args.no_feedforward,
         sim_config=sim_config, seed=args.seed, goal_id=motion if motion == 'goal' else '',
-        paced=args.realtime)
+        paced=args.realtime, nominal_params=nominal, mismatch_seed=args.mismatch_seed)
     tick = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
     mcap_path = out / 'run.mcap'
@@ -158,7 +169,7 @@ def _simulate(args, plan, motion):
                        'deadlines' if info['paced'] else
                        'unpaced run in simulated time: no overruns by construction; '
                        'compute_time_* is the controller update time'),
-        loop_stats=info['loop_stats'])
+        loop_stats=info['loop_stats'], mismatch_seed=info['mismatch_seed'], truth=run.truth)
     report.write_summary_json(summary, out / 'summary.json')
     if args.json:
         print(json.dumps(summary, indent=2, sort_keys=True))

@@ -61,8 +61,14 @@ rate q_dot, and the 8 motor angles theta_m [rad] with their rates.
   (stable for omega h < 2). The energy error of this method stays bounded (no
   drift) with friction and damping off.
 * Sensors: encoder-quantised motor angles (``encoder_counts_per_revolution``),
-  cable lengths ``r_w theta_m`` (zero set by homing: at the initial pose the
-  encoders read ``home_lengths``), exact motor velocities (the drives' velocity
+  cable lengths ``r_w theta_m + delta_k`` (zero set by homing: at
+  ``homing_pose``, default the initial pose, in static equilibrium the
+  encoders read ``home_lengths``; ``delta_k`` = ``home_length_offsets`` of the
+  plant config, the encoder zero errors of a mismatch). Since ``r_w theta_m =
+  l0 - offset``, the reading is ``l_enc = l0 + c_k`` with the constant ``c_k =``
+  :attr:`SimulatedRobot.encoder_length_offsets`: for unstretched cables
+  (l0 = the geometric length) ``l_enc_k(q) = |a_k - p - R_z(theta_sub) 0b_k| + c_k``
+  exactly, exact motor velocities (the drives' velocity
   estimate), and the end-effector IMU yaw (:mod:`cdpr_control.sim_imu`: Eq. 6
   of the TRUE pose plus bias and noise), one sample per plant state, taken
   when read.
@@ -91,9 +97,10 @@ import math
 
 from cdpr_control import plant_kernel
 from cdpr_control.sim_imu import SimulatedImu
-from cdpr_control.simulation_config import (apply_mismatch, load_simulation_config,
-                                            MismatchPreset, OfflineConfig, PlantConfig,
-                                            SimulationConfig, SimulationConfigError)
+from cdpr_control.simulation_config import (ACTUATED_TO_PHYSICAL, apply_mismatch,
+                                            load_simulation_config, MismatchPreset,
+                                            OfflineConfig, PlantConfig, SimulationConfig,
+                                            SimulationConfigError)
 from cdpr_kinematics import dynamics, geometry, tension_distribution
 from cdpr_kinematics.jit import kernel_array
 import numpy as np
@@ -109,8 +116,7 @@ _POSE_INDEX = np.array(_POSE_COLUMNS)
 #: Strands per actuated cable (names.JOINT_NAMES order): pairs have two.
 _STRANDS = np.array([2.0, 2.0, 2.0, 2.0, 1.0, 1.0, 1.0, 1.0])
 #: (i, j) of the physical cables behind each actuated cable (0-based).
-_ACTUATED_TO_PHYSICAL = (((0, 0), (0, 1)), ((1, 0), (1, 1)), ((2, 0), (2, 1)),
-                         ((3, 0), (3, 1)), ((0, 2),), ((1, 2),), ((2, 2),), ((3, 2),))
+_ACTUATED_TO_PHYSICAL = ACTUATED_TO_PHYSICAL
 #: Actuated cable of each physical cable l_ij, i-major (names.PHYSICAL_CABLE_NAMES).
 _PHYSICAL_SOURCE = np.array([0, 0, 4, 1, 1, 5, 2, 2, 6, 3, 3, 7])
 _MAX_STEP = 0.1  # s, longest accepted step
@@ -375,9 +381,13 @@ class SimulatedRobot:
     seed : int
         Seed of the IMU noise.
     home_lengths : array_like, shape (8,), optional
-        What the encoders read at the initial pose [m] (as after homing the
-        robot there; the offline stack passes the model's IK). Default: the
-        plant's true cable lengths.
+        What the encoders read at ``homing_pose`` in static equilibrium [m]
+        (as after homing the robot there; the offline stack passes the nominal
+        model's IK), before the encoder zero errors ``config.home_length_offsets``.
+        Default: the plant's true cable lengths there.
+    homing_pose : array_like, shape (5,), optional
+        Pose of the homing [m, m, m, rad, rad] (default: ``initial_pose``); it
+        needs feasible static tensions, like ``initial_pose``.
 
     Raises
     ------
@@ -386,7 +396,8 @@ class SimulatedRobot:
 
     """
 
-    def __init__(self, params, config=None, initial_pose=None, seed=0, home_lengths=None):
+    def __init__(self, params, config=None, initial_pose=None, seed=0, home_lengths=None,
+                 homing_pose=None):
         if config is None:
             config = load_simulation_config().plant
         if not isinstance(config, PlantConfig):
@@ -409,33 +420,32 @@ class SimulatedRobot:
         self._imu = SimulatedImu(params, config.imu_noise_std, config.imu_bias,
                                  config.imu_bias_random_walk, seed=seed)
 
-        length = self._geometry.vectors(q0)[0]
-        if np.any(length <= 0.0) or not np.all(np.isfinite(length)):
-            raise PlantStateError('initial_pose %s puts a cable anchor on its base point' % q0)
-        wrench = np.asarray(dynamics.gravity_vector(q0, params), dtype=float)     # Eq. (58)
-        solution = tension_distribution.distribute_tensions(
-            self._geometry.jacobian(q0), wrench, params.f_min, params.f_max)
-        if not solution.feasible:
-            raise PlantStateError(
-                'initial_pose %s: no static cable tensions within [f_min, f_max] '
-                '(violated: %s); choose a pose inside the static workspace'
-                % (np.round(q0, 4).tolist(), solution.violated))
-        f_static = np.array(solution.tensions, dtype=float)
-        per_strand = f_static / _STRANDS
-        # f = EA (l - l0) / (l0 + l_dead)  =>  l0 = (l - f l_dead / EA) / (1 + f / EA).
-        l0 = (length - per_strand * self._dead / self._ea) / (1.0 + per_strand / self._ea)
+        length, f_static, l0 = self._static_state(q0, 'initial_pose')
+        if homing_pose is None:
+            home_pose, home_length, home_l0 = q0, length, l0
+        else:
+            home_pose = _vector('homing_pose', homing_pose, 5)
+            home_length, _, home_l0 = self._static_state(home_pose, 'homing_pose')
         if home_lengths is None:
-            home = length.copy()
+            home = home_length.copy()
         else:
             home = _vector('home_lengths', home_lengths, 8)
         if np.any(home <= 0.0):
             raise PlantStateError('home_lengths must be > 0 m, got %s' % home)
+        self._home_pose = home_pose
+        self._delta = np.array(config.home_length_offsets, dtype=float)
         self._q = q0
         self._qd = np.zeros(5)
         self._qdd = np.zeros(5)
-        self._theta_m = home / self._r_w                  # theta_m = l / r_w (Eq. 60)
+        # Homed: r_w theta_m = home at the homing pose (theta_m = l / r_w, Eq. 60),
+        # r_w theta_m = l0 - offset everywhere.
+        if homing_pose is None:
+            self._theta_m = home / self._r_w
+            self._l0_offset = l0 - self._r_w * self._theta_m
+        else:
+            self._l0_offset = home_l0 - home
+            self._theta_m = (l0 - self._l0_offset) / self._r_w
         self._theta_md = np.zeros(8)
-        self._l0_offset = l0 - self._r_w * self._theta_m
         self._time = 0.0
         self._static_tensions = f_static
         self._last_torque = -self._r_w * f_static
@@ -460,6 +470,26 @@ class SimulatedRobot:
         self._warm_up()
 
     # ------------------------------------------------------------------ set-up
+
+    def _static_state(self, q, what):
+        """Lengths, static tensions (8,) and unstretched lengths l0 (8,) at rest at ``q``."""
+        params = self._params
+        length = self._geometry.vectors(q)[0]
+        if np.any(length <= 0.0) or not np.all(np.isfinite(length)):
+            raise PlantStateError('%s %s puts a cable anchor on its base point' % (what, q))
+        wrench = np.asarray(dynamics.gravity_vector(q, params), dtype=float)     # Eq. (58)
+        solution = tension_distribution.distribute_tensions(
+            self._geometry.jacobian(q), wrench, params.f_min, params.f_max)
+        if not solution.feasible:
+            raise PlantStateError(
+                '%s %s: no static cable tensions within [f_min, f_max] '
+                '(violated: %s); choose a pose inside the static workspace'
+                % (what, np.round(q, 4).tolist(), solution.violated))
+        f_static = np.array(solution.tensions, dtype=float)
+        per_strand = f_static / _STRANDS
+        # f = EA (l - l0) / (l0 + l_dead)  =>  l0 = (l - f l_dead / EA) / (1 + f / EA).
+        l0 = (length - per_strand * self._dead / self._ea) / (1.0 + per_strand / self._ea)
+        return length, f_static, l0
 
     def _strand_stiffness(self):
         l0 = self._r_w * self._theta_m + self._l0_offset
@@ -686,8 +716,9 @@ class SimulatedRobot:
 
     @property
     def motor_angles(self):
-        """Encoder-quantised motor angles theta_m (8,) [rad] (theta_m = l / r_w)."""
-        return np.rint(self._theta_m * self._counts_per_rad) * self._step_rad
+        """Encoder-quantised motor angles theta_m + delta / r_w (8,) [rad] (theta_m = l / r_w)."""
+        return np.rint(self._theta_m * self._counts_per_rad) * self._step_rad \
+            + self._delta / self._r_w
 
     @property
     def true_motor_angles(self):
@@ -701,8 +732,30 @@ class SimulatedRobot:
 
     @property
     def cable_lengths(self):
-        """Actuated cable lengths from the encoders, r_w theta_m (8,) [m]."""
-        return np.rint(self._theta_m * self._counts_per_rad) * self._length_per_count
+        """Actuated cable lengths from the encoders, r_w theta_m + delta (8,) [m]."""
+        return np.rint(self._theta_m * self._counts_per_rad) * self._length_per_count \
+            + self._delta
+
+    @property
+    def encoder_length_offsets(self):
+        """
+        Constants c (8,) [m] with encoder length = unstretched length l0 + c, exactly.
+
+        ``c = delta - offset`` (``l0 = r_w theta_m + offset``, encoder zero errors
+        delta): for unstretched cables the encoders read ``|a_k - p - b_k| + c_k``
+        (before the quantisation), what a calibration identifies as length offsets.
+        """
+        return self._delta - self._l0_offset
+
+    @property
+    def actuated_anchors(self):
+        """The plant's anchors a_k (T_A) and 0b_k (sub-platform frames), (8, 3) each [m]."""
+        return self._geometry.a.copy(), self._geometry.b_local.copy()
+
+    @property
+    def homing_pose(self):
+        """Pose at which the encoders were homed (5,) [m, m, m, rad, rad]."""
+        return self._home_pose.copy()
 
     @property
     def cable_velocities(self):

@@ -16,10 +16,55 @@ Configuration of the simulation: plant settings, mismatch presets, offline-run r
 
 Read from ``cdpr_control/config/simulation.yaml`` (a ROS 2 parameter file,
 ``/**: ros__parameters: {plant, mismatch, offline}``). A mismatch preset turns
-the controller's model parameters into the plant's: masses and inertias scaled by
+the nominal robot parameters into the plant's: masses and inertias scaled by
 ``1 +- error`` (random sign, seeded, so the size of the error is exact), friction
 likewise per axis, attachment points moved by up to ``attachment_error``, centres
-of mass moved horizontally by ``com_offset``, and the cable stiffness of the plant.
+of mass moved horizontally by ``com_offset``, encoder zeros off by up to
+``home_length_error``, and the cable stiffness of the plant.
+
+Attachment-point errors (``attachment_distribution``)
+-----------------------------------------------------
+Coincident points of Eq. (1)-(2) are one eyelet and move together: there are
+8 distinct base points (a_i1, a_i2 per corner; a_i3 is another corner's a_i2)
+and 8 distinct platform points (b_i1, b_i2 = b_i3).
+
+* ``sphere`` (presets ``default``, ``none``): every distinct point moves by
+  exactly ``attachment_error`` in a random direction.
+* ``ball`` (presets ``geometry-1mm``, ``geometry-3mm``, a hand-built frame):
+  every distinct point gets an offset uniform in the ball of radius r =
+  ``attachment_error``; then the 7 components that no encoder measurement can
+  see (gauges) are removed, as one defines the world frame by the measured
+  base anchors and the platform frame by its points:
+
+  (a) a common translation t of all base anchors (3),
+  (b) a rotation alpha of all base anchors about the vertical axis through the
+      origin of T_A (1),
+  (c) a common vertical shift d of all platform points (1),
+  (d) a rotation beta_s of each sub-platform's points about its local z axis
+      through P (2; sub-platform s of cable i, ``geometry.SUBPLATFORM_OF_CABLE``).
+
+  They are measured in the model's parametrisation of the 8 actuated cables
+  (``geometry.ActuatedCableGeometry``): with Da_k, Db_k (8, 3) the offsets of
+  the effective anchors a_k, 0b_k (pair midpoints, Eq. 30; single cables
+  a_i3, 0b_i3), the cancelling motion (t, alpha) is the least-squares solution
+  of ``min sum_k |Da_k + t + alpha z x a_k|^2`` (4 x 4 normal equations), and
+  (d, beta_1, beta_2) that of ``min sum_k |Db_k + d z + beta_s(k) z x 0b_k|^2``;
+  the linearised rigid motions ``Delta += t + alpha (-y, x, 0)`` (nominal x, y
+  of each point) and ``Delta += d z + beta_s (-y, x, 0)`` are applied to ALL
+  distinct points. Afterwards ``sum_k Da_k = 0``, ``sum_k (a_kx Da_ky - a_ky
+  Da_kx) = 0``, ``sum_k Db_kz = 0`` and ``sum_{k in s} (b_kx Db_ky - b_ky Db_kx)
+  = 0`` (exactly, as linear functions of the offsets). If a distinct point then
+  lies further than r from its nominal position, all geometric offsets are
+  scaled by one factor so that the largest is r (a linear map: the gauge
+  components stay zero).
+
+Home-length errors: the encoder of actuated cable k reads ``l_enc = (the
+homed reading) + delta_k``, delta_k uniform in ``[-home_length_error,
++home_length_error]``, one per motor (a pair's two strands share one drum).
+The homed reading is set at ``homing_pose`` (preset field; default: the start
+pose of each run) with the NOMINAL parameters' inverse kinematics, so that with
+a fixed homing pose the encoder zeros are a property of the plant (the preset
+and seed), not of the run or of the controller's (possibly calibrated) model.
 """
 
 import dataclasses
@@ -54,11 +99,11 @@ def _finite(name, value, low=-math.inf, high=math.inf, low_open=False):
     return value
 
 
-def _offsets(name, value):
+def _offsets(name, value, shape=(4, 3, 3)):
     if value is None:
-        array = np.zeros((4, 3, 3))
+        array = np.zeros(shape)
     else:
-        array = np.array(real_array(name, value, shape=(4, 3, 3), error=SimulationConfigError))
+        array = np.array(real_array(name, value, shape=shape, error=SimulationConfigError))
     if np.max(np.abs(array)) > 0.05:
         raise SimulationConfigError('%s must stay within 0.05 m, got %g m'
                                     % (name, np.max(np.abs(array))))
@@ -98,6 +143,9 @@ class PlantConfig:
     base_attachment_offsets, platform_attachment_offsets : ndarray, shape (4, 3, 3)
         Errors of the attachment points a_ij (base frame) and 0b_ij (platform
         frame) of the plant against Eq. (1)-(2) [m].
+    home_length_offsets : ndarray, shape (8,)
+        Encoder zero errors delta_k [m] (names.JOINT_NAMES order): the encoder
+        of actuated cable k reads its homed length plus delta_k.
 
     """
 
@@ -113,6 +161,7 @@ class PlantConfig:
     rigid_body_period: float = 0.01
     base_attachment_offsets: np.ndarray = None
     platform_attachment_offsets: np.ndarray = None
+    home_length_offsets: np.ndarray = None
 
     def __post_init__(self):
         """Validate every field; freeze the offset arrays."""
@@ -134,6 +183,8 @@ class PlantConfig:
             object.__setattr__(self, name, float(getattr(self, name)))
         for name in ('base_attachment_offsets', 'platform_attachment_offsets'):
             object.__setattr__(self, name, _offsets(name, getattr(self, name)))
+        object.__setattr__(self, 'home_length_offsets', _offsets(
+            'home_length_offsets', self.home_length_offsets, shape=(8,)))
 
     def replace(self, **changes):
         """Return a validated copy with some fields changed."""
@@ -142,7 +193,10 @@ class PlantConfig:
 
 _PRESET_FIELDS = ('mass_error', 'inertia_error', 'motor_inertia_error', 'friction_error',
                   'attachment_error', 'com_offset', 'cable_axial_stiffness',
-                  'cable_damping_time')
+                  'cable_damping_time', 'home_length_error')
+
+#: Values of MismatchPreset.attachment_distribution (see the module docstring).
+ATTACHMENT_DISTRIBUTIONS = ('sphere', 'ball')
 
 
 @dataclasses.dataclass(frozen=True)
@@ -164,6 +218,14 @@ class MismatchPreset:
         E*A of the plant's cables [N].
     cable_damping_time : float
         Kelvin-Voigt damping time of the plant's cables [s].
+    attachment_distribution : str
+        ``sphere`` (every distinct point moved by exactly ``attachment_error``)
+        or ``ball`` (uniform in the ball, gauges removed; module docstring).
+    home_length_error : float
+        Bound of the encoder zero errors delta_k [m], in [0, 0.01].
+    homing_pose : tuple of 5 floats or None
+        Pose at which the plant's encoders are homed [m, m, m, rad, rad]
+        (None: the start pose of each run).
 
     """
 
@@ -176,6 +238,9 @@ class MismatchPreset:
     com_offset: float = 0.0
     cable_axial_stiffness: float = 2.0e6
     cable_damping_time: float = 5.0e-5
+    attachment_distribution: str = 'sphere'
+    home_length_error: float = 0.0
+    homing_pose: tuple = None
 
     def __post_init__(self):
         """Validate the ranges."""
@@ -189,6 +254,15 @@ class MismatchPreset:
         _finite('mismatch %s.cable_axial_stiffness' % self.name, self.cable_axial_stiffness,
                 1.0, 1e9)
         _finite('mismatch %s.cable_damping_time' % self.name, self.cable_damping_time, 0.0, 0.1)
+        _finite('mismatch %s.home_length_error' % self.name, self.home_length_error, 0.0, 0.01)
+        if self.attachment_distribution not in ATTACHMENT_DISTRIBUTIONS:
+            raise SimulationConfigError(
+                'mismatch %s.attachment_distribution must be one of %s, got %r'
+                % (self.name, ', '.join(ATTACHMENT_DISTRIBUTIONS), self.attachment_distribution))
+        if self.homing_pose is not None:
+            pose = real_array('mismatch %s.homing_pose' % self.name, self.homing_pose,
+                              shape=(5,), error=SimulationConfigError)
+            object.__setattr__(self, 'homing_pose', tuple(float(v) for v in pose))
         for name in _PRESET_FIELDS:
             object.__setattr__(self, name, float(getattr(self, name)))
 
@@ -322,7 +396,8 @@ def load_simulation_config(path=None):
     # The attachment-point offsets are set by apply_mismatch, not by a file
     # (a ROS 2 parameter cannot hold a (4, 3, 3) array).
     plant = _build(PlantConfig, _section(data, 'plant', path), path, 'plant',
-                   internal=('base_attachment_offsets', 'platform_attachment_offsets'))
+                   internal=('base_attachment_offsets', 'platform_attachment_offsets',
+                             'home_length_offsets'))
     presets = {}
     for name, values in _section(data, 'mismatch', path).items():
         if not isinstance(values, dict):
@@ -335,42 +410,187 @@ def load_simulation_config(path=None):
     return SimulationConfig(plant=plant, presets=presets, offline=offline)
 
 
+#: (i, j) of the physical cables behind each actuated cable (0-based, names.JOINT_NAMES
+#: order): a pair's midpoint (Eq. 30), a single cable's own point.
+ACTUATED_TO_PHYSICAL = (((0, 0), (0, 1)), ((1, 0), (1, 1)), ((2, 0), (2, 1)),
+                        ((3, 0), (3, 1)), ((0, 2),), ((1, 2),), ((2, 2),), ((3, 2),))
+
+#: Names of the 7 gauge components (module docstring), in gauge_components order.
+GAUGE_NAMES = ('base translation x', 'base translation y', 'base translation z',
+               'base rotation about z', 'platform vertical shift',
+               'sub-platform 1 rotation about z', 'sub-platform 2 rotation about z')
+
+
+def _coincident_groups(points):
+    """Return the groups (lists of flat indices 0..11) of coincident points (Eq. 1-2)."""
+    flat = np.asarray(points, dtype=float).reshape(12, 3)
+    groups, done = [], np.zeros(12, dtype=bool)
+    for k in range(12):
+        if not done[k]:
+            same = np.all(np.abs(flat - flat[k]) < 1e-9, axis=1)
+            groups.append(np.flatnonzero(same))
+            done |= same
+    return groups
+
+
 def _point_offsets(points, radius, rng):
     """Offsets (4, 3, 3) [m] moving each DISTINCT point of ``points`` by ``radius``."""
-    flat = np.asarray(points, dtype=float).reshape(12, 3)
     offsets = np.zeros((12, 3))
-    done = np.zeros(12, dtype=bool)
-    for k in range(12):
-        if done[k]:
-            continue
-        same = np.all(np.abs(flat - flat[k]) < 1e-9, axis=1)  # coincident points (Eq. 1-2)
+    for same in _coincident_groups(points):
         direction = rng.standard_normal(3)
         offsets[same] = radius * direction / np.linalg.norm(direction)
-        done |= same
     return offsets.reshape(4, 3, 3)
 
 
-def apply_mismatch(params, plant_config, preset, seed=1):
+def _ball_offsets(points, radius, rng):
+    """Offsets (4, 3, 3) [m], each DISTINCT point's uniform in the ball of ``radius``."""
+    offsets = np.zeros((12, 3))
+    for same in _coincident_groups(points):
+        direction = rng.standard_normal(3)
+        offsets[same] = (radius * rng.random() ** (1.0 / 3.0)
+                         * direction / np.linalg.norm(direction))
+    return offsets.reshape(4, 3, 3)
+
+
+def effective_anchor_offsets(base_offsets, platform_offsets):
     """
-    Plant parameters and plant settings from the model's, for a mismatch preset.
+    Offsets of the model's 8 actuated-cable anchors from those of the 12 points.
+
+    Parameters
+    ----------
+    base_offsets, platform_offsets : array_like, shape (4, 3, 3)
+        Offsets of a_ij (T_A) and 0b_ij (sub-platform frames) [m].
+
+    Returns
+    -------
+    da, db : ndarray, shape (8, 3)
+        Offsets of a_k and 0b_k [m]: a pair's the mean of its two points (the
+        midpoints of Eq. 30), a single cable's its own point's.
+
+    """
+    base = np.asarray(base_offsets, dtype=float)
+    platform = np.asarray(platform_offsets, dtype=float)
+    da, db = np.empty((8, 3)), np.empty((8, 3))
+    for k, members in enumerate(ACTUATED_TO_PHYSICAL):
+        da[k] = np.mean([base[i, j] for i, j in members], axis=0)
+        db[k] = np.mean([platform[i, j] for i, j in members], axis=0)
+    return da, db
+
+
+def _gauge_matrices(params):
+    """Gauge directions (24, 4) of the base and (24, 3) of the platform anchor offsets."""
+    cables = geometry.actuated_cable_geometry(params)
+    base = np.zeros((8, 3, 4))
+    platform = np.zeros((8, 3, 3))
+    for k in range(8):
+        ax, ay = cables.a[k, 0], cables.a[k, 1]
+        bx, by = cables.b_local[k, 0], cables.b_local[k, 1]
+        base[k, :, :3] = np.eye(3)                        # (a) translation
+        base[k, :, 3] = (-ay, ax, 0.0)                    # (b) z x a_k
+        platform[k, 2, 0] = 1.0                           # (c) vertical shift
+        platform[k, :, 1 + geometry.SUBPLATFORM_OF_CABLE[k]] = (-by, bx, 0.0)   # (d)
+    return base.reshape(24, 4), platform.reshape(24, 3)
+
+
+def gauge_components(params, base_offsets, platform_offsets):
+    """
+    The 7 components of the offsets that no encoder measurement sees (module docstring).
 
     Parameters
     ----------
     params : RobotParams
-        The controller's model parameters.
+        Nominal parameters (the model's parametrisation of the anchors).
+    base_offsets, platform_offsets : array_like, shape (4, 3, 3)
+        Offsets of the 12 base and 12 platform points [m].
+
+    Returns
+    -------
+    ndarray, shape (7,)
+        ``G^T (Da, Db)``, names :data:`GAUGE_NAMES`: sum_k Da_k (3) [m],
+        sum_k (a_kx Da_ky - a_ky Da_kx) [m^2], sum_k Db_kz [m] and, per
+        sub-platform, sum_k (b_kx Db_ky - b_ky Db_kx) [m^2].
+
+    """
+    da, db = effective_anchor_offsets(base_offsets, platform_offsets)
+    g_base, g_platform = _gauge_matrices(params)
+    return np.concatenate([g_base.T @ da.ravel(), g_platform.T @ db.ravel()])
+
+
+def remove_gauges(params, base_offsets, platform_offsets):
+    """
+    Remove the 7 gauge components by linearised rigid motions of all points.
+
+    Parameters
+    ----------
+    params : RobotParams
+        Nominal parameters.
+    base_offsets, platform_offsets : array_like, shape (4, 3, 3)
+        Offsets of the 12 base and 12 platform points [m].
+
+    Returns
+    -------
+    base, platform : ndarray, shape (4, 3, 3)
+        The offsets after ``Delta += t + alpha (-y, x, 0)`` (base) and ``Delta +=
+        d z + beta_s (-y, x, 0)`` (platform, per sub-platform), (t, alpha) and
+        (d, beta_1, beta_2) the least-squares cancelling motions of the effective
+        anchors; :func:`gauge_components` of the result is zero to rounding.
+
+    """
+    da, db = effective_anchor_offsets(base_offsets, platform_offsets)
+    g_base, g_platform = _gauge_matrices(params)
+    move_base = -np.linalg.lstsq(g_base, da.ravel(), rcond=None)[0]            # t, alpha
+    move_platform = -np.linalg.lstsq(g_platform, db.ravel(), rcond=None)[0]    # d, beta_s
+    base = np.array(base_offsets, dtype=float)
+    platform = np.array(platform_offsets, dtype=float)
+    a_all = geometry.base_attachment_points(params)
+    b_all = geometry.platform_attachment_points_local(params)
+    t, alpha = move_base[:3], move_base[3]
+    d, beta = move_platform[0], move_platform[1:]
+    for i in range(4):
+        for j in range(3):
+            x, y = a_all[i, j, 0], a_all[i, j, 1]
+            base[i, j] += t + alpha * np.array([-y, x, 0.0])
+            x, y = b_all[i, j, 0], b_all[i, j, 1]
+            platform[i, j] += (np.array([0.0, 0.0, d])
+                               + beta[geometry.SUBPLATFORM_OF_CABLE[i]] * np.array([-y, x, 0.0]))
+    return base, platform
+
+
+def _gauge_free_offsets(params, radius, rng):
+    """Ball offsets of all distinct points, gauges removed, scaled to at most ``radius``."""
+    base = _ball_offsets(geometry.base_attachment_points(params), radius, rng)
+    platform = _ball_offsets(geometry.platform_attachment_points_local(params), radius, rng)
+    base, platform = remove_gauges(params, base, platform)
+    largest = max(np.max(np.linalg.norm(base, axis=-1)),
+                  np.max(np.linalg.norm(platform, axis=-1)))
+    if largest > radius:
+        base *= radius / largest
+        platform *= radius / largest
+    return base, platform
+
+
+def apply_mismatch(params, plant_config, preset, seed=1):
+    """
+    Plant parameters and plant settings from the nominal ones, for a mismatch preset.
+
+    Parameters
+    ----------
+    params : RobotParams
+        The nominal robot parameters (the plant is built from them).
     plant_config : PlantConfig
         Plant settings (encoder, IMU, integration) to start from.
     preset : MismatchPreset
         The mismatch to apply.
     seed : int
-        Seed of the random signs and offset directions.
+        Seed of the random signs, offsets and encoder zero errors.
 
     Returns
     -------
     plant_params : RobotParams
         Perturbed copy made with ``params.replace`` (validated by the model library).
     plant_config : PlantConfig
-        Copy with the preset's cable properties and attachment-point offsets.
+        Copy with the preset's cable properties, attachment-point offsets and
+        encoder zero errors (module docstring).
 
     """
     rng = np.random.default_rng(seed)
@@ -392,12 +612,18 @@ def apply_mismatch(params, plant_config, preset, seed=1):
     changes['K_c'] = np.asarray(params.K_c, dtype=float) * (1.0 + preset.friction_error * sign(8))
     changes['K_v'] = np.asarray(params.K_v, dtype=float) * (1.0 + preset.friction_error * sign(8))
     plant_params = params.replace(**changes)
-    base = _point_offsets(geometry.base_attachment_points(params),
-                          preset.attachment_error, rng)
-    platform = _point_offsets(geometry.platform_attachment_points_local(params),
+    if preset.attachment_distribution == 'ball':
+        base, platform = _gauge_free_offsets(params, preset.attachment_error, rng)
+    else:
+        base = _point_offsets(geometry.base_attachment_points(params),
                               preset.attachment_error, rng)
+        platform = _point_offsets(geometry.platform_attachment_points_local(params),
+                                  preset.attachment_error, rng)
+    # Drawn last: the draws before it (and so the presets without it) are unchanged.
+    home = rng.uniform(-preset.home_length_error, preset.home_length_error, 8)
     config = plant_config.replace(
         cable_axial_stiffness=preset.cable_axial_stiffness,
         cable_damping_time=preset.cable_damping_time,
-        base_attachment_offsets=base, platform_attachment_offsets=platform)
+        base_attachment_offsets=base, platform_attachment_offsets=platform,
+        home_length_offsets=home)
     return plant_params, config

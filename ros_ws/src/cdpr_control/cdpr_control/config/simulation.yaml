@@ -26,6 +26,10 @@
       rigid_body_period: 0.01             # [s] refresh of M, c, G (0 = every step)
     mismatch:
       # Each relative error is applied with a random sign (seeded), so its size is exact.
+      # attachment_distribution: sphere (default; every distinct point moved by exactly
+      # attachment_error) or ball (see geometry-1mm). home_length_error: encoder zero
+      # errors [m] (default 0). homing_pose: where the encoders are homed (default: the
+      # start pose of each run).
       none:
         mass_error: 0.0                   # [1] m_p1, m_p2, m_ee
         inertia_error: 0.0                # [1] I_c1, I_c2, I_ce
@@ -44,6 +48,44 @@
         # pulls 8 lengths onto a 5-DOF platform of another geometry and single
         # cables go slack on the circle (not seen on the prototype).
         attachment_error: 0.0005
+        com_offset: 0.002
+        cable_axial_stiffness: 5.0e+4
+        cable_damping_time: 1.5e-4
+      # A hand-built prototype: every distinct attachment point (8 base eyelets, 8
+      # platform points; coincident points of Eq. 1-2 move together) off by a random
+      # offset uniform in the ball of radius attachment_error, and every encoder zero
+      # off by delta_k uniform in [-home_length_error, home_length_error] (one per
+      # motor). The 7 components no encoder sees (gauges) are removed from the drawn
+      # offsets, as a real frame is defined by its measured anchors: a common
+      # translation (3) and z-rotation (1) of the base anchors, a common vertical
+      # shift (1) and a z-rotation per sub-platform (2) of the platform points,
+      # least squares on the 8 actuated cables' anchors, then all offsets scaled so
+      # that none exceeds the radius (cdpr_control.simulation_config). The encoders
+      # are homed at homing_pose (the centre of the circle, Eq. 65) with the nominal
+      # model, so the encoder zeros belong to the plant, not to the run. Mass,
+      # inertia and friction errors as in `default`. The true geometry is recorded
+      # (MCAP metadata `cdpr_simulation_truth`, summary.json `truth`).
+      geometry-1mm:
+        mass_error: 0.1
+        inertia_error: 0.1
+        motor_inertia_error: 0.1
+        friction_error: 0.3
+        attachment_error: 0.001           # [m] radius of the ball of each point's offset
+        attachment_distribution: ball     # uniform in the ball, gauges removed
+        home_length_error: 0.001          # [m] bound of each encoder zero error
+        homing_pose: [0.0, 0.0, 0.1, 0.0, 1.5707963267948966]   # [m, m, m, rad, rad]
+        com_offset: 0.002
+        cable_axial_stiffness: 5.0e+4
+        cable_damping_time: 1.5e-4
+      geometry-3mm:
+        mass_error: 0.1
+        inertia_error: 0.1
+        motor_inertia_error: 0.1
+        friction_error: 0.3
+        attachment_error: 0.003
+        attachment_distribution: ball
+        home_length_error: 0.003
+        homing_pose: [0.0, 0.0, 0.1, 0.0, 1.5707963267948966]
         com_offset: 0.002
         cable_axial_stiffness: 5.0e+4
         cable_damping_time: 1.5e-4
