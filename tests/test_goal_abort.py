@@ -16,7 +16,8 @@ The planner learns at once why the controller will not run its motion.
 
 A refused cable trajectory (stale, malformed, not starting at the hold set
 point, lengths that fit no pose, controller busy or stopped) is published by the controller on
-/diagnostics at once, with the stamp of the trajectory; the planner aborts
+``cdpr/controller_status`` (cdpr_msgs/ControllerStatus, the planner's input) and
+/diagnostics (text, for people) at once, with the stamp of the trajectory; the planner aborts
 its goal with the reason of :data:`cdpr_kinematics.controller_status.REFUSAL_REASONS`
 and the controller's text. A state change (e-stop, fault) is published within
 1/``publish_rate``, so an e-stop aborts the goal within tens of ms of
@@ -68,6 +69,12 @@ def _controller_statuses(graph):
                 out.append((_seconds(msg.header.stamp),
                             {item.key: item.value for item in status.values}))
     return out
+
+
+def _status_reports(graph):
+    """Return (stamp [s], ControllerStatus) of every controller status published so far."""
+    return [(_seconds(msg.header.stamp), msg)
+            for msg in graph.messages('/' + names.TOPIC_CONTROLLER_STATUS)]
 
 
 def _lengths(graph):
@@ -122,6 +129,7 @@ def test_controller_publishes_a_refusal_at_once(stack, case, refusal, text):
                           age=3.0 if case == 'stale' else 0.0,
                           joint_names=['a'] * 8 if case == 'malformed' else None)
     published = len(_controller_statuses(graph))
+    reported = len(_status_reports(graph))
     now = graph.now_ns * 1e-9
     graph.publish_message('/' + names.TOPIC_CABLE_TRAJECTORY, msg,
                           qos=qos_profile('trajectory'))
@@ -133,11 +141,20 @@ def test_controller_publishes_a_refusal_at_once(stack, case, refusal, text):
     assert values[controller_status.KEY_STAMP] == str(
         controller_status.stamp_nanoseconds(msg.header.stamp))
     assert values['state'] == 'HOLDING'
+    # The typed status says the same, in the same instant.
+    from cdpr_msgs.msg import ControllerStatus
+    (stamp, report), = _status_reports(graph)[reported:]
+    assert stamp == pytest.approx(now, abs=1e-9)
+    assert report.refusal == int(refusal) and text in report.refusal_message
+    assert controller_status.stamp_nanoseconds(report.refused_stamp) == \
+        controller_status.stamp_nanoseconds(msg.header.stamp)
+    assert report.state == ControllerStatus.STATE_HOLDING and not report.stop_latched
     # Nothing moves; a later periodic report still names the last refusal.
     graph.advance(1.0)
     assert nodes['controller'].controller.state.name == 'HOLDING'
     np.testing.assert_allclose(_lengths(graph), before, atol=2e-4)
     assert _controller_statuses(graph)[-1][1][controller_status.KEY_REFUSAL] == refusal.name
+    assert _status_reports(graph)[-1][1].refusal == int(refusal)
 
 
 def test_planner_aborts_at_once_when_the_controller_is_busy(stack):
@@ -184,29 +201,31 @@ def planner_alone(rosless_graph_factory):
         yield graph, nodes
 
 
-def _controller_report(stamp, values):
-    from cdpr_control import control_conversions
-    return control_conversions.diagnostic_array_msg(
-        stamp, [(0, controller_status.CONTROLLER_DIAGNOSTIC, values['state'], 'controller',
-                 values)])
+def _controller_report(stamp, refusal, refused_stamp_ns):
+    """Return a ControllerStatus of a HOLDING controller that refused a trajectory."""
+    from builtin_interfaces.msg import Time
+    from cdpr_msgs.msg import ControllerStatus
+    sec, nanosec = divmod(refused_stamp_ns, 1_000_000_000)
+    return ControllerStatus(
+        header=conv.header(stamp, ''), state=ControllerStatus.STATE_HOLDING,
+        last_event=ControllerStatus.EVENT_ENGAGE, last_event_cable=-1, refusal=int(refusal),
+        refusal_message='the controller says why', refused_stamp=Time(sec=sec, nanosec=nanosec))
 
 
 @pytest.mark.parametrize('refusal', list(TrajectoryRefusal))
 def test_planner_maps_each_refusal_of_its_trajectory_to_its_reason(planner_alone, refusal):
+    from cdpr_kinematics.ros_graph import qos_profile
     from cdpr_msgs.msg import GoalStatus
     graph, nodes = planner_alone
     graph.publish_message('/' + names.TOPIC_POSE_GOAL, _goal('g', GOAL))
     trajectory = graph.last('/' + names.TOPIC_CABLE_TRAJECTORY)
     stamp = controller_status.stamp_nanoseconds(trajectory.header.stamp)
-    values = {'state': 'HOLDING', 'stop_latched': False,
-              controller_status.KEY_REFUSAL: refusal.name,
-              controller_status.KEY_REFUSED: 'the controller says why',
-              controller_status.KEY_STAMP: stamp - 1}
     clock_stamp = nodes['planner'].get_clock().now().to_msg()
-    graph.publish_message(names.TOPIC_DIAGNOSTICS, _controller_report(clock_stamp, values))
+    topic = '/' + names.TOPIC_CONTROLLER_STATUS
+    qos = qos_profile('status')
+    graph.publish_message(topic, _controller_report(clock_stamp, refusal, stamp - 1), qos=qos)
     assert _final(graph, 'g') is None                    # another trajectory's refusal
-    values[controller_status.KEY_STAMP] = stamp
-    graph.publish_message(names.TOPIC_DIAGNOSTICS, _controller_report(clock_stamp, values))
+    graph.publish_message(topic, _controller_report(clock_stamp, refusal, stamp), qos=qos)
     final = _final(graph, 'g')
     assert final.status == GoalStatus.STATUS_ABORTED
     assert final.reason == int(REFUSAL_REASONS[refusal])
@@ -233,6 +252,11 @@ def test_estop_aborts_the_goal_within_50_ms(stack):
     quick = [stamp for stamp, values in _controller_statuses(graph)
              if stamp >= t_estop and values['state'] == 'QUICK_STOP']
     assert quick and quick[0] - t_estop <= 0.01
+    from cdpr_msgs.msg import ControllerStatus
+    typed = [(stamp, msg) for stamp, msg in _status_reports(graph)
+             if stamp >= t_estop and msg.state == ControllerStatus.STATE_QUICK_STOP]
+    assert typed and typed[0][0] - t_estop <= 0.01
+    assert typed[0][1].last_event == ControllerStatus.EVENT_ESTOP
 
 
 def test_action_goal_refused_by_the_controller_ends_with_its_reason(stack):

@@ -44,6 +44,7 @@ STACK_TYPES = (
     'cdpr_msgs/msg/SchoenfliesPose', 'cdpr_msgs/msg/SchoenfliesPoseStamped',
     'cdpr_msgs/msg/PoseGoal', 'cdpr_msgs/msg/GoalStatus', 'cdpr_msgs/msg/ControlSamples',
     'cdpr_msgs/msg/CableTensions', 'cdpr_msgs/msg/EndEffectorAngle',
+    'cdpr_msgs/msg/ControllerStatus',
 )
 
 

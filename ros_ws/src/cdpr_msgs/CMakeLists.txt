@@ -19,6 +19,7 @@ set(interface_files
   "msg/SchoenfliesPoseStamped.msg"
   "msg/PoseGoal.msg"
   "msg/GoalStatus.msg"
+  "msg/ControllerStatus.msg"
   "msg/ControlSamples.msg"
   "msg/CableTensions.msg"
   "msg/EndEffectorAngle.msg"

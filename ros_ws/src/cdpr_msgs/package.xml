@@ -3,7 +3,7 @@
 <package format="3">
   <name>cdpr_msgs</name>
   <version>0.1.0</version>
-  <description>Messages and actions of the Schoenflies cable-driven parallel robot stack: Schoenflies pose, pose goal and goal status, batched control-loop samples, cable tensions, end-effector angle, and the MoveToPose action. SI units throughout.</description>
+  <description>Messages and actions of the Schoenflies cable-driven parallel robot stack: Schoenflies pose, pose goal and goal status, controller status, batched control-loop samples, cable tensions, end-effector angle, and the MoveToPose action. SI units throughout.</description>
   <maintainer email="cdpr-maintainers@example.org">CDPR maintainers</maintainer>
   <license>Apache-2.0</license>
 

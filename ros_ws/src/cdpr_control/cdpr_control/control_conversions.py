@@ -235,6 +235,48 @@ def diagnostic_array_msg(stamp, statuses):
     return DiagnosticArray(header=header(stamp, ''), status=status_list)
 
 
+def controller_status_msg(stamp, controller, refusal=None):
+    """
+    Return the ``cdpr_msgs/ControllerStatus`` of a controller.
+
+    Parameters
+    ----------
+    stamp : builtin_interfaces/Time
+        Time of the report (node clock).
+    controller : JointSpaceController
+        Its ``state``, ``fault``, ``stop_latched``, ``progress`` and last ``events``
+        entry (the enums' values are the message's constants,
+        :mod:`cdpr_kinematics.controller_status`).
+    refusal : tuple (TrajectoryRefusal, str, int) or None
+        The last refused trajectory: why, the controller's text, and its header
+        stamp [ns]; None if none was refused.
+
+    """
+    from builtin_interfaces.msg import Time
+    from cdpr_msgs.msg import ControllerStatus
+    events = controller.events
+    last = events[-1] if events else None   # appended by the loop thread, never removed
+    msg = ControllerStatus(
+        header=header(stamp, ''), state=int(controller.state), fault=int(controller.fault),
+        stop_latched=bool(controller.stop_latched), progress=float(controller.progress))
+    if last is None:
+        msg.last_event = ControllerStatus.EVENT_NONE
+        msg.last_event_cable = -1
+    else:
+        msg.last_event = int(last.event)
+        msg.last_event_message = str(last.message)
+        msg.last_event_cable = int(last.cable)
+    if refusal is None:
+        msg.refusal = ControllerStatus.REFUSAL_NONE
+    else:
+        kind, text, stamp_ns = refusal
+        msg.refusal = int(kind)
+        msg.refusal_message = str(text)
+        sec, nanosec = divmod(int(stamp_ns), 1_000_000_000)
+        msg.refused_stamp = Time(sec=sec, nanosec=nanosec)
+    return msg
+
+
 def key_samples(n, decimation):
     """Return the indices of the samples with an FK pose: every ``decimation``-th, the last."""
     return np.array(sorted(set(range(0, n, int(decimation))) | {n - 1}), dtype=int)

@@ -39,8 +39,10 @@ hop and no executor callback is inside the cycle.
   (50 Hz: forward kinematics, TF and RViz need no more), the hardware node's own
   topics (``publish_jobs``), the engagement of the controller at the first
   measurement that forward kinematics explains (IDLE -> HOLDING), and the
-  controller's state on ``/diagnostics`` as soon as it changed
-  (:mod:`cdpr_kinematics.controller_status`). Not a thread of its own: in
+  controller's state as soon as it changed: ``cdpr/controller_status``
+  (``cdpr_msgs/ControllerStatus``, latched; the planner's input,
+  :mod:`cdpr_kinematics.controller_status`) and ``/diagnostics`` (the same as
+  text, with the loop statistics, for people and tools). Not a thread of its own: in
   CPython it would take the GIL from the loop in the middle of cycles. If the
   loop thread dies, it brings the drives to their safe state on its way out
   (``HardwareInterface.loop_stopped``).
@@ -51,7 +53,7 @@ hop and no executor callback is inside the cycle.
   when stale, not starting at the measured lengths, or not admissible: outside the
   cable or tension limits or the dynamic feasible workspace, or lengths that fit no
   pose, :mod:`cdpr_control.trajectory_admission`; the refusal goes to
-  /diagnostics at once). The executor thread extracts the points; a worker
+  ``cdpr/controller_status`` and /diagnostics at once). The executor thread extracts the points; a worker
   process makes them ready for the loop (:mod:`cdpr_control.trajectory_preparation`:
   1 kHz samples, poses, tables), since numerics in a thread of this process would
   hold the GIL off the loop.
@@ -89,7 +91,7 @@ from cdpr_kinematics.node_runner import run_node
 from cdpr_kinematics.ros_parameters import (declare_options, declare_parameter_dict,
                                             declare_robot_parameters, NodeParameterError,
                                             OptionSpec)
-from cdpr_msgs.msg import ControlSamples
+from cdpr_msgs.msg import ControlSamples, ControllerStatus
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 from rclpy.node import Node
@@ -165,7 +167,7 @@ class ControllerNode(Node):
         self.control = ControlLoop(self.controller, self.hardware_node.hardware,
                                    capacity=max(int(2 * rate), 20 * batch))
         self._published_state = None   # state snapshot of the last diagnostics
-        self._refusal = {}             # last trajectory refusal (controller_status keys)
+        self._refusal = None           # last trajectory refusal (kind, text, stamp [ns])
         # IDLE -> HOLDING is made by the loop's engage job and by the reset service
         # (executor thread): one at a time, or both pass the IDLE check.
         self._engage_lock = threading.Lock()
@@ -178,6 +180,8 @@ class ControllerNode(Node):
                                                qos('stream'))
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, names.TOPIC_DIAGNOSTICS,
                                                      10)
+        self.status_pub = self.create_publisher(ControllerStatus, names.TOPIC_CONTROLLER_STATUS,
+                                                qos('status'))
         self.create_subscription(JointTrajectory, names.TOPIC_CABLE_TRAJECTORY,
                                  self.trajectory_callback, qos('trajectory'))
         self.create_service(Trigger, ros_graph.SERVICE_STOP, self.stop_callback)
@@ -298,7 +302,7 @@ class ControllerNode(Node):
 
     # -------------------------------------------------------- publishing jobs
     def _state_job(self):
-        """Publish the controller's state on /diagnostics as soon as it changed."""
+        """Publish the controller's status and diagnostics as soon as its state changed."""
         previous = self._published_state
         if self._state_snapshot() == previous:
             return False
@@ -362,7 +366,7 @@ class ControllerNode(Node):
         return True
 
     def trajectory_callback(self, msg):
-        """Load a trajectory into the controller, or refuse it on /diagnostics at once."""
+        """Load a trajectory into the controller, or publish its refusal at once."""
         age = self._now() - duration_seconds(msg.header.stamp)
         if age > self.options['trajectory_max_age']:
             self.get_logger().warning('ignored a trajectory %.2f s old (latched replay?)' % age)
@@ -396,12 +400,9 @@ class ControllerNode(Node):
         return TrajectoryRefusal.STOPPED
 
     def _refuse(self, msg, refusal, text):
-        """Log a trajectory refusal and publish it on /diagnostics at once."""
+        """Log a trajectory refusal and publish it (status and /diagnostics) at once."""
         self.get_logger().error('trajectory refused (%s): %s' % (refusal.name, text))
-        self._refusal = {
-            controller_status.KEY_REFUSAL: refusal.name,
-            controller_status.KEY_REFUSED: text,
-            controller_status.KEY_STAMP: controller_status.stamp_nanoseconds(msg.header.stamp)}
+        self._refusal = (refusal, text, controller_status.stamp_nanoseconds(msg.header.stamp))
         self._publish_diagnostics(full=False)
 
     def _trigger(self, response, action, text):
@@ -451,13 +452,16 @@ class ControllerNode(Node):
         return controller.state, controller.stop_latched, last, error
 
     def diagnostics_callback(self):
-        """Publish loop statistics, controller state and new events on /diagnostics."""
+        """Publish the controller status, and loop statistics and events on /diagnostics."""
         self._publish_diagnostics(full=True)
 
     def _publish_diagnostics(self, full):
         # full=False (state changes, refusals): the loop counters only, as the
         # percentiles of RealtimeLoop.stats() take a few milliseconds.
         self._published_state = self._state_snapshot()
+        stamp = self.get_clock().now().to_msg()
+        self.status_pub.publish(conv.controller_status_msg(stamp, self.controller,
+                                                           self._refusal))
         loop, control = self.loop, self.control
         if loop is None:
             stats = {'cycles': control.cycles, 'overruns': 0}
@@ -491,9 +495,13 @@ class ControllerNode(Node):
             last = events[-1]
             values['last_event'] = ('%s: %s' % (last.event.name, last.message) if last.message
                                     else last.event.name)
-        values.update(self._refusal)
+        if self._refusal is not None:
+            refusal, text, stamp_ns = self._refusal
+            values[controller_status.KEY_REFUSAL] = refusal.name
+            values[controller_status.KEY_REFUSED] = text
+            values[controller_status.KEY_STAMP] = stamp_ns
         self.diagnostics_pub.publish(conv.diagnostic_array_msg(
-            self.get_clock().now().to_msg(),
+            stamp,
             [(level, controller_status.CONTROLLER_DIAGNOSTIC, message, 'controller', values)]))
 
     def destroy_node(self):

@@ -46,6 +46,7 @@ TOPIC_CABLE_TENSIONS = 'cdpr/cable_tensions'    # cdpr_msgs/CableTensions
 TOPIC_IMU = 'cdpr/imu'                          # sensor_msgs/Imu
 TOPIC_EE_ANGLE = 'cdpr/end_effector_angle'      # cdpr_msgs/EndEffectorAngle
 TOPIC_MARKERS = 'cdpr/markers'                  # visualization_msgs/MarkerArray
+TOPIC_CONTROLLER_STATUS = 'cdpr/controller_status'  # cdpr_msgs/ControllerStatus (latched)
 TOPIC_DIAGNOSTICS = '/diagnostics'              # diagnostic_msgs/DiagnosticArray
 
 ACTION_MOVE_TO_POSE = 'cdpr/move_to_pose'       # cdpr_msgs/action/MoveToPose

@@ -36,13 +36,16 @@ Kinematics/planner node: goals in, one cable trajectory per motion out, FK pose.
   1 Hz while it rests.
 - ``cdpr/run_circle`` (std_srvs/Trigger): the paper's circle, Eq. (65),
   preceded by a checked move to its start pose when the platform is elsewhere.
-- Supervision by the controller's status on ``/diagnostics``
-  (:mod:`cdpr_kinematics.controller_status`; the controller publishes it at
-  once on a refusal or a state change): the running goal is aborted at once
-  when the controller refuses its trajectory (the refusal's reason of
-  ``REFUSAL_REASONS`` and the controller's text), goes to FAULT, QUICK_STOP
-  or IDLE, or is stopped by ``cdpr/stop`` (REASON_FAULT); it succeeds only
-  once the controller no longer tracks it.
+- Goal supervision by :class:`cdpr_kinematics.planning.goal_supervisor.GoalSupervisor`
+  (ROS-free; one motion at a time: a goal that arrives while another one runs
+  or is being planned is rejected with REASON_BUSY, whichever thread serves
+  it), fed with the controller's ``cdpr_msgs/ControllerStatus`` on
+  ``cdpr/controller_status`` (latched; :mod:`cdpr_kinematics.controller_status`;
+  the controller publishes it at once on a refusal or a state change): the
+  running goal is aborted at once when the controller refuses its trajectory
+  (the refusal's reason of ``REFUSAL_REASONS`` and the controller's text),
+  goes to FAULT, QUICK_STOP or IDLE, or is stopped by ``cdpr/stop``
+  (REASON_FAULT); it succeeds only once the controller no longer tracks it.
 
 QoS: see :mod:`cdpr_kinematics.ros_graph`.
 """
@@ -59,18 +62,19 @@ from cdpr_kinematics.kernel_warmup import warm_up_kernels
 from cdpr_kinematics.node_runner import run_node
 from cdpr_kinematics.planning import circle, goal_check
 from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
+from cdpr_kinematics.planning.goal_supervisor import GoalSupervisor, Status
 from cdpr_kinematics.planning.limits import LimitsError, MotionLimits
 from cdpr_kinematics.receive_thread import ReceiveThread
 from cdpr_kinematics.ros_parameters import declare_options, declare_robot_parameters
 from cdpr_kinematics.ros_parameters import OptionSpec
 from cdpr_msgs.action import MoveToPose
-from cdpr_msgs.msg import GoalStatus, PoseGoal, SchoenfliesPoseStamped
-from diagnostic_msgs.msg import DiagnosticArray
+from cdpr_msgs.msg import ControllerStatus, GoalStatus, PoseGoal, SchoenfliesPoseStamped
 import numpy as np
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 from rclpy.task import Future
+from rclpy.time import Time
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from tf2_ros import TransformBroadcaster
@@ -103,24 +107,12 @@ PLANNER_OPTIONS = (
                100.0, 10000.0),
 )
 
-#: Name of the controller node's DiagnosticStatus, and its states that end a motion.
-CONTROLLER_DIAGNOSTIC = controller_status.CONTROLLER_DIAGNOSTIC
-CONTROLLER_STOPPED_STATES = controller_status.CONTROLLER_STOPPED_STATES
-
-
 @dataclasses.dataclass
-class Motion:
-    """The motion in progress (one at a time)."""
+class ActionContext:
+    """What the planner keeps of an action goal in :attr:`Motion.context`."""
 
-    goal_id: str
-    trajectory: object         # CableTrajectory
-    goal_pose: np.ndarray      # (5,)
-    start: float               # [s] node clock time of publication
-    goal_handle: object = None  # action goal handle, None for a topic goal
-    done: Future = None        # completed with the MoveToPose.Result
-    follow_up: object = None   # CableTrajectory to run next (circle after the approach)
-    stamp_ns: int = None       # header stamp of its JointTrajectory [ns]
-    settling_since: float = None  # [s] after start: the controller stopped tracking it
+    goal_handle: object        # rclpy ServerGoalHandle
+    done: Future               # completed with the MoveToPose.Result
 
 
 class PlannerNode(Node):
@@ -146,11 +138,21 @@ class PlannerNode(Node):
         self._published_at = -math.inf   # pose and TF [s]
         self._markers_at = -math.inf     # markers [s]
         self._markers_pose = None
-        self._motion = None
-        self._pending = None     # (start time [s], goal id, CableTrajectory): next motion
-        self._controller = {}  # last 'cdpr controller' diagnostic values (state, latch)
-        # One thread (SingleThreadedExecutor): the action's execute coroutine awaits the
-        # motion's future, so no goal check and motion start ever run concurrently.
+        # Supervision of a running motion at fk_rate; cancelled while none runs.
+        self._supervision = self.create_timer(1.0 / self.options['fk_rate'], self._supervise)
+        self._supervision.cancel()
+        # The goal life cycle, ROS-free; safe under any executor: its check of "no
+        # motion" and the start of one are a single step (a lock), so a topic goal and
+        # an action goal served at once never start two motions.
+        self.supervisor = GoalSupervisor(
+            clock=lambda: self.get_clock().now().nanoseconds,
+            current_pose=lambda: self._pose, plan=self._plan_move,
+            publish_status=self._status, publish_trajectory=self._publish_trajectory,
+            finished=self._finished, watch=self._watch,
+            goal_tolerance=self.options['goal_tolerance'],
+            settle_time=self.options['settle_time'],
+            start_timeout=self.options['start_timeout'])
+        # The action's execute coroutine awaits the motion's future.
         group = ReentrantCallbackGroup()
         qos = ros_graph.qos_profile
         self.status_pub = self.create_publisher(GoalStatus, names.TOPIC_GOAL_STATUS,
@@ -170,17 +172,14 @@ class PlannerNode(Node):
                                           self.joint_state_callback, qos('stream'))
         self.create_subscription(PoseGoal, names.TOPIC_POSE_GOAL, self.pose_goal_callback,
                                  qos('command'))
-        self.create_subscription(DiagnosticArray, names.TOPIC_DIAGNOSTICS,
-                                 self.diagnostics_callback, 10)
+        self.create_subscription(ControllerStatus, names.TOPIC_CONTROLLER_STATUS,
+                                 self.controller_status_callback, qos('status'))
         self.create_service(Trigger, ros_graph.SERVICE_CIRCLE, self.circle_callback)
         self.stop_client = self.create_client(Trigger, ros_graph.SERVICE_STOP)
         self.action_server = ActionServer(
             self, MoveToPose, names.ACTION_MOVE_TO_POSE,
             execute_callback=self.execute_callback, goal_callback=self.goal_callback,
             cancel_callback=self.cancel_callback, callback_group=group)
-        # Supervision of a running motion at fk_rate; cancelled while none runs.
-        self._supervision = self.create_timer(1.0 / self.options['fk_rate'], self._supervise)
-        self._supervision.cancel()
         self.receiver.start()
         self.get_logger().info('planner ready: goals on %s and %s'
                                % (names.TOPIC_POSE_GOAL, names.ACTION_MOVE_TO_POSE))
@@ -246,89 +245,51 @@ class PlannerNode(Node):
         scene = visualization.robot_scene(pose, self.params)
         self.marker_pub.publish(conv.marker_array_msg(scene, stamp))
 
-    def diagnostics_callback(self, msg):
-        """Keep the controller's state; abort a motion the controller refused or gave up."""
-        for status in msg.status:
-            if status.name != CONTROLLER_DIAGNOSTIC:
-                continue
-            self._controller = values = {item.key: item.value for item in status.values}
-            state = values.get('state', '')
-            motion = self._motion
-            if motion is None:
-                pending = self._pending
-                if pending is not None and (state in CONTROLLER_STOPPED_STATES
-                                            or values.get('stop_latched') == 'True'):
-                    self._pending = None      # the next motion does not start
-                    self._status(pending[1], GoalStatus.STATUS_ABORTED,
-                                 goal_check.Reason.FAULT,
-                                 'not started: the controller is %s%s' % (
-                                     state, ' (stopped)' if values.get('stop_latched') ==
-                                     'True' else ''))
-                continue
-            if values.get(controller_status.KEY_STAMP) == str(motion.stamp_ns):
-                self._finish(motion, GoalStatus.STATUS_ABORTED, controller_status.refusal_reason(
-                    values.get(controller_status.KEY_REFUSAL, '')),
-                    'controller refused the trajectory (%s): %s'
-                    % (values.get(controller_status.KEY_REFUSAL, '?'),
-                       values.get(controller_status.KEY_REFUSED, '')))
-            elif state in CONTROLLER_STOPPED_STATES:
-                self._finish(motion, GoalStatus.STATUS_ABORTED, goal_check.Reason.FAULT,
-                             'controller is %s (fault %s, last event %s)'
-                             % (state, values.get('fault', '?'), values.get('last_event', '?')))
-            elif values.get('stop_latched') == 'True':
-                self._finish(motion, GoalStatus.STATUS_ABORTED, goal_check.Reason.FAULT,
-                             'controller was stopped (/%s): call /%s before the next goal'
-                             % (ros_graph.SERVICE_STOP, ros_graph.SERVICE_RESUME))
+    def controller_status_callback(self, msg):
+        """Hand the controller's status to the goal supervisor."""
+        try:
+            report = controller_status.report_from_msg(msg)
+        except ValueError as error:   # a newer controller: do not guess
+            self.get_logger().error('ignored controller status: %s' % error,
+                                    throttle_duration_sec=5.0)
+            return
+        self.supervisor.controller_status(report)
 
     # ---------------------------------------------------------------- goals
     def _status(self, goal_id, status, reason=goal_check.Reason.NONE, message=''):
-        self.status_pub.publish(conv.goal_status_msg(self._stamp(), goal_id, status,
+        self.status_pub.publish(conv.goal_status_msg(self._stamp(), goal_id, int(status),
                                                      int(reason), message))
 
-    def _plan(self, request):
-        """Return a checked CableTrajectory or raise GoalRejected."""
-        if self._motion is not None:
-            raise goal_check.GoalRejected(goal_check.Reason.BUSY,
-                                          'motion %r still running' % self._motion.goal_id)
-        if self._pending is not None:
-            raise goal_check.GoalRejected(goal_check.Reason.BUSY,
-                                          'motion %r is about to start' % self._pending[1])
-        state = self._controller.get('state', '')
-        if state in CONTROLLER_STOPPED_STATES:
-            raise goal_check.GoalRejected(
-                goal_check.Reason.FAULT, 'controller is %s: call /%s first'
-                % (state, ros_graph.SERVICE_RESET))
-        if self._controller.get('stop_latched') == 'True':
-            raise goal_check.GoalRejected(
-                goal_check.Reason.FAULT, 'controller was stopped: call /%s first'
-                % ros_graph.SERVICE_RESUME)
-        if self._pose is None:
-            raise goal_check.GoalRejected(
-                goal_check.Reason.NOT_HOMED,
-                'no pose yet: no joint states on %s (drive not running or not homed)'
-                % names.TOPIC_JOINT_STATES)
-        try:
-            return goal_check.plan_checked_move(self._pose, request, self.params,
-                                                base_limits=self.limits,
-                                                rate=self.options['control_rate'])
-        except goal_check.GoalRejected:
-            raise
-        except ValueError as error:  # planning errors of the cores: reject, never move
-            raise goal_check.GoalRejected(goal_check.Reason.OUT_OF_RANGE, str(error)) from None
+    def _plan_move(self, pose, request):
+        """Return the checked CableTrajectory from ``pose`` (supervisor's plan port)."""
+        return goal_check.plan_checked_move(pose, request, self.params,
+                                            base_limits=self.limits,
+                                            rate=self.options['control_rate'])
 
-    def _start(self, goal_id, trajectory, goal_pose, goal_handle=None, follow_up=None):
-        stamp = self._stamp()
-        motion = Motion(goal_id, trajectory, np.asarray(goal_pose, dtype=float), self._now(),
-                        goal_handle, Future(), follow_up,
-                        controller_status.stamp_nanoseconds(stamp))
-        # Running before it is published: the controller may refuse it at once.
-        self._motion = motion
-        if self._supervision.is_canceled():
+    def _publish_trajectory(self, trajectory, stamp_ns):
+        self.trajectory_pub.publish(conv.cable_trajectory_msg(
+            trajectory, Time(nanoseconds=stamp_ns).to_msg()))
+
+    def _watch(self, active):
+        """Run the supervision timer while a motion runs or waits (supervisor's watch port)."""
+        if not active:
+            self._supervision.cancel()
+        elif self._supervision.is_canceled():
             self._supervision.reset()
-        self._status(goal_id, GoalStatus.STATUS_EXECUTING, message='%.3f s motion'
-                     % trajectory.duration)
-        self.trajectory_pub.publish(conv.cable_trajectory_msg(trajectory, stamp))
-        return motion
+
+    def _finished(self, motion, status, reason, message):
+        """End the action goal of ``motion``, if it has one (supervisor's finished port)."""
+        context = motion.context
+        if context is None:
+            return
+        succeeded = status == Status.SUCCEEDED
+        if succeeded:
+            context.goal_handle.succeed()
+        elif status == Status.CANCELED:
+            context.goal_handle.canceled()
+        else:
+            context.goal_handle.abort()
+        context.done.set_result(self._result(succeeded, reason, message, motion.goal_pose))
 
     @staticmethod
     def _request_from(msg):
@@ -341,18 +302,15 @@ class PlannerNode(Node):
         goal_id = msg.goal_id or 'goal_%d' % self.get_clock().now().nanoseconds
         request = self._request_from(msg)
         try:
-            trajectory = self._plan(request)
+            self.supervisor.submit(goal_id, request)
         except goal_check.GoalRejected as rejection:
             self.get_logger().warning('goal %s rejected: %s' % (goal_id, rejection))
             self._status(goal_id, GoalStatus.STATUS_REJECTED, rejection.reason,
                          rejection.message)
-            return
-        self._status(goal_id, GoalStatus.STATUS_ACCEPTED)
-        self._start(goal_id, trajectory, request.pose)
 
     def goal_callback(self, goal_request):
         """Accept an action goal unless a motion is running (checks follow in execute)."""
-        if self._motion is not None:
+        if self.supervisor.motion is not None:
             return GoalResponse.REJECT
         return GoalResponse.ACCEPT
 
@@ -364,16 +322,15 @@ class PlannerNode(Node):
         """Plan and check the action goal; run it; return the MoveToPose result."""
         request = self._request_from(goal_handle.request)
         goal_id = 'action_%d' % self.get_clock().now().nanoseconds
+        context = ActionContext(goal_handle, Future())
         try:
-            trajectory = self._plan(request)
+            self.supervisor.submit(goal_id, request, context=context)
         except goal_check.GoalRejected as rejection:
             self._status(goal_id, GoalStatus.STATUS_REJECTED, rejection.reason,
                          rejection.message)
             goal_handle.abort()
             return self._result(False, rejection.reason, str(rejection), request.pose)
-        self._status(goal_id, GoalStatus.STATUS_ACCEPTED)
-        motion = self._start(goal_id, trajectory, request.pose, goal_handle)
-        return await motion.done
+        return await context.done
 
     def _result(self, success, reason, message, goal_pose):
         result = MoveToPose.Result()
@@ -391,86 +348,32 @@ class PlannerNode(Node):
         return result
 
     def _supervise(self):
-        """Publish desired pose / feedback; finish the motion when it is over."""
-        motion = self._motion
-        if motion is None:
-            pending = self._pending
-            if pending is not None and self._now() >= pending[0]:
-                self._pending = None
-                follow_up = pending[2]
-                self._start(pending[1], follow_up, follow_up.q[-1])
-            elif pending is None:
-                self._supervision.cancel()
-            return
-        elapsed = self._now() - motion.start
-        duration = motion.trajectory.duration
-        k = min(len(motion.trajectory) - 1, max(0, int(round(elapsed * motion.trajectory.rate))))
-        desired = motion.trajectory.q[k]
-        phi = geometry.end_effector_angle(desired[3], desired[4], self.params)
-        self.desired_pub.publish(conv.pose_stamped_msg(desired, phi, self._stamp()))
-        handle = motion.goal_handle
-        if handle is not None:
-            if handle.is_cancel_requested:
-                if self.stop_client.service_is_ready():
-                    self.stop_client.call_async(Trigger.Request())
-                self._finish(motion, GoalStatus.STATUS_CANCELED, goal_check.Reason.NONE,
-                             'canceled: the controller stops along the path and holds '
-                             '(call /%s before the next goal)' % ros_graph.SERVICE_RESUME)
-                return
-            feedback = MoveToPose.Feedback()
-            feedback.progress = float(min(1.0, elapsed / duration if duration > 0 else 1.0))
-            feedback.time_remaining = float(max(0.0, duration - elapsed))
-            if self._pose is not None:
-                feedback.current_pose = conv.pose_msg(
-                    self._pose, geometry.end_effector_angle(self._pose[3], self._pose[4],
-                                                            self.params))
-            handle.publish_feedback(feedback)
-        if elapsed < duration:
-            return
-        error = (np.inf if self._pose is None
-                 else float(np.linalg.norm(self._pose[:3] - motion.goal_pose[:3])))
-        # Done when the controller no longer tracks it too (the next trajectory, e.g. the
-        # circle after its approach, needs it HOLDING). It may have started the motion
-        # later than its publication (loading it takes time on a busy machine): the
-        # settle time counts from when it stops tracking, within start_timeout.
-        if self._controller.get('state') == 'TRACKING':
-            if elapsed < duration + self.options['start_timeout']:
-                return
-            self._finish(motion, GoalStatus.STATUS_ABORTED, goal_check.Reason.TIMEOUT,
-                         'the controller still tracks the motion %.2f s after its planned end '
-                         '(start_timeout %g s)' % (elapsed - duration,
-                                                   self.options['start_timeout']))
-            return
-        if motion.settling_since is None:
-            motion.settling_since = elapsed
-        if error <= self.options['goal_tolerance']:
-            self._finish(motion, GoalStatus.STATUS_SUCCEEDED, goal_check.Reason.NONE,
-                         'reached the goal within %.3g m' % error)
-        elif elapsed >= motion.settling_since + self.options['settle_time']:
-            self._finish(motion, GoalStatus.STATUS_ABORTED, goal_check.Reason.TIMEOUT,
-                         'final position error %.4g m > tolerance %g m'
-                         % (error, self.options['goal_tolerance']))
-
-    def _finish(self, motion, status, reason, message):
-        self._motion = None
-        self._supervision.cancel()     # _start of a follow-up resets it
-        self._status(motion.goal_id, status, reason, message)
-        succeeded = status == GoalStatus.STATUS_SUCCEEDED
-        if motion.goal_handle is not None:
-            if succeeded:
-                motion.goal_handle.succeed()
-            elif status == GoalStatus.STATUS_CANCELED:
-                motion.goal_handle.canceled()
-            else:
-                motion.goal_handle.abort()
-        motion.done.set_result(self._result(succeeded, reason, message, motion.goal_pose))
-        if succeeded and motion.follow_up is not None:
-            # The next motion (the circle after its approach) starts from rest: after
-            # settle_time at the reached pose, as the offline run starts its motions.
-            self._pending = (self._now() + self.options['settle_time'],
-                             motion.goal_id + '/circle', motion.follow_up)
-        if self._pending is not None and self._supervision.is_canceled():
-            self._supervision.reset()
+        """Publish desired pose / feedback; the supervisor ends the motion when it is over."""
+        motion = self.supervisor.motion
+        if motion is not None:
+            now = self._now()
+            desired = motion.desired_pose(now)
+            phi = geometry.end_effector_angle(desired[3], desired[4], self.params)
+            self.desired_pub.publish(conv.pose_stamped_msg(desired, phi, self._stamp()))
+            context = motion.context
+            if context is not None:
+                handle = context.goal_handle
+                if handle.is_cancel_requested:
+                    if self.stop_client.service_is_ready():
+                        self.stop_client.call_async(Trigger.Request())
+                    self.supervisor.cancel(
+                        motion, 'canceled: the controller stops along the path and holds '
+                        '(call /%s before the next goal)' % ros_graph.SERVICE_RESUME)
+                    return
+                feedback = MoveToPose.Feedback()
+                feedback.progress = motion.progress(now)
+                feedback.time_remaining = motion.time_remaining(now)
+                if self._pose is not None:
+                    feedback.current_pose = conv.pose_msg(
+                        self._pose, geometry.end_effector_angle(self._pose[3], self._pose[4],
+                                                                self.params))
+                handle.publish_feedback(feedback)
+        self.supervisor.tick()
 
     # --------------------------------------------------------------- circle
     def circle_callback(self, request, response):
@@ -480,12 +383,14 @@ class PlannerNode(Node):
             loop = sample_cable_trajectory(path, self.params, rate=self.options['control_rate'])
             goal_check.check_cable_trajectory(loop, self.params)
             start = np.asarray(loop.q[0], dtype=float)
-            approach = self._plan(goal_check.GoalRequest(pose=tuple(float(v) for v in start)))
+            motion = self.supervisor.submit(
+                'circle', goal_check.GoalRequest(pose=tuple(float(v) for v in start)),
+                follow_up=loop, announce=False)
         except goal_check.GoalRejected as rejection:
             response.success = False
             response.message = 'circle rejected: %s' % rejection
             return response
-        self._start('circle', approach, start, follow_up=loop)
+        approach = motion.trajectory
         response.success = True
         response.message = ('circle started: %.2f s approach, then %.2f s circle'
                             % (approach.duration, loop.duration))

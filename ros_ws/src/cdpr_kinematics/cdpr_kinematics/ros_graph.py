@@ -30,6 +30,8 @@ class          topics                                      QoS
 ``command``    pose goals, goal status                     RELIABLE, KEEP_LAST 10, VOLATILE
 ``trajectory`` cable trajectory (once per motion)          RELIABLE, KEEP_LAST 1,
                                                            TRANSIENT_LOCAL
+``status``     controller status (on every change, and     RELIABLE, KEEP_LAST 1,
+               every diagnostics period)                   TRANSIENT_LOCAL
 ``markers``    RViz markers                                RELIABLE, KEEP_LAST 1, VOLATILE
 ``sensor_in``  vendor IMU driver input (subscription)      BEST_EFFORT, KEEP_LAST 10
 =============  ==========================================  ===============================
@@ -49,6 +51,11 @@ class          topics                                      QoS
   that subscribes late still gets the current motion; the controller ignores
   a trajectory that is stale or does not start at the measured cable lengths
   (so a restarted controller never replays an old motion).
+- The controller status is latched too (TRANSIENT_LOCAL, depth 1): a planner
+  that starts or restarts after the controller knows at once whether the
+  controller holds, tracks, or waits for a reset, instead of accepting a goal
+  until the next periodic report; only the newest state matters (depth 1), and
+  it is sent on every change, so none is lost to a slow subscriber.
 - The vendor IMU driver publishes with sensor-data QoS (best effort): the IMU
   listener subscribes best effort, which matches both kinds of publisher.
 - Diagnostics and TF use the rclpy defaults (what diagnostic_aggregator and
@@ -75,6 +82,7 @@ QOS_CLASSES = {
     'state': ('reliable', 10, 'volatile'),
     'command': ('reliable', 10, 'volatile'),
     'trajectory': ('reliable', 1, 'transient_local'),
+    'status': ('reliable', 1, 'transient_local'),
     'markers': ('reliable', 1, 'volatile'),
     'sensor_in': ('best_effort', 10, 'volatile'),
 }

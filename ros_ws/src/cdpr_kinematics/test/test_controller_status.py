@@ -33,8 +33,13 @@ def test_every_refusal_has_a_goal_reason_and_names_round_trip():
 
 
 def test_unknown_refusal_still_aborts_as_a_fault():
-    for name in ('', 'busy', 'SOMETHING_NEW', None, 4):
+    for name in ('', 'busy', 'SOMETHING_NEW', None, 0, 99, -1, True):
         assert refusal_reason(name) is Reason.FAULT
+
+
+def test_refusal_codes_of_the_status_message_map_like_their_names():
+    for refusal in TrajectoryRefusal:
+        assert refusal_reason(int(refusal)) is refusal_reason(refusal.name)
 
 
 def test_stamp_nanoseconds_is_exact_for_large_times():
