@@ -87,7 +87,7 @@ def bench_bridge_cycle(cycles):
     bridge = drive_bridge.DriveBridge(config, np.full(8, 0.03), buses,
                                       clock=lambda: clock[0], wall_clock=lambda: now)
     bridge.mode = drive_bridge.BridgeMode.DISABLED
-    bridge._hb_time = [0.0] * 8
+    bridge.supervision.heartbeat_time = [0.0] * 8
     bridge.read()
     bridge.home(np.full(8, 1.0), save=False)
     bridge.mode = drive_bridge.BridgeMode.ENABLED   # as after enable(): all drives report it
@@ -100,7 +100,7 @@ def bench_bridge_cycle(cycles):
             bus.rewind()
         clock[0] += 1e-3
         for k in range(8):
-            bridge._hb_time[k] = clock[0]
+            bridge.supervision.heartbeat_time[k] = clock[0]
         t0 = perf()
         bridge.read()
         bridge.write(torques[i])

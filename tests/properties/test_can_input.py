@@ -112,7 +112,7 @@ def homed_bridge(now, enabled=False):
     bridge.read()
     bridge.home(np.full(8, 1.0), save=False)
     if enabled:
-        bridge._hb_time = [now[0]] * 8     # as after boot() and enable()
+        bridge.supervision.heartbeat_time = [now[0]] * 8     # as after boot() and enable()
         bridge.mode = drive_bridge.BridgeMode.ENABLED
     bridge.drain_events()
     return bridge, buses
@@ -190,9 +190,11 @@ def snapshot(bridge):
     """Return everything a frame could change in the bridge (but its counters)."""
     counters = {key: value for key, value in bridge.counters.items()
                 if key not in ('extended', 'cycles', 'missed_tpdo')}
-    return (bridge._sw_list[:], bridge._pos_list[:], bridge._vel_list[:], bridge.states,
-            bridge._hb_state[:], bridge._hb_time[:], bridge._hb_lost[:], bridge.mode,
-            dict(bridge._last_ts), sorted(bridge._bus_off), counters,
+    tpdo, supervision = bridge.tpdo, bridge.supervision
+    return (tpdo.statuswords[:], tpdo.positions[:], tpdo.velocities[:], bridge.states,
+            supervision.nmt_state[:], supervision.heartbeat_time[:],
+            supervision.heartbeat_lost[:], bridge.mode, dict(tpdo.last_stamp),
+            sorted(supervision.bus_off), counters,
             bridge.feedback.lengths.tolist(), bridge.feedback.calibrated)
 
 

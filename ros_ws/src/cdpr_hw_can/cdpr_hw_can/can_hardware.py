@@ -58,15 +58,15 @@ import uuid
 
 from cdpr_control.hardware_interface import DriveMode, HardwareInterface, ReturnType
 from cdpr_hw_can import drive_bridge
-from cdpr_hw_can.drive_bridge import BridgeMode, CommandMode
+from cdpr_hw_can.drive_bridge import BridgeMode
 import numpy as np
 
-#: Controller drive mode -> bridge command mode (see the module docstring).
+#: Controller drive mode -> the mode the bridge is told (see the module docstring).
 COMMAND_OF_MODE = {
-    DriveMode.TORQUE: CommandMode.TORQUE,
-    DriveMode.HOLD: CommandMode.HOLD,
-    DriveMode.DISABLED: CommandMode.HOLD,
-    DriveMode.QUICK_STOP: CommandMode.QUICK_STOP,
+    DriveMode.TORQUE: DriveMode.TORQUE,
+    DriveMode.HOLD: DriveMode.HOLD,
+    DriveMode.DISABLED: DriveMode.HOLD,
+    DriveMode.QUICK_STOP: DriveMode.QUICK_STOP,
 }
 
 
@@ -283,10 +283,10 @@ class CanDriveHardware(HardwareInterface):
                     self.active = False     # the bridge queued the reason as an event
             if not self.active:
                 self._applied[:] = 0.0
-                bridge.write(self._zero, CommandMode.DISABLED)
+                bridge.write(self._zero, DriveMode.DISABLED)
             else:
                 command = COMMAND_OF_MODE[DriveMode(mode)]
-                if command is CommandMode.TORQUE:
+                if command is DriveMode.TORQUE:
                     self._applied[:] = torques
                 else:
                     self._applied[:] = 0.0

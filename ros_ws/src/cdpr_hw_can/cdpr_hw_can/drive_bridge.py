@@ -36,13 +36,16 @@ Two phases, as in ros2_control's hardware interfaces:
   bus.  The CiA 402 state machine advances one controlword per cycle
   (enable, quick stop, fault reset with retries); nothing waits.
 
-After an EMCY with an error code the bridge reads the drive's error register
-0x1001 by one expedited SDO upload, sent and answered within the cycle (no
-wait): the event ERROR_REGISTER tells its bits and whether they agree with the
-register the EMCY carried.  Only EMCY frames cost this; SDO responses nobody
-asked for are counted as ``unknown``.  No SDO is sent to a drive the bridge has
-not seen in NMT OPERATIONAL or PRE-OPERATIONAL (CiA 301: a STOPPED node
-answers NMT only).
+The bridge composes one object per concern and adds the units, the calibration
+and the transmit side:
+
+* :class:`cdpr_hw_can.dispatch.Dispatcher` and :class:`~cdpr_hw_can.dispatch.TpdoConsumer`:
+  the receive path, COB-ID -> handler, and the TPDOs with their timestamp checks;
+* :class:`cdpr_hw_can.supervision.Supervision`: heartbeat / boot-up / NMT state,
+  EMCY (and the read of the error register 0x1001 after one), bus state from error
+  frames, the event queue and the safe reaction;
+* :class:`cdpr_hw_can.cia402_sequencer.Cia402Sequencer`: the pure CiA 402 device
+  control, statuswords in, controlwords out, the mode of the bridge.
 
 Faults arrive as typed :class:`cdpr_hw_can.events.Event` in a bounded queue
 (:meth:`DriveBridge.drain_events`); those of :data:`events.FAULT_KINDS` put
@@ -50,87 +53,46 @@ every drive in quick stop (the safe state: torque off, drive brakes) until
 :meth:`DriveBridge.fault_reset` and :meth:`DriveBridge.enable`.  Torque
 control is refused until a valid homing calibration exists.
 
-What the receive path refuses (counted in :attr:`DriveBridge.counters`, never
-raised, never decoded):
-
-* extended (29-bit) frames, even with an id equal to a drive's COB-ID: CANopen
-  CiA 301 objects are 11-bit frames (``extended``); remote frames and ids of
-  no configured object (``unknown``); error frames go to the bus-state
-  handling (``error_frames``).
-* TPDOs with an implausible timestamp.  The frames are stamped on the wall
-  clock (``wall_clock``, python-can's ``time.time``; a timestamp of 0 means
-  "not stamped" and is not checked); at each :meth:`DriveBridge.read` a stamp
-  must lie within ``[wall - stale_cycles * period, wall + FUTURE_STAMP_TOLERANCE]``.
-  Older frames are ``stale``; NaN, infinite or future stamps are
-  ``bad_stamp``.  Each such frame is refused on its own: it does not become
-  the reference of the order check, so one bad stamp (say 2 s in the future)
-  costs that frame only, never the good frames after it.
-* TPDOs older than the previous accepted one of the same COB-ID
-  (``out_of_order``), unless that previous stamp now lies ahead of the wall
-  clock: then the clock stepped back (NTP step, manual setting), the order
-  reference is resynchronised to the new frame and ``clock_steps`` counts it
-  (event CLOCK_STEP, a warning).  Frames in flight when the clock steps carry
-  stamps of the old time base: they are refused as ``stale`` (forward step) or
-  ``bad_stamp`` (backward step), the frames after them are decoded again.
-
-A step therefore costs at most the frames in flight at that moment.  A wall
-clock that stays wrong (frozen, or far off the frames' stamps) refuses every
-TPDO: the feedback stops being ``fresh`` (counted in ``missed_tpdo``) and the
-controller's feedback timeout takes the robot to its safe state, as for any
-loss of feedback.  Nothing here faults the drives on its own.
+What the receive path refuses is counted in :attr:`DriveBridge.counters`, never
+raised, never decoded (:mod:`cdpr_hw_can.dispatch`): extended and remote frames,
+ids of no configured object, TPDOs with an implausible timestamp (``stale``,
+``bad_stamp``) or older than the previous one (``out_of_order``; a wall clock
+stepped back resynchronises the order check, ``clock_steps``).  A clock step
+therefore costs at most the frames in flight at that moment.  A wall clock that
+stays wrong (frozen, or far off the frames' stamps) refuses every TPDO: the
+feedback stops being ``fresh`` (counted in ``missed_tpdo``) and the controller's
+feedback timeout takes the robot to its safe state, as for any loss of feedback.
+Nothing here faults the drives on its own.
 """
 
 import dataclasses
-import enum
 import os
-import struct
 import time
 
 import can
+from cdpr_control.hardware_interface import DriveMode
 from cdpr_hw_can import busload
-from cdpr_hw_can import cia402
 from cdpr_hw_can import eds
-from cdpr_hw_can import emcy
 from cdpr_hw_can import homing
 from cdpr_hw_can import nmt
 from cdpr_hw_can import objects as od
 from cdpr_hw_can import pdo
 from cdpr_hw_can import units
-from cdpr_hw_can.events import Event
+from cdpr_hw_can.cia402_sequencer import BridgeMode
+from cdpr_hw_can.cia402_sequencer import Cia402Sequencer
+from cdpr_hw_can.cia402_sequencer import CW_QUICK_STOP
+from cdpr_hw_can.dispatch import Dispatcher
+from cdpr_hw_can.dispatch import TpdoConsumer
 from cdpr_hw_can.events import EventKind
-from cdpr_hw_can.events import EventQueue
-from cdpr_hw_can.events import FAULT_KINDS
 from cdpr_hw_can.events import Severity
+from cdpr_hw_can.supervision import Supervision
 import numpy as np
 
-State = cia402.State
+__all__ = ('BridgeError', 'BridgeMode', 'DriveBootError', 'DriveBridge', 'Feedback',
+           'interpolation_period', 'open_buses')
 
-#: SocketCAN error-frame classes and controller status bits (linux/can/error.h).
-CAN_ERR_CRTL = 0x00000004
-CAN_ERR_BUSOFF = 0x00000040
-CAN_ERR_RESTARTED = 0x00000100
-CAN_ERR_CRTL_RX_WARNING = 0x04
-CAN_ERR_CRTL_TX_WARNING = 0x08
-CAN_ERR_CRTL_RX_PASSIVE = 0x10
-CAN_ERR_CRTL_TX_PASSIVE = 0x20
-CAN_ERR_CRTL_ACTIVE = 0x40
-
-#: Events of one kind and drive logged at most this often [s] (counters always count).
-EVENT_THROTTLE = 1.0
-
-#: How far a TPDO's timestamp may lie ahead of the wall clock read at the start of
-#: :meth:`DriveBridge.read` [s]: frames stamped while the bus is drained, scheduling
-#: jitter. Frames further in the future are refused (module docstring).
-FUTURE_STAMP_TOLERANCE = 0.01
-
-_SDO_REQUEST = struct.Struct('<BHB4s')
-
-_CW_QUICK_STOP = cia402.controlword_for(cia402.Command.QUICK_STOP)
-_CW_SHUTDOWN = cia402.controlword_for(cia402.Command.SHUTDOWN)
-_CW_DISABLE_VOLTAGE = cia402.controlword_for(cia402.Command.DISABLE_VOLTAGE)
-_CW_ENABLE = cia402.controlword_for(cia402.Command.ENABLE_OPERATION)
-_CW_DISABLE_OPERATION = cia402.controlword_for(cia402.Command.DISABLE_OPERATION)
-_CW_FAULT_RESET = cia402.controlword_for(cia402.Command.FAULT_RESET)
+#: Bridge modes in which the drives take torque commands.
+_ACTIVE = (BridgeMode.ENABLED, BridgeMode.ENABLING)
 
 
 class BridgeError(ValueError):
@@ -139,26 +101,6 @@ class BridgeError(ValueError):
 
 class DriveBootError(OSError):
     """A drive did not answer or refused its configuration during bring-up."""
-
-
-class BridgeMode(enum.IntEnum):
-    """Mode of the bridge as a whole."""
-
-    UNCONFIGURED = 0   # before boot()
-    DISABLED = 1       # drives parked (READY_TO_SWITCH_ON), no torque
-    ENABLING = 2       # stepping every drive to OPERATION_ENABLED
-    ENABLED = 3        # torque control
-    FAULT = 4          # safe state: quick stop, waiting for fault_reset()
-    RESETTING = 5      # fault reset in progress
-
-
-class CommandMode(enum.IntEnum):
-    """Command modes of the drives (values of cdpr_msgs/ControlSamples MODE_*)."""
-
-    TORQUE = 0
-    HOLD = 1
-    QUICK_STOP = 2
-    DISABLED = 3
 
 
 @dataclasses.dataclass
@@ -232,72 +174,55 @@ class DriveBridge:
         self._clock = clock
         self._wall = wall_clock
         self._period = config.period
-        self.events = EventQueue(event_queue_length)
-        self._last_event = {}
-        self.mode = BridgeMode.UNCONFIGURED
-        self.command_mode = CommandMode.TORQUE
-        # Preallocated state of the cycle.
-        self._statusword = np.zeros(n, dtype=np.int64)
-        self._state = [State.NOT_READY_TO_SWITCH_ON] * n
-        self._counts = np.zeros(n, dtype=np.int64)
-        self._vel_counts = np.zeros(n, dtype=np.int64)
-        self._fresh = np.zeros(n, dtype=bool)
-        self._seen = [False] * n
-        # Hot-path copies as Python lists (element access is ~10x faster than numpy's).
-        self._sw_list = [0] * n
-        self._pos_list = [0] * n
-        self._vel_list = [0] * n
-        self._fresh_list = [False] * n
-        self._last_ts = {}
-        self._state_of_statusword = {}
-        self._hb_time = [None] * n
-        self._hb_state = [None] * n
-        self._hb_lost = [False] * n
-        self._torque = np.zeros(n)
-        self._permille = np.zeros(n)
-        self._controlword = [_CW_SHUTDOWN] * n
-        self._reset_attempt = [0] * n
-        self._reset_started = [0.0] * n
-        self._reset_phase = [0] * n
-        self._enable_deadline = 0.0
-        self._reset_deadline = 0.0
-        self._cycles_since_write = 0
-        self._bus_off = set()
         self.counters = dict.fromkeys((
             'stale', 'out_of_order', 'bad_stamp', 'clock_steps', 'malformed', 'unknown',
             'extended', 'clamped', 'send_failed', 'missed_tpdo', 'error_frames', 'foreign',
             'cycles'), 0)
+        # The concerns (module docstring), sharing the counters and one event sink.
+        self.supervision = supervision = Supervision(
+            config, self.counters, clock, armed=self._armed, safe_reaction=self._enter_fault,
+            send=self._send_to, on_reboot=self._on_reboot,
+            event_queue_length=event_queue_length)
+        self._event = event = supervision.event
+        self.events = supervision.events
+        self.sequencer = Cia402Sequencer(self.joints, config.enable_timeout,
+                                         config.fault_reset_retries, event, self.counters)
         # Plausible TPDO ages [s]: -FUTURE_STAMP_TOLERANCE <= wall - stamp <= this.
-        self._stale_window = config.stale_cycles * self._period
-        self.feedback = Feedback(
-            time=0.0, lengths=np.full(n, np.nan), velocities=np.zeros(n),
-            angles=np.zeros(n), counts=self._counts, statuswords=self._statusword,
-            fresh=self._fresh)
-        # Receive dispatch: (bus, COB-ID) -> (handler, drive index).
-        self._rx = {}
+        self.tpdo = tpdo = TpdoConsumer(n, config.stale_cycles * self._period, self.counters,
+                                        event, supervision.malformed)
+        self.dispatcher = dispatcher = Dispatcher(self.buses, self.counters, event,
+                                                  supervision.on_error_frame)
         for k, d in enumerate(drives):
-            self._rx[(d.bus, od.COB_TPDO1 + d.node_id)] = (self._on_tpdo1, k)
-            self._rx[(d.bus, od.COB_TPDO2 + d.node_id)] = (self._on_tpdo2, k)
-            self._rx[(d.bus, od.COB_HEARTBEAT + d.node_id)] = (self._on_heartbeat_frame, k)
-            self._rx[(d.bus, od.COB_EMCY + d.node_id)] = (self._on_emcy_frame, k)
-            self._rx[(d.bus, od.COB_SDO_TX + d.node_id)] = (self._on_sdo_response, k)
+            dispatcher.subscribe(d.bus, od.COB_TPDO1 + d.node_id, tpdo.on_tpdo1, k)
+            dispatcher.subscribe(d.bus, od.COB_TPDO2 + d.node_id, tpdo.on_tpdo2, k)
+            dispatcher.subscribe(d.bus, od.COB_HEARTBEAT + d.node_id,
+                                 supervision.on_heartbeat_frame, k)
+            dispatcher.subscribe(d.bus, od.COB_EMCY + d.node_id, supervision.on_emcy_frame, k)
+            dispatcher.subscribe(d.bus, od.COB_SDO_TX + d.node_id, supervision.on_sdo_response,
+                                 k)
         imu = config.imu
         if imu.enabled:
             # The IMU's TPDOs share a bus with drives; its own listener reads them.
             for number in range(imu.frames_per_sample):
-                self._rx[(imu.bus, od.COB_TPDO[number] + imu.node_id)] = (self._on_foreign,
-                                                                          -1)
+                dispatcher.subscribe(imu.bus, od.COB_TPDO[number] + imu.node_id,
+                                     dispatcher.on_foreign, -1)
+        # Preallocated state of the cycle.
+        self._statusword = np.zeros(n, dtype=np.int64)
+        self._counts = np.zeros(n, dtype=np.int64)
+        self._vel_counts = np.zeros(n, dtype=np.int64)
+        self._fresh = np.zeros(n, dtype=bool)
+        self._torque = np.zeros(n)
+        self._permille = np.zeros(n)
+        self._cycles_since_write = 0
+        self.feedback = Feedback(
+            time=0.0, lengths=np.full(n, np.nan), velocities=np.zeros(n),
+            angles=np.zeros(n), counts=self._counts, statuswords=self._statusword,
+            fresh=self._fresh)
         self._rpdo_msgs = [can.Message(arbitration_id=od.COB_RPDO1 + d.node_id,
                                        data=bytearray(pdo.RPDO1_STRUCT.size),
                                        is_extended_id=False) for d in drives]
         self._sync_msg = can.Message(arbitration_id=od.COB_SYNC, data=b'',
                                      is_extended_id=False)
-        # Expedited SDO upload request of the error register 0x1001 (sent after an EMCY).
-        self._error_register_msgs = [can.Message(
-            arbitration_id=od.COB_SDO_RX + d.node_id,
-            data=_SDO_REQUEST.pack(od.SDO_CCS_UPLOAD_INITIATE, od.OD_ERROR_REGISTER, 0,
-                                   bytes(4)), is_extended_id=False) for d in drives]
-        self._emcy_register = [None] * n    # register of the EMCY awaiting the read-back
         self._periodic = []
         self.calibration = None
         self._offsets = np.full(n, np.nan)
@@ -305,35 +230,33 @@ class DriveBridge:
                                  else calibration_file)
         self._load_calibration()
 
-    # ------------------------------------------------------------ events
-    def _event(self, kind, severity, message, k=None, code=0, throttle=False):
-        now = self._clock()
-        if throttle:
-            key = (kind, k)
-            last = self._last_event.get(key)
-            if last is not None and now - last < EVENT_THROTTLE:
-                return
-            self._last_event[key] = now
-        if k is None:
-            event = Event(kind, severity, now, message, code=code)
-        else:
-            event = Event(kind, severity, now, message, self._bus_of[k], self.node_ids[k],
-                          self.joints[k], code)
-        self.events.push(event)
-        if kind in FAULT_KINDS and severity is Severity.ERROR:
-            self._enter_fault()
+    # ------------------------------------------------------------- mode
+    @property
+    def mode(self):
+        """Return the :class:`BridgeMode` (the sequencer's)."""
+        return self.sequencer.mode
 
+    @mode.setter
+    def mode(self, mode):
+        self.sequencer.mode = BridgeMode(mode)
+
+    @property
+    def command_mode(self):
+        """Return the :class:`DriveMode` of the last :meth:`write`."""
+        return self.sequencer.command_mode
+
+    def _armed(self):
+        return self.sequencer.mode is not BridgeMode.UNCONFIGURED
+
+    # ------------------------------------------------------------ events
     def drain_events(self):
         """Return and remove the queued events, oldest first."""
         return self.events.drain()
 
     def _enter_fault(self):
-        if self.mode in (BridgeMode.UNCONFIGURED,):
-            return
-        was = self.mode
-        self.mode = BridgeMode.FAULT
-        if was is not BridgeMode.FAULT:
-            self._send_all(_CW_QUICK_STOP)
+        """Safe reaction: FAULT, and quick stop to every drive now if it was not."""
+        if self.sequencer.enter_fault():
+            self._send_all(CW_QUICK_STOP)
 
     # -------------------------------------------------------- calibration
     def _load_calibration(self):
@@ -350,6 +273,10 @@ class DriveBridge:
         self.calibration = calibration
         self._offsets[:] = calibration.offsets_array
         self.feedback.calibrated = True
+
+    def _on_reboot(self, k):
+        if self.calibration is not None:
+            self._drop_calibration('drive %s rebooted' % self.joints[k])
 
     def _drop_calibration(self, reason):
         self.calibration = None
@@ -378,9 +305,10 @@ class DriveBridge:
             Position feedback missing from a drive, or the robot moving.
 
         """
-        if not np.all(self._seen):
+        seen = self.tpdo.seen
+        if not all(seen):
             raise BridgeError('homing needs position feedback from every drive; none from %s'
-                              % [j for j, s in zip(self.joints, self._seen) if not s])
+                              % [j for j, s in zip(self.joints, seen) if not s])
         speed = np.abs(self.length_per_count * self._vel_counts)
         if np.any(speed > max_speed):
             raise BridgeError('homing needs the robot at rest: cable speeds %s m/s exceed '
@@ -458,7 +386,8 @@ class DriveBridge:
             for k, node in nodes:
                 stamp = node.nmt.timestamp
                 age = wall - stamp if stamp else 0.0
-                self._hb_time[k] = now - min(max(age, 0.0), self.config.heartbeat_timeout)
+                self.supervision.heard(
+                    k, now - min(max(age, 0.0), self.config.heartbeat_timeout))
         self.mode = BridgeMode.DISABLED
         if config.sync_mode == 'periodic':
             self._start_periodic_sync()
@@ -479,8 +408,7 @@ class DriveBridge:
         if state != 'OPERATIONAL':
             raise DriveBootError('drive %s (node %d on %s) is %s after NMT start'
                                  % (self.joints[k], self.node_ids[k], bus_name, state))
-        self._hb_time[k] = self._clock()
-        self._hb_state[k] = nmt.NmtState.OPERATIONAL
+        self.supervision.heard(k, self._clock(), nmt.NmtState.OPERATIONAL)
         self._event(EventKind.BOOTED, Severity.OK, 'drive configured, CST mode', k)
 
     def _object_dictionary(self, k):
@@ -580,7 +508,7 @@ class DriveBridge:
     def shutdown(self):
         """Quick-stop every drive and stop the periodic SYNC (the buses stay open)."""
         if self.mode is not BridgeMode.UNCONFIGURED:
-            self._send_all(_CW_QUICK_STOP)
+            self._send_all(CW_QUICK_STOP)
         self._stop_periodic_sync()
 
     # ----------------------------------------------------- state requests
@@ -596,38 +524,33 @@ class DriveBridge:
             Not booted, a fault active, or a drive without heartbeat.
 
         """
-        if self.mode is BridgeMode.UNCONFIGURED:
+        mode = self.sequencer.mode
+        if mode is BridgeMode.UNCONFIGURED:
             raise BridgeError('drives not booted: call boot() first')
         if self.calibration is None:
             raise homing.CalibrationError(homing.how_to_home(self.config.home_pose))
-        if self.mode in (BridgeMode.FAULT, BridgeMode.RESETTING):
+        if mode in (BridgeMode.FAULT, BridgeMode.RESETTING):
             raise BridgeError('a fault is active: call fault_reset() and wait for mode '
                               'DISABLED before enable()')
-        lost = [self.joints[k] for k in range(self.n) if self._hb_lost[k]]
+        lost = self.supervision.lost_joints()
         if lost:
             raise BridgeError('no heartbeat from %s: check power and wiring' % lost)
-        stopped = [self.joints[k] for k in range(self.n)
-                   if self._hb_state[k] is not nmt.NmtState.OPERATIONAL]
+        stopped = self.supervision.not_operational_joints()
         if stopped:
             raise BridgeError('drives %s are not NMT OPERATIONAL (rebooted?): call boot() '
                               'again' % stopped)
-        if self.mode is not BridgeMode.ENABLED:
-            self.mode = BridgeMode.ENABLING
-            self._enable_deadline = self._clock() + self.config.enable_timeout
-        self.command_mode = CommandMode.TORQUE
+        self.sequencer.enable(self._clock())
 
     def disable(self):
         """Park every drive (shutdown: READY_TO_SWITCH_ON, no torque)."""
-        if self.mode in (BridgeMode.ENABLING, BridgeMode.ENABLED):
-            self.mode = BridgeMode.DISABLED
-            self._event(EventKind.DISABLED, Severity.OK, 'drives disabled on request')
+        self.sequencer.disable()
 
     def quick_stop(self, reason='quick stop requested'):
         """Quick-stop every drive now; the bridge stays in FAULT until fault_reset()."""
         self._event(EventKind.QUICK_STOP, Severity.WARN, reason)
-        if self.mode is not BridgeMode.UNCONFIGURED:
-            self.mode = BridgeMode.FAULT
-            self._send_all(_CW_QUICK_STOP)
+        if self.sequencer.mode is not BridgeMode.UNCONFIGURED:
+            self.sequencer.mode = BridgeMode.FAULT
+            self._send_all(CW_QUICK_STOP)
 
     def fault_reset(self):
         """
@@ -639,20 +562,15 @@ class DriveBridge:
             Not booted, or a bus still off (recover it first).
 
         """
-        if self.mode is BridgeMode.UNCONFIGURED:
+        if self.sequencer.mode is BridgeMode.UNCONFIGURED:
             raise BridgeError('drives not booted: call boot() first')
-        if self._bus_off:
+        bus_off = self.supervision.bus_off
+        if bus_off:
             raise BridgeError('bus %s is off: restart the CAN controller (ip link set <bus> '
-                              'type can restart) before a fault reset' % sorted(self._bus_off))
+                              'type can restart) before a fault reset' % sorted(bus_off))
         now = self._clock()
-        for k in range(self.n):
-            self._reset_attempt[k] = 1
-            self._reset_started[k] = now
-            self._reset_phase[k] = 0
-        self._hb_lost = [self._hb_time[k] is None or now - self._hb_time[k]
-                         > self.config.heartbeat_timeout for k in range(self.n)]
-        self._reset_deadline = now + self.config.enable_timeout * self.config.fault_reset_retries
-        self.mode = BridgeMode.RESETTING
+        self.supervision.recheck_heartbeats(now)
+        self.sequencer.fault_reset(now)
 
     # --------------------------------------------------------------- read
     def read(self):
@@ -666,318 +584,43 @@ class DriveBridge:
 
         """
         wall = self._wall()
-        fresh = self._fresh_list
-        for k in range(self.n):
-            fresh[k] = False
-        rx = self._rx
-        for bus_name, bus in self.buses.items():
-            recv = bus.recv
-            while True:
-                try:
-                    msg = recv(0.0)
-                except can.CanError as error:
-                    self._event(EventKind.BUS_ERROR_WARNING, Severity.WARN,
-                                'receive failed on %s: %s' % (bus_name, error), throttle=True)
-                    break
-                if msg is None:
-                    break
-                if msg.is_error_frame:
-                    self._on_error_frame(bus_name, msg)
-                    continue
-                key = (bus_name, msg.arbitration_id)
-                entry = rx.get(key)
-                if entry is None or msg.is_remote_frame or msg.is_extended_id:
-                    # A 29-bit frame is no CANopen object, whatever its id.
-                    self.counters['extended' if msg.is_extended_id else 'unknown'] += 1
-                    continue
-                entry[0](entry[1], key, msg, wall)
-        self._statusword[:] = self._sw_list
-        self._counts[:] = self._pos_list
-        self._vel_counts[:] = self._vel_list
+        tpdo = self.tpdo
+        tpdo.begin()
+        self.dispatcher.drain(wall)
+        fresh = tpdo.fresh
+        self._statusword[:] = tpdo.statuswords
+        self._counts[:] = tpdo.positions
+        self._vel_counts[:] = tpdo.velocities
         self._fresh[:] = fresh
         now = self._clock()
         self.counters['cycles'] += 1
-        self._check_heartbeats(now)
+        sequencer = self.sequencer
+        if sequencer.mode is not BridgeMode.UNCONFIGURED:
+            self.supervision.check_heartbeats(now)
         self._cycles_since_write += 1
-        if (self.mode in (BridgeMode.ENABLED, BridgeMode.ENABLING)
+        if (sequencer.mode in _ACTIVE
                 and self._cycles_since_write > self.config.watchdog_cycles):
             self._event(EventKind.WATCHDOG, Severity.ERROR,
                         'no drive command for %d cycles: quick stop'
                         % self._cycles_since_write)
-        self._advance_states(now)
+        if sequencer.mode is BridgeMode.RESETTING:
+            sequencer.advance(now, tpdo.statuswords, fresh, self.supervision.lost_joints(),
+                              sorted(self.supervision.bus_off))
+        else:
+            sequencer.advance(now, tpdo.statuswords, fresh)
         fb = self.feedback
         fb.time = now
         np.multiply(self.length_per_count, self._counts, out=fb.lengths)
         fb.lengths += self._offsets
         np.multiply(self.length_per_count, self._vel_counts, out=fb.velocities)
         np.multiply(self.angle_per_count, self._counts, out=fb.angles)
-        fb.mode = self.mode
-        if self.mode is BridgeMode.ENABLED:
+        mode = fb.mode = sequencer.mode
+        if mode is BridgeMode.ENABLED:
             self.counters['missed_tpdo'] += fresh.count(False)
         return fb
 
-    def _accept_tpdo(self, k, key, msg, wall):
-        """Return True for a plausible, in-order TPDO (module docstring; others counted)."""
-        ts = msg.timestamp
-        last = self._last_ts.get(key)
-        if last is not None and ts < last:
-            if not last > wall:
-                self.counters['out_of_order'] += 1
-                self._event(EventKind.OUT_OF_ORDER_FRAME, Severity.WARN,
-                            'TPDO 0x%03X older than the previous one: ignored'
-                            % msg.arbitration_id, k, throttle=True)
-                return False
-            # The previous stamp lies ahead of the clock: the clock stepped back.
-            self.counters['clock_steps'] += 1
-            self._event(EventKind.CLOCK_STEP, Severity.WARN,
-                        'TPDO 0x%03X: previous stamp %.3f s ahead of the clock (clock '
-                        'stepped back): order check resynchronised'
-                        % (msg.arbitration_id, last - wall), k, throttle=True)
-            del self._last_ts[key]
-        # One chained comparison on the hot path; False for NaN too.
-        if ts and not -FUTURE_STAMP_TOLERANCE <= wall - ts <= self._stale_window:
-            self._refuse_stamp(k, msg, wall)
-            return False
-        self._last_ts[key] = ts
-        return True
-
-    def _refuse_stamp(self, k, msg, wall):
-        age = wall - msg.timestamp
-        if age > self._stale_window:
-            self.counters['stale'] += 1
-            self._event(EventKind.STALE_FRAME, Severity.WARN,
-                        'TPDO 0x%03X %.1f ms old: ignored'
-                        % (msg.arbitration_id, 1e3 * age), k, throttle=True)
-        else:       # NaN, +-inf or in the future
-            self.counters['bad_stamp'] += 1
-            self._event(EventKind.BAD_STAMP, Severity.WARN,
-                        'TPDO 0x%03X stamped %r, clock %r: implausible, ignored'
-                        % (msg.arbitration_id, msg.timestamp, wall), k, throttle=True)
-
-    def _on_tpdo1(self, k, key, msg, wall):
-        if not self._accept_tpdo(k, key, msg, wall):
-            return
-        data = msg.data
-        if len(data) != 6:      # pdo.TPDO1_STRUCT.size
-            self._malformed(k, msg, pdo.TPDO1_STRUCT.size)
-            return
-        self._sw_list[k], self._pos_list[k] = pdo.TPDO1_STRUCT.unpack_from(data)
-        self._fresh_list[k] = True
-        self._seen[k] = True
-
-    def _on_tpdo2(self, k, key, msg, wall):
-        if not self._accept_tpdo(k, key, msg, wall):
-            return
-        data = msg.data
-        if len(data) != 4:      # pdo.TPDO2_STRUCT.size
-            self._malformed(k, msg, pdo.TPDO2_STRUCT.size)
-            return
-        self._vel_list[k] = pdo.TPDO2_STRUCT.unpack_from(data)[0]
-
-    def _on_foreign(self, k, key, msg, wall):
-        self.counters['foreign'] += 1
-
-    def _on_heartbeat_frame(self, k, key, msg, wall):
-        self._on_heartbeat(k, msg.data)
-
-    def _on_emcy_frame(self, k, key, msg, wall):
-        self._on_emcy(k, msg.data)
-
-    def _malformed(self, k, msg, expected):
-        self.counters['malformed'] += 1
-        self._event(EventKind.MALFORMED_FRAME, Severity.WARN,
-                    'frame 0x%03X has %d data bytes, its mapping needs %d: ignored'
-                    % (msg.arbitration_id, len(msg.data), expected), k, throttle=True)
-
-    def _on_heartbeat(self, k, data):
-        try:
-            state = nmt.decode_heartbeat(bytes(data))
-        except nmt.NmtFrameError as error:
-            self.counters['malformed'] += 1
-            self._event(EventKind.MALFORMED_FRAME, Severity.WARN, str(error), k, throttle=True)
-            return
-        self._hb_time[k] = self._clock()
-        previous = self._hb_state[k]
-        self._hb_state[k] = state
-        if self._hb_lost[k]:
-            self._hb_lost[k] = False
-            self._event(EventKind.HEARTBEAT_LOST, Severity.OK, 'heartbeat back', k)
-        if state is nmt.NmtState.BOOT_UP:
-            if self.mode is not BridgeMode.UNCONFIGURED:
-                self._event(EventKind.DRIVE_REBOOTED, Severity.ERROR,
-                            'drive rebooted: its encoder count restarted', k)
-                if self.calibration is not None:
-                    self._drop_calibration('drive %s rebooted' % self.joints[k])
-        elif (state is not nmt.NmtState.OPERATIONAL and previous is nmt.NmtState.OPERATIONAL
-              and self.mode is not BridgeMode.UNCONFIGURED):
-            self._event(EventKind.NMT_STATE, Severity.ERROR,
-                        'drive left NMT OPERATIONAL (now %s)' % state.name, k)
-
-    def _on_emcy(self, k, data):
-        try:
-            emergency = emcy.decode_emcy(bytes(data))
-        except emcy.EmcyFrameError as error:
-            self.counters['malformed'] += 1
-            self._event(EventKind.MALFORMED_FRAME, Severity.WARN, str(error), k, throttle=True)
-            return
-        if emergency.is_reset:
-            self._event(EventKind.EMCY_RESET, Severity.OK, 'EMCY: ' + emergency.reason(), k)
-        else:
-            self._event(EventKind.EMCY, Severity.ERROR, 'EMCY: ' + emergency.reason(), k,
-                        emergency.code)
-            self._read_error_register(k, emergency.register)
-
-    def _read_error_register(self, k, emcy_register):
-        """Send the SDO upload request of 0x1001 to drive ``k`` (answer in read())."""
-        if self._hb_state[k] not in (nmt.NmtState.OPERATIONAL, nmt.NmtState.PRE_OPERATIONAL):
-            return      # STOPPED (or unknown): SDO not allowed
-        bus_name = self._bus_of[k]
-        if bus_name in self._bus_off:
-            return
-        self._emcy_register[k] = emcy_register
-        try:
-            self.buses[bus_name].send(self._error_register_msgs[k], timeout=0.0)
-        except can.CanError as error:
-            self._emcy_register[k] = None
-            self._send_failed(bus_name, error)
-
-    def _on_sdo_response(self, k, key, msg, wall):
-        expected = self._emcy_register[k]
-        data = msg.data
-        if expected is None or len(data) != 8:
-            self.counters['unknown'] += 1
-            return
-        command, index, subindex, payload = _SDO_REQUEST.unpack(bytes(data))
-        if (index, subindex) != (od.OD_ERROR_REGISTER, 0):
-            self.counters['unknown'] += 1
-            return
-        self._emcy_register[k] = None
-        if command == od.SDO_ABORT:
-            self._event(EventKind.ERROR_REGISTER, Severity.WARN,
-                        'error register 0x1001 not readable after the EMCY: SDO abort '
-                        '0x%08X' % struct.unpack('<I', payload)[0], k)
-            return
-        if command & 0xE0 != od.SDO_SCS_UPLOAD_INITIATE or not command & od.SDO_EXPEDITED:
-            self.counters['malformed'] += 1
-            return
-        register = payload[0]
-        bits = ', '.join(emcy.describe_error_register(register)) or 'none'
-        if register == expected:
-            message = ('error register 0x1001 = 0x%02X (%s), as the EMCY said'
-                       % (register, bits))
-        else:
-            message = ('error register 0x1001 = 0x%02X (%s), the EMCY said 0x%02X'
-                       % (register, bits, expected))
-        self._event(EventKind.ERROR_REGISTER, Severity.WARN if register else Severity.OK,
-                    message, k, register)
-
-    def _on_error_frame(self, bus_name, msg):
-        self.counters['error_frames'] += 1
-        cls = msg.arbitration_id
-        status = msg.data[1] if len(msg.data) > 1 else 0
-        if cls & CAN_ERR_BUSOFF:
-            self._bus_off.add(bus_name)
-            self.events.push(Event(EventKind.BUS_OFF, Severity.ERROR, self._clock(),
-                                   'bus off: its drives are unreachable', bus_name,
-                                   code=cls))
-            self._enter_fault()
-        elif cls & CAN_ERR_RESTARTED or (cls & CAN_ERR_CRTL and status & CAN_ERR_CRTL_ACTIVE):
-            self._bus_off.discard(bus_name)
-            self.events.push(Event(EventKind.BUS_RECOVERED, Severity.OK, self._clock(),
-                                   'CAN controller back to error active', bus_name,
-                                   code=cls))
-        elif cls & CAN_ERR_CRTL and status & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE):
-            self.events.push(Event(EventKind.BUS_ERROR_PASSIVE, Severity.WARN, self._clock(),
-                                   'CAN controller error passive (check termination and '
-                                   'wiring)', bus_name, code=cls))
-        elif cls & CAN_ERR_CRTL and status & (CAN_ERR_CRTL_RX_WARNING | CAN_ERR_CRTL_TX_WARNING):
-            self.events.push(Event(EventKind.BUS_ERROR_WARNING, Severity.WARN, self._clock(),
-                                   'CAN error counters above the warning limit', bus_name,
-                                   code=cls))
-
-    def _check_heartbeats(self, now):
-        if self.mode is BridgeMode.UNCONFIGURED:
-            return
-        timeout = self.config.heartbeat_timeout
-        for k in range(self.n):
-            seen = self._hb_time[k]
-            if not self._hb_lost[k] and seen is not None and now - seen > timeout:
-                self._hb_lost[k] = True
-                self._event(EventKind.HEARTBEAT_LOST, Severity.ERROR,
-                            'no heartbeat for %.0f ms (consumer time %.0f ms)'
-                            % (1e3 * (now - seen), 1e3 * timeout), k)
-
-    def _advance_states(self, now):
-        cache = self._state_of_statusword
-        for k in range(self.n):
-            if not self._fresh_list[k]:
-                continue
-            statusword = self._sw_list[k]
-            state = cache.get(statusword)
-            if state is None:
-                try:
-                    state = cia402.state_from_statusword(statusword)
-                except cia402.StatuswordError as error:
-                    self.counters['malformed'] += 1
-                    self._event(EventKind.MALFORMED_FRAME, Severity.WARN, str(error), k,
-                                throttle=True)
-                    continue
-                cache[statusword] = state
-            previous = self._state[k]
-            self._state[k] = state
-            if state is previous:
-                continue
-            if state is State.FAULT and self.mode is not BridgeMode.RESETTING:
-                self._event(EventKind.DRIVE_FAULT, Severity.ERROR,
-                            'drive reports FAULT (statusword 0x%04X)' % self._statusword[k], k)
-            elif (previous is State.OPERATION_ENABLED and self.mode is BridgeMode.ENABLED
-                  and not (state is State.SWITCHED_ON
-                           and self.command_mode is CommandMode.HOLD)):
-                self._event(EventKind.DRIVE_FAULT, Severity.ERROR,
-                            'drive left OPERATION_ENABLED on its own (now %s)' % state.name, k)
-        if self.mode is BridgeMode.ENABLING:
-            if all(s is State.OPERATION_ENABLED for s in self._state):
-                self.mode = BridgeMode.ENABLED
-                self._event(EventKind.ENABLED, Severity.OK, 'all drives OPERATION_ENABLED')
-            elif now > self._enable_deadline:
-                slow = [self.joints[k] for k in range(self.n)
-                        if self._state[k] is not State.OPERATION_ENABLED]
-                self.mode = BridgeMode.DISABLED
-                self._event(EventKind.DISABLED, Severity.WARN,
-                            'enable timed out after %.1f s: %s not OPERATION_ENABLED'
-                            % (self.config.enable_timeout, slow))
-        elif self.mode is BridgeMode.RESETTING:
-            self._advance_reset(now)
-
-    def _advance_reset(self, now):
-        done = True
-        for k in range(self.n):
-            if self._state[k] is not State.FAULT:
-                continue
-            done = False
-            if now - self._reset_started[k] > self.config.enable_timeout:
-                if self._reset_attempt[k] >= self.config.fault_reset_retries:
-                    self.mode = BridgeMode.FAULT
-                    self._event(EventKind.FAULT_RESET_FAILED, Severity.ERROR,
-                                'drive still in FAULT after %d reset attempts'
-                                % self._reset_attempt[k], k)
-                    return
-                self._reset_attempt[k] += 1
-                self._reset_started[k] = now
-                self._reset_phase[k] = 0
-        lost = [self.joints[k] for k in range(self.n) if self._hb_lost[k]]
-        if done and not lost and not self._bus_off:
-            self.mode = BridgeMode.DISABLED
-            self._event(EventKind.FAULT_CLEARED, Severity.OK, 'fault reset done')
-        elif done and now > self._reset_deadline:
-            self.mode = BridgeMode.FAULT
-            self._event(EventKind.FAULT_RESET_FAILED, Severity.ERROR,
-                        'fault reset incomplete after %.1f s: no heartbeat from %s, buses '
-                        'off: %s' % (self.config.enable_timeout * self.config.fault_reset_retries,
-                                     lost, sorted(self._bus_off)))
-
     # -------------------------------------------------------------- write
-    def write(self, torques, mode=CommandMode.TORQUE):
+    def write(self, torques, mode=DriveMode.TORQUE):
         """
         Send one cycle of drive commands (RPDO1 per drive, then SYNC if configured).
 
@@ -986,7 +629,7 @@ class DriveBridge:
         torques : array_like, shape (8,)
             Winch torques [N m] (Eq. (60)'s tau, positive pays cable out);
             clamped to ``torque_limit_nm``.  Used only in mode ENABLED.
-        mode : CommandMode
+        mode : DriveMode
             TORQUE, HOLD (disable operation: the drives brake), QUICK_STOP or
             DISABLED (values of cdpr_msgs/ControlSamples MODE_*).
 
@@ -997,27 +640,25 @@ class DriveBridge:
 
         """
         self._cycles_since_write = 0
-        mode = CommandMode(mode)
-        self.command_mode = mode
+        mode = DriveMode(mode)
+        sequencer = self.sequencer
+        sequencer.command_mode = mode
         permille = self._permille
         permille[:] = 0.0
-        bridge_mode = self.mode
-        active = bridge_mode in (BridgeMode.ENABLED, BridgeMode.ENABLING)
-        if mode is CommandMode.QUICK_STOP and active:
-            self.quick_stop('quick stop commanded')
-            bridge_mode = self.mode
-        elif mode is CommandMode.DISABLED and active:
-            self.disable()
-            bridge_mode = self.mode
-        active = bridge_mode in (BridgeMode.ENABLED, BridgeMode.ENABLING)
-        if mode is CommandMode.TORQUE and active:
+        if sequencer.mode in _ACTIVE:
+            if mode is DriveMode.QUICK_STOP:
+                self.quick_stop('quick stop commanded')
+            elif mode is DriveMode.DISABLED:
+                self.disable()
+        torque = mode is DriveMode.TORQUE and sequencer.mode in _ACTIVE
+        if torque:
             # While ENABLING the torque goes out too, so that a drive entering
             # OPERATION_ENABLED applies it at once (bumpless: the load does not
             # drop for a cycle on zero torque when the brake releases).
-            torque = self._torque
+            torque_nm = self._torque
             try:
-                torque[:] = torques
-                ok = bool(np.isfinite(torque).all())
+                torque_nm[:] = torques
+                ok = bool(np.isfinite(torque_nm).all())
             except (ValueError, TypeError):
                 ok = False
             if not ok:
@@ -1025,91 +666,72 @@ class DriveBridge:
                             'torque command is not %d finite numbers: quick stop' % self.n)
                 return
             limit = self.torque_limit
-            if (np.abs(torque) > limit).any():
+            if (np.abs(torque_nm) > limit).any():
                 self.counters['clamped'] += 1
                 self._event(EventKind.TORQUE_CLAMPED, Severity.WARN,
                             'torque command clamped to +-%s N m' % limit.tolist(),
                             throttle=True)
-                np.clip(torque, -limit, limit, out=torque)
-            np.multiply(torque, self.permille_per_nm, out=permille)
+                np.clip(torque_nm, -limit, limit, out=torque_nm)
+            np.multiply(torque_nm, self.permille_per_nm, out=permille)
             np.rint(permille, out=permille)
-            if bridge_mode is BridgeMode.ENABLED:
-                self._controlword[:] = [_CW_ENABLE] * self.n
-            else:
-                self._enabling_controlwords()
-        elif bridge_mode is BridgeMode.ENABLED:        # HOLD
-            self._controlword[:] = [_CW_DISABLE_OPERATION] * self.n
-        elif bridge_mode is BridgeMode.ENABLING:
-            self._enabling_controlwords()
-        elif bridge_mode is BridgeMode.RESETTING:
-            for k in range(self.n):
-                if self._state[k] is State.FAULT:
-                    # Rising edge of bit 7: one cycle at 0, then 0x80.
-                    self._controlword[k] = (_CW_DISABLE_VOLTAGE if self._reset_phase[k] == 0
-                                            else _CW_FAULT_RESET)
-                    self._reset_phase[k] = 1
-                else:
-                    self._controlword[k] = _CW_DISABLE_VOLTAGE
-        elif bridge_mode is BridgeMode.FAULT:
-            self._controlword[:] = [_CW_QUICK_STOP] * self.n
-        elif bridge_mode is BridgeMode.DISABLED:
-            self._controlword[:] = [_CW_SHUTDOWN] * self.n
-        else:
+        if sequencer.next_controlwords(torque) is None:
             return      # not booted: nothing on the bus
         self._send_rpdos(permille)
 
-    def _enabling_controlwords(self):
-        for k in range(self.n):
-            command = cia402.NEXT_COMMAND_TO_ENABLE.get(self._state[k])
-            self._controlword[k] = (_CW_ENABLE if command is None or command is
-                                    cia402.Command.FAULT_RESET
-                                    else cia402.controlword_for(command))
-
     def _send_all(self, controlword):
-        self._controlword[:] = [controlword] * self.n
+        self.sequencer.set_all(controlword)
         self._permille[:] = 0.0
         self._send_rpdos(self._permille)
 
     def _send_rpdos(self, permille):
         pack = pdo.RPDO1_STRUCT.pack_into
         buses = self.buses
+        bus_off = self.supervision.bus_off
+        controlwords = self.sequencer.controlwords
         for k in range(self.n):
             bus_name = self._bus_of[k]
-            if bus_name in self._bus_off:
+            if bus_name in bus_off:
                 continue
             msg = self._rpdo_msgs[k]
-            pack(msg.data, 0, self._controlword[k], int(permille[k]))
+            pack(msg.data, 0, controlwords[k], int(permille[k]))
             try:
                 buses[bus_name].send(msg, timeout=0.0)
             except can.CanError as error:
                 self._send_failed(bus_name, error)
         if self.config.sync_mode == 'bridge':
             for bus_name, bus in buses.items():
-                if bus_name in self._bus_off:
+                if bus_name in bus_off:
                     continue
                 try:
                     bus.send(self._sync_msg, timeout=0.0)
                 except can.CanError as error:
                     self._send_failed(bus_name, error)
 
+    def _send_to(self, k, msg):
+        """Send ``msg`` on drive ``k``'s bus; return False if it failed (then handled)."""
+        bus_name = self._bus_of[k]
+        try:
+            self.buses[bus_name].send(msg, timeout=0.0)
+        except can.CanError as error:
+            self._send_failed(bus_name, error)
+            return False
+        return True
+
     def _send_failed(self, bus_name, error):
         self.counters['send_failed'] += 1
-        key = (EventKind.BUS_SEND_FAILED, bus_name)
-        now = self._clock()
-        if now - self._last_event.get(key, -1e9) >= EVENT_THROTTLE:
-            self._last_event[key] = now
-            self.events.push(Event(EventKind.BUS_SEND_FAILED, Severity.ERROR, now,
-                                   'send failed on %s: %s' % (bus_name, error), bus_name))
-        if self.mode not in (BridgeMode.FAULT, BridgeMode.UNCONFIGURED):
-            self.mode = BridgeMode.FAULT
+        self.supervision.bus_event(EventKind.BUS_SEND_FAILED, Severity.ERROR,
+                                   'send failed on %s: %s' % (bus_name, error), bus_name,
+                                   throttle=True)
+        if self.sequencer.mode not in (BridgeMode.FAULT, BridgeMode.UNCONFIGURED):
+            self.sequencer.mode = BridgeMode.FAULT
 
     # ------------------------------------------------------------ queries
     @property
     def states(self):
         """Return the CiA 402 state of every drive (last statusword)."""
-        return tuple(self._state)
+        return tuple(self.sequencer.states)
 
-    def run_cycles(self, count, torques=None, mode=CommandMode.TORQUE, sleep=None):
+    def run_cycles(self, count, torques=None, mode=DriveMode.TORQUE, sleep=None):
         """
         Run ``count`` read/write cycles at the control period (bring-up helper, blocking).
 

@@ -23,6 +23,7 @@ bus of the tests that script the frames a bridge receives.
 import os
 import uuid
 
+from cdpr_control.hardware_interface import DriveMode
 from cdpr_hw_can import can_config
 from cdpr_hw_can import drive_bridge
 from cdpr_hw_can import sim_can_robot
@@ -86,7 +87,7 @@ class Rig:
         self.bridge = drive_bridge.DriveBridge(config, np.full(8, WINCH_RADIUS),
                                                self.bridge_buses)
 
-    def cycle(self, torques=None, count=1, mode=drive_bridge.CommandMode.TORQUE):
+    def cycle(self, torques=None, count=1, mode=DriveMode.TORQUE):
         """Run ``count`` read / write / plant-step cycles; return the last feedback."""
         torques = np.zeros(8) if torques is None else torques
         fb = None

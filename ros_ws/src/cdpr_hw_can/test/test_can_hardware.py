@@ -21,7 +21,6 @@ and the stand-in winch plant on private virtual buses, lock-step).
 from cdpr_control.hardware_interface import DriveMode, JointStateBuffer, ReturnType
 from cdpr_hw_can import sim_can_rig
 from cdpr_hw_can.can_hardware import CanDriveHardware, CanHardwareError, COMMAND_OF_MODE
-from cdpr_hw_can.drive_bridge import CommandMode
 import numpy as np
 import pytest
 
@@ -30,11 +29,11 @@ PERIOD = 1e-3
 
 def test_every_controller_mode_maps_to_a_braking_or_torque_command():
     assert set(COMMAND_OF_MODE) == set(DriveMode)
-    assert COMMAND_OF_MODE[DriveMode.TORQUE] is CommandMode.TORQUE
+    assert COMMAND_OF_MODE[DriveMode.TORQUE] is DriveMode.TORQUE
     # Not engaged means brakes, never free-wheeling, and never parking: that is the
     # life cycle's business.
-    assert COMMAND_OF_MODE[DriveMode.DISABLED] is CommandMode.HOLD
-    assert COMMAND_OF_MODE[DriveMode.QUICK_STOP] is CommandMode.QUICK_STOP
+    assert COMMAND_OF_MODE[DriveMode.DISABLED] is DriveMode.HOLD
+    assert COMMAND_OF_MODE[DriveMode.QUICK_STOP] is DriveMode.QUICK_STOP
 
 
 def test_unconfigured_hardware_measures_nothing_and_refuses_activate():

@@ -17,6 +17,7 @@ import dataclasses
 import time
 
 import can
+from cdpr_control.hardware_interface import DriveMode
 from cdpr_hw_can import busload
 from cdpr_hw_can import cia402
 from cdpr_hw_can import drive_bridge
@@ -148,14 +149,14 @@ def test_emcy_is_followed_by_a_read_of_the_error_register(rig):
                                  'as the EMCY said')
     assert rig.bridge.counters['unknown'] == 0
     # A register that disagrees with the EMCY's is reported as such.
-    rig.bridge._on_emcy(0, bytes((0x10, 0x23, 0x03, 0, 0, 0, 0, 0)))
+    rig.bridge.supervision.on_emcy(0, bytes((0x10, 0x23, 0x03, 0, 0, 0, 0, 0)))
     rig.sim.drives[0].values[(od.OD_ERROR_REGISTER, 0)] = 0x01
     rig.cycle(count=3)
     events = [e for e in rig.bridge.drain_events() if e.kind is EventKind.ERROR_REGISTER]
     assert [e.message for e in events] == [
         'error register 0x1001 = 0x01 (generic), the EMCY said 0x03']
     # An SDO response nobody asked for is not decoded.
-    rig.bridge._on_sdo_response(0, None, can.Message(data=bytes(8)), 0.0)
+    rig.bridge.supervision.on_sdo_response(0, None, can.Message(data=bytes(8)), 0.0)
     assert rig.bridge.counters['unknown'] == 1
 
 
@@ -330,12 +331,12 @@ def test_drive_reboot_drops_calibration(rig):
 
 
 def test_hold_and_quick_stop_commands(rig):
-    rig.cycle(rig.hold_torque(), count=3, mode=drive_bridge.CommandMode.HOLD)
+    rig.cycle(rig.hold_torque(), count=3, mode=DriveMode.HOLD)
     assert all(s is State.SWITCHED_ON for s in rig.bridge.states)
     assert rig.bridge.mode is BridgeMode.ENABLED
     rig.cycle(rig.hold_torque(), count=3)
     assert all(s is State.OPERATION_ENABLED for s in rig.bridge.states)
-    rig.cycle(rig.hold_torque(), count=3, mode=drive_bridge.CommandMode.QUICK_STOP)
+    rig.cycle(rig.hold_torque(), count=3, mode=DriveMode.QUICK_STOP)
     assert all(s is State.QUICK_STOP_ACTIVE for s in rig.bridge.states)
     assert EventKind.QUICK_STOP in kinds(rig.bridge.drain_events())
 
