@@ -22,8 +22,9 @@ this module refines to the least-squares pose on all 8 lengths,
 
 with Gauss-Newton steps ``q <- q - dq``, ``(J^T J) dq = J^T r``, where
 
-- ``l_k(q) = |a_k - b_k(psi, theta) - p|`` is the length of cable k,
-  Eq. (9) (midpoints a_k, b_k for a parallel pair, Eq. 30);
+- ``l_k(q) = |a_k - b_k(psi, theta) - p| + delta_k`` is the (encoder) length
+  of cable k, Eq. (9) (midpoints a_k, b_k for a parallel pair, Eq. 30;
+  calibrated anchors and length offsets delta_k, zero when nominal);
 - ``J = dl/dq`` (8 x 5) holds the pose columns (x, y, z, psi, theta) of the
   Jacobian of Eq. (32): row k is ``-(s_k^T, (b_k x s_k).z, sigma_k (b_k x s_k).z)``
   with the cable direction ``s_k = (a_k - b_k - p) / l_k`` and
@@ -72,10 +73,12 @@ def cable_rows(params):
 
     Returns
     -------
-    ndarray, shape (8, 7), read-only
-        Row k: (a_x, a_y, a_z, b_x, b_z, sub-platform 0 or 1, sigma) of
-        cable k in names.JOINT_NAMES order; a [m] in the base frame, b [m]
-        in the sub-platform frame (b_y = 0), sigma [-] (-1/2 or +1/2).
+    ndarray, shape (8, 9), read-only
+        Row k: (a_x, a_y, a_z, 0b_x, 0b_y, 0b_z, delta, sub-platform 0 or 1,
+        sigma) of cable k in names.JOINT_NAMES order; a [m] in the base
+        frame, 0b [m] in the sub-platform frame (0b_y = 0 when nominal), the
+        length offset delta [m], sigma [-] (-1/2 or +1/2); calibration
+        included (``ActuatedCableGeometry.row_array``).
 
     """
     return actuated_cable_geometry(params).row_array
@@ -90,13 +93,13 @@ def lengths_and_jacobian(q, rows):
     ----------
     q : ndarray, shape (5,)
         Pose (x, y, z, psi, theta) [m, m, m, rad, rad].
-    rows : ndarray, shape (8, 7)
+    rows : ndarray, shape (8, 9)
         Cable constants, :func:`cable_rows`.
 
     Returns
     -------
     lengths : ndarray, shape (8,)
-        ``l_k = |a_k - b_k - p|`` [m].
+        ``l_k = |a_k - b_k - p| + delta_k`` [m].
     jac : ndarray, shape (8, 5)
         ``dl/dq``, columns (x, y, z, psi, theta) [-, -, -, m, m].
 
@@ -161,7 +164,7 @@ def gauss_newton(pose, lengths, rows, max_iterations):
         Starting pose (x, y, z, psi, theta) [m, m, m, rad, rad]; not modified.
     lengths : ndarray, shape (8,)
         Measured cable lengths [m].
-    rows : ndarray, shape (8, 7)
+    rows : ndarray, shape (8, 9)
         Cable constants, :func:`cable_rows`.
     max_iterations : int
         Maximum number of accepted Gauss-Newton steps (0: no refinement).

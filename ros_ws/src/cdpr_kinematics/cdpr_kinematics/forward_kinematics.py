@@ -37,13 +37,22 @@ branches may reproduce all 8 lengths exactly on the planes x = +/- y (for a
 square base), which is why plausibility comes first.
 Solutions with the platform above the base anchors are not generated: the
 paper's arccos choice (Eq. 18-21) keeps the suspended platform below them.
+
+Calibration (:mod:`cdpr_kinematics.params`): the closed form needs the
+nominal structure (a_13 = a_32 and the like, Eq. 1; planar anchors, Eq. 2),
+which calibration offsets break by millimetres. It is therefore solved with
+the nominal geometry for the lengths minus the length offsets delta_k, and
+the Gauss-Newton steps (on the calibrated model: anchors, 0b_y and delta_k)
+take that start onto the calibrated pose. For calibrated parameters the
+refinement is done even with ``refine=False``: the closed form alone would
+be a pose of the wrong geometry, off by about the offsets.
 """
 
 from dataclasses import dataclass, field
 import math
 
 from cdpr_kinematics.fk_refinement import refine_pose
-from cdpr_kinematics.geometry import actuated_cable_geometry
+from cdpr_kinematics.geometry import actuated_cable_geometry, base_attachment_points
 from cdpr_kinematics.inverse_kinematics import cable_lengths
 from cdpr_kinematics.jacobian import pose_jacobian
 from cdpr_kinematics.validation import as_batch, ModelInputError
@@ -153,7 +162,7 @@ class _SubplatformConstants:
 def _fk_constants(params):
     const = params.cache.get('fk_constants')
     if const is None:
-        a = actuated_cable_geometry(params).a_all
+        a = base_attachment_points(params)          # nominal structure, Eq. (1)
         la4 = math.hypot(params.L_A1, params.L_A2)                      # Eq. (10)
         # cables: indices into the 8 lengths of (B_a to first, B_a to second,
         # B_b to first, B_b to second) anchors.
@@ -256,7 +265,8 @@ def forward_kinematics_candidates(lengths, params, tolerance=1e-3):
     -------
     tuple of FKCandidate
         Four combinations (2 branches x 2 sub-platforms), ranked by
-        plausibility, then by mismatch.
+        plausibility, then by mismatch. With calibration offsets: of the
+        nominal structure for ``lengths - delta`` (see the module doc).
 
     Raises
     ------
@@ -268,8 +278,16 @@ def forward_kinematics_candidates(lengths, params, tolerance=1e-3):
     return _candidates(_check_lengths(lengths), params, tolerance)
 
 
+def _nominal_lengths(values, geo):
+    """Return the lengths the closed form solves: ``values - delta`` (values if nominal)."""
+    if not geo.calibrated:
+        return values
+    return [v - d for v, d in zip(values, geo.delta.tolist())]
+
+
 def _raw_candidates(values, params, tolerance):
     """Return the four combinations as sorted tuples (implausible, mismatch, pose, branch)."""
+    values = _nominal_lengths(values, actuated_cable_geometry(params))
     la4, sub1, sub2 = _fk_constants(params)
     first = _solve_subplatform(values, sub1, la4, params.L_B1, tolerance)
     second = _solve_subplatform(values, sub2, la4, params.L_B1, tolerance)
@@ -308,6 +326,7 @@ def forward_kinematics(lengths, params, refine=True, tolerance=1e-3, max_iterati
     refine : bool
         If True, Gauss-Newton steps on all 8 lengths (least squares) refine
         the closed-form pose when the lengths are not exactly consistent.
+        Calibrated ``params`` are always refined (see the module doc).
     tolerance : float
         Slack [m] allowed in the triangle inequalities.
     max_iterations : int
@@ -327,6 +346,8 @@ def forward_kinematics(lengths, params, refine=True, tolerance=1e-3, max_iterati
     values = _check_lengths(lengths)
     raw = _raw_candidates(values, params, tolerance)
     _, mismatch, start, branch = raw[0]
+    if not refine and actuated_cable_geometry(params).calibrated:
+        refine = True                   # the closed form is of the nominal structure
     # Compiled Gauss-Newton; with 0 iterations the residual of the closed form only.
     pose, residual, cost, iterations = refine_pose(start, values, params,
                                                    max_iterations if refine else 0)
@@ -425,7 +446,7 @@ def forward_kinematics_batch(lengths, params, refine=True, tolerance=1e-3, max_i
     params : RobotParams
         Robot parameters.
     refine : bool
-        Gauss-Newton refinement on all 8 lengths.
+        Gauss-Newton refinement on all 8 lengths (always for calibrated ``params``).
     tolerance : float
         Slack [m] allowed in the triangle inequalities.
     max_iterations : int
@@ -444,9 +465,12 @@ def forward_kinematics_batch(lengths, params, refine=True, tolerance=1e-3, max_i
     array = as_batch('cable lengths', lengths, (8,))
     shape = array.shape[:-1]
     flat = array.reshape(-1, 8)
+    geo = actuated_cable_geometry(params)
+    nominal = flat - geo.delta if geo.calibrated else flat       # closed form: see module
+    refine = refine or geo.calibrated
     la4, sub1, sub2 = _fk_constants(params)
-    p1, t1, ok1 = _subplatform_batch(flat, sub1, la4, params.L_B1, tolerance)
-    p2, t2, ok2 = _subplatform_batch(flat, sub2, la4, params.L_B1, tolerance)
+    p1, t1, ok1 = _subplatform_batch(nominal, sub1, la4, params.L_B1, tolerance)
+    p2, t2, ok2 = _subplatform_batch(nominal, sub2, la4, params.L_B1, tolerance)
     ok = ok1 & ok2 & np.all(flat > 0.0, axis=-1)
     if on_error == 'raise' and not ok.all():
         bad = int(np.argmin(ok))

@@ -25,6 +25,19 @@ Conventions (SI units):
   Index ``[i-1, j-1]`` for cable l_ij.
 - Sub-platform 1 carries i in {1, 3} (angle theta1), sub-platform 2 carries
   i in {2, 4} (angle theta2).
+
+Calibration (``params.base_anchor_offsets``, ``platform_anchor_offsets``,
+``length_offsets``, see :mod:`cdpr_kinematics.params`): the model's geometry
+is :class:`ActuatedCableGeometry`, the nominal points of Eq. (1)-(2) plus the
+offsets of each actuated cable. :func:`base_attachment_points` and
+:func:`platform_attachment_points_local` stay the nominal Eq. (1)-(2) (the
+structure: which points coincide, the plates, the closed-form FK, the
+simulator's truth); :func:`platform_attachment_points` and the
+``a_all``/``b_all`` of :class:`ActuatedCableGeometry` are calibrated. For
+the 12 physical cables a pair's offsets move both of its cables (the
+parallelogram A_i1 A_i2 B_i2 B_i1 is kept, so l_i1 = l_i2 still) and a
+single cable's offsets move a_i3/b_i3 only (a_13 = a_32 of Eq. 1 may then
+differ by the offsets).
 """
 
 import math
@@ -57,7 +70,7 @@ def wrap_angle(angle):
 
 def base_attachment_points(params):
     """
-    Return the base attachment points a_ij, Eq. (1).
+    Return the nominal base attachment points a_ij, Eq. (1) (no calibration offsets).
 
     Returns
     -------
@@ -83,7 +96,9 @@ def base_attachment_points(params):
 
 def platform_attachment_points_local(params):
     """
-    Return the platform attachment points 0b_ij in the sub-platform frames, Eq. (2).
+    Return the nominal platform attachment points 0b_ij in the sub-platform frames, Eq. (2).
+
+    No calibration offsets (``actuated_cable_geometry(params).b_all`` has them).
 
     Returns
     -------
@@ -188,6 +203,8 @@ def platform_attachment_points(q, params):
     """
     Return b_ij = R_z(theta_sub) 0b_ij relative to P in T_A orientation, Eq. (3).
 
+    ``0b_ij`` with the calibration offsets (``ActuatedCableGeometry.b_all``).
+
     Parameters
     ----------
     q : array_like, shape (..., 5)
@@ -203,7 +220,7 @@ def platform_attachment_points(q, params):
     """
     q = as_batch('pose q', q, (5,))
     theta1, theta2 = subplatform_angles(q[..., 3], q[..., 4])
-    b0 = platform_attachment_points_local(params)
+    b0 = actuated_cable_geometry(params).b_all
     angles = np.stack([theta1, theta2, theta1, theta2], axis=-1)  # (..., 4) per i
     c, s = np.cos(angles)[..., None], np.sin(angles)[..., None]
     out = np.empty(q.shape[:-1] + (4, 3, 3))
@@ -216,20 +233,39 @@ def platform_attachment_points(q, params):
 
 class ActuatedCableGeometry:
     """
-    Constants of the 8 actuated cables, cached per parameter object.
+    Constants of the 8 actuated cables (with the calibration), cached per parameter object.
 
     For a parallel pair the midpoints ``a_i = (a_i1 + a_i2)/2`` and
     ``b_i = (b_i1 + b_i2)/2`` are used (Eq. 30); since A_i1 A_i2 B_i2 B_i1 is a
     parallelogram, ``|a_i - b_i - p| = l_i1 = l_i2`` for every Schoenflies pose.
+    The calibration offsets of ``params`` are added to a_k and 0b_k; the
+    encoder length of cable k is ``|a_k - p - R_z(theta_sub(k)) 0b_k| + delta_k``.
 
     Attributes
     ----------
     a : ndarray, shape (8, 3)
-        Base anchors [m]. b_local : ndarray, shape (8, 3), platform anchors
-        in the sub-platform frame [m] (y component is zero).
+        Base anchors [m] (Eq. 1 plus ``base_anchor_offsets``).
+    b_local : ndarray, shape (8, 3)
+        Platform anchors in the sub-platform frame [m] (Eq. 2 plus
+        ``platform_anchor_offsets``; the y component is zero when nominal).
+    delta : ndarray, shape (8,)
+        Length offsets [m] (``length_offsets``).
     sub : ndarray of int, shape (8,)
         Sub-platform index (0 or 1). sigma : ndarray, shape (8,),
         d(theta_sub)/d(theta) (-1/2 or +1/2).
+    a_all, b_all : ndarray, shape (4, 3, 3)
+        The 12 physical cables' base points in T_A and platform points in the
+        sub-platform frames [m]: Eq. (1)-(2) with a pair's offsets on both of
+        its cables (j = 1, 2) and a single's on j = 3.
+    calibrated : bool
+        True if any offset is non-zero; False: every array is Eq. (1)-(2).
+    planar : bool
+        True if every 0b_k has a zero y component (the fast paths skip it).
+    rows : tuple of tuple, shape (8, 9)
+        Plain floats per cable for the single-pose fast paths: (a_x, a_y, a_z,
+        0b_x, 0b_y, 0b_z, delta, sub-platform 0 or 1, sigma).
+    row_array : ndarray, shape (8, 9)
+        The same rows as one read-only array, for the compiled kernels.
 
     """
 
@@ -237,6 +273,9 @@ class ActuatedCableGeometry:
         """Compute the constants from ``params``."""
         a_all = base_attachment_points(params)
         b_all = platform_attachment_points_local(params)
+        base_offsets = np.asarray(params.base_anchor_offsets, dtype=float)
+        platform_offsets = np.asarray(params.platform_anchor_offsets, dtype=float)
+        delta = np.array(params.length_offsets, dtype=float)
         a = np.empty((8, 3))
         b = np.empty((8, 3))
         for k, (i, j) in enumerate(_ACTUATED):
@@ -246,21 +285,34 @@ class ActuatedCableGeometry:
             else:
                 a[k] = a_all[i, j]
                 b[k] = b_all[i, j]
+        self.calibrated = bool(np.any(base_offsets != 0.0) or np.any(platform_offsets != 0.0)
+                               or np.any(delta != 0.0))
+        if self.calibrated:
+            a = a + base_offsets
+            b = b + platform_offsets
+            for k, (i, j) in enumerate(_ACTUATED):
+                members = (0, 1) if j is None else (j,)
+                for m in members:
+                    a_all[i, m] += base_offsets[k]
+                    b_all[i, m] += platform_offsets[k]
+        self.planar = bool(np.all(b[:, 1] == 0.0))
         self.a = a
         self.b_local = b
+        self.delta = delta
         self.sub = np.array(SUBPLATFORM_OF_CABLE)
         self.sigma = np.array([THETA_RATE_COEFFICIENT[s] for s in SUBPLATFORM_OF_CABLE])
         self.a_all = a_all
         self.b_all = b_all
         # Plain-float tuples for the single-pose fast paths.
         self.rows = tuple(
-            (float(a[k, 0]), float(a[k, 1]), float(a[k, 2]), float(b[k, 0]), float(b[k, 2]),
-             SUBPLATFORM_OF_CABLE[k], THETA_RATE_COEFFICIENT[SUBPLATFORM_OF_CABLE[k]])
+            (float(a[k, 0]), float(a[k, 1]), float(a[k, 2]), float(b[k, 0]), float(b[k, 1]),
+             float(b[k, 2]), float(delta[k]), SUBPLATFORM_OF_CABLE[k],
+             THETA_RATE_COEFFICIENT[SUBPLATFORM_OF_CABLE[k]])
             for k in range(8))
-        # The same rows as one array (8, 7), for the compiled kernels.
+        # The same rows as one array (8, 9), for the compiled kernels.
         self.row_array = np.array(self.rows, dtype=float)
-        for array in (self.a, self.b_local, self.sub, self.sigma, self.a_all, self.b_all,
-                      self.row_array):
+        for array in (self.a, self.b_local, self.delta, self.sub, self.sigma, self.a_all,
+                      self.b_all, self.row_array):
             array.setflags(write=False)
 
 

@@ -18,6 +18,12 @@ Actuated cable order (names.JOINT_NAMES): ``l1, l2, l3, l4, l13, l23, l33, l43``
 (Eq. 8); ``l_i = l_i1 = l_i2`` for the parallel pairs. Every function accepts
 a single pose ``(5,)`` or a batch ``(..., 5)``; a whole trajectory is one call.
 A single pose takes a scalar fast path (no small-array numpy overhead).
+
+With calibration offsets (:mod:`cdpr_kinematics.params`) the anchors are
+the calibrated ones and :func:`cable_lengths` returns the encoder lengths
+``|a_k - p - R_z(theta_sub(k)) 0b_k| + delta_k``; the physical lengths, unit
+vectors and rates are geometric (delta_k is a constant offset: it changes
+no rate and no direction).
 """
 
 import math
@@ -34,7 +40,7 @@ __all__ = [
 ]
 
 
-def _lengths_single(q, rows):
+def _lengths_single(q, rows, calibrated):
     x, y, z, psi, theta = q
     t1 = psi - 0.5 * theta
     t2 = psi + 0.5 * theta
@@ -43,12 +49,23 @@ def _lengths_single(q, rows):
                               'theta = %r' % (psi, theta))
     cs = ((math.cos(t1), math.sin(t1)), (math.cos(t2), math.sin(t2)))
     out = []
-    for ax, ay, az, bx, bz, sub, _ in rows:
+    if not calibrated:
+        # Nominal: 0b_y = 0 and delta = 0 (the operations of the kernel with those zeros).
+        for ax, ay, az, bx, _, bz, _, sub, _ in rows:
+            c, s = cs[sub]
+            dx = ax - x - bx * c
+            dy = ay - y - bx * s
+            dz = az - z - bz
+            out.append(math.sqrt(dx * dx + dy * dy + dz * dz))
+        return out
+    for ax, ay, az, bx0, by0, bz, delta, sub, _ in rows:
         c, s = cs[sub]
-        dx = ax - x - bx * c
-        dy = ay - y - bx * s
+        bx = bx0 * c - by0 * s                                  # Eq. (3)
+        by = bx0 * s + by0 * c
+        dx = ax - x - bx
+        dy = ay - y - by
         dz = az - z - bz
-        out.append(math.sqrt(dx * dx + dy * dy + dz * dz))
+        out.append(math.sqrt(dx * dx + dy * dy + dz * dz) + delta)
     return out
 
 
@@ -77,8 +94,12 @@ def actuated_cable_vectors(q, params):
     angles = np.stack([theta1, theta2], axis=-1)[..., geo.sub]     # (..., 8)
     c, s = np.cos(angles), np.sin(angles)
     b = np.empty(q.shape[:-1] + (8, 3))
-    b[..., 0] = geo.b_local[:, 0] * c
-    b[..., 1] = geo.b_local[:, 0] * s
+    if geo.planar:
+        b[..., 0] = geo.b_local[:, 0] * c
+        b[..., 1] = geo.b_local[:, 0] * s
+    else:
+        b[..., 0] = geo.b_local[:, 0] * c - geo.b_local[:, 1] * s
+        b[..., 1] = geo.b_local[:, 0] * s + geo.b_local[:, 1] * c
     b[..., 2] = geo.b_local[:, 2]
     d = geo.a - b - q[..., None, :3]
     return d, b
@@ -86,7 +107,7 @@ def actuated_cable_vectors(q, params):
 
 def cable_lengths(q, params):
     """
-    Return the 8 actuated cable lengths, Eq. (9).
+    Return the 8 actuated cable lengths, Eq. (9) (encoder lengths: plus delta_k).
 
     Parameters
     ----------
@@ -98,7 +119,8 @@ def cable_lengths(q, params):
     Returns
     -------
     ndarray, shape (..., 8)
-        ``(l1, l2, l3, l4, l13, l23, l33, l43)`` [m].
+        ``(l1, l2, l3, l4, l13, l23, l33, l43)`` [m]: ``|a_k - b_k - p| + delta_k``
+        (delta_k = ``params.length_offsets``, zero when nominal).
 
     Raises
     ------
@@ -109,7 +131,7 @@ def cable_lengths(q, params):
     q = as_batch('pose q', q, (5,))
     geo = actuated_cable_geometry(params)
     if q.ndim == 1:
-        out = _lengths_single(q.tolist(), geo.rows)
+        out = _lengths_single(q.tolist(), geo.rows, geo.calibrated)
         return np.array(finite_result('cable lengths', out, ModelInputError))
     # Batched kernel on (..., 8) component arrays (cheaper than (..., 8, 3) norms).
     theta1, theta2 = subplatform_angles(q[..., 3], q[..., 4])
@@ -120,13 +142,20 @@ def cable_lengths(q, params):
     dx -= bx * c
     dy = geo.a[:, 1] - q[..., 1:2]
     dy -= bx * s
+    if not geo.planar:                                   # calibrated 0b_y, Eq. (3)
+        by = geo.b_local[:, 1]
+        dx += by * s
+        dy -= by * c
     dz = (geo.a[:, 2] - geo.b_local[:, 2]) - q[..., 2:3]
     dx *= dx
     dy *= dy
     dz *= dz
     dx += dy
     dx += dz
-    return finite_result('cable lengths', np.sqrt(dx, out=dx), ModelInputError)
+    lengths = np.sqrt(dx, out=dx)
+    if geo.calibrated:
+        lengths += geo.delta
+    return finite_result('cable lengths', lengths, ModelInputError)
 
 
 def physical_cable_lengths(q, params):
@@ -144,6 +173,8 @@ def physical_cable_lengths(q, params):
     -------
     ndarray, shape (..., 4, 3)
         ``l[..., i-1, j-1]`` [m]; ``l_i1 = l_i2`` for every Schoenflies pose.
+        Geometric lengths of the calibrated anchors (no length offsets
+        delta_k: those belong to the encoders of the actuated cables).
 
     """
     q = as_batch('pose q', q, (5,))

@@ -26,6 +26,12 @@ Hence the cable wrench on the platform is ``-J^T f`` (design notes, Sec. 4).
 
 Note: Eq. (30) prints ``(b_3 x s_4)`` in the row of l4; that is a typo for
 ``(b_4 x s_4)`` (Eq. 32 has it right, and so does this code).
+
+With calibration offsets (:mod:`cdpr_kinematics.params`) ``b_k`` is the
+rotated calibrated anchor ``R_z(theta_sub) 0b_k`` (with its y component) and
+``s_k`` the direction to the calibrated a_k; the rows keep the form of
+Eq. (32), since ``d b_k / d theta = sigma_k z x b_k`` for any 0b_k. The length
+offsets delta_k do not enter J (they are constant).
 """
 
 import math
@@ -49,26 +55,31 @@ def lengths_and_jacobian_one(q, rows, lengths, out):
     """
     Fill the cable lengths (8,) (Eq. 9) and J (8, 7) (Eq. 32) of one pose.
 
-    ``rows`` as ``ActuatedCableGeometry.row_array``: (a_x, a_y, a_z, b_x, b_z,
-    sub-platform 0 or 1, sigma) per cable. The operations of
-    ``inverse_kinematics.cable_lengths`` in the same order (bitwise the same
-    lengths); forward kinematics refines with the same kernel.
+    ``rows`` as ``ActuatedCableGeometry.row_array``: (a_x, a_y, a_z, 0b_x,
+    0b_y, 0b_z, delta, sub-platform 0 or 1, sigma) per cable. The operations
+    of ``inverse_kinematics.cable_lengths`` in the same order (bitwise the
+    same lengths); forward kinematics refines with the same kernel.
+    ``lengths`` are the encoder lengths ``|a_k - b_k - p| + delta_k``; J is
+    dl/dX of the geometric part (delta_k is constant). With 0b_y = 0 and
+    delta = 0 (nominal) every product with them is an exact zero, so the
+    results are those of the planar formulas to the bit.
     """
     x, y, z, psi, theta = q[0], q[1], q[2], q[3], q[4]
     t1 = psi - 0.5 * theta                                      # Eq. (4)-(5)
     t2 = psi + 0.5 * theta
     c1, s1, c2, s2 = math.cos(t1), math.sin(t1), math.cos(t2), math.sin(t2)
     for k in range(rows.shape[0]):
-        ax, ay, az, bx0, bz, sub, sigma = (rows[k, 0], rows[k, 1], rows[k, 2], rows[k, 3],
-                                           rows[k, 4], rows[k, 5], rows[k, 6])
+        ax, ay, az = rows[k, 0], rows[k, 1], rows[k, 2]
+        bx0, by0, bz, delta = rows[k, 3], rows[k, 4], rows[k, 5], rows[k, 6]
+        sub, sigma = rows[k, 7], rows[k, 8]
         c, s = (c1, s1) if sub == 0.0 else (c2, s2)
-        bx = bx0 * c                                            # b_k rotated, Eq. (3)
-        by = bx0 * s
+        bx = bx0 * c - by0 * s                                  # b_k rotated, Eq. (3)
+        by = bx0 * s + by0 * c
         dx = ax - x - bx                                        # a_k - b_k - p, Eq. (9)
         dy = ay - y - by
         dz = az - z - bz
         length = math.sqrt(dx * dx + dy * dy + dz * dz)
-        lengths[k] = length
+        lengths[k] = length + delta
         inv = 1.0 / length
         sx, sy, sz = dx * inv, dy * inv, dz * inv               # s_k
         mx = by * sz - bz * sy                                  # b_k x s_k

@@ -30,21 +30,54 @@ every value and raises :class:`RobotParamsError` naming the key and the range.
 
 Values not given by the paper (winch radius, motor inertia, cable-length and
 internal-angle limits) are documented defaults, marked in the YAML file.
+
+Calibration (optional, ``robot.calibration.*``, written by ``cdpr calibrate``;
+all zero, the nominal geometry of Eq. (1)-(2), when left out)::
+
+    robot:
+      calibration:
+        base_anchor_offsets: [24 doubles]       # [m] (8, 3) row-major, in T_A
+        platform_anchor_offsets: [24 doubles]   # [m] (8, 3), sub-platform frame
+        length_offsets: [8 doubles]             # [m] delta_k
+
+One row (or value) per actuated cable in ``names.JOINT_NAMES`` order
+(l1, l2, l3, l4, l13, l23, l33, l43):
+
+- ``base_anchor_offsets[k]`` is added to the base anchor a_k of cable k (for
+  a parallel pair the midpoint of a_i1, a_i2, Eq. 30; for a single cable a_i3);
+- ``platform_anchor_offsets[k]`` is added to 0b_k, the platform anchor in its
+  sub-platform frame before the rotation R_z(theta_sub) of Eq. (3); it may
+  have a y component (the nominal 0b_k has none);
+- ``length_offsets[k]`` = delta_k: the encoders report
+  ``l_k(q) = |a_k - p - R_z(theta_sub(k)) 0b_k| + delta_k`` (Eq. 9 plus the
+  offset; the home-length error), and :func:`~cdpr_kinematics.inverse_kinematics.cable_lengths`
+  returns this encoder length. ``l_min``/``l_max`` bound the same lengths.
+
+Every element is bounded by 0.05 m, and so is the norm of each anchor offset:
+a larger error is a wrong robot description, not a calibration. The model
+(:mod:`~cdpr_kinematics.geometry` and everything built on it: IK, Jacobian,
+FK, dynamics, tension distribution, planning checks) honours the offsets;
+with all of them zero every result is the nominal one, to the bit.
+:func:`write_robot_params` writes a parameter file that
+:func:`load_robot_params` reads back exactly.
 """
 
 from dataclasses import dataclass, field, fields
 import math
 import os
+import tempfile
 
 from cdpr_kinematics.parameter_file import (check_known_keys, FileKind, flatten_parameters,
                                             read_parameter_file)
 from cdpr_kinematics.validation import real_array
 import numpy as np
+import yaml
 
 __all__ = [
-    'DEFAULT_CONFIG_PATH', 'PARAMETER_SCHEMA', 'ParameterSpec', 'RobotParams',
+    'CALIBRATION_FIELDS', 'DEFAULT_CONFIG_PATH', 'MAX_CALIBRATION_OFFSET',
+    'PARAMETER_SCHEMA', 'ParameterSpec', 'RobotParams',
     'RobotParamsError', 'default_robot_params', 'load_robot_params',
-    'params_from_parameter_dict', 'robot_parameter_dict',
+    'params_from_parameter_dict', 'robot_parameter_dict', 'write_robot_params',
 ]
 
 #: Path of the shipped default parameter file.
@@ -69,10 +102,13 @@ class ParameterSpec:
     """
     One robot parameter: dotted ROS name, RobotParams attribute, shape, range.
 
-    ``kind`` is ``'scalar'``, ``'vec3'``, ``'vec8'`` or ``'inertia'`` (six
-    values ``[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]`` giving a symmetric 3x3 matrix).
-    ``low``/``high`` bound every element; ``low_open``/``high_open`` make
-    the bound exclusive.
+    ``kind`` is ``'scalar'``, ``'vec3'``, ``'vec8'``, ``'inertia'`` (six
+    values ``[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]`` giving a symmetric 3x3 matrix)
+    or ``'anchors'`` (24 values, an (8, 3) array row-major: one 3-vector per
+    actuated cable). ``low``/``high`` bound every element (and, for
+    ``'anchors'``, the norm of every row); ``low_open``/``high_open`` make
+    the bound exclusive. ``optional`` parameters may be left out of a complete
+    file (``allow_missing=False``): the calibration, zero when absent.
     """
 
     name: str
@@ -85,6 +121,7 @@ class ParameterSpec:
     description: str
     low_open: bool = False
     high_open: bool = False
+    optional: bool = False
 
     def range_text(self):
         """Return the allowed range as text, e.g. ``(0, 100] m``."""
@@ -93,12 +130,15 @@ class ParameterSpec:
         return '%s%g, %g%s %s' % (left, self.low, self.high, right, self.unit)
 
     def length(self):
-        """Return the number of YAML values of this parameter (1, 3, 6 or 8)."""
-        return {'scalar': 1, 'vec3': 3, 'vec8': 8, 'inertia': 6}[self.kind]
+        """Return the number of YAML values of this parameter (1, 3, 6, 8 or 24)."""
+        return {'scalar': 1, 'vec3': 3, 'vec8': 8, 'inertia': 6, 'anchors': 24}[self.kind]
 
 
 _PI = math.pi
 _KG_CM2 = 1e-4  # kg cm^2 -> kg m^2 (Table 1 gives inertias in kg cm^2)
+
+#: Largest calibration offset [m], per element and per anchor-offset norm.
+MAX_CALIBRATION_OFFSET = 0.05
 
 
 def _spec(name, attr, kind, default, low, high, unit, description, **kw):
@@ -175,7 +215,23 @@ PARAMETER_SCHEMA = (
           'longest admissible cable length (not in the paper)', low_open=True),
     _spec('cables.diameter', 'cable_diameter', 'scalar', 0.002, 0.0, 0.05, 'm',
           'cable diameter for the collision check of goals (not in the paper)'),
+    _spec('calibration.base_anchor_offsets', 'base_anchor_offsets', 'anchors', (0.0,) * 24,
+          -MAX_CALIBRATION_OFFSET, MAX_CALIBRATION_OFFSET, 'm',
+          'calibration: offset of the base anchor a_k of each actuated cable in T_A, '
+          '(8, 3) row-major in JOINT_NAMES order (pair: midpoint of a_i1, a_i2)',
+          optional=True),
+    _spec('calibration.platform_anchor_offsets', 'platform_anchor_offsets', 'anchors',
+          (0.0,) * 24, -MAX_CALIBRATION_OFFSET, MAX_CALIBRATION_OFFSET, 'm',
+          'calibration: offset of the platform anchor 0b_k of each actuated cable in its '
+          'sub-platform frame (before R_z of Eq. 3), (8, 3) row-major', optional=True),
+    _spec('calibration.length_offsets', 'length_offsets', 'vec8', (0.0,) * 8,
+          -MAX_CALIBRATION_OFFSET, MAX_CALIBRATION_OFFSET, 'm',
+          'calibration: encoder length minus geometric length delta_k per actuated cable',
+          optional=True),
 )
+
+#: Attributes of the calibration parameters (all zero: the nominal geometry).
+CALIBRATION_FIELDS = ('base_anchor_offsets', 'platform_anchor_offsets', 'length_offsets')
 
 _SPEC_BY_NAME = {spec.name: spec for spec in PARAMETER_SCHEMA}
 _SPEC_BY_FIELD = {spec.attr: spec for spec in PARAMETER_SCHEMA}
@@ -219,12 +275,25 @@ def _convert(spec, value):
     array = real_array(spec.name, value, error=RobotParamsError, finite=False)
     if spec.kind == 'inertia' and array.shape == (3, 3):
         array = np.array(_inertia_values(array))
+    if spec.kind == 'anchors' and array.shape == (8, 3):
+        array = array.reshape(24)
     if array.shape != (n,):
-        raise RobotParamsError('%s must be a list of %d numbers, got %r'
-                               % (spec.name, n, value))
+        shape = ' (or an (8, 3) array)' if spec.kind == 'anchors' else ''
+        raise RobotParamsError('%s must be a list of %d numbers%s, got %r'
+                               % (spec.name, n, shape, value))
     value = array.tolist()
     items = [_check_number(spec, v, '%s[%d]' % (spec.name, k)) for k, v in enumerate(value)]
-    if spec.kind == 'inertia':
+    if spec.kind == 'anchors':
+        array = np.array(items, dtype=float).reshape(8, 3)
+        norms = np.sqrt(np.sum(array * array, axis=-1))
+        bad = np.nonzero(norms > spec.high)[0]
+        if bad.size:
+            k = int(bad[0])
+            raise RobotParamsError(
+                '%s row %d (values [%d:%d]) has |offset| = %.6g m, more than %g m: a '
+                'calibration corrects millimetres, not a wrong robot description'
+                % (spec.name, k, 3 * k, 3 * k + 3, norms[k], spec.high))
+    elif spec.kind == 'inertia':
         array = _inertia_matrix(items)
         # Only positive semi-definiteness is required: Table 1's own values
         # (1.2, 2.5, 4.4 kg cm^2) violate the triangle inequality of rigid-body
@@ -272,10 +341,19 @@ class RobotParams:
     f_min, f_max : ndarray, shape (8,)
         Tension bounds of the actuated cables [N].
     l_min, l_max : ndarray, shape (8,)
-        Cable length bounds [m] (not in the paper).
+        Cable length bounds [m] (not in the paper), on the encoder lengths
+        (including ``length_offsets``).
     cable_diameter : float
         Cable diameter [m] (not in the paper): two cable axes closer than it,
         or a cable axis closer than half of it to a plate, touch.
+    base_anchor_offsets : ndarray, shape (8, 3)
+        Calibration: offset of the base anchor a_k of each actuated cable in
+        T_A [m] (names.JOINT_NAMES order; zeros: Eq. 1). See the module doc.
+    platform_anchor_offsets : ndarray, shape (8, 3)
+        Calibration: offset of the platform anchor 0b_k in its sub-platform
+        frame, before the rotation of Eq. (3) [m] (zeros: Eq. 2).
+    length_offsets : ndarray, shape (8,)
+        Calibration: encoder length minus geometric length delta_k [m].
 
     """
 
@@ -310,6 +388,9 @@ class RobotParams:
     l_min: np.ndarray = None
     l_max: np.ndarray = None
     cable_diameter: float = 0.002
+    base_anchor_offsets: np.ndarray = None
+    platform_anchor_offsets: np.ndarray = None
+    length_offsets: np.ndarray = None
     #: Per-object memo of derived constants (filled by the model modules).
     cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
@@ -353,13 +434,28 @@ class RobotParams:
             raise RobotParamsError('robot.gravity must not be zero for a suspended robot')
 
     @property
+    def calibrated(self):
+        """Return True if any calibration offset is non-zero (else the nominal geometry)."""
+        return any(bool(np.any(getattr(self, name) != 0.0)) for name in CALIBRATION_FIELDS)
+
+    def without_calibration(self):
+        """Return a copy with zero calibration offsets (the nominal geometry of Eq. 1-2)."""
+        return self.replace(base_anchor_offsets=np.zeros((8, 3)),
+                            platform_anchor_offsets=np.zeros((8, 3)),
+                            length_offsets=np.zeros(8))
+
+    @property
     def total_mass(self):
         """Return the mass of the moving platform [kg]."""
         return self.m_p1 + self.m_p2 + self.m_ee
 
     def replace(self, **changes):
         """
-        Return a validated copy with some fields changed (plant/model mismatch).
+        Return a validated copy with some fields changed (plant/model mismatch, calibration).
+
+        Field names are the attributes (``m_p1``, ``base_anchor_offsets``, ...);
+        arrays may be given in their attribute shape (an (8, 3) anchor-offset
+        array) or flat as in the parameter file (24 values).
 
         Raises
         ------
@@ -382,6 +478,8 @@ class RobotParams:
             value = getattr(self, spec.attr)
             if spec.kind == 'scalar':
                 result[spec.name] = float(value)
+            elif spec.kind == 'anchors':
+                result[spec.name] = [float(v) for v in np.reshape(value, 24)]
             elif spec.kind == 'inertia':
                 result[spec.name] = [float(v) for v in _inertia_values(value)]
             else:
@@ -416,7 +514,9 @@ def params_from_parameter_dict(values, allow_missing=True):
         Dotted names (``robot.base.L_A1``) to values; names outside the
         ``robot.`` namespace are ignored.
     allow_missing : bool
-        If True, missing names take the default value.
+        If True, missing names take the default value. The optional
+        calibration parameters (``robot.calibration.*``) may always be
+        missing: zero offsets.
 
     Raises
     ------
@@ -444,7 +544,8 @@ def params_from_parameter_dict(values, allow_missing=True):
                                    'the default)' % name)
         kwargs[spec.attr] = value
     if not allow_missing:
-        missing = [spec.name for spec in PARAMETER_SCHEMA if spec.attr not in kwargs]
+        missing = [spec.name for spec in PARAMETER_SCHEMA
+                   if spec.attr not in kwargs and not spec.optional]
         if missing:
             raise RobotParamsError('missing robot parameter(s): %s' % ', '.join(missing))
     return RobotParams(**kwargs)
@@ -460,7 +561,8 @@ def load_robot_params(path=None, allow_missing=True):
         YAML file ``/**: ros__parameters: robot: ...`` (any node-name key is
         accepted; ``/**`` is preferred). None: the shipped default file.
     allow_missing : bool
-        If True, keys not in the file take the Table 1 defaults.
+        If True, keys not in the file take the Table 1 defaults (the
+        calibration, ``robot.calibration.*``, is optional either way).
 
     Returns
     -------
@@ -486,3 +588,70 @@ def load_robot_params(path=None, allow_missing=True):
         return params_from_parameter_dict(flat, allow_missing=allow_missing)
     except RobotParamsError as error:
         raise RobotParamsError('%s: %s' % (path, error)) from error
+
+
+class _ParameterDumper(yaml.SafeDumper):
+    """Safe YAML dumper writing lists in flow style (``[0.0, 0.0, -9.81]``), maps in block."""
+
+
+_ParameterDumper.add_representer(
+    list, lambda dumper, value: dumper.represent_sequence('tag:yaml.org,2002:seq', value,
+                                                          flow_style=True))
+
+
+def _parameter_tree(params):
+    """Return the nested ``{'robot': {...}}`` tree of ``params`` (calibration if non-zero)."""
+    tree = {}
+    for name, value in params.to_parameter_dict().items():
+        spec = _SPEC_BY_NAME[name]
+        if spec.optional and not any(value):
+            continue                       # zero offsets: nominal, leave them out
+        node = tree
+        parts = name.split('.')
+        for part in parts[:-1]:
+            node = node.setdefault(part, {})
+        node[parts[-1]] = value
+    return tree
+
+
+def write_robot_params(params, path, comment=None):
+    """
+    Write ``params`` as a robot parameter file that :func:`load_robot_params` reads back.
+
+    Every value is written (doubles with their shortest exact representation,
+    so the file reads back bitwise); the calibration section only where an
+    offset is non-zero. The file is written to a temporary file beside
+    ``path`` and renamed, so a reader never sees half a file.
+
+    Parameters
+    ----------
+    params : RobotParams
+        Parameters to write.
+    path : str or os.PathLike
+        Output file (``/**: ros__parameters: robot: ...``).
+    comment : str, optional
+        Text written as ``#`` comment lines at the top (e.g. how the file
+        was made: the calibration's command, condition and residual).
+
+    """
+    if not isinstance(params, RobotParams):
+        raise RobotParamsError('write_robot_params needs a RobotParams, got %r'
+                               % type(params).__name__)
+    document = {'/**': {'ros__parameters': _parameter_tree(params)}}
+    header = ''
+    if comment:
+        header = ''.join('# %s\n' % line if line else '#\n'
+                         for line in str(comment).splitlines())
+    text = header + yaml.dump(document, Dumper=_ParameterDumper, sort_keys=False,
+                              default_flow_style=False, width=99)
+    path = os.fspath(path)
+    directory = os.path.dirname(os.path.abspath(path))
+    handle, temporary = tempfile.mkstemp(prefix='.robot-', suffix='.yaml', dir=directory)
+    try:
+        with os.fdopen(handle, 'w', encoding='utf-8') as stream:
+            stream.write(text)
+        os.replace(temporary, path)
+    except BaseException:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+        raise

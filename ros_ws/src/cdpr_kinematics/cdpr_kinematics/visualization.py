@@ -234,7 +234,8 @@ def cable_segments(q, params, tensions=None, slack_tension=1.0):
 
     """
     pose = _check_pose(q)
-    start = np.asarray(geometry.base_attachment_points(params), dtype=float).reshape(12, 3)
+    start = np.asarray(geometry.actuated_cable_geometry(params).a_all,
+                       dtype=float).reshape(12, 3)                # calibrated anchors
     platform = np.asarray(geometry.platform_attachment_points(pose, params), dtype=float)
     end = platform.reshape(12, 3) + pose[:3]  # Eq. (3): B_ij = P + b_ij
     f_min = np.asarray(params.f_min, dtype=float)

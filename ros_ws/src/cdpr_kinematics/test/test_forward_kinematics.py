@@ -198,7 +198,7 @@ def test_kernel_lengths_and_jacobian_are_bitwise_the_model_functions():
 
 def test_cable_rows_are_cached_read_only_geometry():
     rows = cable_rows(PARAMS)
-    assert rows is cable_rows(PARAMS) and rows.shape == (8, 7) and not rows.flags.writeable
+    assert rows is cable_rows(PARAMS) and rows.shape == (8, 9) and not rows.flags.writeable
     np.testing.assert_array_equal(rows, actuated_cable_geometry(PARAMS).rows)
 
 

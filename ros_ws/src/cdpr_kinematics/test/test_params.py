@@ -80,7 +80,11 @@ def test_shipped_file_is_typed_for_rclpy():
             else:
                 flat[name] = value
     walk(document['/**']['ros__parameters'], '')
-    assert set(flat) == {spec.name for spec in PARAMETER_SCHEMA}
+    # The calibration is optional and left out (commented) of the shipped nominal file.
+    assert set(flat) == {spec.name for spec in PARAMETER_SCHEMA if not spec.optional}
+    assert {spec.name for spec in PARAMETER_SCHEMA if spec.optional} == {
+        'robot.calibration.base_anchor_offsets', 'robot.calibration.platform_anchor_offsets',
+        'robot.calibration.length_offsets'}
     for name, value in flat.items():
         items = value if isinstance(value, list) else [value]
         assert all(type(item) is float for item in items), name

@@ -54,3 +54,18 @@
         # cable axis half a diameter from a sub-platform plate (the plate is the
         # plane rectangle of its attachment points, its thickness not modelled).
         diameter: 0.002      # [m]
+      # Calibration (optional; all zero = the nominal geometry of Eq. 1-2, as here).
+      # `cdpr calibrate` writes a complete robot file with this section; every node and
+      # tool reads it. One row per actuated cable in JOINT_NAMES order
+      # (l1, l2, l3, l4, l13, l23, l33, l43); |offset| <= 0.05 m.
+      # calibration:
+      #   # [m] added to the base anchor a_k in T_A (pair: midpoint of a_i1, a_i2;
+      #   # single: a_i3), (8, 3) row-major: x1, y1, z1, x2, y2, z2, ...
+      #   base_anchor_offsets: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+      #                         0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+      #   # [m] added to the platform anchor 0b_k in its sub-platform frame, before the
+      #   # rotation R_z(theta_sub) of Eq. (3); may have a y component. (8, 3) row-major.
+      #   platform_anchor_offsets: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+      #                             0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+      #   # [m] delta_k: the encoders report |a_k - p - R_z b_k| + delta_k (home-length error).
+      #   length_offsets: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]

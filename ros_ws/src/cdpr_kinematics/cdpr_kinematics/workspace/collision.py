@@ -50,14 +50,17 @@ Model (after the distance tests the paper cites, its ref. [28]):
   that length (their distance changes at most by ``|dp| + 2 |d theta_sub| L_B1/2``)
   are skipped. The platform plates are wide, so a cable sweeping through one is
   caught by the distance test at the probes of the hull search.
+- Calibration offsets (:mod:`cdpr_kinematics.params`) move the cable end
+  points (``ActuatedCableGeometry.a_all``/``b_all``); which cables share an end
+  point and the plates are those of the nominal structure (Eq. 1-2).
 """
 
 import dataclasses
 import math
 
 from cdpr_kinematics.geometry import (
-    base_attachment_points, platform_attachment_points, platform_attachment_points_local,
-    rotation_z, subplatform_angles)
+    actuated_cable_geometry, base_attachment_points, platform_attachment_points,
+    platform_attachment_points_local, rotation_z, subplatform_angles)
 from cdpr_kinematics.jit import kernel_array
 from cdpr_kinematics.workspace.collision_kernel import (
     collision_many, collision_one, CollisionArrays)
@@ -221,6 +224,7 @@ def resolve_clearance(params, clearance=DEFAULT_CLEARANCE):
 
 def _cable_pairs(params):
     """Return the (k, l) index pairs of the 12 cables that can collide, shape (P, 2)."""
+    # Nominal structure: calibration offsets do not separate the shared points.
     a = base_attachment_points(params).reshape(12, 3)
     b = platform_attachment_points_local(params).reshape(12, 3)
     row = np.repeat(np.arange(4), 3)
@@ -292,7 +296,8 @@ class CollisionModel:
         self.clearance = resolve_clearance(params, clearance)
         #: Smallest allowed distance of a cable axis to a plate [m]: one cable radius.
         self.plate_clearance = 0.5 * self.clearance
-        self.anchors = base_attachment_points(params).reshape(12, 3)
+        geo = actuated_cable_geometry(params)                  # with the calibration
+        self.anchors = np.array(geo.a_all).reshape(12, 3)
         self.pairs = _cable_pairs(params)
         b0 = platform_attachment_points_local(params)
         # Plate of sub-platform s: rows i with SUBPLATFORM_OF_ROW[i] == s (rows s and s + 2).
@@ -310,7 +315,7 @@ class CollisionModel:
             raise WorkspaceError('collision reference pose must be 5 finite numbers, got %r'
                                  % (reference_pose,))
         self.reference_pose = reference
-        self._b_local = b0.reshape(12, 3)
+        self._b_local = np.array(geo.b_all).reshape(12, 3)
         self._b_radius = float(np.max(np.linalg.norm(self._b_local[:, :2], axis=-1)))
         p, u = self.cable_segments(reference)
         pair_distances, platform = self._distances(p, u, reference)
