@@ -606,6 +606,29 @@ class Observer:
                       % (state, self.controller_values()))
         return self.controller_values()
 
+    def latched_controller_status(self, timeout):
+        """Subscribe now to the latched cdpr/controller_status; return its first message."""
+        from cdpr_msgs.msg import ControllerStatus
+        from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+        latched = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                             reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        received = []
+        done = threading.Event()
+
+        def take(msg):
+            received.append(msg)
+            done.set()
+
+        subscription = self.node.create_subscription(
+            ControllerStatus, '/cdpr/controller_status', take, latched)
+        try:
+            if not done.wait(timeout):
+                raise AssertionError('no latched /cdpr/controller_status within %g s' % timeout)
+        finally:
+            self.node.destroy_subscription(subscription)
+        return received[0]
+
     # ------------------------------------------------- requests from here
     def call(self, srv_type, name, request=None, timeout=30.0):
         """Call service ``name`` from the observer node; return the response."""

@@ -309,7 +309,7 @@ def _incompatibility(pub, sub):
 EXPECTED_PAIRS = (
     ('/cdpr/cable_trajectory', 'planner', 'controller'),
     ('/cdpr/joint_states', 'controller', 'planner'),
-    ('/diagnostics', 'controller', 'planner'),
+    ('/cdpr/controller_status', 'controller', 'planner'),
     ('/cdpr/imu', 'sim_drive', 'imu_listener'),
     ('/cdpr/pose', 'planner', 'imu_listener'),
     ('/cdpr/desired_pose', 'planner', 'imu_listener'),
@@ -335,8 +335,9 @@ def test_no_incompatible_qos_on_any_topic(stack):
     assert not missing, 'pairs missing from the graph: %s (present: %s)' % (
         missing, sorted(pairs))
     assert not problems, '\n'.join(problems)
-    # The same as the CLI shows it, for the latched trajectory and the 1 kHz stream.
-    for topic in ('/cdpr/cable_trajectory', '/cdpr/joint_states'):
+    # The same as the CLI shows it, for the latched trajectory and status and the 1 kHz
+    # stream.
+    for topic in ('/cdpr/cable_trajectory', '/cdpr/controller_status', '/cdpr/joint_states'):
         result = stack.ros2('topic', 'info', '-v', '--no-daemon', '--spin-time', '1', topic)
         assert result.returncode == 0, result.describe()
         blocks = result.stdout.split('Node name:')[1:]
@@ -352,6 +353,18 @@ def test_no_incompatible_qos_on_any_topic(stack):
     output = stack.output().lower()
     assert 'incompatible qos' not in output and 'incompatible_qos' not in output, \
         [line for line in stack.output().splitlines() if 'ncompatible' in line]
+
+
+def test_controller_status_is_latched_and_agrees_with_diagnostics(stack):
+    # A subscriber that comes late (transient local) gets the newest status at once,
+    # long before the next periodic report.
+    from cdpr_msgs.msg import ControllerStatus
+    make_ready_for_goal(stack)
+    observer = stack.observer
+    status = observer.latched_controller_status(timeout=10.0)
+    assert status.state == ControllerStatus.STATE_HOLDING and not status.stop_latched, status
+    assert status.fault == ControllerStatus.FAULT_NONE, status
+    assert observer.wait_state('HOLDING', 10.0)['state'] == 'HOLDING'
 
 
 # ------------------------------------------------------------ TF, markers

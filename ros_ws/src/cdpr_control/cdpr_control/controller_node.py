@@ -53,10 +53,10 @@ hop and no executor callback is inside the cycle.
   when stale, not starting at the measured lengths, or not admissible: outside the
   cable or tension limits or the dynamic feasible workspace, or lengths that fit no
   pose, :mod:`cdpr_control.trajectory_admission`; the refusal goes to
-  ``cdpr/controller_status`` and /diagnostics at once). The executor thread extracts the points; a worker
-  process makes them ready for the loop (:mod:`cdpr_control.trajectory_preparation`:
-  1 kHz samples, poses, tables), since numerics in a thread of this process would
-  hold the GIL off the loop.
+  ``cdpr/controller_status`` and /diagnostics at once). The executor thread
+  extracts the points; a worker process makes them ready for the loop
+  (:mod:`cdpr_control.trajectory_preparation`: 1 kHz samples, poses, tables),
+  since numerics in a thread of this process would hold the GIL off the loop.
 - Services (std_srvs/Trigger): ``cdpr/stop`` (ramp to holding, latched),
   ``cdpr/resume``, ``cdpr/estop`` (quick stop now), ``cdpr/reset`` (leave FAULT
   or QUICK_STOP and hold at the measured lengths).
@@ -91,7 +91,7 @@ from cdpr_kinematics.node_runner import run_node
 from cdpr_kinematics.ros_parameters import (declare_options, declare_parameter_dict,
                                             declare_robot_parameters, NodeParameterError,
                                             OptionSpec)
-from cdpr_msgs.msg import ControlSamples, ControllerStatus
+from cdpr_msgs.msg import ControllerStatus, ControlSamples
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
 from rclpy.node import Node

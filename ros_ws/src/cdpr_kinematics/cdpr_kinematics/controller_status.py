@@ -172,7 +172,7 @@ class ControllerReport:
 
     @property
     def stopped(self):
-        """True in FAULT, QUICK_STOP or IDLE: a motion ends, the next needs cdpr/reset."""
+        """Return True in FAULT, QUICK_STOP or IDLE (a motion ends, the next needs a reset)."""
         return self.state in STOPPED_STATES
 
     def event_text(self):

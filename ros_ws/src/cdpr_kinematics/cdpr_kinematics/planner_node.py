@@ -107,6 +107,7 @@ PLANNER_OPTIONS = (
                100.0, 10000.0),
 )
 
+
 @dataclasses.dataclass
 class ActionContext:
     """What the planner keeps of an action goal in :attr:`Motion.context`."""

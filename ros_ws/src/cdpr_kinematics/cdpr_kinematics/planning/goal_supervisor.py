@@ -52,7 +52,7 @@ import math
 import threading
 
 from cdpr_kinematics import names, ros_graph
-from cdpr_kinematics.controller_status import refusal_reason, REFUSAL_NONE, State
+from cdpr_kinematics.controller_status import REFUSAL_NONE, refusal_reason, State
 from cdpr_kinematics.planning.goal_check import GoalRejected, Reason
 from cdpr_kinematics.validation import real
 import numpy as np
@@ -164,17 +164,17 @@ class GoalSupervisor:
     # ------------------------------------------------------------ properties
     @property
     def motion(self):
-        """The running :class:`Motion`, or None."""
+        """Return the running :class:`Motion`, or None."""
         return self._motion
 
     @property
     def controller(self):
-        """The newest ControllerReport, or None before the first."""
+        """Return the newest ControllerReport, or None before the first."""
         return self._controller
 
     @property
     def active(self):
-        """True while a motion runs, is being planned or waits to start."""
+        """Return True while a motion runs, is being planned or waits to start."""
         with self._lock:
             return (self._motion is not None or self._planning is not None
                     or self._pending is not None)
@@ -216,6 +216,7 @@ class GoalSupervisor:
         Parameters
         ----------
         goal_id : str
+            Identifier of the goal in its statuses.
         request : GoalRequest
             The goal (pose, duration, limits).
         context : object, optional
@@ -322,6 +323,8 @@ class GoalSupervisor:
         Parameters
         ----------
         report : cdpr_kinematics.controller_status.ControllerReport
+            The controller's newest status
+            (:func:`cdpr_kinematics.controller_status.report_from_msg`).
 
         """
         with self._lock:

@@ -1,0 +1,123 @@
+# Copyright 2026 The cdpr_schoenflies authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+"""
+cdpr_msgs/ControllerStatus is the controller's own enums, on the wire and back.
+
+Three sides must agree: the controller core's enums
+(:mod:`cdpr_control.controller`), the message's constants (the .msg file) and
+the planner's ROS-free mirror (:mod:`cdpr_kinematics.controller_status`), as
+``GoalStatus`` REASON_* and :class:`~cdpr_kinematics.planning.goal_check.Reason` do.
+"""
+
+import pathlib
+import re
+import types
+
+from cdpr_control.controller import ControllerEvent, ControllerState, FaultKind
+from cdpr_kinematics import controller_status
+from cdpr_kinematics.controller_status import (ControllerReport, Event, Fault, REFUSAL_NONE,
+                                               State, TrajectoryRefusal)
+import pytest
+
+MSG = (pathlib.Path(__file__).resolve().parents[1] / 'ros_ws' / 'src' / 'cdpr_msgs' / 'msg'
+       / 'ControllerStatus.msg')
+
+
+def _constants(prefix):
+    text = MSG.read_text()
+    return {name: int(value) for name, value in
+            re.findall(r'^uint8 %s_(\w+)=(\d+)' % prefix, text, re.M)}
+
+
+def _members(enum_class):
+    return {member.name: int(member) for member in enum_class}
+
+
+def test_state_codes_are_the_controller_states():
+    assert _constants('STATE') == _members(ControllerState) == _members(State)
+
+
+def test_fault_codes_are_the_fault_kinds():
+    assert _constants('FAULT') == _members(FaultKind) == _members(Fault)
+
+
+def test_event_codes_are_the_controller_events_and_none():
+    constants = _constants('EVENT')
+    assert constants.pop('NONE') == Event.NONE == 255
+    assert constants == _members(ControllerEvent)
+    assert constants == {name: code for name, code in _members(Event).items() if name != 'NONE'}
+
+
+def test_refusal_codes_are_the_trajectory_refusals_and_none():
+    constants = _constants('REFUSAL')
+    assert constants.pop('NONE') == REFUSAL_NONE == 0
+    assert constants == _members(TrajectoryRefusal)
+
+
+def test_stopped_states_are_those_from_which_only_a_reset_leads_back():
+    assert controller_status.STOPPED_STATES == {State.FAULT, State.QUICK_STOP, State.IDLE}
+    assert ControllerReport(State.IDLE).stopped and not ControllerReport(State.HOLDING).stopped
+
+
+@pytest.fixture
+def fake_controller():
+    from cdpr_control.controller import EventRecord
+    event = EventRecord(time=2.5, event=ControllerEvent.FAULT, previous=ControllerState.TRACKING,
+                        state=ControllerState.FAULT, fault=FaultKind.TENSION_LIMIT, cable=5,
+                        message='cable 5 would go slack (Eq. 59)')
+    return types.SimpleNamespace(state=ControllerState.FAULT, fault=FaultKind.TENSION_LIMIT,
+                                 stop_latched=False, progress=0.375, events=[event])
+
+
+def test_status_message_round_trips_to_the_report(rosless, fake_controller):
+    from builtin_interfaces.msg import Time
+    from cdpr_control.control_conversions import controller_status_msg
+    from cdpr_msgs.msg import ControllerStatus
+    refused_ns = 1_700_000_000_123_456_789
+    msg = controller_status_msg(Time(sec=12, nanosec=5), fake_controller,
+                                (TrajectoryRefusal.DOES_NOT_FIT, 'starts 4 mm away', refused_ns))
+    assert isinstance(msg, ControllerStatus)
+    assert msg.state == ControllerStatus.STATE_FAULT
+    assert msg.fault == ControllerStatus.FAULT_TENSION_LIMIT
+    report = controller_status.report_from_msg(msg)
+    assert report == ControllerReport(
+        state=State.FAULT, fault=Fault.TENSION_LIMIT, stop_latched=False, progress=0.375,
+        last_event=Event.FAULT, last_event_message='cable 5 would go slack (Eq. 59)',
+        last_event_cable=5, refusal=int(TrajectoryRefusal.DOES_NOT_FIT),
+        refusal_message='starts 4 mm away', refused_stamp_ns=refused_ns)
+    assert report.stopped
+    assert report.event_text() == 'FAULT: cable 5 would go slack (Eq. 59)'
+    assert report.refusal_name() == 'DOES_NOT_FIT'
+
+
+def test_status_before_any_event_or_refusal(rosless):
+    from builtin_interfaces.msg import Time
+    from cdpr_control.control_conversions import controller_status_msg
+    idle = types.SimpleNamespace(state=ControllerState.IDLE, fault=FaultKind.NONE,
+                                 stop_latched=False, progress=1.0, events=[])
+    report = controller_status.report_from_msg(controller_status_msg(Time(), idle))
+    assert report == ControllerReport(State.IDLE)
+    assert report.event_text() == 'NONE' and report.refusal_name() == 'NONE'
+
+
+@pytest.mark.parametrize('field, code', [('state', 6), ('fault', 9)])
+def test_unknown_codes_of_a_newer_controller_are_refused_by_name(rosless, field, code):
+    from builtin_interfaces.msg import Time
+    from cdpr_control.control_conversions import controller_status_msg
+    holding = types.SimpleNamespace(state=ControllerState.HOLDING, fault=FaultKind.NONE,
+                                    stop_latched=False, progress=1.0, events=[])
+    msg = controller_status_msg(Time(), holding)
+    setattr(msg, field, code)
+    with pytest.raises(ValueError, match=r'ControllerStatus\.%s %d' % (field, code)):
+        controller_status.report_from_msg(msg)
