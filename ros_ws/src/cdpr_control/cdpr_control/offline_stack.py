@@ -27,8 +27,10 @@ Same cores as the nodes:
   parameters of a mismatch preset (``none`` or ``default``), homed at the
   start pose with the model's inverse kinematics (what homing the real robot
   at a known pose does);
-- forward kinematics (:func:`cdpr_kinematics.forward_kinematics.forward_kinematics`)
-  of the encoder lengths at ``fk_rate``; the end-effector IMU at ``imu_rate``.
+- forward kinematics of the encoder lengths at ``fk_rate`` (default: every
+  cycle), warm-started Gauss-Newton from the last FK pose with the closed form
+  at the start and as fallback (:class:`cdpr_kinematics.fk_tracking.FkTracker`);
+  the end-effector IMU at ``imu_rate``.
 
 Sequence: engage (hold the start pose) for ``settle_time``, track the
 trajectory, hold its end for ``final_hold_time``. The loop is unpaced (it
@@ -55,7 +57,8 @@ from cdpr_control.simulated_robot import PlantStateError, SimulatedRobot
 from cdpr_control.simulation_config import apply_mismatch, load_simulation_config
 from cdpr_control.simulation_truth import simulation_truth, TRUTH_METADATA, truth_metadata
 from cdpr_kinematics import geometry, inverse_kinematics, names
-from cdpr_kinematics.forward_kinematics import forward_kinematics, NoRealSolutionError
+from cdpr_kinematics.fk_tracking import FkTracker
+from cdpr_kinematics.forward_kinematics import NoRealSolutionError
 from cdpr_kinematics.params import load_robot_params
 from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
 from cdpr_kinematics.planning.circle import circle_trajectory
@@ -328,6 +331,7 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
     truth = simulation_truth(robot, nominal, mismatch, mismatch_seed)
     controller = JointSpaceController(params, config)
     controller.engage(start_pose, robot.cable_lengths)
+    tracker = FkTracker(params)
 
     settle = int(round(offline.settle_time * rate))
     hold = int(round(offline.final_hold_time * rate))
@@ -365,6 +369,7 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
     reference_index = np.zeros(n_cycles, dtype=int)
     tracking, torque_mode = ControllerState.TRACKING, DriveMode.TORQUE
     state_box = {'start_cycle': None, 'failure': '', 'executed': 0}
+    fk_update = tracker.update
 
     def cycle(k):
         """Run control cycle k; return False when the plant stopped."""
@@ -398,10 +403,11 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
         if k % fk_every == 0:
             fk_index.append(k)
             try:
-                result = forward_kinematics(lengths, params)
-                fk_pose.append(result.pose)
-                fk_rms.append(result.rms)
+                pose, rms = fk_update(lengths)
+                fk_pose.append(pose)
+                fk_rms.append(rms)
             except NoRealSolutionError:
+                tracker.reset()
                 fk_pose.append(np.full(5, np.nan))
                 fk_rms.append(np.nan)
         if k % imu_every == 0:
@@ -455,6 +461,8 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
         'paced': bool(paced), 'loop_stats': loop_stats, 'failure': failure,
         'controller_state': controller.state.name, 'controller_fault': controller.fault.name,
         'fk_failures': int(np.sum(~np.isfinite(np.asarray(fk_rms, dtype=float)))),
+        'fk_closed_form_calls': tracker.closed_form_calls,
+        'fk_tracked_calls': tracker.tracked_calls,
         'imu_noise_std': plant_config.imu_noise_std, 'goal_id': goal_id,
     }
     return OfflineRun(

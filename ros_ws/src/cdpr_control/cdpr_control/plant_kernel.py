@@ -54,11 +54,20 @@ the compilation (or the load from numba's cache) never happens in the loop.
 
 import math
 
+from cdpr_kinematics.dynamics import _terms_one
 from cdpr_kinematics.jit import loop_kernel
+from cdpr_kinematics.small_linalg import solve_in_place
 import numpy as np
 
 __all__ = ['CABLE_COLUMNS', 'DRIVE_COLUMNS', 'actuated_tensions', 'advance', 'cable_forces',
-           'integrate', 'strand_laws']
+           'encoder_lengths', 'integrate', 'rigid_body_terms', 'step', 'strand_laws',
+           'STEP_OK', 'STEP_BAD_TORQUE', 'STEP_DIVERGED', 'STEP_OUTSIDE']
+
+#: Return codes of :func:`step`.
+STEP_OK, STEP_BAD_TORQUE, STEP_DIVERGED, STEP_OUTSIDE = 0, 1, 2, 3
+
+#: Coordinates of X (Eq. 7) that are free in the Schoenflies model.
+_POSE_COLUMNS = (0, 1, 2, 5, 6)
 
 #: Columns of the cable rows (one row per actuated cable, names.JOINT_NAMES order).
 CABLE_COLUMNS = ('a_x', 'a_y', 'a_z', 'b_x', 'b_y', 'b_z', 'sigma', 'strands', 'r_w', 'offset')
@@ -227,6 +236,54 @@ def integrate(cables, drives, inv_mass, bias, k, d, tau, n, h, q, qd, qdd, angle
 
 
 @loop_kernel
+def rigid_body_terms(q, qd, bodies, gravity, inv_mass, bias):
+    """
+    Fill the inverse mass matrix and the bias c + G of the 5 free coordinates (Eq. 56-58).
+
+    The model library's compiled M, c, G (``cdpr_kinematics.dynamics``, the kernel
+    behind ``dynamics_terms``) restricted to rows/columns (x, y, z, psi, theta) of
+    X (Eq. 7), and M^-1 by Gaussian elimination with partial pivoting on the
+    identity (:func:`cdpr_kinematics.small_linalg.solve_in_place`, as numpy's
+    ``inv`` does with LAPACK).
+
+    Parameters
+    ----------
+    q, qd : ndarray, shape (5,)
+        Pose [m, m, m, rad, rad] and rate [m/s, rad/s].
+    bodies, gravity : ndarray
+        Body rows and gravity vector of the PLANT's parameters, as
+        ``cdpr_kinematics.dynamics`` caches them (``_body_array``, ``_gravity``).
+    inv_mass : ndarray, shape (5, 5)
+        Output: M^-1 [1/kg, 1/(kg m^2)].
+    bias : ndarray, shape (5,)
+        Output: c + G [N, N m].
+
+    Returns
+    -------
+    bool
+        False if M, c or G is not finite or M is singular.
+
+    """
+    m_full = np.empty((7, 7))
+    c_full = np.empty(7)
+    g_full = np.empty(7)
+    _terms_one(q[3], q[4], qd, bodies, gravity, True, True, m_full, c_full, g_full)
+    mass = np.empty((5, 5))
+    total = 0.0
+    for r in range(5):
+        i = _POSE_COLUMNS[r]
+        bias[r] = c_full[i] + g_full[i]
+        total += bias[r]
+        for c in range(5):
+            mass[r, c] = m_full[i, _POSE_COLUMNS[c]]
+            inv_mass[r, c] = 1.0 if r == c else 0.0
+            total += mass[r, c]
+    if not math.isfinite(total):
+        return False
+    return solve_in_place(mass, inv_mass)
+
+
+@loop_kernel
 def _sum(values):
     """Return the sum of ``values`` from left to right, as Python's ``sum``."""
     total = 0.0
@@ -313,3 +370,68 @@ def actuated_tensions(cables, ea, dead, beta, q, qd, angle, rate, force):
     d = np.empty(m)
     strand_laws(cables, ea, dead, beta, angle, k, d)
     cable_forces(cables, k, d, q, qd, angle, rate, force)
+
+
+@loop_kernel
+def encoder_lengths(angle, counts_per_rad, length_per_count, delta, out):
+    """
+    Fill the encoder cable lengths ``rint(theta_m counts_per_rad) length_per_count + delta``.
+
+    Parameters
+    ----------
+    angle : ndarray, shape (8,)
+        Motor angles theta_m [rad].
+    counts_per_rad : float
+        Encoder counts per radian [1/rad].
+    length_per_count, delta : ndarray, shape (8,)
+        Cable length per count r_w * 2 pi / counts [m] and encoder zero errors [m].
+    out : ndarray, shape (8,)
+        Output: lengths [m] (the operations of ``SimulatedRobot.cable_lengths``,
+        in its order: the same bits).
+
+    """
+    for i in range(angle.shape[0]):
+        out[i] = np.rint(angle[i] * counts_per_rad) * length_per_count[i] + delta[i]
+
+
+@loop_kernel
+def step(cables, drives, inv_mass, bias, ea, dead, beta, tau, n, h, q, qd, angle, rate,
+         q_out, qd_out, qdd_out, angle_out, rate_out, half, counts_per_rad, length_per_count,
+         delta, lengths_out, force_out):
+    """
+    One plant step with its sensors: :func:`advance`, then the encoders and tensions.
+
+    Parameters
+    ----------
+    cables, drives, inv_mass, bias, ea, dead, beta, tau, n, h, q, qd, angle, rate
+        As :func:`advance`.
+    q_out, qd_out, qdd_out, angle_out, rate_out : ndarray
+        Outputs as :func:`advance`.
+    half : ndarray, shape (3,)
+        Half sizes of the base cuboid [m]: the platform must stay within |x|, |y|, |z|.
+    counts_per_rad, length_per_count, delta
+        Encoder constants, see :func:`encoder_lengths`.
+    lengths_out : ndarray, shape (8,)
+        Output: encoder lengths at the end state [m].
+    force_out : ndarray, shape (8,)
+        Output: actuated tensions f_c at the end state [N] (:func:`actuated_tensions`).
+
+    Returns
+    -------
+    int
+        :data:`STEP_OK`; :data:`STEP_BAD_TORQUE` (a torque not finite, nothing
+        done), :data:`STEP_DIVERGED` (the state is not finite) or
+        :data:`STEP_OUTSIDE` (the platform left the base cuboid); the sensors
+        are filled only for STEP_OK.
+
+    """
+    if not math.isfinite(_sum(tau)):
+        return STEP_BAD_TORQUE
+    if not advance(cables, drives, inv_mass, bias, ea, dead, beta, tau, n, h, q, qd, angle,
+                   rate, q_out, qd_out, qdd_out, angle_out, rate_out):
+        return STEP_DIVERGED
+    if abs(q_out[0]) > half[0] or abs(q_out[1]) > half[1] or abs(q_out[2]) > half[2]:
+        return STEP_OUTSIDE
+    encoder_lengths(angle_out, counts_per_rad, length_per_count, delta, lengths_out)
+    actuated_tensions(cables, ea, dead, beta, q_out, qd_out, angle_out, rate_out, force_out)
+    return STEP_OK

@@ -83,6 +83,10 @@ def register(subparsers):
     # Finite at parsing; > 0 checked by run_circle_command (status 2, one line).
     circle.add_argument('--duration', type=finite_float, default=5.0, metavar='T',
                         help='period T of the circle [s] (default 5, as in the paper)')
+    circle.add_argument('--seeds', type=integer_type(low=1, high=10000), default=None,
+                        metavar='N',
+                        help='robustness table: run seeds S..S+N-1 (S = --seed; each seeds '
+                             'the mismatch and the IMU noise) without recordings or figures')
     _common_sim_arguments(circle)
     circle.set_defaults(func=run_circle_command)
     goal = add_parser(motions, 'goal', help='a checked point-to-point move from the home pose')
@@ -192,8 +196,47 @@ def run_circle_command(args):
     from cdpr_control import offline_stack
     if not math.isfinite(args.duration) or args.duration <= 0.0:
         raise ValueError('--duration must be a finite period > 0 s, got %r' % args.duration)
+    if args.seeds is not None:
+        return _robustness(args)
     return _simulate(args, lambda params: offline_stack.plan_circle(params, args.duration),
                      'circle')
+
+
+def _robustness(args):
+    """``cdpr sim circle --seeds N``: the robustness table; 0 if every run is taut and fault-free."""
+    from cdpr_control import offline_stack, robustness
+    from cdpr_control.simulation_config import load_simulation_config
+    from cdpr_kinematics.params import load_robot_params
+    try:
+        params = _load_params(args)
+        nominal = load_robot_params(args.plant_params)
+        sim_config = load_simulation_config(args.sim_config)
+        sim_config.preset(args.mismatch)
+    except (ValueError, OSError) as error:
+        print('cdpr sim circle: error: %s' % one_line(error), file=sys.stderr)
+        return 2
+    try:
+        trajectory = offline_stack.plan_circle(params, args.duration)
+    except GoalRejected as rejection:
+        print('cdpr sim circle: rejected (%s): %s' % (rejection.reason.name, rejection.message),
+              file=sys.stderr)
+        return 1
+
+    def progress(i, n, metrics):
+        print('  run %d/%d seed %d: %s' % (i + 1, n, metrics['seed'],
+                                           metrics['fault'] or ('slack' if metrics['slack']
+                                                                else 'ok')),
+              file=sys.stderr)
+
+    result = robustness.robustness_study(
+        trajectory, params, args.mismatch, range(args.seed, args.seed + args.seeds),
+        sim_config, nominal_params=nominal, feedforward=not args.no_feedforward,
+        progress=progress if not args.json else None)
+    if args.json:
+        print(json.dumps(result, indent=2, sort_keys=True))
+    else:
+        print(robustness.format_table(result))
+    return 0 if result['fraction_ok'] == 1.0 else 1
 
 
 def run_goal_command(args):

@@ -457,7 +457,11 @@ class SimulatedRobot:
         self._r_w_list = self._r_w.tolist()
         self._offset_list = self._l0_offset.tolist()
         self._half = (0.5 * params.L_A1, 0.5 * params.L_A2, 0.5 * params.L_A3)
+        self._half_array = kernel_array(self._half)
+        self._encoder = None           # encoder lengths (8,) of the current state, or None
         self._rigid_period = config.rigid_body_period
+        self._bodies = dynamics._body_array(params)      # rows of the compiled M, c, G
+        self._gravity = dynamics._gravity(params)
         self._rigid = None
         self._rigid_time = 0.0
         self._tensions = None
@@ -545,11 +549,33 @@ class SimulatedRobot:
         plant_kernel.actuated_tensions(self._cable_rows, self._ea, self._dead, self._beta,
                                        self._q, self._qd, self._theta_m, self._theta_md,
                                        np.empty(8))
+        plant_kernel.step(self._cable_rows, drives, self._rigid[0], self._rigid[1], self._ea,
+                          self._dead, self._beta, kernel_array(self._last_torque), n, h,
+                          self._q, self._qd, self._theta_m, self._theta_md, *self._spare,
+                          self._half_array, self._counts_per_rad, self._length_per_count,
+                          self._delta, np.empty(8), np.empty(8))
+        plant_kernel.encoder_lengths(self._theta_m, self._counts_per_rad,
+                                     self._length_per_count, self._delta, np.empty(8))
 
     # --------------------------------------------------------------- dynamics
 
     def _rigid_body_terms(self):
-        """Inverse mass matrix (5, 5) and bias c + G (5,) at the current state (Eq. 56-58)."""
+        """
+        Inverse mass matrix (5, 5) and bias c + G (5,) at the current state (Eq. 56-58).
+
+        Compiled (:func:`cdpr_control.plant_kernel.rigid_body_terms`); the numpy
+        reference is :meth:`_rigid_body_terms_reference`.
+        """
+        inv, bias = np.empty((5, 5)), np.empty(5)
+        if not plant_kernel.rigid_body_terms(self._q, self._qd, self._bodies, self._gravity,
+                                             inv, bias):
+            raise PlantStateError('the rigid-body terms are not finite at t = %.4f s '
+                                  '(pose %s, rates %s)' % (self._time, self._q.tolist(),
+                                                           self._qd.tolist()))
+        return inv, bias
+
+    def _rigid_body_terms_reference(self):
+        """:meth:`_rigid_body_terms` with the model library's numpy interface."""
         idx = _POSE_INDEX
         mass, coriolis, gravity = dynamics.dynamics_terms(self._q, self._qd, self._params)
         inv = np.linalg.inv(mass.take(idx, 0).take(idx, 1))
@@ -614,7 +640,7 @@ class SimulatedRobot:
         self._advance(motor_torques, dt)
         self._theta_m = self._brake_angles.copy()
         self._theta_md = np.zeros(8)
-        self._tensions = None
+        self._tensions = self._encoder = None
 
     @property
     def braked(self):
@@ -626,8 +652,6 @@ class SimulatedRobot:
         tau = kernel_array(motor_torques)
         if tau.shape != (8,):
             raise PlantStateError('motor_torques must have shape (8,), got %s' % (tau.shape,))
-        if not math.isfinite(sum(tau.tolist())):
-            raise PlantStateError('motor_torques must be finite, got %s' % tau.tolist())
         dt = float(dt)
         if not math.isfinite(dt) or not 0.0 < dt <= _MAX_STEP:
             raise PlantStateError('dt must be in (0, %g] s, got %r' % (_MAX_STEP, dt))
@@ -639,9 +663,14 @@ class SimulatedRobot:
             self._rigid_time = self._time
         inv_mass, bias = self._rigid
         q, qd, qdd, theta_m, theta_md = spare = self._spare
-        if not plant_kernel.advance(self._cable_rows, drives, inv_mass, bias, self._ea,
-                                    self._dead, self._beta, tau, n, h, self._q, self._qd,
-                                    self._theta_m, self._theta_md, *spare):
+        lengths, force = np.empty(8), np.empty(8)
+        status = plant_kernel.step(
+            self._cable_rows, drives, inv_mass, bias, self._ea, self._dead, self._beta, tau, n,
+            h, self._q, self._qd, self._theta_m, self._theta_md, *spare, self._half_array,
+            self._counts_per_rad, self._length_per_count, self._delta, lengths, force)
+        if status == plant_kernel.STEP_BAD_TORQUE:
+            raise PlantStateError('motor_torques must be finite, got %s' % tau.tolist())
+        if status == plant_kernel.STEP_DIVERGED:
             raise PlantStateError('the simulation diverged at t = %.4f s (substep %.3g s)'
                                   % (self._time, h))
         # The state arrays are never handed out (the properties copy): swap them.
@@ -650,9 +679,12 @@ class SimulatedRobot:
         self._theta_m, self._theta_md = theta_m, theta_md
         self._time += dt
         self._last_torque = tau
-        self._tensions = None
-        if abs(q[0]) > self._half[0] or abs(q[1]) > self._half[1] or abs(q[2]) > self._half[2]:
+        if status == plant_kernel.STEP_OUTSIDE:
+            self._tensions = self._encoder = None
             self._check_inside_base()
+        force.setflags(write=False)
+        self._tensions = [force, None]
+        self._encoder = lengths
 
     def _check_inside_base(self):
         half = np.array(self._half)
@@ -733,8 +765,11 @@ class SimulatedRobot:
     @property
     def cable_lengths(self):
         """Actuated cable lengths from the encoders, r_w theta_m + delta (8,) [m]."""
-        return np.rint(self._theta_m * self._counts_per_rad) * self._length_per_count \
-            + self._delta
+        if self._encoder is None:
+            self._encoder = np.empty(8)
+            plant_kernel.encoder_lengths(self._theta_m, self._counts_per_rad,
+                                         self._length_per_count, self._delta, self._encoder)
+        return self._encoder.copy()
 
     @property
     def encoder_length_offsets(self):
@@ -849,7 +884,7 @@ class SimulatedRobot:
             self._brake_angles = None
         if motor_velocities is not None:
             self._theta_md = _vector('motor_velocities', motor_velocities, 8)
-        self._tensions = None
+        self._tensions = self._encoder = None
         self._rigid = None
         self._imu_yaw = None
 

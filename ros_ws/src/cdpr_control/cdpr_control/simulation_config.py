@@ -288,7 +288,7 @@ class OfflineConfig:
     settle_time: float = 0.5
     final_hold_time: float = 0.3
     control_rate: float = 1000.0
-    fk_rate: float = 50.0
+    fk_rate: float = 1000.0
     imu_rate: float = 250.0
     tension_rate: float = 250.0
     diagnostics_rate: float = 1.0

@@ -93,7 +93,8 @@
       settle_time: 0.5                    # [s] hold at the start pose before the motion
       final_hold_time: 0.3                # [s] hold at the end pose after the motion
       control_rate: 1000.0                # [Hz] controller, plant step, joint states
-      fk_rate: 50.0                       # [Hz] forward kinematics and cdpr/pose (FK ~0.25 ms)
+      fk_rate: 1000.0                     # [Hz] forward kinematics and cdpr/pose: every cycle
+                                          # (warm-started Gauss-Newton, closed form as fallback)
       imu_rate: 250.0                     # [Hz] cdpr/imu and cdpr/end_effector_angle
       tension_rate: 250.0                 # [Hz] cdpr/cable_tensions (ground truth)
       diagnostics_rate: 1.0               # [Hz] /diagnostics
