@@ -106,7 +106,9 @@ class FKResult:
     rms : float
         Root mean square of ``residual`` [m].
     mismatch : float
-        Closed-form disagreement of the two sub-platform positions [m].
+        Closed-form disagreement of the two sub-platform positions [m]
+        (of the nominal structure: with calibration offsets not zero even
+        for exact lengths).
     branch : tuple of int
         Chosen signs of Eq. (20) for sub-platform 1 and 2.
     iterations : int

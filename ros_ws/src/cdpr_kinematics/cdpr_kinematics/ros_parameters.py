@@ -25,6 +25,15 @@ so a parameter of the wrong type (``1`` for a double) or out of range stops
 the node at start with :class:`NodeParameterError` naming the key, the type
 and the range.
 
+The optional calibration (``robot.calibration.base_anchor_offsets``,
+``platform_anchor_offsets``: 24 doubles each; ``length_offsets``: 8) is
+declared like every robot parameter, as double arrays of zeros (the nominal
+geometry). A calibrated robot file written by ``cdpr calibrate``
+(:func:`cdpr_kinematics.params.write_robot_params`) is a complete robot file:
+given as the params file instead of the shipped robot YAML (the launch
+file's ``config:=``) it sets them. Arrays carry no range in ROS 2; the
+core's validation (``|offset| <= 0.05 m``, finite, length) names the key.
+
 rclpy is imported inside the functions (this module is imported by tests that
 have no ROS); the node passes itself.
 """
