@@ -39,6 +39,13 @@ TOPIC_TYPES = {
     names.TOPIC_GOAL_STATUS: 'cdpr_msgs/msg/GoalStatus',
 }
 
+#: Simulation-only topic of an offline recording: the TRUE platform pose of the
+#: plant (ground truth, at the publish rate), which no robot publishes.
+TOPIC_SIM_TRUE_POSE = 'cdpr/sim/true_pose'
+
+#: Topics an offline recording has beyond the ROS graph's.
+SIMULATION_TOPIC_TYPES = {TOPIC_SIM_TRUE_POSE: 'cdpr_msgs/msg/SchoenfliesPoseStamped'}
+
 
 def time_dict(stamp_ns):
     """Return a builtin_interfaces/Time dict of integer nanoseconds."""

@@ -498,7 +498,9 @@ def write_recording(run, path, check='first'):
     ``fk_rate``, IMU and end-effector angle at ``imu_rate``, ground-truth
     tensions at ``tension_rate`` (``estimated = false``), diagnostics at 1 Hz,
     the cable trajectory once (``header.stamp`` = the time the controller
-    started it, points ``time_from_start`` after it), goal statuses.
+    started it, points ``time_from_start`` after it), goal statuses; and, beyond
+    the graph's topics, the plant's true pose ``cdpr/sim/true_pose`` at the
+    publish rate and the metadata ``cdpr_simulation_truth`` (the true geometry).
 
     Parameters
     ----------
@@ -523,6 +525,8 @@ def write_recording(run, path, check='first'):
             if name == names.TOPIC_GOAL_STATUS and not run.goal_statuses:
                 continue
             recorder.add_topic(_topic(name), type_name)
+        for name, type_name in md.SIMULATION_TOPIC_TYPES.items():
+            recorder.add_topic(_topic(name), type_name)
         recorder.add_metadata('cdpr_offline_run', run.info)
         if run.truth is not None:
             recorder.add_metadata(TRUTH_METADATA, truth_metadata(run.truth))
@@ -537,6 +541,9 @@ def write_recording(run, path, check='first'):
               md.joint_trajectory_dict(start, run.trajectory), start)
         phi_ref = geometry.end_effector_angle(run.reference_pose[:, 3],
                                               run.reference_pose[:, 4], params)    # Eq. (6)
+        phi_true = geometry.end_effector_angle(run.true_pose[:, 3], run.true_pose[:, 4],
+                                               params if run.plant_params is None
+                                               else run.plant_params)
         t_list = run.t.tolist()
         # As the controller process publishes: every cycle in ControlSamples batches of
         # `batch` cycles, the newest measurement on joint_states, the desired pose, all
@@ -552,6 +559,8 @@ def write_recording(run, path, check='first'):
                 run.reference_lengths[rows], run.modes[rows], run.states[rows]), stamp)
             write(_topic(names.TOPIC_DESIRED_POSE),
                   md.pose_stamped_dict(stamp, run.reference_pose[k], phi_ref[k]), stamp)
+            write(_topic(md.TOPIC_SIM_TRUE_POSE),
+                  md.pose_stamped_dict(stamp, run.true_pose[k], phi_true[k]), stamp)
             last = rows.stop - 1
             stamp = _ns(t_list[last])
             write(_topic(names.TOPIC_JOINT_STATES),

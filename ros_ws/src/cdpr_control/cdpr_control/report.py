@@ -40,6 +40,7 @@ import json
 import math
 import pathlib
 
+from cdpr_control._message_dicts import TOPIC_SIM_TRUE_POSE
 from cdpr_control.mcap_recording import read_messages
 from cdpr_control.offline_stack import PUBLISH_RATE
 from cdpr_control.sim_imu import wrap_angle
@@ -50,7 +51,8 @@ from matplotlib.figure import Figure
 import numpy as np
 
 __all__ = ['Recording', 'ReportError', 'format_summary', 'load_recording', 'plot_report',
-           'recording_from_run', 'summarize', 'yaw_from_quaternion', 'FIGURE_NAMES']
+           'recording_from_run', 'summarize', 'yaw_from_quaternion', 'FIGURE_NAMES',
+           'COMPARISON_FIGURE', 'plot_comparison', 'true_errors']
 
 #: File names of the figures.
 FIGURE_NAMES = ('fig8_cable_lengths.png', 'fig9_cartesian.png', 'fig10_rotation.png',
@@ -118,6 +120,8 @@ class Recording:
     joint_source : str
         Topic of the joint arrays: every loop cycle from the control samples, or
         the joint states of an older recording.
+    true_t, true_pose, true_phi : ndarray, shapes (R,), (R, 5), (R,)
+        The plant's TRUE pose (``cdpr/sim/true_pose``, offline recordings only).
 
     """
 
@@ -152,6 +156,9 @@ class Recording:
     goal_statuses: list = dataclasses.field(default_factory=list)
     source: str = ''
     joint_source: str = ''
+    true_t: np.ndarray = dataclasses.field(default_factory=lambda: _empty())
+    true_pose: np.ndarray = dataclasses.field(default_factory=lambda: _empty(5))
+    true_phi: np.ndarray = dataclasses.field(default_factory=lambda: _empty())
 
 
 def _matches(topic, name):
@@ -225,7 +232,7 @@ def load_recording(path):
         File not readable.
 
     """
-    rows = {key: [] for key in ('joint', 'desired', 'pose', 'imu', 'ee', 'tension')}
+    rows = {key: [] for key in ('joint', 'desired', 'pose', 'imu', 'ee', 'tension', 'true')}
     samples = []
     rec = Recording(source=str(path))
     order = None
@@ -263,6 +270,8 @@ def load_recording(path):
                         if points and len(getattr(points[0], key)) else _empty(8))
         elif _matches(topic, names.TOPIC_DESIRED_POSE):
             rows['desired'].append((t, _pose_row(msg.pose), msg.pose.phi))
+        elif _matches(topic, TOPIC_SIM_TRUE_POSE):
+            rows['true'].append((t, _pose_row(msg.pose), msg.pose.phi))
         elif _matches(topic, names.TOPIC_POSE):
             rows['pose'].append((t, _pose_row(msg.pose), msg.pose.phi, msg.residual_rms))
         elif _matches(topic, names.TOPIC_IMU):
@@ -306,6 +315,10 @@ def load_recording(path):
         rec.pose = _array([r[1] for r in rows['pose']], 5, 'pose')
         rec.pose_phi = np.array([r[2] for r in rows['pose']])
         rec.pose_residual = np.array([r[3] for r in rows['pose']])
+    if rows['true']:
+        rec.true_t = np.array([r[0] for r in rows['true']])
+        rec.true_pose = _array([r[1] for r in rows['true']], 5, 'true pose')
+        rec.true_phi = np.array([r[2] for r in rows['true']])
     if rows['imu']:
         rec.imu_t = np.array([r[0] for r in rows['imu']])
         rec.imu_yaw = np.array([r[1] for r in rows['imu']])
@@ -346,6 +359,11 @@ def recording_from_run(run):
     rec.desired_pose = run.reference_pose[::every].copy()
     rec.desired_phi = geometry.end_effector_angle(rec.desired_pose[:, 3],
                                                   rec.desired_pose[:, 4], params)
+    rec.true_t = rec.desired_t.copy()
+    rec.true_pose = run.true_pose[::every].copy()
+    rec.true_phi = geometry.end_effector_angle(
+        rec.true_pose[:, 3], rec.true_pose[:, 4],
+        params if run.plant_params is None else run.plant_params)
     ok = np.isfinite(run.fk_rms)
     rec.pose_t = run.t[run.fk_index][ok]
     rec.pose = run.fk_pose[ok]
@@ -718,3 +736,114 @@ def write_summary_json(summary, path):
     path = pathlib.Path(path)
     path.write_text(json.dumps(summary, indent=2, sort_keys=True) + '\n', encoding='utf-8')
     return path
+
+
+#: File name of the comparison figure (:func:`plot_comparison`).
+COMPARISON_FIGURE = 'fig_compare_true_error.png'
+
+
+def true_errors(rec):
+    """
+    True errors of the platform over the motion of an offline recording.
+
+    Parameters
+    ----------
+    rec : Recording
+        A recording with the plant's true pose (``cdpr/sim/true_pose``) and the
+        desired pose.
+
+    Returns
+    -------
+    t : ndarray, shape (R,)
+        Time since the trajectory start [s].
+    position : ndarray, shape (R, 3)
+        p_true - p_ref [m].
+    phi : ndarray, shape (R,)
+        phi_true - phi_ref (Eq. 6), wrapped [rad].
+
+    Raises
+    ------
+    ReportError
+        No true pose or no desired pose in the recording (not an offline run).
+
+    """
+    if not len(rec.true_t) or not len(rec.desired_t):
+        raise ReportError('%s has no %s and %s: the true errors need an offline recording '
+                          '(cdpr sim)' % (rec.source or 'the recording', TOPIC_SIM_TRUE_POSE,
+                                          names.TOPIC_DESIRED_POSE))
+    window = _window(rec)
+    inside = _in(rec.true_t, window)
+    t = rec.true_t[inside]
+    ref = np.stack([np.interp(t, rec.desired_t, rec.desired_pose[:, k]) for k in range(3)],
+                   axis=-1)
+    # phi is unwrapped before it is interpolated (it may cross +-pi).
+    phi_ref = np.interp(t, rec.desired_t, np.unwrap(rec.desired_phi))
+    position = rec.true_pose[inside, :3] - ref
+    phi = wrap_angle(rec.true_phi[inside] - phi_ref)
+    return t - window[2], position, phi
+
+
+def plot_comparison(recordings, labels, path):
+    """
+    Draw the true Cartesian and rotation errors of several runs on the same axes.
+
+    As Figs. 9(b) and 10(b) (:func:`plot_report`), but with the plant's TRUE pose
+    instead of FK and IMU: (a) |p_true - p_ref|, (b) its components, (c)
+    phi_true - phi_ref, one colour per run (e.g. before and after calibration).
+
+    Parameters
+    ----------
+    recordings : sequence of Recording
+        Offline recordings (``cdpr sim``).
+    labels : sequence of str
+        Legend label per recording.
+    path : str or pathlib.Path
+        PNG file to write.
+
+    Returns
+    -------
+    path : pathlib.Path
+        The file written.
+    stats : list of dict
+        Per recording: ``label``, ``position_error_max_m``,
+        ``position_error_mean_m``, ``phi_error_max_abs_rad``.
+
+    """
+    if len(recordings) != len(labels):
+        raise ReportError('plot_comparison: %d recordings but %d labels'
+                          % (len(recordings), len(labels)))
+    path = pathlib.Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure = Figure(figsize=(9.0, 9.0), dpi=110, constrained_layout=True)
+    FigureCanvasAgg(figure)
+    top, middle, bottom = figure.subplots(3, 1, sharex=True)
+    stats = []
+    colours = ['C0', 'C3', 'C2', 'C1', 'C4', 'C5']
+    for n, (rec, label) in enumerate(zip(recordings, labels)):
+        t, position, phi = true_errors(rec)
+        colour = colours[n % len(colours)]
+        distance = np.linalg.norm(position, axis=-1) * 1e3
+        stats.append({'label': label, 'position_error_max_m': float(np.max(distance) * 1e-3),
+                      'position_error_mean_m': float(np.mean(distance) * 1e-3),
+                      'phi_error_max_abs_rad': float(np.max(np.abs(phi)))})
+        top.plot(t, distance, color=colour, linewidth=1.2,
+                 label='%s (mean %.3f mm, max %.3f mm)' % (label, np.mean(distance),
+                                                           np.max(distance)))
+        for k, (axis_name, style) in enumerate((('x', '-'), ('y', '--'), ('z', ':'))):
+            middle.plot(t, position[:, k] * 1e3, style, color=colour, linewidth=0.9,
+                        label='%s e_%s' % (label, axis_name))
+        bottom.plot(t, np.degrees(phi), color=colour, linewidth=0.9,
+                    label='%s (max |e| %.3f deg)' % (label, np.degrees(np.max(np.abs(phi)))))
+    top.set_ylabel('|p_true - p_ref| [mm]')
+    top.set_title('(a) true Cartesian position error of P')
+    middle.set_ylabel('position error [mm]')
+    middle.set_title('(b) its components (solid x, dashed y, dotted z)')
+    bottom.set_ylabel('rotation error [deg]')
+    bottom.set_xlabel('time since trajectory start [s]')
+    bottom.set_title('(c) true end-effector angle error phi_true - phi_ref (Eq. 6)')
+    for axis in (top, middle, bottom):
+        axis.grid(True, alpha=0.3)
+        axis.legend(fontsize=7, ncol=2 if axis is middle else 1, loc='upper right')
+    middle.axhline(0.0, color='black', linewidth=0.5)
+    bottom.axhline(0.0, color='black', linewidth=0.5)
+    return _save(figure, path), stats

@@ -20,8 +20,12 @@ Subcommands ``cdpr sim`` and ``cdpr report`` (offline run of the stack, analysis
 - ``cdpr sim goal X Y Z PSI THETA [--duration T] [--mm] [--deg] ...``: a checked
   point-to-point move from the home pose; a rejected goal prints why and exits
   with status 1, nothing moves.
-- ``cdpr report BAG [--out DIR] [--json]``: the same summary and figures from
-  any ROS 2 MCAP recording (offline run or rosbag2 of the prototype).
+- ``cdpr report BAG [--out DIR] [--json] [--compare BAG2 ... [--labels A,B]]``:
+  the same summary and figures from any ROS 2 MCAP recording (offline run or
+  rosbag2 of the prototype); ``--compare`` draws the TRUE errors of offline
+  recordings on one figure (e.g. before / after calibration).
+- ``cdpr sim circle --seeds N [--mismatch PRESET] [--seed S] [--json]``: the
+  robustness table over seeds S..S+N-1 (:mod:`cdpr_control.robustness`).
 """
 
 import json
@@ -113,6 +117,14 @@ def register(subparsers):
     report_parser.add_argument('--no-plots', action='store_true', help='skip the figures')
     report_parser.add_argument('--params', metavar='FILE', default=None,
                                help='robot parameters for tension estimates from torques')
+    report_parser.add_argument('--compare', metavar='BAG2', nargs='+', default=None,
+                               help='offline recordings (cdpr sim) to compare with BAG: their '
+                                    'TRUE Cartesian and rotation errors on one figure, '
+                                    '%s (e.g. before / after calibration)'
+                                    % 'fig_compare_true_error.png')
+    report_parser.add_argument('--labels', metavar='NAMES', default=None,
+                               help='comma-separated legend labels of BAG and BAG2... '
+                                    '(default: the file names)')
     report_parser.set_defaults(func=run_report_command)
 
 
@@ -271,6 +283,26 @@ def run_report_command(args):
     summary = report.summarize(recording, params)
     out = pathlib.Path(args.out) if args.out else path.parent / 'report'
     figures = [] if args.no_plots else report.plot_report(recording, out, params)
+    if args.compare:
+        paths = [path] + [_find_mcap(bag) for bag in args.compare]
+        labels = ([label.strip() for label in args.labels.split(',')] if args.labels
+                  else [str(p) for p in paths])
+        if len(labels) != len(paths):
+            raise ValueError('--labels names %d runs, but BAG and --compare give %d'
+                             % (len(labels), len(paths)))
+        recordings = [recording] + [report.load_recording(p) for p in paths[1:]]
+        out.mkdir(parents=True, exist_ok=True)
+        figure, stats = report.plot_comparison(recordings, labels,
+                                               out / report.COMPARISON_FIGURE)
+        figures.append(figure)
+        summary['comparison'] = stats
+        if not args.json:
+            for row in stats:
+                print('true error %-24s max |p_true - p_ref| %.3f mm, mean %.3f mm, '
+                      'max |phi error| %.3f deg'
+                      % (row['label'] + ':', row['position_error_max_m'] * 1e3,
+                         row['position_error_mean_m'] * 1e3,
+                         math.degrees(row['phi_error_max_abs_rad'])))
     summary['figures'] = [str(f) for f in figures]
     out.mkdir(parents=True, exist_ok=True)
     report.write_summary_json(summary, out / 'summary.json')
