@@ -33,9 +33,11 @@ Per cycle, in the states that track a reference (:func:`control_cycle`):
    tau(t) (``d/dt l(tau) = l_dot tau_dot``, ``l_ddot tau_dot^2 + l_dot tau_ddot``)
    with the tension feedforward blended into the static tensions of the rest
    point, and the feedforward of Eq. (60) recomputed;
-3. control, Eq. (60): ``tau = clip_rate(clip(tau_ff + PID(l_d - l, l_dot_d - l_dot)))``,
+3. control, Eq. (60): ``tau = clip_rate(clip(tau_ff + PID(P (l_d - l), P (l_dot_d - l_dot))))``,
    the bounds tightened around the previous output by the torque-rate limit
-   (:func:`pid_step`);
+   (:func:`pid_step`); P projects onto the lengths a pose can produce (rows
+   PROJECTOR of the reference, :mod:`cdpr_control.error_projection`; the
+   identity when the projection is off), and the integral is projected with it;
 4. tension guard, Eq. (59): ``f = (I_m/r_w l_ddot + K_c sgn + K_v/r_w l_dot - tau) / r_w``
    must lie within ``[f_min - tol, f_max + tol]``.
 
@@ -65,20 +67,24 @@ __all__ = ['control_cycle', 'pid_step', 'warm_up']
 # Rows of the controller's work array, shape (WORK_ROWS, n).
 #: Reference of the cycle, in the row order of the trajectory table: l_d [m],
 #: l_dot_d [m/s], l_ddot_d [m/s^2], f_ff [N], tau_ff [N m] (Eq. 60) and its
-#: drive-train part I_m/r_w l_ddot + K_c tanh(l_dot/v) + K_v/r_w l_dot [N m].
+#: drive-train part I_m/r_w l_ddot + K_c tanh(l_dot/v) + K_v/r_w l_dot [N m];
+#: then the 8 rows of the error projector P onto the range of dl/dq at the
+#: reference pose [1] (:mod:`cdpr_control.error_projection`).
 LENGTH, VELOCITY, ACCELERATION, TENSION, FEEDFORWARD, DRIVE = range(6)
-REFERENCE_ROWS = 6
+PROJECTOR = 6
+REFERENCE_ROWS = PROJECTOR + 8
 #: Measured cable lengths [m] and rates [m/s].
-MEASURED_LENGTH, MEASURED_VELOCITY = 6, 7
+MEASURED_LENGTH, MEASURED_VELOCITY = 14, 15
 #: Output torque and that of the previous cycle [N m].
-TORQUE, PREVIOUS_TORQUE = 8, 9
-#: PID inputs: e = l_d - l [m], e_dot [m/s], saturation bounds of the cycle [N m].
-ERROR, ERROR_RATE, LOWER, UPPER = 10, 11, 12, 13
+TORQUE, PREVIOUS_TORQUE = 16, 17
+#: PID inputs: e = P (l_d - l) [m], e_dot = P (l_dot_d - l_dot) [m/s], saturation
+#: bounds of the cycle [N m].
+ERROR, ERROR_RATE, LOWER, UPPER = 18, 19, 20, 21
 #: Tensions implied by the command (Eq. 59) [N] and static tensions of the rest point [N].
-IMPLIED, HOLD_TENSION = 14, 15
-#: Work row (the unsaturated PID output).
-SCRATCH = 16
-WORK_ROWS = 17
+IMPLIED, HOLD_TENSION = 22, 23
+#: Work rows (the unsaturated PID output; the error and its rate before the projection).
+SCRATCH, RAW_ERROR, RAW_ERROR_RATE = 24, 25, 26
+WORK_ROWS = 27
 
 # Rows of the controller's constant array, shape (CONSTANT_ROWS, n).
 #: 1 / r_w [1/m], r_w [m], centre and half width of [f_min - tol, f_max + tol] [N],
@@ -91,10 +97,11 @@ CONSTANT_ROWS = 9
 # Slots of the controller's settings vector, shape (SETTINGS,).
 #: Control period T [s], largest torque step per cycle [N m], torque bound [N m],
 #: stop ramp time [s], v_eps of tanh(l_dot / v_eps) [m/s], the feedforward
-#: switches (1.0 = on, 0.0 = off) and the bound of a plausible measured |l_dot| [m/s].
+#: switches (1.0 = on, 0.0 = off), the bound of a plausible measured |l_dot| [m/s]
+#: and the switch of the error projection (1.0: the PID acts on P e; 0.0: on e).
 PERIOD, TORQUE_STEP, TORQUE_MAX, STOP_RAMP_TIME, FRICTION_VELOCITY = range(5)
-DRIVE_FEEDFORWARD, TENSION_FEEDFORWARD, RATE_BOUND = 5, 6, 7
-SETTINGS = 8
+DRIVE_FEEDFORWARD, TENSION_FEEDFORWARD, RATE_BOUND, PROJECT = 5, 6, 7, 8
+SETTINGS = 9
 
 # Rows of the PID gains, shape (GAIN_ROWS, n): kp, ki dt, kd, bound of |I|.
 KP, KI_DT, KD, INTEGRAL_LIMIT = range(4)
@@ -350,11 +357,32 @@ def control_cycle(work, constants, settings, gains, memory, pid_settings, table,
     step = settings[TORQUE_STEP]
     bound = settings[TORQUE_MAX]
     for i in range(n):
-        work[ERROR, i] = work[LENGTH, i] - work[MEASURED_LENGTH, i]
-        work[ERROR_RATE, i] = work[VELOCITY, i] - work[MEASURED_VELOCITY, i]
+        work[RAW_ERROR, i] = work[LENGTH, i] - work[MEASURED_LENGTH, i]
+        work[RAW_ERROR_RATE, i] = work[VELOCITY, i] - work[MEASURED_VELOCITY, i]
         previous = work[PREVIOUS_TORQUE, i]
         work[LOWER, i] = _maximum(previous - step, -bound)
         work[UPPER, i] = _minimum(previous + step, bound)
+    if settings[PROJECT] != 0.0:
+        # The PID sees only what a pose can produce: e_P = P e, e_dot_P = P e_dot,
+        # and its integral is kept in range(P) (error_projection, Eq. *).
+        for i in range(n):
+            error = 0.0
+            error_rate = 0.0
+            integral = 0.0
+            for j in range(n):
+                p = work[PROJECTOR + i, j]
+                error = error + p * work[RAW_ERROR, j]
+                error_rate = error_rate + p * work[RAW_ERROR_RATE, j]
+                integral = integral + p * memory[INTEGRAL, j]
+            work[ERROR, i] = error
+            work[ERROR_RATE, i] = error_rate
+            work[SCRATCH, i] = integral
+        for i in range(n):
+            memory[INTEGRAL, i] = work[SCRATCH, i]
+    else:
+        for i in range(n):
+            work[ERROR, i] = work[RAW_ERROR, i]
+            work[ERROR_RATE, i] = work[RAW_ERROR_RATE, i]
     # The rates are measured: no backward difference (``control`` is True here; a
     # variable, not a literal, so that pid_step keeps its one signature).
     rates_given = control

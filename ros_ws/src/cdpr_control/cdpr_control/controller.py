@@ -16,11 +16,15 @@ Joint-space controller of the 8 actuated cable lengths at 1 kHz (Section 6).
 
 Per cycle, in the states that track a reference:
 
-    tau = clip_rate(clip(tau_ff + PID(l_d - l, l_dot_d - l_dot)))
+    tau = clip_rate(clip(tau_ff + PID(P (l_d - l), P (l_dot_d - l_dot))))
     tau_ff = I_m / r_w l_ddot_d + K_c tanh(l_dot_d / v) + K_v / r_w l_dot_d - r_w f_ff
 
 (Eq. 60; f_ff = feedforward tensions of the CableTrajectory, from the platform
-dynamics and the tension distribution). The tension guard recomputes from the
+dynamics and the tension distribution). P projects the error onto the lengths a
+pose can produce, the range of dl/dq at the reference pose (``pid.error_projection:
+range``, :mod:`cdpr_control.error_projection`): the 3 other components are geometric
+inconsistency between model and robot, and feedback on them would only wind up
+internal force; the tension feedforward holds them. ``none`` gives P = I. The tension guard recomputes from the
 commanded torque the tension it implies for the desired motion (Eq. 59) and faults
 outside [f_min - tol, f_max + tol] (below: the cable would go slack; above: overload).
 
@@ -103,7 +107,8 @@ import functools
 import math
 
 from cdpr_control import control_kernel as ck
-from cdpr_control.controller_config import ControllerConfig, EStopMode
+from cdpr_control.controller_config import ControllerConfig, ErrorProjection, EStopMode
+from cdpr_control.error_projection import identity_projectors, range_projectors
 from cdpr_control.feedforward import DriveFeedforward, holding_torques, holding_torques_batch
 from cdpr_control.hardware_interface import DriveMode
 from cdpr_control.pid import Pid
@@ -343,6 +348,9 @@ class JointSpaceController:
         self.reference_tensions = self._ref[_TENSION]         # [N]
         self._feedforward = self._ref[_FEEDFORWARD]           # [N m]
         self._drive = self._ref[_DRIVE]                       # [N m]
+        # Error projector P of the reference pose [1], shape (8, 8).
+        self.projector = self._ref[ck.PROJECTOR:ck.PROJECTOR + N_CABLES]
+        self._project = cfg.error_projection is ErrorProjection.RANGE
         self.implied_tensions = work[ck.IMPLIED]
         self.reference_pose = np.zeros(5)
         self._inv_r_w = 1.0 / self.r_w
@@ -393,6 +401,7 @@ class JointSpaceController:
         self._settings[ck.DRIVE_FEEDFORWARD] = float(cfg.drive_feedforward)
         self._settings[ck.TENSION_FEEDFORWARD] = float(cfg.tension_feedforward)
         self._settings[ck.RATE_BOUND] = RATE_BOUND
+        self._settings[ck.PROJECT] = float(self._project)
         self.compiled = bool(compiled)
         if self.compiled:
             # Load (or compile) the kernels now, never inside the loop; then bind the
@@ -447,9 +456,10 @@ class JointSpaceController:
         lengths = _vector('lengths', lengths)
         self._check_lengths('lengths', lengths)
         hold = _vector('holding torques', self._holding(pose))
+        projector = self._projectors(pose[None])[0]
         self.pid.reset()
         self.reference_pose[:] = pose
-        self._set_hold(lengths, hold)
+        self._set_hold(lengths, hold, projector)
         self._previous_torque[:] = hold
         self.torque[:] = hold
         self._lengths[:] = lengths        # last measurement until the first update
@@ -458,6 +468,16 @@ class JointSpaceController:
         self.stop_latched = False
         self._clock = math.nan          # the first time after engage is taken as it is
         self._transition(ControllerEvent.ENGAGE)
+
+    def _projectors(self, q):
+        # Error projectors at the poses q (N, 5), shape (N, 8, 8): P of
+        # error_projection, or the identity when the projection is off.
+        if not self._project:
+            return identity_projectors(len(q))
+        try:
+            return range_projectors(q, self.params)
+        except ValueError as error:
+            raise ControllerInputError('no error projector at the pose: %s' % error) from None
 
     def _check_lengths(self, name, lengths):
         # Cable lengths [m], shape (8,) or (N, 8), within the plausible range.
@@ -599,6 +619,7 @@ class JointSpaceController:
         table[:, _FEEDFORWARD] = table[:, _DRIVE]
         if self.config.tension_feedforward:
             table[:, _FEEDFORWARD] -= self.r_w * traj.tensions
+        table[:, ck.PROJECTOR:] = self._projectors(traj.q)
         table.setflags(write=False)
         return table
 
@@ -911,11 +932,12 @@ class JointSpaceController:
             return np.zeros(N_CABLES)
         return np.clip(torque, -self.config.torque_max, self.config.torque_max)
 
-    def _set_hold(self, lengths, hold_torque):
+    def _set_hold(self, lengths, hold_torque, projector):
         self._hold_lengths[:] = lengths
         self._hold_torque[:] = hold_torque
         self._hold_tensions[:] = -hold_torque / self.r_w
         self._ref[:] = 0.0
+        self.projector[:] = projector
         self.reference_lengths[:] = lengths
         self.reference_tensions[:] = self._hold_tensions
         self._feedforward[:] = hold_torque
@@ -957,7 +979,8 @@ class JointSpaceController:
         traj = self._trajectory
         self._index = self._last
         self.reference_pose[:] = traj.q[-1]
-        self._set_hold(traj.lengths[-1], -self.r_w * traj.tensions[-1])
+        self._set_hold(traj.lengths[-1], -self.r_w * traj.tensions[-1],
+                       self._table[-1, ck.PROJECTOR:])
         self._trajectory = None
         self._virtual_time = traj.duration
         self._transition(ControllerEvent.TRAJECTORY_DONE)
@@ -978,9 +1001,11 @@ class JointSpaceController:
         traj = self._trajectory
         k = self._stop_end_index if traj is not None else 0
         lengths = traj.lengths[k] if traj is not None else self.reference_lengths.copy()
+        projector = self._table[k, ck.PROJECTOR:] if traj is not None else \
+            self.projector.copy()
         if traj is not None:
             self.reference_pose[:] = traj.q[k]
-        self._set_hold(lengths, self._hold_torque.copy())
+        self._set_hold(lengths, self._hold_torque.copy(), projector)
         self._trajectory = None
         self._transition(ControllerEvent.STOP_DONE)
 
@@ -1045,6 +1070,11 @@ class JointSpaceController:
         ff = self._feedforward
         np.subtract(self.reference_lengths, self._lengths, out=self._error)
         np.subtract(self.reference_velocities, self._velocities, out=self._error_rate)
+        if self._project:
+            # e_P = P e, e_dot_P = P e_dot; the integral kept in range(P).
+            self._error[:] = self.projector @ self._error
+            self._error_rate[:] = self.projector @ self._error_rate
+            self.pid.integral[:] = self.projector @ self.pid.integral
         # Torque bound and torque-rate bound around the previous output.
         np.subtract(self._previous_torque, self._dtau, out=self._lower)
         np.maximum(self._lower, -cfg.torque_max, out=self._lower)

@@ -71,6 +71,13 @@ class AntiWindup(enum.Enum):
     BACK_CALCULATION = 'back_calculation'  # bleed the integrator by (u_sat - u) / T_t
 
 
+class ErrorProjection(enum.Enum):
+    """What part of the cable-length error the PID acts on (cdpr_control.error_projection)."""
+
+    RANGE = 'range'   # P e: the lengths a pose can produce, range of dl/dq (3 of 8 left out)
+    NONE = 'none'     # e: every cable on its own (fights geometric mismatch)
+
+
 class EStopMode(enum.Enum):
     """Output in the quick-stop state."""
 
@@ -99,6 +106,8 @@ class ControllerConfig:
         Back-calculation time constant T_t [s].
     integral_limit : float
         Bound of the integral term [N m].
+    error_projection : ErrorProjection
+        PID on the error projected onto the range of dl/dq, or on the raw error.
     drive_feedforward : bool
         Feed forward winch inertia and friction (Eq. 60).
     tension_feedforward : bool
@@ -134,6 +143,7 @@ class ControllerConfig:
     anti_windup: AntiWindup = AntiWindup.BACK_CALCULATION
     tracking_time: float = 0.02
     integral_limit: float = 0.3
+    error_projection: ErrorProjection = ErrorProjection.RANGE
     drive_feedforward: bool = True
     tension_feedforward: bool = True
     friction_velocity: float = 0.002
@@ -267,6 +277,9 @@ SCHEMA = (
           'back-calculation time constant'),
     _spec('pid.integral_limit', 'integral_limit', 'double', 0.0, 100.0, 'N m',
           'bound of the integral term'),
+    _spec('pid.error_projection', 'error_projection', ErrorProjection,
+          description='PID on the length error a pose can produce (range) or on all of it '
+                      '(none)'),
     _spec('feedforward.drive_train', 'drive_feedforward', 'bool',
           description='winch inertia and friction feedforward, Eq. (60)'),
     _spec('feedforward.tensions', 'tension_feedforward', 'bool',

@@ -31,7 +31,8 @@ import sys
 from cdpr_control.controller import (
     ControllerEvent, ControllerInputError, ControllerState, ControllerStateError, DriveMode,
     FaultKind, JointSpaceController, MAX_TIME_STEP, TRANSITIONS)
-from cdpr_control.controller_config import AntiWindup, ControllerConfig, DerivativeOn, EStopMode
+from cdpr_control.controller_config import (
+    AntiWindup, ControllerConfig, DerivativeOn, ErrorProjection, EStopMode)
 from cdpr_kinematics.params import load_robot_params
 from cdpr_kinematics.planning.cable_trajectory import CableTrajectory, sample_cable_trajectory
 from cdpr_kinematics.planning.circle import circle_trajectory
@@ -74,6 +75,10 @@ def _trajectory(start, delta, duration=0.5):
 
 
 def _controller(**changes):
+    # The double is 8 decoupled winches without a platform: no pose couples the
+    # cables, so the PID acts on each cable's error (no projection onto the range of
+    # dl/dq; test_error_projection.py tests that with the platform model).
+    changes.setdefault('error_projection', ErrorProjection.NONE)
     config = ControllerConfig(**changes)
     return JointSpaceController(PARAMS, config, holding=lambda q: HOLD.copy())
 
@@ -518,6 +523,7 @@ VARIANTS = {
                                 'anti_windup': AntiWindup.CONDITIONAL},
     'no-feedforward': {'drive_feedforward': False, 'tension_feedforward': False,
                        'anti_windup': AntiWindup.CONDITIONAL},
+    'no-projection': {'error_projection': ErrorProjection.NONE},
 }
 
 
@@ -553,6 +559,7 @@ class Twins:
             log.append(np.concatenate(
                 [getattr(ctrl, name) for name in self.QUANTITIES]
                 + [ctrl.pid.integral, ctrl.pid.derivative, ctrl.reference_pose,
+                   ctrl.projector.ravel(),
                    [int(ctrl.state), ctrl.progress]]))
 
     def call(self, method):
@@ -670,8 +677,9 @@ def test_compiled_cycle_matches_the_numpy_reference_through_stop_and_faults(circ
 def test_tension_guard_names_the_worst_of_several_cables(compiled):
     # Three cables measured short: the PID pays them out (capped by the torque-rate
     # limit, 0.2 N m per cycle); all three fall below f_min - tol, cable 3 the most.
-    ctrl = JointSpaceController(PARAMS, ControllerConfig(tension_tolerance=1.0),
-                                holding=lambda q: HOLD.copy(), compiled=compiled)
+    ctrl = JointSpaceController(PARAMS, ControllerConfig(
+        tension_tolerance=1.0, error_projection=ErrorProjection.NONE),
+        holding=lambda q: HOLD.copy(), compiled=compiled)
     lengths = np.full(8, 1.0)
     ctrl.engage(POSE, lengths)
     short = lengths.copy()

@@ -16,6 +16,10 @@
         anti_windup: back_calculation   # conditional | back_calculation
         tracking_time: 0.02          # [s] back-calculation time constant
         integral_limit: 0.3          # [N m] bound of the integral term
+        # range: the PID acts on the part of the length error that a pose can produce
+        # (projection onto the range of dl/dq, 5 of 8 directions); the other 3 are
+        # geometric mismatch, held by the tension feedforward. none: on all of it.
+        error_projection: range      # range | none
       feedforward:
         drive_train: true            # winch inertia + Coulomb/viscous friction, Eq. (60)
         tensions: true               # -r_w f_ff from dynamics + tension distribution
