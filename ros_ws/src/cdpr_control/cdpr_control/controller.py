@@ -108,7 +108,8 @@ import math
 
 from cdpr_control import control_kernel as ck
 from cdpr_control.controller_config import ControllerConfig, ErrorProjection, EStopMode
-from cdpr_control.error_projection import identity_projectors, range_projectors
+from cdpr_control.error_projection import (
+    identity_projectors, range_projectors, range_projectors_along)
 from cdpr_control.feedforward import DriveFeedforward, holding_torques, holding_torques_batch
 from cdpr_control.hardware_interface import DriveMode
 from cdpr_control.pid import Pid
@@ -469,12 +470,15 @@ class JointSpaceController:
         self._clock = math.nan          # the first time after engage is taken as it is
         self._transition(ControllerEvent.ENGAGE)
 
-    def _projectors(self, q):
+    def _projectors(self, q, along=False):
         # Error projectors at the poses q (N, 5), shape (N, 8, 8): P of
-        # error_projection, or the identity when the projection is off.
+        # error_projection (along a trajectory: exact every STRIDE samples), or the
+        # identity when the projection is off.
         if not self._project:
             return identity_projectors(len(q))
         try:
+            if along:
+                return range_projectors_along(q, self.params)
             return range_projectors(q, self.params)
         except ValueError as error:
             raise ControllerInputError('no error projector at the pose: %s' % error) from None
@@ -619,7 +623,7 @@ class JointSpaceController:
         table[:, _FEEDFORWARD] = table[:, _DRIVE]
         if self.config.tension_feedforward:
             table[:, _FEEDFORWARD] -= self.r_w * traj.tensions
-        table[:, ck.PROJECTOR:] = self._projectors(traj.q)
+        table[:, ck.PROJECTOR:] = self._projectors(traj.q, along=True)
         table.setflags(write=False)
         return table
 

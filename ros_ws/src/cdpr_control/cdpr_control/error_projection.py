@@ -51,16 +51,22 @@ gains are equal on all cables, r_w equal); estimating the geometry online adds a
 model the tension guard cannot check, and the self-calibration
 (:mod:`cdpr_kinematics.calibration`) removes the inconsistency offline instead.
 
-P is computed outside the loop: per trajectory sample when the trajectory is
-prepared (:meth:`JointSpaceController.prepare`) and once for a hold pose at
-engage; the loop interpolates the table rows like the other reference rows.
+P is computed outside the loop: along a trajectory when it is prepared
+(:meth:`JointSpaceController.prepare`; every :data:`STRIDE`-th sample, linearly
+interpolated in between, since P changes on the time scale of the motion) and once
+for a hold pose at engage; the loop interpolates the table rows like the other
+reference rows.
 """
 
 from cdpr_kinematics.jacobian import pose_jacobian
 from cdpr_kinematics.validation import finite_result, ModelInputError
 import numpy as np
 
-__all__ = ['identity_projectors', 'range_projectors']
+__all__ = ['STRIDE', 'identity_projectors', 'range_projectors', 'range_projectors_along']
+
+#: Samples between two exact projectors along a trajectory (10 ms at 1 kHz: at
+#: 0.2 m/s the platform moves 2 mm, P changes by ~1e-3 between them).
+STRIDE = 10
 
 
 def range_projectors(q, params):
@@ -88,9 +94,41 @@ def range_projectors(q, params):
     """
     jac = pose_jacobian(q, params)                         # (..., 8, 5), Eq. (32)
     # Columns of mixed units (-, m): the range does not depend on their scaling.
-    u = np.linalg.svd(jac, full_matrices=False)[0]         # (..., 8, 5)
-    projector = np.matmul(u, np.swapaxes(u, -1, -2))
+    # Q of the reduced QR is an orthonormal basis of it (stacked QR: numpy >= 1.22).
+    basis = np.linalg.qr(jac)[0]                           # (..., 8, 5)
+    projector = np.matmul(basis, np.swapaxes(basis, -1, -2))
     return finite_result('error projector', projector, ModelInputError)
+
+
+def range_projectors_along(q, params, stride=STRIDE):
+    """
+    Return the projectors along a sampled motion: exact every ``stride`` samples.
+
+    Parameters
+    ----------
+    q : array_like, shape (N, 5)
+        Poses of the samples [m, m, m, rad, rad].
+    params : RobotParams
+        Model parameters.
+    stride : int
+        Samples between exact projectors (and the last sample); linear
+        interpolation in between.
+
+    Returns
+    -------
+    ndarray, shape (N, 8, 8)
+
+    """
+    q = np.asarray(q, dtype=float)
+    n = len(q)
+    exact = np.unique(np.r_[np.arange(0, n, stride), n - 1])
+    projectors = range_projectors(q[exact], params)
+    if len(exact) == 1:
+        return np.broadcast_to(projectors, (n, 8, 8)).copy()
+    index = np.arange(n)
+    left = np.minimum(np.searchsorted(exact, index, side='right') - 1, len(exact) - 2)
+    frac = ((index - exact[left]) / (exact[left + 1] - exact[left]))[:, None, None]
+    return projectors[left] + frac * (projectors[left + 1] - projectors[left])
 
 
 def identity_projectors(n):

@@ -15,7 +15,7 @@
 
 from cdpr_control.controller import ControllerState, JointSpaceController
 from cdpr_control.controller_config import ControllerConfig, ErrorProjection
-from cdpr_control.error_projection import range_projectors
+from cdpr_control.error_projection import range_projectors, range_projectors_along
 from cdpr_kinematics.inverse_kinematics import cable_lengths
 from cdpr_kinematics.jacobian import jacobian, pose_jacobian
 from cdpr_kinematics.params import load_robot_params
@@ -54,6 +54,17 @@ def test_projector_is_the_orthogonal_projector_onto_the_range_of_dl_dq():
         np.testing.assert_allclose(pose_jacobian(q, PARAMS).T @ null, 0.0, atol=1e-13)
     # One pose at a time gives the same as the batch.
     np.testing.assert_allclose(range_projectors(POSES[1], PARAMS), projectors[1], atol=1e-15)
+
+
+def test_projectors_along_a_motion_are_interpolated_between_exact_ones():
+    s = np.linspace(0.0, 1.0, 95)[:, None]
+    q = POSES[0] + s * (POSES[1] - POSES[0]) * 0.05        # a short straight move
+    along = range_projectors_along(q, PARAMS, stride=10)
+    exact = range_projectors(q, PARAMS)
+    np.testing.assert_allclose(along[::10], exact[::10], atol=1e-15)
+    np.testing.assert_allclose(along[-1], exact[-1], atol=1e-15)
+    np.testing.assert_allclose(along, exact, atol=1e-5)
+    assert range_projectors_along(q[:1], PARAMS).shape == (1, 8, 8)
 
 
 def test_one_internal_force_of_the_tension_distribution_is_in_the_null_space():
