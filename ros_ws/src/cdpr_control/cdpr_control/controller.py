@@ -24,9 +24,11 @@ dynamics and the tension distribution). P projects the error onto the lengths a
 pose can produce, the range of dl/dq at the reference pose (``pid.error_projection:
 range``, :mod:`cdpr_control.error_projection`): the 3 other components are geometric
 inconsistency between model and robot, and feedback on them would only wind up
-internal force; the tension feedforward holds them. ``none`` gives P = I. The tension guard recomputes from the
-commanded torque the tension it implies for the desired motion (Eq. 59) and faults
-outside [f_min - tol, f_max + tol] (below: the cable would go slack; above: overload).
+internal force; the tension feedforward holds them. ``none`` gives P = I.
+
+The tension guard recomputes from the commanded torque the tension it implies for
+the desired motion (Eq. 59) and faults outside [f_min - tol, f_max + tol] (below:
+the cable would go slack; above: overload).
 
 States (:class:`ControllerState`) and their output:
 
