@@ -115,13 +115,15 @@ def test_topic_goal_and_action_goal_at_once_start_one_motion(planner, held_plann
         (float(v) for v in OTHER)
     goal.duration = 1.0
     handle = graph.send_goal('/' + names.ACTION_MOVE_TO_POSE, goal)
+    assert handle.accepted                        # no motion runs yet: checks in execute
     result_future = handle.get_result_async()
-    graph.run_until(result_future.done, timeout=0.01)
+    graph.advance(0.01)                           # s: the execute callback runs
     release.set()
     thread.join(WAIT)
     assert not thread.is_alive() and not errors, errors
     trajectories = graph.messages('/' + names.TOPIC_CABLE_TRAJECTORY)
     assert len(trajectories) == 1, 'two motions started at once'
+    assert result_future.done()
     assert calls == [GOAL]                        # the action goal was never planned
     executing = [row[0] for row in _statuses(graph) if row[1] == GoalStatus.STATUS_EXECUTING]
     assert executing == ['topic']
