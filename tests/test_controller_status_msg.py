@@ -121,3 +121,29 @@ def test_unknown_codes_of_a_newer_controller_are_refused_by_name(rosless, field,
     setattr(msg, field, code)
     with pytest.raises(ValueError, match=r'ControllerStatus\.%s %d' % (field, code)):
         controller_status.report_from_msg(msg)
+
+
+def test_recorded_dict_decodes_to_the_nodes_message(rosless, fake_controller, tmp_path):
+    # The offline run's recording (cdpr_control._message_dicts) and the controller node
+    # (control_conversions) write the same ControllerStatus.
+    from builtin_interfaces.msg import Time
+    from cdpr_control import _message_dicts as md
+    from cdpr_control.control_conversions import controller_status_msg
+    from cdpr_control.mcap_recording import McapRecorder, read_messages
+    from cdpr_kinematics import names
+    stamp_ns, refused_ns = 12_000_000_005, 11_500_000_000
+    node_msg = controller_status_msg(Time(sec=12, nanosec=5), fake_controller,
+                                     (TrajectoryRefusal.BUSY, 'tracking', refused_ns))
+    event = fake_controller.events[-1]
+    record = md.controller_status_dict(
+        stamp_ns, fake_controller.state, fake_controller.fault, False, 0.375, event.event,
+        event.message, event.cable, TrajectoryRefusal.BUSY, 'tracking', refused_ns)
+    topic = '/' + names.TOPIC_CONTROLLER_STATUS
+    assert md.TOPIC_TYPES[names.TOPIC_CONTROLLER_STATUS] == 'cdpr_msgs/msg/ControllerStatus'
+    with McapRecorder(tmp_path / 'status.mcap') as recorder:
+        recorder.add_topic(topic, md.TOPIC_TYPES[names.TOPIC_CONTROLLER_STATUS])
+        recorder.write(topic, record, stamp_ns)
+    (_, _, _, decoded), = list(read_messages(tmp_path / 'status.mcap'))
+    assert controller_status.report_from_msg(decoded) == \
+        controller_status.report_from_msg(node_msg)
+    assert controller_status.stamp_nanoseconds(decoded.header.stamp) == stamp_ns

@@ -38,6 +38,7 @@ RECORDED_TOPICS = tuple(_absolute(topic) for topic in (
     names.TOPIC_CABLE_TENSIONS,
     names.TOPIC_IMU,
     names.TOPIC_EE_ANGLE,
+    names.TOPIC_CONTROLLER_STATUS,
     names.TOPIC_DIAGNOSTICS,
     '/tf',
     '/tf_static',

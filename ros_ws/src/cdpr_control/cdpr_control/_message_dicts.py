@@ -37,6 +37,7 @@ TOPIC_TYPES = {
     names.TOPIC_DIAGNOSTICS: 'diagnostic_msgs/msg/DiagnosticArray',
     names.TOPIC_CABLE_TRAJECTORY: 'trajectory_msgs/msg/JointTrajectory',
     names.TOPIC_GOAL_STATUS: 'cdpr_msgs/msg/GoalStatus',
+    names.TOPIC_CONTROLLER_STATUS: 'cdpr_msgs/msg/ControllerStatus',
 }
 
 #: Simulation-only topic of an offline recording: the TRUE platform pose of the
@@ -212,6 +213,18 @@ def joint_trajectory_dict(stamp_ns, trajectory):
               for k, t in enumerate(trajectory.t.tolist())]
     return {'header': header_dict(stamp_ns), 'joint_names': list(names.JOINT_NAMES),
             'points': points}
+
+
+def controller_status_dict(stamp_ns, state, fault=0, stop_latched=False, progress=1.0,
+                           last_event=255, last_event_message='', last_event_cable=-1,
+                           refusal=0, refusal_message='', refused_stamp_ns=0):
+    """cdpr_msgs/ControllerStatus (codes: cdpr_kinematics.controller_status enums)."""
+    return {'header': header_dict(stamp_ns, ''), 'state': int(state), 'fault': int(fault),
+            'stop_latched': bool(stop_latched), 'progress': float(progress),
+            'last_event': int(last_event), 'last_event_message': str(last_event_message),
+            'last_event_cable': int(last_event_cable), 'refusal': int(refusal),
+            'refusal_message': str(refusal_message),
+            'refused_stamp': time_dict(refused_stamp_ns)}
 
 
 def goal_status_dict(stamp_ns, goal_id, status, reason=0, message=''):
