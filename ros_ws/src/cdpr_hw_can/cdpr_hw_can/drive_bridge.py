@@ -16,17 +16,18 @@ The drive bridge: CiA 402 torque control of the eight winch drives over CAN.
 
 Two phases, as in ros2_control's hardware interfaces:
 
-* bring-up (:meth:`DriveBridge.boot`): NMT and SDO configuration of every
-  drive through the ``canopen`` library (blocking waits are fine here), each
-  node's object dictionary built from its EDS / DCF (``drives.eds``).  First
-  every node's identity is read, 0x1000 device type (against the EDS) and
-  0x1018 vendor id, product code, revision number (against ``drives.vendor_ids``,
-  ``product_codes``, ``revision_numbers``): one wrong node and no drive is
-  configured or started, :class:`DriveBootError` names the node and the values,
-  the bridge stays UNCONFIGURED (enable refused).  Then: mode
-  of operation cyclic synchronous torque (0x6060 = 10), interpolation period
-  0x60C2, communication cycle 0x1006, heartbeat 0x1017, max torque 0x6072, PDO
-  mapping of :mod:`cdpr_hw_can.pdo` with transmission type 1; then NMT start.
+* bring-up (:meth:`DriveBridge.boot`, the SDO work in :mod:`cdpr_hw_can.bringup`):
+  NMT and SDO configuration of every drive through the ``canopen`` library
+  (blocking waits are fine here), each node's object dictionary built from its
+  EDS / DCF (``drives.eds``).  First every node's identity is read, 0x1000
+  device type (against the EDS) and 0x1018 vendor id, product code, revision
+  number (against ``drives.vendor_ids``, ``product_codes``,
+  ``revision_numbers``): one wrong node and no drive is configured or started,
+  :class:`DriveBootError` names the node and the values, the bridge stays
+  UNCONFIGURED (enable refused).  Then: mode of operation cyclic synchronous
+  torque (0x6060 = 10), interpolation period 0x60C2, communication cycle 0x1006,
+  heartbeat 0x1017, max torque 0x6072, PDO mapping of :mod:`cdpr_hw_can.pdo`
+  with transmission type 1; then NMT start.
   canopen's notifiers are stopped afterwards: the cyclic path owns the buses.
 * the cycle: :meth:`DriveBridge.read` drains every bus without blocking and
   decodes TPDOs, heartbeats, EMCY and error frames into preallocated arrays;
@@ -66,18 +67,19 @@ Nothing here faults the drives on its own.
 """
 
 import dataclasses
-import os
 import time
 
 import can
 from cdpr_control.hardware_interface import DriveMode
+from cdpr_hw_can import bringup
 from cdpr_hw_can import busload
-from cdpr_hw_can import eds
 from cdpr_hw_can import homing
 from cdpr_hw_can import nmt
 from cdpr_hw_can import objects as od
 from cdpr_hw_can import pdo
 from cdpr_hw_can import units
+from cdpr_hw_can.bringup import DriveBootError
+from cdpr_hw_can.bringup import interpolation_period
 from cdpr_hw_can.cia402_sequencer import BridgeMode
 from cdpr_hw_can.cia402_sequencer import Cia402Sequencer
 from cdpr_hw_can.cia402_sequencer import CW_QUICK_STOP
@@ -97,10 +99,6 @@ _ACTIVE = (BridgeMode.ENABLED, BridgeMode.ENABLING)
 
 class BridgeError(ValueError):
     """A request the bridge refuses in its current state (the message says why)."""
-
-
-class DriveBootError(OSError):
-    """A drive did not answer or refused its configuration during bring-up."""
 
 
 @dataclasses.dataclass
@@ -356,7 +354,8 @@ class DriveBridge:
                 nodes = []
                 networks.append((bus_name, network, nodes))
                 for k in indices:
-                    node = canopen.RemoteNode(self.node_ids[k], self._object_dictionary(k))
+                    node = canopen.RemoteNode(self.node_ids[k],
+                                              bringup.object_dictionary(config.drives[k]))
                     node.sdo.RESPONSE_TIMEOUT = config.sdo_timeout
                     network.add_node(node)
                     nodes.append((k, node))
@@ -364,17 +363,23 @@ class DriveBridge:
             # bus is started while one is wrong (the drives stay PRE-OPERATIONAL).
             for bus_name, network, nodes in networks:
                 network.nmt.send_command(od.NMT_ENTER_PRE_OPERATIONAL)
-            wrong = [self._identity_error(k, node) for _, _, nodes in networks
-                     for k, node in nodes]
+            wrong = [bringup.identity_error(config.drives[k], node)
+                     for _, _, nodes in networks for k, node in nodes]
             wrong = [message for message in wrong if message]
             if wrong:
                 raise DriveBootError('; '.join(wrong))
             for bus_name, network, nodes in networks:
                 for k, node in nodes:
-                    self._configure_drive(k, node)
+                    max_permille = int(np.ceil(abs(self.torque_limit[k]
+                                                   * self.permille_per_nm[k])))
+                    bringup.configure_drive(config.drives[k], node, self._period,
+                                            config.heartbeat_producer_ms, max_permille)
                 network.nmt.send_command(od.NMT_START_REMOTE_NODE)
                 for k, node in nodes:
-                    self._wait_operational(k, node, bus_name, heartbeat_timeout)
+                    bringup.wait_operational(config.drives[k], node, heartbeat_timeout)
+                    self.supervision.heard(k, self._clock(), nmt.NmtState.OPERATIONAL)
+                    self._event(EventKind.BOOTED, Severity.OK, 'drive configured, CST mode',
+                                k)
         finally:
             for _, network, _ in networks:
                 network.notifier.stop(1.0)
@@ -391,109 +396,6 @@ class DriveBridge:
         self.mode = BridgeMode.DISABLED
         if config.sync_mode == 'periodic':
             self._start_periodic_sync()
-
-    def _wait_operational(self, k, node, bus_name, heartbeat_timeout):
-        import canopen
-        # A heartbeat sent just before the drive processed NMT start still says
-        # PRE-OPERATIONAL: wait for OPERATIONAL until the deadline.
-        deadline = time.monotonic() + heartbeat_timeout
-        state = None
-        while state != 'OPERATIONAL' and time.monotonic() < deadline:
-            try:
-                state = node.nmt.wait_for_heartbeat(max(deadline - time.monotonic(), 1e-3))
-            except canopen.nmt.NmtError as error:
-                raise DriveBootError('drive %s (node %d on %s): no heartbeat: %s'
-                                     % (self.joints[k], self.node_ids[k], bus_name,
-                                        error)) from None
-        if state != 'OPERATIONAL':
-            raise DriveBootError('drive %s (node %d on %s) is %s after NMT start'
-                                 % (self.joints[k], self.node_ids[k], bus_name, state))
-        self.supervision.heard(k, self._clock(), nmt.NmtState.OPERATIONAL)
-        self._event(EventKind.BOOTED, Severity.OK, 'drive configured, CST mode', k)
-
-    def _object_dictionary(self, k):
-        """Return the object dictionary of drive ``k`` from its EDS / DCF (drives.eds)."""
-        try:
-            return eds.import_od(self.config.drives[k].eds, self.node_ids[k])
-        except eds.EdsError as error:
-            raise DriveBootError('drive %s (node %d): %s' % (self.joints[k], self.node_ids[k],
-                                                             error)) from None
-
-    def _identity_error(self, k, node):
-        """
-        Return why node ``k`` is not the configured drive, or ''.
-
-        Reads 0x1000 device type (expected: the EDS's default) and 0x1018 sub 1..3
-        (expected: drives.vendor_ids, product_codes, revision_numbers).
-        """
-        import canopen
-        drive = self.config.drives[k]
-        where = 'drive %s (node %d on %s)' % (drive.joint, drive.node_id, drive.bus)
-        expected = [('device type 0x1000', od.OD_DEVICE_TYPE, 0, None)]
-        device_type = node.object_dictionary.get(od.OD_DEVICE_TYPE)
-        if device_type is not None and device_type.default is not None:
-            expected[0] = expected[0][:3] + (device_type.default,)
-        expected += [
-            ('vendor id 0x1018:1', od.OD_IDENTITY, od.IDENTITY_SUB_VENDOR_ID, drive.vendor_id),
-            ('product code 0x1018:2', od.OD_IDENTITY, od.IDENTITY_SUB_PRODUCT_CODE,
-             drive.product_code),
-            ('revision number 0x1018:3', od.OD_IDENTITY, od.IDENTITY_SUB_REVISION,
-             drive.revision_number)]
-        wrong = []
-        for name, index, subindex, value in expected:
-            try:
-                data = node.sdo.upload(index, subindex)
-            except (canopen.SdoAbortedError, canopen.SdoCommunicationError) as error:
-                raise DriveBootError('%s: SDO read of the %s failed: %s'
-                                     % (where, name, error)) from None
-            actual = int.from_bytes(bytes(data[:4]), 'little')
-            if value is not None and actual != value:
-                wrong.append('%s 0x%08X, expected 0x%08X' % (name, actual, value))
-        if not wrong:
-            return ''
-        return ('%s is not the configured drive (%s; EDS %s): not configured, not '
-                'started' % (where, ', '.join(wrong), os.path.basename(drive.eds)))
-
-    def _configure_drive(self, k, node):
-        import canopen
-        config = self.config
-
-        def write(index, subindex, fmt, value):
-            import struct
-            try:
-                node.sdo.download(index, subindex, struct.pack(fmt, value))
-            except (canopen.SdoAbortedError, canopen.SdoCommunicationError) as error:
-                raise DriveBootError('drive %s (node %d): SDO write 0x%04X:%d = %r failed: %s'
-                                     % (self.joints[k], self.node_ids[k], index, subindex,
-                                        value, error)) from None
-
-        period_us = int(round(self._period * 1e6))
-        value, exponent = interpolation_period(self._period)
-        write(od.OD_MODES_OF_OPERATION, 0, '<b', od.MODE_CYCLIC_SYNC_TORQUE)
-        write(od.OD_COMMUNICATION_CYCLE_PERIOD, 0, '<I', period_us)
-        write(od.OD_INTERPOLATION_TIME_PERIOD, 1, '<B', value)
-        write(od.OD_INTERPOLATION_TIME_PERIOD, 2, '<b', exponent)
-        write(od.OD_PRODUCER_HEARTBEAT_TIME, 0, '<H', config.heartbeat_producer_ms)
-        max_permille = int(np.ceil(abs(self.torque_limit[k] * self.permille_per_nm[k])))
-        write(od.OD_MAX_TORQUE, 0, '<H', min(max_permille, 0xFFFF))
-        used = {(layout.direction, layout.number): layout for layout in pdo.DRIVE_PDOS}
-        node_id = self.node_ids[k]
-        for direction in (pdo.Direction.RECEIVE, pdo.Direction.TRANSMIT):
-            for number in range(1, 5):
-                layout = used.get((direction, number))
-                table = od.COB_RPDO if direction is pdo.Direction.RECEIVE else od.COB_TPDO
-                comm = (od.OD_RPDO_COMMUNICATION if direction is pdo.Direction.RECEIVE
-                        else od.OD_TPDO_COMMUNICATION) + number - 1
-                cob = table[number - 1] + node_id
-                write(comm, od.PDO_SUB_COB_ID, '<I', cob | od.PDO_COB_ID_INVALID)
-                if layout is None:
-                    continue    # unused PDO stays invalid: no bus load
-                write(layout.mapping_index, 0, '<B', 0)
-                for sub, obj in enumerate(layout.mapped, start=1):
-                    write(layout.mapping_index, sub, '<I', obj.mapping_entry)
-                write(layout.mapping_index, 0, '<B', len(layout.mapped))
-                write(comm, od.PDO_SUB_TRANSMISSION_TYPE, '<B', od.TRANSMISSION_SYNC_EVERY)
-                write(comm, od.PDO_SUB_COB_ID, '<I', cob)
 
     def _start_periodic_sync(self):
         for bus in self.buses.values():
@@ -744,24 +646,6 @@ class DriveBridge:
             self.write(torques, mode)
             time.sleep(self._period if sleep is None else sleep)
         return fb
-
-
-def interpolation_period(period):
-    """
-    Return (value u8, exponent i8) of 0x60C2 for ``period`` [s]: value * 10**exponent.
-
-    Raises
-    ------
-    ValueError
-        If no exact 1..255 mantissa with exponent -1..-6 exists.
-
-    """
-    for exponent in range(-1, -7, -1):
-        value = period / 10.0 ** exponent
-        if abs(value - round(value)) < 1e-9 * max(1.0, value) and 1 <= round(value) <= 255:
-            return int(round(value)), exponent
-    raise ValueError('interpolation period %r s has no u8 mantissa with exponent -1..-6'
-                     % (period,))
 
 
 def open_buses(config, interface=None, channels=None, **kwargs):
