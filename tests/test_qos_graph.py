@@ -16,8 +16,9 @@ QoS of the whole node graph: every publisher/subscriber pair is compatible.
 
 Also the outside tools: ``ros2 topic pub`` (default QoS) reaches the planner,
 ``ros2 topic echo``/``ros2 bag record`` (reliable or best effort) match every
-publisher, the vendor IMU driver (best effort) reaches the IMU listener, and a
-late controller does not replay a stale latched trajectory.
+publisher, the vendor IMU driver (best effort) reaches the IMU listener, a
+late controller does not replay a stale latched trajectory, and a late planner
+knows the controller's latched status at once.
 """
 
 from cdpr_kinematics import names, ros_graph
@@ -112,3 +113,32 @@ def test_late_controller_ignores_a_stale_latched_trajectory(rosless_graph_factor
         assert controller.controller.state.name == 'HOLDING'
         assert controller.controller.trajectory is None
         assert any('ignored a trajectory' in record.message for record in graph.log)
+
+
+def test_late_planner_knows_the_latched_controller_status(rosless_graph_factory):
+    # The controller is in QUICK_STOP before the planner starts: the planner gets the
+    # latched status at once and rejects a goal (REJECTED, nothing sent), instead of
+    # accepting it and having the controller refuse its trajectory.
+    with rosless_graph_factory(parameters=node_graph.shipped_parameters(), init=True) as graph:
+        from cdpr_msgs.msg import GoalStatus, PoseGoal, SchoenfliesPose
+        from std_srvs.srv import Trigger
+        node_graph.start_stack(graph, names=('controller',))
+        graph.advance(0.1)
+        assert graph.call_service('/' + ros_graph.SERVICE_ESTOP, Trigger.Request()).success
+        graph.advance(0.05)
+        published = len(graph.messages('/' + names.TOPIC_CONTROLLER_STATUS))
+        planner = node_graph.node_class('planner')()
+        graph.advance(0.05)                    # joint states: the planner has a pose
+        assert planner.supervisor.controller.state.name == 'QUICK_STOP'
+        assert len(graph.messages('/' + names.TOPIC_CONTROLLER_STATUS)) == published
+        graph.publish_message('/' + names.TOPIC_POSE_GOAL, PoseGoal(
+            goal_id='late', duration=1.0,
+            pose=SchoenfliesPose(x=0.02, y=0.0, z=0.0, psi=0.0, theta=1.5707963267948966)))
+        final = graph.last('/' + names.TOPIC_GOAL_STATUS)
+        assert (final.goal_id, final.status, final.reason) == (
+            'late', GoalStatus.STATUS_REJECTED, GoalStatus.REASON_FAULT)
+        assert 'QUICK_STOP' in final.message
+        assert not graph.messages('/' + names.TOPIC_CABLE_TRAJECTORY)
+        (status_pub,) = graph.topic('/' + names.TOPIC_CONTROLLER_STATUS).publishers
+        assert status_pub.qos_profile.durability.name == 'TRANSIENT_LOCAL'
+        assert status_pub.qos_profile.depth == 1
