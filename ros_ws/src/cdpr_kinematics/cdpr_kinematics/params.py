@@ -52,6 +52,8 @@ One row (or value) per actuated cable in ``names.JOINT_NAMES`` order
   ``l_k(q) = |a_k - p - R_z(theta_sub(k)) 0b_k| + delta_k`` (Eq. 9 plus the
   offset; the home-length error), and :func:`~cdpr_kinematics.inverse_kinematics.cable_lengths`
   returns this encoder length. ``l_min``/``l_max`` bound the same lengths.
+  Homing with a calibrated file sets the encoders to this l_k(q_home), so the
+  identified delta_k stays consistent with the encoders after a new homing.
 
 Every element is bounded by 0.05 m, and so is the norm of each anchor offset:
 a larger error is a wrong robot description, not a calibration. The model
