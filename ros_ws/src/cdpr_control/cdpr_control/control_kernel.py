@@ -29,12 +29,14 @@ Per cycle, in the states that track a reference (:func:`control_cycle`):
    ``[LENGTH_LOW, LENGTH_HIGH]``, every rate within ``+-RATE_BOUND``; NaN fails
    both comparisons), or extrapolate the last one with its rate, ``l += l_dot T``;
 2. reference: a row of the trajectory's table or a linear interpolation
-   between two rows; while stopping, scaled to the slowed-down reference time
-   tau(t) (``d/dt l(tau) = l_dot tau_dot``, ``l_ddot tau_dot^2 + l_dot tau_ddot``)
+   between two rows, plus the start offset times the blend weight w(tau) while
+   a trajectory starts (a set point off the first sample by up to the start
+   tolerance is blended out, never stepped); while stopping, scaled to the
+   slowed-down reference time tau(t) (``d/dt l(tau) = l_dot tau_dot``, ``l_ddot tau_dot^2 + l_dot tau_ddot``)
    with the tension feedforward blended into the static tensions of the rest
    point, and the feedforward of Eq. (60) recomputed;
-3. control, Eq. (60): ``tau = clip_rate(clip(tau_ff + PID(P (l_d - l), P (l_dot_d - l_dot))))``,
-   the bounds tightened around the previous output by the torque-rate limit
+3. control, Eq. (60):
+   ``tau = clip_rate(clip(tau_ff + PID(P (l_d - l), P (l_dot_d - l_dot))))``, the bounds tightened around the previous output by the torque-rate limit
    (:func:`pid_step`); P projects onto the lengths a pose can produce (rows
    PROJECTOR of the reference, :mod:`cdpr_control.error_projection`; the
    identity when the projection is off), and the integral is projected with it;
@@ -84,7 +86,10 @@ ERROR, ERROR_RATE, LOWER, UPPER = 18, 19, 20, 21
 IMPLIED, HOLD_TENSION = 22, 23
 #: Work rows (the unsaturated PID output; the error and its rate before the projection).
 SCRATCH, RAW_ERROR, RAW_ERROR_RATE = 24, 25, 26
-WORK_ROWS = 27
+#: Offset of the hold set point from the trajectory's first sample [m], blended out
+#: at the start of a trajectory (``l_d = l(tau) + offset w(tau)``).
+START_OFFSET = 27
+WORK_ROWS = 28
 
 # Rows of the controller's constant array, shape (CONSTANT_ROWS, n).
 #: 1 / r_w [1/m], r_w [m], centre and half width of [f_min - tol, f_max + tol] [N],
@@ -252,8 +257,25 @@ def pid_step(gains, memory, settings, error, measurement, error_rate, measuremen
 
 
 @loop_kernel
+def _drive_feedforward(work, constants, settings, i):
+    # Eq. (60) of the reference of cable i: the drive-train part into DRIVE, the
+    # whole feedforward into FEEDFORWARD.
+    velocity = work[VELOCITY, i]
+    drive = 0.0
+    if settings[DRIVE_FEEDFORWARD] != 0.0:
+        drive = constants[INERTIA, i] * work[ACCELERATION, i]
+        drive = drive + math.tanh(velocity / settings[FRICTION_VELOCITY]) \
+            * constants[COULOMB, i]
+        drive = drive + constants[VISCOUS, i] * velocity
+    work[DRIVE, i] = drive
+    if settings[TENSION_FEEDFORWARD] != 0.0:
+        drive = drive - constants[R_W, i] * work[TENSION, i]
+    work[FEEDFORWARD, i] = drive
+
+
+@loop_kernel
 def control_cycle(work, constants, settings, gains, memory, pid_settings, table, measure,
-                  mode, k, frac, rate, control):
+                  mode, k, frac, rate, control, blend, blend_rate, blend_acceleration):
     """
     Run the arithmetic of one control cycle of the joint-space controller.
 
@@ -289,6 +311,10 @@ def control_cycle(work, constants, settings, gains, memory, pid_settings, table,
         Reference time rate tau_dot in (0, 1] on the stop ramp (REF_STOP).
     control : bool
         Run the reference, control and guard stages (else the measurement only).
+    blend, blend_rate, blend_acceleration : float
+        Weight w(tau) [1] of the row START_OFFSET added to the table's lengths, and
+        its first and second derivatives in tau [1/s, 1/s^2] (all 0.0: none), for
+        REF_SAMPLE and REF_STOP.
 
     Returns
     -------
@@ -325,33 +351,32 @@ def control_cycle(work, constants, settings, gains, memory, pid_settings, table,
             for r in range(REFERENCE_ROWS):
                 for i in range(n):
                     work[r, i] = (table[k + 1, r, i] - table[k, r, i]) * frac + table[k, r, i]
+        if blend != 0.0 or blend_rate != 0.0 or blend_acceleration != 0.0:
+            # The start offset, blended out: l + o w, l_dot + o w', l_ddot + o w''
+            # (derivatives in tau; the stop ramp below scales them like the path).
+            for i in range(n):
+                offset = work[START_OFFSET, i]
+                work[LENGTH, i] = work[LENGTH, i] + offset * blend
+                work[VELOCITY, i] = work[VELOCITY, i] + offset * blend_rate
+                work[ACCELERATION, i] = work[ACCELERATION, i] + offset * blend_acceleration
+                if mode == REF_SAMPLE:
+                    _drive_feedforward(work, constants, settings, i)
     if mode == REF_STOP:
         # d/dt of l(tau(t)): l_dot tau_dot, l_ddot tau_dot^2 + l_dot tau_ddot, with
         # tau_ddot = -1 / T_stop; the tensions blend into the static ones at rest.
         square = rate * rate
         slow = -1.0 / settings[STOP_RAMP_TIME]
-        blend = 1.0 - rate
-        drive_ff = settings[DRIVE_FEEDFORWARD] != 0.0
-        tension_ff = settings[TENSION_FEEDFORWARD] != 0.0
-        v_eps = settings[FRICTION_VELOCITY]
+        rest = 1.0 - rate
         for i in range(n):
             velocity = work[VELOCITY, i]
             acceleration = work[ACCELERATION, i] * square + velocity * slow
             velocity = velocity * rate
-            tension = work[TENSION, i] * rate + work[HOLD_TENSION, i] * blend
+            tension = work[TENSION, i] * rate + work[HOLD_TENSION, i] * rest
             work[ACCELERATION, i] = acceleration
             work[VELOCITY, i] = velocity
             work[TENSION, i] = tension
             # Feedforward of the time-scaled motion, Eq. (60).
-            drive = 0.0
-            if drive_ff:
-                drive = constants[INERTIA, i] * acceleration
-                drive = drive + math.tanh(velocity / v_eps) * constants[COULOMB, i]
-                drive = drive + constants[VISCOUS, i] * velocity
-            work[DRIVE, i] = drive
-            if tension_ff:
-                drive = drive - constants[R_W, i] * tension
-            work[FEEDFORWARD, i] = drive
+            _drive_feedforward(work, constants, settings, i)
     # Control, Eq. (60): the torque bound and the torque-rate bound around the
     # previous output, then the PID on the feedforward.
     step = settings[TORQUE_STEP]
@@ -434,7 +459,7 @@ def warm_up(n=8):
     table = np.zeros((2, REFERENCE_ROWS, n))
     table.setflags(write=False)
     control_cycle(work, constants, settings, gains, memory, pid_settings, table, MEASURED,
-                  REF_STOP, 0, 0.5, 0.5, True)
+                  REF_STOP, 0, 0.5, 0.5, True, 0.5, 0.1, 0.1)
     rows = [kernel_array(np.zeros(n)) for _ in range(9)]
     pid_step(gains, memory, pid_settings, rows[0], rows[1], rows[2], rows[3], True, False,
              rows[4], rows[5], rows[6], rows[7], rows[8])

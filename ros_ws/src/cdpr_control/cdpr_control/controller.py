@@ -295,6 +295,21 @@ def _as_time(value):
         return math.nan
 
 
+def _start_blend(tau, duration):
+    """
+    Weight of the start offset at reference time ``tau`` and its tau-derivatives.
+
+    ``w = 1 - s(x)``, ``s = 10 x^3 - 15 x^4 + 6 x^5`` (quintic: w, w' and w'' are
+    continuous at both ends, so the reference and the feedforward do not jump),
+    ``x = tau / duration`` in [0, 1]. Returns (w [1], w' [1/s], w'' [1/s^2]).
+    """
+    x = tau / duration
+    w = 1.0 - x * x * x * (10.0 + x * (-15.0 + 6.0 * x))
+    rate = -30.0 * x * x * (1.0 - x) * (1.0 - x) / duration
+    acceleration = -60.0 * x * (1.0 - x) * (1.0 - 2.0 * x) / (duration * duration)
+    return w, rate, acceleration
+
+
 def _describe(value):
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + '...'
@@ -353,6 +368,10 @@ class JointSpaceController:
         self._drive = self._ref[_DRIVE]                       # [N m]
         # Error projector P of the reference pose [1], shape (8, 8).
         self.projector = self._ref[ck.PROJECTOR:ck.PROJECTOR + N_CABLES]
+        # Hold set point minus the first sample of the running trajectory [m]: blended
+        # out over the start (blend time [s], 0 = none).
+        self.start_offset = work[ck.START_OFFSET]
+        self._blend_time = 0.0
         self._project = cfg.error_projection is ErrorProjection.RANGE
         self.implied_tensions = work[ck.IMPLIED]
         self.reference_pose = np.zeros(5)
@@ -738,6 +757,7 @@ class JointSpaceController:
         # Where the reference of this cycle is on the trajectory's table (the kernel
         # copies or interpolates it).
         mode, k, frac, rate, virtual_time = ck.REF_HOLD, 0, 0.0, 1.0, 0.0
+        blend = blend_rate = blend_acceleration = 0.0
         if state is ControllerState.TRACKING:
             virtual_time = t - self._t0
             k, frac, end = self._grid(virtual_time)
@@ -756,8 +776,8 @@ class JointSpaceController:
             # The reference ends in this cycle: the measurement is checked first (a
             # bad one is a fault, not the end of the motion), then the controller
             # holds at the end point and the cycle controls around it.
-            if self._cycle(self._table, measure, ck.REF_HOLD, 0, 0.0, 1.0, False) \
-                    == ck.IMPLAUSIBLE:
+            if self._cycle(self._table, measure, ck.REF_HOLD, 0, 0.0, 1.0, False, 0.0, 0.0,
+                           0.0) == ck.IMPLAUSIBLE:
                 return self._bad_measurement(t)
             if measure == ck.MEASURED:
                 self._stale = 0
@@ -766,7 +786,11 @@ class JointSpaceController:
                 self._finish_trajectory()
             else:
                 self._finish_stop()
-        status = self._cycle(self._table, measure, mode, k, frac, rate, True)
+        if mode != ck.REF_HOLD and virtual_time < self._blend_time:
+            blend, blend_rate, blend_acceleration = _start_blend(virtual_time,
+                                                                 self._blend_time)
+        status = self._cycle(self._table, measure, mode, k, frac, rate, True, blend,
+                             blend_rate, blend_acceleration)
         if status == ck.IMPLAUSIBLE:
             return self._bad_measurement(t)
         if measure == ck.MEASURED:
@@ -873,6 +897,10 @@ class JointSpaceController:
             self._duration = self._trajectory.duration
             self._t0 = t
             self._virtual_time = 0.0
+            # The set point may be off the first sample (within start_tolerance):
+            # blend the offset out instead of stepping the reference.
+            np.subtract(self._hold_lengths, self._trajectory.lengths[0], out=self.start_offset)
+            self._blend_time = min(self.config.start_blend_time, self._duration)
             self._transition(event)
         elif event is ControllerEvent.STOP:
             if self.state is ControllerState.TRACKING:
@@ -1006,7 +1034,12 @@ class JointSpaceController:
     def _finish_stop(self):
         traj = self._trajectory
         k = self._stop_end_index if traj is not None else 0
-        lengths = traj.lengths[k] if traj is not None else self.reference_lengths.copy()
+        if traj is not None:
+            tau = k / traj.rate
+            weight = _start_blend(tau, self._blend_time)[0] if tau < self._blend_time else 0.0
+            lengths = traj.lengths[k] + weight * self.start_offset
+        else:
+            lengths = self.reference_lengths.copy()
         projector = self._table[k, ck.PROJECTOR:] if traj is not None else \
             self.projector.copy()
         if traj is not None:
@@ -1022,7 +1055,8 @@ class JointSpaceController:
         self._ramp_cycles = 1        # this cycle's torque is the ramp's start
 
     # ------------------------------------------------ numpy reference of the kernel
-    def _cycle_numpy(self, table, measure, mode, k, frac, rate, control):
+    def _cycle_numpy(self, table, measure, mode, k, frac, rate, control, blend, blend_rate,
+                     blend_acceleration):
         # control_kernel.control_cycle with numpy operations on the same buffers.
         if measure == ck.MEASURED:
             # Plausible on every axis (a NaN fails every comparison).
@@ -1043,6 +1077,12 @@ class JointSpaceController:
                 np.subtract(table[k + 1], table[k], out=self._ref)
                 self._ref *= frac
                 self._ref += table[k]
+            if blend != 0.0 or blend_rate != 0.0 or blend_acceleration != 0.0:
+                self.reference_lengths += self.start_offset * blend
+                self.reference_velocities += self.start_offset * blend_rate
+                self.reference_accelerations += self.start_offset * blend_acceleration
+                if mode == ck.REF_SAMPLE:
+                    self._drive_feedforward_numpy()
         if mode == ck.REF_STOP:
             self._stop_ramp_numpy(rate)
         self._control_numpy()
@@ -1060,6 +1100,10 @@ class JointSpaceController:
         np.multiply(self._hold_tensions, 1.0 - rate, out=self._tmp)
         self.reference_tensions += self._tmp
         # Feedforward of the time-scaled motion, Eq. (60).
+        self._drive_feedforward_numpy()
+
+    def _drive_feedforward_numpy(self):
+        # Eq. (60) of the reference: drive-train part and the whole feedforward.
         cfg = self.config
         if cfg.drive_feedforward:
             self.drive.drive_torques(self.reference_velocities, self.reference_accelerations,

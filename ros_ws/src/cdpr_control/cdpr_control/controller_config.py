@@ -131,6 +131,8 @@ class ControllerConfig:
         Output of the quick-stop state.
     start_tolerance : float
         Largest cable-length error accepted when a trajectory starts [m].
+    start_blend_time : float
+        Time over which that error is blended out of the reference [s] (0 = stepped).
 
     """
 
@@ -155,6 +157,7 @@ class ControllerConfig:
     fault_ramp_time: float = 0.1
     estop_mode: EStopMode = EStopMode.HOLD
     start_tolerance: float = 0.005
+    start_blend_time: float = 0.3
 
     def __post_init__(self):
         """Check every field against :data:`SCHEMA` (types and ranges)."""
@@ -302,6 +305,8 @@ SCHEMA = (
           description='quick-stop output: holding torques or zero'),
     _spec('safety.start_tolerance', 'start_tolerance', 'double', 1.0e-5, 0.1, 'm',
           'largest cable-length error at the start of a trajectory'),
+    _spec('safety.start_blend_time', 'start_blend_time', 'double', 0.0, 10.0, 's',
+          'time over which the start error is blended out of the reference'),
 )
 
 _SPEC_BY_NAME = {spec.name: spec for spec in SCHEMA}

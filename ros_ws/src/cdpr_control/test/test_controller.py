@@ -770,3 +770,56 @@ def test_the_kernels_are_loaded_in_the_constructor_and_never_compile_again():
     assert counts['before'] == {'control_cycle': 0, 'pid_step': 0}, counts
     assert counts['warm'] == {'control_cycle': 1, 'pid_step': 1}, counts
     assert counts['after'] == counts['warm'], counts
+
+
+@pytest.mark.parametrize('compiled', [True, False], ids=['compiled', 'numpy'])
+def test_a_start_offset_is_blended_out_not_stepped(compiled):
+    # The hold set point 3 mm off the trajectory's first sample (within the start
+    # tolerance): the reference starts at the set point, moves continuously (no
+    # step, no velocity jump) and is the trajectory's after start_blend_time; with
+    # start_blend_time 0 it steps by the offset.
+    steps = {}
+    for blend_time in (0.3, 0.0):
+        plant = WinchDouble(np.full(8, 1.0))
+        ctrl = JointSpaceController(PARAMS, ControllerConfig(
+            error_projection=ErrorProjection.NONE, start_blend_time=blend_time),
+            holding=lambda q: HOLD.copy(), compiled=compiled)
+        ctrl.engage(POSE, plant.length)
+        offset = np.linspace(-3e-3, 3e-3, 8)
+        traj = _trajectory(plant.length - offset, np.full(8, 0.02), duration=0.6)
+        ctrl.load(traj)
+        record = []
+        _run(ctrl, plant, len(traj) + 20, record=record)
+        reference = np.array([r[1] for r in record])
+        velocity = np.array([r[2] for r in record])
+        hold = np.full(8, 1.0)                         # the set point before the start
+        steps[blend_time] = np.max(np.abs(np.diff(np.vstack([hold, reference]), axis=0)))
+        if blend_time > 0.0:
+            np.testing.assert_allclose(reference[0], hold, atol=1e-12)
+            k = int(round(blend_time / DT))
+            np.testing.assert_allclose(reference[k:len(traj)], traj.lengths[k:], atol=1e-12)
+            # The blended reference's velocity is the derivative of its lengths.
+            np.testing.assert_allclose(np.diff(reference[:len(traj)], axis=0) / DT,
+                                       0.5 * (velocity[1:len(traj)] + velocity[:len(traj) - 1]),
+                                       atol=2e-4)
+            assert ctrl.state is ControllerState.HOLDING
+    assert steps[0.0] >= 3e-3 - 1e-9                   # the step of the offset
+    assert steps[0.3] < 1e-4                           # m per cycle: continuous
+
+
+def test_the_start_blend_is_the_same_compiled_and_in_numpy():
+    logs = []
+    for compiled in (True, False):
+        plant = WinchDouble(np.full(8, 1.0))
+        ctrl = JointSpaceController(PARAMS, ControllerConfig(start_blend_time=0.3),
+                                    holding=lambda q: HOLD.copy(), compiled=compiled)
+        ctrl.engage(POSE, plant.length)
+        traj = _trajectory(plant.length - np.linspace(-3e-3, 3e-3, 8), np.full(8, 0.02),
+                           duration=0.6)
+        ctrl.load(traj)
+        record = []
+        _run(ctrl, plant, 150, record=record)
+        ctrl.stop()                                   # a stop within the blend, too
+        _run(ctrl, plant, 500, t0=0.15, record=record)
+        logs.append(np.array([np.concatenate(r[:4]) for r in record]))
+    np.testing.assert_allclose(logs[0], logs[1], rtol=1e-12, atol=1e-12)

@@ -34,3 +34,7 @@
         fault_ramp_time: 0.1         # [s] torque ramp to the holding torques after a fault
         estop_mode: hold             # hold (gravity-holding torques) | zero
         start_tolerance: 0.005       # [m] cable-length error accepted at a trajectory start
+        # The set point and the first sample differ by up to start_tolerance (homing
+        # errors, geometry): the difference leaves the reference smoothly (quintic)
+        # over this time instead of in one step (a 3 mm step kicked cables slack).
+        start_blend_time: 0.3        # [s] (0 = step)
