@@ -31,6 +31,7 @@ SUBCOMMAND_MODULES = (
     'cdpr_kinematics.model_cli',      # model, ik, fk
     'cdpr_kinematics.workspace_cli',  # workspace
     'cdpr_control.sim_cli',           # sim, report
+    'cdpr_control.calibrate_cli',     # calibrate
     'cdpr_hw_can.can_cli',            # can
     'cdpr_bringup.goal_cli',          # goal (needs rclpy when it runs)
 )
