@@ -37,8 +37,8 @@ Two phases, as in ros2_control's hardware interfaces:
   bus.  The CiA 402 state machine advances one controlword per cycle
   (enable, quick stop, fault reset with retries); nothing waits.
 
-The bridge composes one object per concern and adds the units, the calibration
-and the transmit side:
+The bridge composes one object per concern and adds the units (:mod:`cdpr_hw_can.units`),
+the calibration (:mod:`cdpr_hw_can.homing`) and the requests of its callers:
 
 * :class:`cdpr_hw_can.dispatch.Dispatcher` and :class:`~cdpr_hw_can.dispatch.TpdoConsumer`:
   the receive path, COB-ID -> handler, and the TPDOs with their timestamp checks;
@@ -46,7 +46,9 @@ and the transmit side:
   EMCY (and the read of the error register 0x1001 after one), bus state from error
   frames, the event queue and the safe reaction;
 * :class:`cdpr_hw_can.cia402_sequencer.Cia402Sequencer`: the pure CiA 402 device
-  control, statuswords in, controlwords out, the mode of the bridge.
+  control, statuswords in, controlwords out, the mode of the bridge;
+* :class:`cdpr_hw_can.producer.Producer`: RPDO1 per drive and SYNC per bus;
+* :mod:`cdpr_hw_can.bringup`: the blocking SDO configuration of :meth:`DriveBridge.boot`.
 
 Faults arrive as typed :class:`cdpr_hw_can.events.Event` in a bounded queue
 (:meth:`DriveBridge.drain_events`); those of :data:`events.FAULT_KINDS` put
@@ -76,7 +78,6 @@ from cdpr_hw_can import busload
 from cdpr_hw_can import homing
 from cdpr_hw_can import nmt
 from cdpr_hw_can import objects as od
-from cdpr_hw_can import pdo
 from cdpr_hw_can import units
 from cdpr_hw_can.bringup import DriveBootError
 from cdpr_hw_can.bringup import interpolation_period
@@ -87,6 +88,7 @@ from cdpr_hw_can.dispatch import Dispatcher
 from cdpr_hw_can.dispatch import TpdoConsumer
 from cdpr_hw_can.events import EventKind
 from cdpr_hw_can.events import Severity
+from cdpr_hw_can.producer import Producer
 from cdpr_hw_can.supervision import Supervision
 import numpy as np
 
@@ -179,7 +181,7 @@ class DriveBridge:
         # The concerns (module docstring), sharing the counters and one event sink.
         self.supervision = supervision = Supervision(
             config, self.counters, clock, armed=self._armed, safe_reaction=self._enter_fault,
-            send=self._send_to, on_reboot=self._on_reboot,
+            send=lambda k, msg: self.producer.send_to(k, msg), on_reboot=self._on_reboot,
             event_queue_length=event_queue_length)
         self._event = event = supervision.event
         self.events = supervision.events
@@ -216,12 +218,7 @@ class DriveBridge:
             time=0.0, lengths=np.full(n, np.nan), velocities=np.zeros(n),
             angles=np.zeros(n), counts=self._counts, statuswords=self._statusword,
             fresh=self._fresh)
-        self._rpdo_msgs = [can.Message(arbitration_id=od.COB_RPDO1 + d.node_id,
-                                       data=bytearray(pdo.RPDO1_STRUCT.size),
-                                       is_extended_id=False) for d in drives]
-        self._sync_msg = can.Message(arbitration_id=od.COB_SYNC, data=b'',
-                                     is_extended_id=False)
-        self._periodic = []
+        self.producer = Producer(config, self.buses, supervision.bus_off, self._send_failed)
         self.calibration = None
         self._offsets = np.full(n, np.nan)
         self.calibration_file = (config.calibration_file if calibration_file is None
@@ -335,7 +332,7 @@ class DriveBridge:
         """
         import canopen
         config = self.config
-        self._stop_periodic_sync()
+        self.producer.stop_periodic_sync()
         self.mode = BridgeMode.UNCONFIGURED
         # The heartbeat consumer time of the cycle (heartbeat_consumer_factor producer
         # periods), and at least 3 producer periods.
@@ -394,24 +391,13 @@ class DriveBridge:
                 self.supervision.heard(
                     k, now - min(max(age, 0.0), self.config.heartbeat_timeout))
         self.mode = BridgeMode.DISABLED
-        if config.sync_mode == 'periodic':
-            self._start_periodic_sync()
-
-    def _start_periodic_sync(self):
-        for bus in self.buses.values():
-            # SocketCAN: the kernel's broadcast manager sends it; elsewhere a thread.
-            self._periodic.append(bus.send_periodic(self._sync_msg, self._period))
-
-    def _stop_periodic_sync(self):
-        for task in self._periodic:
-            task.stop()
-        self._periodic = []
+        self.producer.start_periodic_sync()
 
     def shutdown(self):
         """Quick-stop every drive and stop the periodic SYNC (the buses stay open)."""
         if self.mode is not BridgeMode.UNCONFIGURED:
             self._send_all(CW_QUICK_STOP)
-        self._stop_periodic_sync()
+        self.producer.stop_periodic_sync()
 
     # ----------------------------------------------------- state requests
     def enable(self):
@@ -576,48 +562,15 @@ class DriveBridge:
                 np.clip(torque_nm, -limit, limit, out=torque_nm)
             np.multiply(torque_nm, self.permille_per_nm, out=permille)
             np.rint(permille, out=permille)
-        if sequencer.next_controlwords(torque) is None:
+        controlwords = sequencer.next_controlwords(torque)
+        if controlwords is None:
             return      # not booted: nothing on the bus
-        self._send_rpdos(permille)
+        self.producer.send_rpdos(controlwords, permille)
 
     def _send_all(self, controlword):
         self.sequencer.set_all(controlword)
         self._permille[:] = 0.0
-        self._send_rpdos(self._permille)
-
-    def _send_rpdos(self, permille):
-        pack = pdo.RPDO1_STRUCT.pack_into
-        buses = self.buses
-        bus_off = self.supervision.bus_off
-        controlwords = self.sequencer.controlwords
-        for k in range(self.n):
-            bus_name = self._bus_of[k]
-            if bus_name in bus_off:
-                continue
-            msg = self._rpdo_msgs[k]
-            pack(msg.data, 0, controlwords[k], int(permille[k]))
-            try:
-                buses[bus_name].send(msg, timeout=0.0)
-            except can.CanError as error:
-                self._send_failed(bus_name, error)
-        if self.config.sync_mode == 'bridge':
-            for bus_name, bus in buses.items():
-                if bus_name in bus_off:
-                    continue
-                try:
-                    bus.send(self._sync_msg, timeout=0.0)
-                except can.CanError as error:
-                    self._send_failed(bus_name, error)
-
-    def _send_to(self, k, msg):
-        """Send ``msg`` on drive ``k``'s bus; return False if it failed (then handled)."""
-        bus_name = self._bus_of[k]
-        try:
-            self.buses[bus_name].send(msg, timeout=0.0)
-        except can.CanError as error:
-            self._send_failed(bus_name, error)
-            return False
-        return True
+        self.producer.send_rpdos(self.sequencer.controlwords, self._permille)
 
     def _send_failed(self, bus_name, error):
         self.counters['send_failed'] += 1
