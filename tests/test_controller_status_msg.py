@@ -147,3 +147,26 @@ def test_recorded_dict_decodes_to_the_nodes_message(rosless, fake_controller, tm
     assert controller_status.report_from_msg(decoded) == \
         controller_status.report_from_msg(node_msg)
     assert controller_status.stamp_nanoseconds(decoded.header.stamp) == stamp_ns
+
+
+def test_loop_thread_never_waits_for_a_status_the_executor_publishes(rosless_graph_factory):
+    # The state job (loop thread) only tries the status lock: while the executor holds it
+    # the job publishes nothing and says so; at its next slack it publishes the new state.
+    import node_graph
+    from cdpr_kinematics import names
+    with rosless_graph_factory(parameters=node_graph.shipped_parameters(), init=True) as graph:
+        from cdpr_msgs.msg import ControllerStatus
+        nodes = node_graph.start_stack(graph, names=('controller',))
+        graph.advance(0.1)
+        node = nodes['controller']
+        node.controller.estop()
+        graph.advance(0.002)                   # applied at the next cycle
+        assert node.controller.state is ControllerState.QUICK_STOP
+        topic = '/' + names.TOPIC_CONTROLLER_STATUS
+        published = len(graph.messages(topic))
+        node._published_state = None           # as if the change were not sent yet
+        with node._status_lock:                # the executor is publishing
+            assert node._state_job() is False
+        assert len(graph.messages(topic)) == published
+        assert node._state_job() is True
+        assert graph.messages(topic)[-1].state == ControllerStatus.STATE_QUICK_STOP

@@ -168,6 +168,11 @@ class ControllerNode(Node):
                                    capacity=max(int(2 * rate), 20 * batch))
         self._published_state = None   # state snapshot of the last diagnostics
         self._refusal = None           # last trajectory refusal (kind, text, stamp [ns])
+        # The status is published from the loop thread (state changes) and the executor
+        # (refusals, the periodic report): snapshot and publication one at a time, so
+        # that the latched message is never an older state than one sent before it.
+        # The loop thread only tries (it never waits; it retries at its next slack).
+        self._status_lock = threading.Lock()
         # IDLE -> HOLDING is made by the loop's engage job and by the reset service
         # (executor thread): one at a time, or both pass the IDLE check.
         self._engage_lock = threading.Lock()
@@ -306,7 +311,8 @@ class ControllerNode(Node):
         previous = self._published_state
         if self._state_snapshot() == previous:
             return False
-        self._publish_diagnostics(full=False)
+        if not self._publish_diagnostics(full=False, blocking=False):
+            return False          # the executor is publishing: again at the next slack
         if self._published_state[0] is ControllerState.FAULT and (
                 previous is None or previous[0] is not ControllerState.FAULT):
             faults = [e for e in self.controller.events if e.event is ControllerEvent.FAULT]
@@ -455,13 +461,19 @@ class ControllerNode(Node):
         """Publish the controller status, and loop statistics and events on /diagnostics."""
         self._publish_diagnostics(full=True)
 
-    def _publish_diagnostics(self, full):
+    def _publish_diagnostics(self, full, blocking=True):
         # full=False (state changes, refusals): the loop counters only, as the
         # percentiles of RealtimeLoop.stats() take a few milliseconds.
-        self._published_state = self._state_snapshot()
-        stamp = self.get_clock().now().to_msg()
-        self.status_pub.publish(conv.controller_status_msg(stamp, self.controller,
-                                                           self._refusal))
+        # Returns False if not blocking and the other thread is publishing.
+        if not self._status_lock.acquire(blocking=blocking):
+            return False
+        try:
+            self._published_state = snapshot = self._state_snapshot()
+            stamp = self.get_clock().now().to_msg()
+            self.status_pub.publish(conv.controller_status_msg(stamp, self.controller,
+                                                               self._refusal))
+        finally:
+            self._status_lock.release()
         loop, control = self.loop, self.control
         if loop is None:
             stats = {'cycles': control.cycles, 'overruns': 0}
@@ -469,7 +481,7 @@ class ControllerNode(Node):
             stats = loop.stats()
         else:
             stats = {'cycles': int(loop.cycles), 'overruns': int(loop.overruns)}
-        state = self._published_state[0]
+        state = snapshot[0]
         level = OK
         if state in (ControllerState.FAULT, ControllerState.QUICK_STOP):
             level = ERROR
@@ -503,6 +515,7 @@ class ControllerNode(Node):
         self.diagnostics_pub.publish(conv.diagnostic_array_msg(
             stamp,
             [(level, controller_status.CONTROLLER_DIAGNOSTIC, message, 'controller', values)]))
+        return True
 
     def destroy_node(self):
         """Stop the loop, bring the drives to their safe state, destroy the hardware node."""
