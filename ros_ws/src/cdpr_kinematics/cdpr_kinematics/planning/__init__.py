@@ -24,4 +24,5 @@ Modules:
 - :mod:`trajectory_file`: trajectories read from CSV or YAML files.
 - :mod:`cable_trajectory`: sampling at 1 kHz into cable lengths, rates and feedforward.
 - :mod:`goal_check`: validation of a goal before any motion (typed rejections).
+- :mod:`goal_supervisor`: a goal's life cycle, one motion at a time (ROS-free).
 """
