@@ -24,23 +24,34 @@ Rows (one run; medians over repetitions, wall clock and process CPU time):
   'none' presets, with the share of the controller update, and the max
   cable-length error (paper's prototype: 1.26 mm);
 - recording the run to MCAP and the four figures, timed apart (they happen
-  after the loop).
+  after the loop);
+- where a cycle of the offline circle goes: per-call MEDIAN wall time of each
+  stage (plant step, controller update, FK, IMU, sensor reads) times its calls
+  per cycle, and the rest of the median cycle (bookkeeping); medians, so that a
+  loaded machine disturbs them less than the loop wall time;
+- the robustness table (:mod:`cdpr_control.robustness`) of the geometry-1mm and
+  geometry-3mm presets over ``--seeds`` seeds (default 50; 0 skips it), its
+  wall time and the fractions of runs without slack and without fault.
 
 Timings are figures to read, not pass/fail criteria. The machine may be shared:
 the CPU-time real-time factor is the better figure there.
 
-Usage: ``python benchmarks/bench_sim.py [--repeat N]``.
+Usage: ``python benchmarks/bench_sim.py [--repeat N] [--seeds N]``.
 """
 
 import argparse
+import collections
 import statistics
 import sys
 import tempfile
 import time
 
-from cdpr_control import offline_stack, report, simulated_robot
+from cdpr_control import controller as controller_module
+from cdpr_control import offline_stack, report, robustness, simulated_robot
 from cdpr_control.simulation_config import apply_mismatch, load_simulation_config
+from cdpr_kinematics import fk_tracking
 from cdpr_kinematics.params import load_robot_params
+import numpy as np
 
 
 def _time(function, repeat):
@@ -87,10 +98,57 @@ def _plant_rows(params, config, repeat):
     return rows, robot
 
 
+def _stage_breakdown(circle, params):
+    """Median wall time per stage of one offline circle (wrapped methods; restored after)."""
+    calls = collections.defaultdict(list)
+    starts = []
+    clock = time.perf_counter
+    saved = []
+
+    def wrap(owner, name, stage, prop=False, mark=False):
+        original = owner.__dict__[name]
+        function = original.fget if prop else original
+
+        def timed(*args, **kwargs):
+            tick = clock()
+            if mark:
+                starts.append(tick)
+            result = function(*args, **kwargs)
+            calls[stage].append(clock() - tick)
+            return result
+
+        saved.append((owner, name, original))
+        setattr(owner, name, property(timed) if prop else timed)
+
+    robot = simulated_robot.SimulatedRobot
+    wrap(robot, 'step', 'plant step (integration + sensors)')
+    wrap(robot, 'hold_step', 'plant step (integration + sensors)')
+    for name in ('cable_lengths', 'cable_velocities', 'true_pose', 'actuated_tensions'):
+        wrap(robot, name, 'plant property reads', prop=True)
+    wrap(robot, 'imu_yaw', 'IMU', prop=True)
+    wrap(controller_module.JointSpaceController, 'update', 'controller update', mark=True)
+    wrap(fk_tracking.FkTracker, 'update_into', 'FK (tracked, every cycle)')
+    try:
+        run = offline_stack.run_offline(circle, params)
+    finally:
+        for owner, name, original in saved:
+            setattr(owner, name, original)
+    cycles = run.info['cycles']
+    cycle = np.diff(starts)
+    median_cycle = float(np.median(cycle))
+    rows = []
+    for stage, values in calls.items():
+        rows.append((stage, float(np.median(values)), len(values) / cycles))
+    rows.sort(key=lambda row: -row[1] * row[2])
+    return median_cycle, rows
+
+
 def main(argv=None):
     """Print the benchmark table; return 0."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--repeat', type=int, default=3, help='repetitions per row')
+    parser.add_argument('--seeds', type=int, default=50,
+                        help='seeds of the robustness table per preset (0: skip it)')
     args = parser.parse_args(argv)
     params = load_robot_params()
     config = load_simulation_config()
@@ -139,6 +197,25 @@ def main(argv=None):
     for preset in ('default', 'none'):
         print('max cable-length error, PID only / PID + feedforward (%s): %.1f'
               % (preset, errors[preset, False] / errors[preset, True]))
+    median_cycle, stages = _stage_breakdown(circle, params)
+    print('\nwhere a cycle of the offline circle goes (default preset; median per call x '
+          'calls per cycle; wrappers add ~0.2 us per call):')
+    print('%-44s %12s %10s %14s' % ('stage', 'median [us]', 'per cycle', 'us per cycle'))
+    total = 0.0
+    for stage, median, per_cycle in stages:
+        total += median * per_cycle
+        print('%-44s %12.1f %10.2f %14.1f'
+              % (stage, median * 1e6, per_cycle, median * per_cycle * 1e6))
+    print('%-44s %12s %10s %14.1f' % ('rest of the cycle (bookkeeping)', '', '',
+                                      (median_cycle - total) * 1e6))
+    print('%-44s %12s %10s %14.1f   -> real-time factor of the median cycle %.1fx'
+          % ('median cycle', '', '', median_cycle * 1e6, 1e-3 / median_cycle))
+    if args.seeds > 0:
+        print()
+        for preset in ('geometry-1mm', 'geometry-3mm'):
+            result = robustness.robustness_study(circle, params, preset, range(args.seeds),
+                                                 config)
+            print(robustness.format_table(result))
     return 0
 
 

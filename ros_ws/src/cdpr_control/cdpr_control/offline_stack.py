@@ -53,7 +53,7 @@ from cdpr_control.controller import ControllerState, DriveMode, JointSpaceContro
 from cdpr_control.controller_config import load_controller_config
 from cdpr_control.mcap_recording import McapRecorder
 from cdpr_control.sim_imu import quaternion_from_yaw, wrap_angle
-from cdpr_control.simulated_robot import PlantStateError, SimulatedRobot
+from cdpr_control.simulated_robot import physical_tensions, PlantStateError, SimulatedRobot
 from cdpr_control.simulation_config import apply_mismatch, load_simulation_config
 from cdpr_control.simulation_truth import simulation_truth, TRUTH_METADATA, truth_metadata
 from cdpr_kinematics import geometry, inverse_kinematics, names
@@ -347,29 +347,43 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
     imu_every = max(1, int(round(rate / offline.imu_rate)))
     tension_every = max(1, int(round(rate / offline.tension_rate)))
 
-    buffers = {name: np.full((n_cycles, 8), np.nan) for name in
-               ('lengths', 'velocities', 'torques', 'reference_lengths')}
+    # The plant's sensors of cycle k are written into row k by the step of cycle k - 1
+    # (SimulatedRobot.step(..., sensors=rows)): no copies in the loop.
+    buffers = {name: np.full((n_cycles + 1, 8), np.nan) for name in
+               ('lengths', 'velocities', 'torques', 'reference_lengths', 'actuated')}
     reference_pose = np.full((n_cycles, 5), np.nan)
-    true_pose = np.full((n_cycles, 5), np.nan)
+    true_pose = np.full((n_cycles + 1, 5), np.nan)
     t_axis = np.arange(n_cycles) * dt
     compute_time = np.zeros(n_cycles)
     modes = np.zeros(n_cycles, dtype=int)
     states = np.zeros(n_cycles, dtype=int)
-    fk_index, fk_pose, fk_rms = [], [], []
+    fk_pose = np.full((n_cycles, 5), np.nan)
+    fk_rms = np.full(n_cycles, np.nan)
     imu_index, imu_yaw = [], []
-    tension_index, tensions, actuated = [], [], []
     statuses = []
     if goal_id:
         statuses.append((0.0, GOAL_STATUS['ACCEPTED'], 0, 'planned %.3f s' % trajectory.duration))
     last_sample = len(trajectory) - 1
-    wall0 = time.perf_counter()
-    clock = time.perf_counter
     lengths_log, velocities_log = buffers['lengths'], buffers['velocities']
     torques_log, reference_log = buffers['torques'], buffers['reference_lengths']
+    actuated_log = buffers['actuated']
+
+    def sense(k):
+        """Fill sensor row k from the plant's properties (start, after a braked step)."""
+        lengths_log[k] = robot.cable_lengths
+        velocities_log[k] = robot.cable_velocities
+        true_pose[k] = robot.true_pose
+        actuated_log[k] = robot.actuated_tensions
+
+    sense(0)
+    tracker.warm_up(lengths_log[0])
+    wall0 = time.perf_counter()
+    clock = time.perf_counter
     reference_index = np.zeros(n_cycles, dtype=int)
     tracking, torque_mode = ControllerState.TRACKING, DriveMode.TORQUE
     state_box = {'start_cycle': None, 'failure': '', 'executed': 0}
-    fk_update = tracker.update
+    fk_update = tracker.update_into
+    robot_step = robot.step
 
     def cycle(k):
         """Run control cycle k; return False when the plant stopped."""
@@ -378,10 +392,9 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
             controller.load(trajectory)                 # starts at this cycle's update
         if k == estop_cycle:
             controller.estop()                          # quick stop at this cycle's update
-        lengths = robot.cable_lengths
-        velocities = robot.cable_velocities
+        lengths = lengths_log[k]
         tick = clock()
-        torque = controller.update(t, lengths, velocities)
+        torque = controller.update(t, lengths, velocities_log[k])
         compute_time[k] = clock() - tick
         state = controller.state
         start_cycle = state_box['start_cycle']
@@ -389,40 +402,31 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
             start_cycle = state_box['start_cycle'] = k
             if goal_id:
                 statuses.append((t, GOAL_STATUS['EXECUTING'], 0, ''))
-        lengths_log[k] = lengths
-        velocities_log[k] = velocities
         torques_log[k] = torque
         reference_log[k] = controller.reference_lengths
         if start_cycle is not None:
             # The trajectory sample the controller is at (held after the end).
             reference_index[k] = min(last_sample, k - start_cycle)
-        true_pose[k] = robot.true_pose
         mode = controller.drive_mode
-        modes[k] = int(mode)
-        states[k] = int(state)
+        modes[k] = mode
+        states[k] = state
         if k % fk_every == 0:
-            fk_index.append(k)
             try:
-                pose, rms = fk_update(lengths)
-                fk_pose.append(pose)
-                fk_rms.append(rms)
+                fk_rms[k] = fk_update(lengths, fk_pose[k])
             except NoRealSolutionError:
                 tracker.reset()
-                fk_pose.append(np.full(5, np.nan))
-                fk_rms.append(np.nan)
         if k % imu_every == 0:
             imu_index.append(k)
             imu_yaw.append(robot.imu_yaw)
-        if k % tension_every == 0:
-            tension_index.append(k)
-            tensions.append(robot.tensions)
-            actuated.append(robot.actuated_tensions)
         state_box['executed'] = k + 1
         try:
             if mode is torque_mode:
-                robot.step(torque, dt)
+                j = k + 1
+                robot_step(torque, dt, (lengths_log[j], velocities_log[j], true_pose[j],
+                                        actuated_log[j]))
             else:   # HOLD, QUICK_STOP, DISABLED: the brakes hold, as the simulated drives do
                 robot.hold_step(dt)
+                sense(k + 1)
         except PlantStateError as error:
             state_box['failure'] = 'plant stopped at t = %.3f s: %s' % (t, error)
             return False
@@ -451,6 +455,10 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
             statuses.append(((settle + len(trajectory)) * dt, GOAL_STATUS['SUCCEEDED'], 0, ''))
     sl = slice(0, executed)
     simulated = executed * dt
+    fk_index = np.arange(0, executed, fk_every)
+    tension_index = np.arange(0, executed, tension_every)
+    actuated = actuated_log[tension_index]
+    fk_pose, fk_rms = fk_pose[fk_index], fk_rms[fk_index]
     info = {
         'trajectory': trajectory.name, 'mismatch': mismatch, 'feedforward': bool(feedforward),
         'seed': seed, 'mismatch_seed': mismatch_seed, 'control_rate': rate,
@@ -470,11 +478,10 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
         torques=buffers['torques'][sl], modes=modes[sl], states=states[sl],
         reference_lengths=buffers['reference_lengths'][sl], reference_pose=reference_pose[sl],
         true_pose=true_pose[sl], compute_time=compute_time[sl],
-        fk_index=np.array(fk_index, dtype=int), fk_pose=np.array(fk_pose).reshape(-1, 5),
-        fk_rms=np.array(fk_rms, dtype=float), imu_index=np.array(imu_index, dtype=int),
-        imu_yaw=np.array(imu_yaw, dtype=float), tension_index=np.array(tension_index, dtype=int),
-        tensions=np.array(tensions).reshape(-1, 12),
-        actuated_tensions=np.array(actuated).reshape(-1, 8), trajectory=trajectory,
+        fk_index=fk_index, fk_pose=fk_pose, fk_rms=fk_rms,
+        imu_index=np.array(imu_index, dtype=int),
+        imu_yaw=np.array(imu_yaw, dtype=float), tension_index=tension_index,
+        tensions=physical_tensions(actuated), actuated_tensions=actuated, trajectory=trajectory,
         trajectory_start=float(trajectory_start), goal_statuses=statuses, info=info,
         model_params=params, plant_params=plant_params, truth=truth)
 

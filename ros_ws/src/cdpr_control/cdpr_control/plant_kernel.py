@@ -397,7 +397,7 @@ def encoder_lengths(angle, counts_per_rad, length_per_count, delta, out):
 @loop_kernel
 def step(cables, drives, inv_mass, bias, ea, dead, beta, tau, n, h, q, qd, angle, rate,
          q_out, qd_out, qdd_out, angle_out, rate_out, half, counts_per_rad, length_per_count,
-         delta, lengths_out, force_out):
+         delta, lengths_out, velocities_out, pose_out, force_out):
     """
     One plant step with its sensors: :func:`advance`, then the encoders and tensions.
 
@@ -411,8 +411,11 @@ def step(cables, drives, inv_mass, bias, ea, dead, beta, tau, n, h, q, qd, angle
         Half sizes of the base cuboid [m]: the platform must stay within |x|, |y|, |z|.
     counts_per_rad, length_per_count, delta
         Encoder constants, see :func:`encoder_lengths`.
-    lengths_out : ndarray, shape (8,)
-        Output: encoder lengths at the end state [m].
+    lengths_out, velocities_out : ndarray, shape (8,)
+        Output: encoder lengths [m] and drive cable rates r_w theta_m_dot [m/s] at the
+        end state.
+    pose_out : ndarray, shape (5,)
+        Output: a copy of the end pose [m, m, m, rad, rad].
     force_out : ndarray, shape (8,)
         Output: actuated tensions f_c at the end state [N] (:func:`actuated_tensions`).
 
@@ -433,5 +436,8 @@ def step(cables, drives, inv_mass, bias, ea, dead, beta, tau, n, h, q, qd, angle
     if abs(q_out[0]) > half[0] or abs(q_out[1]) > half[1] or abs(q_out[2]) > half[2]:
         return STEP_OUTSIDE
     encoder_lengths(angle_out, counts_per_rad, length_per_count, delta, lengths_out)
+    for i in range(angle_out.shape[0]):
+        velocities_out[i] = drives[i, 0] * rate_out[i]          # r_w theta_m_dot
+    pose_out[:] = q_out
     actuated_tensions(cables, ea, dead, beta, q_out, qd_out, angle_out, rate_out, force_out)
     return STEP_OK

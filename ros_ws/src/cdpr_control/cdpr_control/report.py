@@ -744,7 +744,7 @@ COMPARISON_FIGURE = 'fig_compare_true_error.png'
 
 def true_errors(rec):
     """
-    True errors of the platform over the motion of an offline recording.
+    Return the true errors of the platform over the motion of an offline recording.
 
     Parameters
     ----------

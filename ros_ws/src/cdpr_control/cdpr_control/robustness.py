@@ -113,11 +113,10 @@ def run_metrics(run, torque_max, slack_tension=0.0):
         'max_cable_length_error_null_m': float(np.max(np.abs(error - projected))),
         'max_position_error_m': float(np.max(np.linalg.norm(true[:, :3] - reference[:, :3],
                                                             axis=1))),
-        'max_psi_error_rad': float(np.max(np.abs(geometry.wrap_angle(true[:, 3]
-                                                                    - reference[:, 3])))),
+        'max_psi_error_rad': float(np.max(np.abs(
+            geometry.wrap_angle(true[:, 3] - reference[:, 3])))),
         'max_theta_error_rad': float(np.max(np.abs(true[:, 4] - reference[:, 4]))),
-        'max_phi_error_rad': float(np.max(np.abs(geometry.wrap_angle(angle_true
-                                                                    - angle_ref)))),
+        'max_phi_error_rad': float(np.max(np.abs(geometry.wrap_angle(angle_true - angle_ref)))),
         'min_physical_tension_n': float(np.min(tensions)) if tensions.size else math.nan,
         'max_torque_ratio': float(np.max(torques) / torque_max),
         'cycles_slack': int(np.sum(np.any(tensions <= slack_tension, axis=1))),
@@ -226,8 +225,8 @@ def format_table(result):
              '  runs with neither:                             %d / %d (%.0f %%)'
              % (round(result['fraction_ok'] * n), n, 100 * result['fraction_ok'])]
     if result['faults']:
-        lines.append('  faults: ' + ', '.join('%s x%d' % (kind, count) for kind, count
-                                             in sorted(result['faults'].items())))
+        faults = sorted(result['faults'].items())
+        lines.append('  faults: ' + ', '.join('%s x%d' % (kind, count) for kind, count in faults))
     lines.append('  %-46s %10s %10s %10s %10s' % ('metric', 'min', 'median', 'p90', 'max'))
     for key, unit, description in METRICS:
         scale, shown = {'m': (1e3, 'mm'), 'rad': (180.0 / math.pi, 'deg'),

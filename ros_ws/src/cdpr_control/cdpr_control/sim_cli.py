@@ -215,7 +215,7 @@ def run_circle_command(args):
 
 
 def _robustness(args):
-    """``cdpr sim circle --seeds N``: the robustness table; 0 if every run is taut and fault-free."""
+    """``cdpr sim circle --seeds N``: the robustness table; 0 if every run is taut, no fault."""
     from cdpr_control import offline_stack, robustness
     from cdpr_control.simulation_config import load_simulation_config
     from cdpr_kinematics.params import load_robot_params

@@ -108,7 +108,7 @@ import numpy as np
 # Configuration API (defined in cdpr_control.simulation_config).
 __all__ = ['MismatchPreset', 'OfflineConfig', 'PlantConfig', 'PlantStateError', 'SimulatedRobot',
            'SimulationConfig', 'SimulationConfigError', 'apply_mismatch',
-           'load_simulation_config']
+           'load_simulation_config', 'physical_tensions']
 
 #: Coordinates of X (Eq. 7) that are free in the Schoenflies model.
 _POSE_COLUMNS = (0, 1, 2, 5, 6)
@@ -121,6 +121,27 @@ _ACTUATED_TO_PHYSICAL = ACTUATED_TO_PHYSICAL
 _PHYSICAL_SOURCE = np.array([0, 0, 4, 1, 1, 5, 2, 2, 6, 3, 3, 7])
 _MAX_STEP = 0.1  # s, longest accepted step
 _NOMINAL_STEP = 1e-3  # s, the step of the 1 kHz loop: drive rows prepared at construction
+
+
+def physical_tensions(actuated):
+    """
+    Return the tensions of the 12 physical cables from the actuated ones.
+
+    The two strands of a pair share its tension equally (Eq. 33).
+
+    Parameters
+    ----------
+    actuated : ndarray, shape (..., 8)
+        Actuated tensions f_c [N], pairs summed.
+
+    Returns
+    -------
+    ndarray, shape (..., 12)
+        Physical tensions [N], i-major (names.PHYSICAL_CABLE_NAMES), as
+        :attr:`SimulatedRobot.tensions`.
+
+    """
+    return (np.asarray(actuated, dtype=float) / _STRANDS)[..., _PHYSICAL_SOURCE]
 
 
 class PlantStateError(ValueError):
@@ -553,7 +574,7 @@ class SimulatedRobot:
                           self._dead, self._beta, kernel_array(self._last_torque), n, h,
                           self._q, self._qd, self._theta_m, self._theta_md, *self._spare,
                           self._half_array, self._counts_per_rad, self._length_per_count,
-                          self._delta, np.empty(8), np.empty(8))
+                          self._delta, np.empty(8), np.empty(8), np.empty(5), np.empty(8))
         plant_kernel.encoder_lengths(self._theta_m, self._counts_per_rad,
                                      self._length_per_count, self._delta, np.empty(8))
 
@@ -582,7 +603,7 @@ class SimulatedRobot:
         bias = (coriolis + gravity).take(idx)
         return kernel_array(inv), kernel_array(bias)
 
-    def step(self, motor_torques, dt):
+    def step(self, motor_torques, dt, sensors=None):
         """
         Advance the plant by ``dt`` under constant motor torques (brakes released).
 
@@ -592,6 +613,12 @@ class SimulatedRobot:
             Motor torques tau_m [N m] (names.JOINT_NAMES order; positive pays cable out).
         dt : float
             Duration [s], 0 < dt <= 0.1.
+        sensors : tuple of 4 ndarray, optional
+            Float64 C-ordered arrays of shapes (8,), (8,), (5,), (8,) (e.g. rows of the
+            offline stack's logs) that receive the end state's encoder lengths
+            :attr:`cable_lengths`, drive rates :attr:`cable_velocities`, true pose and
+            actuated tensions :attr:`actuated_tensions`; the plant keeps them as its
+            cache of these values, so the caller must not write to them afterwards.
 
         Raises
         ------
@@ -600,7 +627,7 @@ class SimulatedRobot:
 
         """
         self._brake_angles = None
-        self._advance(motor_torques, dt)
+        self._advance(motor_torques, dt, sensors)
 
     def hold_step(self, dt, motor_torques=None):
         """
@@ -647,7 +674,7 @@ class SimulatedRobot:
         """Whether the holding brakes lock the motors (since the last :meth:`hold_step`)."""
         return self._brake_angles is not None
 
-    def _advance(self, motor_torques, dt):
+    def _advance(self, motor_torques, dt, sensors=None):
         """Integrate the plant over ``dt`` under constant motor torques (see :meth:`step`)."""
         tau = kernel_array(motor_torques)
         if tau.shape != (8,):
@@ -663,11 +690,13 @@ class SimulatedRobot:
             self._rigid_time = self._time
         inv_mass, bias = self._rigid
         q, qd, qdd, theta_m, theta_md = spare = self._spare
-        lengths, force = np.empty(8), np.empty(8)
+        if sensors is None:
+            sensors = (np.empty(8), np.empty(8), np.empty(5), np.empty(8))
+        lengths, _, _, force = sensors
         status = plant_kernel.step(
             self._cable_rows, drives, inv_mass, bias, self._ea, self._dead, self._beta, tau, n,
             h, self._q, self._qd, self._theta_m, self._theta_md, *spare, self._half_array,
-            self._counts_per_rad, self._length_per_count, self._delta, lengths, force)
+            self._counts_per_rad, self._length_per_count, self._delta, *sensors)
         if status == plant_kernel.STEP_BAD_TORQUE:
             raise PlantStateError('motor_torques must be finite, got %s' % tau.tolist())
         if status == plant_kernel.STEP_DIVERGED:
@@ -682,7 +711,6 @@ class SimulatedRobot:
         if status == plant_kernel.STEP_OUTSIDE:
             self._tensions = self._encoder = None
             self._check_inside_base()
-        force.setflags(write=False)
         self._tensions = [force, None]
         self._encoder = lengths
 
@@ -784,7 +812,7 @@ class SimulatedRobot:
 
     @property
     def actuated_anchors(self):
-        """The plant's anchors a_k (T_A) and 0b_k (sub-platform frames), (8, 3) each [m]."""
+        """Return the plant's anchors a_k (T_A) and 0b_k (sub-platform frames), (8, 3) each [m]."""
         return self._geometry.a.copy(), self._geometry.b_local.copy()
 
     @property
@@ -830,7 +858,11 @@ class SimulatedRobot:
     @property
     def actuated_tensions(self):
         """Ground-truth actuated tensions f_c (8,) [N], pairs summed (Eq. 33; read-only)."""
-        return self._outputs()[0]
+        actuated = self._outputs()[0]
+        if actuated.flags.writeable:
+            actuated = actuated.view()
+            actuated.setflags(write=False)
+        return actuated
 
     @property
     def static_tensions(self):

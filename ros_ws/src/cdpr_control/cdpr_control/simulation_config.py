@@ -494,7 +494,7 @@ def _gauge_matrices(params):
 
 def gauge_components(params, base_offsets, platform_offsets):
     """
-    The 7 components of the offsets that no encoder measurement sees (module docstring).
+    Return the 7 components of the offsets that no encoder measurement sees (module doc).
 
     Parameters
     ----------

@@ -76,11 +76,18 @@ def test_recording_round_trip_gives_the_same_summary(goal_run, tmp_path):
                 'rotation_error_min_deg', 'rotation_error_max_deg', 'rotation_error_mean_deg',
                 'tension_min_n', 'tension_max_n', 'duration_s', 'overruns'):
         assert from_file[key] == pytest.approx(in_memory[key], rel=1e-9, abs=1e-12), key
-    # The cable-length error of the report is the controller's own tracking error.
+    # The cable-length error of the report is measured against the planned lengths; the
+    # controller's own reference is the plan once the start offset is blended out
+    # (safety.start_blend_time).
     end = run.trajectory_start + trajectory.duration + 1e-9
     window = (run.t >= run.trajectory_start) & (run.t <= end)
-    own = np.max(np.abs(run.lengths[window] - run.reference_lengths[window]))
-    assert from_file['max_cable_length_error_m'] == pytest.approx(own, rel=1e-6)
+    planned = np.stack([np.interp(run.t[window], run.trajectory_start + np.asarray(trajectory.t),
+                                  np.asarray(trajectory.lengths)[:, k]) for k in range(8)], -1)
+    independent = np.max(np.abs(run.lengths[window] - planned))
+    assert from_file['max_cable_length_error_m'] == pytest.approx(independent, rel=1e-3)
+    blended = window & (run.t >= run.trajectory_start
+                        + load_controller_config().start_blend_time + 1e-9)
+    assert np.max(np.abs(run.reference_lengths[blended] - planned[blended[window]])) < 1e-6
 
 
 def test_feedforward_beats_pid_alone():

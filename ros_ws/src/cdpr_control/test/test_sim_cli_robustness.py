@@ -21,7 +21,7 @@ from cdpr_control import robustness
 from cdpr_control.offline_stack import plan_circle, run_offline
 from cdpr_control.report import load_recording, true_errors
 from cdpr_control.simulation_config import load_simulation_config
-from cdpr_control.simulation_truth import TRUTH_METADATA, truth_from_metadata
+from cdpr_control.simulation_truth import truth_from_metadata, TRUTH_METADATA
 from cdpr_kinematics.params import load_robot_params
 from mcap.reader import make_reader
 import numpy as np
@@ -73,8 +73,8 @@ def test_range_projection_is_the_orthogonal_projection_onto_the_range_of_j():
         np.testing.assert_allclose(projected[k], p @ error[k], atol=1e-12)
 
 
-def test_truth_is_in_the_recording_and_a_calibrated_model_does_not_change_it(tmp_path,
-                                                                              short_config):
+def test_truth_is_in_the_recording_and_a_calibrated_model_does_not_change_it(
+        tmp_path, short_config):
     params = load_robot_params()
     sim_config = load_simulation_config(short_config)
     trajectory = plan_circle(params, 2.0)
@@ -124,4 +124,3 @@ def test_report_compare_draws_the_true_errors_of_two_runs(tmp_path, capsys, shor
     assert main(['report', str(tmp_path / 'a'), '--compare', str(tmp_path / 'b'), '--labels',
                  'x', '--no-plots']) == 2
     assert '--labels' in capsys.readouterr().err
-

@@ -40,8 +40,8 @@ def _independent_effective(params, robot):
 
 @pytest.mark.parametrize('name, radius', [('geometry-1mm', 1e-3), ('geometry-3mm', 3e-3)])
 @pytest.mark.parametrize('seed', [0, 1, 7])
-def test_geometry_presets_remove_the_seven_gauges_and_stay_within_the_radius(name, radius,
-                                                                           seed):
+def test_geometry_presets_remove_the_seven_gauges_and_stay_within_the_radius(
+        name, radius, seed):
     preset = CONFIG.preset(name)
     _, config = sc.apply_mismatch(PARAMS, CONFIG.plant, preset, seed=seed)
     robot = SimulatedRobot(PARAMS, config, initial_pose=HOME)

@@ -39,11 +39,31 @@ import math
 
 from cdpr_kinematics.fk_refinement import cable_rows, gauss_newton
 from cdpr_kinematics.forward_kinematics import forward_kinematics
-from cdpr_kinematics.jit import kernel_array
+from cdpr_kinematics.jit import kernel_array, loop_kernel
 from cdpr_kinematics.validation import integer, real
 import numpy as np
 
 __all__ = ['FkTracker']
+
+
+@loop_kernel
+def _track(pose, lengths, rows, max_iterations, rms_limit, out):
+    """
+    Warm-started Gauss-Newton from ``pose``; on success ``pose`` and ``out`` get the result.
+
+    Returns the RMS of the residual [m], or -1.0 if the closed form is needed (not
+    converged, not finite, implausible branch, residual above ``rms_limit``).
+    """
+    q, _, cost, iterations = gauss_newton(pose, lengths, rows, max_iterations)
+    rms = math.sqrt(cost / 8.0)
+    psi, theta = q[3], q[4]
+    if iterations < max_iterations and rms <= rms_limit and 0.0 < theta < math.pi \
+            and abs(psi) < 0.5 * math.pi:
+        for j in range(5):
+            pose[j] = q[j]
+            out[j] = q[j]
+        return rms
+    return -1.0
 
 
 class FkTracker:
@@ -88,12 +108,12 @@ class FkTracker:
         Parameters
         ----------
         lengths : ndarray, shape (8,)
-            Actuated cable lengths [m] (names.JOINT_NAMES order), float64.
+            Actuated cable lengths [m] (names.JOINT_NAMES order).
 
         Returns
         -------
         pose : ndarray, shape (5,)
-            (x, y, z, psi, theta) [m, m, m, rad, rad], psi wrapped to [-pi, pi).
+            (x, y, z, psi, theta) [m, m, m, rad, rad] (psi in (-pi/2, pi/2)).
         rms : float
             RMS of the length residual [m].
 
@@ -103,18 +123,46 @@ class FkTracker:
             The closed form was needed and the lengths admit no real pose.
 
         """
+        out = np.empty(5)
+        return out, self.update_into(kernel_array(lengths), out)
+
+    def update_into(self, lengths, out):
+        """
+        Write the pose of one sample into ``out``; return the residual RMS [m].
+
+        Parameters
+        ----------
+        lengths : ndarray, shape (8,)
+            Float64 C-ordered cable lengths [m].
+        out : ndarray, shape (5,)
+            Float64 output row (e.g. a row of a log).
+
+        Raises
+        ------
+        NoRealSolutionError
+            As :meth:`update`.
+
+        """
         if self._pose is not None:
-            pose, _, cost, iterations = gauss_newton(self._pose, lengths, self._rows,
-                                                     self._max_iterations)
-            rms = math.sqrt(cost / 8.0)
-            psi, theta = pose[3], pose[4]
-            if iterations < self._max_iterations and rms <= self._rms_limit and \
-                    0.0 < theta < math.pi and abs(psi) < 0.5 * math.pi:
-                self._pose = pose
+            rms = _track(self._pose, lengths, self._rows, self._max_iterations,
+                         self._rms_limit, out)
+            if rms >= 0.0:
                 self.tracked_calls += 1
-                return pose.copy(), rms
+                return rms
         self._pose = None
-        result = forward_kinematics(kernel_array(lengths), self._params)
+        result = forward_kinematics(lengths, self._params)
         self._pose = kernel_array(result.pose)
+        out[:] = result.pose
         self.closed_form_calls += 1
-        return result.pose.copy(), float(result.rms)
+        return float(result.rms)
+
+    def warm_up(self, lengths):
+        """Run the compiled path once on ``lengths`` (compiles it, or loads the cache)."""
+        pose = np.zeros(5)
+        saved = self._pose
+        self.update_into(kernel_array(lengths), pose)
+        if self._pose is not None:
+            _track(self._pose.copy(), kernel_array(lengths), self._rows, self._max_iterations,
+                   self._rms_limit, np.empty(5))
+        self._pose = saved
+        self.closed_form_calls = self.tracked_calls = 0

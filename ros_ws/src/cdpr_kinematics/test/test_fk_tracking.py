@@ -28,7 +28,7 @@ PARAMS = load_robot_params()
 
 
 def _circle_poses():
-    """The poses of the circle of Eq. (65) at 1 kHz, shape (N, 5)."""
+    """Return the poses of the circle of Eq. (65) at 1 kHz, shape (N, 5)."""
     return np.asarray(sample_cable_trajectory(circle_trajectory(period=5.0), PARAMS).q)
 
 
