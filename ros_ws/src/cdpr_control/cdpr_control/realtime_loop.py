@@ -150,13 +150,25 @@ class RealtimeLoop:
     on_error : callable, optional
         ``on_error(exception)`` on the loop thread when the callback raised, before
         the thread ends (bring the hardware to its safe state there).
+    clock_ns, sleep_until : callable, optional
+        Both or neither: ``clock_ns() -> int``, the monotonic time [ns], and
+        ``sleep_until(deadline_ns)``, which returns once ``clock_ns()`` has reached the
+        deadline. Default: ``time.monotonic_ns`` and the absolute sleep above. The tests
+        pass a simulated clock, so that the deadline grid, the skipped periods and the
+        overrun counts are checked exactly, independently of the machine's load.
 
     """
 
     def __init__(self, callback, period=1e-3, realtime=True, priority=80, stats_window=120000,
                  warn=None, name='cdpr_rt_loop', spin_ns=50_000, switch_interval=2e-4,
-                 gc_collect_period=1.0, gc_min_slack=5e-4, background=None, on_error=None):
+                 gc_collect_period=1.0, gc_min_slack=5e-4, background=None, on_error=None,
+                 clock_ns=None, sleep_until=None):
         """Validate the parameters and allocate the statistics buffers."""
+        if (clock_ns is None) != (sleep_until is None):
+            raise RealtimeLoopError('clock_ns and sleep_until go together: give both or neither')
+        if clock_ns is not None and not (callable(clock_ns) and callable(sleep_until)):
+            raise RealtimeLoopError('clock_ns and sleep_until must be callables, got %r and %r'
+                                    % (clock_ns, sleep_until))
         period = float(period)
         if not np.isfinite(period) or not 1e-5 <= period <= 10.0:
             raise RealtimeLoopError('period must be in [1e-5, 10] s, got %r' % period)
@@ -197,7 +209,12 @@ class RealtimeLoop:
         self.sched_fifo = False
         self.memory_locked = False
         self.memory_lock_granted = False
-        self._sleep_until, self.sleep_method = _sleep_until_factory(spin_ns)
+        if clock_ns is None:
+            self._clock_ns = time.monotonic_ns
+            self._sleep_until, self.sleep_method = _sleep_until_factory(spin_ns)
+        else:
+            self._clock_ns, self._sleep_until = clock_ns, sleep_until
+            self.sleep_method = 'injected clock'
         self._running = threading.Event()
         self._thread = None
 
@@ -209,6 +226,10 @@ class RealtimeLoop:
         self._running.set()
         self._thread = threading.Thread(target=self._run, name=self.name, daemon=True)
         self._thread.start()
+
+    def request_stop(self):
+        """Ask the loop to end after its current cycle, without waiting (also from it)."""
+        self._running.clear()
 
     def stop(self, timeout=2.0):
         """Ask the loop to end after its current cycle and join the thread."""
@@ -262,7 +283,7 @@ class RealtimeLoop:
         add_lateness, add_jitter = self._lateness.add, self._jitter.add
         add_compute, add_background = self._compute.add, self._background.add
         previous_late = None
-        callback, sleep_until, now_ns = self.callback, self._sleep_until, time.monotonic_ns
+        callback, sleep_until, now_ns = self.callback, self._sleep_until, self._clock_ns
         background = self.background
         deadline = now_ns() + period_ns
         collect_ns = (None if self.gc_collect_period is None
