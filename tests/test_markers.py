@@ -13,21 +13,19 @@
 # limitations under the License.
 """The RViz scene builder: cables, tension colours, slack, bodies, frame."""
 
-from cdpr_kinematics import geometry, inverse_kinematics, names, params, visualization
+import functools
+
+from cdpr_kinematics import (geometry, inverse_kinematics, names, params, testing,
+                             visualization)
 import numpy as np
 import pytest
 
 PARAMS = params.load_robot_params()
 
 
-def _random_poses(rng, n):
-    poses = np.empty((n, 5))
-    poses[:, 0] = rng.uniform(-0.3, 0.3, n)
-    poses[:, 1] = rng.uniform(-0.3, 0.3, n)
-    poses[:, 2] = rng.uniform(-0.2, 0.1, n)
-    poses[:, 3] = rng.uniform(-0.5, 0.5, n)
-    poses[:, 4] = rng.uniform(1.2, 1.9, n)
-    return poses
+#: The pose box of these tests (narrower than the default of testing.random_poses).
+_random_poses = functools.partial(testing.random_poses, low=(-0.3, -0.3, -0.2, -0.5, 1.2),
+                                  high=(0.3, 0.3, 0.1, 0.5, 1.9))
 
 
 def test_cable_segments_have_the_inverse_kinematics_lengths():

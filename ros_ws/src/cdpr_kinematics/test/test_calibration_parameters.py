@@ -20,9 +20,10 @@ cables and a single's on a_i3/b_i3, rotation matrices R_z(theta_sub) (Eq. 3),
 lengths |a - p - R b| (Eq. 9) plus the length offsets.
 """
 
+import functools
 import math
 
-from cdpr_kinematics import fk_refinement, params as robot_params
+from cdpr_kinematics import fk_refinement, params as robot_params, testing
 from cdpr_kinematics.dynamics import gravity_vector
 from cdpr_kinematics.fk_refinement import cable_rows, lengths_and_jacobian
 from cdpr_kinematics.forward_kinematics import (forward_kinematics, forward_kinematics_batch,
@@ -58,10 +59,9 @@ def calibrated(seed, size=3e-3):
                            length_offsets=rng.uniform(-size, size, 8))
 
 
-def random_poses(rng, n):
-    return np.column_stack([rng.uniform(-0.4, 0.4, n), rng.uniform(-0.4, 0.4, n),
-                            rng.uniform(-0.3, 0.15, n), rng.uniform(-0.6, 0.6, n),
-                            rng.uniform(0.5, 2.6, n)])
+#: The pose box of these tests (narrower than the default of testing.random_poses).
+random_poses = functools.partial(testing.random_poses, low=(-0.4, -0.4, -0.3, -0.6, 0.5),
+                                 high=(0.4, 0.4, 0.15, 0.6, 2.6))
 
 
 def reference_points(params):

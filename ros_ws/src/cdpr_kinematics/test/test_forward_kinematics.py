@@ -24,16 +24,11 @@ from cdpr_kinematics.geometry import actuated_cable_geometry, end_effector_angle
 from cdpr_kinematics.inverse_kinematics import cable_lengths
 from cdpr_kinematics.jacobian import jacobian, POSE_COLUMNS, pose_jacobian
 from cdpr_kinematics.params import RobotParams
+from cdpr_kinematics.testing import random_poses
 import numpy as np
 import pytest
 
 PARAMS = RobotParams()
-
-
-def random_poses(rng, n):
-    return np.column_stack([rng.uniform(-0.45, 0.45, n), rng.uniform(-0.45, 0.45, n),
-                            rng.uniform(-0.35, 0.2, n), rng.uniform(-0.6, 0.6, n),
-                            rng.uniform(0.4, 2.7, n)])
 
 
 def test_round_trip_over_thousands_of_poses():

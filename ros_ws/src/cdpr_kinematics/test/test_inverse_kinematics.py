@@ -21,17 +21,11 @@ from cdpr_kinematics.inverse_kinematics import (
     physical_cable_lengths)
 from cdpr_kinematics.jacobian import jacobian, jacobian_dot
 from cdpr_kinematics.params import RobotParams
+from cdpr_kinematics.testing import random_poses
 import numpy as np
 import pytest
 
 PARAMS = RobotParams()
-
-
-def random_poses(rng, n):
-    """Poses inside the workspace: the platform hangs below the anchors."""
-    return np.column_stack([rng.uniform(-0.45, 0.45, n), rng.uniform(-0.45, 0.45, n),
-                            rng.uniform(-0.35, 0.2, n), rng.uniform(-0.6, 0.6, n),
-                            rng.uniform(0.4, 2.7, n)])
 
 
 def independent_lengths(q):

@@ -19,16 +19,11 @@ from cdpr_kinematics.inverse_kinematics import cable_lengths
 from cdpr_kinematics.jacobian import (
     jacobian, jacobian_dot, physical_cable_jacobian, pose_jacobian)
 from cdpr_kinematics.params import RobotParams
+from cdpr_kinematics.testing import random_poses
 import numpy as np
 import pytest
 
 PARAMS = RobotParams()
-
-
-def random_poses(rng, n):
-    return np.column_stack([rng.uniform(-0.45, 0.45, n), rng.uniform(-0.45, 0.45, n),
-                            rng.uniform(-0.35, 0.2, n), rng.uniform(-0.6, 0.6, n),
-                            rng.uniform(0.4, 2.7, n)])
 
 
 def test_jacobian_matches_finite_differences_of_ik():

@@ -13,6 +13,9 @@
 # limitations under the License.
 """Tests of the tension distribution: wrench equation, bounds, interval, infeasibility."""
 
+import functools
+
+from cdpr_kinematics import testing
 from cdpr_kinematics.dynamics import gravity_vector, platform_wrench
 from cdpr_kinematics.jacobian import jacobian, physical_cable_jacobian
 from cdpr_kinematics.params import RobotParams
@@ -25,10 +28,9 @@ import pytest
 PARAMS = RobotParams()
 
 
-def random_poses(rng, n):
-    return np.column_stack([rng.uniform(-0.4, 0.4, n), rng.uniform(-0.4, 0.4, n),
-                            rng.uniform(-0.3, 0.15, n), rng.uniform(-0.5, 0.5, n),
-                            rng.uniform(0.8, 2.3, n)])
+#: The pose box of these tests (narrower than the default of testing.random_poses).
+random_poses = functools.partial(testing.random_poses, low=(-0.4, -0.4, -0.3, -0.5, 0.8),
+                                 high=(0.4, 0.4, 0.15, 0.5, 2.3))
 
 
 def test_static_tensions_at_the_centre_are_positive():
