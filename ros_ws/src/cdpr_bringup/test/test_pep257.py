@@ -12,14 +12,22 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""ament_pep257 over the package (ROS convention)."""
+"""
+ament_pep257 over the package (ROS convention).
+
+Not ``['.', 'test']`` (the ``ros2 pkg create`` template): ament_pep257 keys the
+files by the path as given, so ``test/`` inside ``.`` was checked twice.
+"""
 
 from ament_pep257.main import main
 import pytest
+
+#: What is checked, relative to the package folder: all of it (the tests included).
+PATHS = ['.']
 
 
 @pytest.mark.linter
 @pytest.mark.pep257
 def test_pep257():
-    rc = main(argv=['.', 'test'])
+    rc = main(argv=PATHS)
     assert rc == 0, 'Found code style errors / warnings'

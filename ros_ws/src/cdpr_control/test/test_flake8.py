@@ -12,16 +12,25 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""ament_flake8 over the package (ROS convention)."""
+"""
+ament_flake8 over the package (ROS convention).
+
+``colcon test`` runs it in the package folder (the ROS-less suite too: the root
+conftest.py). Every file is checked once: ``tests/test_lint_repo.py`` covers only
+what no package covers, and asserts that each tracked .py is linted exactly once.
+"""
 
 from ament_flake8.main import main_with_errors
 import pytest
+
+#: What is checked, relative to the package folder: all of it (the tests included).
+PATHS = ['.']
 
 
 @pytest.mark.flake8
 @pytest.mark.linter
 def test_flake8():
-    rc, errors = main_with_errors(argv=[])
+    rc, errors = main_with_errors(argv=PATHS)
     assert rc == 0, \
         'Found %d code style errors / warnings:\n' % len(errors) + \
         '\n'.join(errors)

@@ -26,6 +26,8 @@ import pathlib
 import pytest
 
 PACKAGE_DIR = pathlib.Path(__file__).resolve().parents[1]
+#: What is checked, relative to the package folder: all of it (the tests included).
+PATHS = ['.']
 
 
 @pytest.mark.copyright
@@ -34,14 +36,13 @@ def test_copyright():
     try:
         from ament_copyright.main import main
     except ImportError:
-        missing = [
-            str(path.relative_to(PACKAGE_DIR))
-            for path in sorted(PACKAGE_DIR.rglob('*.py'))
-            if 'build' not in path.parts
-            and not _has_header(path.read_text(encoding='utf-8'))]
+        files = sorted({path for base in PATHS for path in (PACKAGE_DIR / base).rglob('*.py')
+                        if 'build' not in path.parts})
+        missing = [str(path.relative_to(PACKAGE_DIR)) for path in files
+                   if not _has_header(path.read_text(encoding='utf-8'))]
         assert not missing, 'Missing copyright/licence header: %s' % missing
     else:
-        rc = main(argv=['.', 'test'])
+        rc = main(argv=PATHS)
         assert rc == 0, 'Found errors'
 
 
