@@ -92,6 +92,8 @@ DEFAULT_NOISE_STD = 3.0e-5
 #: Directions with s_j <= SEEN_RELATIVE s_max are not fitted at all (their standard
 #: deviation would be above 1e4 times that of the best one).
 SEEN_RELATIVE = 1e-4
+#: Fewest degrees of freedom of the residual for the noise estimate to set the threshold.
+MIN_NOISE_DOF = 30
 #: Default smallest tension of a cable that is used [N]: below it, it may be slack
 #: (the friction band alone is 1.4 N).
 DEFAULT_MIN_TENSION = 2.0
@@ -462,6 +464,9 @@ class CalibrationResult:
     converged : bool
     compliance : (float, float)
         (c1 [1/N], c0 [m/N]) used for the stretch.
+    theta_fit : ndarray, shape (56,)
+        The least-squares solution of stage 1 over every seen direction [m]
+        (weak directions with their large scatter; ``theta`` is its projection).
     used : ndarray of bool, shape (M,)
         Which of the M given samples were used (>= 6 taut cables).
     valid : ndarray of bool, shape (M, 8)
@@ -486,6 +491,7 @@ class CalibrationResult:
     iterations: int
     converged: bool
     compliance: tuple
+    theta_fit: np.ndarray = None
     used: np.ndarray = None
     valid: np.ndarray = None
     all_samples: tuple = None
@@ -518,16 +524,35 @@ def _weighted(weight, lengths, jac_q, jac_theta, measured):
 
 
 def _solve_poses(q, measured, theta, params, tensions, compliance, weight=None,
-                 iterations=30):
-    """Gauss-Newton on the poses alone (parameters fixed); return (q, residual (N, 8))."""
+                 iterations=50):
+    """
+    Gauss-Newton on the poses alone (parameters fixed); return (q, residual (N, 8)).
+
+    Per sample, a step that does not lower that sample's squared residual is
+    halved (up to 10 times), so that a poor starting pose does not diverge.
+    """
     q = q.copy()
     if weight is None:
         weight = np.ones_like(measured)
+
+    def costs(q_):
+        lengths_ = model_lengths(q_, theta, params, tensions, compliance)
+        return np.sum(((lengths_ - measured) * weight) ** 2, axis=1)
+
+    current = costs(q)
     for _ in range(iterations):
         residual, jac_q, _ = _weighted(weight, *model_jacobians(
             q, theta, params, tensions, compliance), measured)
         step = _batch_lstsq(jac_q, residual)
-        q -= step
+        for _ in range(10):
+            trial = costs(q - step)
+            worse = trial > current * (1.0 + 1e-12) + 1e-30
+            if not np.any(worse):
+                break
+            step[worse] *= 0.5
+        better = ~worse
+        q[better] -= step[better]
+        current[better] = trial[better]
         if np.max(np.abs(step)) < 1e-12:
             break
     lengths = model_lengths(q, theta, params, tensions, compliance)
@@ -535,9 +560,8 @@ def _solve_poses(q, measured, theta, params, tensions, compliance, weight=None,
 
 
 def _batch_lstsq(jac, rhs):
-    """Least-squares solutions (N, 5) of jac (N, 8, 5) x = rhs (N, 8)."""
-    qr, upper = np.linalg.qr(jac)
-    return np.linalg.solve(upper, np.einsum('nki,nk->ni', qr, rhs)[..., None])[..., 0]
+    """Least-squares solutions (N, 5) of jac (N, 8, 5) x = rhs (N, 8) (pseudo-inverse)."""
+    return np.einsum('nik,nk->ni', np.linalg.pinv(jac), rhs)
 
 
 def _initial_poses(measured, params, tensions, compliance):
@@ -571,8 +595,8 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
     over every direction the lengths see at all (singular values above
     ``1e-4 s_max``: the gauges excluded), with a backtracking line search,
     which converges to the nonlinear least-squares solution theta_LS with a
-    residual of pure noise, giving the noise estimate ``sqrt(|r_red|^2 / (3N - rank))``; (2) the identifiable
-    directions are those with ``s_j > noise / max_std`` (their standard
+    residual of pure noise, giving the noise estimate
+    ``sqrt(|r_red|^2 / (3N - rank))``; (2) the identifiable directions are those with ``s_j > noise / max_std`` (their standard
     deviation ``noise / s_j`` is below ``max_std``), and the result is the
     projection ``V_r V_r^T theta_LS``: the other directions stay at nominal.
 
@@ -598,7 +622,8 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
         A sample with fewer than 6 valid lengths (no redundancy) is left out.
     noise_std : float, optional
         Standard deviation of one length sample [m] for the threshold; None: the
-        residual estimate of stage (1).
+        residual estimate of stage (1), or DEFAULT_NOISE_STD when the residual has
+        fewer than MIN_NOISE_DOF degrees of freedom.
     max_std : float
         Largest standard deviation accepted for an identified direction [m].
     max_iterations : int
@@ -692,10 +717,13 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
     seen = int(np.sum(s > SEEN_RELATIVE * s[0]))
     redundant = int(np.sum(weight)) - 5 * len(q)
     sigma = float(np.sqrt(np.sum(r_red ** 2) / max(redundant - seen, 1)))
-    threshold = max((sigma if noise_std is None else noise_std) / max_std,
-                    SEEN_RELATIVE * s[0])
+    if noise_std is None:
+        # Too few redundant lengths for a noise estimate: the documented default.
+        noise_std = sigma if redundant - seen >= MIN_NOISE_DOF else DEFAULT_NOISE_STD
+    threshold = max(noise_std / max_std, SEEN_RELATIVE * s[0])
     rank = int(np.sum(s > threshold))
     basis = vt[:rank].T
+    theta_fit = theta
     theta = basis @ (basis.T @ theta)
     q, after = _solve_poses(q, measured, theta, params, tensions, compliance, weight)
     std = sigma * np.sqrt(np.sum((basis / s[:rank]) ** 2, axis=1))
@@ -703,7 +731,7 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
         theta=theta, poses=q, singular_values=s, threshold=float(threshold), rank=rank,
         condition=float(s[0] / s[rank - 1]) if rank else math.inf, basis=basis,
         residual_before=np.where(weight > 0, before, np.nan),
-        residual_fit=np.where(weight > 0, residual, np.nan),
+        residual_fit=np.where(weight > 0, residual, np.nan), theta_fit=theta_fit,
         residual_after=np.where(weight > 0, after, np.nan), noise_std=sigma,
         parameter_std=std, iterations=iterations, converged=converged, compliance=compliance,
         used=used, valid=valid, all_samples=(all_measured, all_q, all_tensions))
