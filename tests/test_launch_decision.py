@@ -25,6 +25,7 @@ import pathlib
 from cdpr_bringup import hardware_detect
 from cdpr_bringup.hardware_detect import decide_drive, HardwareDetectError
 from cdpr_bringup.recording import bag_record_command, RECORDED_TOPICS
+from cdpr_hw_can import can_config
 from cdpr_kinematics import names
 import pytest
 import yaml
@@ -104,11 +105,11 @@ def test_bad_arguments_and_files(tmp_path):
 
 
 def test_shipped_can_config_names_interfaces():
-    can_yaml = (BRINGUP.parent / 'cdpr_hw_can' / 'cdpr_hw_can' / 'config' / 'can.yaml')
-    if not can_yaml.exists():
-        pytest.skip('cdpr_hw_can/config/can.yaml not written yet (hardware issue)')
-    interfaces = hardware_detect.configured_can_interfaces(can_yaml)
+    # The shipped can.yaml (the launch file's default can_config): the launch decides
+    # on the interfaces that the drive bridge opens.
+    interfaces = hardware_detect.configured_can_interfaces(can_config.DEFAULT_CONFIG)
     assert interfaces and all(name.startswith('can') for name in interfaces)
+    assert interfaces == tuple(can_config.load_can_config().channels)
 
 
 def _launch_tree():
