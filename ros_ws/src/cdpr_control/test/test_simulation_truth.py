@@ -194,3 +194,31 @@ def test_bad_preset_fields_name_the_field():
         sc.MismatchPreset(name='x', homing_pose=(0.0, 0.0))
     with pytest.raises(sc.SimulationConfigError, match='home_length_error'):
         sc.MismatchPreset(name='x', home_length_error=0.5)
+
+
+def test_compiled_rigid_terms_and_the_step_sensors_match_the_reference_paths():
+    """The fused plant step: rigid terms, encoders, rates, pose and tensions as before."""
+    plant_params, config = sc.apply_mismatch(PARAMS, CONFIG.plant, CONFIG.preset('geometry-3mm'),
+                                             seed=4)
+    robot = SimulatedRobot(plant_params, config, initial_pose=POSES[0])
+    robot.set_state(pose_rates=[0.05, -0.1, 0.02, 0.3, -0.2])
+    inv, bias = robot._rigid_body_terms()
+    ref_inv, ref_bias = robot._rigid_body_terms_reference()       # numpy dynamics_terms + inv
+    np.testing.assert_allclose(inv, ref_inv, rtol=1e-12, atol=1e-12 * np.max(np.abs(ref_inv)))
+    np.testing.assert_allclose(bias, ref_bias, rtol=1e-12, atol=1e-12)
+    rows = (np.empty(8), np.empty(8), np.empty(5), np.empty(8))
+    torque = robot.holding_torques * 1.01
+    for _ in range(5):
+        robot.step(torque, 1e-3, rows)
+    lengths, rates, pose, force = (row.copy() for row in rows)
+    # What the properties compute from the state (a fresh state: no cached sensors).
+    robot.set_state(pose=robot.true_pose)
+    np.testing.assert_array_equal(robot.cable_lengths, lengths)
+    np.testing.assert_array_equal(robot.cable_velocities, rates)
+    np.testing.assert_array_equal(robot.true_pose, pose)
+    np.testing.assert_array_equal(robot.actuated_tensions, force)
+    # Encoder zero errors: the reading is r_w theta_m (quantised) + delta.
+    step = 2 * math.pi / config.encoder_counts_per_revolution
+    quantised = np.rint(robot.true_motor_angles / step) * step * np.asarray(plant_params.r_w)
+    np.testing.assert_allclose(lengths - quantised, config.home_length_offsets, atol=1e-15)
+    assert not robot.actuated_tensions.flags.writeable
