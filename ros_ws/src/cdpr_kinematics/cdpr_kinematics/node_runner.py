@@ -18,7 +18,9 @@ Jazzy's shape (rclpy examples): init, spin inside ``try``, return quietly on
 ``KeyboardInterrupt``/``ExternalShutdownException``, and in ``finally``
 destroy the node and ``rclpy.try_shutdown()``. A ``ValueError`` from the
 constructor is a bad parameter: one clear line on stderr and exit status 1,
-before anything moves.
+before anything moves. An exception while the node spins (a ``ValueError`` too) is
+a node error, not a parameter's: it is logged with its traceback by the node's
+logger and the process exits with status 2, after the same orderly shutdown.
 
 Shutdown in order, never from inside a callback. rclpy's own signal handlers
 shut the context down from the signal, while timers, loop threads and
@@ -47,6 +49,7 @@ import signal
 import socket
 import sys
 import threading
+import traceback
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -162,7 +165,9 @@ def run_node(node_class, executable, args=None, executor_class=None):
     Returns
     -------
     int
-        0 after a normal shutdown (signal or external shutdown), 1 for bad parameters.
+        0 after a normal shutdown (signal or external shutdown), 1 for bad parameters
+        (a ``ValueError`` of the constructor), 2 for an error while spinning (logged
+        with its traceback).
 
     """
     watcher = _SignalWatcher()
@@ -171,18 +176,29 @@ def run_node(node_class, executable, args=None, executor_class=None):
     node = executor = None
     status = 0
     try:
-        node = node_class()
-        watcher.watch(node)
-        executor = (executor_class or SingleThreadedExecutor)()
-        executor.add_node(node)
-        for other in getattr(node, 'composed_nodes', ()):
-            executor.add_node(other)
-        executor.spin()
+        try:
+            node = node_class()
+        except ValueError as error:  # bad parameters: one clear line, no motion, exit 1
+            print('%s: %s' % (executable, error), file=sys.stderr)
+            status = 1
+        if node is not None:
+            watcher.watch(node)
+            executor = (executor_class or SingleThreadedExecutor)()
+            executor.add_node(node)
+            for other in getattr(node, 'composed_nodes', ()):
+                executor.add_node(other)
+            executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ValueError as error:  # bad parameters: one clear line, no motion, exit 1
-        print('%s: %s' % (executable, error), file=sys.stderr)
-        status = 1
+    except Exception:   # noqa: B902 - a node error: logged with its traceback, exit 2
+        message = '%s: node error %s, the node stops:\n%s' % (
+            executable, 'while starting' if node is None else 'while spinning',
+            traceback.format_exc())
+        if node is not None:
+            node.get_logger().error(message)
+        else:
+            print(message, file=sys.stderr)
+        status = 2
     finally:
         try:
             if executor is not None:
