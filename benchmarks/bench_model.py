@@ -15,7 +15,8 @@
 Benchmark of the robot model library (cdpr_kinematics): single-pose calls and batches.
 
 Prints the median time per call over several repeats, measured in this one
-run, beside the target of issue 3, and the batched inverse-kinematics rate.
+run, beside its target (per call: IK 20 us, FK 100 us, J 30 us, M + G 50 us,
+tension distribution 50 us), and the batched inverse-kinematics rate.
 A calibration line (a fixed pure-Python loop and one small LAPACK solve)
 shows how fast this machine is at the moment: the figures scale with it.
 Timings are figures to read, never pass/fail criteria.

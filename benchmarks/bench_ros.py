@@ -40,7 +40,9 @@ this process for ``--baseline-seconds``: what the machine itself allows (on a
 shared virtual machine the hypervisor takes the CPU away now and then: its
 "steal" time, from /proc/stat, is printed for every phase).
 
-Figures, not assertions (targets of the issue beside them). Runs in the
+Figures, not assertions (each beside its target, ``TARGETS``: overruns <= 0.1 %,
+period error p99 <= 500 us, stack CPU <= 100 % during the circle, idle planner
+<= 5 %, max cable-length error <= 1.1 x the offline run's). Runs in the
 environment of the real-ROS stage (``make bench-ros``): ../shared/ros2/env.sh
 sourced (loopback-only DDS; refused otherwise) and the workspace built. The
 client's own CPU is not counted. ``--json`` prints the figures as JSON.

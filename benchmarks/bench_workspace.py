@@ -12,14 +12,14 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 """
-Benchmark of the dynamic feasible workspace (issue 4): hulls, batch and single-pose checks.
+Benchmark of the dynamic feasible workspace: hulls, batch and single-pose checks.
 
 Prints, measured in this one run: the four scenarios of Eq. (64) at 642
 directions and 1 mm accuracy with collisions (time per scenario and total,
 target < 10 s), the cost per pose of the batched criterion (target <= 20 us),
 the single-pose check for the planner (target <= 100 us), a linear program
 per box vertex (scipy HiGHS, the CASPR-style way) for the ratio, and the
-rotation map (issue 16: a 5 mm grid over the base at z = 0, 256 theta cells,
+rotation map (the feasible theta intervals over a 5 mm grid of the base at z = 0, 256 theta cells,
 target < 10 s; ``--rotation-map`` runs only that table). A calibration
 line shows how fast the machine is at the moment. Timings are figures to read,
 never pass/fail criteria.
