@@ -22,7 +22,10 @@ IMU yaw (``cdpr/imu``). Nothing else: not the desired pose, not the FK, not the
 simulator's tensions or true pose. The quasi-static samples are the ends of the
 dwells (:func:`cdpr_kinematics.calibration.dwell_samples`); the tensions come from
 the torques (Eq. 59 at rest, the friction of Eq. 60 for a creeping drive); the
-identification is :func:`cdpr_kinematics.calibration.identify`.
+identification is :func:`cdpr_kinematics.calibration.identify`. A sample whose
+least-squares residual RMS is above 4 noise standard deviations (not at rest, a
+pose on another branch, a contact the model lacks) is left out and the
+identification repeated, up to twice.
 
 Prints the singular values of the reduced identification Jacobian, the number of
 identifiable directions, the condition of the identifiable part, the residual RMS
@@ -46,6 +49,12 @@ import numpy as np
 
 #: Metadata record of the simulation truth (cdpr_control.simulation_truth).
 TRUTH_METADATA = 'cdpr_simulation_truth'
+
+
+#: A sample whose residual RMS exceeds this many noise standard deviations is left out.
+OUTLIER_FACTOR = 4.0
+#: Rounds of outlier removal.
+OUTLIER_ROUNDS = 2
 
 
 class CalibrationInputError(ValueError):
@@ -213,10 +222,21 @@ def calibrate(measurements, params, cable_stiffness=calibration.DEFAULT_CABLE_ST
         raise CalibrationInputError(
             '%d quasi-static dwells found (drives within 2 mm/s for >= 0.3 s): at least 12 '
             'are needed; record the excitation motion (cdpr sim excite)' % len(samples))
-    result = calibration.identify(samples.lengths, nominal, samples.tensions,
-                                  cable_stiffness=cable_stiffness, dead_length=dead_length,
-                                  max_std=max_std, noise_std=noise_std,
-                                  min_tension=min_tension)
+    valid = samples.tensions >= min_tension
+    for _ in range(1 + OUTLIER_ROUNDS):
+        result = calibration.identify(samples.lengths, nominal, samples.tensions,
+                                      cable_stiffness=cable_stiffness, dead_length=dead_length,
+                                      max_std=max_std, noise_std=noise_std,
+                                      min_tension=min_tension, valid=valid)
+        # Outliers: a sample whose least-squares residual is far above the noise
+        # (not at rest, a pose on another FK branch, an unmodelled contact) is
+        # left out and the identification repeated.
+        rms = np.sqrt(np.nanmean(result.residual_fit ** 2, axis=1))
+        bad = rms > OUTLIER_FACTOR * result.noise_std
+        if not np.any(bad):
+            break
+        valid = valid.copy()
+        valid[np.flatnonzero(result.used)[bad]] = False
     offset, spread = calibration.imu_yaw_offset(
         result.poses, samples.t[result.used], measurements['imu_t'], measurements['imu_yaw'],
         nominal)

@@ -596,8 +596,9 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
     ``1e-4 s_max``: the gauges excluded), with a backtracking line search,
     which converges to the nonlinear least-squares solution theta_LS with a
     residual of pure noise, giving the noise estimate
-    ``sqrt(|r_red|^2 / (3N - rank))``; (2) the identifiable directions are those with ``s_j > noise / max_std`` (their standard
-    deviation ``noise / s_j`` is below ``max_std``), and the result is the
+    ``sqrt(|r_red|^2 / (3N - rank))``; (2) the identifiable directions are
+    those with ``s_j > noise / max_std`` (their standard deviation
+    ``noise / s_j`` is below ``max_std``), and the result is the
     projection ``V_r V_r^T theta_LS``: the other directions stay at nominal.
 
     Parameters
