@@ -27,7 +27,7 @@ reading the MCAP, which ``cdpr calibrate`` does). Per seed:
 - the identifiable count and condition, the fitted noise [um];
 - the length residual RMS (all cables) with the nominal and the calibrated
   parameters [um];
-- the largest position error of the sample poses estimated with the nominal
+- the median position error of the sample poses estimated with the nominal
   and with the calibrated model against the true poses [mm] (a proxy of the
   Cartesian error);
 - wall times of the run and of the calibration [s].
@@ -87,8 +87,10 @@ def main(argv=None):
             result.all_samples[1][result.used], samples.lengths[result.used],
             np.zeros(56), params, samples.tensions[result.used], result.compliance,
             result.valid[result.used].astype(float))
-        pose_nominal = np.max(np.linalg.norm(nominal_q[:, :3] - true[:, :3], axis=1))
-        pose_cal = np.max(np.linalg.norm(result.poses[:, :3] - true[:, :3], axis=1))
+        # Median over the samples (a max is dominated by the odd sample whose pose
+        # solve lands on another branch).
+        pose_nominal = np.median(np.linalg.norm(nominal_q[:, :3] - true[:, :3], axis=1))
+        pose_cal = np.median(np.linalg.norm(result.poses[:, :3] - true[:, :3], axis=1))
         rms_nom = float(np.sqrt(np.nanmean(result.residual_before ** 2)))
         rms_cal = float(np.sqrt(np.nanmean(result.residual_after ** 2)))
         if comparison is None:
