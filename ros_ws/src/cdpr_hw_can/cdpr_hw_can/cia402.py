@@ -21,7 +21,7 @@ Three tables, keyed by :class:`enum.IntEnum` members (never strings):
   and the value the master writes;
 * :data:`TRANSITIONS` -- (from, to) -> (transition number of CiA 402 Fig. 5, command).
 
-The master (bridge) uses :func:`state_from_statusword` and
+The master (:mod:`cdpr_hw_can.cia402_sequencer`) uses :func:`state_from_statusword` and
 :data:`NEXT_COMMAND_TO_ENABLE`; the simulated drive uses :func:`command_from_controlword`
 and :func:`next_state`.  Fault reset is the rising edge of controlword bit 7.
 """

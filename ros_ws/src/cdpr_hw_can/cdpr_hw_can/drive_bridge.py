@@ -187,7 +187,7 @@ class DriveBridge:
         self.events = supervision.events
         self.sequencer = Cia402Sequencer(self.joints, config.enable_timeout,
                                          config.fault_reset_retries, event, self.counters)
-        # Plausible TPDO ages [s]: -FUTURE_STAMP_TOLERANCE <= wall - stamp <= this.
+        # Plausible TPDO ages [s]: -dispatch.FUTURE_STAMP_TOLERANCE <= wall - stamp <= this.
         self.tpdo = tpdo = TpdoConsumer(n, config.stale_cycles * self._period, self.counters,
                                         event, supervision.malformed)
         self.dispatcher = dispatcher = Dispatcher(self.buses, self.counters, event,
