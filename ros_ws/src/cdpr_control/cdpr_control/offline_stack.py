@@ -348,11 +348,15 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
     tension_every = max(1, int(round(rate / offline.tension_rate)))
 
     # The plant's sensors of cycle k are written into row k by the step of cycle k - 1
-    # (SimulatedRobot.step(..., sensors=rows)): no copies in the loop.
+    # (SimulatedRobot.step(..., sensors=row), columns plant_kernel.SENSOR_COLUMNS): no
+    # copies in the loop.
+    sensor_log = np.full((n_cycles + 1, 29), np.nan)
+    lengths_log, velocities_log = sensor_log[:, 0:8], sensor_log[:, 8:16]
+    true_pose, actuated_log = sensor_log[:, 16:21], sensor_log[:, 21:29]
     buffers = {name: np.full((n_cycles + 1, 8), np.nan) for name in
-               ('lengths', 'velocities', 'torques', 'reference_lengths', 'actuated')}
+               ('torques', 'reference_lengths')}
+    buffers.update(lengths=lengths_log, velocities=velocities_log)
     reference_pose = np.full((n_cycles, 5), np.nan)
-    true_pose = np.full((n_cycles + 1, 5), np.nan)
     t_axis = np.arange(n_cycles) * dt
     compute_time = np.zeros(n_cycles)
     modes = np.zeros(n_cycles, dtype=int)
@@ -364,9 +368,7 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
     if goal_id:
         statuses.append((0.0, GOAL_STATUS['ACCEPTED'], 0, 'planned %.3f s' % trajectory.duration))
     last_sample = len(trajectory) - 1
-    lengths_log, velocities_log = buffers['lengths'], buffers['velocities']
     torques_log, reference_log = buffers['torques'], buffers['reference_lengths']
-    actuated_log = buffers['actuated']
 
     def sense(k):
         """Fill sensor row k from the plant's properties (start, after a braked step)."""
@@ -392,9 +394,10 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
             controller.load(trajectory)                 # starts at this cycle's update
         if k == estop_cycle:
             controller.estop()                          # quick stop at this cycle's update
-        lengths = lengths_log[k]
+        row = sensor_log[k]
+        lengths = row[0:8]
         tick = clock()
-        torque = controller.update(t, lengths, velocities_log[k])
+        torque = controller.update(t, lengths, row[8:16])
         compute_time[k] = clock() - tick
         state = controller.state
         start_cycle = state_box['start_cycle']
@@ -421,9 +424,7 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
         state_box['executed'] = k + 1
         try:
             if mode is torque_mode:
-                j = k + 1
-                robot_step(torque, dt, (lengths_log[j], velocities_log[j], true_pose[j],
-                                        actuated_log[j]))
+                robot_step(torque, dt, sensor_log[k + 1])
             else:   # HOLD, QUICK_STOP, DISABLED: the brakes hold, as the simulated drives do
                 robot.hold_step(dt)
                 sense(k + 1)
@@ -457,7 +458,7 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
     simulated = executed * dt
     fk_index = np.arange(0, executed, fk_every)
     tension_index = np.arange(0, executed, tension_every)
-    actuated = actuated_log[tension_index]
+    actuated = np.ascontiguousarray(actuated_log[tension_index])
     fk_pose, fk_rms = fk_pose[fk_index], fk_rms[fk_index]
     info = {
         'trajectory': trajectory.name, 'mismatch': mismatch, 'feedforward': bool(feedforward),
@@ -474,10 +475,11 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
         'imu_noise_std': plant_config.imu_noise_std, 'goal_id': goal_id,
     }
     return OfflineRun(
-        t=t_axis[sl], lengths=buffers['lengths'][sl], velocities=buffers['velocities'][sl],
+        t=t_axis[sl], lengths=np.ascontiguousarray(lengths_log[sl]),
+        velocities=np.ascontiguousarray(velocities_log[sl]),
         torques=buffers['torques'][sl], modes=modes[sl], states=states[sl],
         reference_lengths=buffers['reference_lengths'][sl], reference_pose=reference_pose[sl],
-        true_pose=true_pose[sl], compute_time=compute_time[sl],
+        true_pose=np.ascontiguousarray(true_pose[sl]), compute_time=compute_time[sl],
         fk_index=fk_index, fk_pose=fk_pose, fk_rms=fk_rms,
         imu_index=np.array(imu_index, dtype=int),
         imu_yaw=np.array(imu_yaw, dtype=float), tension_index=tension_index,

@@ -60,8 +60,17 @@ from cdpr_kinematics.small_linalg import solve_in_place
 import numpy as np
 
 __all__ = ['CABLE_COLUMNS', 'DRIVE_COLUMNS', 'actuated_tensions', 'advance', 'cable_forces',
-           'encoder_lengths', 'integrate', 'rigid_body_terms', 'step', 'strand_laws',
+           'encoder_lengths', 'integrate', 'rigid_body_terms', 'step', 'step_packed',
+           'strand_laws', 'SENSOR_COLUMNS', 'STATE_COLUMNS',
            'STEP_OK', 'STEP_BAD_TORQUE', 'STEP_DIVERGED', 'STEP_OUTSIDE']
+
+#: Packed plant state of :func:`step_packed`: (first, last) columns of q, q_dot, q_ddot,
+#: theta_m, theta_m_dot.
+STATE_COLUMNS = {'q': (0, 5), 'qd': (5, 10), 'qdd': (10, 15), 'angle': (15, 23),
+                 'rate': (23, 31)}
+#: Packed sensors of :func:`step_packed`: encoder lengths, drive rates, pose, tensions.
+SENSOR_COLUMNS = {'lengths': (0, 8), 'velocities': (8, 16), 'pose': (16, 21),
+                  'tensions': (21, 29)}
 
 #: Return codes of :func:`step`.
 STEP_OK, STEP_BAD_TORQUE, STEP_DIVERGED, STEP_OUTSIDE = 0, 1, 2, 3
@@ -441,3 +450,68 @@ def step(cables, drives, inv_mass, bias, ea, dead, beta, tau, n, h, q, qd, angle
     pose_out[:] = q_out
     actuated_tensions(cables, ea, dead, beta, q_out, qd_out, angle_out, rate_out, force_out)
     return STEP_OK
+
+
+@loop_kernel
+def step_packed(cables, drives, rigid, consts, encoder, tau, state, state_out, sensors):
+    """
+    :func:`step` on packed arrays (fewer arguments: each costs the call ~0.1-1 us).
+
+    Parameters
+    ----------
+    cables, drives : ndarray
+        As :func:`advance`.
+    rigid : ndarray, shape (5, 6)
+        M^-1 (columns 0-4) and c + G (column 5) of the 5 free coordinates.
+    consts : ndarray, shape (9,)
+        (EA [N], l_dead [m], damping time [s], substep h [s], substeps n, encoder
+        counts per radian, half sizes of the base cuboid x, y, z [m]).
+    encoder : ndarray, shape (2, 8)
+        Length per count [m] and encoder zero errors delta [m] per cable.
+    tau : ndarray, shape (8,)
+        Motor torques [N m].
+    state, state_out : ndarray, shape (31,)
+        Packed state at the start and at the end, columns :data:`STATE_COLUMNS`.
+    sensors : ndarray, shape (29,)
+        Output: packed sensors of the end state, columns :data:`SENSOR_COLUMNS`.
+
+    Returns
+    -------
+    int
+        As :func:`step`.
+
+    """
+    q, qd, angle, rate = np.empty(5), np.empty(5), np.empty(8), np.empty(8)
+    q_out, qd_out, qdd_out = np.empty(5), np.empty(5), np.empty(5)
+    angle_out, rate_out = np.empty(8), np.empty(8)
+    q[:] = state[0:5]
+    qd[:] = state[5:10]
+    angle[:] = state[15:23]
+    rate[:] = state[23:31]
+    inv_mass = np.empty((5, 5))
+    bias = np.empty(5)
+    for r in range(5):
+        for c in range(5):
+            inv_mass[r, c] = rigid[r, c]
+        bias[r] = rigid[r, 5]
+    half = np.empty(3)
+    half[:] = consts[6:9]
+    length_per_count, delta = np.empty(8), np.empty(8)
+    length_per_count[:] = encoder[0]
+    delta[:] = encoder[1]
+    lengths, velocities, pose, force = np.empty(8), np.empty(8), np.empty(5), np.empty(8)
+    status = step(cables, drives, inv_mass, bias, consts[0], consts[1], consts[2], tau,
+                  int(consts[4]), consts[3], q, qd, angle, rate, q_out, qd_out, qdd_out,
+                  angle_out, rate_out, half, consts[5], length_per_count, delta, lengths,
+                  velocities, pose, force)
+    state_out[0:5] = q_out
+    state_out[5:10] = qd_out
+    state_out[10:15] = qdd_out
+    state_out[15:23] = angle_out
+    state_out[23:31] = rate_out
+    if status == STEP_OK:
+        sensors[0:8] = lengths
+        sensors[8:16] = velocities
+        sensors[16:21] = pose
+        sensors[21:29] = force
+    return status

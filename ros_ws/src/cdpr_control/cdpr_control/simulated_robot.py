@@ -485,16 +485,35 @@ class SimulatedRobot:
         self._gravity = dynamics._gravity(params)
         self._rigid = None
         self._rigid_time = 0.0
+        self._rigid_packed_source = None
         self._tensions = None
         self._imu_yaw = None
         self._imu_time = 0.0
         self._brake_angles = None      # (8,) motor angles locked by the brakes, or None
+        self._consts = None
         self._plan = self._step_plan(_NOMINAL_STEP)
         # The next state is written here, then swapped with the current one.
         self._spare = (np.empty(5), np.empty(5), np.empty(5), np.empty(8), np.empty(8))
+        # The state as views of one of two packed buffers (plant_kernel.STATE_COLUMNS):
+        # a step reads the current one and writes the other (plant_kernel.step_packed).
+        self._buffers = (np.zeros(31), np.zeros(31))
+        self._views = tuple(tuple(buffer[a:b] for a, b in plant_kernel.STATE_COLUMNS.values())
+                            for buffer in self._buffers)
+        self._current = 0
+        self._pack()
+        self._rigid_packed = np.empty((5, 6))
+        self._encoder_consts = kernel_array([self._length_per_count, self._delta])
         self._warm_up()
 
     # ------------------------------------------------------------------ set-up
+
+    def _pack(self):
+        """Copy the state arrays into the current packed buffer and bind them to its views."""
+        buffer = self._buffers[self._current]
+        for (a, b), value in zip(plant_kernel.STATE_COLUMNS.values(),
+                                 (self._q, self._qd, self._qdd, self._theta_m, self._theta_md)):
+            buffer[a:b] = value
+        self._q, self._qd, self._qdd, self._theta_m, self._theta_md = self._views[self._current]
 
     def _static_state(self, q, what):
         """Lengths, static tensions (8,) and unstretched lengths l0 (8,) at rest at ``q``."""
@@ -551,6 +570,8 @@ class SimulatedRobot:
         h = dt / n
         drives = kernel_array([(row[8], h / row[10], h * row[11] / row[10],
                                 1.0 / (1.0 + h * row[12] / row[10])) for row in self._rows])
+        self._consts = kernel_array([self._ea, self._dead, self._beta, h, n,
+                                     self._counts_per_rad, *self._half])
         return dt, n, h, drives
 
     def _warm_up(self):
@@ -577,6 +598,11 @@ class SimulatedRobot:
                           self._delta, np.empty(8), np.empty(8), np.empty(5), np.empty(8))
         plant_kernel.encoder_lengths(self._theta_m, self._counts_per_rad,
                                      self._length_per_count, self._delta, np.empty(8))
+        rigid = np.empty((5, 6))
+        rigid[:, :5], rigid[:, 5] = self._rigid
+        plant_kernel.step_packed(self._cable_rows, drives, rigid, self._consts,
+                                 self._encoder_consts, kernel_array(self._last_torque),
+                                 self._buffers[self._current].copy(), np.empty(31), np.empty(29))
 
     # --------------------------------------------------------------- dynamics
 
@@ -613,12 +639,13 @@ class SimulatedRobot:
             Motor torques tau_m [N m] (names.JOINT_NAMES order; positive pays cable out).
         dt : float
             Duration [s], 0 < dt <= 0.1.
-        sensors : tuple of 4 ndarray, optional
-            Float64 C-ordered arrays of shapes (8,), (8,), (5,), (8,) (e.g. rows of the
-            offline stack's logs) that receive the end state's encoder lengths
-            :attr:`cable_lengths`, drive rates :attr:`cable_velocities`, true pose and
-            actuated tensions :attr:`actuated_tensions`; the plant keeps them as its
-            cache of these values, so the caller must not write to them afterwards.
+        sensors : ndarray, shape (29,), optional
+            Float64 C-ordered array (e.g. a row of the offline stack's log) that
+            receives the end state's encoder lengths :attr:`cable_lengths`, drive rates
+            :attr:`cable_velocities`, true pose and actuated tensions
+            :attr:`actuated_tensions`, columns ``plant_kernel.SENSOR_COLUMNS``; the
+            plant keeps views of it as its cache of these values, so the caller must
+            not write to it afterwards.
 
         Raises
         ------
@@ -660,13 +687,13 @@ class SimulatedRobot:
         """
         if self._brake_angles is None:
             self._brake_angles = self._theta_m.copy()
-            self._theta_md = np.zeros(8)
+            self._theta_md[:] = 0.0
             self._tensions = None
         if motor_torques is None:
             motor_torques = -self._r_w * self._outputs()[0]
         self._advance(motor_torques, dt)
-        self._theta_m = self._brake_angles.copy()
-        self._theta_md = np.zeros(8)
+        self._theta_m[:] = self._brake_angles
+        self._theta_md[:] = 0.0
         self._tensions = self._encoder = None
 
     @property
@@ -688,31 +715,30 @@ class SimulatedRobot:
         if self._rigid is None or self._time - self._rigid_time >= self._rigid_period - 1e-12:
             self._rigid = self._rigid_body_terms()
             self._rigid_time = self._time
-        inv_mass, bias = self._rigid
-        q, qd, qdd, theta_m, theta_md = spare = self._spare
+        if self._rigid_packed_source is not self._rigid:
+            self._rigid_packed[:, :5], self._rigid_packed[:, 5] = self._rigid
+            self._rigid_packed_source = self._rigid
         if sensors is None:
-            sensors = (np.empty(8), np.empty(8), np.empty(5), np.empty(8))
-        lengths, _, _, force = sensors
-        status = plant_kernel.step(
-            self._cable_rows, drives, inv_mass, bias, self._ea, self._dead, self._beta, tau, n,
-            h, self._q, self._qd, self._theta_m, self._theta_md, *spare, self._half_array,
-            self._counts_per_rad, self._length_per_count, self._delta, *sensors)
+            sensors = np.empty(29)
+        current = self._current
+        status = plant_kernel.step_packed(
+            self._cable_rows, drives, self._rigid_packed, self._consts, self._encoder_consts, tau,
+            self._buffers[current], self._buffers[1 - current], sensors)
         if status == plant_kernel.STEP_BAD_TORQUE:
             raise PlantStateError('motor_torques must be finite, got %s' % tau.tolist())
         if status == plant_kernel.STEP_DIVERGED:
             raise PlantStateError('the simulation diverged at t = %.4f s (substep %.3g s)'
                                   % (self._time, h))
-        # The state arrays are never handed out (the properties copy): swap them.
-        self._spare = (self._q, self._qd, self._qdd, self._theta_m, self._theta_md)
-        self._q, self._qd, self._qdd = q, qd, qdd
-        self._theta_m, self._theta_md = theta_m, theta_md
+        # The state arrays are never handed out (the properties copy): swap the buffers.
+        self._current = current = 1 - current
+        self._q, self._qd, self._qdd, self._theta_m, self._theta_md = self._views[current]
         self._time += dt
         self._last_torque = tau
         if status == plant_kernel.STEP_OUTSIDE:
             self._tensions = self._encoder = None
             self._check_inside_base()
-        self._tensions = [force, None]
-        self._encoder = lengths
+        self._tensions = [sensors[21:29], None]
+        self._encoder = sensors[0:8]
 
     def _check_inside_base(self):
         half = np.array(self._half)
@@ -916,6 +942,7 @@ class SimulatedRobot:
             self._brake_angles = None
         if motor_velocities is not None:
             self._theta_md = _vector('motor_velocities', motor_velocities, 8)
+        self._pack()
         self._tensions = self._encoder = None
         self._rigid = None
         self._imu_yaw = None

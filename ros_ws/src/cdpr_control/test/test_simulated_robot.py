@@ -580,7 +580,8 @@ from cdpr_control.simulated_robot import SimulatedRobot
 from cdpr_control.simulation_config import PlantConfig
 from cdpr_kinematics.params import default_robot_params
 
-called = ('advance', 'actuated_tensions', 'step', 'encoder_lengths', 'rigid_body_terms')
+called = ('advance', 'actuated_tensions', 'step', 'step_packed', 'encoder_lengths',
+          'rigid_body_terms')
 inner = ('integrate', 'cable_forces', 'strand_laws', '_sum')
 
 
@@ -628,7 +629,7 @@ def test_plant_kernels_compile_once_at_construction():
     # Nothing compiles at import; the constructor compiles (or loads) the kernels the
     # plant calls, once, and nothing later adds a signature, whatever the inputs.
     assert before == dict.fromkeys(before, 0), result
-    assert all(warm[name] == 1 for name in ('advance', 'actuated_tensions', 'step',
+    assert all(warm[name] == 1 for name in ('advance', 'actuated_tensions', 'step', 'step_packed',
                                             'encoder_lengths', 'rigid_body_terms')), result
     assert after == warm, result
     # The kernels called only from compiled code: at most one signature (zero when

@@ -15,6 +15,7 @@
 
 import math
 
+from cdpr_control import plant_kernel
 from cdpr_control import simulation_config as sc
 from cdpr_control.simulated_robot import _PlantGeometry, SimulatedRobot
 from cdpr_control.simulation_truth import simulation_truth, truth_from_metadata, truth_metadata
@@ -206,11 +207,12 @@ def test_compiled_rigid_terms_and_the_step_sensors_match_the_reference_paths():
     ref_inv, ref_bias = robot._rigid_body_terms_reference()       # numpy dynamics_terms + inv
     np.testing.assert_allclose(inv, ref_inv, rtol=1e-12, atol=1e-12 * np.max(np.abs(ref_inv)))
     np.testing.assert_allclose(bias, ref_bias, rtol=1e-12, atol=1e-12)
-    rows = (np.empty(8), np.empty(8), np.empty(5), np.empty(8))
+    row = np.empty(29)                      # plant_kernel.SENSOR_COLUMNS
     torque = robot.holding_torques * 1.01
     for _ in range(5):
-        robot.step(torque, 1e-3, rows)
-    lengths, rates, pose, force = (row.copy() for row in rows)
+        robot.step(torque, 1e-3, row)
+    lengths, rates, pose, force = (row[a:b].copy() for a, b in
+                                   plant_kernel.SENSOR_COLUMNS.values())
     # What the properties compute from the state (a fresh state: no cached sensors).
     robot.set_state(pose=robot.true_pose)
     np.testing.assert_array_equal(robot.cable_lengths, lengths)
