@@ -147,7 +147,7 @@ def test_launch_file_starts_every_node_executable():
     assert "'hardware': decision.hardware" in source
     # The robot YAML is not copied into cdpr_bringup: it points at cdpr_kinematics.
     assert not (BRINGUP / 'config' / 'robot.yaml').exists()
-    assert "_share('cdpr_kinematics', 'config', 'robot.yaml')" in source
+    assert "_config('cdpr_kinematics', 'robot.yaml')" in source
 
 
 def test_record_command_uses_mcap_and_every_experiment_topic(tmp_path):

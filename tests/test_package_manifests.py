@@ -187,7 +187,7 @@ def test_ament_python_layout_and_installed_files(package_dir):
     assert 'share/ament_index/resource_index/packages' in installed.get('resource/' + name, [])
     assert 'share/' + name in installed.get('package.xml', [])
     shared = []
-    for folder in ('launch', 'config', 'rviz', 'urdf', 'meshes', name + '/config'):
+    for folder in ('launch', 'config', 'rviz', 'urdf', 'meshes'):
         if (package_dir / folder).is_dir():
             shared += [p for p in (package_dir / folder).rglob('*')
                        if p.is_file() and '__pycache__' not in p.parts and p.suffix != '.pyc']
@@ -196,6 +196,9 @@ def test_ament_python_layout_and_installed_files(package_dir):
                           installed.get(str(p.relative_to(package_dir)), []))]
     assert missing == [], 'not installed to share/%s by data_files (ros2 launch and ' \
         'get_package_share_directory cannot find them): %s' % (name, missing)
+    # The config files of the module are its package data: installed once, not to share/.
+    twice = sorted(item for item in installed if item.startswith(name + '/'))
+    assert twice == [], 'package data also installed by data_files: %s' % twice
 
 
 @pytest.mark.parametrize('package_dir', PYTHON_PACKAGES, ids=_ids(PYTHON_PACKAGES))

@@ -14,7 +14,6 @@
 
 """Setup script of the ament_python package cdpr_hw_can."""
 
-from glob import glob
 import os
 
 from setuptools import find_packages, setup
@@ -28,9 +27,9 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         (os.path.join('share', package_name), ['package.xml']),
-        (os.path.join('share', package_name, 'config'),
-         glob(package_name + '/config/*.yaml') + glob(package_name + '/config/*.eds')),
     ],
+    # The shipped config files are package data only (one installed copy: the one the
+    # library reads; the launch file finds it beside the module, not in share/).
     package_data={package_name: ['config/*.yaml', 'config/*.eds']},
     install_requires=['setuptools'],
     zip_safe=False,

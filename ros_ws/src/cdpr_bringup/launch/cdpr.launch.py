@@ -30,10 +30,13 @@ exists and is up, else the simulated robot (:mod:`cdpr_bringup.hardware_detect`)
 ``virtual`` buses against simulated CiA 402 drives (the CAN path without
 hardware). The robot YAML (Table 1) is the single source of the model
 parameters: every node gets the same file, by default the one installed with
-cdpr_kinematics.
+cdpr_kinematics. The config files of cdpr_kinematics, cdpr_control and cdpr_hw_can
+are installed once, as package data beside their modules (the files their libraries
+and the ``cdpr`` tool read); cdpr_bringup's own (nodes.yaml, RViz) are in its share/.
 """
 
 import datetime
+import importlib.util
 import os
 
 from ament_index_python.packages import get_package_share_directory
@@ -53,6 +56,12 @@ def _share(package, *parts):
     return os.path.join(get_package_share_directory(package), *parts)
 
 
+def _config(package, name):
+    """Return the shipped config file ``name`` of ``package`` (its package data)."""
+    spec = importlib.util.find_spec(package)     # locates the package, does not import it
+    return os.path.join(spec.submodule_search_locations[0], 'config', name)
+
+
 def _node(package, executable, parameter_files, name=None):
     # A process of several nodes (the controller's) gets no name: a name remaps every
     # node of the process.
@@ -65,9 +74,9 @@ def _launch_setup(context):
     robot_yaml = LaunchConfiguration('config').perform(context)
     can_yaml = LaunchConfiguration('can_config').perform(context)
     nodes_yaml = LaunchConfiguration('nodes_config').perform(context)
-    controller_yaml = _share('cdpr_control', 'config', 'controller.yaml')
-    simulation_yaml = _share('cdpr_control', 'config', 'simulation.yaml')
-    imu_yaml = _share('cdpr_hw_can', 'config', 'imu.yaml')
+    controller_yaml = _config('cdpr_control', 'controller.yaml')
+    simulation_yaml = _config('cdpr_control', 'simulation.yaml')
+    imu_yaml = _config('cdpr_hw_can', 'imu.yaml')
     can_interface = LaunchConfiguration('can_interface').perform(context)
     decision = decide_drive(sim, can_yaml)
     actions = [LogInfo(msg='[cdpr] ' + decision.reason)]
@@ -111,10 +120,10 @@ def generate_launch_description():
             'rviz', default_value='false',
             description='true: open RViz with the shipped configuration'),
         DeclareLaunchArgument(
-            'config', default_value=_share('cdpr_kinematics', 'config', 'robot.yaml'),
+            'config', default_value=_config('cdpr_kinematics', 'robot.yaml'),
             description='robot parameter file (Table 1), the single source for every node'),
         DeclareLaunchArgument(
-            'can_config', default_value=_share('cdpr_hw_can', 'config', 'can.yaml'),
+            'can_config', default_value=_config('cdpr_hw_can', 'can.yaml'),
             description='CAN parameter file of the drive bridge (buses, node ids, limits)'),
         DeclareLaunchArgument(
             'can_interface', default_value='',
