@@ -14,12 +14,12 @@
 """``cdpr sim circle --seeds``, the recorded truth and ``cdpr report --compare``."""
 
 import json
-import math
 
 from cdpr_bringup.cli import main
 from cdpr_control import robustness
 from cdpr_control.offline_stack import plan_circle, run_offline
 from cdpr_control.report import load_recording, true_errors
+from cdpr_control.sim_imu import wrap_angle
 from cdpr_control.simulation_config import load_simulation_config
 from cdpr_control.simulation_truth import truth_from_metadata, TRUTH_METADATA
 from cdpr_kinematics.params import load_robot_params
@@ -103,7 +103,15 @@ def test_truth_is_in_the_recording_and_a_calibrated_model_does_not_change_it(
     rec = load_recording(tmp_path / 'a' / 'run.mcap')
     t, position, phi = true_errors(rec)
     assert len(t) > 50 and np.max(np.linalg.norm(position, axis=1)) > 1e-4
-    assert np.all(np.abs(phi) < math.radians(10))
+    # The IMU error (measured - desired) is the true angle error plus bias and noise.
+    t0 = rec.trajectory_start
+    common, i_true, i_imu = np.intersect1d(np.round(t + t0, 6), np.round(rec.ee_t, 6),
+                                           return_indices=True)
+    assert len(common) > 20
+    offset = wrap_angle(rec.ee_error[i_imu] - phi[i_true])
+    noise = load_simulation_config(short_config).plant.imu_noise_std
+    bias = load_simulation_config(short_config).plant.imu_bias
+    assert np.all(np.abs(offset - bias) < 6 * noise + 1e-9)
 
 
 def test_report_compare_draws_the_true_errors_of_two_runs(tmp_path, capsys, short_config):
