@@ -566,21 +566,28 @@ def _batch_lstsq(jac, rhs):
 
 def _initial_poses(measured, params, tensions, compliance):
     """
-    Nominal-model FK of every sample (closed form, Eq. 10-23, refined).
+    Return the starting pose of every sample: nominal-model FK (Eq. 10-23, refined).
 
-    A sample whose lengths the closed form refuses (a triangle inequality broken
-    by the geometric errors) starts from the previous sample's pose instead, or
-    from the centre; the Gauss-Newton on the poses takes it from there.
+    The closed form ranks its branches by plausibility (theta in its range, the
+    platform below the base); its best is taken. A sample whose lengths it refuses
+    (a triangle inequality broken by the geometric errors) starts from whichever
+    of the previous sample's pose and the centre of the workspace fits its 8
+    lengths better after Gauss-Newton (:func:`_solve_poses`).
     """
     from cdpr_kinematics.forward_kinematics import forward_kinematics, NoRealSolutionError
+    centre = np.array([0.0, 0.0, 0.0, 0.0, 0.5 * math.pi])
     poses = np.empty((len(measured), 5))
-    previous = np.array([0.0, 0.0, 0.0, 0.0, 0.5 * math.pi])
     for i, lengths in enumerate(measured):
         try:
             poses[i] = forward_kinematics(lengths, params, tolerance=0.02).pose
+            continue
         except NoRealSolutionError:
-            poses[i] = previous
-        previous = poses[i]
+            pass
+        starts = np.array([poses[i - 1] if i else centre, centre])
+        load = None if tensions is None else np.repeat(tensions[i:i + 1], 2, axis=0)
+        solved, residual = _solve_poses(starts, np.repeat(measured[i:i + 1], 2, axis=0),
+                                        np.zeros(N_PARAMETERS), params, load, compliance)
+        poses[i] = solved[int(np.argmin(np.sum(residual ** 2, axis=1)))]
     return poses
 
 
