@@ -32,11 +32,13 @@ Per cycle, in the states that track a reference (:func:`control_cycle`):
    between two rows, plus the start offset times the blend weight w(tau) while
    a trajectory starts (a set point off the first sample by up to the start
    tolerance is blended out, never stepped); while stopping, scaled to the
-   slowed-down reference time tau(t) (``d/dt l(tau) = l_dot tau_dot``, ``l_ddot tau_dot^2 + l_dot tau_ddot``)
-   with the tension feedforward blended into the static tensions of the rest
-   point, and the feedforward of Eq. (60) recomputed;
+   slowed-down reference time tau(t) (``d/dt l(tau) = l_dot tau_dot``,
+   ``l_ddot tau_dot^2 + l_dot tau_ddot``) with the tension feedforward blended
+   into the static tensions of the rest point, and the feedforward of Eq. (60)
+   recomputed;
 3. control, Eq. (60):
-   ``tau = clip_rate(clip(tau_ff + PID(P (l_d - l), P (l_dot_d - l_dot))))``, the bounds tightened around the previous output by the torque-rate limit
+   ``tau = clip_rate(clip(tau_ff + PID(P (l_d - l), P (l_dot_d - l_dot))))``, the
+   bounds tightened around the previous output by the torque-rate limit
    (:func:`pid_step`); P projects onto the lengths a pose can produce (rows
    PROJECTOR of the reference, :mod:`cdpr_control.error_projection`; the
    identity when the projection is off), and the integral is projected with it;
