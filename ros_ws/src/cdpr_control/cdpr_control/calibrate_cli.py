@@ -37,6 +37,7 @@ complete robot parameter file: the nominal parameters plus
 ``robot.calibration.*`` (``cdpr_kinematics.params.write_robot_params``).
 """
 
+import dataclasses
 import json
 import math
 import pathlib
@@ -97,6 +98,10 @@ def register(subparsers):
                         default=calibration.DEFAULT_MIN_TENSION, metavar='N',
                         help='cables below this tension are left out of a sample [N] '
                              '(default %g)' % calibration.DEFAULT_MIN_TENSION)
+    parser.add_argument('--all-seen', action='store_true',
+                        help='write the least-squares fit over every direction the lengths see '
+                             '(the weak ones with their larger scatter) instead of its '
+                             'projection on the identifiable directions')
     parser.set_defaults(func=run_calibrate_command)
 
 
@@ -198,9 +203,12 @@ def truth_vector(truth):
 
 def calibrate(measurements, params, cable_stiffness=calibration.DEFAULT_CABLE_STIFFNESS,
               dead_length=calibration.DEFAULT_DEAD_LENGTH, max_std=calibration.DEFAULT_MAX_STD,
-              noise_std=None, min_tension=calibration.DEFAULT_MIN_TENSION):
+              noise_std=None, min_tension=calibration.DEFAULT_MIN_TENSION, all_seen=False):
     """
     Identify the calibration of a recording's measurements (see :func:`load_measurements`).
+
+    ``all_seen``: the calibrated parameters are the least-squares fit over every
+    seen direction (``result.theta_fit``) instead of its identifiable projection.
 
     Returns
     -------
@@ -237,6 +245,9 @@ def calibrate(measurements, params, cable_stiffness=calibration.DEFAULT_CABLE_ST
             break
         valid = valid.copy()
         valid[np.flatnonzero(result.used)[bad]] = False
+    if all_seen:
+        result = dataclasses.replace(result, theta=result.theta_fit)
+        result = dataclasses.replace(result, residual_after=result.residual_fit)
     offset, spread = calibration.imu_yaw_offset(
         result.poses, samples.t[result.used], measurements['imu_t'], measurements['imu_yaw'],
         nominal)
@@ -341,7 +352,8 @@ def run_calibrate_command(args):
         measurements = load_measurements(path)
         out = calibrate(measurements, params, cable_stiffness=args.cable_stiffness,
                         dead_length=args.dead_length, max_std=args.max_std,
-                        noise_std=args.noise_std, min_tension=args.min_tension)
+                        noise_std=args.noise_std, min_tension=args.min_tension,
+                        all_seen=args.all_seen)
     except (ValueError, OSError) as error:
         print('cdpr calibrate: error: %s' % one_line(error), file=sys.stderr)
         return 2
