@@ -31,6 +31,11 @@ import sys
 
 HERE = pathlib.Path(__file__).resolve().parent
 
+#: Options of a script when none are given: the 20-seed calibration study takes some
+#: 40 minutes on the shared 2-core machine, so `make bench` runs 3 seeds of it
+#: (``python benchmarks/bench_calibration.py --seeds 20`` for the full study).
+DEFAULT_OPTIONS = {'bench_calibration': ['--seeds', '3']}
+
 
 def main(argv=None):
     """Run each benchmark in a subprocess; return the number that failed."""
@@ -51,7 +56,8 @@ def main(argv=None):
         print('=' * 72)
         print(script.name, flush=True)
         print('=' * 72, flush=True)
-        extra = options.get(script.stem, options.get(script.stem[6:], []))
+        extra = options.get(script.stem, options.get(script.stem[6:],
+                                                     DEFAULT_OPTIONS.get(script.stem, [])))
         rc = subprocess.call([sys.executable, str(script)] + extra)
         if rc != 0:
             print('%s exited with %d' % (script.name, rc), flush=True)

@@ -38,7 +38,7 @@ from cdpr_kinematics.cli_args import (
     add_parser, finite_float, integer_type, non_negative_float, one_line)
 from cdpr_kinematics.planning.goal_check import GoalRejected
 
-DEFAULT_OUT = {'circle': 'runs/circle', 'goal': 'runs/goal'}
+DEFAULT_OUT = {'circle': 'runs/circle', 'goal': 'runs/goal', 'excite': 'runs/excite'}
 
 
 def _common_sim_arguments(parser):
@@ -103,6 +103,19 @@ def register(subparsers):
     goal.add_argument('--deg', action='store_true', help='psi, theta are in degrees')
     _common_sim_arguments(goal)
     goal.set_defaults(func=run_goal_command)
+    excite = add_parser(
+        motions, 'excite', help='the excitation motion of the self-calibration: dwell poses '
+                                'for `cdpr calibrate` (planning.excitation)')
+    excite.add_argument('--poses', type=integer_type(low=20, high=500), default=60,
+                        metavar='N', help='number of dwell poses (default 60)')
+    excite.add_argument('--dwell', type=finite_float, default=0.8, metavar='T',
+                        help='hold at each pose [s] (default 0.8; the calibration averages '
+                             'the last 0.1 s)')
+    excite.add_argument('--excitation-seed', type=integer_type(low=0, high=2 ** 32 - 1),
+                        default=0, metavar='S',
+                        help='seed of the candidate poses (default 0: the shipped motion)')
+    _common_sim_arguments(excite)
+    excite.set_defaults(func=run_excite_command)
     report_parser = add_parser(
         subparsers, 'report', help='summary and figures (Figs. 8-10) of a ROS 2 MCAP recording',
         description='Analyse an offline run or a rosbag2 MCAP of the prototype with the '
@@ -155,6 +168,11 @@ def _simulate(args, plan, motion):
         print('cdpr sim %s: goal rejected (%s): %s; nothing moved'
               % (motion, rejection.reason.name, rejection.message), file=sys.stderr)
         return 1
+    except ValueError as error:
+        # ExcitationError, TrajectoryError ...: a motion that cannot be planned.
+        print('cdpr sim %s: error: %s; nothing moved' % (motion, one_line(error)),
+              file=sys.stderr)
+        return 2
     run = offline_stack.run_offline(
         trajectory, params, mismatch=args.mismatch, feedforward=not args.no_feedforward,
         sim_config=sim_config, seed=args.seed, goal_id=motion if motion == 'goal' else '',
@@ -212,6 +230,13 @@ def run_circle_command(args):
         return _robustness(args)
     return _simulate(args, lambda params: offline_stack.plan_circle(params, args.duration),
                      'circle')
+
+
+def run_excite_command(args):
+    """Run ``cdpr sim excite``: the excitation motion, recorded for ``cdpr calibrate``."""
+    from cdpr_kinematics.planning.excitation import plan_excitation
+    return _simulate(args, lambda params: plan_excitation(
+        params, n_poses=args.poses, dwell=args.dwell, seed=args.excitation_seed), 'excite')
 
 
 def _robustness(args):
