@@ -120,3 +120,15 @@ def test_bad_simulation_files_exit_with_an_error_naming_the_file_and_key(
     err = capsys.readouterr().err
     assert str(path) in err and re.search(match, err), err
     assert not out.exists()
+
+
+def test_sim_excite_refuses_bad_arguments_before_any_motion(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(['sim', 'excite', '--poses', '5'])
+    assert exit_info.value.code == 2
+    assert 'outside [20, 500]' in capsys.readouterr().err
+    out = tmp_path / 'excite'
+    assert main(['sim', 'excite', '--dwell', '0.05', '--out', str(out)]) == 2
+    err = capsys.readouterr().err
+    assert 'dwell' in err and 'nothing moved' in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
