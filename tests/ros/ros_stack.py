@@ -844,6 +844,13 @@ def assert_converged(stack, goal, tolerance=0.002, angle_tolerance=0.01, timeout
     return last[0]
 
 
+#: How long the shutdown tests wait for ``ros2 launch`` to exit after SIGINT [s]:
+#: below its sigterm_timeout (5 s), after which it would escalate to SIGTERM (a
+#: problem :func:`clean_shutdown_problems` reports). On the shared 2-core VM a clean
+#: exit took 0.5 to 4.6 s, so the wait is no tighter than the escalation.
+SIGINT_WAIT = 4.5
+
+
 def clean_shutdown_problems(stopped, processes):
     """Return what is wrong with how a stack stopped on SIGINT (empty list: clean)."""
     problems = []

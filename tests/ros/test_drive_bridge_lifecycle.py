@@ -162,6 +162,6 @@ def test_configure_again(stack):
 
 
 def test_sigint_stops_every_process_cleanly(stack):
-    stopped = stack.stop(timeout=2.0)
+    stopped = stack.stop(timeout=ros_stack.SIGINT_WAIT)
     problems = ros_stack.clean_shutdown_problems(stopped, PROCESSES)
     assert not problems, '%s\n(SIGINT to exit: %.2f s)' % ('\n'.join(problems), stopped.seconds)
