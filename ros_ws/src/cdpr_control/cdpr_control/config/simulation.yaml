@@ -44,9 +44,10 @@
         inertia_error: 0.1
         motor_inertia_error: 0.1
         friction_error: 0.3
-        # 0.5 mm: with 1 mm and stiff cables, the joint-space PID (integral action)
-        # pulls 8 lengths onto a 5-DOF platform of another geometry and single
-        # cables go slack on the circle (not seen on the prototype).
+        # 0.5 mm on every point (exactly): the preset of the README's circle figures.
+        # It was chosen when the PID still acted on all 8 length errors (at 1 mm its
+        # integral slackened cables); the range-projected PID (controller.pid.
+        # error_projection) holds 3 mm (geometry-3mm, 50 seeds without slack).
         attachment_error: 0.0005
         com_offset: 0.002
         cable_axial_stiffness: 5.0e+4
