@@ -40,7 +40,6 @@ complete robot parameter file: the nominal parameters plus
 import dataclasses
 import json
 import math
-import pathlib
 import sys
 import time
 
@@ -105,22 +104,6 @@ def register(subparsers):
     parser.set_defaults(func=run_calibrate_command)
 
 
-def _find_mcap(bag):
-    path = pathlib.Path(bag)
-    if path.is_dir():
-        found = sorted(path.glob('*.mcap'))
-        if not found:
-            raise OSError('%s is a folder without an .mcap file' % path)
-        return found[0]
-    if not path.is_file():
-        raise OSError('%s: no such file' % path)
-    return path
-
-
-def _matches(topic, name):
-    return topic.lstrip('/') == name or topic.endswith('/' + name)
-
-
 def load_measurements(path):
     """
     Read the robot's own measurements (and the simulation truth, if any) of a recording.
@@ -140,7 +123,7 @@ def load_measurements(path):
     """
     from mcap.reader import make_reader
     from cdpr_control.mcap_recording import read_messages
-    from cdpr_control.report import yaw_from_quaternion
+    from cdpr_control.report import topic_matches, yaw_from_quaternion
     try:
         with open(path, 'rb') as stream:
             reader = make_reader(stream)
@@ -156,9 +139,9 @@ def load_measurements(path):
     except Exception as error:  # noqa: B902 - mcap raises several types; re-raised typed
         raise CalibrationInputError('%s is not a readable MCAP file: %s'
                                     % (path, one_line(error) or type(error).__name__)) from None
-    samples = [t for t in topics if _matches(t, names.TOPIC_CONTROL_SAMPLES)]
-    joints = [t for t in topics if _matches(t, names.TOPIC_JOINT_STATES)]
-    imu = [t for t in topics if _matches(t, names.TOPIC_IMU)]
+    samples = [t for t in topics if topic_matches(t, names.TOPIC_CONTROL_SAMPLES)]
+    joints = [t for t in topics if topic_matches(t, names.TOPIC_JOINT_STATES)]
+    imu = [t for t in topics if topic_matches(t, names.TOPIC_IMU)]
     wanted = (samples or joints) + imu
     rows, imu_rows = [], []
     for topic, _, log_time, msg in read_messages(path, wanted):
@@ -347,7 +330,8 @@ def run_calibrate_command(args):
     """Run ``cdpr calibrate``; return the exit status."""
     from cdpr_kinematics.params import load_robot_params, write_robot_params
     try:
-        path = _find_mcap(args.bag)
+        from cdpr_control.report import find_mcap
+        path = find_mcap(args.bag)
         params = load_robot_params(args.params)
         measurements = load_measurements(path)
         out = calibrate(measurements, params, cable_stiffness=args.cable_stiffness,

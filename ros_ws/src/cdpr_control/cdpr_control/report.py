@@ -161,10 +161,31 @@ class Recording:
     true_phi: np.ndarray = dataclasses.field(default_factory=lambda: _empty())
 
 
-def _matches(topic, name):
+def topic_matches(topic, name):
     """Whether a recorded topic is ``name`` (relative name, any namespace)."""
     name = name.lstrip('/')
     return topic.lstrip('/') == name or topic.endswith('/' + name)
+
+
+def find_mcap(bag):
+    """
+    Return the MCAP file of ``bag``: the file itself, or the first .mcap of a folder.
+
+    Raises
+    ------
+    OSError
+        No such file, or a folder (a rosbag2 bag) without an .mcap file.
+
+    """
+    path = pathlib.Path(bag)
+    if path.is_dir():
+        found = sorted(path.glob('*.mcap'))
+        if not found:
+            raise OSError('%s is a folder without an .mcap file' % path)
+        return found[0]
+    if not path.is_file():
+        raise OSError('%s: no such file' % path)
+    return path
 
 
 def _stamp(message, log_time_ns):
@@ -240,11 +261,11 @@ def load_recording(path):
     estimated = []
     for topic, _, log_time, msg in read_messages(path):
         t = _stamp(msg, log_time)
-        if _matches(topic, names.TOPIC_CONTROL_SAMPLES):
+        if topic_matches(topic, names.TOPIC_CONTROL_SAMPLES):
             if sample_order is None:
                 sample_order = _joint_order(msg.joint_names)
             samples.append(_sample_rows(msg, t, sample_order))
-        elif _matches(topic, names.TOPIC_JOINT_STATES):
+        elif topic_matches(topic, names.TOPIC_JOINT_STATES):
             if order is None:
                 order = _joint_order(msg.name)
             rows['joint'].append((t, [msg.position[k] for k in order],
@@ -252,7 +273,7 @@ def load_recording(path):
                                   [math.nan] * 8,
                                   [msg.effort[k] for k in order] if msg.effort else
                                   [math.nan] * 8))
-        elif _matches(topic, names.TOPIC_CABLE_TRAJECTORY):
+        elif topic_matches(topic, names.TOPIC_CABLE_TRAJECTORY):
             traj_order = _joint_order(msg.joint_names)
             rec.trajectory_start = t
             points = msg.points
@@ -268,26 +289,26 @@ def load_recording(path):
                         _array([[getattr(p, key)[k] for k in traj_order] for p in points], 8,
                                'cable trajectory ' + key)
                         if points and len(getattr(points[0], key)) else _empty(8))
-        elif _matches(topic, names.TOPIC_DESIRED_POSE):
+        elif topic_matches(topic, names.TOPIC_DESIRED_POSE):
             rows['desired'].append((t, _pose_row(msg.pose), msg.pose.phi))
-        elif _matches(topic, TOPIC_SIM_TRUE_POSE):
+        elif topic_matches(topic, TOPIC_SIM_TRUE_POSE):
             rows['true'].append((t, _pose_row(msg.pose), msg.pose.phi))
-        elif _matches(topic, names.TOPIC_POSE):
+        elif topic_matches(topic, names.TOPIC_POSE):
             rows['pose'].append((t, _pose_row(msg.pose), msg.pose.phi, msg.residual_rms))
-        elif _matches(topic, names.TOPIC_IMU):
+        elif topic_matches(topic, names.TOPIC_IMU):
             o = msg.orientation
             rows['imu'].append((t, float(yaw_from_quaternion(o.x, o.y, o.z, o.w))))
-        elif _matches(topic, names.TOPIC_EE_ANGLE):
+        elif topic_matches(topic, names.TOPIC_EE_ANGLE):
             rows['ee'].append((t, msg.measured, msg.desired, msg.error))
-        elif _matches(topic, names.TOPIC_CABLE_TENSIONS):
+        elif topic_matches(topic, names.TOPIC_CABLE_TENSIONS):
             rows['tension'].append((t, list(msg.actuated), list(msg.physical)))
             estimated.append(bool(msg.estimated))
-        elif _matches(topic, names.TOPIC_DIAGNOSTICS):
+        elif topic_matches(topic, names.TOPIC_DIAGNOSTICS):
             for status in msg.status:
                 values = {kv.key: kv.value for kv in status.values}
                 values['_name'] = status.name
                 rec.diagnostics.append((t, values))
-        elif _matches(topic, names.TOPIC_GOAL_STATUS):
+        elif topic_matches(topic, names.TOPIC_GOAL_STATUS):
             rec.goal_statuses.append((t, msg.goal_id, msg.status, msg.reason, msg.message))
     if samples:
         # Every loop cycle (1 kHz); cycles without a valid measurement are left out.

@@ -287,29 +287,17 @@ def run_goal_command(args):
                      'goal')
 
 
-def _find_mcap(bag):
-    path = pathlib.Path(bag)
-    if path.is_dir():
-        found = sorted(path.glob('*.mcap'))
-        if not found:
-            raise OSError('%s is a folder without an .mcap file' % path)
-        return found[0]
-    if not path.is_file():
-        raise OSError('%s: no such file' % path)
-    return path
-
-
 def run_report_command(args):
     """Run ``cdpr report BAG``; return the exit status."""
     from cdpr_control import report
-    path = _find_mcap(args.bag)
+    path = report.find_mcap(args.bag)
     params = _load_params(args)
     recording = report.load_recording(path)
     summary = report.summarize(recording, params)
     out = pathlib.Path(args.out) if args.out else path.parent / 'report'
     figures = [] if args.no_plots else report.plot_report(recording, out, params)
     if args.compare:
-        paths = [path] + [_find_mcap(bag) for bag in args.compare]
+        paths = [path] + [report.find_mcap(bag) for bag in args.compare]
         labels = ([label.strip() for label in args.labels.split(',')] if args.labels
                   else [str(p) for p in paths])
         if len(labels) != len(paths):
