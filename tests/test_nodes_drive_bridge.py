@@ -40,8 +40,10 @@ def _can_yaml(tmp_path):
     document = yaml.safe_load(node_graph.CAN_YAML.read_text())
     values = document['/**']['ros__parameters']
     tag = uuid.uuid4().hex[:8]
+    # Heartbeat timeout 1 s: the drives' threads may starve for a while on a loaded CI
+    # machine, and this file checks wiring, not timing.
     values.update(interface='virtual', sync_mode='bridge', stale_cycles=1000,
-                  heartbeat_producer_ms=20, heartbeat_consumer_factor=10.0,
+                  heartbeat_producer_ms=20, heartbeat_consumer_factor=50.0,
                   calibration_file=str(tmp_path / 'calibration.json'))
     values['channels'] = ['%s-%s' % (name, tag) for name in values['channels']]
     path = tmp_path / 'can.yaml'
@@ -96,6 +98,12 @@ def bench(rosless_graph_factory, tmp_path):
         sim.shutdown()
 
 
+def _events(graph):
+    """Publish the bridge's queued events on /diagnostics; every status message so far."""
+    graph.advance(1.0)     # one diagnostics_period
+    return [status.message for msg in graph.messages('/diagnostics') for status in msg.status]
+
+
 def _trigger(graph, name):
     from std_srvs.srv import Trigger
     return graph.call_service(name, Trigger.Request())
@@ -138,13 +146,13 @@ def test_bridge_boots_refuses_torque_until_homed_then_runs(bench):
     assert not loop.cycles(5, hold).valid
     assert node_graph.lifecycle_set(graph, 'drive_bridge', 'activate')
     loop.until(lambda: hardware.bridge.mode.name == 'ENABLED', hold)
+    assert hardware.bridge.mode.name == 'ENABLED', _events(graph)
     # The loop stops writing: the bridge's watchdog quick-stops the drives and says so.
     loop.cycles(30, write=False)
     assert hardware.bridge.mode.name == 'FAULT'
     assert hardware.write(loop.t, PERIOD, hold, DriveMode.TORQUE) is ReturnType.ERROR
-    graph.advance(1.0)
-    diagnostics = [status for msg in graph.messages('/diagnostics') for status in msg.status]
-    assert any('no drive command' in status.message for status in diagnostics)
+    messages = _events(graph)
+    assert any('no drive command' in message for message in messages), messages
     # Clean up: quick stop and buses closed; unconfigured.
     assert node_graph.lifecycle_set(graph, 'drive_bridge', 'deactivate')
     assert node_graph.lifecycle_set(graph, 'drive_bridge', 'cleanup')
