@@ -51,6 +51,7 @@ __all__ = [
     'end_effector_angle', 'generalized_coordinates',
     'platform_attachment_points',
     'platform_attachment_points_local', 'rotation_z', 'subplatform_angles', 'wrap_angle',
+    'yaw_from_quaternion',
 ]
 
 #: Sub-platform (0: theta1, 1: theta2) of each actuated cable, names.JOINT_NAMES order.
@@ -66,6 +67,52 @@ _ACTUATED = ((0, None), (1, None), (2, None), (3, None), (0, 2), (1, 2), (2, 2),
 def wrap_angle(angle):
     """Return ``angle`` [rad] wrapped to [-pi, pi), any shape."""
     return np.mod(np.asarray(angle, dtype=float) + math.pi, 2.0 * math.pi) - math.pi
+
+
+def yaw_from_quaternion(x, y, z, w):
+    """
+    Return the yaw [rad] in [-pi, pi) of quaternions given as (x, y, z, w).
+
+    The yaw is the rotation about z of the z-y-x (yaw-pitch-roll) Euler
+    decomposition, ``atan2(2 (w z + x y), w^2 + x^2 - y^2 - z^2)``. Both
+    arguments of ``atan2`` are homogeneous of degree 2 in the quaternion, so
+    a quaternion that is not of unit norm gives the yaw of ``q / |q|``, and
+    ``q`` and ``-q`` give the same yaw. For unit quaternions the second
+    argument equals the textbook ``1 - 2 (y^2 + z^2)``. The result is
+    wrapped with :func:`wrap_angle`, so a yaw of exactly +pi comes out as -pi.
+
+    Parameters
+    ----------
+    x, y, z, w : float or array_like, shape (...)
+        Quaternion components in the field order of geometry_msgs/Quaternion
+        (vector part first, scalar part last); broadcast against each other.
+
+    Returns
+    -------
+    float or ndarray, shape (...)
+        Yaw [rad]; a float when all four inputs are scalars.
+
+    Raises
+    ------
+    ModelInputError
+        A component that is not a real number or not finite (named ``x``,
+        ``y``, ``z`` or ``w``), components that do not broadcast, or a
+        quaternion of norm below 1e-6 (no orientation).
+
+    """
+    parts = [real_array('quaternion %s' % name, value, error=ModelInputError)
+             for name, value in zip('xyzw', (x, y, z, w))]
+    try:
+        x, y, z, w = np.broadcast_arrays(*parts)
+    except ValueError:
+        raise ModelInputError('quaternion components x, y, z, w do not broadcast: shapes %s'
+                              % [p.shape for p in parts]) from None
+    norm_sq = x * x + y * y + z * z + w * w
+    if np.any(norm_sq < 1e-12):
+        raise ModelInputError('quaternion norm %.3g below 1e-6: not an orientation'
+                              % math.sqrt(float(np.min(norm_sq))))
+    yaw = wrap_angle(np.arctan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z))
+    return float(yaw) if yaw.ndim == 0 else yaw
 
 
 def base_attachment_points(params):

@@ -18,7 +18,8 @@ import math
 from cdpr_kinematics.geometry import (
     base_attachment_points, configuration_from_subplatform_angles, end_effector_angle,
     generalized_coordinates, ModelInputError, platform_attachment_points,
-    platform_attachment_points_local, rotation_z, subplatform_angles)
+    platform_attachment_points_local, rotation_z, subplatform_angles, wrap_angle,
+    yaw_from_quaternion)
 from cdpr_kinematics.params import RobotParams
 import numpy as np
 import pytest
@@ -93,3 +94,42 @@ def test_generalized_coordinates_eq_7():
 def test_bad_pose_is_rejected(bad):
     with pytest.raises(ModelInputError):
         platform_attachment_points(bad, PARAMS)
+
+
+def test_yaw_from_quaternion_recovers_zyx_yaw_of_scipy_rotations():
+    """Independent oracle: scipy's z-y-x Euler rotations, any scale and sign of q."""
+    from scipy.spatial.transform import Rotation
+    rng = np.random.default_rng(4)
+    yaw = rng.uniform(-math.pi, math.pi, 200)
+    pitch = rng.uniform(-1.4, 1.4, 200)
+    roll = rng.uniform(-math.pi, math.pi, 200)
+    q = Rotation.from_euler('ZYX', np.column_stack([yaw, pitch, roll])).as_quat()  # x, y, z, w
+    got = wrap_angle(yaw_from_quaternion(*q.T) - yaw)
+    np.testing.assert_allclose(got, 0.0, atol=1e-12)
+    scaled = -2.5 * q
+    np.testing.assert_allclose(wrap_angle(yaw_from_quaternion(*scaled.T) - yaw), 0.0,
+                               atol=1e-12)
+    # Broadcasting: one yaw quaternion per row against a scalar x = 0.
+    half = 0.5 * yaw[:5]
+    np.testing.assert_allclose(yaw_from_quaternion(0.0, 0.0, np.sin(half), np.cos(half)),
+                               yaw[:5], atol=1e-12)
+
+
+def test_yaw_from_quaternion_scalar_and_convention():
+    """Scalars give a float; a half turn about z is -pi, as wrap_angle's [-pi, pi)."""
+    got = yaw_from_quaternion(0.0, 0.0, math.sin(0.35), math.cos(0.35))
+    assert isinstance(got, float)
+    assert got == pytest.approx(0.7, abs=1e-15)
+    assert yaw_from_quaternion(0.0, 0.0, 1.0, 0.0) == -math.pi
+    assert yaw_from_quaternion(0, 0, 0, 1) == 0.0
+
+
+@pytest.mark.parametrize('bad, word', [
+    ((0.0, 0.0, 0.0, 0.0), 'norm'),
+    ((0.0, float('nan'), 0.0, 1.0), 'quaternion y'),
+    ((0.0, 0.0, 'z', 1.0), 'quaternion z'),
+    ((np.zeros(3), 0.0, 0.0, np.ones(2)), 'broadcast'),
+])
+def test_yaw_from_quaternion_rejects_bad_input(bad, word):
+    with pytest.raises(ModelInputError, match=word):
+        yaw_from_quaternion(*bad)
