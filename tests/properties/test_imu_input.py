@@ -31,6 +31,7 @@ import can
 from cdpr_hw_can import imu_readers
 from cdpr_hw_can import imu_yaw
 from cdpr_hw_can import lpbus
+from cdpr_kinematics import geometry
 from hypothesis import given
 from hypothesis import strategies as st
 import numpy as np
@@ -85,7 +86,7 @@ def test_lpbus_decoder_passes_on_only_plausible_yaws(garbage, yaws, cut):
     # The valid samples after the garbage are all there, last, in order.
     tail = out[len(out) - len(yaws):]
     assert len(out) >= len(yaws)
-    assert np.allclose(imu_yaw.wrap_angle(np.array(tail) - np.array(yaws, dtype=float)), 0.0,
+    assert np.allclose(geometry.wrap_angle(np.array(tail) - np.array(yaws, dtype=float)), 0.0,
                        atol=1e-5)
 
 
@@ -190,7 +191,7 @@ def test_can_reader_passes_on_only_plausible_yaws(reader, garbage, yaw):
     for cob, data in reader.decoder.encode(fields):
         reader.on_message(can.Message(arbitration_id=cob, data=data, is_extended_id=False))
     assert len(yaws) == 1 and plausible(yaws[0])
-    assert abs(imu_yaw.wrap_angle(yaws[0] - yaw)) < 2e-4
+    assert abs(geometry.wrap_angle(yaws[0] - yaw)) < 2e-4
 
 
 @given(garbage=st.lists(imu_frames().filter(lambda m: not m.is_error_frame), max_size=20))

@@ -22,37 +22,24 @@ returns
 
 with phi from Eq. (6) of the TRUE platform configuration, a bias b (constant
 plus an optional random walk, ``bias_random_walk`` in rad/sqrt(s)) and white
-noise. The result is wrapped to (-pi, pi] as a yaw reading is. All randomness
+noise. The result is wrapped to [-pi, pi) (:func:`cdpr_kinematics.geometry.wrap_angle`)
+as a yaw reading is. All randomness
 comes from one seeded ``numpy.random.Generator`` owned by the instance.
 """
 
 import math
 
 from cdpr_kinematics import geometry
+from cdpr_kinematics.geometry import wrap_angle
 import numpy as np
+
+# wrap_angle is re-exported for report and offline_stack, which import it from here;
+# the one definition is cdpr_kinematics.geometry.wrap_angle.
+__all__ = ['ImuConfigError', 'SimulatedImu', 'quaternion_from_yaw', 'wrap_angle']
 
 
 class ImuConfigError(ValueError):
     """A parameter of the simulated IMU is out of range."""
-
-
-def wrap_angle(angle):
-    """
-    Wrap angles to (-pi, pi].
-
-    Parameters
-    ----------
-    angle : array_like, shape (...)
-        Angles [rad].
-
-    Returns
-    -------
-    ndarray or float, shape (...)
-        The same angles in (-pi, pi] [rad].
-
-    """
-    wrapped = np.pi - np.mod(np.pi - np.asarray(angle, dtype=float), 2.0 * np.pi)
-    return float(wrapped) if np.ndim(wrapped) == 0 else wrapped
 
 
 def quaternion_from_yaw(yaw):
@@ -151,7 +138,7 @@ class SimulatedImu:
         Returns
         -------
         float
-            Measured yaw [rad] in (-pi, pi].
+            Measured yaw [rad] in [-pi, pi).
 
         """
         if not (math.isfinite(psi) and math.isfinite(theta)):
@@ -162,4 +149,4 @@ class SimulatedImu:
             self._bias += self._bias_random_walk * math.sqrt(dt) * self._rng.standard_normal()
         noise = self._noise_std * self._rng.standard_normal() if self._noise_std > 0.0 else 0.0
         yaw = self.true_angle(psi, theta) + self._bias + noise
-        return yaw if -math.pi < yaw <= math.pi else wrap_angle(yaw)
+        return yaw if -math.pi <= yaw < math.pi else wrap_angle(yaw)

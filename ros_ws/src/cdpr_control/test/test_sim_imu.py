@@ -15,8 +15,9 @@
 
 import math
 
-from cdpr_control.sim_imu import ImuConfigError, quaternion_from_yaw, SimulatedImu, wrap_angle
+from cdpr_control.sim_imu import ImuConfigError, quaternion_from_yaw, SimulatedImu
 from cdpr_kinematics import geometry
+from cdpr_kinematics.geometry import wrap_angle
 from cdpr_kinematics.params import default_robot_params
 import numpy as np
 import pytest
@@ -55,7 +56,7 @@ def test_same_seed_same_samples_and_random_walk_grows():
 def test_wrap_and_quaternion():
     angles = np.array([-7.0, -math.pi, -1.0, 0.0, 2.0, math.pi, 9.0])
     wrapped = wrap_angle(angles)
-    assert np.all(wrapped > -math.pi) and np.all(wrapped <= math.pi)
+    assert np.all(wrapped >= -math.pi) and np.all(wrapped < math.pi)
     np.testing.assert_allclose(np.cos(wrapped), np.cos(angles), atol=1e-12)
     np.testing.assert_allclose(np.sin(wrapped), np.sin(angles), atol=1e-12)
     quaternion = quaternion_from_yaw(angles)

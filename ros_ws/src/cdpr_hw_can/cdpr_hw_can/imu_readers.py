@@ -29,6 +29,7 @@ import threading
 from cdpr_hw_can import imu_can
 from cdpr_hw_can import imu_yaw
 from cdpr_hw_can import lpbus
+from cdpr_kinematics import geometry
 from cdpr_kinematics import validation
 
 #: Defaults of the reader options (the node may pass a subset).
@@ -61,7 +62,7 @@ def yaw_of_sample(fields, mapped=None):
     if 'quaternion' in fields:
         yaw = imu_yaw.yaw_from_quaternion(fields['quaternion'])
     elif 'euler' in fields:
-        yaw = imu_yaw.wrap_angle(float(fields['euler'][2]))
+        yaw = geometry.wrap_angle(float(fields['euler'][2]))
     else:
         raise lpbus.LpBusError('IMU sample has neither quaternion nor Euler angles: '
                                'enable one')

@@ -37,6 +37,7 @@ The readers check every orientation axis before a yaw leaves them
 import dataclasses
 import math
 
+from cdpr_kinematics import geometry
 from cdpr_kinematics import validation
 import numpy as np
 
@@ -86,12 +87,6 @@ def check_orientation(fields, mapped=None):
             euler = euler[list(mapped['euler'])]
         validation.real_array('IMU Euler angles [rad]', euler, error=ImuYawError,
                               low=-_EULER_LIMIT, high=_EULER_LIMIT)
-
-
-def wrap_angle(angle):
-    """Return angles [rad] wrapped to (-pi, pi], same shape."""
-    wrapped = np.pi - np.mod(np.pi - np.asarray(angle, dtype=float), 2.0 * np.pi)
-    return wrapped if np.ndim(wrapped) else float(wrapped)
 
 
 def yaw_from_quaternion(q):
@@ -166,7 +161,7 @@ class YawUnwrapper:
         if self._last is None:
             self._value = yaw
         else:
-            self._value += wrap_angle(yaw - self._last)
+            self._value += geometry.wrap_angle(yaw - self._last)
         self._last = yaw
         return self._value
 
@@ -247,8 +242,7 @@ class EndEffectorAngleMonitor:
 
     def model_angle(self, psi, theta):
         """Return the model's end-effector angle phi [rad], Eq. (6)."""
-        from cdpr_kinematics.geometry import end_effector_angle
-        return float(end_effector_angle(psi, theta, self.params))
+        return float(geometry.end_effector_angle(psi, theta, self.params))
 
     def _raw(self, yaw):
         return self.sign * self.unwrapper.update(yaw) - self.mounting_offset

@@ -22,6 +22,7 @@ import can
 from cdpr_hw_can import imu_can
 from cdpr_hw_can import imu_readers
 from cdpr_hw_can import imu_yaw
+from cdpr_kinematics import geometry
 import numpy as np
 import pytest
 
@@ -43,9 +44,9 @@ def test_yaw_from_quaternion_across_pi_and_tilt():
     pitch = rng.uniform(-0.3, 0.3, yaw.shape)
     q = quaternion_from_euler(roll, pitch, yaw)
     got = imu_yaw.yaw_from_quaternion(q)
-    assert np.allclose(imu_yaw.wrap_angle(got - yaw), 0.0, atol=1e-9)
+    assert np.allclose(geometry.wrap_angle(got - yaw), 0.0, atol=1e-9)
     # q and -q are the same orientation; scale does not matter.
-    assert np.allclose(imu_yaw.wrap_angle(imu_yaw.yaw_from_quaternion(-3.0 * q) - yaw), 0.0,
+    assert np.allclose(geometry.wrap_angle(imu_yaw.yaw_from_quaternion(-3.0 * q) - yaw), 0.0,
                        atol=1e-9)
     with pytest.raises(imu_yaw.ImuYawError, match='norm'):
         imu_yaw.yaw_from_quaternion(np.zeros(4))
@@ -58,7 +59,7 @@ def test_yaw_from_quaternion_across_pi_and_tilt():
 def test_unwrap_follows_several_turns():
     truth = np.linspace(-1.0, 4.25 * np.pi * 1.5, 2000)      # > 3 turns
     unwrapper = imu_yaw.YawUnwrapper()
-    out = [unwrapper.update(imu_yaw.wrap_angle(a)) for a in truth]
+    out = [unwrapper.update(geometry.wrap_angle(a)) for a in truth]
     assert np.allclose(out, truth, atol=1e-9)
     with pytest.raises(imu_yaw.ImuYawError):
         unwrapper.update(float('nan'))
@@ -72,7 +73,7 @@ def test_end_effector_angle_error_against_eq6():
     theta0 = params.theta20 - params.theta10
     # At the home configuration the IMU reads some arbitrary heading.
     heading = 2.9
-    monitor.zero(imu_yaw.wrap_angle(heading + 0.3), 0.0, theta0)
+    monitor.zero(geometry.wrap_angle(heading + 0.3), 0.0, theta0)
     rng = np.random.default_rng(9)
     t = np.linspace(0.0, 5.0, 500)
     psi = 0.4 * np.sin(2 * np.pi * t / 5.0)
@@ -81,7 +82,7 @@ def test_end_effector_angle_error_against_eq6():
         - params.eta * (params.theta20 - params.theta10)          # Eq. (6)
     error_true = np.radians(rng.uniform(-2.05, 2.81, t.shape))
     for k in range(t.size):
-        yaw = imu_yaw.wrap_angle(heading + 0.3 + (phi[k] - params.phi0) + error_true[k])
+        yaw = geometry.wrap_angle(heading + 0.3 + (phi[k] - params.phi0) + error_true[k])
         sample = monitor.update(yaw, psi[k], theta[k])
         assert sample.desired == pytest.approx(phi[k], abs=1e-12)
         assert sample.error == pytest.approx(error_true[k], abs=1e-9)
@@ -145,7 +146,7 @@ def test_can_reader_on_a_virtual_bus():
         reader.close()
         sensor.shutdown()
         listener_bus.shutdown()
-    assert np.allclose(imu_yaw.wrap_angle(np.array(got) - yaws), 0.0, atol=3e-4)
+    assert np.allclose(geometry.wrap_angle(np.array(got) - yaws), 0.0, atol=3e-4)
     assert math.isclose(abs(got[0]), 3.1, abs_tol=3e-4)
 
 
@@ -154,7 +155,7 @@ def test_yaw_from_an_imu_message():
     for yaw in (-3.0, 0.0, 1.0, 3.1):
         w, x, y, z = quaternion_from_euler(0.02, 0.01, yaw)
         msg = SimpleNamespace(orientation=SimpleNamespace(x=x, y=y, z=z, w=w))
-        assert imu_yaw.wrap_angle(imu_yaw.yaw_from_imu_message(msg) - yaw) == pytest.approx(
+        assert geometry.wrap_angle(imu_yaw.yaw_from_imu_message(msg) - yaw) == pytest.approx(
             0.0, abs=1e-9)
 
 

@@ -52,7 +52,7 @@ from dataclasses import dataclass, field
 import math
 
 from cdpr_kinematics.fk_refinement import refine_pose
-from cdpr_kinematics.geometry import actuated_cable_geometry, base_attachment_points
+from cdpr_kinematics.geometry import actuated_cable_geometry, base_attachment_points, wrap_angle
 from cdpr_kinematics.inverse_kinematics import cable_lengths
 from cdpr_kinematics.jacobian import pose_jacobian
 from cdpr_kinematics.validation import as_batch, ModelInputError
@@ -136,15 +136,10 @@ class FKResult:
         return _as_candidates(self.raw_candidates)
 
 
-def _wrap(angle):
-    """Return ``angle`` wrapped to [-pi, pi) (scalar version of geometry.wrap_angle)."""
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
-
-
 def _configuration(theta1, theta2):
     """Return (psi, theta) from (theta1, theta2), inverse of Eq. (4)-(5), wrapped."""
-    theta = _wrap(theta2 - theta1)
-    return _wrap(theta1 + 0.5 * theta), theta
+    theta = wrap_angle(theta2 - theta1)
+    return wrap_angle(theta1 + 0.5 * theta), theta
 
 
 class _SubplatformConstants:
@@ -483,8 +478,8 @@ def forward_kinematics_batch(lengths, params, refine=True, tolerance=1e-3, max_i
         raise NoRealSolutionError('sample %d: cable lengths admit no real solution' % bad)
     # All four combinations (i: sub-platform 1 branch, j: sub-platform 2 branch).
     mismatch = np.linalg.norm(p1[:, None] - p2[None, :], axis=-1)          # (2, 2, N)
-    theta = np.mod(t2[None, :] - t1[:, None] + np.pi, 2 * np.pi) - np.pi
-    psi = np.mod(t1[:, None] + 0.5 * theta + np.pi, 2 * np.pi) - np.pi
+    theta = wrap_angle(t2[None, :] - t1[:, None])
+    psi = wrap_angle(t1[:, None] + 0.5 * theta)
     plausible = (theta > 0.0) & (theta < np.pi) & (np.abs(psi) < 0.5 * np.pi)
     score = np.where(plausible, 0.0, 1e6) + mismatch
     best = np.argmin(score.reshape(4, -1), axis=0)
@@ -513,8 +508,8 @@ def forward_kinematics_batch(lengths, params, refine=True, tolerance=1e-3, max_i
             cost = np.where(better, trial_cost, cost)
             if not np.any(better & (np.abs(step).max(axis=-1) >= 1e-6)):
                 break
-    theta = np.mod(pose[:, 4] + np.pi, 2 * np.pi) - np.pi
-    pose[:, 3] = np.mod(pose[:, 3] + np.pi, 2 * np.pi) - np.pi
+    theta = wrap_angle(pose[:, 4])
+    pose[:, 3] = wrap_angle(pose[:, 3])
     pose[:, 4] = theta
     rms = np.sqrt(cost / 8.0)
     pose[~ok] = np.nan

@@ -65,8 +65,44 @@ _ACTUATED = ((0, None), (1, None), (2, None), (3, None), (0, 2), (1, 2), (2, 2),
 
 
 def wrap_angle(angle):
-    """Return ``angle`` [rad] wrapped to [-pi, pi), any shape."""
-    return np.mod(np.asarray(angle, dtype=float) + math.pi, 2.0 * math.pi) - math.pi
+    """
+    Return angles wrapped to [-pi, pi): the one angle wrap of the stack.
+
+    ``mod(angle + pi, 2 pi) - pi`` (floor modulo, as numpy's and Python's
+    ``%``), so an angle of exactly +pi (or any odd multiple of pi) comes out
+    as -pi, and an angle within one rounding step below +pi may too (the sum
+    ``angle + pi`` rounds to 2 pi). The modulo of a tiny negative sum rounds
+    up to 2 pi (an angle one ulp below -pi would give +pi): that result is
+    mapped to -pi, so the interval holds for every finite input. Angles
+    already in the range come back with a rounding error of at most one ulp
+    of pi (about 4e-16 rad), not bit for bit. NaN and +-inf give NaN.
+
+    The half-open interval is a choice, not physics: every consumer here
+    compares angles modulo 2 pi (yaw errors, unwrapping steps below pi,
+    Eq. 4-6 angles with theta in (0, pi)), so +pi and -pi are the same
+    reading; one convention makes recorded and simulated values agree.
+
+    Parameters
+    ----------
+    angle : float or array_like, shape (...)
+        Angles [rad].
+
+    Returns
+    -------
+    float or ndarray, shape (...)
+        The same angles in [-pi, pi) [rad]; a float for a scalar input.
+        A Python ``float`` takes a scalar path (the loops call this per
+        sample) that is bit for bit the array path (pinned by a test).
+
+    """
+    if isinstance(angle, float):
+        wrapped = (angle + math.pi) % (2.0 * math.pi) - math.pi
+        return -math.pi if wrapped >= math.pi else wrapped
+    wrapped = np.mod(np.asarray(angle, dtype=float) + math.pi, 2.0 * math.pi) - math.pi
+    if np.ndim(wrapped) == 0:
+        return -math.pi if wrapped >= math.pi else wrapped
+    wrapped[wrapped >= math.pi] = -math.pi
+    return wrapped
 
 
 def yaw_from_quaternion(x, y, z, w):

@@ -133,3 +133,24 @@ def test_yaw_from_quaternion_scalar_and_convention():
 def test_yaw_from_quaternion_rejects_bad_input(bad, word):
     with pytest.raises(ModelInputError, match=word):
         yaw_from_quaternion(*bad)
+
+
+def test_wrap_angle_convention_and_scalar_path_is_the_array_path():
+    """[-pi, pi): +pi -> -pi; the float fast path equals the numpy path bit for bit."""
+    pi = math.pi
+    edges = [pi, -pi, 3 * pi, -3 * pi, 2 * pi, -2 * pi, 0.0, -0.0, 1e-300, -1e-300,
+             np.nextafter(pi, 0.0), np.nextafter(-pi, 0.0), np.nextafter(pi, 4.0),
+             np.nextafter(-pi, -4.0), 1e6, -1e6]
+    rng = np.random.default_rng(7)
+    angles = np.concatenate([edges, rng.uniform(-40.0, 40.0, 5000)])
+    array = wrap_angle(angles)
+    scalar = np.array([wrap_angle(float(a)) for a in angles])
+    np.testing.assert_array_equal(scalar.view(np.int64), array.view(np.int64))
+    assert all(type(wrap_angle(float(a))) is float for a in angles[:20])
+    assert np.all(array >= -pi) and np.all(array < pi)
+    assert wrap_angle(pi) == -pi and wrap_angle(-pi) == -pi and wrap_angle(3 * pi) == -pi
+    # Same angle modulo 2 pi, within rounding of the reduction.
+    turns = (angles - array) / (2.0 * pi)
+    np.testing.assert_allclose(turns, np.round(turns), atol=1e-12)
+    assert np.isnan(wrap_angle(float('nan'))) and np.isnan(wrap_angle(float('inf')))
+    assert wrap_angle(np.zeros((2, 3))).shape == (2, 3)
