@@ -127,10 +127,11 @@ def test_tensions_pairs_are_summed(rosless):
 
 def test_imu_yaw_round_trip_across_pi(rosless):
     from cdpr_hw_can import hw_conversions
+    from cdpr_kinematics.geometry import yaw_from_quaternion
     for yaw in (-math.pi + 1e-6, -2.0, 0.0, 1.0, math.pi - 1e-6):
         q = hw_conversions.imu_msg(_stamp(rosless), yaw).orientation
         assert q.x ** 2 + q.y ** 2 + q.z ** 2 + q.w ** 2 == pytest.approx(1.0)
-        assert hw_conversions.yaw_from_quaternion(q.x, q.y, q.z, q.w) == pytest.approx(yaw)
+        assert yaw_from_quaternion(q.x, q.y, q.z, q.w) == pytest.approx(yaw)
 
 
 def test_numpy_values_leave_as_python_floats(rosless):

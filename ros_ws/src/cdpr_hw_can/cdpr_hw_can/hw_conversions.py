@@ -111,8 +111,3 @@ def imu_msg(stamp, yaw, frame_id='imu', yaw_variance=1e-4, out=None):
     msg.angular_velocity_covariance = list(unavailable)
     msg.linear_acceleration_covariance = list(unavailable)
     return msg
-
-
-def yaw_from_quaternion(x, y, z, w):
-    """Return the yaw [rad] in (-pi, pi] of a quaternion (ZYX Euler convention)."""
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))

@@ -60,7 +60,8 @@ def yaw_of_sample(fields, mapped=None):
     """
     imu_yaw.check_orientation(fields, mapped)
     if 'quaternion' in fields:
-        yaw = imu_yaw.yaw_from_quaternion(fields['quaternion'])
+        w, x, y, z = fields['quaternion']                  # LP-BUS / CAN order
+        yaw = geometry.yaw_from_quaternion(x, y, z, w)
     elif 'euler' in fields:
         yaw = geometry.wrap_angle(float(fields['euler'][2]))
     else:

@@ -18,7 +18,9 @@ The IMU on the end-effector measures its rotation phi about the vertical axis
 (paper Sec. 6, Fig. 10).  From each orientation sample (a quaternion from the
 vendor driver's sensor_msgs/Imu, from LP-BUS or from the CAN output):
 
-1. yaw = atan2(2 (w z + x y), 1 - 2 (y^2 + z^2)) (z-y-x Euler angles), in (-pi, pi];
+1. yaw = atan2(2 (w z + x y), w^2 + x^2 - y^2 - z^2) (z-y-x Euler angles), in [-pi, pi)
+   (:func:`cdpr_kinematics.geometry.yaw_from_quaternion`; an Euler yaw goes
+   through :func:`cdpr_kinematics.geometry.wrap_angle`);
 2. unwrapped across +-pi into a continuous angle (the end-effector turns more
    than a full turn: phi = psi + (eta - 1/2) theta + const, eta = 4.25);
 3. phi_measured = sign * yaw_unwrapped - mounting_offset + zero_offset, where
@@ -39,7 +41,6 @@ import math
 
 from cdpr_kinematics import geometry
 from cdpr_kinematics import validation
-import numpy as np
 
 #: Largest accepted | |q| - 1 | of a sensor quaternion (int16 output: ~2e-4).
 QUATERNION_NORM_TOLERANCE = 0.02
@@ -89,41 +90,6 @@ def check_orientation(fields, mapped=None):
                               low=-_EULER_LIMIT, high=_EULER_LIMIT)
 
 
-def yaw_from_quaternion(q):
-    """
-    Return the yaw angle [rad] in (-pi, pi] of unit quaternions.
-
-    Parameters
-    ----------
-    q : array_like, shape (..., 4)
-        Quaternions (w, x, y, z); normalised here.
-
-    Returns
-    -------
-    ndarray or float, shape (...)
-        Rotation about z of the z-y-x Euler decomposition [rad].
-
-    Raises
-    ------
-    ImuYawError
-        Non-finite entries, wrong last dimension or a norm below 1e-6.
-
-    """
-    q = np.asarray(q, dtype=float)
-    if q.shape[-1:] != (4,):
-        raise ImuYawError('quaternion must have shape (..., 4) (w, x, y, z), got %s'
-                          % (q.shape,))
-    if not np.all(np.isfinite(q)):
-        raise ImuYawError('quaternion has non-finite entries')
-    norm = np.linalg.norm(q, axis=-1)
-    if np.any(norm < 1e-6):
-        raise ImuYawError('quaternion norm %s below 1e-6: not an orientation'
-                          % np.min(norm))
-    w, x, y, z = np.moveaxis(q / norm[..., None], -1, 0)
-    yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return yaw if np.ndim(yaw) else float(yaw)
-
-
 def yaw_from_imu_message(msg):
     """
     Return the yaw [rad] of a sensor_msgs/Imu-shaped message (``msg.orientation``).
@@ -140,9 +106,8 @@ def yaw_from_imu_message(msg):
     if covariance is not None and len(covariance) and covariance[0] == -1.0:
         raise ImuYawError('IMU message without orientation (orientation_covariance[0] = -1)')
     o = msg.orientation
-    quaternion = (o.w, o.x, o.y, o.z)
-    check_orientation({'quaternion': quaternion})
-    return yaw_from_quaternion(quaternion)
+    check_orientation({'quaternion': (o.w, o.x, o.y, o.z)})
+    return geometry.yaw_from_quaternion(o.x, o.y, o.z, o.w)
 
 
 class YawUnwrapper:

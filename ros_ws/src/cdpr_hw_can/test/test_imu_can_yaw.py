@@ -42,18 +42,23 @@ def test_yaw_from_quaternion_across_pi_and_tilt():
                           [np.pi - 1e-9, -np.pi + 1e-9, 0.0]])
     roll = rng.uniform(-0.3, 0.3, yaw.shape)
     pitch = rng.uniform(-0.3, 0.3, yaw.shape)
-    q = quaternion_from_euler(roll, pitch, yaw)
-    got = imu_yaw.yaw_from_quaternion(q)
+    q = quaternion_from_euler(roll, pitch, yaw)                # (w, x, y, z)
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    got = geometry.yaw_from_quaternion(x, y, z, w)
     assert np.allclose(geometry.wrap_angle(got - yaw), 0.0, atol=1e-9)
     # q and -q are the same orientation; scale does not matter.
-    assert np.allclose(geometry.wrap_angle(imu_yaw.yaw_from_quaternion(-3.0 * q) - yaw), 0.0,
-                       atol=1e-9)
+    assert np.allclose(geometry.wrap_angle(geometry.yaw_from_quaternion(
+        -3.0 * x, -3.0 * y, -3.0 * z, -3.0 * w) - yaw), 0.0, atol=1e-9)
+    # The sample reader's path: (w, x, y, z) fields, checked first.
+    for k in (0, 100, len(yaw) - 3):
+        got = imu_readers.yaw_of_sample({'quaternion': q[k]})
+        assert got == pytest.approx(yaw[k], abs=1e-9)
     with pytest.raises(imu_yaw.ImuYawError, match='norm'):
-        imu_yaw.yaw_from_quaternion(np.zeros(4))
-    with pytest.raises(imu_yaw.ImuYawError, match='non-finite'):
-        imu_yaw.yaw_from_quaternion([1.0, np.nan, 0.0, 0.0])
+        imu_readers.yaw_of_sample({'quaternion': np.zeros(4)})
+    with pytest.raises(imu_yaw.ImuYawError, match='IMU quaternion'):
+        imu_readers.yaw_of_sample({'quaternion': [1.0, np.nan, 0.0, 0.0]})
     with pytest.raises(imu_yaw.ImuYawError, match='shape'):
-        imu_yaw.yaw_from_quaternion([1.0, 0.0, 0.0])
+        imu_readers.yaw_of_sample({'quaternion': [1.0, 0.0, 0.0]})
 
 
 def test_unwrap_follows_several_turns():

@@ -14,7 +14,6 @@
 """LP-BUS frame parser and GET_SENSOR_DATA decoder of the LPMS-IG1."""
 
 from cdpr_hw_can import imu_readers
-from cdpr_hw_can import imu_yaw
 from cdpr_hw_can import lpbus
 import numpy as np
 import pytest
@@ -57,8 +56,8 @@ def test_split_and_concatenated_reads():
     for k, (frame, yaw) in enumerate(zip(frames, yaws)):
         data = lpbus.decode_sensor_data(frame.payload, mask)
         assert data.frame_count == k and data.timestamp == pytest.approx(k / 500.0)
-        assert imu_yaw.yaw_from_quaternion(data.fields['quaternion']) == pytest.approx(
-            yaw, abs=1e-6)
+        quaternion = {'quaternion': data.fields['quaternion']}
+        assert imu_readers.yaw_of_sample(quaternion) == pytest.approx(yaw, abs=1e-6)
         assert data.fields['euler'][2] == pytest.approx(yaw, abs=1e-6)
 
 
@@ -91,8 +90,8 @@ def test_int16_and_degree_outputs():
     assert len(parsed.payload) == lpbus.payload_size(mask, low_precision=True) == 4 + 14
     data = lpbus.decode_sensor_data(parsed.payload, mask, low_precision=True)
     assert data.fields['euler'][2] == pytest.approx(yaw, abs=1e-4)        # 1e-4 rad steps
-    assert imu_yaw.yaw_from_quaternion(data.fields['quaternion']) == pytest.approx(
-        yaw, abs=3e-4)
+    quaternion = {'quaternion': data.fields['quaternion']}
+    assert imu_readers.yaw_of_sample(quaternion) == pytest.approx(yaw, abs=3e-4)
     # Degree output, int16 in 0.01 deg.
     payload = bytes(4) + np.array([0, 0, int(round(np.degrees(yaw) * 100))],
                                   dtype='<i2').tobytes()
