@@ -24,15 +24,21 @@ demo: setup
 	$(BIN)/cdpr sim circle --out runs/demo
 
 # Both stages run (a failure of the first does not hide the second); either fails it.
+# The packages' own ament linters (<pkg>/test/test_{flake8,pep257,copyright}.py) run once,
+# in the real-ROS stage's `colcon test`; the ROS-less stage runs them only when that
+# stage is skipped (CDPR_SKIP_ROS=1). `make test-fast` alone runs everything.
+PACKAGE_LINTERS := $(foreach t,flake8 pep257 copyright,--ignore-glob='ros_ws/src/*/test/test_$(t).py')
 test: setup
-	@fast=0; $(MAKE) --no-print-directory test-fast || fast=$$?; \
+	@fast=0; $(MAKE) --no-print-directory test-fast \
+	    FAST_ARGS="$(if $(filter 1,$(CDPR_SKIP_ROS)),,$(PACKAGE_LINTERS))" || fast=$$?; \
 	ros=0; $(MAKE) --no-print-directory test-ros || ros=$$?; \
 	echo "make test: ROS-less suite exit $$fast, real-ROS stage exit $$ros"; \
 	test $$fast = 0 && test $$ros = 0
 
 # The ROS-less suite (.venv, no ROS 2): everything but the system tests tests/ros/.
+FAST_ARGS ?=
 test-fast: setup
-	$(BIN)/python -m pytest --ignore=tests/ros
+	$(BIN)/python -m pytest --ignore=tests/ros $(FAST_ARGS)
 
 # The real-ROS stage (scripts/ros_stage.sh): ROS 2 Jazzy from ../shared/ros2, .venv-ros,
 # colcon build + colcon test of ros_ws, then the system tests tests/ros/ against
