@@ -62,12 +62,13 @@ from cdpr_kinematics.forward_kinematics import NoRealSolutionError
 from cdpr_kinematics.params import load_robot_params
 from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
 from cdpr_kinematics.planning.circle import circle_trajectory
-from cdpr_kinematics.planning.goal_check import check_cable_trajectory
-from cdpr_kinematics.planning.goal_check import GoalRequest, plan_checked_move
+from cdpr_kinematics.planning.goal_check import (
+    check_cable_trajectory, GoalRequest, plan_checked_move, Reason)
+from cdpr_kinematics.planning.goal_supervisor import Status
 import numpy as np
 
 __all__ = ['OfflineRun', 'OfflineStackError', 'plan_circle', 'plan_goal', 'run_offline',
-           'write_recording', 'HOME_POSE', 'GOAL_STATUS']
+           'write_recording', 'HOME_POSE']
 
 #: Start pose of goal runs: centre of the circle of Eq. (65), psi = 0, theta = 90 deg.
 HOME_POSE = (0.0, 0.0, 0.1, 0.0, 0.5 * math.pi)
@@ -75,10 +76,6 @@ HOME_POSE = (0.0, 0.0, 0.1, 0.0, 0.5 * math.pi)
 #: Rate of the sample batches, joint states and desired pose in a recording [Hz]
 #: (the controller's and planner's publish rates of nodes.yaml).
 PUBLISH_RATE = 100.0
-
-#: cdpr_msgs/GoalStatus STATUS_* values used here.
-GOAL_STATUS = {'ACCEPTED': 0, 'REJECTED': 1, 'EXECUTING': 2, 'SUCCEEDED': 3, 'ABORTED': 4}
-_REASON_FAULT = 7
 
 
 class OfflineStackError(ValueError):
@@ -125,6 +122,9 @@ class OfflineRun:
     trajectory_start : float
         Time at which the controller started it [s].
     goal_statuses : list of (time [s], status, reason, message)
+        ``status`` and ``reason`` as int: the values of
+        :class:`cdpr_kinematics.planning.goal_supervisor.Status` and
+        :class:`cdpr_kinematics.planning.goal_check.Reason` (cdpr_msgs/GoalStatus).
     info : dict
         Run description (preset, feedforward, seeds, wall times).
     model_params, plant_params : RobotParams
@@ -251,6 +251,285 @@ def _run_paced(cycle, n_cycles, dt):
     return loop.stats()
 
 
+@dataclasses.dataclass(eq=False)
+class _Stack:
+    """
+    The simulated robot and the controller of one run, set up (:func:`_build_stack`).
+
+    Attributes
+    ----------
+    params, nominal, plant_params : RobotParams
+        The controller's model, the nominal parameters and the plant's (mismatched) ones.
+    plant_config : PlantConfig
+        The plant's configuration (noise, substeps, ...).
+    mismatch_seed : int
+        Seed the mismatch was drawn with.
+    config : ControllerConfig
+        The controller's configuration (feedforward switched off if asked).
+    rate, dt : float
+        Control rate [Hz] and period [s].
+    robot : SimulatedRobot
+        The plant, homed, at the start pose.
+    truth : dict
+        Its true geometry (:func:`cdpr_control.simulation_truth.simulation_truth`).
+    controller : JointSpaceController
+        Engaged, holding the start pose.
+    tracker : FkTracker
+        Forward kinematics of the encoder lengths (model parameters).
+
+    """
+
+    params: object
+    nominal: object
+    plant_params: object
+    plant_config: object
+    mismatch_seed: int
+    config: object
+    rate: float
+    dt: float
+    robot: object
+    truth: dict
+    controller: object
+    tracker: object
+
+
+@dataclasses.dataclass(frozen=True)
+class _Schedule:
+    """
+    Cycle numbers of a run (:func:`_schedule`): settle, track, hold; sampling periods.
+
+    Attributes
+    ----------
+    settle : int
+        Cycle at which the controller loads the trajectory (after ``settle_time``).
+    n_cycles : int
+        Cycles of the run: settle, trajectory, ``final_hold_time``.
+    estop_cycle : int or None
+        Cycle of the emergency stop request (None: none).
+    fk_every, imu_every, tension_every : int
+        FK, IMU and ground-truth tensions every that many cycles.
+
+    """
+
+    settle: int
+    n_cycles: int
+    estop_cycle: object
+    fk_every: int
+    imu_every: int
+    tension_every: int
+
+
+class _Logs:
+    """
+    Arrays the loop fills, allocated once for the whole run (``N = n_cycles``).
+
+    The plant's sensors of cycle k are written into row k of ``sensor`` by the
+    step of cycle k - 1 (``SimulatedRobot.step(..., sensors=row)``, columns
+    ``plant_kernel.SENSOR_COLUMNS``): no copies in the loop. ``lengths``,
+    ``velocities``, ``true_pose`` and ``actuated`` are views of its columns.
+    """
+
+    def __init__(self, n_cycles):
+        self.sensor = np.full((n_cycles + 1, 29), np.nan)
+        self.lengths, self.velocities = self.sensor[:, 0:8], self.sensor[:, 8:16]
+        self.true_pose, self.actuated = self.sensor[:, 16:21], self.sensor[:, 21:29]
+        self.torques = np.full((n_cycles + 1, 8), np.nan)
+        self.reference_lengths = np.full((n_cycles + 1, 8), np.nan)
+        self.reference_index = np.zeros(n_cycles, dtype=int)    # trajectory sample per cycle
+        self.reference_pose = np.full((n_cycles, 5), np.nan)
+        self.compute_time = np.zeros(n_cycles)
+        self.modes = np.zeros(n_cycles, dtype=int)
+        self.states = np.zeros(n_cycles, dtype=int)
+        self.fk_pose = np.full((n_cycles, 5), np.nan)
+        self.fk_rms = np.full(n_cycles, np.nan)
+        self.imu_index, self.imu_yaw = [], []
+
+
+@dataclasses.dataclass(frozen=True)
+class _LoopOutcome:
+    """
+    How the loop ended (:func:`_run_loop`).
+
+    Attributes
+    ----------
+    executed : int
+        Cycles run.
+    start_cycle : int or None
+        Cycle at which the controller started tracking (None: never).
+    failure : str
+        Why the plant stopped ('' if it did not).
+    wall : float
+        Wall time of the loop [s].
+    loop_stats : dict or None
+        RealtimeLoop statistics of a paced run.
+
+    """
+
+    executed: int
+    start_cycle: object
+    failure: str
+    wall: float
+    loop_stats: object
+
+
+def _build_stack(trajectory, params, mismatch, feedforward, sim_config, controller_config,
+                 seed, nominal_params, mismatch_seed):
+    """Make the plant (mismatch preset, homed) and the engaged controller; see run_offline."""
+    preset = sim_config.preset(mismatch)
+    nominal = params if nominal_params is None else nominal_params
+    mismatch_seed = (sim_config.offline.mismatch_seed if mismatch_seed is None
+                     else int(mismatch_seed))
+    plant_params, plant_config = apply_mismatch(nominal, sim_config.plant, preset,
+                                                seed=mismatch_seed)
+    config = load_controller_config() if controller_config is None else controller_config
+    if not feedforward:
+        config = config.replace(drive_feedforward=False, tension_feedforward=False)
+    rate = config.rate
+    if abs(trajectory.rate - rate) > 1e-9 * rate:
+        raise OfflineStackError('trajectory rate %g Hz differs from the control rate %g Hz'
+                                % (trajectory.rate, rate))
+    start_pose = np.array(trajectory.q[0])
+    homing_pose = start_pose if preset.homing_pose is None else np.array(preset.homing_pose)
+    home = inverse_kinematics.cable_lengths(homing_pose, nominal)       # Eq. (9), nominal
+    robot = SimulatedRobot(plant_params, plant_config, initial_pose=start_pose, seed=seed,
+                           home_lengths=home, homing_pose=preset.homing_pose)
+    truth = simulation_truth(robot, nominal, mismatch, mismatch_seed)
+    controller = JointSpaceController(params, config)
+    controller.engage(start_pose, robot.cable_lengths)
+    return _Stack(params=params, nominal=nominal, plant_params=plant_params,
+                  plant_config=plant_config, mismatch_seed=mismatch_seed, config=config,
+                  rate=rate, dt=1.0 / rate, robot=robot, truth=truth, controller=controller,
+                  tracker=FkTracker(params))
+
+
+def _schedule(offline, rate, n_samples, estop_at):
+    """Cycle numbers of a run of a trajectory of ``n_samples`` samples; see run_offline."""
+    dt = 1.0 / rate
+    settle = int(round(offline.settle_time * rate))
+    hold = int(round(offline.final_hold_time * rate))
+    n_cycles = settle + n_samples + hold
+    estop_cycle = None
+    if estop_at is not None:
+        estop_at = float(estop_at)
+        if not (math.isfinite(estop_at) and 0.0 <= estop_at < n_cycles * dt):
+            raise OfflineStackError('estop_at must be in [0, %g) s (the run), got %r'
+                                    % (n_cycles * dt, estop_at))
+        estop_cycle = min(n_cycles - 1, int(round(estop_at * rate)))
+    return _Schedule(settle=settle, n_cycles=n_cycles, estop_cycle=estop_cycle,
+                     fk_every=max(1, int(round(rate / offline.fk_rate))),
+                     imu_every=max(1, int(round(rate / offline.imu_rate))),
+                     tension_every=max(1, int(round(rate / offline.tension_rate))))
+
+
+def _run_loop(stack, trajectory, schedule, logs, on_start, paced):
+    """
+    Run the control cycles; fill ``logs``; return a :class:`_LoopOutcome`.
+
+    Row 0 of the sensors is filled from the plant and FK warmed up on it first.
+    ``on_start(t)`` is called once, at the cycle at which the controller starts
+    tracking. Everything the cycle uses is bound to a local name of this function
+    before the loop (no attribute lookups per cycle: it runs at 1 kHz simulated).
+    """
+    controller, robot, tracker = stack.controller, stack.robot, stack.tracker
+    dt = stack.dt
+    settle, estop_cycle = schedule.settle, schedule.estop_cycle
+    fk_every, imu_every = schedule.fk_every, schedule.imu_every
+    sensor_log, torques_log = logs.sensor, logs.torques
+    reference_log, reference_index = logs.reference_lengths, logs.reference_index
+    compute_time, modes, states = logs.compute_time, logs.modes, logs.states
+    fk_pose, fk_rms = logs.fk_pose, logs.fk_rms
+    imu_index, imu_yaw = logs.imu_index, logs.imu_yaw
+    lengths_log, velocities_log = logs.lengths, logs.velocities
+    true_pose_log, actuated_log = logs.true_pose, logs.actuated
+    last_sample = len(trajectory) - 1
+    tracking, torque_mode = ControllerState.TRACKING, DriveMode.TORQUE
+    fk_update = tracker.update_into
+    robot_step = robot.step
+    clock = time.perf_counter
+
+    def sense(k):
+        """Fill sensor row k from the plant's properties (start, after a braked step)."""
+        lengths_log[k] = robot.cable_lengths
+        velocities_log[k] = robot.cable_velocities
+        true_pose_log[k] = robot.true_pose
+        actuated_log[k] = robot.actuated_tensions
+
+    # The loop's named state, written by cycle().
+    start_cycle = None      # cycle at which the controller started tracking
+    executed = 0            # cycles run
+    failure = ''            # why the plant stopped
+
+    def cycle(k):
+        """Run control cycle k; return False when the plant stopped."""
+        nonlocal start_cycle, executed, failure
+        t = k * dt
+        if k == settle:
+            controller.load(trajectory)                 # starts at this cycle's update
+        if k == estop_cycle:
+            controller.estop()                          # quick stop at this cycle's update
+        row = sensor_log[k]
+        lengths = row[0:8]
+        tick = clock()
+        torque = controller.update(t, lengths, row[8:16])
+        compute_time[k] = clock() - tick
+        state = controller.state
+        if start_cycle is None and state is tracking:
+            start_cycle = k
+            on_start(t)
+        torques_log[k] = torque
+        reference_log[k] = controller.reference_lengths
+        if start_cycle is not None:
+            # The trajectory sample the controller is at (held after the end).
+            reference_index[k] = min(last_sample, k - start_cycle)
+        mode = controller.drive_mode
+        modes[k] = mode
+        states[k] = state
+        if k % fk_every == 0:
+            try:
+                fk_rms[k] = fk_update(lengths, fk_pose[k])
+            except NoRealSolutionError:
+                tracker.reset()
+        if k % imu_every == 0:
+            imu_index.append(k)
+            imu_yaw.append(robot.imu_yaw)
+        executed = k + 1
+        try:
+            if mode is torque_mode:
+                robot_step(torque, dt, sensor_log[k + 1])
+            else:   # HOLD, QUICK_STOP, DISABLED: the brakes hold, as the simulated drives do
+                robot.hold_step(dt)
+                sense(k + 1)
+        except PlantStateError as error:
+            failure = 'plant stopped at t = %.3f s: %s' % (t, error)
+            return False
+        return True
+
+    sense(0)
+    tracker.warm_up(lengths_log[0])
+    wall0 = clock()
+    loop_stats = None
+    if paced:
+        loop_stats = _run_paced(cycle, schedule.n_cycles, dt)
+    else:
+        for k in range(schedule.n_cycles):
+            if not cycle(k):
+                break
+    logs.reference_pose[:] = np.asarray(trajectory.q)[reference_index]
+    wall = clock() - wall0
+    return _LoopOutcome(executed=executed, start_cycle=start_cycle, failure=failure,
+                        wall=wall, loop_stats=loop_stats)
+
+
+def _final_goal_status(outcome, controller, end_of_motion, dt):
+    """(time [s], status, reason, message) ending a goal: ABORTED (fault, stop) or SUCCEEDED."""
+    if outcome.failure or controller.state in (ControllerState.FAULT,
+                                               ControllerState.QUICK_STOP):
+        message = outcome.failure or 'controller %s (%s)' % (controller.state.name,
+                                                             controller.fault.name)
+        return (outcome.executed * dt, int(Status.ABORTED), int(Reason.FAULT), message)
+    return (end_of_motion, int(Status.SUCCEEDED), int(Reason.NONE), '')
+
+
 def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
                 sim_config=None, controller_config=None, seed=0, goal_id='', paced=False,
                 estop_at=None, nominal_params=None, mismatch_seed=None):
@@ -302,6 +581,12 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
     holding brakes of the plant (:meth:`SimulatedRobot.hold_step`), as the
     simulated drive node and the simulated CiA 402 drives do.
 
+    With a ``goal_id``, the goal statuses (``goal_supervisor.Status``,
+    ``goal_check.Reason``) are ACCEPTED at 0, EXECUTING when the controller
+    starts tracking, then ABORTED (FAULT) at the end of the run if the plant
+    stopped or the controller ended in FAULT or QUICK_STOP, else SUCCEEDED at
+    the planned end of the motion.
+
     Returns
     -------
     OfflineRun
@@ -309,183 +594,76 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
     """
     params = load_robot_params() if params is None else params
     sim_config = load_simulation_config() if sim_config is None else sim_config
-    offline = sim_config.offline
-    preset = sim_config.preset(mismatch)
-    nominal = params if nominal_params is None else nominal_params
-    mismatch_seed = offline.mismatch_seed if mismatch_seed is None else int(mismatch_seed)
-    plant_params, plant_config = apply_mismatch(nominal, sim_config.plant, preset,
-                                                seed=mismatch_seed)
-    config = load_controller_config() if controller_config is None else controller_config
-    if not feedforward:
-        config = config.replace(drive_feedforward=False, tension_feedforward=False)
-    rate = config.rate
-    if abs(trajectory.rate - rate) > 1e-9 * rate:
-        raise OfflineStackError('trajectory rate %g Hz differs from the control rate %g Hz'
-                                % (trajectory.rate, rate))
-    dt = 1.0 / rate
-    start_pose = np.array(trajectory.q[0])
-    homing_pose = start_pose if preset.homing_pose is None else np.array(preset.homing_pose)
-    home = inverse_kinematics.cable_lengths(homing_pose, nominal)       # Eq. (9), nominal
-    robot = SimulatedRobot(plant_params, plant_config, initial_pose=start_pose, seed=seed,
-                           home_lengths=home, homing_pose=preset.homing_pose)
-    truth = simulation_truth(robot, nominal, mismatch, mismatch_seed)
-    controller = JointSpaceController(params, config)
-    controller.engage(start_pose, robot.cable_lengths)
-    tracker = FkTracker(params)
-
-    settle = int(round(offline.settle_time * rate))
-    hold = int(round(offline.final_hold_time * rate))
-    n_cycles = settle + len(trajectory) + hold
-    estop_cycle = None
-    if estop_at is not None:
-        estop_at = float(estop_at)
-        if not (math.isfinite(estop_at) and 0.0 <= estop_at < n_cycles * dt):
-            raise OfflineStackError('estop_at must be in [0, %g) s (the run), got %r'
-                                    % (n_cycles * dt, estop_at))
-        estop_cycle = min(n_cycles - 1, int(round(estop_at * rate)))
-    fk_every = max(1, int(round(rate / offline.fk_rate)))
-    imu_every = max(1, int(round(rate / offline.imu_rate)))
-    tension_every = max(1, int(round(rate / offline.tension_rate)))
-
-    # The plant's sensors of cycle k are written into row k by the step of cycle k - 1
-    # (SimulatedRobot.step(..., sensors=row), columns plant_kernel.SENSOR_COLUMNS): no
-    # copies in the loop.
-    sensor_log = np.full((n_cycles + 1, 29), np.nan)
-    lengths_log, velocities_log = sensor_log[:, 0:8], sensor_log[:, 8:16]
-    true_pose, actuated_log = sensor_log[:, 16:21], sensor_log[:, 21:29]
-    buffers = {name: np.full((n_cycles + 1, 8), np.nan) for name in
-               ('torques', 'reference_lengths')}
-    buffers.update(lengths=lengths_log, velocities=velocities_log)
-    reference_pose = np.full((n_cycles, 5), np.nan)
-    t_axis = np.arange(n_cycles) * dt
-    compute_time = np.zeros(n_cycles)
-    modes = np.zeros(n_cycles, dtype=int)
-    states = np.zeros(n_cycles, dtype=int)
-    fk_pose = np.full((n_cycles, 5), np.nan)
-    fk_rms = np.full(n_cycles, np.nan)
-    imu_index, imu_yaw = [], []
+    stack = _build_stack(trajectory, params, mismatch, feedforward, sim_config,
+                         controller_config, seed, nominal_params, mismatch_seed)
+    rate, dt = stack.rate, stack.dt
+    schedule = _schedule(sim_config.offline, rate, len(trajectory), estop_at)
+    logs = _Logs(schedule.n_cycles)
     statuses = []
     if goal_id:
-        statuses.append((0.0, GOAL_STATUS['ACCEPTED'], 0, 'planned %.3f s' % trajectory.duration))
-    last_sample = len(trajectory) - 1
-    torques_log, reference_log = buffers['torques'], buffers['reference_lengths']
+        statuses.append((0.0, int(Status.ACCEPTED), int(Reason.NONE),
+                         'planned %.3f s' % trajectory.duration))
 
-    def sense(k):
-        """Fill sensor row k from the plant's properties (start, after a braked step)."""
-        lengths_log[k] = robot.cable_lengths
-        velocities_log[k] = robot.cable_velocities
-        true_pose[k] = robot.true_pose
-        actuated_log[k] = robot.actuated_tensions
+    def on_start(t):
+        if goal_id:
+            statuses.append((t, int(Status.EXECUTING), int(Reason.NONE), ''))
 
-    sense(0)
-    tracker.warm_up(lengths_log[0])
-    wall0 = time.perf_counter()
-    clock = time.perf_counter
-    reference_index = np.zeros(n_cycles, dtype=int)
-    tracking, torque_mode = ControllerState.TRACKING, DriveMode.TORQUE
-    state_box = {'start_cycle': None, 'failure': '', 'executed': 0}
-    fk_update = tracker.update_into
-    robot_step = robot.step
-
-    def cycle(k):
-        """Run control cycle k; return False when the plant stopped."""
-        t = k * dt
-        if k == settle:
-            controller.load(trajectory)                 # starts at this cycle's update
-        if k == estop_cycle:
-            controller.estop()                          # quick stop at this cycle's update
-        row = sensor_log[k]
-        lengths = row[0:8]
-        tick = clock()
-        torque = controller.update(t, lengths, row[8:16])
-        compute_time[k] = clock() - tick
-        state = controller.state
-        start_cycle = state_box['start_cycle']
-        if start_cycle is None and state is tracking:
-            start_cycle = state_box['start_cycle'] = k
-            if goal_id:
-                statuses.append((t, GOAL_STATUS['EXECUTING'], 0, ''))
-        torques_log[k] = torque
-        reference_log[k] = controller.reference_lengths
-        if start_cycle is not None:
-            # The trajectory sample the controller is at (held after the end).
-            reference_index[k] = min(last_sample, k - start_cycle)
-        mode = controller.drive_mode
-        modes[k] = mode
-        states[k] = state
-        if k % fk_every == 0:
-            try:
-                fk_rms[k] = fk_update(lengths, fk_pose[k])
-            except NoRealSolutionError:
-                tracker.reset()
-        if k % imu_every == 0:
-            imu_index.append(k)
-            imu_yaw.append(robot.imu_yaw)
-        state_box['executed'] = k + 1
-        try:
-            if mode is torque_mode:
-                robot_step(torque, dt, sensor_log[k + 1])
-            else:   # HOLD, QUICK_STOP, DISABLED: the brakes hold, as the simulated drives do
-                robot.hold_step(dt)
-                sense(k + 1)
-        except PlantStateError as error:
-            state_box['failure'] = 'plant stopped at t = %.3f s: %s' % (t, error)
-            return False
-        return True
-
-    loop_stats = None
-    if paced:
-        loop_stats = _run_paced(cycle, n_cycles, dt)
-    else:
-        for k in range(n_cycles):
-            if not cycle(k):
-                break
-    start_cycle, failure = state_box['start_cycle'], state_box['failure']
-    executed = state_box['executed']
-    reference_pose[:] = np.asarray(trajectory.q)[reference_index]
-    trajectory_start = None if start_cycle is None else start_cycle * dt
-    wall = time.perf_counter() - wall0
-    if trajectory_start is None:
-        trajectory_start = settle * dt
+    outcome = _run_loop(stack, trajectory, schedule, logs, on_start, paced)
     if goal_id:
-        if failure or controller.state in (ControllerState.FAULT, ControllerState.QUICK_STOP):
-            message = failure or 'controller %s (%s)' % (controller.state.name,
-                                                         controller.fault.name)
-            statuses.append((executed * dt, GOAL_STATUS['ABORTED'], _REASON_FAULT, message))
-        else:
-            statuses.append(((settle + len(trajectory)) * dt, GOAL_STATUS['SUCCEEDED'], 0, ''))
+        statuses.append(_final_goal_status(outcome, stack.controller,
+                                           (schedule.settle + len(trajectory)) * dt, dt))
+    return _collect(trajectory, stack, schedule, logs, outcome, statuses,
+                    {'mismatch': mismatch, 'feedforward': feedforward, 'seed': seed,
+                     'paced': paced, 'goal_id': goal_id})
+
+
+def _collect(trajectory, stack, schedule, logs, outcome, statuses, request):
+    """
+    Cut the logs to the cycles run and describe the run: the :class:`OfflineRun`.
+
+    ``request`` holds the arguments of :func:`run_offline` that name the run
+    (mismatch, feedforward, seed, paced, goal_id).
+    """
+    dt, controller, tracker = stack.dt, stack.controller, stack.tracker
+    executed, wall, loop_stats = outcome.executed, outcome.wall, outcome.loop_stats
+    trajectory_start = (schedule.settle * dt if outcome.start_cycle is None
+                        else outcome.start_cycle * dt)
     sl = slice(0, executed)
     simulated = executed * dt
-    fk_index = np.arange(0, executed, fk_every)
-    tension_index = np.arange(0, executed, tension_every)
-    actuated = np.ascontiguousarray(actuated_log[tension_index])
-    fk_pose, fk_rms = fk_pose[fk_index], fk_rms[fk_index]
+    fk_index = np.arange(0, executed, schedule.fk_every)
+    tension_index = np.arange(0, executed, schedule.tension_every)
+    actuated = np.ascontiguousarray(logs.actuated[tension_index])
+    fk_pose, fk_rms = logs.fk_pose[fk_index], logs.fk_rms[fk_index]
     info = {
-        'trajectory': trajectory.name, 'mismatch': mismatch, 'feedforward': bool(feedforward),
-        'seed': seed, 'mismatch_seed': mismatch_seed, 'control_rate': rate,
+        'trajectory': trajectory.name, 'mismatch': request['mismatch'],
+        'feedforward': bool(request['feedforward']),
+        'seed': request['seed'], 'mismatch_seed': stack.mismatch_seed,
+        'control_rate': stack.rate,
         'cycles': executed, 'simulated_time': simulated, 'loop_wall_time': wall,
         'real_time_factor': simulated / wall if wall > 0 else math.inf,
-        'plant_substep': robot.substep, 'plant_omega_max': robot.highest_natural_frequency,
+        'plant_substep': stack.robot.substep,
+        'plant_omega_max': stack.robot.highest_natural_frequency,
         'overruns': 0 if loop_stats is None else loop_stats['overruns'],
-        'paced': bool(paced), 'loop_stats': loop_stats, 'failure': failure,
+        'paced': bool(request['paced']), 'loop_stats': loop_stats, 'failure': outcome.failure,
         'controller_state': controller.state.name, 'controller_fault': controller.fault.name,
         'fk_failures': int(np.sum(~np.isfinite(np.asarray(fk_rms, dtype=float)))),
         'fk_closed_form_calls': tracker.closed_form_calls,
         'fk_tracked_calls': tracker.tracked_calls,
-        'imu_noise_std': plant_config.imu_noise_std, 'goal_id': goal_id,
+        'imu_noise_std': stack.plant_config.imu_noise_std, 'goal_id': request['goal_id'],
     }
     return OfflineRun(
-        t=t_axis[sl], lengths=np.ascontiguousarray(lengths_log[sl]),
-        velocities=np.ascontiguousarray(velocities_log[sl]),
-        torques=buffers['torques'][sl], modes=modes[sl], states=states[sl],
-        reference_lengths=buffers['reference_lengths'][sl], reference_pose=reference_pose[sl],
-        true_pose=np.ascontiguousarray(true_pose[sl]), compute_time=compute_time[sl],
+        t=np.arange(schedule.n_cycles)[sl] * dt,
+        lengths=np.ascontiguousarray(logs.lengths[sl]),
+        velocities=np.ascontiguousarray(logs.velocities[sl]),
+        torques=logs.torques[sl], modes=logs.modes[sl], states=logs.states[sl],
+        reference_lengths=logs.reference_lengths[sl], reference_pose=logs.reference_pose[sl],
+        true_pose=np.ascontiguousarray(logs.true_pose[sl]), compute_time=logs.compute_time[sl],
         fk_index=fk_index, fk_pose=fk_pose, fk_rms=fk_rms,
-        imu_index=np.array(imu_index, dtype=int),
-        imu_yaw=np.array(imu_yaw, dtype=float), tension_index=tension_index,
+        imu_index=np.array(logs.imu_index, dtype=int),
+        imu_yaw=np.array(logs.imu_yaw, dtype=float), tension_index=tension_index,
         tensions=physical_tensions(actuated), actuated_tensions=actuated, trajectory=trajectory,
         trajectory_start=float(trajectory_start), goal_statuses=statuses, info=info,
-        model_params=params, plant_params=plant_params, truth=truth)
+        model_params=stack.params, plant_params=stack.plant_params, truth=stack.truth)
 
 
 def _topic(name):

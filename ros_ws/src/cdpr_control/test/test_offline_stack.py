@@ -23,6 +23,7 @@ from cdpr_control.simulation_config import load_simulation_config, SimulationCon
 from cdpr_kinematics import names
 from cdpr_kinematics.params import load_robot_params
 from cdpr_kinematics.planning.goal_check import GoalRejected, Reason
+from cdpr_kinematics.planning.goal_supervisor import Status
 import numpy as np
 import pytest
 
@@ -52,7 +53,7 @@ def test_goal_run_reaches_the_goal_and_reports_statuses(goal_run):
     # The true platform ends near the goal (plant != model: within a millimetre).
     assert np.linalg.norm(run.true_pose[-1, :3] - GOAL[:3]) < 1e-3
     assert [s[1] for s in run.goal_statuses] == [
-        offline_stack.GOAL_STATUS[k] for k in ('ACCEPTED', 'EXECUTING', 'SUCCEEDED')]
+        Status.ACCEPTED, Status.EXECUTING, Status.SUCCEEDED]
     assert run.trajectory_start == pytest.approx(0.1)
     # Unpaced: no overruns by construction; the controller's compute time is measured.
     assert run.info['overruns'] == 0 and np.all(run.compute_time > 0.0)
@@ -161,7 +162,7 @@ def test_estop_during_the_circle_holds_the_platform_on_the_brakes():
     drift = np.linalg.norm(run.true_pose[last, :3] - run.true_pose[last][0, :3], axis=1)
     assert drift.max() < 1e-3
     assert run.actuated_tensions[run.tension_index >= np.argmax(last)].min() > 0.5   # N
-    assert run.goal_statuses[-1][1] == offline_stack.GOAL_STATUS['ABORTED']
+    assert run.goal_statuses[-1][1:3] == (Status.ABORTED, Reason.FAULT)
     assert 'QUICK_STOP' in run.goal_statuses[-1][3]
     with pytest.raises(offline_stack.OfflineStackError, match='estop_at'):
         offline_stack.run_offline(trajectory, params, sim_config=_short_config(),
