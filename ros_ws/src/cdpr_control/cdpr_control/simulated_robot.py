@@ -97,10 +97,9 @@ import math
 
 from cdpr_control import plant_kernel
 from cdpr_control.sim_imu import SimulatedImu
-from cdpr_control.simulation_config import (ACTUATED_TO_PHYSICAL, apply_mismatch,
-                                            load_simulation_config, MismatchPreset,
-                                            OfflineConfig, PlantConfig, SimulationConfig,
-                                            SimulationConfigError)
+from cdpr_control.simulation_config import (apply_mismatch, load_simulation_config,
+                                            MismatchPreset, OfflineConfig, PlantConfig,
+                                            SimulationConfig, SimulationConfigError)
 from cdpr_kinematics import dynamics, geometry, tension_distribution
 from cdpr_kinematics.jit import kernel_array
 import numpy as np
@@ -113,12 +112,12 @@ __all__ = ['MismatchPreset', 'OfflineConfig', 'PlantConfig', 'PlantStateError', 
 #: Coordinates of X (Eq. 7) that are free in the Schoenflies model.
 _POSE_COLUMNS = (0, 1, 2, 5, 6)
 _POSE_INDEX = np.array(_POSE_COLUMNS)
-#: Strands per actuated cable (names.JOINT_NAMES order): pairs have two.
-_STRANDS = np.array([2.0, 2.0, 2.0, 2.0, 1.0, 1.0, 1.0, 1.0])
-#: (i, j) of the physical cables behind each actuated cable (0-based).
-_ACTUATED_TO_PHYSICAL = ACTUATED_TO_PHYSICAL
+#: Strands per actuated cable (names.JOINT_NAMES order): pairs have two (Eq. 33).
+_STRANDS = np.array(geometry.STRANDS_PER_CABLE, dtype=float)
+#: (i, j) of the physical cables behind each actuated cable (0-based, Eq. 33).
+_ACTUATED_TO_PHYSICAL = geometry.ACTUATED_TO_PHYSICAL
 #: Actuated cable of each physical cable l_ij, i-major (names.PHYSICAL_CABLE_NAMES).
-_PHYSICAL_SOURCE = np.array([0, 0, 4, 1, 1, 5, 2, 2, 6, 3, 3, 7])
+_PHYSICAL_SOURCE = np.array(geometry.PHYSICAL_TO_ACTUATED)
 _MAX_STEP = 0.1  # s, longest accepted step
 _NOMINAL_STEP = 1e-3  # s, the step of the 1 kHz loop: drive rows prepared at construction
 

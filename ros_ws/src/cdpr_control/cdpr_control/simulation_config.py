@@ -411,9 +411,9 @@ def load_simulation_config(path=None):
 
 
 #: (i, j) of the physical cables behind each actuated cable (0-based, names.JOINT_NAMES
-#: order): a pair's midpoint (Eq. 30), a single cable's own point.
-ACTUATED_TO_PHYSICAL = (((0, 0), (0, 1)), ((1, 0), (1, 1)), ((2, 0), (2, 1)),
-                        ((3, 0), (3, 1)), ((0, 2),), ((1, 2),), ((2, 2),), ((3, 2),))
+#: order): a pair's midpoint (Eq. 30), a single cable's own point. The one pair map
+#: of Eq. (33) is geometry.ACTUATED_TO_PHYSICAL.
+ACTUATED_TO_PHYSICAL = geometry.ACTUATED_TO_PHYSICAL
 
 #: Names of the 7 gauge components (module docstring), in gauge_components order.
 GAUGE_NAMES = ('base translation x', 'base translation y', 'base translation z',

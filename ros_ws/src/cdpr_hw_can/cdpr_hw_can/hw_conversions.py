@@ -26,11 +26,9 @@ every float field gets a Python ``float``, fixed arrays their declared length.
 
 import math
 
+from cdpr_kinematics import geometry
 from cdpr_kinematics.kinematics_conversions import floats, header, MessageConversionError
 import numpy as np
-
-#: Index of the physical cables l_ij (i-major) in the actuated vector, Eq. (33).
-PHYSICAL_TO_ACTUATED = (0, 0, 4, 1, 1, 5, 2, 2, 6, 3, 3, 7)
 
 
 def actuated_tensions(physical):
@@ -53,7 +51,7 @@ def actuated_tensions(physical):
         raise MessageConversionError('physical tensions must have shape (12,), got %s'
                                      % (f.shape,))
     out = np.zeros(8)
-    np.add.at(out, list(PHYSICAL_TO_ACTUATED), f)
+    np.add.at(out, list(geometry.PHYSICAL_TO_ACTUATED), f)             # Eq. (33)
     return out
 
 

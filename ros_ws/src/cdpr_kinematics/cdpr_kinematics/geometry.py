@@ -46,7 +46,8 @@ from cdpr_kinematics.validation import as_batch, finite_result, ModelInputError,
 import numpy as np
 
 __all__ = [
-    'ModelInputError', 'SUBPLATFORM_OF_CABLE', 'THETA_RATE_COEFFICIENT',
+    'ACTUATED_TO_PHYSICAL', 'ModelInputError', 'PHYSICAL_TO_ACTUATED', 'STRANDS_PER_CABLE',
+    'SUBPLATFORM_OF_CABLE', 'THETA_RATE_COEFFICIENT',
     'actuated_cable_geometry', 'base_attachment_points', 'configuration_from_subplatform_angles',
     'end_effector_angle', 'generalized_coordinates',
     'platform_attachment_points',
@@ -60,8 +61,21 @@ SUBPLATFORM_OF_CABLE = (0, 1, 0, 1, 0, 1, 0, 1)
 #: d(theta_sub)/d(theta) of each sub-platform, Eq. (4)-(5): theta1 = psi - theta/2.
 THETA_RATE_COEFFICIENT = (-0.5, 0.5)
 
-#: (i, j) index pairs (0-based) of the actuated cables; pairs use the midpoint of j = 1, 2.
-_ACTUATED = ((0, None), (1, None), (2, None), (3, None), (0, 2), (1, 2), (2, 2), (3, 2))
+#: The pair map of Eq. (33): (i, j) (0-based) of the physical cables l_ij behind each
+#: actuated cable k (names.JOINT_NAMES order, Eq. 8). k = 0..3 are the parallel pairs
+#: (l_i1, l_i2), one actuated cable of two strands at the midpoints of Eq. (30);
+#: k = 4..7 the single cables l_i3.
+ACTUATED_TO_PHYSICAL = (((0, 0), (0, 1)), ((1, 0), (1, 1)), ((2, 0), (2, 1)),
+                        ((3, 0), (3, 1)), ((0, 2),), ((1, 2),), ((2, 2),), ((3, 2),))
+
+#: Actuated cable k of each physical cable l_ij, i-major (names.PHYSICAL_CABLE_NAMES):
+#: (0, 0, 4, 1, 1, 5, 2, 2, 6, 3, 3, 7). Tensions sum into f_c by it, Eq. (33).
+PHYSICAL_TO_ACTUATED = tuple(
+    next(k for k, members in enumerate(ACTUATED_TO_PHYSICAL) if (i, j) in members)
+    for i in range(4) for j in range(3))
+
+#: Strands (physical cables) per actuated cable: 2 for a pair, 1 for a single cable.
+STRANDS_PER_CABLE = tuple(len(members) for members in ACTUATED_TO_PHYSICAL)
 
 
 def wrap_angle(angle):
@@ -361,11 +375,13 @@ class ActuatedCableGeometry:
         delta = np.array(params.length_offsets, dtype=float)
         a = np.empty((8, 3))
         b = np.empty((8, 3))
-        for k, (i, j) in enumerate(_ACTUATED):
-            if j is None:
-                a[k] = 0.5 * (a_all[i, 0] + a_all[i, 1])
-                b[k] = 0.5 * (b_all[i, 0] + b_all[i, 1])
+        for k, members in enumerate(ACTUATED_TO_PHYSICAL):
+            if len(members) == 2:                                       # Eq. (30)
+                (i, j), (m, n) = members
+                a[k] = 0.5 * (a_all[i, j] + a_all[m, n])
+                b[k] = 0.5 * (b_all[i, j] + b_all[m, n])
             else:
+                ((i, j),) = members
                 a[k] = a_all[i, j]
                 b[k] = b_all[i, j]
         self.calibrated = bool(np.any(base_offsets != 0.0) or np.any(platform_offsets != 0.0)
@@ -373,11 +389,10 @@ class ActuatedCableGeometry:
         if self.calibrated:
             a = a + base_offsets
             b = b + platform_offsets
-            for k, (i, j) in enumerate(_ACTUATED):
-                members = (0, 1) if j is None else (j,)
-                for m in members:
-                    a_all[i, m] += base_offsets[k]
-                    b_all[i, m] += platform_offsets[k]
+            for k, members in enumerate(ACTUATED_TO_PHYSICAL):
+                for i, j in members:
+                    a_all[i, j] += base_offsets[k]
+                    b_all[i, j] += platform_offsets[k]
         self.planar = bool(np.all(b[:, 1] == 0.0))
         self.a = a
         self.b_local = b

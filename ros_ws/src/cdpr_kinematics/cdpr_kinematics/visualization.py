@@ -264,8 +264,8 @@ def physical_tension_bounds(tensions, f_min, f_max):
 
     """
     # Actuated k = 0..3 are the pairs (i1, i2), k = 4..7 the single cables i3 (Eq. 33).
-    pair = np.array([0, 0, 4, 1, 1, 5, 2, 2, 6, 3, 3, 7])
-    share = np.array([0.5, 0.5, 1.0] * 4)
+    pair = np.array(geometry.PHYSICAL_TO_ACTUATED)
+    share = 1.0 / np.array(geometry.STRANDS_PER_CABLE, dtype=float)[pair]
     lo12 = f_min[pair] * share
     hi12 = f_max[pair] * share
     if tensions is None:
