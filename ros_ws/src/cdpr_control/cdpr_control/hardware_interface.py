@@ -65,6 +65,32 @@ class DriveMode(enum.IntEnum):
     DISABLED = 3      # controller not engaged: hold (brake), never free-wheel
 
 
+def applies_torque(mode):
+    """
+    Return whether the drives apply the commanded torque in ``mode``: TORQUE only.
+
+    The one statement of "brake outside TORQUE mode". In every other mode the
+    winches are held, never free-wheeling: HOLD and DISABLED (controller not
+    engaged) hold the motors with the holding brakes (CiA 402 disable
+    operation), QUICK_STOP stops them (CiA 402 quick stop). A value that is no
+    :class:`DriveMode` brakes too (fail-safe). A :class:`HardwareInterface`
+    applies the ``torques`` of :meth:`HardwareInterface.write` if and only if
+    this is True; the simulated drives then step the plant under them, and
+    otherwise hold it (:meth:`cdpr_control.simulated_robot.SimulatedRobot.hold_step`).
+
+    Parameters
+    ----------
+    mode : DriveMode or int
+        The mode of this cycle (cdpr_msgs/ControlSamples MODE_*).
+
+    Returns
+    -------
+    bool
+
+    """
+    return mode == DriveMode.TORQUE
+
+
 class JointStateBuffer:
     """
     The measurement of one cycle, preallocated and filled in place by ``read``.
@@ -131,8 +157,8 @@ class HardwareInterface(abc.ABC):
         period : float
             Nominal loop period [s].
         torques : ndarray, shape (8,)
-            Motor torques [N m] (Eq. 60's tau, positive pays cable out); used in
-            :attr:`DriveMode.TORQUE` only.
+            Motor torques [N m] (Eq. 60's tau, positive pays cable out); applied
+            only if :func:`applies_torque` (TORQUE), the brakes hold otherwise.
         mode : DriveMode
             What the drives do this cycle.
 

@@ -49,7 +49,8 @@ copied into :attr:`snapshot` (one tuple, swapped whole) for the sim drive node
 to publish at its own rate, off the loop thread.
 """
 
-from cdpr_control.hardware_interface import DriveMode, HardwareInterface, ReturnType
+from cdpr_control.hardware_interface import (applies_torque, DriveMode, HardwareInterface,
+                                             ReturnType)
 from cdpr_control.simulated_robot import PlantStateError
 import numpy as np
 
@@ -104,7 +105,7 @@ class SimulatedDrive(HardwareInterface):
         if self.failure or not self._catch_up(t, period):   # (a write without a read)
             return ReturnType.ERROR
         self._mode = mode
-        if mode == DriveMode.TORQUE:
+        if applies_torque(mode):
             self._applied[:] = torques
         if not self._integrate(1, period):
             return ReturnType.ERROR
@@ -141,11 +142,11 @@ class SimulatedDrive(HardwareInterface):
             while periods > 0:      # one step but after a stall (~140 us per 0.1 s)
                 chunk = min(periods, CHUNK_PERIODS)
                 periods -= chunk
-                if self._mode == DriveMode.TORQUE:
+                if applies_torque(self._mode):
                     robot.step(self._applied, chunk * period)
                 else:
                     robot.hold_step(chunk * period)
-            if self._mode != DriveMode.TORQUE:
+            if not applies_torque(self._mode):
                 # The brakes carry the cable load (-r_w f_c, Eq. 59 at rest), as in the
                 # offline stack; also the torque a drive reports while holding.
                 np.multiply(robot.actuated_tensions, -self._r_w, out=self._applied)
