@@ -40,6 +40,7 @@ import enum
 import math
 import os
 
+from cdpr_kinematics import parameter_spec
 from cdpr_kinematics.parameter_file import (check_known_keys, FileKind, flatten_parameters,
                                             read_parameter_file)
 
@@ -179,22 +180,23 @@ class ControllerConfig:
         return {spec.name: spec.to_parameter(getattr(self, spec.attr)) for spec in SCHEMA}
 
 
-@dataclasses.dataclass(frozen=True)
-class ParameterSpec:
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class ParameterSpec(parameter_spec.ParameterSpec):
     """
     One controller parameter: dotted ROS name, field, type, range, unit.
 
-    ``kind`` is ``'double'``, ``'integer'``, ``'bool'`` or an Enum class (a string
-    parameter restricted to the enum's values).
+    The schema class :class:`cdpr_kinematics.parameter_spec.ParameterSpec`
+    (name, description, unit, interval; the defaults are
+    :class:`ControllerConfig`'s) with the ControllerConfig field ``attr`` and
+    the ``kind``: ``'double'``, ``'integer'``, ``'bool'`` or an Enum class (a
+    string parameter restricted to the enum's values). Numbers are unbounded
+    unless ``low``/``high`` say otherwise.
     """
 
-    name: str
     attr: str
     kind: object
     low: float = -math.inf
     high: float = math.inf
-    unit: str = ''
-    description: str = ''
 
     def range_text(self):
         """Describe the allowed values."""
@@ -202,7 +204,7 @@ class ParameterSpec:
             return 'one of %s' % ', '.join(repr(m.value) for m in self.kind)
         if self.kind == 'bool':
             return 'true or false'
-        return '[%g, %g] %s' % (self.low, self.high, self.unit)
+        return super().range_text()
 
     def convert(self, value, strict=True):
         """
@@ -246,7 +248,7 @@ class ParameterSpec:
             except (TypeError, ValueError):
                 raise ControllerConfigError('%s: must be a number in %s'
                                             % (where, self.range_text())) from None
-        if not math.isfinite(number) or not self.low <= number <= self.high:
+        if not math.isfinite(number) or not self.in_range(number):
             raise ControllerConfigError('%s: out of range, allowed %s'
                                         % (where, self.range_text()))
         return number
@@ -261,8 +263,8 @@ class ParameterSpec:
 
 
 def _spec(name, attr, kind, low=-math.inf, high=math.inf, unit='', description=''):
-    return ParameterSpec(PARAMETER_PREFIX + '.' + name, attr, kind, low, high, unit,
-                         description)
+    return ParameterSpec(name=PARAMETER_PREFIX + '.' + name, attr=attr, kind=kind, low=low,
+                         high=high, unit=unit, description=description)
 
 
 #: Every controller parameter, in file order.

@@ -69,6 +69,7 @@ import math
 import os
 import tempfile
 
+from cdpr_kinematics import parameter_spec
 from cdpr_kinematics.parameter_file import (check_known_keys, FileKind, flatten_parameters,
                                             read_parameter_file)
 from cdpr_kinematics.validation import real_array
@@ -99,37 +100,26 @@ class RobotParamsError(ValueError):
     """A robot parameter is missing, of the wrong type or out of range."""
 
 
-@dataclass(frozen=True)
-class ParameterSpec:
+@dataclass(frozen=True, kw_only=True)
+class ParameterSpec(parameter_spec.ParameterSpec):
     """
     One robot parameter: dotted ROS name, RobotParams attribute, shape, range.
 
-    ``kind`` is ``'scalar'``, ``'vec3'``, ``'vec8'``, ``'inertia'`` (six
-    values ``[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]`` giving a symmetric 3x3 matrix)
-    or ``'anchors'`` (24 values, an (8, 3) array row-major: one 3-vector per
+    The schema class :class:`cdpr_kinematics.parameter_spec.ParameterSpec`
+    (name, default, description, unit, interval) with the RobotParams
+    attribute ``attr``, the ``kind`` and ``optional``. ``kind`` is
+    ``'scalar'``, ``'vec3'``, ``'vec8'``, ``'inertia'`` (six values
+    ``[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]`` giving a symmetric 3x3 matrix) or
+    ``'anchors'`` (24 values, an (8, 3) array row-major: one 3-vector per
     actuated cable). ``low``/``high`` bound every element (and, for
     ``'anchors'``, the norm of every row); ``low_open``/``high_open`` make
     the bound exclusive. ``optional`` parameters may be left out of a complete
     file (``allow_missing=False``): the calibration, zero when absent.
     """
 
-    name: str
     attr: str
     kind: str
-    default: object
-    low: float
-    high: float
-    unit: str
-    description: str
-    low_open: bool = False
-    high_open: bool = False
     optional: bool = False
-
-    def range_text(self):
-        """Return the allowed range as text, e.g. ``(0, 100] m``."""
-        left = '(' if self.low_open else '['
-        right = ')' if self.high_open else ']'
-        return '%s%g, %g%s %s' % (left, self.low, self.high, right, self.unit)
 
     def length(self):
         """Return the number of YAML values of this parameter (1, 3, 6, 8 or 24)."""
@@ -144,8 +134,9 @@ MAX_CALIBRATION_OFFSET = 0.05
 
 
 def _spec(name, attr, kind, default, low, high, unit, description, **kw):
-    return ParameterSpec(PARAMETER_PREFIX + '.' + name, attr, kind, default, low, high,
-                         unit, description, **kw)
+    return ParameterSpec(name=PARAMETER_PREFIX + '.' + name, attr=attr, kind=kind,
+                         default=default, low=low, high=high, unit=unit,
+                         description=description, **kw)
 
 
 #: Every robot parameter, in file order. Defaults: Table 1 converted to SI.
@@ -258,9 +249,7 @@ def _check_number(spec, value, where):
     if not math.isfinite(value):
         raise RobotParamsError('%s = %r is not finite (allowed range %s)'
                                % (where, value, spec.range_text()))
-    too_low = value <= spec.low if spec.low_open else value < spec.low
-    too_high = value >= spec.high if spec.high_open else value > spec.high
-    if too_low or too_high:
+    if not spec.in_range(value):
         raise RobotParamsError('%s = %r is out of range: allowed %s'
                                % (where, value, spec.range_text()))
     return value

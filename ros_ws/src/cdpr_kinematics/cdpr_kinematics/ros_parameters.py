@@ -41,6 +41,7 @@ have no ROS); the node passes itself.
 import dataclasses
 import math
 
+from cdpr_kinematics import parameter_spec
 from cdpr_kinematics import params as robot_params
 
 
@@ -49,9 +50,13 @@ class NodeParameterError(ValueError):
 
 
 @dataclasses.dataclass(frozen=True)
-class OptionSpec:
+class OptionSpec(parameter_spec.ParameterSpec):
     """
     One node option (not a robot parameter).
+
+    The schema class :class:`cdpr_kinematics.parameter_spec.ParameterSpec`
+    with ``choices``; constructed as ``OptionSpec(name, default, description,
+    low, high, choices)``.
 
     Attributes
     ----------
@@ -68,11 +73,6 @@ class OptionSpec:
 
     """
 
-    name: str
-    default: object
-    description: str
-    low: float = None
-    high: float = None
     choices: tuple = ()
 
     def check(self, value):
@@ -88,10 +88,9 @@ class OptionSpec:
             if not math.isfinite(value):
                 raise NodeParameterError('parameter %s must be finite, got %r'
                                          % (self.name, value))
-            if (self.low is not None and value < self.low) or (
-                    self.high is not None and value > self.high):
-                raise NodeParameterError('parameter %s = %r is out of range [%g, %g]'
-                                         % (self.name, value, self.low, self.high))
+            if not self.in_range(value):
+                raise NodeParameterError('parameter %s = %r is out of range %s'
+                                         % (self.name, value, self.interval_text()))
         if self.choices and value not in self.choices:
             raise NodeParameterError('parameter %s = %r is not one of %s'
                                      % (self.name, value, ', '.join(self.choices)))
@@ -236,7 +235,7 @@ def declare_options(node, specs):
         if spec.choices:
             text += ' (one of: %s)' % ', '.join(spec.choices)
         elif spec.low is not None:
-            text += ' (range [%g, %g])' % (spec.low, spec.high)
+            text += ' (range %s)' % spec.interval_text()
         value = _declare(node, spec.name, spec.default,
                          descriptor(spec.name, spec.default, text, spec.low, spec.high))
         values[spec.name] = spec.check(value)
