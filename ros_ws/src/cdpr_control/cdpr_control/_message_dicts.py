@@ -22,6 +22,7 @@ integer nanoseconds of simulated time.
 
 import math
 
+from cdpr_control.control_conversions import diagnostic_text
 from cdpr_kinematics import names
 import numpy as np
 
@@ -189,8 +190,8 @@ def diagnostic_array_dict(stamp_ns, statuses):
     """
     items = []
     for level, name, message, hardware_id, values in statuses:
-        pairs = [{'key': str(key), 'value': ('%.6g' % value) if isinstance(value, float)
-                  else str(value)} for key, value in values.items()]
+        pairs = [{'key': str(key), 'value': diagnostic_text(value)}
+                 for key, value in values.items()]
         items.append({'level': int(level), 'name': str(name), 'message': str(message),
                       'hardware_id': str(hardware_id), 'values': pairs})
     return {'header': header_dict(stamp_ns, ''), 'status': items}

@@ -200,17 +200,22 @@ def control_samples_msg(stamp, batch, period, out=None):
     return msg
 
 
+def diagnostic_text(value):
+    """
+    Return a diagnostic value as the text of its ``diagnostic_msgs/KeyValue``.
+
+    Floats with 6 significant digits (``'%.6g'``), anything else ``str()``.
+    The one rule for the node's messages and the offline recording's dicts
+    (:func:`cdpr_control._message_dicts.diagnostic_array_dict`).
+    """
+    return '%.6g' % value if isinstance(value, float) else str(value)
+
+
 def key_values(values):
     """Return ``diagnostic_msgs/KeyValue`` items of a mapping (values as text)."""
     from diagnostic_msgs.msg import KeyValue
-    items = []
-    for key, value in values.items():
-        if isinstance(value, float):
-            text = '%.6g' % value
-        else:
-            text = str(value)
-        items.append(KeyValue(key=str(key), value=text))
-    return items
+    return [KeyValue(key=str(key), value=diagnostic_text(value))
+            for key, value in values.items()]
 
 
 def diagnostic_array_msg(stamp, statuses):
