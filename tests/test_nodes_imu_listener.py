@@ -58,7 +58,7 @@ def test_yaw_unwraps_across_pi_and_matches_the_model_turn(rosless_graph_factory)
         for k, true_phi in enumerate(phi + np.linspace(-0.05, 0.05, 21)):
             graph.publish_message('/' + names.TOPIC_DESIRED_POSE, desired)
             msg = Imu()
-            msg.orientation.z = math.sin(0.5 * true_phi)   # the yaw wraps into (-pi, pi]
+            msg.orientation.z = math.sin(0.5 * true_phi)   # the yaw wraps into [-pi, pi)
             msg.orientation.w = math.cos(0.5 * true_phi)
             graph.publish_message('/openzen/data', msg, qos=10)
             errors.append(listener.last_sample.error)

@@ -15,7 +15,7 @@
 Reader threads of the LPMS-IG1: serial LP-BUS and CAN, calling back with yaw samples.
 
 Each reader decodes samples with :mod:`cdpr_hw_can.lpbus` or
-:mod:`cdpr_hw_can.imu_can` and calls ``callback(yaw)`` [rad, in (-pi, pi]] from
+:mod:`cdpr_hw_can.imu_can` and calls ``callback(yaw)`` [rad, in [-pi, pi)] from
 its own thread; bad frames are counted, never raised.  Every sample passes
 :func:`cdpr_hw_can.imu_yaw.check_orientation` first: a non-finite or
 out-of-range quaternion or Euler angle is counted (``implausible``), never
