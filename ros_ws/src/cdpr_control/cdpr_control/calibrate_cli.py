@@ -101,6 +101,10 @@ def register(subparsers):
                         help='write the least-squares fit over every direction the lengths see '
                              '(the weak ones with their larger scatter) instead of its '
                              'projection on the identifiable directions')
+    parser.add_argument('--prior-std', type=positive_float, default=None, metavar='M',
+                        help='build tolerance of one anchor coordinate or home length [m]: '
+                             'write the maximum a posteriori estimate, each direction '
+                             'weighted by how well the lengths see it against this prior')
     parser.set_defaults(func=run_calibrate_command)
 
 
@@ -123,7 +127,8 @@ def load_measurements(path):
     """
     from mcap.reader import make_reader
     from cdpr_control.mcap_recording import read_messages
-    from cdpr_control.report import topic_matches, yaw_from_quaternion
+    from cdpr_control.recording_reader import topic_matches
+    from cdpr_kinematics.geometry import yaw_from_quaternion
     try:
         with open(path, 'rb') as stream:
             reader = make_reader(stream)
@@ -186,12 +191,15 @@ def truth_vector(truth):
 
 def calibrate(measurements, params, cable_stiffness=calibration.DEFAULT_CABLE_STIFFNESS,
               dead_length=calibration.DEFAULT_DEAD_LENGTH, max_std=calibration.DEFAULT_MAX_STD,
-              noise_std=None, min_tension=calibration.DEFAULT_MIN_TENSION, all_seen=False):
+              noise_std=None, min_tension=calibration.DEFAULT_MIN_TENSION, all_seen=False,
+              prior_std=None):
     """
     Identify the calibration of a recording's measurements (see :func:`load_measurements`).
 
     ``all_seen``: the calibrated parameters are the least-squares fit over every
-    seen direction (``result.theta_fit``) instead of its identifiable projection.
+    seen direction (``result.theta_fit``) instead of its identifiable projection;
+    ``prior_std`` [m]: the maximum a posteriori estimate with that build tolerance
+    (:func:`cdpr_kinematics.calibration.identify`).
 
     Returns
     -------
@@ -218,7 +226,8 @@ def calibrate(measurements, params, cable_stiffness=calibration.DEFAULT_CABLE_ST
         result = calibration.identify(samples.lengths, nominal, samples.tensions,
                                       cable_stiffness=cable_stiffness, dead_length=dead_length,
                                       max_std=max_std, noise_std=noise_std,
-                                      min_tension=min_tension, valid=valid)
+                                      min_tension=min_tension, valid=valid,
+                                      prior_std=prior_std)
         # Outliers: a sample whose least-squares residual is far above the noise
         # (not at rest, a pose on another FK branch, an unmodelled contact) is
         # left out and the identification repeated.
@@ -330,14 +339,14 @@ def run_calibrate_command(args):
     """Run ``cdpr calibrate``; return the exit status."""
     from cdpr_kinematics.params import load_robot_params, write_robot_params
     try:
-        from cdpr_control.report import find_mcap
+        from cdpr_control.recording_reader import find_mcap
         path = find_mcap(args.bag)
         params = load_robot_params(args.params)
         measurements = load_measurements(path)
         out = calibrate(measurements, params, cable_stiffness=args.cable_stiffness,
                         dead_length=args.dead_length, max_std=args.max_std,
                         noise_std=args.noise_std, min_tension=args.min_tension,
-                        all_seen=args.all_seen)
+                        all_seen=args.all_seen, prior_std=args.prior_std)
     except (ValueError, OSError) as error:
         print('cdpr calibrate: error: %s' % one_line(error), file=sys.stderr)
         return 2

@@ -594,7 +594,7 @@ def _initial_poses(measured, params, tensions, compliance):
 def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFFNESS,
              dead_length=DEFAULT_DEAD_LENGTH, initial_poses=None, noise_std=None,
              max_std=DEFAULT_MAX_STD, min_tension=DEFAULT_MIN_TENSION, valid=None,
-             max_iterations=30, tolerance=1e-10):
+             max_iterations=30, tolerance=1e-10, prior_std=None):
     """
     Identify Da, Db, delta from quasi-static length samples (module docstring).
 
@@ -607,6 +607,17 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
     those with ``s_j > noise / max_std`` (their standard deviation
     ``noise / s_j`` is below ``max_std``), and the result is the
     projection ``V_r V_r^T theta_LS``: the other directions stay at nominal.
+
+    With ``prior_std`` (the build tolerance sigma_p of one coordinate, the prior
+    theta ~ N(0, sigma_p^2 I)), the result is instead the maximum a posteriori
+    estimate of the linearised problem, ``argmin |J_red (theta - theta_LS)|^2 /
+    sigma^2 + |theta|^2 / sigma_p^2``: in the SVD basis each seen direction of
+    theta_LS is shrunk by ``s_j^2 / (s_j^2 + sigma^2 / sigma_p^2)`` (Tikhonov).
+    A well-seen direction keeps its least-squares value, one seen far worse than
+    the tolerance stays near nominal, and those in between are weighted by what
+    the data say, where the projection would throw them away. The gauges stay
+    zero. ``rank``, ``threshold`` and ``basis`` still report the identifiable
+    directions (standard deviation below ``max_std``).
 
     Parameters
     ----------
@@ -634,6 +645,9 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
         fewer than MIN_NOISE_DOF degrees of freedom.
     max_std : float
         Largest standard deviation accepted for an identified direction [m].
+    prior_std : float, optional
+        Standard deviation of one parameter coordinate before calibration [m] (the
+        build tolerance); None: the projection on the identifiable directions.
     max_iterations : int
         Largest number of Gauss-Newton iterations.
     tolerance : float
@@ -674,6 +688,8 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
     if noise_std is not None:
         noise_std = real('noise_std', noise_std, CalibrationError, low=0.0, low_open=True)
     max_std = real('max_std', max_std, CalibrationError, low=0.0, low_open=True)
+    if prior_std is not None:
+        prior_std = real('prior_std', prior_std, CalibrationError, low=0.0, low_open=True)
     compliance = (0.0, 0.0) if math.isinf(ea) or tensions is None else (1.0 / ea, dead / ea)
     if initial_poses is None:
         q = _initial_poses(measured, params, tensions, compliance)
@@ -732,9 +748,20 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
     rank = int(np.sum(s > threshold))
     basis = vt[:rank].T
     theta_fit = theta
-    theta = basis @ (basis.T @ theta)
+    if prior_std is None:
+        theta = basis @ (basis.T @ theta)
+        std = sigma * np.sqrt(np.sum((basis / s[:rank]) ** 2, axis=1))
+    else:
+        # MAP of the linearised problem (docstring): Tikhonov shrinkage per direction.
+        seen_basis, s_seen = vt[:seen].T, s[:seen]
+        ridge = (noise_std / prior_std) ** 2
+        theta = seen_basis @ (s_seen ** 2 / (s_seen ** 2 + ridge) * (seen_basis.T @ theta))
+        # Posterior standard deviation: noise through (J^T J + ridge I)^-1 over the seen
+        # directions, the prior itself in the unseen ones (the gauges).
+        posterior = np.sum(seen_basis ** 2 * (noise_std ** 2 / (s_seen ** 2 + ridge)), axis=1)
+        unseen = np.clip(1.0 - np.sum(seen_basis ** 2, axis=1), 0.0, None)
+        std = np.sqrt(posterior + unseen * prior_std ** 2)
     q, after = _solve_poses(q, measured, theta, params, tensions, compliance, weight)
-    std = sigma * np.sqrt(np.sum((basis / s[:rank]) ** 2, axis=1))
     return CalibrationResult(
         theta=theta, poses=q, singular_values=s, threshold=float(threshold), rank=rank,
         condition=float(s[0] / s[rank - 1]) if rank else math.inf, basis=basis,

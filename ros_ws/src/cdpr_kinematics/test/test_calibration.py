@@ -135,6 +135,54 @@ def test_recovers_a_synthetic_truth(params, poses, noise):
     assert np.all(result.rms_per_cable(result.residual_before) > 1e-4)
 
 
+def test_maximum_a_posteriori_estimate_beats_the_projection_and_the_fit(params, poses):
+    """
+    Truth drawn from the prior N(0, sigma_p^2) (gauges removed): the MAP estimate is closer
+    to it than both the least-squares fit (weak directions scattered) and the projection on
+    the identifiable directions (the others left at zero); its limits are those two.
+    """
+    rng = np.random.default_rng(11)
+    gauges = cal.gauge_basis(params)
+    prior = 1.5e-3
+    truth = rng.normal(0.0, prior, cal.N_PARAMETERS)
+    truth -= gauges @ (gauges.T @ truth)
+    f = _tensions(poses, rng)
+    noise = 3e-5
+    lengths = cal.model_lengths(poses, truth, params, f, COMPLIANCE)
+    lengths = lengths + rng.normal(0.0, noise, lengths.shape)
+    kwargs = dict(tensions=f, noise_std=noise, max_std=5e-5)
+    projected = cal.identify(lengths, params, **kwargs)
+    posterior = cal.identify(lengths, params, prior_std=prior, **kwargs)
+    assert 10 <= posterior.rank < 42            # the same identifiable directions reported
+    assert posterior.rank == projected.rank
+    np.testing.assert_allclose(posterior.theta_fit, projected.theta_fit, atol=1e-12)
+
+    def error(theta):
+        return np.linalg.norm(theta - truth)
+
+    assert error(posterior.theta) < 0.8 * error(projected.theta)
+    assert error(posterior.theta) < 0.8 * error(projected.theta_fit)
+    # Its standard deviations are below the prior's and above the noise-only ones.
+    assert np.all(posterior.parameter_std <= prior * (1.0 + 1e-9))
+    # No prior information: the fit; a prior far tighter than the data: nominal.
+    wide = cal.identify(lengths, params, prior_std=1.0, **kwargs)
+    np.testing.assert_allclose(wide.theta, wide.theta_fit, atol=1e-9)
+    tight = cal.identify(lengths, params, prior_std=1e-9, **kwargs)
+    assert np.max(np.abs(tight.theta)) < 1e-6
+    # Shrinkage per direction, as the normal equations of the linearised MAP problem give
+    # it (independent of the SVD): (J^T J + (sigma / sigma_p)^2 I) theta = J^T J theta_LS.
+    residual, jac_q, jac_theta = cal.model_jacobians(posterior.poses, posterior.theta_fit,
+                                                     params, f, COMPLIANCE)
+    _, j_red = cal.reduced_problem(residual - lengths, jac_q, jac_theta)
+    normal = j_red.T @ j_red
+    direct = np.linalg.solve(normal + (noise / prior) ** 2 * np.eye(cal.N_PARAMETERS),
+                             normal @ posterior.theta_fit)
+    np.testing.assert_allclose(posterior.theta, direct, atol=3e-6)
+    for bad in (0.0, -1e-3, math.nan):
+        with pytest.raises(cal.CalibrationError, match='prior_std'):
+            cal.identify(lengths, params, prior_std=bad, **kwargs)
+
+
 def test_slack_cables_are_left_out(params, poses):
     rng = np.random.default_rng(4)
     truth = _truth(params, rng)
