@@ -4,6 +4,7 @@
 #   docker compose up stack                     # sim:=auto (hardware if can0.. are up)
 #   SIM=true docker compose up stack            # force the simulated drive
 #   RECORD=true docker compose up stack         # also record a bag into ./recordings
+#   AUTOSTART=true docker compose up stack      # drive bridge: configure + activate (homed)
 #   docker compose run --rm test                # colcon build + colcon test + system tests
 #
 # SocketCAN interfaces are network interfaces: host networking gives the
@@ -37,7 +38,7 @@ services:
     command: >
       ros2 launch cdpr_bringup cdpr.launch.py
       sim:=${SIM:-auto} record:=${RECORD:-false} rviz:=${RVIZ:-false}
-      can_interface:=${CAN_INTERFACE:-} bag_dir:=/recordings
+      can_interface:=${CAN_INTERFACE:-} autostart:=${AUTOSTART:-false} bag_dir:=/recordings
   test:
     image: cdpr:jazzy
     build:

@@ -20,10 +20,20 @@ cdpr_hw_can and cdpr_bringup/config/nodes.yaml (with the launch file's
 simulation override of the IMU topic); the test overrides only
 what the single-threaded harness needs (``loop: timer`` instead of the
 RealtimeLoop thread, no SCHED_FIFO).
+
+:func:`start_stack` starts the nodes as ``cdpr.launch.py`` does: the
+controller with its hardware's node in one "process", and the drive bridge's
+life cycle driven from outside, by the transitions of the launch argument
+``autostart`` (:func:`cdpr_bringup.lifecycle_start.start_transitions`,
+requested through the node's ``change_state`` service, each one only after
+the previous one succeeded), or later by :func:`lifecycle_set` as a user's
+``ros2 lifecycle set``.
 """
 
 import importlib
 import pathlib
+
+from cdpr_bringup import lifecycle_start
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SRC = ROOT / 'ros_ws' / 'src'
@@ -64,17 +74,25 @@ def node_class(name):
     return getattr(importlib.import_module(module_name), class_name)
 
 
-def start_stack(graph, names=('controller', 'planner', 'imu_listener')):
+def start_stack(graph, names=('controller', 'planner', 'imu_listener'), autostart='false'):
     """
-    Create the nodes of the simulated stack on ``graph``; return them by name.
+    Create the nodes of the stack on ``graph`` as the launch does; return them by name.
 
     The controller process's hardware node comes with the controller
     (``nodes['sim_drive']``, or ``nodes['drive_bridge']`` with ``hardware: can``).
+    A drive bridge starts unconfigured; ``autostart`` (``'false'``, ``'configure'``,
+    ``'true'``, the launch argument) requests the launch's transitions in its order,
+    each after the previous one succeeded (a refused activate leaves it inactive).
     """
+    transitions = lifecycle_start.start_transitions(autostart)
     nodes = {name: node_class(name)() for name in names}
     controller = nodes.get('controller')
     if controller is not None:
         nodes[controller.hardware_node.get_name()] = controller.hardware_node
+    if lifecycle_start.BRIDGE_NODE in nodes:
+        for transition in transitions:
+            if not lifecycle_set(graph, lifecycle_start.BRIDGE_NODE, transition):
+                break
     return nodes
 
 

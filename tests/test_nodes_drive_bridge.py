@@ -20,7 +20,10 @@ threads in real time. The first test plays the controller's loop itself
 that the drives can answer); the second runs the whole controller process with
 ``hardware: can`` and ``simulate_drives: true`` from the harness's timers. They
 check the wiring (boot, homing refusal, homing, torque enable, measurements,
-engagement, life cycle, watchdog on /diagnostics), not timing.
+engagement, life cycle, watchdog on /diagnostics), not timing. The bridge starts
+unconfigured; the tests drive its life cycle as the user (``ros2 lifecycle
+set``, :func:`node_graph.lifecycle_set`) or as the launch's ``autostart:=``
+(:func:`node_graph.start_stack`) does.
 """
 
 import time
@@ -113,8 +116,13 @@ def test_bridge_boots_refuses_torque_until_homed_then_runs(bench):
     graph, node, plant = bench
     hardware = node.hardware
     loop = _Loop(hardware)
-    state = node_graph.lifecycle_state(graph, 'drive_bridge')
-    assert state == 'inactive', [r.message for r in graph.log][-3:]
+    # Unconfigured until asked: no bus is open, the loop reads nothing valid.
+    assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'unconfigured'
+    assert hardware.bridge is None
+    assert not loop.cycles(5).valid
+    assert node_graph.lifecycle_set(graph, 'drive_bridge', 'configure'), \
+        [r.message for r in graph.log][-3:]
+    assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'inactive'
     loop.cycles(60)
     assert not node_graph.lifecycle_set(graph, 'drive_bridge', 'activate')
     assert any('refusing to enable torque' in r.message and 'home' in r.message
@@ -160,42 +168,94 @@ def test_bridge_boots_refuses_torque_until_homed_then_runs(bench):
     assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'unconfigured'
 
 
+def _run(graph, seconds):
+    for _ in range(int(round(seconds / PERIOD))):
+        graph.advance(PERIOD)
+        time.sleep(2e-4)
+
+
+def _run_until(graph, done, timeout=10.0):
+    deadline = time.monotonic() + timeout
+    while not done() and time.monotonic() < deadline:
+        _run(graph, 0.02)
+    return done()
+
+
+def _can_process_parameters(tmp_path):
+    return node_graph.shipped_parameters({'/**': {'ros__parameters': {
+        'hardware': 'can', 'simulate_drives': True,
+        'calibration_file': str(tmp_path / 'calibration.json')}}})
+
+
 def test_controller_process_on_simulated_can_drives(rosless_graph_factory, tmp_path):
     """hardware: can + simulate_drives: the controller engages only once torque is on."""
-    overrides = {'/**': {'ros__parameters': {
-        'hardware': 'can', 'simulate_drives': True,
-        'calibration_file': str(tmp_path / 'calibration.json')}}}
-    with rosless_graph_factory(parameters=node_graph.shipped_parameters(overrides),
+    with rosless_graph_factory(parameters=_can_process_parameters(tmp_path),
                                init=True, history_depth=50) as graph:
-        nodes = node_graph.start_stack(graph, names=('controller',))
+        # As `ros2 launch ... sim:=false can_interface:=virtual autostart:=configure`.
+        nodes = node_graph.start_stack(graph, names=('controller',), autostart='configure')
         controller, bridge = nodes['controller'], nodes['drive_bridge']
         assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'inactive'
-
-        def run(seconds):
-            for _ in range(int(round(seconds / PERIOD))):
-                graph.advance(PERIOD)
-                time.sleep(2e-4)
-
-        run(0.1)
+        _run(graph, 0.1)
         assert controller.controller.state.name == 'IDLE'      # parked: nothing to hold
         assert _trigger(graph, '/cdpr/home').success
+        _run(graph, 0.1)
+        # Homed but inactive: still no torque, whatever the loop computes.
+        assert controller.controller.state.name == 'IDLE'
+        assert not bridge.hardware.active
+        np.testing.assert_array_equal(controller.control.samples.effort, 0.0)
         assert node_graph.lifecycle_set(graph, 'drive_bridge', 'activate')
-        deadline = time.monotonic() + 10.0
-        while controller.controller.state.name != 'HOLDING' and time.monotonic() < deadline:
-            run(0.02)
-        assert controller.controller.state.name == 'HOLDING'
+        assert _run_until(graph, lambda: controller.controller.state.name == 'HOLDING')
         assert bridge.hardware.bridge.mode.name == 'ENABLED'
         # The loop holds the simulated robot where it was homed.
         plant = bridge.hardware.simulator.plant
         start = plant.true_pose.copy()
-        run(0.3)
+        _run(graph, 0.3)
         assert np.linalg.norm(plant.true_pose[:3] - start[:3]) < 2e-3
         # Deactivated under the controller: no feedback, it faults and holds; nothing falls.
         assert node_graph.lifecycle_set(graph, 'drive_bridge', 'deactivate')
-        run(0.1)
+        _run(graph, 0.1)
         assert controller.controller.state.name == 'FAULT'
         assert controller.controller.fault.name == 'FEEDBACK_TIMEOUT'
         assert np.linalg.norm(plant.true_pose[:3] - start[:3]) < 2e-3
         reset = _trigger(graph, '/cdpr/reset')
         assert not reset.success and 'no valid measurement' in reset.message
+        controller.destroy_node()
+
+
+def test_autostart_stays_unconfigured_without_the_launch_argument(rosless_graph_factory,
+                                                                  tmp_path):
+    """The launch's default (autostart:=false): buses closed until ros2 lifecycle set."""
+    with rosless_graph_factory(parameters=_can_process_parameters(tmp_path),
+                               init=True) as graph:
+        nodes = node_graph.start_stack(graph, names=('controller',))
+        controller, bridge = nodes['controller'], nodes['drive_bridge']
+        _run(graph, 0.05)
+        assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'unconfigured'
+        assert bridge.hardware.bridge is None
+        assert controller.controller.state.name == 'IDLE'
+        assert node_graph.lifecycle_set(graph, 'drive_bridge', 'configure')
+        assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'inactive'
+        controller.destroy_node()
+
+
+def test_autostart_true_activates_only_with_a_homing(rosless_graph_factory, tmp_path):
+    """autostart:=true: configure, then activate, which the bridge refuses until homed."""
+    with rosless_graph_factory(parameters=_can_process_parameters(tmp_path),
+                               init=True) as graph:
+        nodes = node_graph.start_stack(graph, names=('controller',), autostart='true')
+        controller = nodes['controller']
+        assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'inactive'
+        assert any('refusing to enable torque' in r.message for r in graph.log)
+        _run(graph, 0.1)                       # the drives' feedback, read by the loop
+        assert _trigger(graph, '/cdpr/home').success
+        controller.destroy_node()
+    assert (tmp_path / 'calibration.json').is_file()
+    # The next start with the same homing file: configured and activated, holding.
+    with rosless_graph_factory(parameters=_can_process_parameters(tmp_path),
+                               init=True) as graph:
+        nodes = node_graph.start_stack(graph, names=('controller',), autostart='true')
+        controller, bridge = nodes['controller'], nodes['drive_bridge']
+        assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'active'
+        assert _run_until(graph, lambda: controller.controller.state.name == 'HOLDING')
+        assert bridge.hardware.bridge.mode.name == 'ENABLED'
         controller.destroy_node()

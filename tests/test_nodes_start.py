@@ -60,23 +60,42 @@ def test_simulated_stack_starts_and_publishes(rosless_graph_factory):
         assert not graph.qos_events
 
 
-def test_drive_bridge_node_starts_and_refuses_torque_unconfigured(rosless_graph_factory):
-    overrides = {'/**': {'ros__parameters': {'auto_configure': False}}}
-    with rosless_graph_factory(parameters=node_graph.shipped_parameters(overrides),
+def test_drive_bridge_node_starts_unconfigured_and_refuses_torque(rosless_graph_factory):
+    # The node runs no transition of its own: unconfigured until the launch or the user
+    # asks (cdpr_bringup.lifecycle_start), whatever the shipped configuration says.
+    with rosless_graph_factory(parameters=node_graph.shipped_parameters(),
                                init=True) as graph:
         node = node_graph.node_class('drive_bridge')()
+        graph.advance(1.5)
         assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'unconfigured'
+        assert node.hardware.bridge is None and not node.hardware.buses
         # Activate is not a transition of 'unconfigured': refused, no torque, no bus.
         assert not node_graph.lifecycle_set(graph, 'drive_bridge', 'activate')
         assert node.hardware.bridge is None and not node.hardware.active
         node.destroy_node()
 
 
+@pytest.mark.parametrize('name', ['auto_configure', 'auto_activate'])
+def test_drive_bridge_deprecated_auto_parameter_warns_and_does_nothing(
+        rosless_graph_factory, name):
+    overrides = {'drive_bridge': {'ros__parameters': {name: True}}}
+    with rosless_graph_factory(parameters=node_graph.shipped_parameters(overrides),
+                               init=True) as graph:
+        node = node_graph.node_class('drive_bridge')()
+        assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'unconfigured'
+        warnings = [r.message for r in graph.log if name in r.message]
+        assert warnings and 'deprecated' in warnings[0] and 'autostart:=' in warnings[0]
+        assert node.hardware.bridge is None
+        node.destroy_node()
+
+
 def test_drive_bridge_without_can_hardware_stays_unconfigured(rosless_graph_factory):
-    # The shipped config configures at start: without can0..can3 that fails cleanly.
+    # `ros2 lifecycle set /drive_bridge configure` with the shipped can.yaml and no
+    # can0..can3: the transition fails cleanly and says why.
     with rosless_graph_factory(parameters=node_graph.shipped_parameters(),
                                init=True) as graph:
         node = node_graph.node_class('drive_bridge')()
+        assert not node_graph.lifecycle_set(graph, 'drive_bridge', 'configure')
         assert node_graph.lifecycle_state(graph, 'drive_bridge') == 'unconfigured'
         assert any(record.message.startswith('configure failed')
                    for record in graph.log)

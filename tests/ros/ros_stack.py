@@ -430,6 +430,26 @@ class Stack:
             pass
 
 
+# ------------------------------------------------------- CAN stack config
+def shipped_nodes_yaml():
+    """Return the installed nodes.yaml of cdpr_bringup (the source tree's without install)."""
+    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
+        path = pathlib.Path(prefix) / 'share' / 'cdpr_bringup' / 'config' / 'nodes.yaml'
+        if prefix and path.is_file():
+            return path
+    return REPO / 'ros_ws' / 'src' / 'cdpr_bringup' / 'config' / 'nodes.yaml'
+
+
+def can_nodes_yaml(work_dir, calibration_file):
+    """Write a copy of nodes.yaml whose drive bridge homes into ``calibration_file``."""
+    import yaml
+    config = yaml.safe_load(shipped_nodes_yaml().read_text(encoding='utf-8'))
+    config['drive_bridge']['ros__parameters']['calibration_file'] = str(calibration_file)
+    path = pathlib.Path(work_dir) / 'nodes.yaml'
+    path.write_text(yaml.safe_dump(config, sort_keys=False), encoding='utf-8')
+    return path
+
+
 # ------------------------------------------------------------------ observer
 def _values(status):
     values = {item.key: item.value for item in status.values}

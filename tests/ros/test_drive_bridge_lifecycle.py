@@ -17,13 +17,15 @@ The drive bridge's life cycle against simulated CiA 402 drives, under real ROS 2
 ``ros2 launch cdpr_bringup cdpr.launch.py sim:=false can_interface:=virtual
 nodes_config:=<copy of nodes.yaml with a temporary calibration_file>``: the
 controller process hosts /controller and /drive_bridge (a lifecycle node) with
-simulated drives on in-process virtual CAN buses. The tests run in order, as an
-operator would: auto-configured (inactive), activation refused before homing,
-home, activate (the controller engages and holds), a goal over the CAN path,
-deactivate, cleanup, configure again; then SIGINT.
+simulated drives on in-process virtual CAN buses. Without ``autostart:=`` the
+launch requests no transition: the tests run in order, as an operator would:
+unconfigured at start (no bus open, the controller idle), ``ros2 lifecycle set
+/drive_bridge configure`` (inactive, drives booted), activation refused before
+homing, home, activate (the controller engages and holds), a goal over the CAN
+path, deactivate, cleanup, configure again; then SIGINT. What the launch does
+with ``autostart:=true`` is test_launch_lifecycle.py's.
 """
 
-import os
 import pathlib
 import re
 import time
@@ -31,17 +33,8 @@ import time
 import pytest
 import ros_stack
 from ros_stack import call_trigger
-import yaml
 
 PROCESSES = ('planner_node', 'controller_node', 'imu_listener_node')
-
-
-def _shipped_nodes_yaml():
-    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
-        path = pathlib.Path(prefix) / 'share' / 'cdpr_bringup' / 'config' / 'nodes.yaml'
-        if prefix and path.is_file():
-            return path
-    return ros_stack.REPO / 'ros_ws' / 'src' / 'cdpr_bringup' / 'config' / 'nodes.yaml'
 
 
 @pytest.fixture(scope='module')
@@ -51,10 +44,7 @@ def calibration_file(launch_stack):
 
 @pytest.fixture(scope='module')
 def stack(launch_stack, calibration_file):
-    config = yaml.safe_load(_shipped_nodes_yaml().read_text(encoding='utf-8'))
-    config['drive_bridge']['ros__parameters']['calibration_file'] = str(calibration_file)
-    nodes_yaml = pathlib.Path(launch_stack.work_dir) / 'nodes.yaml'
-    nodes_yaml.write_text(yaml.safe_dump(config, sort_keys=False), encoding='utf-8')
+    nodes_yaml = ros_stack.can_nodes_yaml(launch_stack.work_dir, calibration_file)
     return launch_stack(['sim:=false', 'can_interface:=virtual', 'nodes_config:=%s' % nodes_yaml],
                         ros_stack.CAN_NODES, pose=False, state='ANY')
 
@@ -88,10 +78,21 @@ def test_bridge_runs_in_the_controller_process(stack):
     stack.wait_output(r'^\[controller_node-\d+\] .*\[drive_bridge\]')
 
 
-def test_bridge_auto_configures_to_inactive(stack):
-    _wait_lifecycle(stack, 'inactive')
+def test_bridge_stays_unconfigured_without_autostart(stack):
+    # The node runs no transition of its own, and the launch requests none.
+    stack.wait_output(r'/drive_bridge starts unconfigured')
     result = stack.ros2('lifecycle', 'get', '/drive_bridge', '--no-daemon', '--spin-time', '1')
-    assert result.stdout.startswith('inactive'), result.describe()
+    assert result.stdout.startswith('unconfigured'), result.describe()
+    assert 'drives booted' not in stack.output()
+    assert 'requesting configure' not in stack.output()
+    assert stack.observer.controller_state() == 'IDLE'
+    assert stack.observer.last_diagnostic(ros_stack.BRIDGE_DIAGNOSTIC) is None   # no bus
+
+
+def test_configure_by_ros2_lifecycle_set(stack):
+    ok, result = _lifecycle_set(stack, 'configure')
+    assert ok, result.describe()
+    _wait_lifecycle(stack, 'inactive')
     stack.wait_output(r'drives booted on .* \(simulated drives\)')
 
 

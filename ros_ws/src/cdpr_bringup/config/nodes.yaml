@@ -36,8 +36,8 @@ sim_drive:                           # in the controller's process (hardware: si
 drive_bridge:                        # in the controller's process (hardware: can)
   ros__parameters:
     diagnostics_period: 1.0          # [s] drive states and faults on /diagnostics
-    auto_configure: true             # open the buses and boot the drives at start
-    auto_activate: false             # also enable torque at start (needs a valid homing)
+    # Starts unconfigured: the launch (autostart:=configure|true) or the user
+    # (ros2 lifecycle set /drive_bridge configure|activate) drives its life cycle.
 imu_listener:
   ros__parameters:
     # The IMU source (vendor driver topic, LP-BUS, CAN) is in cdpr_hw_can/config/imu.yaml;

@@ -30,6 +30,15 @@ hop and no executor callback is inside the cycle.
   backend's node in the same process; ``main`` spins both.
 - ``loop: thread`` (default) runs the cycle on the RealtimeLoop thread;
   ``loop: timer`` from an executor timer (deterministic, the ROS-less tests only).
+  The constructor starts no thread: the loop thread starts at the executor's
+  first turn (a one-shot timer), once the process spins the node, so that a
+  node that is only constructed (a failed start, a test, a tool) runs no cycle.
+- Torque only through active hardware: the controller engages (IDLE -> HOLDING)
+  at the first *valid* measurement, and the ``can`` hardware gives one only
+  while ``/drive_bridge`` is active, homed and enabled; until then it writes
+  the parked command (no torque) whatever the controller asks. The bridge's
+  transitions come from the launch (``autostart:=``) or the user
+  (``ros2 lifecycle set /drive_bridge ...``), never from this node.
 - Around the loop, on the loop thread's slack (:mod:`cdpr_control.loop_publisher`:
   one message after a cycle when enough time is left, the most urgent first;
   an executor timer with ``loop: timer``), at ``publish_rate``: every cycle
@@ -133,6 +142,7 @@ class ControllerNode(Node):
         """Declare parameters, create the hardware node, the controller, handles, the loop."""
         super().__init__('controller', **kwargs)
         self.loop = None
+        self._start_timer = None
         self.hardware_node = None
         self.params = declare_robot_parameters(self)
         self.config = self._declare_controller_config()
@@ -152,7 +162,7 @@ class ControllerNode(Node):
                                   self.hardware_node.get_name(), self.options['loop']))
 
     def _create(self):
-        """Create the controller, the loop core, the ROS handles and the loop thread."""
+        """Create the controller, the loop core, the ROS handles and the loop (not started)."""
         # Before the loop starts: no kernel is compiled or loaded inside it.
         self.get_logger().info('model kernels ready in %.2f s' % warm_up_kernels(self.params))
         self.controller = JointSpaceController(self.params, self.config)
@@ -205,12 +215,24 @@ class ControllerNode(Node):
                 stats_window=int(self.options['stats_window'] * rate),
                 warn=self.get_logger().warning, name='cdpr_control_loop',
                 background=self.publisher, on_error=self._loop_error)
-            self.loop.start()
-            self._raise_executor_priority()
+            # Started by the executor, not here (module docstring).
+            self._start_timer = self.create_timer(0.0, self._start_loop)
         else:
             self._loop_clock = self._now
             self.create_timer(self.config.period, self.timer_callback)
             self.create_timer(1.0 / self.options['publish_rate'], self.publish_callback)
+
+    def _start_loop(self):
+        """One-shot timer, the executor's first turn: start the loop thread, raise this one."""
+        timer, self._start_timer = self._start_timer, None
+        if timer is None:
+            return
+        self.destroy_timer(timer)
+        if self.loop is None:           # destroyed meanwhile
+            return
+        self.loop.start()
+        self.get_logger().info('control loop started (%g Hz)' % self.config.rate)
+        self._raise_executor_priority()
 
     def _loop_publisher(self, period):
         """Return the scheduler of everything published around the loop, most urgent first."""

@@ -139,8 +139,9 @@ class CanDriveHardware(HardwareInterface):
                     simulator = self._make_simulator(config)
                     with self._simulator_lock:
                         self.simulator = simulator
-                    # The loop may not run yet (a node that configures in its
-                    # constructor): the drives answer the boot's SDOs, and send their
+                    # The loop may not run yet (a configure request served before
+                    # the controller's loop thread started, or a process without a
+                    # loop): the drives answer the boot's SDOs, and send their
                     # heartbeats, from a thread until the loop polls them itself.
                     self._loop_polls = False
                     threading.Thread(target=self._poll_while, daemon=True,

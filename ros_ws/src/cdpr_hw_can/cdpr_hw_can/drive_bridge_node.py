@@ -15,12 +15,17 @@
 Drive bridge node: the CiA 402 servo drives on SocketCAN, as a lifecycle node.
 
 Hardware backend ``can`` of the controller process (entry point of group
-``cdpr_control.hardware``)::
+``cdpr_control.hardware``). Its life cycle is driven from outside, by the
+launch or by the user, never by the node itself::
 
-    ros2 launch cdpr_bringup cdpr.launch.py sim:=false
-    ros2 lifecycle set /drive_bridge configure   # (done at start with auto_configure)
+    ros2 launch cdpr_bringup cdpr.launch.py sim:=false      # /drive_bridge unconfigured
+    ros2 lifecycle set /drive_bridge configure   # open the buses, boot the drives (parked)
     ros2 service call /cdpr/home std_srvs/srv/Trigger   # once, platform at the home pose
     ros2 lifecycle set /drive_bridge activate    # torque on
+
+or ``autostart:=configure`` (the launch configures) or ``autostart:=true`` (the
+launch configures, then activates; refused without a homing)
+(:mod:`cdpr_bringup.lifecycle_start`).
 
 The node ``/drive_bridge`` lives in the controller's process; the loop thread
 reads and writes the drives through :attr:`DriveBridgeNode.hardware`
@@ -33,7 +38,8 @@ no message in between. This node runs its life cycle:
   are read from now on;
 - ``on_activate``: refuse without a valid homing calibration (the message says
   how to home), else enable operation (cyclic synchronous torque); the
-  controller engages at the first valid measurement;
+  controller engages at the first valid measurement, which only an active,
+  homed and enabled bridge gives;
 - ``on_deactivate``: park the drives (the controller loses its feedback and
   holds in FAULT until ``cdpr/reset``); ``on_cleanup``, ``on_shutdown``: quick
   stop, close the buses.
@@ -68,16 +74,28 @@ DRIVE_BRIDGE_OPTIONS = (
     OptionSpec('calibration_file', '', 'homing file override ("" = the CAN config\'s)'),
     OptionSpec('simulate_drives', False, 'simulated CiA 402 drives on private virtual '
                'buses in this process (no hardware)'),
-    OptionSpec('auto_configure', True, 'configure at start (open the buses, boot)'),
-    OptionSpec('auto_activate', False, 'also activate at start (needs a homing)'),
+    # Deprecated, ignored (a warning at start when true): the node no longer runs
+    # its own transitions; the launch (autostart:=) or the user does.
+    OptionSpec('auto_configure', False, 'DEPRECATED, ignored: use the launch argument '
+               'autostart:=configure or ros2 lifecycle set /drive_bridge configure'),
+    OptionSpec('auto_activate', False, 'DEPRECATED, ignored: use the launch argument '
+               'autostart:=true or ros2 lifecycle set /drive_bridge activate'),
 )
+
+#: Deprecated options -> what replaces them.
+DEPRECATED_OPTIONS = {
+    'auto_configure': 'autostart:=configure (cdpr.launch.py) or ros2 lifecycle set '
+                      '/drive_bridge configure',
+    'auto_activate': 'autostart:=true (cdpr.launch.py) or ros2 lifecycle set '
+                     '/drive_bridge activate',
+}
 
 
 class DriveBridgeNode(LifecycleNode):
     """Life cycle, homing and diagnostics of the CAN drives the loop commands."""
 
     def __init__(self, **kwargs):
-        """Declare parameters; the buses open in on_configure."""
+        """Declare parameters and services; unconfigured until a configure request."""
         super().__init__('drive_bridge', **kwargs)
         self.params = declare_robot_parameters(self)
         self.options = declare_options(self, DRIVE_BRIDGE_OPTIONS)
@@ -87,10 +105,14 @@ class DriveBridgeNode(LifecycleNode):
         self.create_timer(self.options['diagnostics_period'], self.diagnostics_callback)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray,
                                                      names.TOPIC_DIAGNOSTICS, 10)
-        if self.options['auto_configure'] or self.options['auto_activate']:
-            configured = self.trigger_configure() == TransitionCallbackReturn.SUCCESS
-            if configured and self.options['auto_activate']:
-                self.trigger_activate()
+        self.get_logger().info('unconfigured (buses closed) until a configure request: '
+                               'ros2 lifecycle set /%s configure, or the launch argument '
+                               'autostart:=configure|true' % self.get_name())
+        for name, replacement in DEPRECATED_OPTIONS.items():
+            if self.options[name]:
+                self.get_logger().warning(
+                    'parameter %s is deprecated and ignored: the node stays unconfigured '
+                    'until a lifecycle request; use %s' % (name, replacement))
 
     def _plant(self, home_pose):
         """Return the simulated robot that the simulated drives move (at the home pose)."""
