@@ -288,41 +288,6 @@ def run_goal_command(args):
 
 
 def run_report_command(args):
-    """Run ``cdpr report BAG``; return the exit status."""
-    from cdpr_control import report
-    path = report.find_mcap(args.bag)
-    params = _load_params(args)
-    recording = report.load_recording(path)
-    summary = report.summarize(recording, params)
-    out = pathlib.Path(args.out) if args.out else path.parent / 'report'
-    figures = [] if args.no_plots else report.plot_report(recording, out, params)
-    if args.compare:
-        paths = [path] + [report.find_mcap(bag) for bag in args.compare]
-        labels = ([label.strip() for label in args.labels.split(',')] if args.labels
-                  else [str(p) for p in paths])
-        if len(labels) != len(paths):
-            raise ValueError('--labels names %d runs, but BAG and --compare give %d'
-                             % (len(labels), len(paths)))
-        recordings = [recording] + [report.load_recording(p) for p in paths[1:]]
-        out.mkdir(parents=True, exist_ok=True)
-        figure, stats = report.plot_comparison(recordings, labels,
-                                               out / report.COMPARISON_FIGURE)
-        figures.append(figure)
-        summary['comparison'] = stats
-        if not args.json:
-            for row in stats:
-                print('true error %-24s max |p_true - p_ref| %.3f mm, mean %.3f mm, '
-                      'max |phi error| %.3f deg'
-                      % (row['label'] + ':', row['position_error_max_m'] * 1e3,
-                         row['position_error_mean_m'] * 1e3,
-                         math.degrees(row['phi_error_max_abs_rad'])))
-    summary['figures'] = [str(f) for f in figures]
-    out.mkdir(parents=True, exist_ok=True)
-    report.write_summary_json(summary, out / 'summary.json')
-    if args.json:
-        print(json.dumps(summary, indent=2, sort_keys=True))
-    else:
-        print(report.format_summary(summary))
-    where = ('figures: %s' % ', '.join(str(f) for f in figures)) if figures else 'no figures'
-    print(where, file=sys.stderr if args.json else sys.stdout)
-    return 0
+    """Run ``cdpr report BAG`` (:func:`cdpr_control.report.run_report_command`)."""
+    from cdpr_control import report      # here: matplotlib is imported only when needed
+    return report.run_report_command(args)

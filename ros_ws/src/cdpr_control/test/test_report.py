@@ -140,13 +140,13 @@ def test_yaw_from_quaternion():
     rng = np.random.default_rng(33)
     yaw = rng.uniform(-math.pi, math.pi, 50)
     q = quaternion_from_yaw(yaw)
-    np.testing.assert_allclose(report.yaw_from_quaternion(*q.T), yaw, atol=1e-12)
+    np.testing.assert_allclose(geometry.yaw_from_quaternion(*q.T), yaw, atol=1e-12)
     # A small roll does not change the yaw of a ZYX rotation: q = q_z(yaw) * q_x(roll).
     roll = 0.05
     w1, z1 = np.cos(yaw / 2), np.sin(yaw / 2)
     w2, x2 = np.cos(roll / 2), np.sin(roll / 2)
     x, y, z, w = w1 * x2, z1 * x2, z1 * w2, w1 * w2
-    np.testing.assert_allclose(report.yaw_from_quaternion(x, y, z, w), yaw, atol=1e-12)
+    np.testing.assert_allclose(geometry.yaw_from_quaternion(x, y, z, w), yaw, atol=1e-12)
 
 
 def test_recording_without_joint_states_is_rejected(tmp_path):
@@ -155,6 +155,18 @@ def test_recording_without_joint_states_is_rejected(tmp_path):
         recorder.add_topic('/cdpr/imu', 'sensor_msgs/msg/Imu')
         recorder.write('/cdpr/imu', md.imu_dict(1, [0.0, 0.0, 0.0, 1.0], 0.0, 0.0), 1)
     with pytest.raises(report.ReportError, match='joint_states'):
+        report.load_recording(path)
+
+
+def test_imu_message_without_an_orientation_is_an_error_naming_it(tmp_path):
+    # A zero quaternion (an IMU that does not estimate orientation) has no yaw: the report
+    # says which message instead of reading it as yaw 0.
+    path = tmp_path / 'no_orientation.mcap'
+    with McapRecorder(path) as recorder:
+        recorder.add_topic('/cdpr/imu', 'sensor_msgs/msg/Imu')
+        recorder.write('/cdpr/imu', md.imu_dict(1500000000, [0.0, 0.0, 0.0, 0.0], 0.0, 0.0),
+                       1500000000)
+    with pytest.raises(report.ReportError, match=r'/cdpr/imu message at t = 1\.500000 s.*norm'):
         report.load_recording(path)
 
 

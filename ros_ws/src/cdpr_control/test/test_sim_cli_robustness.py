@@ -18,7 +18,8 @@ import json
 from cdpr_bringup.cli import main
 from cdpr_control import robustness
 from cdpr_control.offline_stack import plan_circle, run_offline
-from cdpr_control.report import load_recording, true_errors
+from cdpr_control.recording_reader import load_recording
+from cdpr_control.report_metrics import true_errors
 from cdpr_control.simulation_config import load_simulation_config
 from cdpr_control.simulation_truth import truth_from_metadata, TRUTH_METADATA
 from cdpr_kinematics.geometry import wrap_angle
