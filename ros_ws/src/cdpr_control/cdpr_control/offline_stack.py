@@ -52,7 +52,7 @@ from cdpr_control import _message_dicts as md
 from cdpr_control.controller import ControllerState, DriveMode, JointSpaceController
 from cdpr_control.controller_config import load_controller_config
 from cdpr_control.mcap_recording import McapRecorder
-from cdpr_control.sim_imu import quaternion_from_yaw, wrap_angle
+from cdpr_control.sim_imu import quaternion_from_yaw
 from cdpr_control.simulated_robot import physical_tensions, PlantStateError, SimulatedRobot
 from cdpr_control.simulation_config import apply_mismatch, load_simulation_config
 from cdpr_control.simulation_truth import simulation_truth, TRUTH_METADATA, truth_metadata
@@ -772,8 +772,8 @@ def write_recording(run, path, check='first'):
             write(_topic(names.TOPIC_IMU),
                   md.imu_dict(stamp, quaternions[j], yaw_rate, noise ** 2), stamp)
             measured = float(run.imu_yaw[j])
-            desired = float(wrap_angle(phi_ref[k]))
-            error = float(wrap_angle(measured - desired))
+            desired = float(geometry.wrap_angle(phi_ref[k]))
+            error = float(geometry.wrap_angle(measured - desired))
             stats.add(error)
             write(_topic(names.TOPIC_EE_ANGLE),
                   md.end_effector_angle_dict(stamp, measured, desired, error, stats), stamp)
