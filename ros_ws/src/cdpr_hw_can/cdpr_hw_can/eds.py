@@ -32,7 +32,7 @@ import types
 from canopen import objectdictionary
 from canopen.objectdictionary import datatypes
 
-#: EDS of the simulated CiA 402 drive (cdpr_hw_can.sim_drive), in the package.
+#: EDS of the simulated CiA 402 drive (cdpr_hw_can.sim_cia402_drive), in the package.
 SIM_DRIVE_EDS = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'config',
                              'cdpr_sim_drive.eds')
 

@@ -43,7 +43,7 @@ import can
 from cdpr_hw_can import can_config
 from cdpr_hw_can import cia402
 from cdpr_hw_can import objects as od
-from cdpr_hw_can.sim_drive import SimDrive
+from cdpr_hw_can.sim_cia402_drive import SimDrive
 import numpy as np
 
 #: SocketCAN error-frame classes (linux/can/error.h), used by :meth:`inject_bus_off`.

@@ -20,7 +20,7 @@ from cdpr_hw_can import nmt
 from cdpr_hw_can import objects as od
 from cdpr_hw_can import sim_can_rig
 from cdpr_hw_can import sim_can_robot
-from cdpr_hw_can import sim_drive
+from cdpr_hw_can import sim_cia402_drive
 from cdpr_hw_can.drive_bridge import BridgeMode
 import numpy as np
 import pytest
@@ -110,7 +110,8 @@ def test_nmt_start_with_an_invalid_mapping_stays_pre_operational(tmp_path):
     assert second.nmt_state is nmt.NmtState.OPERATIONAL
     emergencies = [emcy.decode_emcy(data) for cob, data in buses['can0'].sent
                    if cob == od.COB_EMCY + first.node_id]
-    assert [(e.code, e.register) for e in emergencies] == [(sim_drive.EMCY_PDO_MAPPING, 0x11)]
+    assert [(e.code, e.register) for e in emergencies] == [
+        (sim_cia402_drive.EMCY_PDO_MAPPING, 0x11)]
     # The heartbeat says so too.
     first.values[(od.OD_PRODUCER_HEARTBEAT_TIME, 0)] = 100
     first.tick(1.0)
@@ -130,7 +131,7 @@ def test_nmt_start_with_a_too_long_mapping_sends_pdo_length_exceeded(tmp_path):
     assert drive.nmt_state is nmt.NmtState.PRE_OPERATIONAL
     bus = robot.config.drives[0].bus
     assert (od.COB_EMCY + drive.node_id,
-            emcy.encode_emcy(sim_drive.EMCY_PDO_LENGTH_EXCEEDED, 0x11)) in buses[bus].sent
+            emcy.encode_emcy(sim_cia402_drive.EMCY_PDO_LENGTH_EXCEEDED, 0x11)) in buses[bus].sent
 
 
 def test_a_failing_drive_does_not_keep_a_frame_from_the_others(tmp_path):
