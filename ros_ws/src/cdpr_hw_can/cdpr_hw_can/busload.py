@@ -16,10 +16,15 @@ Worst-case load of each CAN bus from the configured frames and rate.
 
 A classic CAN data frame with an 11-bit identifier and n data bytes is at
 most ``55 + 10 n`` bits long including worst-case bit stuffing and the
-interframe space (design notes §4; 135 bits for 8 bytes).  Per control cycle
-a bus carries one SYNC (0 bytes) and, per drive, RPDO1 + TPDO1 + TPDO2
-(:mod:`cdpr_hw_can.pdo`); heartbeats and the IMU's TPDOs are added at their
-own rates.  The load is bits per second over the bit rate.
+interframe space (135 bits for 8 bytes): ``34 + 8 n`` bits are subject to
+stuffing (start of frame to CRC), at most one stuff bit per 4 of them after
+the first, and 13 are not (CRC and ACK delimiters, ACK slot, end of frame, 3
+bits of interframe space), so ``47 + 8 n + floor((33 + 8 n) / 4) = 55 + 10 n``
+(Davis et al., "Controller Area Network (CAN) schedulability analysis", Real-Time
+Systems 35, 2007).  Per control cycle a bus carries one SYNC (0 bytes) and,
+per drive, RPDO1 + TPDO1 + TPDO2 (:mod:`cdpr_hw_can.pdo`); heartbeats and the
+IMU's TPDOs are added at their own rates.  The load is bits per second over
+the bit rate.
 """
 
 import dataclasses

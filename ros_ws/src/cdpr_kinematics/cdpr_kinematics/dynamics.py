@@ -25,11 +25,13 @@ sigma_b theta_dot)`` with ``sigma = (-1/2, +1/2, eta - 1/2)`` (Eq. 26-28, 39,
     H_c = [E3, -[r]x, -sigma [r]x z],   H_w = [0, E3, sigma z],   r = R_z c
 
 and the equation of motion is ``M X_ddot + c + G = Q`` where Q is the
-generalized cable force. Sign (design notes Sec. 4): the cable force on the
-platform is ``+f s`` with s from platform to base, while ``l_dot = J X_dot``
-carries a leading minus (Eq. 32), so ``Q = -J^T f``. The printed Eq. (34) has
-``+f_c . delta l_dot`` on its right side and Eq. (55) ``+J^T f_c``: both have
-the wrong sign (a pulling cable does positive work while it shortens).
+generalized cable force. Sign (checked physically: the tensions that hold
+the platform at the centre against gravity come out positive,
+test_tension_distribution): the cable force on the platform is ``+f s`` with
+s from platform to base, while ``l_dot = J X_dot`` carries a leading minus
+(Eq. 32), so ``Q = -J^T f``. The printed Eq. (34) has ``+f_c . delta l_dot``
+on its right side and Eq. (55) ``+J^T f_c``: both have the wrong sign (a
+pulling cable does positive work while it shortens).
 
 Corrections to the printed equations, following physics:
 

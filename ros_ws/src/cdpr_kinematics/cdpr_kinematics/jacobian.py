@@ -22,7 +22,9 @@ Row k of J, as printed in Eq. (32) with its leading minus::
 
 with ``sigma = -1/2`` on sub-platform 1 (i in {1, 3}) and ``+1/2`` on
 sub-platform 2 (Eq. 26-27), ``s_k`` pointing from the platform to the base.
-Hence the cable wrench on the platform is ``-J^T f`` (design notes, Sec. 4).
+Hence the cable wrench on the platform is ``-J^T f``: cable k pulls the platform
+with ``+f_k s_k``, towards the base, while Eq. (32) carries the leading minus (the
+sign and the printed Eq. 55's: :mod:`cdpr_kinematics.dynamics`).
 
 Note: Eq. (30) prints ``(b_3 x s_4)`` in the row of l4; that is a typo for
 ``(b_4 x s_4)`` (Eq. 32 has it right, and so does this code).

@@ -14,8 +14,8 @@
 """
 Cable tension distribution: tensions within bounds that produce a required wrench.
 
-The tensions f (m cables) solve ``-J^T f = w`` (design notes Sec. 4; J as in
-Eq. 32, w = M X_ddot + c + G from :mod:`cdpr_kinematics.dynamics`) with
+The tensions f (m cables) solve ``-J^T f = w`` (J as in Eq. 32,
+``w = M X_ddot + c + G`` from :mod:`cdpr_kinematics.dynamics`, which derives the sign) with
 ``f_min <= f <= f_max`` (Eq. 62).
 
 Two methods are offered.

@@ -84,7 +84,9 @@ def test_every_vertex_is_checked_against_an_independent_lp():
 
 
 def test_vertex_feasibility_implies_feasibility_inside_the_box():
-    # Convexity (design notes, Sec. 4): interior accelerations need no extra check.
+    # Convexity (workspace.acceleration_box): the required wrench is affine in the
+    # acceleration and the producible wrenches are convex, so interior accelerations
+    # need no extra check.
     rng = np.random.default_rng(12)
     box = SCENARIOS['scenario_4'].box
     f_min, f_max = tension_limits(PARAMS)

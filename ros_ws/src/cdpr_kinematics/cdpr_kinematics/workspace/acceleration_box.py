@@ -21,7 +21,9 @@ accelerations about x and y, which Schoenflies motion does not have).
 
 The required wrench ``M X_dd + c + G`` is affine in ``X_dd``, so the set of
 required wrenches is the image of the box and the criterion of Eq. (63) holds
-for the whole box iff it holds at its vertices (design notes, Sec. 4). A box
+for the whole box iff it holds at its vertices: the wrenches that tensions in
+[f_min, f_max] produce, ``-J^T f``, form a convex set, and the box's image is the
+convex hull of its vertices' wrenches. A box
 with ``m`` non-degenerate sides has ``2**m`` distinct vertices (32 for the
 full boxes of Eq. 64, 1 for the static scenario 1).
 

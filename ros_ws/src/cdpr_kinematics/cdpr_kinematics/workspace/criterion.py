@@ -16,8 +16,8 @@ Dynamic feasibility of poses, Eq. (61)-(63), batched over poses and box vertices
 
 A pose X is dynamically feasible when for every acceleration X_dd of the box
 [X_dd]_r (Eq. 61) some tensions f in [f_min, f_max] (Eq. 62) satisfy the
-dynamic equation. With the physical sign (design notes, Sec. 4; the printed
-Eq. 55/63 have ``+J^T f``, which would pull the platform down)::
+dynamic equation. With the physical sign (derived in :mod:`cdpr_kinematics.dynamics`;
+the printed Eq. 55/63 have ``+J^T f``, which would pull the platform down)::
 
     -J(X)^T f = w(X_dd) = M(X) X_dd + c(X, X_dot) + G(X)             (Eq. 63)
 
