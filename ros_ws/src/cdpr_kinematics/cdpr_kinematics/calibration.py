@@ -30,11 +30,7 @@ strand stiffness is ``EA / (l + L_dead)`` (the dead length from drum to exit
 point stretches too), so a strand of tension f_s stretches ``f_s (c1 L + c0)``
 with ``c1 = 1 / EA`` and ``c0 = L_dead / EA``; a pair (k = 0..3, n_k = 2) has two
 strands sharing the actuated tension f_k, a single (n_k = 1) one. The tension of
-a motor at rest follows from Eq. (59): ``f_k = -tau_k / r_w``, off by the
-drive's unknown part of the Coulomb band; :func:`static_tensions` removes 5 of
-its 8 dimensions with the statics of the platform at rest (in the simulation,
-the tension error from 0.77 N to 0.37 N rms, the residual at the true
-parameters from 25 um to 12 um rms).
+a motor at rest follows from Eq. (59): ``f_k = -tau_k / r_w``.
 
 Identification: the lengths of N quasi-static samples; unknowns N poses and the
 56 parameters. Gauss-Newton with the poses eliminated (Schur complement): per
@@ -77,7 +73,6 @@ import numpy as np
 __all__ = [
     'CalibrationError', 'CalibrationResult', 'DwellSamples', 'N_PARAMETERS', 'PARAMETER_NAMES',
     'STRANDS', 'calibrated_params', 'dwell_samples', 'gauge_basis', 'identify', 'imu_yaw_offset',
-    'static_tensions',
     'join_parameters', 'nominal_params',
     'model_jacobians', 'model_lengths', 'reduced_problem', 'split_parameters',
     'truth_comparison',
@@ -569,60 +564,6 @@ def _batch_lstsq(jac, rhs):
     return np.einsum('nik,nk->ni', np.linalg.pinv(jac), rhs)
 
 
-def static_tensions(q, tensions, params, theta=None, valid=None):
-    """
-    Make the tensions of platforms at rest consistent with their statics (least change).
-
-    A platform at rest is in equilibrium; its generalised forces (virtual work of
-    the cable forces, ``-J_q^T f``, and of gravity) balance. The Schoenflies
-    rotations (psi, theta) are about vertical axes, so gravity does work along z
-    only, whatever the centre of mass::
-
-        J_q,i^T f_i = -W e_z            (5 equations per sample i, W the weight [N])
-
-    ``f = -tau / r_w`` of a drive at rest is off by its unknown part of the Coulomb
-    band (Eq. 60): the smallest change that satisfies the five equations,
-    ``f_i - J_i (J_i^T J_i)^-1 (J_i^T f_i + W e_z)``, removes 5 of the 8
-    dimensions of that error. W is the least-squares weight over all samples (in
-    the metric of that change), so that the model's mass need not be right. Slack
-    cables (``valid`` False) keep their tension and are left out of the statics.
-
-    Parameters
-    ----------
-    q : array_like, shape (N, 5)
-        Poses [m, m, m, rad, rad].
-    tensions : array_like, shape (N, 8)
-        Actuated tensions from the motor torques [N] (pairs: sum).
-    params : RobotParams
-        Nominal model.
-    theta : array_like, shape (56,), optional
-        Geometry parameters (default zero).
-    valid : array_like of bool, shape (N, 8), optional
-        Cables taken as taut (default all).
-
-    Returns
-    -------
-    tensions : ndarray, shape (N, 8)
-        The corrected tensions [N].
-    weight : float
-        The fitted weight W [N].
-
-    """
-    q = np.asarray(q, dtype=float)
-    f = np.asarray(tensions, dtype=float)
-    theta = np.zeros(N_PARAMETERS) if theta is None else np.asarray(theta, dtype=float)
-    mask = np.ones(f.shape, dtype=bool) if valid is None else np.asarray(valid, dtype=bool)
-    _, jac_q, _ = model_jacobians(q, theta, params)
-    jac_q = jac_q * mask[..., None]                          # slack cables: no force
-    metric = np.linalg.inv(np.einsum('nki,nkj->nij', jac_q, jac_q))
-    generalised = np.einsum('nki,nk->ni', jac_q, f * mask)   # J^T f, (N, 5)
-    weight = -np.sum(metric[:, 2] * generalised) / np.sum(metric[:, 2, 2])
-    imbalance = generalised
-    imbalance[:, 2] += weight
-    corrected = f - np.einsum('nki,nij,nj->nk', jac_q, metric, imbalance)
-    return corrected, float(weight)
-
-
 def _initial_poses(measured, params, tensions, compliance):
     """
     Return the starting pose of every sample: nominal-model FK (Eq. 10-23, refined).
@@ -653,7 +594,7 @@ def _initial_poses(measured, params, tensions, compliance):
 def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFFNESS,
              dead_length=DEFAULT_DEAD_LENGTH, initial_poses=None, noise_std=None,
              max_std=DEFAULT_MAX_STD, min_tension=DEFAULT_MIN_TENSION, valid=None,
-             max_iterations=30, tolerance=1e-10, prior_std=None, statics=True):
+             max_iterations=30, tolerance=1e-10, prior_std=None):
     """
     Identify Da, Db, delta from quasi-static length samples (module docstring).
 
@@ -707,10 +648,6 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
     prior_std : float, optional
         Standard deviation of one parameter coordinate before calibration [m] (the
         build tolerance); None: the projection on the identifiable directions.
-    statics : bool
-        Correct the tensions with the statics of the platform at rest
-        (:func:`static_tensions`, at the starting poses) before the stretch is
-        computed; False: use them as given.
     max_iterations : int
         Largest number of Gauss-Newton iterations.
     tolerance : float
@@ -761,8 +698,6 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
     all_measured, all_q, all_tensions = measured, q, tensions
     measured, q = measured[used], q[used]
     tensions = None if tensions is None else tensions[used]
-    if tensions is not None and statics:
-        tensions, _ = static_tensions(q, tensions, params, valid=valid[used])
     weight = valid[used].astype(float)                                   # (N_used, 8)
     theta = np.zeros(N_PARAMETERS)
     q, before = _solve_poses(q, measured, theta, params, tensions, compliance, weight)
