@@ -12,7 +12,16 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 """
-Accuracy study of the self-calibration over mismatch seeds (issue 15).
+Accuracy study of the self-calibration over mismatch seeds.
+
+Target: with the ``geometry-3mm`` preset over 20 seeds, the identifiable
+parameters come back within 0.2 mm of the truth. Why: a hand-built
+prototype's attachment points and home lengths are off by millimetres, and the
+robot has 8 encoder lengths for 5 degrees of freedom, so 3 length components
+per pose are redundant and the geometry is observable from its own
+measurements (:mod:`cdpr_kinematics.calibration`). The aim behind it: with
+the calibrated model, the true Cartesian error on the circle within 10 % of
+the no-mismatch run.
 
 Plans the excitation once (:func:`cdpr_kinematics.planning.excitation.plan_excitation`),
 runs it through the offline stack with the mismatch preset (default
