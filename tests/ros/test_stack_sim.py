@@ -385,8 +385,12 @@ def test_tf_and_markers_are_published(stack):
                     reach.add(child)
                     grew = True
         return all(f in reach for f in frames) and ('cdpr_base', 'cdpr_platform') in edges
-    observer.wait_for(tree, 20.0, 'TF cdpr_base -> %s (edges seen: %s)'
-                      % (', '.join(frames), sorted(observer.tf_edges)))
+    try:
+        observer.wait_for(tree, 20.0, 'TF cdpr_base -> %s' % ', '.join(frames))
+    except AssertionError as error:   # the edges seen by then, not at the start
+        with observer._lock:
+            seen = sorted(observer.tf_edges)
+        raise AssertionError('%s (edges seen: %s)' % (error, seen)) from None
     translation = observer.tf_edges[('cdpr_base', 'cdpr_platform')]
     pose = observer.latest_pose()
     assert distance(translation, pose) <= 2e-3, (
