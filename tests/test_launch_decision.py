@@ -22,7 +22,7 @@ function is tested against a temporary ``/sys/class/net``.
 import ast
 import pathlib
 
-from cdpr_bringup import hardware_detect
+from cdpr_bringup import hardware_detect, lifecycle_start
 from cdpr_bringup.hardware_detect import decide_drive, HardwareDetectError
 from cdpr_bringup.recording import bag_record_command, RECORDED_TOPICS
 from cdpr_hw_can import can_config
@@ -128,7 +128,7 @@ def _calls(tree, name):
 def test_launch_file_declares_documented_arguments():
     tree = _launch_tree()
     declared = {call.args[0].value for call in _calls(tree, 'DeclareLaunchArgument')}
-    assert {'sim', 'record', 'config', 'rviz', 'can_config'} <= declared
+    assert {'sim', 'record', 'config', 'rviz', 'can_config', 'autostart'} <= declared
     for call in _calls(tree, 'DeclareLaunchArgument'):
         keywords = {keyword.arg for keyword in call.keywords}
         assert {'default_value', 'description'} <= keywords, call.args[0].value
@@ -181,3 +181,33 @@ def test_non_socketcan_backend_is_not_hardware(tmp_path):
     net = _net(tmp_path, 'can0')
     assert decide_drive('auto', path, sys_class_net=str(net)).use_sim
     assert not decide_drive('false', path, sys_class_net=str(net)).use_sim
+
+
+def test_autostart_values_and_their_transitions():
+    # The launch and the ROS-less harness request these, in this order.
+    assert lifecycle_start.start_transitions('false') == ()
+    assert lifecycle_start.start_transitions('configure') == ('configure',)
+    assert lifecycle_start.start_transitions('True') == ('configure', 'activate')
+    assert lifecycle_start.start_transitions(lifecycle_start.Autostart.TRUE)[-1] == 'activate'
+    with pytest.raises(ValueError, match=r'autostart:=yes: expected one of false, configure'):
+        lifecycle_start.parse_autostart('yes')
+
+
+def test_launch_file_drives_the_bridge_life_cycle_by_events():
+    tree = _launch_tree()
+    autostart = [call for call in _calls(tree, 'DeclareLaunchArgument')
+                 if call.args[0].value == 'autostart']
+    defaults = {k.arg: k.value.value for k in autostart[0].keywords if k.arg == 'default_value'}
+    assert defaults == {'default_value': 'false'}        # unconfigured unless asked
+    # The controller process of the drive bridge is a launch_ros LifecycleNode action, its
+    # transitions ChangeState events, the next one after an OnStateTransition.
+    classes = {node.name: [base.id for base in node.bases] for node in ast.walk(tree)
+               if isinstance(node, ast.ClassDef)}
+    assert classes.get('ComposedLifecycleNode') == ['LifecycleNode']
+    assert list(_calls(tree, 'ComposedLifecycleNode'))
+    for name in ('ChangeState', 'EmitEvent', 'OnStateTransition', 'RegisterEventHandler',
+                 'start_transitions'):
+        assert list(_calls(tree, name)), name
+    # The node never configures itself.
+    bridge = (BRINGUP.parent / 'cdpr_hw_can' / 'cdpr_hw_can' / 'drive_bridge_node.py')
+    assert 'self.trigger_' not in bridge.read_text()
