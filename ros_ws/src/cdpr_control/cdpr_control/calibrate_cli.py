@@ -18,8 +18,10 @@ Reads what the robot measures from an MCAP recording of the excitation motion
 (:mod:`cdpr_kinematics.planning.excitation`, ``cdpr sim excite`` in the
 simulation): the encoder lengths and commanded torques of every loop cycle
 (``cdpr/control_samples``; ``cdpr/joint_states`` for older recordings) and the
-IMU yaw (``cdpr/imu``). Nothing else: not the desired pose, not the FK, not the
-simulator's tensions or true pose. The quasi-static samples are the ends of the
+IMU yaw (``cdpr/imu``). The desired pose (``cdpr/desired_pose``), where recorded,
+only offers each sample a second starting pose besides the FK's (the better fit
+is kept); it is not data. Nothing else: not the FK, not the simulator's tensions
+or true pose. The quasi-static samples are the ends of the
 dwells (:func:`cdpr_kinematics.calibration.dwell_samples`); the tensions come from
 the torques (Eq. 59 at rest, the friction of Eq. 60 for a creeping drive); the
 identification is :func:`cdpr_kinematics.calibration.identify`. A sample whose
@@ -116,8 +118,9 @@ def load_measurements(path):
     -------
     dict
         ``t`` (M,), ``lengths``, ``velocities``, ``torques`` (M, 8) [s, m, m/s, N m],
-        ``imu_t``, ``imu_yaw`` (I,) [s, rad], ``source`` (topic), ``truth`` (dict of
-        the metadata record, JSON-decoded, or None).
+        ``imu_t``, ``imu_yaw`` (I,) [s, rad], ``desired_t`` (D,), ``desired_pose``
+        (D, 5) [s; m, m, m, rad, rad] (empty if not recorded), ``source`` (topic),
+        ``truth`` (dict of the metadata record, JSON-decoded, or None).
 
     Raises
     ------
@@ -147,9 +150,15 @@ def load_measurements(path):
     samples = [t for t in topics if topic_matches(t, names.TOPIC_CONTROL_SAMPLES)]
     joints = [t for t in topics if topic_matches(t, names.TOPIC_JOINT_STATES)]
     imu = [t for t in topics if topic_matches(t, names.TOPIC_IMU)]
-    wanted = (samples or joints) + imu
-    rows, imu_rows = [], []
+    desired = [t for t in topics if topic_matches(t, names.TOPIC_DESIRED_POSE)]
+    wanted = (samples or joints) + imu + desired
+    rows, imu_rows, desired_rows = [], [], []
     for topic, _, log_time, msg in read_messages(path, wanted):
+        if topic in desired:
+            p = msg.pose
+            stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+            desired_rows.append((stamp, p.x, p.y, p.z, p.psi, p.theta))
+            continue
         if topic in imu:
             o = msg.orientation
             stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
@@ -176,8 +185,12 @@ def load_measurements(path):
     t, lengths, velocities, torques = (np.concatenate(part) for part in zip(*rows))
     valid = np.all(np.isfinite(lengths), axis=1) & np.all(np.isfinite(torques), axis=1)
     imu_rows = np.array(imu_rows, dtype=float).reshape(-1, 2)
+    desired_rows = np.array(desired_rows, dtype=float).reshape(-1, 6)
+    desired_rows = desired_rows[np.all(np.isfinite(desired_rows), axis=1)]
+    desired_rows = desired_rows[np.argsort(desired_rows[:, 0], kind='stable')]
     return {'t': t[valid], 'lengths': lengths[valid], 'velocities': velocities[valid],
             'torques': torques[valid], 'imu_t': imu_rows[:, 0], 'imu_yaw': imu_rows[:, 1],
+            'desired_t': desired_rows[:, 0], 'desired_pose': desired_rows[:, 1:],
             'source': (samples or joints)[0], 'truth': truth}
 
 
@@ -187,6 +200,15 @@ def truth_vector(truth):
     if truth is None or not all(k in truth for k in keys):
         return None
     return calibration.join_parameters(*(np.asarray(truth[k], dtype=float) for k in keys))
+
+
+def _desired_at(measurements, t):
+    """Return the desired pose (N, 5) at the times t (held at the ends), or None."""
+    desired_t = measurements.get('desired_t')
+    if desired_t is None or len(desired_t) < 2:
+        return None
+    pose = measurements['desired_pose']
+    return np.stack([np.interp(t, desired_t, pose[:, k]) for k in range(5)], axis=1)
 
 
 def calibrate(measurements, params, cable_stiffness=calibration.DEFAULT_CABLE_STIFFNESS,
@@ -222,12 +244,13 @@ def calibrate(measurements, params, cable_stiffness=calibration.DEFAULT_CABLE_ST
             '%d quasi-static dwells found (drives within 2 mm/s for >= 0.3 s): at least 12 '
             'are needed; record the excitation motion (cdpr sim excite)' % len(samples))
     valid = samples.tensions >= min_tension
+    guesses = _desired_at(measurements, samples.t)
     for _ in range(1 + OUTLIER_ROUNDS):
         result = calibration.identify(samples.lengths, nominal, samples.tensions,
                                       cable_stiffness=cable_stiffness, dead_length=dead_length,
                                       max_std=max_std, noise_std=noise_std,
                                       min_tension=min_tension, valid=valid,
-                                      prior_std=prior_std)
+                                      prior_std=prior_std, pose_guesses=guesses)
         # Outliers: a sample whose least-squares residual is far above the noise
         # (not at rest, a pose on another FK branch, an unmodelled contact) is
         # left out and the identification repeated.

@@ -30,7 +30,11 @@ strand stiffness is ``EA / (l + L_dead)`` (the dead length from drum to exit
 point stretches too), so a strand of tension f_s stretches ``f_s (c1 L + c0)``
 with ``c1 = 1 / EA`` and ``c0 = L_dead / EA``; a pair (k = 0..3, n_k = 2) has two
 strands sharing the actuated tension f_k, a single (n_k = 1) one. The tension of
-a motor at rest follows from Eq. (59): ``f_k = -tau_k / r_w``.
+a motor at rest follows from Eq. (59): ``f_k = -tau_k / r_w``, off by the
+drive's unknown part of the Coulomb band; :func:`static_tensions` removes 5 of
+its 8 dimensions with the statics of the platform at rest (in the simulation,
+the tension error from 0.77 N to 0.37 N rms, the residual at the true
+parameters from 25 um to 12 um rms).
 
 Identification: the lengths of N quasi-static samples; unknowns N poses and the
 56 parameters. Gauss-Newton with the poses eliminated (Schur complement): per
@@ -73,6 +77,7 @@ import numpy as np
 __all__ = [
     'CalibrationError', 'CalibrationResult', 'DwellSamples', 'N_PARAMETERS', 'PARAMETER_NAMES',
     'STRANDS', 'calibrated_params', 'dwell_samples', 'gauge_basis', 'identify', 'imu_yaw_offset',
+    'static_tensions',
     'join_parameters', 'nominal_params',
     'model_jacobians', 'model_lengths', 'reduced_problem', 'split_parameters',
     'truth_comparison',
@@ -97,6 +102,9 @@ MIN_NOISE_DOF = 30
 #: Default smallest tension of a cable that is used [N]: below it, it may be slack
 #: (the friction band alone is 1.4 N).
 DEFAULT_MIN_TENSION = 2.0
+#: Largest statics correction of a tension that is believed [N]: twice the Coulomb band
+#: K_c / r_w of the shipped drives (1.4 N); more means the sample's pose is doubtful.
+MAX_STATIC_CORRECTION = 3.0
 #: Default largest accepted standard deviation of an identified direction [m].
 DEFAULT_MAX_STD = 5.0e-5
 
@@ -564,9 +572,69 @@ def _batch_lstsq(jac, rhs):
     return np.einsum('nik,nk->ni', np.linalg.pinv(jac), rhs)
 
 
-def _initial_poses(measured, params, tensions, compliance):
+def static_tensions(q, tensions, params, theta=None, valid=None):
+    """
+    Make the tensions of platforms at rest consistent with their statics (least change).
+
+    A platform at rest is in equilibrium; its generalised forces (virtual work of
+    the cable forces, ``-J_q^T f``, and of gravity) balance. The Schoenflies
+    rotations (psi, theta) are about vertical axes, so gravity does work along z
+    only, whatever the centre of mass::
+
+        J_q,i^T f_i = -W e_z            (5 equations per sample i, W the weight [N])
+
+    ``f = -tau / r_w`` of a drive at rest is off by its unknown part of the Coulomb
+    band (Eq. 60): the smallest change that satisfies the five equations,
+    ``f_i - J_i (J_i^T J_i)^-1 (J_i^T f_i + W e_z)``, removes 5 of the 8
+    dimensions of that error. W is the least-squares weight over all samples (in
+    the metric of that change), so that the model's mass need not be right. Cables
+    taken as slack (``valid`` False) keep their tension, which still counts in the
+    statics.
+
+    Parameters
+    ----------
+    q : array_like, shape (N, 5)
+        Poses [m, m, m, rad, rad].
+    tensions : array_like, shape (N, 8)
+        Actuated tensions from the motor torques [N] (pairs: sum).
+    params : RobotParams
+        Nominal model.
+    theta : array_like, shape (56,), optional
+        Geometry parameters (default zero).
+    valid : array_like of bool, shape (N, 8), optional
+        Cables taken as taut (default all).
+
+    Returns
+    -------
+    tensions : ndarray, shape (N, 8)
+        The corrected tensions [N].
+    weight : float
+        The fitted weight W [N].
+
+    """
+    q = np.asarray(q, dtype=float)
+    f = np.asarray(tensions, dtype=float)
+    theta = np.zeros(N_PARAMETERS) if theta is None else np.asarray(theta, dtype=float)
+    mask = np.ones(f.shape, dtype=bool) if valid is None else np.asarray(valid, dtype=bool)
+    _, jac_q, _ = model_jacobians(q, theta, params)
+    generalised = np.einsum('nki,nk->ni', jac_q, f)          # J^T f, (N, 5): every cable
+    jac_taut = jac_q * mask[..., None]                       # only taut cables are changed
+    metric = np.linalg.inv(np.einsum('nki,nkj->nij', jac_taut, jac_taut))
+    weight = -np.sum(metric[:, 2] * generalised) / np.sum(metric[:, 2, 2])
+    imbalance = generalised
+    imbalance[:, 2] += weight
+    corrected = f - np.einsum('nki,nij,nj->nk', jac_taut, metric, imbalance)
+    return corrected, float(weight)
+
+
+def _initial_poses(measured, params, tensions, compliance, guesses=None):
     """
     Return the starting pose of every sample: nominal-model FK (Eq. 10-23, refined).
+
+    With ``guesses`` (N, 5) (the commanded poses), each sample starts from
+    whichever of the FK pose and its guess fits its 8 lengths better after
+    Gauss-Newton: near the top of the workspace the FK's most plausible branch can
+    be 0.1 m off in z with a residual of only 0.1 mm.
 
     The closed form ranks its branches by plausibility (theta in its range, the
     platform below the base); its best is taken. A sample whose lengths it refuses
@@ -588,13 +656,21 @@ def _initial_poses(measured, params, tensions, compliance):
         solved, residual = _solve_poses(starts, np.repeat(measured[i:i + 1], 2, axis=0),
                                         np.zeros(N_PARAMETERS), params, load, compliance)
         poses[i] = solved[int(np.argmin(np.sum(residual ** 2, axis=1)))]
-    return poses
+    if guesses is None:
+        return poses
+    zero = np.zeros(N_PARAMETERS)
+    from_fk, residual_fk = _solve_poses(poses, measured, zero, params, tensions, compliance)
+    from_guess, residual_guess = _solve_poses(guesses, measured, zero, params, tensions,
+                                              compliance)
+    better = np.sum(residual_guess ** 2, axis=1) < np.sum(residual_fk ** 2, axis=1)
+    return np.where(better[:, None], from_guess, from_fk)
 
 
 def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFFNESS,
              dead_length=DEFAULT_DEAD_LENGTH, initial_poses=None, noise_std=None,
              max_std=DEFAULT_MAX_STD, min_tension=DEFAULT_MIN_TENSION, valid=None,
-             max_iterations=30, tolerance=1e-10, prior_std=None):
+             max_iterations=30, tolerance=1e-10, prior_std=None, statics=True,
+             pose_guesses=None):
     """
     Identify Da, Db, delta from quasi-static length samples (module docstring).
 
@@ -633,6 +709,9 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
         Cable length from the drum to the exit point [m].
     initial_poses : array_like, shape (N, 5), optional
         Starting poses (default: FK of the nominal model).
+    pose_guesses : array_like, shape (N, 5), optional
+        Other starting poses (the commanded ones): per sample, the better fit of
+        these and the FK's is the start (ignored with ``initial_poses``).
     min_tension : float
         A cable whose tension is below it [N] may be slack (its encoder then pays
         out more than the geometric length): its length is left out of that sample.
@@ -648,6 +727,12 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
     prior_std : float, optional
         Standard deviation of one parameter coordinate before calibration [m] (the
         build tolerance); None: the projection on the identifiable directions.
+    statics : bool
+        Correct the tensions with the statics of the platform at rest
+        (:func:`static_tensions`, at the poses that fit the nominal model) before
+        the stretch is computed; a sample whose correction exceeds
+        ``MAX_STATIC_CORRECTION`` (its pose is doubtful) keeps its tensions.
+        False: use them as given.
     max_iterations : int
         Largest number of Gauss-Newton iterations.
     tolerance : float
@@ -692,7 +777,10 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
         prior_std = real('prior_std', prior_std, CalibrationError, low=0.0, low_open=True)
     compliance = (0.0, 0.0) if math.isinf(ea) or tensions is None else (1.0 / ea, dead / ea)
     if initial_poses is None:
-        q = _initial_poses(measured, params, tensions, compliance)
+        if pose_guesses is not None:
+            pose_guesses = real_array('pose_guesses', pose_guesses, shape=(n, 5),
+                                      error=CalibrationError)
+        q = _initial_poses(measured, params, tensions, compliance, pose_guesses)
     else:
         q = real_array('initial poses', initial_poses, shape=(n, 5), error=CalibrationError)
     all_measured, all_q, all_tensions = measured, q, tensions
@@ -701,6 +789,11 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
     weight = valid[used].astype(float)                                   # (N_used, 8)
     theta = np.zeros(N_PARAMETERS)
     q, before = _solve_poses(q, measured, theta, params, tensions, compliance, weight)
+    if tensions is not None and statics:
+        balanced, _ = static_tensions(q, tensions, params, valid=valid[used])
+        plausible = np.max(np.abs(balanced - tensions), axis=1) <= MAX_STATIC_CORRECTION
+        tensions = np.where(plausible[:, None], balanced, tensions)
+        q, before = _solve_poses(q, measured, theta, params, tensions, compliance, weight)
     converged = False
     iterations = 0
 

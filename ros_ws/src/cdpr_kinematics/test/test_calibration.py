@@ -113,7 +113,8 @@ def test_recovers_a_synthetic_truth(params, poses, noise):
     f = _tensions(poses, rng)
     lengths = cal.model_lengths(poses, truth, params, f, COMPLIANCE)
     lengths = lengths + rng.normal(0.0, noise, lengths.shape) if noise else lengths
-    result = cal.identify(lengths, params, f, noise_std=max(noise, 1e-7), max_std=5e-5)
+    result = cal.identify(lengths, params, f, noise_std=max(noise, 1e-7), max_std=5e-5,
+                          statics=False)     # random tensions: no statics
     assert result.converged
     comparison = cal.truth_comparison(result, truth)
     if noise == 0.0:
@@ -137,9 +138,11 @@ def test_recovers_a_synthetic_truth(params, poses, noise):
 
 def test_maximum_a_posteriori_estimate_beats_the_projection_and_the_fit(params, poses):
     """
-    Truth drawn from the prior N(0, sigma_p^2) (gauges removed): the MAP estimate is closer
-    to it than both the least-squares fit (weak directions scattered) and the projection on
-    the identifiable directions (the others left at zero); its limits are those two.
+    The MAP estimate is closer to a truth drawn from its prior than the fit or projection.
+
+    Truth drawn from N(0, sigma_p^2), gauges removed; the least-squares fit scatters the
+    weak directions, the projection on the identifiable ones leaves the others at zero;
+    the MAP estimate's limits are those two.
     """
     rng = np.random.default_rng(11)
     gauges = cal.gauge_basis(params)
@@ -150,7 +153,7 @@ def test_maximum_a_posteriori_estimate_beats_the_projection_and_the_fit(params, 
     noise = 3e-5
     lengths = cal.model_lengths(poses, truth, params, f, COMPLIANCE)
     lengths = lengths + rng.normal(0.0, noise, lengths.shape)
-    kwargs = dict(tensions=f, noise_std=noise, max_std=5e-5)
+    kwargs = {'tensions': f, 'noise_std': noise, 'max_std': 5e-5, 'statics': False}
     projected = cal.identify(lengths, params, **kwargs)
     posterior = cal.identify(lengths, params, prior_std=prior, **kwargs)
     assert 10 <= posterior.rank < 42            # the same identifiable directions reported
@@ -183,6 +186,36 @@ def test_maximum_a_posteriori_estimate_beats_the_projection_and_the_fit(params, 
             cal.identify(lengths, params, prior_std=bad, **kwargs)
 
 
+def test_statics_remove_five_of_the_eight_dimensions_of_the_friction_error(params, poses):
+    """Tensions in equilibrium (J^T f = -W e_z) plus the Coulomb band: 5/8 of it removed."""
+    rng = np.random.default_rng(5)
+    _, jac_q, _ = cal.model_jacobians(poses, np.zeros(56), params)
+    weight = 9.81
+    # Equilibrium tensions: the least-norm change of random ones onto J^T f = -W e_z.
+    raw = rng.uniform(8.0, 30.0, (len(poses), 8))
+    f_true = np.empty_like(raw)
+    for i, (jac, f0) in enumerate(zip(jac_q, raw)):
+        rhs = -jac.T @ f0 - weight * np.eye(5)[2]
+        f_true[i] = f0 + jac @ np.linalg.solve(jac.T @ jac, rhs)
+    np.testing.assert_allclose(np.einsum('nki,nk->ni', jac_q, f_true),
+                               np.tile([0.0, 0.0, -weight, 0.0, 0.0], (len(poses), 1)),
+                               atol=1e-9)
+    error = rng.uniform(-1.4, 1.4, f_true.shape)        # K_c / r_w of a drive at rest
+    balanced, fitted = cal.static_tensions(poses, f_true + error, params)
+    assert abs(fitted - weight) < 0.05 * weight
+    ratio = np.sqrt(np.mean((balanced - f_true) ** 2) / np.mean(error ** 2))
+    assert 0.45 < ratio < 0.8                          # sqrt(3/8) = 0.61 expected
+    np.testing.assert_allclose(np.einsum('nki,nk->ni', jac_q, balanced)[:, [0, 1, 3, 4]],
+                               0.0, atol=1e-9)
+    # Exact tensions stay exact; a cable taken as slack keeps its value.
+    same, _ = cal.static_tensions(poses, f_true, params)
+    np.testing.assert_allclose(same, f_true, atol=1e-9)
+    valid = np.ones(f_true.shape, dtype=bool)
+    valid[:, 6] = False
+    kept, _ = cal.static_tensions(poses, f_true + error, params, valid=valid)
+    np.testing.assert_array_equal(kept[:, 6], (f_true + error)[:, 6])
+
+
 def test_slack_cables_are_left_out(params, poses):
     rng = np.random.default_rng(4)
     truth = _truth(params, rng)
@@ -190,7 +223,7 @@ def test_slack_cables_are_left_out(params, poses):
     lengths = cal.model_lengths(poses, truth, params, f, COMPLIANCE)
     f[::4, 5] = 0.5                        # slack: the encoder pays out 5 mm more
     lengths[::4, 5] += 5e-3
-    result = cal.identify(lengths, params, f, noise_std=1e-7)
+    result = cal.identify(lengths, params, f, noise_std=1e-7, statics=False)
     assert np.sum(~result.valid) == len(poses[::4])
     assert cal.truth_comparison(result, truth)['max_error'] < 1e-7
 
