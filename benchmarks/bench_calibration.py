@@ -84,7 +84,7 @@ def main(argv=None):
         measurements = {
             't': run.t, 'lengths': run.lengths, 'velocities': run.velocities,
             'torques': run.torques, 'imu_t': run.t[run.imu_index], 'imu_yaw': run.imu_yaw,
-            'truth': run.truth}
+            'desired_t': run.t, 'desired_pose': run.reference_pose, 'truth': run.truth}
         out = calibrate(measurements, params, max_std=args.max_std)
         result, comparison = out['result'], out['comparison']
         samples = out['samples']

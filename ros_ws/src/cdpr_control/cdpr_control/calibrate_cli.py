@@ -99,14 +99,20 @@ def register(subparsers):
                         default=calibration.DEFAULT_MIN_TENSION, metavar='N',
                         help='cables below this tension are left out of a sample [N] '
                              '(default %g)' % calibration.DEFAULT_MIN_TENSION)
-    parser.add_argument('--all-seen', action='store_true',
-                        help='write the least-squares fit over every direction the lengths see '
-                             '(the weak ones with their larger scatter) instead of its '
-                             'projection on the identifiable directions')
-    parser.add_argument('--prior-std', type=positive_float, default=None, metavar='M',
-                        help='build tolerance of one anchor coordinate or home length [m]: '
-                             'write the maximum a posteriori estimate, each direction '
-                             'weighted by how well the lengths see it against this prior')
+    estimate = parser.add_mutually_exclusive_group()
+    estimate.add_argument('--all-seen', action='store_true',
+                          help='write the least-squares fit over every direction the lengths '
+                               'see (the weak ones with their larger scatter) instead')
+    estimate.add_argument('--prior-std', type=positive_float,
+                          default=calibration.DEFAULT_PRIOR_STD, metavar='M',
+                          help='build tolerance of one anchor coordinate or home length [m] '
+                               '(default %g): the written parameters are the maximum a '
+                               'posteriori estimate, each direction weighted by how well the '
+                               'lengths see it against this prior'
+                               % calibration.DEFAULT_PRIOR_STD)
+    estimate.add_argument('--projection', action='store_true',
+                          help='write the projection of the fit on the identifiable '
+                               'directions instead (the others at nominal)')
     parser.set_defaults(func=run_calibrate_command)
 
 
@@ -214,14 +220,15 @@ def _desired_at(measurements, t):
 def calibrate(measurements, params, cable_stiffness=calibration.DEFAULT_CABLE_STIFFNESS,
               dead_length=calibration.DEFAULT_DEAD_LENGTH, max_std=calibration.DEFAULT_MAX_STD,
               noise_std=None, min_tension=calibration.DEFAULT_MIN_TENSION, all_seen=False,
-              prior_std=None):
+              prior_std=calibration.DEFAULT_PRIOR_STD):
     """
     Identify the calibration of a recording's measurements (see :func:`load_measurements`).
 
     ``all_seen``: the calibrated parameters are the least-squares fit over every
     seen direction (``result.theta_fit``) instead of its identifiable projection;
     ``prior_std`` [m]: the maximum a posteriori estimate with that build tolerance
-    (:func:`cdpr_kinematics.calibration.identify`).
+    (:func:`cdpr_kinematics.calibration.identify`); None: the projection on the
+    identifiable directions (the others nominal).
 
     Returns
     -------
@@ -269,7 +276,13 @@ def calibrate(measurements, params, cable_stiffness=calibration.DEFAULT_CABLE_ST
     truth = truth_vector(measurements.get('truth'))
     comparison = None if truth is None else calibration.truth_comparison(result, truth)
     calibrated = calibration.calibrated_params(nominal, result)
-    return {'samples': samples, 'result': result, 'imu_offset': offset,
+    if all_seen:
+        estimate = 'least squares over every seen direction (--all-seen)'
+    elif prior_std is None:
+        estimate = 'projection on the identifiable directions, the others nominal'
+    else:
+        estimate = 'maximum a posteriori, prior std %.2f mm per coordinate' % (prior_std * 1e3)
+    return {'samples': samples, 'result': result, 'imu_offset': offset, 'estimate': estimate,
             'imu_offset_std': spread, 'comparison': comparison,
             'calibrated_params': calibrated, 'wall_time': time.perf_counter() - tick}
 
@@ -291,6 +304,7 @@ def summary_dict(out):
         'length_offsets': result.length_offsets.tolist(),
         'parameter_std': result.parameter_std.tolist(),
         'imu_yaw_offset': out['imu_offset'], 'imu_yaw_offset_std': out['imu_offset_std'],
+        'estimate': out['estimate'],
         'compliance': list(result.compliance), 'wall_time_s': out['wall_time'],
     }
     comparison = out['comparison']
@@ -321,6 +335,7 @@ def format_report(out):
     lines.append('identifiable:           %d of %d directions (14 are gauges)'
                  % (result.rank, calibration.N_PARAMETERS))
     lines.append('condition (identif.):   %.1f' % result.condition)
+    lines.append('written estimate:       %s' % out['estimate'])
     lines.append('iterations:             %d (%s)'
                  % (result.iterations, 'converged' if result.converged else 'NOT converged'))
     before = result.rms_per_cable(result.residual_before) * 1e6
@@ -369,7 +384,8 @@ def run_calibrate_command(args):
         out = calibrate(measurements, params, cable_stiffness=args.cable_stiffness,
                         dead_length=args.dead_length, max_std=args.max_std,
                         noise_std=args.noise_std, min_tension=args.min_tension,
-                        all_seen=args.all_seen, prior_std=args.prior_std)
+                        all_seen=args.all_seen,
+                        prior_std=None if args.projection else args.prior_std)
     except (ValueError, OSError) as error:
         print('cdpr calibrate: error: %s' % one_line(error), file=sys.stderr)
         return 2

@@ -126,8 +126,16 @@ def test_calibrate_text_report(synthetic_bag, tmp_path, capsys):
     assert main(['calibrate', str(path), '--out', str(tmp_path / 'r.yaml')]) == 0
     text = capsys.readouterr().out
     for needle in ('singular values', 'identifiable:', 'condition', 'residual RMS per cable',
-                   'identified - true', 'max |identified - identifiable part of true|'):
+                   'identified - true', 'max |identified - identifiable part of true|',
+                   'written estimate:       maximum a posteriori, prior std 2.00 mm'):
         assert needle in text
+    assert main(['calibrate', str(path), '--out', str(tmp_path / 'p.yaml'), '--projection']) == 0
+    assert 'written estimate:       projection' in capsys.readouterr().out
+    # One estimate at a time.
+    with pytest.raises(SystemExit):
+        main(['calibrate', str(path), '--out', str(tmp_path / 'x.yaml'), '--projection',
+              '--all-seen'])
+    assert 'not allowed with' in capsys.readouterr().err
 
 
 def test_bad_bags_exit_2(tmp_path, capsys):

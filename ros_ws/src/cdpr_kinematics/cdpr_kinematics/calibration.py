@@ -102,6 +102,11 @@ MIN_NOISE_DOF = 30
 #: Default smallest tension of a cable that is used [N]: below it, it may be slack
 #: (the friction band alone is 1.4 N).
 DEFAULT_MIN_TENSION = 2.0
+#: Default build tolerance of one anchor coordinate or home length [m]: the prior of the
+#: maximum a posteriori estimate (:func:`identify`). A hand-built frame is off by
+#: millimetres; 2 mm is weaker than the 1.3 mm per coordinate of the geometry-3mm preset
+#: (uniform in a 3 mm ball), so that it does not pull a real offset back to nominal.
+DEFAULT_PRIOR_STD = 2.0e-3
 #: Largest statics correction of a tension that is believed [N]: twice the Coulomb band
 #: K_c / r_w of the shipped drives (1.4 N); more means the sample's pose is doubtful.
 MAX_STATIC_CORRECTION = 3.0
