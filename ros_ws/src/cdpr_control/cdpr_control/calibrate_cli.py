@@ -366,7 +366,7 @@ def format_report(out):
                 ' '.join('%7.3f' % v for v in error[24 + 3 * k:27 + 3 * k]), error[48 + k]))
         lines.append('max |identified - true|:                    %.3f mm'
                      % (comparison['max_error'] * 1e3))
-        lines.append('max |identified - identifiable part of true|: %.3f mm (truth outside the '
+        lines.append('max of its identifiable part:               %.3f mm (truth outside the '
                      'identifiable subspace: %.3f mm)' % (np.max(np.abs(projected)),
                                                           comparison['truth_outside'] * 1e3))
     lines.append('wall time:              %.2f s' % out['wall_time'])

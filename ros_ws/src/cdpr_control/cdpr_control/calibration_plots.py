@@ -86,7 +86,7 @@ def plot_calibration(result, out_dir, comparison=None):
         k = np.arange(len(PARAMETER_NAMES))
         axis.plot(k, comparison['error'] * 1e3, 'o', ms=3, label='identified - true')
         axis.errorbar(k, comparison['error_projected'] * 1e3, yerr=result.parameter_std * 1e3,
-                      fmt='s', ms=3, label='identified - identifiable part of true (1 sigma)')
+                      fmt='s', ms=3, label='identifiable part of identified - true (1 sigma)')
         axis.axhline(0.2, color='r', ls=':')
         axis.axhline(-0.2, color='r', ls=':', label='+-0.2 mm')
         for edge in (23.5, 47.5):

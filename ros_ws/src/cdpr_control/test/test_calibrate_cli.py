@@ -126,7 +126,7 @@ def test_calibrate_text_report(synthetic_bag, tmp_path, capsys):
     assert main(['calibrate', str(path), '--out', str(tmp_path / 'r.yaml')]) == 0
     text = capsys.readouterr().out
     for needle in ('singular values', 'identifiable:', 'condition', 'residual RMS per cable',
-                   'identified - true', 'max |identified - identifiable part of true|',
+                   'identified - true', 'max of its identifiable part:',
                    'written estimate:       maximum a posteriori, prior std 2.00 mm'):
         assert needle in text
     assert main(['calibrate', str(path), '--out', str(tmp_path / 'p.yaml'), '--projection']) == 0

@@ -918,15 +918,18 @@ def truth_comparison(result, truth):
     Returns
     -------
     dict
-        ``error`` (56,) identified - true; ``error_projected`` (56,) identified -
-        V_r V_r^T true; ``max_error``, ``max_error_projected`` [m]; ``truth_outside``
-        the norm of the truth outside the identifiable subspace [m].
+        ``error`` (56,) identified - true; ``error_projected`` (56,) its identifiable
+        part ``V_r V_r^T (identified - true)`` (for the projection estimate, identified
+        minus ``V_r V_r^T`` true; the maximum a posteriori estimate also moves the weak
+        directions, whose error is in ``error`` only); ``max_error``,
+        ``max_error_projected`` [m]; ``truth_outside`` the norm of the truth outside the
+        identifiable subspace [m].
 
     """
     truth = real_array('true parameters', truth, shape=(N_PARAMETERS,), error=CalibrationError)
     projected = result.basis @ (result.basis.T @ truth)
     error = result.theta - truth
-    error_projected = result.theta - projected
+    error_projected = result.basis @ (result.basis.T @ error)
     return {'error': error, 'error_projected': error_projected,
             'max_error': float(np.max(np.abs(error))),
             'max_error_projected': float(np.max(np.abs(error_projected))),
