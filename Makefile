@@ -24,13 +24,13 @@ demo: setup
 	$(BIN)/cdpr sim circle --out runs/demo
 
 # Both stages run (a failure of the first does not hide the second); either fails it.
-# The packages' own ament linters (<pkg>/test/test_{flake8,pep257,copyright}.py) run once,
-# in the real-ROS stage's `colcon test`; the ROS-less stage runs them only when that
-# stage is skipped (CDPR_SKIP_ROS=1). `make test-fast` alone runs everything.
-PACKAGE_LINTERS := $(foreach t,flake8 pep257 copyright,--ignore-glob='ros_ws/src/*/test/test_$(t).py')
+# Every test runs once: the packages' own tests (ros_ws/src/<pkg>/test, their ament
+# linters included) in the real-ROS stage's `colcon test`, under ROS's Python, so the
+# ROS-less stage runs tests/ only; it runs the package tests too when the real-ROS stage is
+# skipped (CDPR_SKIP_ROS=1). `make test-fast` alone runs everything without ROS.
 test: setup
 	@fast=0; $(MAKE) --no-print-directory test-fast \
-	    FAST_ARGS="$(if $(filter 1,$(CDPR_SKIP_ROS)),,$(PACKAGE_LINTERS))" || fast=$$?; \
+	    FAST_ARGS="$(if $(filter 1,$(CDPR_SKIP_ROS)),,tests)" || fast=$$?; \
 	ros=0; $(MAKE) --no-print-directory test-ros || ros=$$?; \
 	echo "make test: ROS-less suite exit $$fast, real-ROS stage exit $$ros"; \
 	test $$fast = 0 && test $$ros = 0
