@@ -33,9 +33,7 @@ from cdpr_kinematics import geometry
 from cdpr_kinematics.geometry import wrap_angle
 import numpy as np
 
-# wrap_angle is re-exported for report and offline_stack, which import it from here;
-# the one definition is cdpr_kinematics.geometry.wrap_angle.
-__all__ = ['ImuConfigError', 'SimulatedImu', 'quaternion_from_yaw', 'wrap_angle']
+__all__ = ['ImuConfigError', 'SimulatedImu', 'quaternion_from_yaw']
 
 
 class ImuConfigError(ValueError):

@@ -902,7 +902,7 @@ class SimulatedRobot:
     @property
     def imu_yaw(self):
         """
-        End-effector IMU yaw [rad] in (-pi, pi] (Eq. 6 of the true pose, bias, noise).
+        End-effector IMU yaw [rad] in [-pi, pi) (Eq. 6 of the true pose, bias, noise).
 
         One sample per plant state: reading it again before the next step gives
         the same value.

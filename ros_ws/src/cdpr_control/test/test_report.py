@@ -19,8 +19,9 @@ import types
 from cdpr_control import _message_dicts as md
 from cdpr_control import report
 from cdpr_control.mcap_recording import McapRecorder
-from cdpr_control.sim_imu import quaternion_from_yaw, wrap_angle
+from cdpr_control.sim_imu import quaternion_from_yaw
 from cdpr_kinematics import drive_train, geometry, inverse_kinematics, names
+from cdpr_kinematics.geometry import wrap_angle
 from cdpr_kinematics.params import default_robot_params
 import numpy as np
 import pytest

@@ -156,9 +156,3 @@ class ImuCanDecoder:
                            if self.precision_bits == 16 else value)
             frames.append((self.cob_ids[n], self._layout.pack(*raw)))
         return frames
-
-
-def open_yaw_reader(options, callback):
-    """Open the CAN IMU reader (:class:`cdpr_hw_can.imu_readers.CanYawReader`)."""
-    from cdpr_hw_can.imu_readers import CanYawReader
-    return CanYawReader(options, callback)

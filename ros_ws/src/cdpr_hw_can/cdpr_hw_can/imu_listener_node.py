@@ -28,7 +28,7 @@ Sources (``source``, the keys of cdpr_hw_can/config/imu.yaml):
   reader thread.
 
 The core :class:`cdpr_hw_can.imu_yaw.EndEffectorAngleMonitor` takes the yaw
-from the quaternion, unwraps it (phi of Eq. 6 leaves (-pi, pi] when eta > 1),
+from the quaternion, unwraps it (phi of Eq. 6 leaves [-pi, pi) when eta > 1),
 corrects the ``mounting_offset`` and ``sign`` and, with ``zero_on_first``, zeroes it
 against the model's phi at the first sample (else only the turn is matched).
 The model's configuration comes from the planner's desired pose while a
@@ -130,10 +130,10 @@ class ImuListenerNode(Node):
 
     def _open_reader(self):
         """Start the serial (LP-BUS) or CAN reader thread of the IMU cores."""
-        from cdpr_hw_can import imu_can, lpbus
-        module = lpbus if self.options['source'] == 'lpbus' else imu_can
+        from cdpr_hw_can.imu_readers import open_yaw_reader
         try:
-            return module.open_yaw_reader(reader_options(self.options), self.yaw_sample)
+            return open_yaw_reader(self.options['source'], reader_options(self.options),
+                                   self.yaw_sample)
         except (ImportError, OSError) as error:  # no pyserial / no port / no CAN bus
             raise ValueError('IMU source %r cannot be opened: %s'
                              % (self.options['source'], error)) from None
@@ -175,7 +175,7 @@ class ImuListenerNode(Node):
             if self.options['zero_on_first']:
                 self.monitor.zero(yaw, psi, theta)
             else:
-                # Same turn as the model: phi of Eq. (6) is not confined to (-pi, pi].
+                # Same turn as the model: phi of Eq. (6) is not confined to [-pi, pi).
                 raw = self.monitor.measured_angle(yaw)
                 turns = round((self.monitor.model_angle(psi, theta) - raw) / (2.0 * math.pi))
                 self.monitor.zero_offset += 2.0 * math.pi * turns

@@ -21,7 +21,8 @@ its own thread; bad frames are counted, never raised.  Every sample passes
 out-of-range quaternion or Euler angle is counted (``implausible``), never
 passed on.  The CAN reader takes 11-bit data frames only: extended, remote and
 error frames are counted in ``ignored_frames``.  The IMU listener node
-opens them through ``lpbus.open_yaw_reader`` / ``imu_can.open_yaw_reader``.
+opens them through :func:`open_yaw_reader`; the protocol modules do not import
+this one (no import cycle).
 """
 
 import threading
@@ -196,3 +197,36 @@ class CanYawReader:
         self._notifier.stop(timeout=1.0)
         if self._own_bus:
             self.bus.shutdown()
+
+
+#: Reader class of each IMU source (the ``source`` parameter of the IMU listener).
+READERS = {'lpbus': SerialYawReader, 'can': CanYawReader}
+
+
+def open_yaw_reader(source, options, callback):
+    """
+    Open the reader thread of an IMU source.
+
+    Parameters
+    ----------
+    source : str
+        ``'lpbus'`` (serial LP-BUS, :class:`SerialYawReader`) or ``'can'``
+        (:class:`CanYawReader`).
+    options : dict
+        Reader options (a subset of the defaults above).
+    callback : callable
+        ``callback(yaw)`` with yaw [rad], from the reader's thread.
+
+    Raises
+    ------
+    ValueError
+        Unknown source.
+    ImportError, OSError
+        No pyserial, no port, no CAN bus.
+
+    """
+    try:
+        reader = READERS[source]
+    except KeyError:
+        raise ValueError('unknown IMU source %r; known: %s' % (source, sorted(READERS))) from None
+    return reader(options, callback)

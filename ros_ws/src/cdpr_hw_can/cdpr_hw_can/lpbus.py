@@ -240,9 +240,3 @@ def mask_for(names):
     except KeyError as error:
         raise LpBusError('unknown LP-BUS field %s; known: %s'
                          % (error, list(FIELD_BITS))) from None
-
-
-def open_yaw_reader(options, callback):
-    """Open the serial LP-BUS reader (:class:`cdpr_hw_can.imu_readers.SerialYawReader`)."""
-    from cdpr_hw_can.imu_readers import SerialYawReader
-    return SerialYawReader(options, callback)

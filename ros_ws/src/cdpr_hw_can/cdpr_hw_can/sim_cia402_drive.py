@@ -39,7 +39,7 @@ EMCY: :data:`EMCY_PDO_MAPPING` (0x8200, protocol error) for an entry, or
 (generic, communication).  Extended (29-bit) frames are ignored: CANopen
 objects are 11-bit frames.
 
-CiA 301 / 402 as real drives speak it (issue 13):
+CiA 301 / 402 as real drives speak it:
 
 * NMT STOPPED: only NMT commands are processed and only the heartbeat is sent
   (no SDO answer, no PDO, no EMCY).
