@@ -77,10 +77,9 @@ import numpy as np
 __all__ = [
     'CalibrationError', 'CalibrationResult', 'DwellSamples', 'N_PARAMETERS', 'PARAMETER_NAMES',
     'STRANDS', 'calibrated_params', 'dwell_samples', 'gauge_basis', 'identify', 'imu_yaw_offset',
-    'static_tensions',
     'join_parameters', 'nominal_params',
     'model_jacobians', 'model_lengths', 'reduced_problem', 'split_parameters',
-    'truth_comparison',
+    'static_tensions', 'truth_comparison',
 ]
 
 #: Number of identified parameters: Da (8, 3), Db (8, 3), delta (8).
@@ -736,7 +735,8 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
         Correct the tensions with the statics of the platform at rest
         (:func:`static_tensions`, at the poses that fit the nominal model) before
         the stretch is computed; a sample whose correction exceeds
-        ``MAX_STATIC_CORRECTION`` (its pose is doubtful) keeps its tensions.
+        ``MAX_STATIC_CORRECTION`` or makes a taut cable's tension negative (its pose
+        is doubtful) keeps its tensions.
         False: use them as given.
     max_iterations : int
         Largest number of Gauss-Newton iterations.
@@ -796,7 +796,8 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
     q, before = _solve_poses(q, measured, theta, params, tensions, compliance, weight)
     if tensions is not None and statics:
         balanced, _ = static_tensions(q, tensions, params, valid=valid[used])
-        plausible = np.max(np.abs(balanced - tensions), axis=1) <= MAX_STATIC_CORRECTION
+        plausible = ((np.max(np.abs(balanced - tensions), axis=1) <= MAX_STATIC_CORRECTION)
+                     & np.all((balanced >= 0.0) | ~valid[used], axis=1))
         tensions = np.where(plausible[:, None], balanced, tensions)
         q, before = _solve_poses(q, measured, theta, params, tensions, compliance, weight)
     converged = False
