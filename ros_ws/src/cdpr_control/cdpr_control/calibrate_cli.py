@@ -160,17 +160,15 @@ def load_measurements(path):
     wanted = (samples or joints) + imu + desired
     rows, imu_rows, desired_rows = [], [], []
     for topic, _, log_time, msg in read_messages(path, wanted):
+        stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec    # every one has it
         if topic in desired:
             p = msg.pose
-            stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
             desired_rows.append((stamp, p.x, p.y, p.z, p.psi, p.theta))
             continue
         if topic in imu:
             o = msg.orientation
-            stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
             imu_rows.append((stamp, float(yaw_from_quaternion(o.x, o.y, o.z, o.w))))
             continue
-        stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
         if samples:
             order = [list(msg.joint_names).index(n) for n in names.JOINT_NAMES]
             n = len(msg.time)
