@@ -156,6 +156,12 @@ def _stamp(message, log_time_ns):
     return 1e-9 * log_time_ns
 
 
+def _pose_series(rows, what):
+    """Return the times (R,), poses (R, 5) and phi (R,) of pose rows (t, pose, phi, ...)."""
+    return (np.array([r[0] for r in rows]), _array([r[1] for r in rows], 5, what),
+            np.array([r[2] for r in rows]))
+
+
 def _array(rows, width, what):
     if not rows:
         return _empty(width)
@@ -294,18 +300,13 @@ def load_recording(path):
         raise ReportError('%s has no %s or %s messages with measurements: nothing to analyse'
                           % (path, names.TOPIC_CONTROL_SAMPLES, names.TOPIC_JOINT_STATES))
     if rows['desired']:
-        rec.desired_t = np.array([r[0] for r in rows['desired']])
-        rec.desired_pose = _array([r[1] for r in rows['desired']], 5, 'desired pose')
-        rec.desired_phi = np.array([r[2] for r in rows['desired']])
+        rec.desired_t, rec.desired_pose, rec.desired_phi = _pose_series(rows['desired'],
+                                                                        'desired pose')
     if rows['pose']:
-        rec.pose_t = np.array([r[0] for r in rows['pose']])
-        rec.pose = _array([r[1] for r in rows['pose']], 5, 'pose')
-        rec.pose_phi = np.array([r[2] for r in rows['pose']])
+        rec.pose_t, rec.pose, rec.pose_phi = _pose_series(rows['pose'], 'pose')
         rec.pose_residual = np.array([r[3] for r in rows['pose']])
     if rows['true']:
-        rec.true_t = np.array([r[0] for r in rows['true']])
-        rec.true_pose = _array([r[1] for r in rows['true']], 5, 'true pose')
-        rec.true_phi = np.array([r[2] for r in rows['true']])
+        rec.true_t, rec.true_pose, rec.true_phi = _pose_series(rows['true'], 'true pose')
     if rows['imu']:
         rec.imu_t = np.array([r[0] for r in rows['imu']])
         rec.imu_yaw = np.array([r[1] for r in rows['imu']])
