@@ -38,8 +38,10 @@ import textwrap
 
 import pytest
 
-CHILD = textwrap.dedent("""
-    import signal, sys, threading, types
+#: A stand-in rclpy (the modules node_runner imports) for the child interpreters; the
+#: child adds what it needs to ``rclpy`` afterwards.
+STAND_IN_RCLPY = textwrap.dedent("""
+    import sys, types
     rclpy = types.ModuleType('rclpy')
     executors = types.ModuleType('rclpy.executors')
     executors.ExternalShutdownException = type('ExternalShutdownException', (Exception,), {})
@@ -49,6 +51,10 @@ CHILD = textwrap.dedent("""
     rclpy.executors, rclpy.signals = executors, signals
     sys.modules.update({'rclpy': rclpy, 'rclpy.executors': executors,
                         'rclpy.signals': signals})
+""")
+
+CHILD = STAND_IN_RCLPY + textwrap.dedent("""
+    import signal, threading
     import time
     from cdpr_kinematics import node_runner
 
@@ -94,20 +100,11 @@ def test_a_stop_signal_ends_the_spin_even_if_the_shell_ignored_sigint(number):
     assert child.returncode == 0
 
 
-RUNNER_CHILD = textwrap.dedent("""
-    import json, sys, types
+RUNNER_CHILD = STAND_IN_RCLPY + textwrap.dedent("""
+    import json
     events = []
-    rclpy = types.ModuleType('rclpy')
     rclpy.init = lambda args=None, signal_handler_options=None: events.append('init')
     rclpy.try_shutdown = lambda: events.append('try_shutdown')
-    executors = types.ModuleType('rclpy.executors')
-    executors.ExternalShutdownException = type('ExternalShutdownException', (Exception,), {})
-    executors.SingleThreadedExecutor = object
-    signals = types.ModuleType('rclpy.signals')
-    signals.SignalHandlerOptions = types.SimpleNamespace(NO=0)
-    rclpy.executors, rclpy.signals = executors, signals
-    sys.modules.update({'rclpy': rclpy, 'rclpy.executors': executors,
-                        'rclpy.signals': signals})
     from cdpr_kinematics import node_runner
 
     class Logger:
