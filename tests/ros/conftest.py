@@ -25,6 +25,7 @@ Fixtures of the system tests under real ROS 2 (``make test-ros``).
   are listed, ``/cdpr/pose`` is published and the controller reports HOLDING on
   /diagnostics (per module); on teardown SIGINT to the process group, a bounded
   wait, SIGKILL of leftovers, ``ros2 daemon stop``.
+- ``calibration_file``: the homing calibration file of a module's CAN stacks.
 
 A failing test gets the tail of its stack's launch output in its report.
 """
@@ -84,6 +85,12 @@ def launch_stack(request, tmp_path_factory, ros_environment):
     yield start
     for stack in stacks:
         stack.close()
+
+
+@pytest.fixture(scope='module')
+def calibration_file(launch_stack):
+    """Return the homing calibration file of the module's CAN stacks (in its work folder)."""
+    return pathlib.Path(launch_stack.work_dir) / 'calibration' / 'can_calibration.json'
 
 
 @pytest.hookimpl(hookwrapper=True)

@@ -26,7 +26,6 @@ path, deactivate, cleanup, configure again; then SIGINT. What the launch does
 with ``autostart:=true`` is test_launch_lifecycle.py's.
 """
 
-import pathlib
 import re
 import time
 
@@ -35,11 +34,6 @@ import ros_stack
 from ros_stack import call_trigger
 
 PROCESSES = ('planner_node', 'controller_node', 'imu_listener_node')
-
-
-@pytest.fixture(scope='module')
-def calibration_file(launch_stack):
-    return pathlib.Path(launch_stack.work_dir) / 'calibration' / 'can_calibration.json'
 
 
 @pytest.fixture(scope='module')

@@ -26,18 +26,12 @@ autostart:=true nodes_config:=<copy with a temporary calibration_file>``, twice:
    SIGINT stops every process cleanly.
 """
 
-import pathlib
 
 import pytest
 import ros_stack
 from ros_stack import call_trigger
 
 PROCESSES = ('planner_node', 'controller_node', 'imu_listener_node')
-
-
-@pytest.fixture(scope='module')
-def calibration_file(launch_stack):
-    return pathlib.Path(launch_stack.work_dir) / 'calibration' / 'can_calibration.json'
 
 
 @pytest.fixture(scope='module')
