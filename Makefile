@@ -4,7 +4,8 @@
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
-PKGS   := cdpr_kinematics cdpr_control cdpr_hw_can cdpr_bringup
+PKGS   := cdpr_kinematics cdpr_common cdpr_hardware_interface cdpr_planning cdpr_control \
+          cdpr_hw_can cdpr_recording cdpr_simulation cdpr_bringup
 STAMP  := $(VENV)/.installed
 SETUP_PY := $(foreach p,$(PKGS),ros_ws/src/$(p)/setup.py)
 

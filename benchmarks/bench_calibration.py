@@ -23,7 +23,7 @@ measurements (:mod:`cdpr_kinematics.calibration`). The aim behind it: with
 the calibrated model, the true Cartesian error on the circle within 10 % of
 the no-mismatch run.
 
-Plans the excitation once (:func:`cdpr_kinematics.planning.excitation.plan_excitation`),
+Plans the excitation once (:func:`cdpr_planning.excitation.plan_excitation`),
 runs it through the offline stack with the mismatch preset (default
 ``geometry-3mm``) for each mismatch seed, and calibrates from what the recording
 holds of the robot's own measurements (every cycle's encoder lengths, rates and
@@ -62,11 +62,11 @@ def main(argv=None):
     parser.add_argument('--dwell', type=float, default=0.8)
     parser.add_argument('--max-std', type=float, default=5e-5)
     args = parser.parse_args(argv)
-    from cdpr_control import offline_stack
-    from cdpr_control.calibrate_cli import calibrate
+    from cdpr_simulation import offline_stack
+    from cdpr_recording.calibrate_cli import calibrate
     from cdpr_kinematics import calibration
     from cdpr_kinematics.params import load_robot_params
-    from cdpr_kinematics.planning.excitation import plan_excitation
+    from cdpr_planning.excitation import plan_excitation
     params = load_robot_params()
     tick = time.perf_counter()
     trajectory = plan_excitation(params, n_poses=args.poses, dwell=args.dwell)

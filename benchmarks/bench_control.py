@@ -37,8 +37,8 @@ from cdpr_control.controller import JointSpaceController
 from cdpr_control.controller_config import ControllerConfig
 from cdpr_kinematics import dynamics, inverse_kinematics, jacobian, tension_distribution
 from cdpr_kinematics.params import load_robot_params
-from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
-from cdpr_kinematics.planning.circle import circle_trajectory
+from cdpr_planning.cable_trajectory import sample_cable_trajectory
+from cdpr_planning.circle import circle_trajectory
 import numpy as np
 from timing import median_p99_us
 

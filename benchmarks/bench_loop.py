@@ -41,8 +41,8 @@ from cdpr_control.controller import ControllerState, JointSpaceController
 from cdpr_control.controller_config import ControllerConfig
 from cdpr_control.realtime_loop import RealtimeLoop
 from cdpr_kinematics.params import load_robot_params
-from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
-from cdpr_kinematics.planning.circle import circle_trajectory
+from cdpr_planning.cable_trajectory import sample_cable_trajectory
+from cdpr_planning.circle import circle_trajectory
 import numpy as np
 
 TARGET_P99 = 200e-6       # s

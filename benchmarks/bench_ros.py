@@ -28,7 +28,7 @@ of its own:
    p99.9, overruns (deadlines skipped: gaps in the cycles' deadlines) in % of
    the deadlines, and the max cable-length error |l - l_ref| of the loop, against
    the offline run of the same circle with the same plant
-   (:func:`cdpr_control.offline_stack.run_offline`).
+   (:func:`cdpr_simulation.offline_stack.run_offline`).
 
 The simulated robot starts (and is homed) at the circle's start pose, as the
 offline run is: with the plant's geometric mismatch, the encoders' error
@@ -161,7 +161,7 @@ class Client:
 
     def __init__(self):
         import rclpy
-        from cdpr_kinematics import names, ros_graph
+        from cdpr_common import names, ros_graph
         from cdpr_msgs.msg import ControlSamples, GoalStatus, PoseGoal
         from diagnostic_msgs.msg import DiagnosticArray
         from rclpy.executors import SingleThreadedExecutor
@@ -308,7 +308,7 @@ def _last_tracking_segment(samples):
 def _circle_start():
     """Return the start pose of the circle of Eq. (65) (x, y, z, psi, theta)."""
     from cdpr_kinematics.params import load_robot_params
-    from cdpr_control import offline_stack
+    from cdpr_simulation import offline_stack
     return [float(v) for v in offline_stack.plan_circle(load_robot_params()).q[0]]
 
 
@@ -326,7 +326,7 @@ def _nodes_config(start_pose, path):
 
 
 def _offline_circle_error():
-    from cdpr_control import offline_stack
+    from cdpr_simulation import offline_stack
     from cdpr_kinematics.params import load_robot_params
     params = load_robot_params()
     trajectory = offline_stack.plan_circle(params)

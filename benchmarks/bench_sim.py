@@ -29,7 +29,7 @@ Rows (one run; medians over repetitions, wall clock and process CPU time):
   stage (plant step, controller update, FK, IMU, sensor reads) times its calls
   per cycle, and the rest of the median cycle (bookkeeping); medians, so that a
   loaded machine disturbs them less than the loop wall time;
-- the robustness table (:mod:`cdpr_control.robustness`) of the geometry-1mm and
+- the robustness table (:mod:`cdpr_simulation.robustness`) of the geometry-1mm and
   geometry-3mm presets over ``--seeds`` seeds (default 50; 0 skips it), its
   wall time and the fractions of runs without slack and without fault.
 
@@ -47,10 +47,11 @@ import tempfile
 import time
 
 from cdpr_control import controller as controller_module
-from cdpr_control import offline_stack, report, robustness, simulated_robot
-from cdpr_control.simulation_config import apply_mismatch, load_simulation_config
 from cdpr_kinematics import fk_tracking
 from cdpr_kinematics.params import load_robot_params
+from cdpr_recording import report
+from cdpr_simulation import offline_stack, robustness, run_recording, simulated_robot
+from cdpr_simulation.simulation_config import apply_mismatch, load_simulation_config
 import numpy as np
 
 
@@ -172,7 +173,7 @@ def main(argv=None):
         for feedforward in (True, False):
             wall, cpu, run = _time(lambda: offline_stack.run_offline(
                 circle, params, mismatch=preset, feedforward=feedforward), args.repeat)
-            summary = report.summarize(report.recording_from_run(run), params)
+            summary = report.summarize(run_recording.recording_from_run(run), params)
             simulated = run.info['simulated_time']
             print('%-30s %9.2f %9.1f %9.1f %11.1f %13.3f' % (
                 '%s, %s' % (preset, 'PID + feedforward' if feedforward else 'PID only'),
@@ -187,7 +188,7 @@ def main(argv=None):
         counts = offline_stack.write_recording(kept, folder + '/run.mcap')
         record = time.perf_counter() - tick
         tick = time.perf_counter()
-        report.plot_report(report.recording_from_run(kept), folder, params)
+        report.plot_report(run_recording.recording_from_run(kept), folder, params)
         plot = time.perf_counter() - tick
         tick = time.perf_counter()
         report.load_recording(folder + '/run.mcap')

@@ -81,7 +81,7 @@ RUN source /opt/ros/${ROS_DISTRO}/setup.bash \
 from cdpr_kinematics.kernel_warmup import warm_up_kernels; \
 from cdpr_control.controller import JointSpaceController; \
 from cdpr_control.controller_config import load_controller_config; \
-from cdpr_control.simulated_robot import SimulatedRobot; \
+from cdpr_simulation.simulated_robot import SimulatedRobot; \
 p = load_robot_params(); warm_up_kernels(p); \
 JointSpaceController(p, load_controller_config()); SimulatedRobot(p)'
 

@@ -139,7 +139,7 @@ from cdpr_kinematics.params import load_robot_params
 from cdpr_kinematics.kernel_warmup import warm_up_kernels
 from cdpr_control.controller import JointSpaceController
 from cdpr_control.controller_config import load_controller_config
-from cdpr_control.simulated_robot import SimulatedRobot
+from cdpr_simulation.simulated_robot import SimulatedRobot
 params = load_robot_params()
 warm_up_kernels(params)                                  # planner, FK, workspace check
 JointSpaceController(params, load_controller_config())   # the loop: controller kernel

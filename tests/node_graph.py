@@ -39,7 +39,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 SRC = ROOT / 'ros_ws' / 'src'
 ROBOT_YAML = SRC / 'cdpr_kinematics' / 'cdpr_kinematics' / 'config' / 'robot.yaml'
 CONTROLLER_YAML = SRC / 'cdpr_control' / 'cdpr_control' / 'config' / 'controller.yaml'
-SIMULATION_YAML = SRC / 'cdpr_control' / 'cdpr_control' / 'config' / 'simulation.yaml'
+SIMULATION_YAML = SRC / 'cdpr_simulation' / 'cdpr_simulation' / 'config' / 'simulation.yaml'
 CAN_YAML = SRC / 'cdpr_hw_can' / 'cdpr_hw_can' / 'config' / 'can.yaml'
 IMU_YAML = SRC / 'cdpr_hw_can' / 'cdpr_hw_can' / 'config' / 'imu.yaml'
 NODES_YAML = SRC / 'cdpr_bringup' / 'config' / 'nodes.yaml'
@@ -54,9 +54,9 @@ SIM_IMU = {'imu_listener': {'ros__parameters': {'source': 'ros', 'ros_topic': 'c
 #: (module, class) of every node shell. The controller creates its hardware's node
 #: (sim_drive or drive_bridge, parameter ``hardware``) in its own process.
 NODE_CLASSES = {
-    'planner': ('cdpr_kinematics.planner_node', 'PlannerNode'),
+    'planner': ('cdpr_planning.planner_node', 'PlannerNode'),
     'controller': ('cdpr_control.controller_node', 'ControllerNode'),
-    'sim_drive': ('cdpr_hw_can.sim_drive_node', 'SimDriveNode'),
+    'sim_drive': ('cdpr_simulation.sim_drive_node', 'SimDriveNode'),
     'drive_bridge': ('cdpr_hw_can.drive_bridge_node', 'DriveBridgeNode'),
     'imu_listener': ('cdpr_hw_can.imu_listener_node', 'ImuListenerNode'),
 }

@@ -13,8 +13,8 @@
 # limitations under the License.
 """A calibrated robot file (``cdpr calibrate``'s output) is a normal params file for the nodes."""
 
+from cdpr_common.ros_parameters import NodeParameterError
 from cdpr_kinematics import params
-from cdpr_kinematics.ros_parameters import NodeParameterError
 import node_graph
 import numpy as np
 import pytest

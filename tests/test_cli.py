@@ -17,8 +17,7 @@ import importlib
 import subprocess
 import sys
 
-from cdpr_bringup import __version__
-from cdpr_bringup import cli
+from cdpr_bringup import __version__, cli
 import pytest
 
 

@@ -16,18 +16,18 @@ cdpr_msgs/ControllerStatus is the controller's own enums, on the wire and back.
 
 Three sides must agree: the controller core's enums
 (:mod:`cdpr_control.controller`), the message's constants (the .msg file) and
-the planner's ROS-free mirror (:mod:`cdpr_kinematics.controller_status`), as
-``GoalStatus`` REASON_* and :class:`~cdpr_kinematics.planning.goal_check.Reason` do.
+the planner's ROS-free mirror (:mod:`cdpr_common.controller_status`), as
+``GoalStatus`` REASON_* and :class:`~cdpr_planning.goal_check.Reason` do.
 """
 
 import pathlib
 import re
 import types
 
+from cdpr_common import controller_status
+from cdpr_common.controller_status import (ControllerReport, Event, Fault, REFUSAL_NONE, State,
+                                           TrajectoryRefusal)
 from cdpr_control.controller import ControllerEvent, ControllerState, FaultKind
-from cdpr_kinematics import controller_status
-from cdpr_kinematics.controller_status import (ControllerReport, Event, Fault, REFUSAL_NONE,
-                                               State, TrajectoryRefusal)
 import pytest
 
 MSG = (pathlib.Path(__file__).resolve().parents[1] / 'ros_ws' / 'src' / 'cdpr_msgs' / 'msg'
@@ -124,13 +124,13 @@ def test_unknown_codes_of_a_newer_controller_are_refused_by_name(rosless, field,
 
 
 def test_recorded_dict_decodes_to_the_nodes_message(rosless, fake_controller, tmp_path):
-    # The offline run's recording (cdpr_control._message_dicts) and the controller node
+    # The offline run's recording (cdpr_recording._message_dicts) and the controller node
     # (control_conversions) write the same ControllerStatus.
     from builtin_interfaces.msg import Time
-    from cdpr_control import _message_dicts as md
+    from cdpr_recording import _message_dicts as md
     from cdpr_control.control_conversions import controller_status_msg
-    from cdpr_control.mcap_recording import McapRecorder, read_messages
-    from cdpr_kinematics import names
+    from cdpr_recording.mcap_recording import McapRecorder, read_messages
+    from cdpr_common import names
     stamp_ns, refused_ns = 12_000_000_005, 11_500_000_000
     node_msg = controller_status_msg(Time(sec=12, nanosec=5), fake_controller,
                                      (TrajectoryRefusal.BUSY, 'tracking', refused_ns))
@@ -153,7 +153,7 @@ def test_loop_thread_never_waits_for_a_status_the_executor_publishes(rosless_gra
     # The state job (loop thread) only tries the status lock: while the executor holds it
     # the job publishes nothing and says so; at its next slack it publishes the new state.
     import node_graph
-    from cdpr_kinematics import names
+    from cdpr_common import names
     with rosless_graph_factory(parameters=node_graph.shipped_parameters(), init=True) as graph:
         from cdpr_msgs.msg import ControllerStatus
         nodes = node_graph.start_stack(graph, names=('controller',))

@@ -18,7 +18,7 @@ A refused cable trajectory (stale, malformed, not starting at the hold set
 point, lengths that fit no pose, controller busy or stopped) is published by the controller on
 ``cdpr/controller_status`` (cdpr_msgs/ControllerStatus, the planner's input) and
 /diagnostics (text, for people) at once, with the stamp of the trajectory; the planner aborts
-its goal with the reason of :data:`cdpr_kinematics.controller_status.REFUSAL_REASONS`
+its goal with the reason of :data:`cdpr_common.controller_status.REFUSAL_REASONS`
 and the controller's text. A state change (e-stop, fault) is published within
 1/``publish_rate``, so an e-stop aborts the goal within tens of ms of
 simulated time, not at the 1 Hz diagnostics period or the motion's timeout.
@@ -26,11 +26,10 @@ simulated time, not at the 1 Hz diagnostics period or the motion's timeout.
 
 import math
 
-from cdpr_kinematics import controller_status, names
-from cdpr_kinematics import kinematics_conversions as conv
-from cdpr_kinematics.controller_status import REFUSAL_REASONS, TrajectoryRefusal
+from cdpr_common import controller_status, kinematics_conversions as conv, names
+from cdpr_common.controller_status import REFUSAL_REASONS, TrajectoryRefusal
 from cdpr_kinematics.params import load_robot_params
-from cdpr_kinematics.planning import goal_check
+from cdpr_planning import goal_check, planning_conversions
 import node_graph
 import numpy as np
 import pytest
@@ -95,7 +94,7 @@ def _trajectory_msg(graph, node, lengths_offset=0.0, age=0.0, joint_names=None,
     stamp_ns = node.get_clock().now().nanoseconds - int(round(age * 1e9))
     stamp = node.get_clock().now().to_msg()
     stamp.sec, stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
-    msg = conv.cable_trajectory_msg(trajectory, stamp)
+    msg = planning_conversions.cable_trajectory_msg(trajectory, stamp)
     if lengths_offset:
         for point in msg.points:
             point.positions[3] += lengths_offset
@@ -120,7 +119,7 @@ def stack(rosless_graph_factory):
     ('malformed', TrajectoryRefusal.MALFORMED, 'lacks joints'),
 ])
 def test_controller_publishes_a_refusal_at_once(stack, case, refusal, text):
-    from cdpr_kinematics.ros_graph import qos_profile
+    from cdpr_common.ros_graph import qos_profile
     graph, nodes = stack
     before = _lengths(graph)
     msg = _trajectory_msg(graph, nodes['planner'],
@@ -158,7 +157,7 @@ def test_controller_publishes_a_refusal_at_once(stack, case, refusal, text):
 
 
 def test_planner_aborts_at_once_when_the_controller_is_busy(stack):
-    from cdpr_kinematics.ros_graph import qos_profile
+    from cdpr_common.ros_graph import qos_profile
     from cdpr_msgs.msg import GoalStatus
     graph, nodes = stack
     # Another client drives the controller (e.g. a trajectory file player) ...
@@ -214,7 +213,7 @@ def _controller_report(stamp, refusal, refused_stamp_ns):
 
 @pytest.mark.parametrize('refusal', list(TrajectoryRefusal))
 def test_planner_maps_each_refusal_of_its_trajectory_to_its_reason(planner_alone, refusal):
-    from cdpr_kinematics.ros_graph import qos_profile
+    from cdpr_common.ros_graph import qos_profile
     from cdpr_msgs.msg import GoalStatus
     graph, nodes = planner_alone
     graph.publish_message('/' + names.TOPIC_POSE_GOAL, _goal('g', GOAL))
@@ -261,7 +260,7 @@ def test_estop_aborts_the_goal_within_50_ms(stack):
 
 def test_action_goal_refused_by_the_controller_ends_with_its_reason(stack):
     from action_msgs.msg import GoalStatus as ActionStatus
-    from cdpr_kinematics.ros_graph import qos_profile
+    from cdpr_common.ros_graph import qos_profile
     from cdpr_msgs.action import MoveToPose
     from cdpr_msgs.msg import GoalStatus
     graph, nodes = stack

@@ -17,7 +17,7 @@ import argparse
 import math
 
 from cdpr_bringup import cli, goal_cli
-from cdpr_kinematics import names
+from cdpr_common import names
 import node_graph
 import pytest
 

@@ -27,10 +27,10 @@ controller.
 import math
 import threading
 
-from cdpr_kinematics import inverse_kinematics, names
-from cdpr_kinematics import kinematics_conversions as conv
+from cdpr_common import kinematics_conversions as conv, names
+from cdpr_kinematics import inverse_kinematics
 from cdpr_kinematics.params import load_robot_params
-from cdpr_kinematics.planning import goal_check
+from cdpr_planning import goal_check
 import node_graph
 import numpy as np
 import pytest

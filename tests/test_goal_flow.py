@@ -20,7 +20,7 @@ off), so the loop is closed around a plant that is not the controller's model.
 
 import math
 
-from cdpr_kinematics import names
+from cdpr_common import names
 import node_graph
 import numpy as np
 import pytest

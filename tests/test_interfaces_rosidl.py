@@ -21,7 +21,7 @@ venv, so the checks run in a subprocess under that interpreter: it parses each
 with ``rosidl_adapter`` (what ``rosidl_generate_interfaces`` does in a colcon
 build) and parses the ``.idl`` with ``rosidl_parser``. The fields and
 constants rosidl finds are then compared with the project's own parser
-(``cdpr_control.ros_interfaces``), which the harness and the MCAP writer use.
+(``cdpr_recording.ros_interfaces``), which the harness and the MCAP writer use.
 
 The tests skip, with the reason in the summary (``-ra``), only where
 ``/usr/bin/python3`` or the Debian packages are missing
@@ -33,9 +33,8 @@ import pathlib
 import re
 import subprocess
 
-from cdpr_control.ros_interfaces import default_library
-from cdpr_control.ros_interfaces import InterfaceLibrary
-from cdpr_control.ros_interfaces.definitions import BUNDLED_DIR
+from cdpr_recording.ros_interfaces import default_library, InterfaceLibrary
+from cdpr_recording.ros_interfaces.definitions import BUNDLED_DIR
 import pytest
 
 REPO = pathlib.Path(__file__).resolve().parents[1]

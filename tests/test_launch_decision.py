@@ -25,8 +25,8 @@ import pathlib
 from cdpr_bringup import hardware_detect, lifecycle_start
 from cdpr_bringup.hardware_detect import decide_drive, HardwareDetectError
 from cdpr_bringup.recording import bag_record_command, RECORDED_TOPICS
+from cdpr_common import names
 from cdpr_hw_can import can_config
-from cdpr_kinematics import names
 import pytest
 import yaml
 

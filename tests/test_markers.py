@@ -15,8 +15,8 @@
 
 import functools
 
-from cdpr_kinematics import (geometry, inverse_kinematics, names, params, testing,
-                             visualization)
+from cdpr_common import names, visualization
+from cdpr_kinematics import geometry, inverse_kinematics, params, testing
 import numpy as np
 import pytest
 

@@ -14,7 +14,7 @@
 """
 The offline recording's message dicts against the nodes' messages, field for field.
 
-``cdpr_control._message_dicts`` builds plain dicts for the MCAP writer (no ROS);
+``cdpr_recording._message_dicts`` builds plain dicts for the MCAP writer (no ROS);
 the ``*_conversions`` modules build the nodes' messages. A recorded run must
 look like a recorded robot, so every pair is pinned here on the same inputs
 (messages of the strict ROS-less harness, turned into dicts). Two pairs agree
@@ -29,6 +29,7 @@ import array
 import math
 import types
 
+from cdpr_planning import planning_conversions
 import numpy as np
 import pytest
 
@@ -53,8 +54,8 @@ def stamp(rosless):
 
 
 def test_joint_state(stamp):
-    from cdpr_control import _message_dicts as md
-    from cdpr_kinematics import kinematics_conversions as kc
+    from cdpr_recording import _message_dicts as md
+    from cdpr_common import kinematics_conversions as kc
     rng = np.random.default_rng(1)
     lengths, rates, torques = rng.uniform(0.1, 1.0, (3, 8))
     assert as_dict(kc.joint_state_msg(stamp, lengths, rates, torques)) == \
@@ -62,8 +63,8 @@ def test_joint_state(stamp):
 
 
 def test_pose_stamped_and_goal_status(stamp):
-    from cdpr_control import _message_dicts as md
-    from cdpr_kinematics import kinematics_conversions as kc
+    from cdpr_recording import _message_dicts as md
+    from cdpr_common import kinematics_conversions as kc
     q = np.array([0.01, -0.02, 0.03, 0.2, 1.4])
     assert as_dict(kc.pose_stamped_msg(q, 0.7, stamp, 1e-5)) == \
         md.pose_stamped_dict(STAMP_NS, q, 0.7, 1e-5)
@@ -72,7 +73,7 @@ def test_pose_stamped_and_goal_status(stamp):
 
 
 def test_control_samples(stamp):
-    from cdpr_control import _message_dicts as md
+    from cdpr_recording import _message_dicts as md
     from cdpr_control import control_conversions as cc
     rng = np.random.default_rng(2)
     n = 5
@@ -90,7 +91,7 @@ def test_control_samples(stamp):
 
 
 def test_cable_tensions(stamp):
-    from cdpr_control import _message_dicts as md
+    from cdpr_recording import _message_dicts as md
     from cdpr_hw_can import hw_conversions as hw
     physical = np.random.default_rng(3).uniform(5.0, 50.0, 12)
     assert as_dict(hw.cable_tensions_msg(stamp, physical, estimated=True)) == \
@@ -98,18 +99,17 @@ def test_cable_tensions(stamp):
 
 
 def test_diagnostics_text_values_alike(stamp):
-    from cdpr_control import _message_dicts as md
-    from cdpr_control import control_conversions as cc
+    from cdpr_recording import _message_dicts as md
+    from cdpr_common import diagnostics_conversions
     statuses = [(0, 'loop', 'ok', 'cdpr', {'rate': 999.87654321, 'overruns': 3,
                                            'mode': 'thread', 'late': math.inf}),
                 (2, 'drives', 'fault', 'can0', {})]
-    assert as_dict(cc.diagnostic_array_msg(stamp, statuses)) == \
+    assert as_dict(diagnostics_conversions.diagnostic_array_msg(stamp, statuses)) == \
         md.diagnostic_array_dict(STAMP_NS, statuses)
 
 
 def test_trajectory_every_sample(stamp):
-    from cdpr_control import _message_dicts as md
-    from cdpr_kinematics import kinematics_conversions as kc
+    from cdpr_recording import _message_dicts as md
     n = 7
     rng = np.random.default_rng(4)
     trajectory = types.SimpleNamespace(
@@ -117,13 +117,13 @@ def test_trajectory_every_sample(stamp):
         velocities=rng.uniform(-1, 1, (n, 8)), accelerations=rng.uniform(-1, 1, (n, 8)),
         tensions=rng.uniform(5, 50, (n, 8)))
     # The planner sends every stride-th sample; with stride 1 the two agree.
-    assert as_dict(kc.cable_trajectory_msg(trajectory, stamp, stride=1)) == \
+    assert as_dict(planning_conversions.cable_trajectory_msg(trajectory, stamp, stride=1)) == \
         md.joint_trajectory_dict(STAMP_NS, trajectory)
 
 
 def test_imu_header_orientation_and_yaw_variance(stamp):
-    from cdpr_control import _message_dicts as md
-    from cdpr_control.sim_imu import quaternion_from_yaw
+    from cdpr_recording import _message_dicts as md
+    from cdpr_simulation.sim_imu import quaternion_from_yaw
     from cdpr_hw_can import hw_conversions as hw
     yaw, variance = 2.5, 1e-4
     node = as_dict(hw.imu_msg(stamp, yaw, yaw_variance=variance))

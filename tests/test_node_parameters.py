@@ -15,8 +15,8 @@
 
 import importlib
 
+from cdpr_common.ros_parameters import NodeParameterError
 from cdpr_kinematics import params
-from cdpr_kinematics.ros_parameters import NodeParameterError
 import node_graph
 import pytest
 
@@ -84,7 +84,7 @@ def test_descriptors_carry_type_range_and_description(rosless):
 
 
 @pytest.mark.parametrize('module_name, hardware', [
-    ('cdpr_kinematics.planner_node', None),
+    ('cdpr_planning.planner_node', None),
     ('cdpr_control.controller_node', 'sim'),     # the controller process with sim_drive
     ('cdpr_control.controller_node', 'can'),     # ... and with drive_bridge
     ('cdpr_hw_can.imu_listener_node', None)])

@@ -15,9 +15,10 @@
 
 import math
 
-from cdpr_kinematics import inverse_kinematics, names, params
-from cdpr_kinematics.planning import point_to_point
-from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
+from cdpr_common import names
+from cdpr_kinematics import inverse_kinematics, params
+from cdpr_planning import planning_conversions, point_to_point
+from cdpr_planning.cable_trajectory import sample_cable_trajectory
 import numpy as np
 import pytest
 
@@ -33,12 +34,12 @@ def _trajectory():
 
 def test_cable_trajectory_round_trip(rosless):
     from cdpr_control import control_conversions
-    from cdpr_kinematics import forward_kinematics, kinematics_conversions
+    from cdpr_kinematics import forward_kinematics
     from rosless import check_message
     trajectory = _trajectory()
-    msg = kinematics_conversions.cable_trajectory_msg(trajectory,
-                                                      rosless.test_node().get_clock()
-                                                      .now().to_msg())
+    msg = planning_conversions.cable_trajectory_msg(trajectory,
+                                                    rosless.test_node().get_clock()
+                                                    .now().to_msg())
     check_message(msg)   # every field typed as rclpy with ROS_PYTHON_CHECK_FIELDS=1 wants
     # The controller side reads back exactly what the planner sent (joints by name).
     msg.joint_names = list(reversed(msg.joint_names))
@@ -72,20 +73,20 @@ def test_cable_trajectory_round_trip(rosless):
 
 def test_trajectory_without_all_arrays_or_names_is_refused(rosless):
     from cdpr_control import control_conversions
-    from cdpr_kinematics import kinematics_conversions
-    msg = kinematics_conversions.cable_trajectory_msg(_trajectory(), _stamp(rosless))
+    from cdpr_common import kinematics_conversions
+    msg = planning_conversions.cable_trajectory_msg(_trajectory(), _stamp(rosless))
     msg.points[3].effort = []
     with pytest.raises(kinematics_conversions.MessageConversionError, match='effort'):
         control_conversions.trajectory_from_msg(msg)
-    msg = kinematics_conversions.cable_trajectory_msg(_trajectory(), _stamp(rosless))
+    msg = planning_conversions.cable_trajectory_msg(_trajectory(), _stamp(rosless))
     msg.joint_names = ['cable_%d' % k for k in range(8)]
     with pytest.raises(kinematics_conversions.MessageConversionError, match='lacks joints'):
         control_conversions.trajectory_from_msg(msg)
-    msg = kinematics_conversions.cable_trajectory_msg(_trajectory(), _stamp(rosless))
+    msg = planning_conversions.cable_trajectory_msg(_trajectory(), _stamp(rosless))
     msg.points[5].time_from_start = kinematics_conversions.duration_msg(0.5)
     with pytest.raises(kinematics_conversions.MessageConversionError, match='increase'):
         control_conversions.trajectory_from_msg(msg)
-    msg = kinematics_conversions.cable_trajectory_msg(_trajectory(), _stamp(rosless))
+    msg = planning_conversions.cable_trajectory_msg(_trajectory(), _stamp(rosless))
     msg.points[5].time_from_start = kinematics_conversions.duration_msg(0.0505)
     with pytest.raises(kinematics_conversions.MessageConversionError, match='grid'):
         control_conversions.trajectory_from_msg(msg)
@@ -96,7 +97,7 @@ def _stamp(graph):
 
 
 def test_joint_state_round_trip_by_name(rosless):
-    from cdpr_kinematics import kinematics_conversions
+    from cdpr_common import kinematics_conversions
     rng = np.random.default_rng(3)
     lengths, rates, torques = rng.uniform(0.5, 1.5, 8), rng.normal(size=8), rng.normal(size=8)
     msg = kinematics_conversions.joint_state_msg(_stamp(rosless), lengths, rates, torques)
@@ -135,7 +136,7 @@ def test_imu_yaw_round_trip_across_pi(rosless):
 
 
 def test_numpy_values_leave_as_python_floats(rosless):
-    from cdpr_kinematics import kinematics_conversions
+    from cdpr_common import kinematics_conversions
     from rosless import check_message
     state = kinematics_conversions.joint_state_msg(
         _stamp(rosless), np.float64(0.25) * np.ones(8), np.zeros(8, dtype=np.float32),

@@ -29,7 +29,7 @@ set``, :func:`node_graph.lifecycle_set`) or as the launch's ``autostart:=``
 import time
 import uuid
 
-from cdpr_control.hardware_interface import DriveMode, JointStateBuffer, ReturnType
+from cdpr_hardware_interface.hardware_interface import DriveMode, JointStateBuffer, ReturnType
 from cdpr_hw_can import can_config, homing, sim_can_rig, sim_can_robot
 import node_graph
 import numpy as np

@@ -15,7 +15,8 @@
 
 import math
 
-from cdpr_kinematics import geometry, names
+from cdpr_common import names
+from cdpr_kinematics import geometry
 import node_graph
 import numpy as np
 import pytest

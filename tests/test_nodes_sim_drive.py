@@ -14,10 +14,10 @@
 """
 The simulated drive, the ``sim`` hardware of the controller process.
 
-Its hardware interface (:class:`cdpr_control.simulated_drive.SimulatedDrive`)
+Its hardware interface (:class:`cdpr_simulation.simulated_drive.SimulatedDrive`)
 steps the plant with the torque in DriveMode.TORQUE and holds the winches on
 their brakes in HOLD, QUICK_STOP and DISABLED
-(:meth:`cdpr_control.simulated_robot.SimulatedRobot.hold_step`, the same brake
+(:meth:`cdpr_simulation.simulated_robot.SimulatedRobot.hold_step`, the same brake
 as the offline stack): the encoder lengths stay, the cables stay taut. A plant
 that stops (diverged, out of the base) fails the hardware: every later read and
 write is ERROR, and the controller faults on the missing feedback. The node
@@ -27,9 +27,9 @@ snapshots at their rates.
 
 import copy
 
-from cdpr_control.hardware_interface import DriveMode, JointStateBuffer, ReturnType
-from cdpr_control.simulated_drive import MAX_STEP_PERIODS
-from cdpr_kinematics import names
+from cdpr_common import names
+from cdpr_hardware_interface.hardware_interface import DriveMode, JointStateBuffer, ReturnType
+from cdpr_simulation.simulated_drive import MAX_STEP_PERIODS
 import node_graph
 import numpy as np
 import pytest

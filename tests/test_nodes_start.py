@@ -13,7 +13,8 @@
 # limitations under the License.
 """Every node shell starts under the ROS-less harness with the shipped configuration."""
 
-from cdpr_kinematics import names, params
+from cdpr_common import names
+from cdpr_kinematics import params
 import node_graph
 import numpy as np
 import pytest

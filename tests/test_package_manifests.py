@@ -31,6 +31,13 @@ and ament_cmake conventions:
   imports included, tests excluded) that is neither stdlib nor the package
   itself is declared as a run dependency under its rosdep key;
 - rosidl packages: the generator/runtime dependencies and the interface group.
+
+And across packages (issue: packages by role, dependencies one way): the
+workspace packages' run dependencies on each other form no cycle, every
+``cdpr_*`` dependency declared is imported (no stale edge), a package's own tests
+import only the package and what it depends on (directly or not; tests that span
+packages live in ``tests/``), and the README's package map lists every package with
+exactly its declared workspace dependencies.
 """
 
 import ast
@@ -250,6 +257,77 @@ def test_every_imported_module_is_a_declared_dependency(package_dir):
     assert unknown == {}, 'imports without a known rosdep key (extend ROSDEP_KEYS): %s' % (
         unknown,)
     assert missing == {}, 'package.xml of %s lacks <exec_depend> for: %s' % (name, missing)
+
+
+def _workspace_dependencies():
+    """Return {package: set of workspace packages it declares as run dependencies}."""
+    names = {p.name for p in PACKAGES}
+    return {p.name: _dependencies(_manifest(p), RUN_TAGS) & names for p in PACKAGES}
+
+
+def _closure(graph, name):
+    seen, todo = set(), list(graph[name])
+    while todo:
+        other = todo.pop()
+        if other not in seen:
+            seen.add(other)
+            todo.extend(graph[other])
+    return seen
+
+
+def _test_imports(package_dir):
+    """Top-level cdpr_* modules imported by a package's own tests, with a file each."""
+    found = {}
+    for path in sorted((package_dir / 'test').glob('*.py')):
+        for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
+            if isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                names = [node.module]
+            else:
+                continue
+            for name in names:
+                if name.startswith('cdpr_'):
+                    found.setdefault(name.split('.')[0], path.name)
+    return found
+
+
+def test_workspace_dependencies_run_one_way():
+    graph = _workspace_dependencies()
+    cycles = [name for name in graph if name in _closure(graph, name)]
+    assert cycles == [], 'packages that depend on themselves through others: %s' % cycles
+
+
+@pytest.mark.parametrize('package_dir', PACKAGES, ids=_ids(PACKAGES))
+def test_declared_workspace_dependencies_are_used(package_dir):
+    if (package_dir / 'CMakeLists.txt').exists() or package_dir.name == 'cdpr_bringup':
+        pytest.skip('interfaces, or the bringup (its launch file and the cdpr command '
+                    'name the other packages in strings)')
+    used = set(imported_modules(package_dir, package_dir.name))
+    stale = _workspace_dependencies()[package_dir.name] - used
+    assert stale == set(), '%s declares but never imports %s' % (package_dir.name, stale)
+
+
+@pytest.mark.parametrize('package_dir', PACKAGES, ids=_ids(PACKAGES))
+def test_package_tests_import_only_the_package_and_its_dependencies(package_dir):
+    name = package_dir.name
+    allowed = _closure(_workspace_dependencies(), name) | {name}
+    beyond = {module: where for module, where in _test_imports(package_dir).items()
+              if module not in allowed}
+    assert beyond == {}, ('tests of %s import packages above it (move them to tests/): %s'
+                          % (name, beyond))
+
+
+def test_readme_package_map_shows_every_package_and_its_dependencies():
+    readme = (SRC.parents[1] / 'README.md').read_text(encoding='utf-8')
+    rows = {}
+    for match in re.finditer(r'^\| `ros_ws/src/(\w+)` \| ([^|]*) \|', readme, re.MULTILINE):
+        rows[match.group(1)] = set(re.findall(r'cdpr_\w+', match.group(2)))
+    expected = _workspace_dependencies()
+    assert set(rows) == set(expected), 'README package map rows: %s' % sorted(rows)
+    for name, deps in expected.items():
+        assert rows[name] == deps, 'README: %s depends on %s, package.xml on %s' % (
+            name, sorted(rows[name]), sorted(deps))
 
 
 def test_interface_package_declares_rosidl_generation():

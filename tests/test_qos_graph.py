@@ -21,8 +21,8 @@ late controller does not replay a stale latched trajectory, and a late planner
 knows the controller's latched status at once.
 """
 
-from cdpr_kinematics import names, ros_graph
-from cdpr_kinematics.kinematics_conversions import duration_msg
+from cdpr_common import names, ros_graph
+from cdpr_common.kinematics_conversions import duration_msg
 import node_graph
 import numpy as np
 import pytest

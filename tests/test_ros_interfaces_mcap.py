@@ -23,12 +23,9 @@ come back field for field through ``mcap_ros2.reader.read_ros2_messages``.
 import io
 import os
 
-from cdpr_control.ros_interfaces import definition_text
-from cdpr_control.ros_interfaces import InterfaceError
-from cdpr_control.ros_interfaces import InterfaceLibrary
-from cdpr_control.ros_interfaces import InterfaceNotFoundError
-from cdpr_control.ros_interfaces import message_definition
-from cdpr_control.ros_interfaces.msg_parser import parse_message_string
+from cdpr_recording.ros_interfaces import (definition_text, InterfaceError, InterfaceLibrary,
+                                           InterfaceNotFoundError, message_definition)
+from cdpr_recording.ros_interfaces.msg_parser import parse_message_string
 from mcap_ros2._dynamic import generate_dynamic
 from mcap_ros2.reader import read_ros2_messages
 from mcap_ros2.writer import Writer
@@ -110,7 +107,7 @@ def _write_and_read(messages):
 def test_joint_state_and_control_samples_round_trip_through_mcap(rosless):
     from cdpr_control import control_conversions
     from cdpr_control.sample_ring import SampleRing
-    from cdpr_kinematics import names
+    from cdpr_common import names
     from sensor_msgs.msg import JointState
     rng = np.random.default_rng(7)
     lengths = rng.uniform(0.5, 2.5, 8)

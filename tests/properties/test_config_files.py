@@ -29,13 +29,13 @@ import pathlib
 
 from cdpr_bringup.hardware_detect import configured_can_interfaces, HardwareDetectError
 from cdpr_control.controller_config import ControllerConfigError, load_controller_config
-from cdpr_control.simulation_config import load_simulation_config, SimulationConfigError
 from cdpr_hw_can.can_config import CanConfigError, load_can_config
 from cdpr_kinematics.parameter_file import flatten_parameters
 from cdpr_kinematics.params import load_robot_params, RobotParams, RobotParamsError
-from cdpr_kinematics.planning.trajectory_file import read_trajectory_samples, TrajectoryFileError
 from cdpr_kinematics.workspace.config import load_workspace_config
 from cdpr_kinematics.workspace.errors import WorkspaceError
+from cdpr_planning.trajectory_file import read_trajectory_samples, TrajectoryFileError
+from cdpr_simulation.simulation_config import load_simulation_config, SimulationConfigError
 from hypothesis import given, strategies as st
 import numpy as np
 import pytest
@@ -46,7 +46,7 @@ SRC = pathlib.Path(__file__).resolve().parents[2] / 'ros_ws' / 'src'
 SHIPPED = {
     'robot': SRC / 'cdpr_kinematics' / 'cdpr_kinematics' / 'config' / 'robot.yaml',
     'controller': SRC / 'cdpr_control' / 'cdpr_control' / 'config' / 'controller.yaml',
-    'simulation': SRC / 'cdpr_control' / 'cdpr_control' / 'config' / 'simulation.yaml',
+    'simulation': SRC / 'cdpr_simulation' / 'cdpr_simulation' / 'config' / 'simulation.yaml',
     'can': SRC / 'cdpr_hw_can' / 'cdpr_hw_can' / 'config' / 'can.yaml',
     'workspace': SRC / 'cdpr_kinematics' / 'cdpr_kinematics' / 'config' / 'workspace.yaml',
 }

@@ -36,14 +36,13 @@ fault.
 import functools
 import math
 
-from cdpr_control.controller import (ControllerInputError, ControllerState,
-                                     ControllerStateError, FaultKind, JointSpaceController,
-                                     MAX_TIME_STEP, RATE_BOUND)
+from cdpr_control.controller import (ControllerInputError, ControllerState, ControllerStateError,
+                                     FaultKind, JointSpaceController, MAX_TIME_STEP, RATE_BOUND)
 from cdpr_control.controller_config import ControllerConfig
 from cdpr_kinematics.params import load_robot_params
-from cdpr_kinematics.planning.cable_trajectory import CableTrajectory
-from cdpr_kinematics.planning.time_laws import quintic_in_time
 from cdpr_kinematics.validation import real_array
+from cdpr_planning.cable_trajectory import CableTrajectory
+from cdpr_planning.time_laws import quintic_in_time
 from hypothesis import given, strategies as st
 import numpy as np
 import pytest

@@ -22,9 +22,9 @@ finite number always is rejected (NOT_FINITE or OUT_OF_RANGE), naming the field.
 import math
 
 from cdpr_kinematics.params import load_robot_params
-from cdpr_kinematics.planning.goal_check import (
-    check_request_numbers, GoalRejected, GoalRequest, plan_checked_move, Reason)
-from cdpr_kinematics.planning.limits import LimitsError, MotionLimits
+from cdpr_planning.goal_check import (check_request_numbers, GoalRejected, GoalRequest,
+                                      plan_checked_move, Reason)
+from cdpr_planning.limits import LimitsError, MotionLimits
 from hypothesis import given, settings, strategies as st
 import numpy as np
 from strategies import bad_real, bad_vector, finite_floats

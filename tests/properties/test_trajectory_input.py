@@ -23,13 +23,14 @@ anything moves; a message built from the planner's motion is admitted.
 
 import math
 
+from cdpr_common import names
+from cdpr_common.kinematics_conversions import MessageConversionError
 from cdpr_control.control_conversions import TrajectoryWaypoints
 from cdpr_control.controller import JointSpaceController
 from cdpr_control.trajectory_preparation import prepare_motion
-from cdpr_kinematics import inverse_kinematics, names, params as robot_params
-from cdpr_kinematics.kinematics_conversions import MessageConversionError
-from cdpr_kinematics.planning import point_to_point
-from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
+from cdpr_kinematics import inverse_kinematics, params as robot_params
+from cdpr_planning import point_to_point
+from cdpr_planning.cable_trajectory import sample_cable_trajectory
 from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest

@@ -36,7 +36,7 @@ matching, topic types, names), not DDS timing or concurrency: see README.md.
 import contextlib
 import sys
 
-from cdpr_control.ros_interfaces import InterfaceLibrary
+from cdpr_recording.ros_interfaces import InterfaceLibrary
 
 from . import runtime
 from .graph import Graph
@@ -101,7 +101,7 @@ def install(parameters=None, *, init=False, start_time=1000.0, history_depth=100
         Messages kept per topic for ``graph.messages()``.
     strict_numpy_scalars : bool
         Refuse numpy scalars in scalar fields (stricter than rclpy).
-    library : cdpr_control.ros_interfaces.InterfaceLibrary or None
+    library : cdpr_recording.ros_interfaces.InterfaceLibrary or None
         Definition source (default: bundled standard + cdpr_msgs source tree,
         ignoring AMENT_PREFIX_PATH so that runs are reproducible).
 

@@ -48,15 +48,9 @@ import collections.abc
 import math
 import re
 
-from cdpr_control.ros_interfaces.msg_parser import BOUNDED
-from cdpr_control.ros_interfaces.msg_parser import Field
-from cdpr_control.ros_interfaces.msg_parser import FieldType
-from cdpr_control.ros_interfaces.msg_parser import FIXED
-from cdpr_control.ros_interfaces.msg_parser import INTEGER_RANGES
-from cdpr_control.ros_interfaces.msg_parser import MessageSpec
-from cdpr_control.ros_interfaces.msg_parser import PRIMITIVE_TYPES
-from cdpr_control.ros_interfaces.msg_parser import SCALAR
-from cdpr_control.ros_interfaces.msg_parser import split_type_name
+from cdpr_recording.ros_interfaces.msg_parser import (BOUNDED, Field, FieldType, FIXED,
+                                                      INTEGER_RANGES, MessageSpec, PRIMITIVE_TYPES,
+                                                      SCALAR, split_type_name)
 import numpy
 
 _FLOAT_MAX = {'float32': 3.4028234663852886e+38, 'float64': 1.7976931348623157e+308}
@@ -361,7 +355,7 @@ class MessageFactory:
 
     Parameters
     ----------
-    library : cdpr_control.ros_interfaces.InterfaceLibrary
+    library : cdpr_recording.ros_interfaces.InterfaceLibrary
         Where the definitions come from.
     strict_numpy_scalars : bool
         Refuse numpy scalars in scalar fields (stricter than rclpy, see module doc).

@@ -14,8 +14,12 @@
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>cdpr_msgs</exec_depend>
   <exec_depend>cdpr_kinematics</exec_depend>
+  <exec_depend>cdpr_common</exec_depend>
+  <exec_depend>cdpr_planning</exec_depend>
   <exec_depend>cdpr_control</exec_depend>
   <exec_depend>cdpr_hw_can</exec_depend>
+  <exec_depend>cdpr_recording</exec_depend>
+  <exec_depend>cdpr_simulation</exec_depend>
   <exec_depend>rosbag2_storage_mcap</exec_depend>
   <exec_depend>ros2bag</exec_depend>
   <exec_depend>rviz2</exec_depend>

@@ -3,7 +3,7 @@
 <package format="3">
   <name>cdpr_control</name>
   <version>0.1.0</version>
-  <description>1 kHz joint-space PID with friction, inertia and tension feedforward, trajectories, real-time loop runner, simulated robot and offline run of the stack.</description>
+  <description>The 1 kHz joint-space PID with friction, inertia and tension feedforward of the Schoenflies CDPR, its real-time loop runner and the controller process (controller_node), which loads a hardware backend by name.</description>
   <maintainer email="cdpr-maintainers@example.org">CDPR maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -12,6 +12,9 @@
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>cdpr_msgs</exec_depend>
   <exec_depend>cdpr_kinematics</exec_depend>
+  <exec_depend>cdpr_common</exec_depend>
+  <exec_depend>cdpr_hardware_interface</exec_depend>
+  <exec_depend>cdpr_planning</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
@@ -21,9 +24,6 @@
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-mcap</exec_depend>
-  <exec_depend>python3-mcap-ros2-support</exec_depend>
 
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>

@@ -28,16 +28,14 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         (os.path.join('share', package_name), ['package.xml']),
     ],
-    # The shipped config files are package data only (one installed copy: the one the
+    # The shipped files are package data only (one installed copy: the one the
     # library reads; the launch file finds it beside the module, not in share/).
-    package_data={package_name: [
-        'config/*.yaml', 'ros_interfaces/*/msg/*.msg', 'ros_interfaces/*/srv/*.srv',
-        'ros_interfaces/*/action/*.action']},
+    package_data={package_name: ['config/*.yaml']},
     install_requires=['setuptools'],
     zip_safe=False,
     maintainer='CDPR maintainers',
     maintainer_email='cdpr-maintainers@example.org',
-    description='1 kHz joint-space control and simulated robot of the Schoenflies CDPR.',
+    description='1 kHz joint-space control and the controller process of the Schoenflies CDPR.',
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     entry_points={

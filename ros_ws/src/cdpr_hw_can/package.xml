@@ -3,7 +3,7 @@
 <package format="3">
   <name>cdpr_hw_can</name>
   <version>0.1.0</version>
-  <description>SocketCAN CiA 402 servo-drive bridge, simulated CAN drives, simulated drive node and LPMS-IG1 IMU listener.</description>
+  <description>SocketCAN CiA 402 servo-drive bridge (the can hardware backend), simulated CiA 402 drives on the bus, and the LPMS-IG1 IMU listener of the Schoenflies CDPR.</description>
   <maintainer email="cdpr-maintainers@example.org">CDPR maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -13,7 +13,8 @@
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>cdpr_msgs</exec_depend>
   <exec_depend>cdpr_kinematics</exec_depend>
-  <exec_depend>cdpr_control</exec_depend>
+  <exec_depend>cdpr_common</exec_depend>
+  <exec_depend>cdpr_hardware_interface</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>

@@ -28,25 +28,24 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         (os.path.join('share', package_name), ['package.xml']),
     ],
-    # The shipped config files are package data only (one installed copy: the one the
+    # The shipped files are package data only (one installed copy: the one the
     # library reads; the launch file finds it beside the module, not in share/).
     package_data={package_name: ['config/*.yaml', 'config/*.eds']},
     install_requires=['setuptools'],
     zip_safe=False,
     maintainer='CDPR maintainers',
     maintainer_email='cdpr-maintainers@example.org',
-    description='CiA 402 drive bridge, simulated drives and IMU listener of the Schoenflies CDPR.',
+    description='CiA 402 drive bridge, simulated CAN drives and IMU listener of the CDPR.',
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
             'imu_listener_node = cdpr_hw_can.imu_listener_node:main',
         ],
-        # Hardware backends of the controller process (cdpr_control.hardware_plugins):
-        # their nodes run inside `ros2 run cdpr_control controller_node`, next to the
-        # real-time loop that reads and writes them every cycle.
+        # Hardware backend of the controller process (cdpr_control.hardware_plugins): its
+        # node runs inside `ros2 run cdpr_control controller_node`, next to the real-time
+        # loop that reads and writes it every cycle.
         'cdpr_control.hardware': [
-            'sim = cdpr_hw_can.sim_drive_node:SimDriveNode',
             'can = cdpr_hw_can.drive_bridge_node:DriveBridgeNode',
         ],
     },

@@ -3,23 +3,10 @@
 <package format="3">
   <name>cdpr_kinematics</name>
   <version>0.1.0</version>
-  <description>Kinematics, dynamics, tension distribution and dynamic feasible workspace of the Schoenflies CDPR (ROS-free cores) and the kinematics/planner node.</description>
+  <description>The robot model of the Schoenflies CDPR, ROS-free: inverse and closed-form forward kinematics, Jacobian, dynamics, drive train, tension distribution, dynamic feasible workspace and geometric self-calibration.</description>
   <maintainer email="cdpr-maintainers@example.org">CDPR maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>rclpy</exec_depend>
-  <exec_depend>rcl_interfaces</exec_depend>
-  <exec_depend>builtin_interfaces</exec_depend>
-  <exec_depend>cdpr_msgs</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
-  <exec_depend>geometry_msgs</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
-  <exec_depend>trajectory_msgs</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>std_srvs</exec_depend>
-  <exec_depend>visualization_msgs</exec_depend>
-  <exec_depend>tf2_ros</exec_depend>
-  <exec_depend>action_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

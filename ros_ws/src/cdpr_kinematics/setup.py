@@ -28,19 +28,14 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         (os.path.join('share', package_name), ['package.xml']),
     ],
-    # The shipped config files are package data only (one installed copy: the one the
+    # The shipped files are package data only (one installed copy: the one the
     # library reads; the launch file finds it beside the module, not in share/).
     package_data={package_name: ['config/*.yaml']},
     install_requires=['setuptools'],
     zip_safe=False,
     maintainer='CDPR maintainers',
     maintainer_email='cdpr-maintainers@example.org',
-    description='Kinematics, dynamics and workspace of the Schoenflies CDPR.',
+    description='ROS-free robot model of the Schoenflies CDPR.',
     license='Apache-2.0',
     extras_require={'test': ['pytest']},
-    entry_points={
-        'console_scripts': [
-            'planner_node = cdpr_kinematics.planner_node:main',
-        ],
-    },
 )

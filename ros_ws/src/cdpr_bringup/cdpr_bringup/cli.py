@@ -17,21 +17,21 @@ The ``cdpr`` command: one entry point, subcommands contributed by the packages.
 Each module listed in :data:`SUBCOMMAND_MODULES` exposes
 ``register(subparsers)``, which adds its subcommands with
 ``parser.set_defaults(func=callable)``; the callable takes the parsed
-arguments and returns the exit status.
+arguments and returns the exit status (:func:`cdpr_kinematics.cli_args.command_parser`,
+:func:`~cdpr_kinematics.cli_args.run_command`).
 """
 
-import importlib
 import sys
 
 from cdpr_bringup import __version__
-from cdpr_kinematics.cli_args import ArgumentParser, one_line
+from cdpr_kinematics.cli_args import command_parser, run_command
 
-#: Modules that contribute subcommands, in the order of ``cdpr --help``.
 SUBCOMMAND_MODULES = (
     'cdpr_kinematics.model_cli',      # model, ik, fk
     'cdpr_kinematics.workspace_cli',  # workspace
-    'cdpr_control.sim_cli',           # sim, report
-    'cdpr_control.calibrate_cli',     # calibrate
+    'cdpr_simulation.sim_cli',        # sim
+    'cdpr_recording.report_cli',      # report
+    'cdpr_recording.calibrate_cli',   # calibrate
     'cdpr_hw_can.can_cli',            # can
     'cdpr_bringup.goal_cli',          # goal (needs rclpy when it runs)
 )
@@ -39,32 +39,19 @@ SUBCOMMAND_MODULES = (
 
 def build_parser(modules=SUBCOMMAND_MODULES):
     """Return the argument parser with every subcommand registered."""
-    parser = ArgumentParser(
-        prog='cdpr',
+    parser = command_parser(
+        modules, prog='cdpr',
         description='Schoenflies cable-driven parallel robot: model, workspace, '
                     'simulation, CAN tools and terminal goals. '
                     'SI units: metres, radians, seconds, newtons.')
     parser.add_argument('--version', action='version',
                         version='%(prog)s ' + __version__)
-    subparsers = parser.add_subparsers(dest='command', metavar='COMMAND')
-    for name in modules:
-        importlib.import_module(name).register(subparsers)
     return parser
 
 
 def main(argv=None):
     """Run the ``cdpr`` command line; return the process exit status."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if getattr(args, 'func', None) is None:
-        parser.print_help()
-        return 2 if args.command is None else 1
-    try:
-        return int(args.func(args) or 0)
-    except (ValueError, OSError) as error:
-        # Bad input or unreadable files: a clear one-line message, no traceback.
-        print('cdpr %s: error: %s' % (args.command, one_line(error)), file=sys.stderr)
-        return 2
+    return run_command(build_parser(), argv)
 
 
 if __name__ == '__main__':

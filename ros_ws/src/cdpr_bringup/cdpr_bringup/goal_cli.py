@@ -34,9 +34,8 @@ import sys
 import time
 import uuid
 
-from cdpr_kinematics import names
-from cdpr_kinematics.cli_args import (
-    add_parser, finite_float, non_negative_float, positive_float)
+from cdpr_common import names
+from cdpr_kinematics.cli_args import add_parser, finite_float, non_negative_float, positive_float
 from cdpr_kinematics.validation import real
 
 #: Exit status of ``cdpr goal``.
@@ -186,7 +185,7 @@ def run_goal(args, rclpy_module=None, spin_once=None, clock=time.monotonic):
             print('cdpr goal: error: ' + NO_ROS_MESSAGE, file=sys.stderr)
             return EXIT_USAGE
     try:
-        from cdpr_kinematics import ros_graph
+        from cdpr_common import ros_graph
         import cdpr_msgs.msg  # noqa: F401 - fail early with the same message
     except ImportError:
         print('cdpr goal: error: ' + NO_ROS_MESSAGE, file=sys.stderr)

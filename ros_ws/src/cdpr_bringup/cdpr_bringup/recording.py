@@ -19,7 +19,7 @@ The same topics (names and types) as the offline run writes to MCAP, so that
 Names are absolute because ``ros2 bag record`` runs outside any namespace.
 """
 
-from cdpr_kinematics import names
+from cdpr_common import names
 
 
 def _absolute(topic):

@@ -70,7 +70,7 @@ from launch_ros.events.lifecycle import ChangeState
 from lifecycle_msgs.msg import Transition
 import yaml
 
-#: sensor_msgs/Imu topic of the simulated drive's IMU (cdpr_kinematics.names.TOPIC_IMU).
+#: sensor_msgs/Imu topic of the simulated drive's IMU (cdpr_common.names.TOPIC_IMU).
 SIM_IMU_TOPIC = 'cdpr/imu'
 
 
@@ -173,7 +173,7 @@ def _launch_setup(context):
     can_yaml = LaunchConfiguration('can_config').perform(context)
     nodes_yaml = LaunchConfiguration('nodes_config').perform(context)
     controller_yaml = _config('cdpr_control', 'controller.yaml')
-    simulation_yaml = _config('cdpr_control', 'simulation.yaml')
+    simulation_yaml = _config('cdpr_simulation', 'simulation.yaml')
     imu_yaml = _config('cdpr_hw_can', 'imu.yaml')
     can_interface = LaunchConfiguration('can_interface').perform(context)
     autostart = lifecycle_start.parse_autostart(LaunchConfiguration('autostart').perform(context))
@@ -209,7 +209,7 @@ def _launch_setup(context):
                                        'lifecycle set /drive_bridge configure (or '
                                        'autostart:=configure|true)'))
     actions += [
-        _node('cdpr_kinematics', 'planner_node', [robot_yaml, nodes_yaml], name='planner'),
+        _node('cdpr_planning', 'planner_node', [robot_yaml, nodes_yaml], name='planner'),
         controller,
         # imu.yaml reads the vendor driver; in simulation the simulated IMU instead.
         _node('cdpr_hw_can', 'imu_listener_node', [robot_yaml, imu_yaml, nodes_yaml]

@@ -12,9 +12,11 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 """
-Joint-space control, trajectories and simulated robot of the Schoenflies CDPR.
+Joint-space control of the Schoenflies CDPR and its controller process.
 
-1 kHz joint-space PID with friction, inertia and tension feedforward,
-trajectories, real-time loop runner, simulated robot and offline run of the
-stack.
+The 1 kHz joint-space PID with friction, inertia and tension feedforward
+(:mod:`controller`, :mod:`pid`, :mod:`feedforward`, :mod:`error_projection`), the
+real-time loop runner (:mod:`realtime_loop`) and the controller process
+(:mod:`controller_node`, :mod:`control_loop`), which loads its hardware backend by
+name (:mod:`hardware_plugins`).
 """

@@ -14,7 +14,7 @@
 """
 Conversions between the controller core's arrays and ROS messages.
 
-Used by the controller node only. Message modules are imported inside the
+Used by the controller node. Message modules are imported inside the
 functions (this module imports without ROS); every float field gets a Python
 ``float`` and fixed arrays exactly their declared length.
 
@@ -22,16 +22,16 @@ The cable trajectory travels as ``trajectory_msgs/JointTrajectory``: joint
 names ``names.JOINT_NAMES``, positions [m], velocities [m/s], accelerations
 [m/s^2], effort = feedforward cable tension [N], as waypoints (every 10 ms and
 the end) that are interpolated back to the control rate
-(:mod:`cdpr_kinematics.planning.waypoints`).
+(:mod:`cdpr_planning.waypoints`).
 """
 
 import array
 import dataclasses
 
-from cdpr_kinematics import names
-from cdpr_kinematics.kinematics_conversions import (doubles, duration_seconds, header,
-                                                    MessageConversionError)
-from cdpr_kinematics.planning import waypoints
+from cdpr_common import names
+from cdpr_common.kinematics_conversions import (doubles, duration_seconds, header,
+                                                MessageConversionError)
+from cdpr_planning import waypoints
 import numpy as np
 
 
@@ -134,7 +134,7 @@ def received_from_waypoints(points, rate=1000.0):
 
     Point times start at 0 s, increase and lie on the control-rate grid
     (k / rate); waypoints (the planner sends one every 10 ms) are interpolated
-    back to the control rate (:func:`cdpr_kinematics.planning.waypoints.resample`:
+    back to the control rate (:func:`cdpr_planning.waypoints.resample`:
     quintic Hermite on the lengths, rates and accelerations).
 
     Raises
@@ -200,46 +200,6 @@ def control_samples_msg(stamp, batch, period, out=None):
     return msg
 
 
-def diagnostic_text(value):
-    """
-    Return a diagnostic value as the text of its ``diagnostic_msgs/KeyValue``.
-
-    Floats with 6 significant digits (``'%.6g'``), anything else ``str()``.
-    The one rule for the node's messages and the offline recording's dicts
-    (:func:`cdpr_control._message_dicts.diagnostic_array_dict`).
-    """
-    return '%.6g' % value if isinstance(value, float) else str(value)
-
-
-def key_values(values):
-    """Return ``diagnostic_msgs/KeyValue`` items of a mapping (values as text)."""
-    from diagnostic_msgs.msg import KeyValue
-    return [KeyValue(key=str(key), value=diagnostic_text(value))
-            for key, value in values.items()]
-
-
-def diagnostic_array_msg(stamp, statuses):
-    """
-    Return a ``diagnostic_msgs/DiagnosticArray``.
-
-    Parameters
-    ----------
-    stamp : builtin_interfaces/Time
-        Time of the report (node clock).
-    statuses : iterable of (level, name, message, hardware_id, values)
-        ``level`` is a DiagnosticStatus level (OK=0, WARN=1, ERROR=2, STALE=3),
-        ``values`` a mapping of key -> value.
-
-    """
-    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-    status_list = []
-    for level, name, message, hardware_id, values in statuses:
-        status_list.append(DiagnosticStatus(
-            level=bytes([int(level)]), name=str(name), message=str(message),
-            hardware_id=str(hardware_id), values=key_values(values)))
-    return DiagnosticArray(header=header(stamp, ''), status=status_list)
-
-
 def controller_status_msg(stamp, controller, refusal=None):
     """
     Return the ``cdpr_msgs/ControllerStatus`` of a controller.
@@ -251,7 +211,7 @@ def controller_status_msg(stamp, controller, refusal=None):
     controller : JointSpaceController
         Its ``state``, ``fault``, ``stop_latched``, ``progress`` and last ``events``
         entry (the enums' values are the message's constants,
-        :mod:`cdpr_kinematics.controller_status`).
+        :mod:`cdpr_common.controller_status`).
     refusal : tuple (TrajectoryRefusal, str, int) or None
         The last refused trajectory: why, the controller's text, and its header
         stamp [ns]; None if none was refused.
@@ -313,7 +273,7 @@ def cable_trajectory_from_received(received, pose_of_lengths, decimation=10):
     CableTrajectory
 
     """
-    from cdpr_kinematics.planning.cable_trajectory import CableTrajectory
+    from cdpr_planning.cable_trajectory import CableTrajectory
     n = received.t.shape[0]
     if int(decimation) < 1:
         raise MessageConversionError('decimation must be >= 1, got %r' % (decimation,))

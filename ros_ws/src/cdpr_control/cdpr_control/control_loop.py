@@ -18,7 +18,7 @@ As ros2_control's controller manager does, in one process and on one thread
 (:class:`cdpr_control.realtime_loop.RealtimeLoop`, or an executor timer in the
 ROS-less tests), with no message and no executor callback inside the cycle::
 
-    hardware.read(t, T, state)                      # cdpr_control.hardware_interface
+    hardware.read(t, T, state)                      # cdpr_hardware_interface.hardware_interface
     tau = controller.update(t, l, l_dot, stamp)     # Eq. (60), JointSpaceController
     hardware.write(t, T, tau, mode)
     samples.record(...)                             # every cycle, for the publisher
@@ -28,14 +28,14 @@ measurement this cycle: it extrapolates for a few periods, then faults with
 FEEDBACK_TIMEOUT (and holds). A write that fails is counted. Exceptions of the
 hardware are not caught here: they stop the loop thread, which keeps them
 (``RealtimeLoop.error``), and the node reports them; implementations of
-:class:`~cdpr_control.hardware_interface.HardwareInterface` return ERROR instead.
+:class:`~cdpr_hardware_interface.hardware_interface.HardwareInterface` return ERROR instead.
 
 What crosses to the other threads: :attr:`samples` (every cycle, lock-free ring)
 and the counters; requests to the controller go through its own queue.
 """
 
-from cdpr_control.hardware_interface import JointStateBuffer, ReturnType
 from cdpr_control.sample_ring import SampleRing
+from cdpr_hardware_interface.hardware_interface import JointStateBuffer, ReturnType
 
 
 class ControlLoop:

@@ -110,15 +110,15 @@ import math
 
 from cdpr_control import control_kernel as ck
 from cdpr_control.controller_config import ControllerConfig, ErrorProjection, EStopMode
-from cdpr_control.error_projection import (
-    identity_projectors, range_projectors, range_projectors_along)
+from cdpr_control.error_projection import (identity_projectors, range_projectors,
+                                           range_projectors_along)
 from cdpr_control.feedforward import DriveFeedforward, holding_torques, holding_torques_batch
-from cdpr_control.hardware_interface import DriveMode
 from cdpr_control.pid import Pid
+from cdpr_hardware_interface.hardware_interface import DriveMode
 from cdpr_kinematics import drive_train
 from cdpr_kinematics.jit import kernel_array
-from cdpr_kinematics.planning.cable_trajectory import CableTrajectory
 from cdpr_kinematics.validation import real, real_array
+from cdpr_planning.cable_trajectory import CableTrajectory
 import numpy as np
 
 N_CABLES = 8

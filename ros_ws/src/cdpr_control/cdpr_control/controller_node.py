@@ -39,7 +39,7 @@ hop and no executor callback is inside the cycle.
   the parked command (no torque) whatever the controller asks. The bridge's
   transitions come from the launch (``autostart:=``) or the user
   (``ros2 lifecycle set /drive_bridge ...``), never from this node.
-- Around the loop, on the loop thread's slack (:mod:`cdpr_control.loop_publisher`:
+- Around the loop, on the loop thread's slack (:mod:`cdpr_hardware_interface.loop_publisher`:
   one message after a cycle when enough time is left, the most urgent first;
   an executor timer with ``loop: timer``), at ``publish_rate``: every cycle
   since the last batch as one ``cdpr/control_samples`` (ControlSamples, so that
@@ -50,7 +50,7 @@ hop and no executor callback is inside the cycle.
   measurement that forward kinematics explains (IDLE -> HOLDING), and the
   controller's state as soon as it changed: ``cdpr/controller_status``
   (``cdpr_msgs/ControllerStatus``, latched; the planner's input,
-  :mod:`cdpr_kinematics.controller_status`) and ``/diagnostics`` (the same as
+  :mod:`cdpr_common.controller_status`) and ``/diagnostics`` (the same as
   text, with the loop statistics, for people and tools). Not a thread of its own: in
   CPython it would take the GIL from the loop in the middle of cycles. If the
   loop thread dies, it brings the drives to their safe state on its way out
@@ -80,26 +80,23 @@ import sys
 import threading
 import time
 
-from cdpr_control import control_conversions as conv
-from cdpr_control import controller_config
+from cdpr_common import controller_status, diagnostics_conversions, names, ros_graph
+from cdpr_common.controller_status import TrajectoryRefusal
+from cdpr_common.kinematics_conversions import (duration_seconds, joint_state_msg,
+                                                MessageConversionError)
+from cdpr_common.node_runner import run_node
+from cdpr_common.ros_parameters import (declare_options, declare_parameter_dict,
+                                        declare_robot_parameters, NodeParameterError, OptionSpec)
+from cdpr_control import control_conversions as conv, controller_config
 from cdpr_control.control_loop import ControlLoop
 from cdpr_control.controller import (ControllerEvent, ControllerInputError, ControllerState,
                                      ControllerStateError, JointSpaceController)
 from cdpr_control.hardware_plugins import hardware_node_class, HardwarePluginError
-from cdpr_control.loop_publisher import Job, LoopPublisher
 from cdpr_control.realtime_loop import RealtimeLoop
 from cdpr_control.trajectory_preparation import TrajectoryPreparationError, TrajectoryPreparer
-from cdpr_kinematics import controller_status
+from cdpr_hardware_interface.loop_publisher import Job, LoopPublisher
 from cdpr_kinematics import forward_kinematics as fk
-from cdpr_kinematics import names, ros_graph
-from cdpr_kinematics.controller_status import TrajectoryRefusal
 from cdpr_kinematics.kernel_warmup import warm_up_kernels
-from cdpr_kinematics.kinematics_conversions import duration_seconds, joint_state_msg
-from cdpr_kinematics.kinematics_conversions import MessageConversionError
-from cdpr_kinematics.node_runner import run_node
-from cdpr_kinematics.ros_parameters import (declare_options, declare_parameter_dict,
-                                            declare_robot_parameters, NodeParameterError,
-                                            OptionSpec)
 from cdpr_msgs.msg import ControllerStatus, ControlSamples
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
@@ -207,8 +204,9 @@ class ControllerNode(Node):
         self.publisher = self._loop_publisher(1.0 / self.options['publish_rate'])
         if self.options['loop'] == 'thread':
             self._loop_clock = time.monotonic
-            # The publishing runs in the loop thread's slack (cdpr_control.loop_publisher):
-            # a thread of its own would contend for the GIL in the middle of cycles.
+            # The publishing runs in the loop thread's slack (see
+            # cdpr_hardware_interface.loop_publisher): a thread of its own would contend
+            # for the GIL in the middle of cycles.
             self.loop = RealtimeLoop(
                 self.loop_callback, period=self.config.period,
                 realtime=self.options['realtime'], priority=self.options['priority'],
@@ -534,7 +532,7 @@ class ControllerNode(Node):
             values[controller_status.KEY_REFUSAL] = refusal.name
             values[controller_status.KEY_REFUSED] = text
             values[controller_status.KEY_STAMP] = stamp_ns
-        self.diagnostics_pub.publish(conv.diagnostic_array_msg(
+        self.diagnostics_pub.publish(diagnostics_conversions.diagnostic_array_msg(
             stamp,
             [(level, controller_status.CONTROLLER_DIAGNOSTIC, message, 'controller', values)]))
         return True

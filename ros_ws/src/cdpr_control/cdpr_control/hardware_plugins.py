@@ -18,14 +18,16 @@ A backend is a node class registered in the Python entry-point group
 :data:`HARDWARE_GROUP` by the package that implements it, so that cdpr_control
 never imports the hardware packages (they depend on it, not the other way)::
 
+    # cdpr_simulation/setup.py
+    entry_points={'cdpr_control.hardware': [
+        'sim = cdpr_simulation.sim_drive_node:SimDriveNode']}
     # cdpr_hw_can/setup.py
     entry_points={'cdpr_control.hardware': [
-        'sim = cdpr_hw_can.sim_drive_node:SimDriveNode',
         'can = cdpr_hw_can.drive_bridge_node:DriveBridgeNode']}
 
 The class is an rclpy node (a lifecycle node for real drives) whose constructor
 takes the node keyword arguments and whose ``hardware`` attribute is the
-:class:`cdpr_control.hardware_interface.HardwareInterface` the loop calls. The
+:class:`cdpr_hardware_interface.hardware_interface.HardwareInterface` the loop calls. The
 controller node creates it in its own process (:mod:`cdpr_control.controller_node`).
 
 No ROS import here.

@@ -144,7 +144,7 @@ class RealtimeLoop:
         after every cycle: work that must not run concurrently with the loop (in
         CPython another thread contends for the GIL and preempts the cycle), done
         in the cycle's slack instead. It decides itself whether the slack suffices
-        (the controller's publisher, :mod:`cdpr_control.loop_publisher`); its time
+        (the controller's publisher, :mod:`cdpr_hardware_interface.loop_publisher`); its time
         is measured apart from the cycle's (``background_p99``) and an overrun it
         causes is counted in ``background_overruns`` too.
     on_error : callable, optional

@@ -27,7 +27,7 @@ Shapes: ``capacity`` rows; per-cable quantities (8,) per row, SI units.
 
 import dataclasses
 
-from cdpr_kinematics import names
+from cdpr_common import names
 import numpy as np
 
 N_JOINTS = len(names.JOINT_NAMES)

@@ -21,7 +21,7 @@ points. The quintic interpolation of the waypoints turns such a jump into a
 smooth but violent motion (tens of m/s^2 of the platform) that the PID would
 follow as far as the torque limits allow. So before a motion is loaded the
 controller checks it with the robot's own criteria, independently of whoever
-planned it (the planner applies the same ones, :mod:`cdpr_kinematics.planning.goal_check`):
+planned it (the planner applies the same ones, :mod:`cdpr_planning.goal_check`):
 
 1. every cable length within [l_min, l_max] (the cable limits of robot.yaml);
 2. every feedforward tension (the message's effort) within

@@ -16,7 +16,7 @@ Received cable trajectories made ready for the loop, in a process of their own.
 
 What the controller needs of a trajectory beyond its waypoints is tens of
 milliseconds of numerics: the control-rate samples (quintic Hermite,
-:mod:`cdpr_kinematics.planning.waypoints`), the pose along the motion by forward
+:mod:`cdpr_planning.waypoints`), the pose along the motion by forward
 kinematics of every ``decimation``-th sample (for the holding torques of a stop
 or a fault), and the controller's per-sample tables
 (:meth:`cdpr_control.controller.JointSpaceController.prepare`: Eq. 60

@@ -25,7 +25,7 @@ import re
 from cdpr_control.control_loop import ControlLoop
 from cdpr_control.controller import ControllerState, FaultKind, JointSpaceController
 from cdpr_control.controller_config import load_controller_config
-from cdpr_control.hardware_interface import DriveMode, HardwareInterface, ReturnType
+from cdpr_hardware_interface.hardware_interface import DriveMode, HardwareInterface, ReturnType
 from cdpr_kinematics import inverse_kinematics
 from cdpr_kinematics.params import load_robot_params
 import numpy as np

@@ -28,15 +28,15 @@ import pathlib
 import subprocess
 import sys
 
-from cdpr_control.controller import (
-    ControllerEvent, ControllerInputError, ControllerState, ControllerStateError, DriveMode,
-    FaultKind, JointSpaceController, MAX_TIME_STEP, TRANSITIONS)
-from cdpr_control.controller_config import (
-    AntiWindup, ControllerConfig, DerivativeOn, ErrorProjection, EStopMode)
+from cdpr_control.controller import (ControllerEvent, ControllerInputError, ControllerState,
+                                     ControllerStateError, DriveMode, FaultKind,
+                                     JointSpaceController, MAX_TIME_STEP, TRANSITIONS)
+from cdpr_control.controller_config import (AntiWindup, ControllerConfig, DerivativeOn,
+                                            ErrorProjection, EStopMode)
 from cdpr_kinematics.params import load_robot_params
-from cdpr_kinematics.planning.cable_trajectory import CableTrajectory, sample_cable_trajectory
-from cdpr_kinematics.planning.circle import circle_trajectory
-from cdpr_kinematics.planning.time_laws import quintic_in_time
+from cdpr_planning.cable_trajectory import CableTrajectory, sample_cable_trajectory
+from cdpr_planning.circle import circle_trajectory
+from cdpr_planning.time_laws import quintic_in_time
 import numpy as np
 import pytest
 
@@ -486,8 +486,8 @@ def test_stop_and_fault_use_precomputed_holding_torques(monkeypatch):
     # With the model's holding torques, the tension distribution runs at load(),
     # never inside a cycle: make the single-pose version fail after loading.
     from cdpr_control import controller as controller_module
-    from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
-    from cdpr_kinematics.planning.point_to_point import point_to_point
+    from cdpr_planning.cable_trajectory import sample_cable_trajectory
+    from cdpr_planning.point_to_point import point_to_point
     traj = sample_cable_trajectory(point_to_point(POSE, POSE + [0.05, 0, 0, 0, 0]), PARAMS)
     for action in ('stop', 'fault'):
         ctrl = JointSpaceController(PARAMS, ControllerConfig(tension_tolerance=1e3))
@@ -700,7 +700,7 @@ from cdpr_control import control_kernel
 from cdpr_control.controller import ControllerState, JointSpaceController
 from cdpr_control.controller_config import AntiWindup, ControllerConfig, DerivativeOn
 from cdpr_kinematics.params import load_robot_params
-from cdpr_kinematics.planning.cable_trajectory import CableTrajectory
+from cdpr_planning.cable_trajectory import CableTrajectory
 
 kernels = {'control_cycle': control_kernel.control_cycle, 'pid_step': control_kernel.pid_step}
 def count():

@@ -20,8 +20,8 @@ from cdpr_control.controller import JointSpaceController
 from cdpr_control.trajectory_admission import TrajectoryAdmissionError
 from cdpr_control.trajectory_preparation import prepare_motion
 from cdpr_kinematics import inverse_kinematics, params as robot_params
-from cdpr_kinematics.planning import circle, point_to_point
-from cdpr_kinematics.planning.cable_trajectory import sample_cable_trajectory
+from cdpr_planning import circle, point_to_point
+from cdpr_planning.cable_trajectory import sample_cable_trajectory
 import numpy as np
 import pytest
 

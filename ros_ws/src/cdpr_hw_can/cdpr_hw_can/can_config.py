@@ -16,7 +16,7 @@ Configuration of the CAN side: buses, drives, timing and safety limits.
 
 Read from a ROS 2 parameter file (``/**: ros__parameters: ...``), by default
 the shipped ``cdpr_hw_can/config/can.yaml``.  Per-drive values are parallel
-lists in :data:`cdpr_kinematics.names.JOINT_NAMES` order.
+lists in :data:`cdpr_common.names.JOINT_NAMES` order.
 
 Each drive names the EDS (or DCF, CiA 306) that describes it, ``drives.eds``:
 a relative path is looked up next to the configuration file, then among the

@@ -15,7 +15,7 @@
 The CiA 402 drives on CAN behind the loop's hardware interface (ros2_control style).
 
 :class:`CanDriveHardware` is what the controller's real-time loop calls
-(:class:`cdpr_control.hardware_interface.HardwareInterface`) and what the drive
+(:class:`cdpr_hardware_interface.hardware_interface.HardwareInterface`) and what the drive
 bridge's lifecycle node drives through the ros2_control hardware life cycle:
 
 ============  ==============================================================
@@ -56,7 +56,7 @@ import threading
 import time
 import uuid
 
-from cdpr_control.hardware_interface import DriveMode, HardwareInterface, ReturnType
+from cdpr_hardware_interface.hardware_interface import DriveMode, HardwareInterface, ReturnType
 from cdpr_hw_can import drive_bridge
 from cdpr_hw_can.drive_bridge import BridgeMode
 import numpy as np

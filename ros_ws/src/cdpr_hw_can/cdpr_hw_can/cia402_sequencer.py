@@ -40,10 +40,9 @@ reaction to a fault event may call :meth:`Cia402Sequencer.enter_fault` back).
 
 import enum
 
-from cdpr_control.hardware_interface import DriveMode
+from cdpr_hardware_interface.hardware_interface import DriveMode
 from cdpr_hw_can import cia402
-from cdpr_hw_can.events import EventKind
-from cdpr_hw_can.events import Severity
+from cdpr_hw_can.events import EventKind, Severity
 
 State = cia402.State
 

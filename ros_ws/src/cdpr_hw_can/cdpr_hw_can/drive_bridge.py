@@ -72,22 +72,12 @@ import dataclasses
 import time
 
 import can
-from cdpr_control.hardware_interface import DriveMode
-from cdpr_hw_can import bringup
-from cdpr_hw_can import busload
-from cdpr_hw_can import homing
-from cdpr_hw_can import nmt
-from cdpr_hw_can import objects as od
-from cdpr_hw_can import units
-from cdpr_hw_can.bringup import DriveBootError
-from cdpr_hw_can.bringup import interpolation_period
-from cdpr_hw_can.cia402_sequencer import BridgeMode
-from cdpr_hw_can.cia402_sequencer import Cia402Sequencer
-from cdpr_hw_can.cia402_sequencer import CW_QUICK_STOP
-from cdpr_hw_can.dispatch import Dispatcher
-from cdpr_hw_can.dispatch import TpdoConsumer
-from cdpr_hw_can.events import EventKind
-from cdpr_hw_can.events import Severity
+from cdpr_hardware_interface.hardware_interface import DriveMode
+from cdpr_hw_can import bringup, busload, homing, nmt, objects as od, units
+from cdpr_hw_can.bringup import DriveBootError, interpolation_period
+from cdpr_hw_can.cia402_sequencer import BridgeMode, Cia402Sequencer, CW_QUICK_STOP
+from cdpr_hw_can.dispatch import Dispatcher, TpdoConsumer
+from cdpr_hw_can.events import EventKind, Severity
 from cdpr_hw_can.producer import Producer
 from cdpr_hw_can.supervision import Supervision
 import numpy as np

@@ -54,13 +54,11 @@ config and save them), ``cdpr/fault_reset``.
 """
 
 import can
-from cdpr_control import control_conversions as control_conv
+from cdpr_common import diagnostics_conversions, names, ros_graph
+from cdpr_common.ros_parameters import declare_options, declare_robot_parameters, OptionSpec
 from cdpr_hw_can import can_config, homing
 from cdpr_hw_can.can_hardware import CanDriveHardware, CanHardwareError
 from cdpr_hw_can.drive_bridge import BridgeError
-from cdpr_kinematics import names, ros_graph
-from cdpr_kinematics.ros_parameters import (declare_options, declare_robot_parameters,
-                                            OptionSpec)
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 from std_srvs.srv import Trigger
@@ -185,7 +183,7 @@ class DriveBridgeNode(LifecycleNode):
         statuses.append((0, 'cdpr drive bridge',
                          'torque enabled' if self.hardware.active else 'parked',
                          'drive_bridge', values))
-        self.diagnostics_pub.publish(control_conv.diagnostic_array_msg(
+        self.diagnostics_pub.publish(diagnostics_conversions.diagnostic_array_msg(
             self.get_clock().now().to_msg(), statuses))
 
     # ------------------------------------------------------------- services

@@ -26,8 +26,8 @@ every float field gets a Python ``float``, fixed arrays their declared length.
 
 import math
 
+from cdpr_common.kinematics_conversions import floats, header, MessageConversionError
 from cdpr_kinematics import geometry
-from cdpr_kinematics.kinematics_conversions import floats, header, MessageConversionError
 import numpy as np
 
 

@@ -35,18 +35,17 @@ The model's configuration comes from the planner's desired pose while a
 motion runs, else from the FK pose. ``cdpr/end_effector_angle``
 (EndEffectorAngle) carries measured, desired (Eq. 6), error and its running
 min/max/mean, at most at ``publish_rate`` (after an IMU sample). The IMU and the
-poses are taken on a receive thread (:mod:`cdpr_kinematics.receive_thread`).
+poses are taken on a receive thread (:mod:`cdpr_common.receive_thread`).
 """
 
 import math
 import sys
 
+from cdpr_common import names, ros_graph
+from cdpr_common.node_runner import run_node
+from cdpr_common.receive_thread import ReceiveThread
+from cdpr_common.ros_parameters import declare_options, declare_robot_parameters, OptionSpec
 from cdpr_hw_can import imu_yaw
-from cdpr_kinematics import names, ros_graph
-from cdpr_kinematics.node_runner import run_node
-from cdpr_kinematics.receive_thread import ReceiveThread
-from cdpr_kinematics.ros_parameters import (declare_options, declare_robot_parameters,
-                                            OptionSpec)
 from cdpr_msgs.msg import EndEffectorAngle, SchoenfliesPoseStamped
 from rclpy.node import Node
 from sensor_msgs.msg import Imu
@@ -115,7 +114,7 @@ class ImuListenerNode(Node):
         self.angle_pub = self.create_publisher(EndEffectorAngle, names.TOPIC_EE_ANGLE,
                                                qos('state'))
         # Poses and the IMU arrive at 100 Hz each: a thread of their own, not the
-        # executor (cdpr_kinematics.receive_thread).
+        # executor (cdpr_common.receive_thread).
         self.receiver = ReceiveThread(self, 'cdpr_imu_listener')
         self.receiver.create_subscription(SchoenfliesPoseStamped, names.TOPIC_DESIRED_POSE,
                                           self.desired_pose_callback, qos('state'))

@@ -23,11 +23,8 @@ bus of the tests that script the frames a bridge receives.
 import os
 import uuid
 
-from cdpr_control.hardware_interface import DriveMode
-from cdpr_hw_can import can_config
-from cdpr_hw_can import drive_bridge
-from cdpr_hw_can import sim_can_robot
-from cdpr_hw_can import winch_plant
+from cdpr_hardware_interface.hardware_interface import DriveMode
+from cdpr_hw_can import can_config, drive_bridge, sim_can_robot, winch_plant
 import numpy as np
 
 WINCH_RADIUS = 0.03      # [m]

@@ -26,8 +26,11 @@ the load) plus a stiff PD on the winch angle latched then.
 
 The plant is any object with the ``SimulatedRobot`` interface of the contract
 (``step(motor_torques, dt)``, ``motor_angles``, ``motor_velocities``);
-:func:`simulated_robot_plant` builds the real one lazily and
-:class:`cdpr_hw_can.winch_plant.WinchPlant` is a stand-in.
+:func:`simulated_robot_plant` builds the robot's plant, the class that a package
+registers as ``robot`` in the entry-point group :data:`PLANT_GROUP`
+(cdpr_simulation registers its ``SimulatedRobot``: the simulation depends on this
+package, not the other way), and :class:`cdpr_hw_can.winch_plant.WinchPlant` is a
+stand-in of this package's own.
 
 Error, remote and extended (29-bit) frames are counted in ``ignored_frames``
 and reach no drive. Every other frame reaches every drive of its bus: an
@@ -36,15 +39,18 @@ last one kept in ``last_drive_error``) and does not keep the frame from the
 others.
 """
 
+from importlib import metadata
 import threading
 import time
 
 import can
-from cdpr_hw_can import can_config
-from cdpr_hw_can import cia402
-from cdpr_hw_can import objects as od
+from cdpr_hw_can import can_config, cia402, objects as od
 from cdpr_hw_can.sim_cia402_drive import SimDrive
 import numpy as np
+
+#: Entry-point group of the robot plant that the simulated drives move
+#: (:func:`simulated_robot_plant`).
+PLANT_GROUP = 'cdpr_hw_can.plants'
 
 #: SocketCAN error-frame classes (linux/can/error.h), used by :meth:`inject_bus_off`.
 CAN_ERR_CRTL = 0x00000004
@@ -53,9 +59,26 @@ CAN_ERR_RESTARTED = 0x00000100
 
 
 def simulated_robot_plant(params, initial_pose=None, seed=0, config=None):
-    """Return ``cdpr_control.simulated_robot.SimulatedRobot`` (imported here, lazily)."""
-    from cdpr_control.simulated_robot import SimulatedRobot
-    return SimulatedRobot(params, config=config, initial_pose=initial_pose, seed=seed)
+    """
+    Return the robot plant registered as ``robot`` in :data:`PLANT_GROUP`, built.
+
+    ``cdpr_simulation.simulated_robot.SimulatedRobot(params, config=..., initial_pose=...,
+    seed=...)`` where cdpr_simulation is installed.
+
+    Raises
+    ------
+    ValueError
+        No plant is registered (cdpr_simulation is not installed): a configuration
+        the drive bridge refuses, as any other (``configure`` fails, no motion).
+
+    """
+    points = [point for point in metadata.entry_points(group=PLANT_GROUP)
+              if point.name == 'robot']
+    if not points:
+        raise ValueError('simulated drives need the robot plant of entry-point group %s '
+                         '(installed with cdpr_simulation); none is installed' % PLANT_GROUP)
+    plant_class = points[0].load()
+    return plant_class(params, config=config, initial_pose=initial_pose, seed=seed)
 
 
 def hold_gains_for(inertia, period):

@@ -14,7 +14,7 @@
 """
 A stand-in plant: eight independent winches, each pulled by a constant cable tension.
 
-Same interface as ``cdpr_control.simulated_robot.SimulatedRobot`` for what the
+Same interface as ``cdpr_simulation.simulated_robot.SimulatedRobot`` for what the
 simulated CAN drives use (``step``, ``time``, ``motor_angles``,
 ``motor_velocities``, ``cable_lengths``, ``tensions``), without the platform
 dynamics.  Per winch, the drive-train equation of Eq. (60) solved for the

@@ -18,7 +18,7 @@ Against the bench rig of :mod:`cdpr_hw_can.sim_can_rig` (simulated CiA 402 drive
 and the stand-in winch plant on private virtual buses, lock-step).
 """
 
-from cdpr_control.hardware_interface import DriveMode, JointStateBuffer, ReturnType
+from cdpr_hardware_interface.hardware_interface import DriveMode, JointStateBuffer, ReturnType
 from cdpr_hw_can import sim_can_rig
 from cdpr_hw_can.can_hardware import CanDriveHardware, CanHardwareError, COMMAND_OF_MODE
 import numpy as np

@@ -20,14 +20,11 @@ Fig. 5, fault reset on the rising edge of bit 7) and checks the controlwords the
 sequencer answers with, the transition numbers they cause, the mode and events.
 """
 
-from cdpr_control.hardware_interface import DriveMode
+from cdpr_hardware_interface.hardware_interface import DriveMode
 from cdpr_hw_can import cia402
 from cdpr_hw_can.cia402 import State
-from cdpr_hw_can.cia402_sequencer import BridgeMode
-from cdpr_hw_can.cia402_sequencer import Cia402Sequencer
-from cdpr_hw_can.events import EventKind
-from cdpr_hw_can.events import FAULT_KINDS
-from cdpr_hw_can.events import Severity
+from cdpr_hw_can.cia402_sequencer import BridgeMode, Cia402Sequencer
+from cdpr_hw_can.events import EventKind, FAULT_KINDS, Severity
 import pytest
 
 JOINTS = ('cable_a', 'cable_b')

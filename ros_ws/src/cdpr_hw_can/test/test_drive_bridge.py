@@ -17,17 +17,10 @@ import dataclasses
 import time
 
 import can
-from cdpr_control.hardware_interface import DriveMode
-from cdpr_hw_can import busload
-from cdpr_hw_can import cia402
-from cdpr_hw_can import drive_bridge
-from cdpr_hw_can import homing
-from cdpr_hw_can import nmt
-from cdpr_hw_can import objects as od
-from cdpr_hw_can import sim_can_rig
+from cdpr_hardware_interface.hardware_interface import DriveMode
+from cdpr_hw_can import busload, cia402, drive_bridge, homing, nmt, objects as od, sim_can_rig
 from cdpr_hw_can.drive_bridge import BridgeMode
-from cdpr_hw_can.events import EventKind
-from cdpr_hw_can.events import Severity
+from cdpr_hw_can.events import EventKind, Severity
 import numpy as np
 import pytest
 

@@ -15,12 +15,17 @@
 
 import json
 
-from cdpr_bringup import cli
-from cdpr_hw_can import busload
-from cdpr_hw_can import can_config
-from cdpr_hw_can import units
+from cdpr_hw_can import busload, can_config, units
+from cdpr_kinematics.cli_args import command_parser, run_command
 import numpy as np
 import pytest
+
+
+def main(argv):
+    """Run ``cdpr can`` with this package's subcommands, as ``cdpr`` does."""
+    parser = command_parser(('cdpr_hw_can.can_cli',), prog='cdpr')
+    return run_command(parser, argv)
+
 
 CPR = np.full(8, 131072)
 GEAR = np.array([1.0, 1.0, 2.5, 2.5, 1.0, 1.0, 10.0, 10.0])
@@ -119,19 +124,19 @@ def test_config_errors_name_the_parameter(tmp_path):
 
 
 def test_cli_busload_json(capsys, tmp_path):
-    assert cli.main(['can', 'busload', '--json']) == 0
+    assert main(['can', 'busload', '--json']) == 0
     report = json.loads(capsys.readouterr().out)
     assert report['accepted'] is True and report['rate_hz'] == 1000.0
     assert [b['bus'] for b in report['buses']] == ['can0', 'can1', 'can2', 'can3']
     assert report['buses'][0]['bits_per_cycle'] == 665
     assert report['buses'][3]['load_percent'] > report['buses'][0]['load_percent']  # IMU
-    assert cli.main(['can', 'busload', '--rate', '1500', '--json']) == 1
+    assert main(['can', 'busload', '--rate', '1500', '--json']) == 1
     report = json.loads(capsys.readouterr().out)
     assert report['accepted'] is False and 'at most 1 drive' in report['advice']
-    assert cli.main(['can', 'busload', '--config', str(tmp_path / 'missing.yaml')]) == 2
+    assert main(['can', 'busload', '--config', str(tmp_path / 'missing.yaml')]) == 2
     assert 'missing.yaml' in capsys.readouterr().err
     with pytest.raises(SystemExit) as usage:       # refused by its argument type
-        cli.main(['can', 'busload', '--ceiling', '150'])
+        main(['can', 'busload', '--ceiling', '150'])
     assert usage.value.code == 2
     assert 'argument --ceiling' in capsys.readouterr().err
 
@@ -142,9 +147,9 @@ def test_cli_sim_drives_runs_and_stops(capsys, tmp_path):
     path = tmp_path / 'can.yaml'
     path.write_text(text)
     channels = ','.join('cli-sim-%s-%d' % (tmp_path.name, k) for k in range(4))
-    assert cli.main(['can', 'sim-drives', '--config', str(path), '--channels', channels,
-                     '--duration', '0.1']) == 0
+    assert main(['can', 'sim-drives', '--config', str(path), '--channels', channels,
+                 '--duration', '0.1']) == 0
     out = capsys.readouterr().out
     assert 'simulated drives [1, 2, 3, 4, 5, 6, 7, 8]' in out and '0 cycles' in out
-    assert cli.main(['can', 'sim-drives', '--config', str(path), '--channels', 'a,b']) == 2
+    assert main(['can', 'sim-drives', '--config', str(path), '--channels', 'a,b']) == 2
     assert 'needs 4' in capsys.readouterr().err

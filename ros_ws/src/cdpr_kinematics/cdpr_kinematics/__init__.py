@@ -14,9 +14,11 @@
 """
 Kinematics, dynamics and workspace of the Schoenflies CDPR.
 
-ROS-free cores (numpy/scipy) and the kinematics/planner node. The most used
-names are re-exported here and imported on first use, so that importing a
-light module such as :mod:`cdpr_kinematics.names` does not load scipy.
+The robot model, ROS-free (numpy/scipy/numba): parameters, inverse and forward
+kinematics, Jacobian, dynamics, drive train, tension distribution, the dynamic
+feasible workspace and the geometric self-calibration. The most used names are
+re-exported here and imported on first use, so that importing a light module
+such as :mod:`cdpr_kinematics.validation` does not load scipy.
 Names equal to a module's (``jacobian``, ``forward_kinematics``) are not
 re-exported: ``cdpr_kinematics.jacobian`` stays the module.
 """

@@ -31,10 +31,19 @@ its pattern of a negative number has no exponent. :func:`accept_negative_numbers
 replaces that pattern of a parser, and :func:`add_parser` creates a subcommand
 parser with it; every ``cdpr`` parser is made by one of them, so negative
 coordinates are ordinary input everywhere (``--pose -1e-3 0 0 0 1.5708``).
+
+Subcommands: each ``*_cli`` module of a package has ``register(subparsers)``;
+:func:`command_parser` composes the modules it is given and :func:`run_command`
+runs the chosen subcommand with the one error rule of the ``cdpr`` command (bad
+input or unreadable files: one line on stderr, status 2). ``cdpr`` itself
+(``cdpr_bringup.cli``) composes every package's modules; a package's tests compose
+only its own.
 """
 
 import argparse
+import importlib
 import re
+import sys
 
 from cdpr_kinematics.validation import integer, real
 
@@ -69,6 +78,42 @@ class ArgumentParser(argparse.ArgumentParser):
 def add_parser(subparsers, name, **kwargs):
     """Add the subcommand ``name`` to ``subparsers``; negative numbers are values in it."""
     return accept_negative_numbers(subparsers.add_parser(name, **kwargs))
+
+
+def command_parser(modules, **kwargs):
+    """
+    Return an :class:`ArgumentParser` with the subcommands of ``modules``.
+
+    ``modules`` are module names, each with ``register(subparsers)`` that adds its
+    subcommands with ``set_defaults(func=callable)`` (the callable takes the parsed
+    arguments and returns the exit status); ``kwargs`` go to the parser.
+    """
+    parser = ArgumentParser(**kwargs)
+    subparsers = parser.add_subparsers(dest='command', metavar='COMMAND')
+    for name in modules:
+        importlib.import_module(name).register(subparsers)
+    return parser
+
+
+def run_command(parser, argv=None):
+    """
+    Parse ``argv`` with ``parser`` (:func:`command_parser`), run the subcommand.
+
+    Return its exit status; 2 (1 for a command group without its subcommand) with
+    the help when no subcommand is given, and 2 with a one-line message on stderr
+    when the subcommand raises ``ValueError`` or ``OSError`` (bad input, unreadable
+    files; no traceback).
+    """
+    args = parser.parse_args(argv)
+    if getattr(args, 'func', None) is None:
+        parser.print_help()
+        return 2 if args.command is None else 1
+    try:
+        return int(args.func(args) or 0)
+    except (ValueError, OSError) as error:
+        print('%s %s: error: %s' % (parser.prog, args.command, one_line(error)),
+              file=sys.stderr)
+        return 2
 
 
 def one_line(error):

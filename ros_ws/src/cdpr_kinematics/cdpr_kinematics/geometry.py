@@ -46,7 +46,8 @@ from cdpr_kinematics.validation import as_batch, finite_result, ModelInputError,
 import numpy as np
 
 __all__ = [
-    'ACTUATED_TO_PHYSICAL', 'ModelInputError', 'PHYSICAL_TO_ACTUATED', 'STRANDS_PER_CABLE',
+    'ACTUATED_TO_PHYSICAL', 'JOINT_NAMES', 'ModelInputError', 'PHYSICAL_CABLE_NAMES',
+    'POSE_COORDINATES', 'PHYSICAL_TO_ACTUATED', 'STRANDS_PER_CABLE',
     'SUBPLATFORM_OF_CABLE', 'THETA_RATE_COEFFICIENT',
     'actuated_cable_geometry', 'base_attachment_points', 'configuration_from_subplatform_angles',
     'end_effector_angle', 'generalized_coordinates',
@@ -55,20 +56,34 @@ __all__ = [
     'yaw_from_quaternion',
 ]
 
-#: Sub-platform (0: theta1, 1: theta2) of each actuated cable, names.JOINT_NAMES order.
+#: Actuated cable lengths, Eq. (8); index k of every length-8 vector (the joint names of
+#: every ROS message, re-exported by cdpr_common.names).
+JOINT_NAMES = (
+    'cable_1', 'cable_2', 'cable_3', 'cable_4',
+    'cable_13', 'cable_23', 'cable_33', 'cable_43',
+)
+
+#: The 12 physical cables l_ij, i in 1..4 (row), j in 1..3 (column).
+PHYSICAL_CABLE_NAMES = tuple(
+    'cable_%d%d' % (i, j) for i in range(1, 5) for j in range(1, 4))
+
+#: Pose coordinates of the Schoenflies platform (SI: m, m, m, rad, rad).
+POSE_COORDINATES = ('x', 'y', 'z', 'psi', 'theta')
+
+#: Sub-platform (0: theta1, 1: theta2) of each actuated cable, JOINT_NAMES order.
 SUBPLATFORM_OF_CABLE = (0, 1, 0, 1, 0, 1, 0, 1)
 
 #: d(theta_sub)/d(theta) of each sub-platform, Eq. (4)-(5): theta1 = psi - theta/2.
 THETA_RATE_COEFFICIENT = (-0.5, 0.5)
 
 #: The pair map of Eq. (33): (i, j) (0-based) of the physical cables l_ij behind each
-#: actuated cable k (names.JOINT_NAMES order, Eq. 8). k = 0..3 are the parallel pairs
+#: actuated cable k (JOINT_NAMES order, Eq. 8). k = 0..3 are the parallel pairs
 #: (l_i1, l_i2), one actuated cable of two strands at the midpoints of Eq. (30);
 #: k = 4..7 the single cables l_i3.
 ACTUATED_TO_PHYSICAL = (((0, 0), (0, 1)), ((1, 0), (1, 1)), ((2, 0), (2, 1)),
                         ((3, 0), (3, 1)), ((0, 2),), ((1, 2),), ((2, 2),), ((3, 2),))
 
-#: Actuated cable k of each physical cable l_ij, i-major (names.PHYSICAL_CABLE_NAMES):
+#: Actuated cable k of each physical cable l_ij, i-major (PHYSICAL_CABLE_NAMES):
 #: (0, 0, 4, 1, 1, 5, 2, 2, 6, 3, 3, 7). Tensions sum into f_c by it, Eq. (33).
 PHYSICAL_TO_ACTUATED = tuple(
     next(k for k, members in enumerate(ACTUATED_TO_PHYSICAL) if (i, j) in members)

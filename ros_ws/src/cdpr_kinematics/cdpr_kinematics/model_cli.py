@@ -27,11 +27,11 @@ from cdpr_kinematics.cli_args import add_parser, finite_float, positive_float
 from cdpr_kinematics.drive_train import motor_torques
 from cdpr_kinematics.dynamics import dynamics_terms
 from cdpr_kinematics.forward_kinematics import forward_kinematics
-from cdpr_kinematics.geometry import end_effector_angle, generalized_coordinates
-from cdpr_kinematics.inverse_kinematics import (
-    cable_accelerations, cable_lengths, cable_velocities, physical_cable_lengths)
+from cdpr_kinematics.geometry import (end_effector_angle, generalized_coordinates, JOINT_NAMES,
+                                      PHYSICAL_CABLE_NAMES, POSE_COORDINATES)
+from cdpr_kinematics.inverse_kinematics import (cable_accelerations, cable_lengths,
+                                                cable_velocities, physical_cable_lengths)
 from cdpr_kinematics.jacobian import jacobian
-from cdpr_kinematics.names import JOINT_NAMES, PHYSICAL_CABLE_NAMES, POSE_COORDINATES
 from cdpr_kinematics.params import load_robot_params
 from cdpr_kinematics.tension_distribution import distribute_tensions
 import numpy as np

@@ -96,7 +96,7 @@ _SIGNATURES = (
     (('robot',), 'a robot parameter file (cdpr_kinematics/config/robot.yaml)'),
     (('controller',), 'a controller parameter file (cdpr_control/config/controller.yaml)'),
     (('plant', 'mismatch', 'offline'),
-     'a simulation configuration (cdpr_control/config/simulation.yaml)'),
+     'a simulation configuration (cdpr_simulation/config/simulation.yaml)'),
     (('workspace',), 'a workspace configuration (cdpr_kinematics/config/workspace.yaml)'),
     (('drives', 'bus_names', 'channels', 'bitrate', 'sync_mode', 'buses'),
      'a CAN configuration (cdpr_hw_can/config/can.yaml)'),

@@ -22,8 +22,8 @@ rules and error type, and all build on :class:`ParameterSpec`:
 - :class:`cdpr_control.controller_config.ParameterSpec`: the controller
   parameters (doubles, integers, bools, enums;
   :class:`~cdpr_control.controller_config.ControllerConfigError`);
-- :class:`cdpr_kinematics.ros_parameters.OptionSpec`: the options of a node
-  (:class:`~cdpr_kinematics.ros_parameters.NodeParameterError`).
+- :class:`cdpr_common.ros_parameters.OptionSpec`: the options of a node
+  (:class:`~cdpr_common.ros_parameters.NodeParameterError`).
 
 What they share lives here: the fields a ROS parameter descriptor and a
 ``--help`` text need, the interval test and its text, so that ``[0, 100] m``,

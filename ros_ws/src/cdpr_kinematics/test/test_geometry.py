@@ -15,11 +15,12 @@
 
 import math
 
-from cdpr_kinematics.geometry import (
-    base_attachment_points, configuration_from_subplatform_angles, end_effector_angle,
-    generalized_coordinates, ModelInputError, platform_attachment_points,
-    platform_attachment_points_local, rotation_z, subplatform_angles, wrap_angle,
-    yaw_from_quaternion)
+from cdpr_kinematics.geometry import (base_attachment_points,
+                                      configuration_from_subplatform_angles, end_effector_angle,
+                                      generalized_coordinates, ModelInputError,
+                                      platform_attachment_points, platform_attachment_points_local,
+                                      rotation_z, subplatform_angles, wrap_angle,
+                                      yaw_from_quaternion)
 from cdpr_kinematics.params import RobotParams
 import numpy as np
 import pytest
@@ -158,9 +159,9 @@ def test_wrap_angle_convention_and_scalar_path_is_the_array_path():
 
 def test_pair_map_of_eq_33_matches_names_and_lengths():
     """Each physical cable's length is its actuated cable's (pairs are parallelograms)."""
-    from cdpr_kinematics import names
     from cdpr_kinematics.geometry import (
-        ACTUATED_TO_PHYSICAL, PHYSICAL_TO_ACTUATED, STRANDS_PER_CABLE)
+        ACTUATED_TO_PHYSICAL, JOINT_NAMES, PHYSICAL_CABLE_NAMES, PHYSICAL_TO_ACTUATED,
+        STRANDS_PER_CABLE)
     from cdpr_kinematics.inverse_kinematics import cable_lengths
     assert PHYSICAL_TO_ACTUATED == (0, 0, 4, 1, 1, 5, 2, 2, 6, 3, 3, 7)
     assert STRANDS_PER_CABLE == (2, 2, 2, 2, 1, 1, 1, 1)
@@ -169,8 +170,8 @@ def test_pair_map_of_eq_33_matches_names_and_lengths():
             assert PHYSICAL_TO_ACTUATED[3 * i + j] == k
             # Eq. (8): cable_1 is the pair (cable_11, cable_12), cable_13 the single l_13.
             expected = 'cable_%d' % (i + 1) if len(members) == 2 else 'cable_%d3' % (i + 1)
-            assert names.JOINT_NAMES[k] == expected
-            assert names.PHYSICAL_CABLE_NAMES[3 * i + j] == 'cable_%d%d' % (i + 1, j + 1)
+            assert JOINT_NAMES[k] == expected
+            assert PHYSICAL_CABLE_NAMES[3 * i + j] == 'cable_%d%d' % (i + 1, j + 1)
     assert sorted(PHYSICAL_TO_ACTUATED.count(k) for k in range(8)) == sorted(STRANDS_PER_CABLE)
     q = np.array([0.05, -0.03, 0.1, 0.2, 1.4])
     a = base_attachment_points(PARAMS).reshape(12, 3)

@@ -18,12 +18,20 @@ import json
 import math
 
 from cdpr_kinematics import model_cli
+from cdpr_kinematics.cli_args import command_parser, run_command
 from cdpr_kinematics.forward_kinematics import NoRealSolutionError
+from cdpr_kinematics.geometry import JOINT_NAMES
 from cdpr_kinematics.inverse_kinematics import cable_lengths
-from cdpr_kinematics.names import JOINT_NAMES
 from cdpr_kinematics.params import RobotParams
 import numpy as np
 import pytest
+
+
+def main(argv):
+    """Run ``cdpr model|ik|fk`` with this package's subcommands, as ``cdpr`` does."""
+    parser = command_parser(('cdpr_kinematics.model_cli',), prog='cdpr')
+    return run_command(parser, argv)
+
 
 PARAMS = RobotParams()
 
@@ -107,7 +115,6 @@ def test_negative_numbers_with_exponents_are_values(capsys):
 
 @pytest.mark.parametrize('command', ['ik', 'model'])
 def test_finite_pose_with_infinite_result_is_refused(capsys, command):
-    from cdpr_bringup.cli import main
     from cdpr_kinematics.validation import ModelInputError
     with pytest.raises(ModelInputError, match='not finite'):
         run([command, '--pose', '1e200', '0', '0', '0', '1.5708'], capsys)
