@@ -134,3 +134,20 @@ def test_imu_header_orientation_and_yaw_variance(stamp):
     assert node['orientation_covariance'][8] == record['orientation_covariance'][8]
     assert node['linear_acceleration_covariance'][0] == -1.0 == \
         record['linear_acceleration_covariance'][0]
+
+
+def test_durations_round_alike(rosless):
+    """One rounding rule: message and dict agree to the nanosecond, carry included."""
+    from cdpr_common import kinematics_conversions as kc
+    from cdpr_recording import _message_dicts as md
+    rng = np.random.default_rng(7)
+    values = np.concatenate([rng.uniform(0.0, 300.0, 2000), np.arange(0, 2000) * 1e-3,
+                             [0.0, 1.0 - 1e-10, 2.9999999999, 59.0000000005]])
+    for seconds in values.tolist():
+        msg, record = as_dict(kc.duration_msg(seconds)), md.duration_dict(seconds)
+        assert msg == record, seconds
+        assert 0 <= record['nanosec'] < 1_000_000_000
+        assert record['sec'] * 1_000_000_000 + record['nanosec'] == round(seconds * 1e9)
+    for bad in (-1e-3, math.inf, math.nan):
+        with pytest.raises(kc.MessageConversionError, match='finite and >= 0'):
+            md.duration_dict(bad)

@@ -40,16 +40,24 @@ def floats(values):
     return [float(v) for v in np.asarray(values, dtype=float).ravel()]
 
 
-def duration_msg(seconds):
-    """Return a ``builtin_interfaces/Duration`` of ``seconds`` (>= 0)."""
-    from builtin_interfaces.msg import Duration
+def duration_parts(seconds):
+    """
+    Return ``(sec, nanosec)`` of a duration of ``seconds`` (>= 0), to the nearest ns.
+
+    The one rounding rule of every Duration the stack writes: the nodes' messages
+    (:func:`duration_msg`) and the offline recording's dicts
+    (:func:`cdpr_recording._message_dicts.duration_dict`).
+    """
     seconds = float(seconds)
     if not math.isfinite(seconds) or seconds < 0.0:
         raise MessageConversionError('duration must be finite and >= 0 s, got %r' % seconds)
-    sec = int(math.floor(seconds))
-    nanosec = int(round((seconds - sec) * 1e9))
-    if nanosec >= 1000000000:
-        sec, nanosec = sec + 1, nanosec - 1000000000
+    return divmod(int(round(seconds * 1e9)), 1_000_000_000)
+
+
+def duration_msg(seconds):
+    """Return a ``builtin_interfaces/Duration`` of ``seconds`` (>= 0)."""
+    from builtin_interfaces.msg import Duration
+    sec, nanosec = duration_parts(seconds)
     return Duration(sec=sec, nanosec=nanosec)
 
 

@@ -20,8 +20,10 @@ interframe space (135 bits for 8 bytes): ``34 + 8 n`` bits are subject to
 stuffing (start of frame to CRC), at most one stuff bit per 4 of them after
 the first, and 13 are not (CRC and ACK delimiters, ACK slot, end of frame, 3
 bits of interframe space), so ``47 + 8 n + floor((33 + 8 n) / 4) = 55 + 10 n``
-(Davis et al., "Controller Area Network (CAN) schedulability analysis", Real-Time
-Systems 35, 2007).  Per control cycle a bus carries one SYNC (0 bytes) and,
+(R. I. Davis, A. Burns, R. J. Bril, J. J. Lukkien, "Controller Area Network (CAN)
+schedulability analysis: refuted, revisited and revised", Real-Time Systems 35(3),
+239-272, 2007: ``C = (g + 8 s + 13 + floor((g + 8 s - 1) / 4)) tau_bit`` with
+``g = 34`` for 11-bit identifiers).  Per control cycle a bus carries one SYNC (0 bytes) and,
 per drive, RPDO1 + TPDO1 + TPDO2 (:mod:`cdpr_hw_can.pdo`); heartbeats and the
 IMU's TPDOs are added at their own rates.  The load is bits per second over
 the bit rate.

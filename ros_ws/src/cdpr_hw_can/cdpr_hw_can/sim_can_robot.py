@@ -45,7 +45,7 @@ import time
 
 import can
 from cdpr_hw_can import can_config, cia402, objects as od
-from cdpr_hw_can.sim_cia402_drive import SimDrive
+from cdpr_hw_can.sim_cia402_drive import SimCia402Drive
 import numpy as np
 
 #: Entry-point group of the robot plant that the simulated drives move
@@ -130,7 +130,7 @@ class SimCanRobot:
         clock : callable
             Monotonic clock [s] for heartbeats.
         drive_options : dict, optional
-            Joint index -> extra :class:`SimDrive` arguments (``eds``,
+            Joint index -> extra :class:`SimCia402Drive` arguments (``eds``,
             ``product_code``, ...): a drive of another identity.
 
         """
@@ -146,7 +146,7 @@ class SimCanRobot:
         self._bus_of = []
         drive_options = {} if drive_options is None else drive_options
         for k, drive in enumerate(config.drives):
-            self.drives.append(SimDrive(
+            self.drives.append(SimCia402Drive(
                 drive.node_id, self._sender(drive.bus), drive.rated_torque,
                 drive.counts_per_rev, drive.gear_ratio, drive.sign, rpdo_timeout_syncs,
                 **drive_options.get(k, {})))
@@ -344,7 +344,7 @@ class SimCanRobot:
 
     # ----------------------------------------------------- fault injection
     def drive(self, joint_index):
-        """Return the :class:`SimDrive` of joint ``joint_index`` (JOINT_NAMES order)."""
+        """Return the :class:`SimCia402Drive` of joint ``joint_index`` (JOINT_NAMES order)."""
         return self.drives[joint_index]
 
     def inject_emcy(self, joint_index, code=0x2310, register=0x03):

@@ -25,10 +25,10 @@ synchronous TPDOs on SYNC, RPDO1 with controlword and target torque, the CiA
 frames.  It has no physics: :class:`cdpr_hw_can.sim_can_robot.SimCanRobot`
 gives it the winch angle and velocity at each SYNC and takes its torque.
 
-Fault injection: :meth:`SimDrive.inject_fault` (EMCY + FAULT),
-:attr:`SimDrive.heartbeat_enabled` (lost heartbeat), :attr:`SimDrive.silent`
-(drive gone), :attr:`SimDrive.stuck_fault` (fault reset refused),
-:meth:`SimDrive.drop_tpdos`, :meth:`SimDrive.corrupt_tpdo_length`.
+Fault injection: :meth:`SimCia402Drive.inject_fault` (EMCY + FAULT),
+:attr:`SimCia402Drive.heartbeat_enabled` (lost heartbeat), :attr:`SimCia402Drive.silent`
+(drive gone), :attr:`SimCia402Drive.stuck_fault` (fault reset refused),
+:meth:`SimCia402Drive.drop_tpdos`, :meth:`SimCia402Drive.corrupt_tpdo_length`.
 Frames are sent through a ``send(arbitration_id, data)`` callable.
 
 An NMT start while a PDO mapping is invalid (an object that cannot be
@@ -96,7 +96,7 @@ class _PdoMappingError(ValueError):
         self.code = code
 
 
-class SimDrive:
+class SimCia402Drive:
     """One simulated drive with node id ``node_id`` (see the module docstring)."""
 
     def __init__(self, node_id, send, rated_torque, counts_per_rev, gear_ratio=1.0,

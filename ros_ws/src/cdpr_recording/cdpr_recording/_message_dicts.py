@@ -24,6 +24,7 @@ import math
 
 from cdpr_common import names
 from cdpr_common.diagnostics_conversions import diagnostic_text
+from cdpr_common.kinematics_conversions import duration_parts
 import numpy as np
 
 #: Message type of every recorded topic (the ROS graph uses the same).
@@ -56,9 +57,9 @@ def time_dict(stamp_ns):
 
 
 def duration_dict(seconds):
-    """Return a builtin_interfaces/Duration dict of a time [s] >= 0."""
-    stamp_ns = int(round(float(seconds) * 1e9))
-    return {'sec': stamp_ns // 1_000_000_000, 'nanosec': stamp_ns % 1_000_000_000}
+    """Return a builtin_interfaces/Duration dict of a time [s] >= 0 (duration_parts)."""
+    sec, nanosec = duration_parts(seconds)
+    return {'sec': sec, 'nanosec': nanosec}
 
 
 def header_dict(stamp_ns, frame_id=names.FRAME_BASE):
