@@ -298,14 +298,26 @@ def test_workspace_dependencies_run_one_way():
     assert cycles == [], 'packages that depend on themselves through others: %s' % cycles
 
 
-@pytest.mark.parametrize('package_dir', PACKAGES, ids=_ids(PACKAGES))
+#: The Python libraries (the bringup names the others in strings: checked below).
+LIBRARIES = [p for p in PACKAGES if (p / 'setup.py').exists() and p.name != 'cdpr_bringup']
+
+
+@pytest.mark.parametrize('package_dir', LIBRARIES, ids=_ids(LIBRARIES))
 def test_declared_workspace_dependencies_are_used(package_dir):
-    if (package_dir / 'CMakeLists.txt').exists() or package_dir.name == 'cdpr_bringup':
-        pytest.skip('interfaces, or the bringup (its launch file and the cdpr command '
-                    'name the other packages in strings)')
     used = set(imported_modules(package_dir, package_dir.name))
     stale = _workspace_dependencies()[package_dir.name] - used
     assert stale == set(), '%s declares but never imports %s' % (package_dir.name, stale)
+
+
+def test_bringup_declares_exactly_the_packages_it_launches_and_composes():
+    """The launch file and the cdpr command name packages in strings; package.xml has them."""
+    bringup = SRC / 'cdpr_bringup'
+    named = set(imported_modules(bringup, 'cdpr_bringup'))
+    for path in [bringup / 'launch' / 'cdpr.launch.py', bringup / 'cdpr_bringup' / 'cli.py']:
+        named |= set(re.findall(r"'(cdpr_[a-z_]+?)(?:\.\w+)*'", path.read_text()))
+    named &= {p.name for p in PACKAGES}
+    named.discard('cdpr_bringup')
+    assert _workspace_dependencies()['cdpr_bringup'] == named
 
 
 @pytest.mark.parametrize('package_dir', PACKAGES, ids=_ids(PACKAGES))
