@@ -101,6 +101,22 @@ def test_status_message_round_trips_to_the_report(rosless, fake_controller):
     assert report.refusal_name() == 'DOES_NOT_FIT'
 
 
+@pytest.mark.parametrize('with_refusal', [False, True])
+def test_report_of_a_controller_is_the_report_of_its_message(rosless, fake_controller,
+                                                             with_refusal):
+    """The ROS-less run's report (report_of) equals what the planner decodes."""
+    from builtin_interfaces.msg import Time
+    from cdpr_control.control_conversions import controller_status_msg
+    refusal = ((TrajectoryRefusal.BUSY, 'a trajectory runs', 7_000_000_123)
+               if with_refusal else None)
+    for controller in (fake_controller, types.SimpleNamespace(
+            state=ControllerState.IDLE, fault=FaultKind.NONE, stop_latched=True,
+            progress=1.0, events=[])):
+        msg = controller_status_msg(Time(sec=3, nanosec=0), controller, refusal)
+        assert controller_status.report_of(controller, refusal) == \
+            controller_status.report_from_msg(msg)
+
+
 def test_status_before_any_event_or_refusal(rosless):
     from builtin_interfaces.msg import Time
     from cdpr_control.control_conversions import controller_status_msg

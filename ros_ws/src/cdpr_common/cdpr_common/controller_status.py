@@ -217,6 +217,35 @@ def report_from_msg(msg):
         refused_stamp_ns=stamp_nanoseconds(msg.refused_stamp))
 
 
+def report_of(controller, refusal=None):
+    """
+    Return the :class:`ControllerReport` of a controller object, without a message.
+
+    What :func:`report_from_msg` gives for the ControllerStatus the controller
+    node publishes of it (the ROS-less run feeds the goal supervisor with it).
+
+    Parameters
+    ----------
+    controller : object
+        With ``state``, ``fault``, ``stop_latched``, ``progress`` and ``events``
+        (``cdpr_control.controller.JointSpaceController``; its enums' values are
+        this module's, a test pins them).
+    refusal : tuple (TrajectoryRefusal, str, int) or None
+        The last refused trajectory: why, the text, its stamp [ns].
+
+    """
+    events = controller.events
+    last = events[-1] if events else None
+    kind, text, stamp_ns = (REFUSAL_NONE, '', 0) if refusal is None else refusal
+    return ControllerReport(
+        state=State(int(controller.state)), fault=Fault(int(controller.fault)),
+        stop_latched=bool(controller.stop_latched), progress=float(controller.progress),
+        last_event=Event.NONE if last is None else int(last.event),
+        last_event_message='' if last is None else str(last.message),
+        last_event_cable=-1 if last is None else int(last.cable),
+        refusal=int(kind), refusal_message=str(text), refused_stamp_ns=int(stamp_ns))
+
+
 def refusal_reason(refusal):
     """
     Return the GoalStatus reason of a trajectory refusal.

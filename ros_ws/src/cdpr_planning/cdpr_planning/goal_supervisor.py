@@ -32,6 +32,7 @@ callables it is given (its *ports*), so that the planner node
   not (False), e.g. start or cancel a supervision timer.
 
 Its inputs: :meth:`~GoalSupervisor.submit` (a goal), :meth:`~GoalSupervisor.cancel`,
+:meth:`~GoalSupervisor.abort` (the run that carries the motion ended),
 :meth:`~GoalSupervisor.controller_status` (each
 :class:`cdpr_common.controller_status.ControllerReport` of the controller),
 :meth:`~GoalSupervisor.tick` (at the supervision rate: starts a follow-up motion
@@ -56,6 +57,12 @@ from cdpr_common.controller_status import REFUSAL_NONE, refusal_reason, State
 from cdpr_kinematics.validation import real
 from cdpr_planning.goal_check import GoalRejected, Reason
 import numpy as np
+
+
+#: Defaults of the supervision (the planner node's parameters of the same names).
+DEFAULT_GOAL_TOLERANCE = 0.002    # [m] final position error accepted as success
+DEFAULT_SETTLE_TIME = 0.5         # [s] after the motion, before judging it
+DEFAULT_START_TIMEOUT = 2.0       # [s] tracking beyond the planned end before a timeout
 
 
 class Status(enum.IntEnum):
@@ -300,6 +307,15 @@ class GoalSupervisor:
             if self._motion is not motion or motion is None:
                 return False
             self._finish(motion, Status.CANCELED, Reason.NONE, message)
+            return True
+
+    def abort(self, reason, message):
+        """End the running motion as ABORTED with ``reason``; return True if one ran."""
+        with self._lock:
+            motion = self._motion
+            if motion is None:
+                return False
+            self._finish(motion, Status.ABORTED, Reason(reason), message)
             return True
 
     def _finish(self, motion, status, reason, message):

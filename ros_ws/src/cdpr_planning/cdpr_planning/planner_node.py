@@ -65,7 +65,8 @@ from cdpr_msgs.action import MoveToPose
 from cdpr_msgs.msg import ControllerStatus, GoalStatus, PoseGoal, SchoenfliesPoseStamped
 from cdpr_planning import circle, goal_check, planning_conversions
 from cdpr_planning.cable_trajectory import sample_cable_trajectory
-from cdpr_planning.goal_supervisor import GoalSupervisor, Status
+from cdpr_planning.goal_supervisor import (DEFAULT_GOAL_TOLERANCE, DEFAULT_SETTLE_TIME,
+                                           DEFAULT_START_TIMEOUT, GoalSupervisor, Status)
 from cdpr_planning.limits import LimitsError, MotionLimits
 import numpy as np
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
@@ -94,12 +95,12 @@ PLANNER_OPTIONS = (
     OptionSpec('max_linear_acceleration', 0.5, 'default limit of |a| [m/s^2]', 1e-3, 100.0),
     OptionSpec('max_angular_acceleration', 2.0, 'default limit of psi_ddot, theta_ddot '
                '[rad/s^2]', 1e-3, 1000.0),
-    OptionSpec('goal_tolerance', 0.002, 'final position error accepted as success [m]',
-               1e-5, 0.1),
-    OptionSpec('settle_time', 0.5, 'time after the end of the motion before judging [s]',
-               0.0, 10.0),
-    OptionSpec('start_timeout', 2.0, 'longest the controller may track a motion beyond its '
-               'planned end (it started late) [s]', 0.1, 60.0),
+    OptionSpec('goal_tolerance', DEFAULT_GOAL_TOLERANCE,
+               'final position error accepted as success [m]', 1e-5, 0.1),
+    OptionSpec('settle_time', DEFAULT_SETTLE_TIME,
+               'time after the end of the motion before judging [s]', 0.0, 10.0),
+    OptionSpec('start_timeout', DEFAULT_START_TIMEOUT, 'longest the controller may track a '
+               'motion beyond its planned end (it started late) [s]', 0.1, 60.0),
     OptionSpec('circle_duration', 5.0, 'period T of the circle, Eq. (65) [s]', 1.0, 60.0),
     OptionSpec('control_rate', 1000.0, 'sample rate of the cable trajectory [Hz]',
                100.0, 10000.0),

@@ -324,6 +324,18 @@ def test_cancel_ends_only_the_running_motion(world):
     assert sup.motion.goal_id == 'h'
 
 
+def test_abort_ends_the_running_motion_with_its_reason(world):
+    sup = world.supervisor
+    assert not sup.abort(Reason.FAULT, 'nothing runs')          # no motion: no status
+    assert world.statuses == []
+    sup.submit('g', GoalRequest(pose=GOAL), context='handle')
+    assert sup.abort(Reason.TIMEOUT, 'the run ended')
+    assert world.final('g')[1:] == (Status.ABORTED, Reason.TIMEOUT, 'the run ended')
+    assert world.ended == [('g', Status.ABORTED, 'handle')]
+    assert sup.motion is None and not sup.active
+    assert not sup.abort(Reason.FAULT, 'again')
+
+
 @pytest.mark.parametrize('option, value', [
     ('goal_tolerance', 0.0), ('goal_tolerance', float('nan')), ('settle_time', -0.1),
     ('start_timeout', 0.0), ('start_timeout', float('inf')),

@@ -48,7 +48,7 @@ import pathlib
 import threading
 import time
 
-from cdpr_common import names
+from cdpr_common import controller_status, names
 from cdpr_control.controller import ControllerState, DriveMode, JointSpaceController
 from cdpr_control.controller_config import load_controller_config
 from cdpr_kinematics import geometry, inverse_kinematics
@@ -57,8 +57,10 @@ from cdpr_kinematics.forward_kinematics import NoRealSolutionError
 from cdpr_kinematics.params import load_robot_params
 from cdpr_planning.cable_trajectory import sample_cable_trajectory
 from cdpr_planning.circle import circle_trajectory
-from cdpr_planning.goal_check import check_cable_trajectory, GoalRequest, plan_checked_move, Reason
-from cdpr_planning.goal_supervisor import Status
+from cdpr_planning.goal_check import (check_cable_trajectory, GoalRejected, GoalRequest,
+                                      plan_checked_move, Reason)
+from cdpr_planning.goal_supervisor import (DEFAULT_GOAL_TOLERANCE, DEFAULT_SETTLE_TIME,
+                                           DEFAULT_START_TIMEOUT, GoalSupervisor, Status)
 from cdpr_recording import _message_dicts as md
 from cdpr_recording.mcap_recording import McapRecorder
 from cdpr_simulation.sim_imu import quaternion_from_yaw
@@ -421,14 +423,17 @@ def _schedule(offline, rate, n_samples, estop_at):
                      tension_every=max(1, int(round(rate / offline.tension_rate))))
 
 
-def _run_loop(stack, trajectory, schedule, logs, on_start, paced):
+def _run_loop(stack, trajectory, schedule, logs, supervision, paced):
     """
     Run the control cycles; fill ``logs``; return a :class:`_LoopOutcome`.
 
     Row 0 of the sensors is filled from the plant and FK warmed up on it first.
-    ``on_start(t)`` is called once, at the cycle at which the controller starts
-    tracking. Everything the cycle uses is bound to a local name of this function
-    before the loop (no attribute lookups per cycle: it runs at 1 kHz simulated).
+    The trajectory goes to the controller at cycle ``schedule.settle``: loaded
+    directly, or, with a :class:`_GoalSupervision`, submitted to the goal
+    supervisor, which hands it over (or rejects it), and which then sees the
+    controller and the FK pose every ``supervision.every`` cycles. Everything the
+    cycle uses is bound to a local name of this function before the loop (no
+    attribute lookups per cycle: it runs at 1 kHz simulated).
     """
     controller, robot, tracker = stack.controller, stack.robot, stack.tracker
     dt = stack.dt
@@ -446,6 +451,9 @@ def _run_loop(stack, trajectory, schedule, logs, on_start, paced):
     fk_update = tracker.update_into
     robot_step = robot.step
     clock = time.perf_counter
+    if supervision is not None:
+        submit, supervise, supervise_every = (supervision.submit, supervision.update,
+                                              supervision.every)
 
     def sense(k):
         """Fill sensor row k from the plant's properties (start, after a braked step)."""
@@ -464,7 +472,10 @@ def _run_loop(stack, trajectory, schedule, logs, on_start, paced):
         nonlocal start_cycle, executed, failure
         t = k * dt
         if k == settle:
-            controller.load(trajectory)                 # starts at this cycle's update
+            if supervision is None:
+                controller.load(trajectory)             # starts at this cycle's update
+            else:
+                submit(k)                               # the supervisor loads it, or not
         if k == estop_cycle:
             controller.estop()                          # quick stop at this cycle's update
         row = sensor_log[k]
@@ -475,7 +486,6 @@ def _run_loop(stack, trajectory, schedule, logs, on_start, paced):
         state = controller.state
         if start_cycle is None and state is tracking:
             start_cycle = k
-            on_start(t)
         torques_log[k] = torque
         reference_log[k] = controller.reference_lengths
         if start_cycle is not None:
@@ -492,6 +502,8 @@ def _run_loop(stack, trajectory, schedule, logs, on_start, paced):
         if k % imu_every == 0:
             imu_index.append(k)
             imu_yaw.append(robot.imu_yaw)
+        if supervision is not None and k % supervise_every == 0:
+            supervise(k)
         executed = k + 1
         try:
             if mode is torque_mode:
@@ -520,14 +532,81 @@ def _run_loop(stack, trajectory, schedule, logs, on_start, paced):
                         wall=wall, loop_stats=loop_stats)
 
 
-def _final_goal_status(outcome, controller, end_of_motion, dt):
-    """(time [s], status, reason, message) ending a goal: ABORTED (fault, stop) or SUCCEEDED."""
-    if outcome.failure or controller.state in (ControllerState.FAULT,
-                                               ControllerState.QUICK_STOP):
-        message = outcome.failure or 'controller %s (%s)' % (controller.state.name,
-                                                             controller.fault.name)
-        return (outcome.executed * dt, int(Status.ABORTED), int(Reason.FAULT), message)
-    return (end_of_motion, int(Status.SUCCEEDED), int(Reason.NONE), '')
+class _GoalSupervision:
+    """
+    The goal's life cycle in the offline run: the planner's supervisor on simulated time.
+
+    The same :class:`~cdpr_planning.goal_supervisor.GoalSupervisor` as the planner
+    node, with the planner's default tolerances; its ports are the simulated clock,
+    the newest FK pose of the run, the planned trajectory (already checked by
+    :func:`plan_goal`), the run's status list and the controller's ``load``.
+    :meth:`update` gives it the controller's report and a tick at the publish rate
+    (the planner sees the controller status when it changes and ticks at 20 Hz).
+    """
+
+    def __init__(self, goal_id, trajectory, controller, logs, dt, every, fk_every):
+        """Create the supervisor of goal ``goal_id`` (statuses in :attr:`statuses`)."""
+        self.goal_id = str(goal_id)
+        self.every = int(every)
+        self.statuses = []
+        self._trajectory = trajectory
+        self._controller = controller
+        self._logs = logs
+        self._dt = dt
+        self._fk_every = int(fk_every)
+        self._now_ns = 0
+        self._pose = None
+        self.supervisor = GoalSupervisor(
+            clock=lambda: self._now_ns, current_pose=lambda: self._pose,
+            plan=lambda pose, request: trajectory, publish_status=self._publish_status,
+            publish_trajectory=lambda trajectory, stamp_ns: controller.load(trajectory),
+            goal_tolerance=DEFAULT_GOAL_TOLERANCE, settle_time=DEFAULT_SETTLE_TIME,
+            start_timeout=DEFAULT_START_TIMEOUT)
+
+    def _publish_status(self, goal_id, status, reason, message):
+        self.statuses.append((self._now_ns * 1e-9, int(status), int(reason), str(message)))
+
+    def _at(self, k):
+        self._now_ns = int(round(k * self._dt * 1e9))
+        newest = k - k % self._fk_every                # the newest FK cycle
+        if math.isfinite(self._logs.fk_rms[newest]):
+            self._pose = self._logs.fk_pose[newest].copy()
+
+    def submit(self, k):
+        """Submit the goal at cycle ``k``: ACCEPTED, EXECUTING and the load, or REJECTED."""
+        self._at(k)
+        self.supervisor.controller_status(controller_status.report_of(self._controller))
+        request = GoalRequest(pose=tuple(float(v) for v in self._trajectory.q[-1]),
+                              duration=float(self._trajectory.duration))
+        try:
+            self.supervisor.submit(self.goal_id, request)
+        except GoalRejected as error:
+            self._publish_status(self.goal_id, Status.REJECTED, error.reason, error.message)
+
+    def update(self, k):
+        """Give the supervisor the controller's report of cycle ``k``, then a tick."""
+        self._at(k)
+        self.supervisor.controller_status(controller_status.report_of(self._controller))
+        self.supervisor.tick()
+
+    def finish(self, outcome, last_cycle):
+        """End a motion the run did not see end: the plant stopped, or the run is over."""
+        if outcome.failure:
+            self._at(outcome.executed)
+            self.supervisor.abort(Reason.FAULT, outcome.failure)
+            return self.statuses
+        self.update(last_cycle)
+        motion = self.supervisor.motion
+        if motion is not None:
+            pose = self._pose
+            error = (math.inf if pose is None
+                     else float(np.linalg.norm(np.asarray(pose)[:3] - motion.goal_pose[:3])))
+            self.supervisor.abort(Reason.TIMEOUT, (
+                'the run ended %.3f s after the planned end of the motion, before the goal '
+                'was reached (position error %.4g m, tolerance %g m)'
+                % (motion.elapsed(self._now_ns * 1e-9) - motion.trajectory.duration, error,
+                   self.supervisor.goal_tolerance)))
+        return self.statuses
 
 
 def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
@@ -581,11 +660,14 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
     holding brakes of the plant (:meth:`SimulatedRobot.hold_step`), as the
     simulated drive node and the simulated CiA 402 drives do.
 
-    With a ``goal_id``, the goal statuses (``goal_supervisor.Status``,
-    ``goal_check.Reason``) are ACCEPTED at 0, EXECUTING when the controller
-    starts tracking, then ABORTED (FAULT) at the end of the run if the plant
-    stopped or the controller ended in FAULT or QUICK_STOP, else SUCCEEDED at
-    the planned end of the motion.
+    With a ``goal_id``, the goal runs through the planner's goal supervisor
+    (:class:`~cdpr_planning.goal_supervisor.GoalSupervisor`, the planner's default
+    tolerances, on simulated time, :class:`_GoalSupervision`): ACCEPTED and
+    EXECUTING when the motion is handed to the controller (after the settle
+    time), then SUCCEEDED once the controller holds and the FK pose is within
+    ``goal_tolerance`` of the goal, or ABORTED: FAULT when the controller stops
+    (fault, quick stop) or the plant stops, TIMEOUT when the run ends before the
+    goal is reached.
 
     Returns
     -------
@@ -599,19 +681,14 @@ def run_offline(trajectory, params=None, mismatch='default', feedforward=True,
     rate, dt = stack.rate, stack.dt
     schedule = _schedule(sim_config.offline, rate, len(trajectory), estop_at)
     logs = _Logs(schedule.n_cycles)
-    statuses = []
+    supervision = None
     if goal_id:
-        statuses.append((0.0, int(Status.ACCEPTED), int(Reason.NONE),
-                         'planned %.3f s' % trajectory.duration))
-
-    def on_start(t):
-        if goal_id:
-            statuses.append((t, int(Status.EXECUTING), int(Reason.NONE), ''))
-
-    outcome = _run_loop(stack, trajectory, schedule, logs, on_start, paced)
-    if goal_id:
-        statuses.append(_final_goal_status(outcome, stack.controller,
-                                           (schedule.settle + len(trajectory)) * dt, dt))
+        supervision = _GoalSupervision(goal_id, trajectory, stack.controller, logs, dt,
+                                       max(1, int(round(rate / PUBLISH_RATE))),
+                                       schedule.fk_every)
+    outcome = _run_loop(stack, trajectory, schedule, logs, supervision, paced)
+    statuses = [] if supervision is None else supervision.finish(
+        outcome, min(outcome.executed, schedule.n_cycles - 1))
     return _collect(trajectory, stack, schedule, logs, outcome, statuses,
                     {'mismatch': mismatch, 'feedforward': feedforward, 'seed': seed,
                      'paced': paced, 'goal_id': goal_id})

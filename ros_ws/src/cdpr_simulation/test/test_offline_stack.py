@@ -14,11 +14,13 @@
 """Tests of the offline run of the stack (planning, controller, plant, FK, recording)."""
 
 import dataclasses
+import re
 
 from cdpr_common import names
 from cdpr_control.controller import ControllerState, DriveMode
 from cdpr_control.controller_config import EStopMode, load_controller_config
 from cdpr_kinematics.params import load_robot_params
+from cdpr_planning import goal_supervisor
 from cdpr_planning.goal_check import GoalRejected, Reason
 from cdpr_planning.goal_supervisor import Status
 from cdpr_recording import report
@@ -55,6 +57,13 @@ def test_goal_run_reaches_the_goal_and_reports_statuses(goal_run):
     assert np.linalg.norm(run.true_pose[-1, :3] - GOAL[:3]) < 1e-3
     assert [s[1] for s in run.goal_statuses] == [
         Status.ACCEPTED, Status.EXECUTING, Status.SUCCEEDED]
+    # The planner's supervisor on simulated time: handed over after the settle time,
+    # judged once the controller holds after the planned end, by the FK pose.
+    (accepted, *_), (executing, *_), (t_end, _, reason, message) = run.goal_statuses
+    assert accepted == executing == pytest.approx(run.trajectory_start)
+    assert t_end >= run.trajectory_start + trajectory.duration - 1e-9 and reason == Reason.NONE
+    error = float(re.search(r'within ([0-9.e+-]+) m', message).group(1))
+    assert error <= goal_supervisor.DEFAULT_GOAL_TOLERANCE
     assert run.trajectory_start == pytest.approx(0.1)
     # Unpaced: no overruns by construction; the controller's compute time is measured.
     assert run.info['overruns'] == 0 and np.all(run.compute_time > 0.0)
@@ -90,6 +99,18 @@ def test_recording_round_trip_gives_the_same_summary(goal_run, tmp_path):
     blended = window & (run.t >= run.trajectory_start
                         + load_controller_config().start_blend_time + 1e-9)
     assert np.max(np.abs(run.reference_lengths[blended] - planned[blended[window]])) < 1e-6
+
+
+def test_goal_for_a_stopped_controller_is_rejected_and_nothing_moves():
+    params = load_robot_params()
+    trajectory = offline_stack.plan_goal(params, GOAL, duration=0.6)
+    run = offline_stack.run_offline(trajectory, params, sim_config=_short_config(),
+                                    goal_id='g', estop_at=0.05)   # before the handover
+    (t, status, reason, message), = run.goal_statuses
+    assert (status, reason) == (Status.REJECTED, Reason.FAULT) and 'QUICK_STOP' in message
+    assert t == pytest.approx(0.1)
+    assert not np.any(run.states == ControllerState.TRACKING)
+    np.testing.assert_array_equal(run.lengths[-1], run.lengths[60])   # held on the brakes
 
 
 def test_feedforward_beats_pid_alone():
