@@ -11,7 +11,7 @@
 # WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
 # See the License for the specific language governing permissions and
 # limitations under the License.
-"""Simulated-over-CAN mode with the real plant (cdpr_control SimulatedRobot) and the IK homing."""
+"""Simulated-over-CAN mode with the real plant (cdpr_simulation SimulatedRobot), IK homing."""
 
 import can
 from cdpr_hw_can import (emcy, homing, nmt, objects as od, sim_can_rig, sim_can_robot,

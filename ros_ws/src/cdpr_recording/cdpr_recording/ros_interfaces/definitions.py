@@ -19,7 +19,7 @@ Lookup order for a type ``pkg/kind/Type`` (kind = msg, srv or action):
 1. the ament index, when ``AMENT_PREFIX_PATH`` is set:
    ``<prefix>/share/<pkg>/<kind>/<Type>.<kind>`` for each prefix in order;
 2. for ``cdpr_msgs``: the source tree of this repository
-   (``ros_ws/src/cdpr_msgs`` next to the cdpr_control package);
+   (``ros_ws/src/cdpr_msgs`` next to the cdpr_recording package);
 3. the standard definitions bundled beside this module
    (``<pkg>/<kind>/<Type>.<kind>``, transcribed from ROS 2 Jazzy, each file
    naming its source).
