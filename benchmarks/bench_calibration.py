@@ -42,14 +42,16 @@ reading the MCAP, which ``cdpr calibrate`` does). Per seed:
 - wall times of the run and of the calibration [s].
 
 Medians at the end. Usage: ``python benchmarks/bench_calibration.py [--seeds 20]
-[--preset geometry-3mm] [--poses 60]``.
+[--preset geometry-3mm] [--poses 120] [--write-params DIR]``.
 """
 
 import argparse
+import pathlib
 import statistics
 import sys
 import time
 
+from cdpr_kinematics.planning.excitation import DEFAULT_POSES
 import numpy as np
 
 
@@ -58,14 +60,17 @@ def main(argv=None):
     parser.add_argument('--seeds', type=int, default=20)
     parser.add_argument('--first-seed', type=int, default=1)
     parser.add_argument('--preset', default='geometry-3mm')
-    parser.add_argument('--poses', type=int, default=60)
+    parser.add_argument('--poses', type=int, default=DEFAULT_POSES)
     parser.add_argument('--dwell', type=float, default=0.8)
     parser.add_argument('--max-std', type=float, default=5e-5)
+    parser.add_argument('--write-params', metavar='DIR', default=None,
+                        help='write each seed\'s calibrated parameter file to '
+                             'DIR/calibrated_seed<S>.yaml (for `cdpr sim circle --params`)')
     args = parser.parse_args(argv)
     from cdpr_control import offline_stack
     from cdpr_control.calibrate_cli import calibrate
     from cdpr_kinematics import calibration
-    from cdpr_kinematics.params import load_robot_params
+    from cdpr_kinematics.params import load_robot_params, write_robot_params
     from cdpr_kinematics.planning.excitation import plan_excitation
     params = load_robot_params()
     tick = time.perf_counter()
@@ -87,6 +92,12 @@ def main(argv=None):
             'desired_t': run.t, 'desired_pose': run.reference_pose, 'truth': run.truth}
         out = calibrate(measurements, params, max_std=args.max_std)
         result, comparison = out['result'], out['comparison']
+        if args.write_params:
+            pathlib.Path(args.write_params).mkdir(parents=True, exist_ok=True)
+            write_robot_params(out['calibrated_params'], pathlib.Path(args.write_params)
+                               / ('calibrated_seed%d.yaml' % seed),
+                               comment='bench_calibration.py, %s seed %d, %d poses'
+                               % (args.preset, seed, args.poses))
         samples = out['samples']
         # True poses at the samples (simulation only: for this figure, not the calibration).
         used_t = samples.t[result.used]

@@ -36,6 +36,7 @@ import time
 
 from cdpr_kinematics.cli_args import (
     add_parser, finite_float, integer_type, non_negative_float, one_line)
+from cdpr_kinematics.planning.excitation import DEFAULT_POSES as EXCITATION_POSES
 from cdpr_kinematics.planning.goal_check import GoalRejected
 
 DEFAULT_OUT = {'circle': 'runs/circle', 'goal': 'runs/goal', 'excite': 'runs/excite'}
@@ -106,8 +107,9 @@ def register(subparsers):
     excite = add_parser(
         motions, 'excite', help='the excitation motion of the self-calibration: dwell poses '
                                 'for `cdpr calibrate` (planning.excitation)')
-    excite.add_argument('--poses', type=integer_type(low=20, high=500), default=60,
-                        metavar='N', help='number of dwell poses (default 60)')
+    excite.add_argument('--poses', type=integer_type(low=20, high=500),
+                        default=EXCITATION_POSES, metavar='N',
+                        help='number of dwell poses (default %d)' % EXCITATION_POSES)
     excite.add_argument('--dwell', type=finite_float, default=0.8, metavar='T',
                         help='hold at each pose [s] (default 0.8; the calibration averages '
                              'the last 0.1 s)')

@@ -21,26 +21,34 @@ followed by a hold of ``dwell`` seconds, during which the calibration averages
 the encoder lengths and torques (:func:`cdpr_kinematics.calibration.dwell_samples`).
 
 The dwell poses are chosen among quasi-random candidates (a scrambled Halton
-sequence over x, y, z, psi, theta) that are in the dynamic feasible workspace
-at rest with a tension margin of at least ``min_margin`` (the static box of
-Eq. 63, cable diameter as clearance). From those, a greedy D-optimal design picks
-the poses one at a time, each maximising ``log det(I_0 + sum_i J_i^T J_i)`` of the
-reduced identification Jacobian (:func:`cdpr_kinematics.calibration.reduced_problem`)
+sequence over x, y, z, psi, theta in ``EXCITATION_BOX``, which spans the frame:
+the far poses are the ones that separate the vertical anchor coordinates from
+the length offsets) that are in the dynamic feasible workspace at rest with a
+tension margin of at least ``min_margin`` (the static box of Eq. 63, cable
+diameter as clearance) and whose feedforward tensions at rest stay
+``tension_headroom`` below f_max. The headroom is for the robot being calibrated:
+its geometry is off, so its position loop pulls the redundant cables against each
+other (in the ``geometry-3mm`` simulation up to 13 N above the planned tension at
+a dwell), and a dwell planned at 41 N of a 50 N limit faulted the controller
+(TENSION_LIMIT). From the candidates, a greedy D-optimal design picks the poses
+one at a time, each maximising ``log det(I_0 + sum_i J_i^T J_i)`` of the reduced
+identification Jacobian (:func:`cdpr_kinematics.calibration.reduced_problem`)
 restricted to the 42 parameter directions that are not gauges; the rank-3
 update of each candidate uses the matrix determinant lemma. The poses are then
 visited in nearest-neighbour order from the start pose.
 
 The sampled motion passes :func:`~cdpr_kinematics.planning.goal_check.check_cable_trajectory`
 (cable lengths, dynamic feasible workspace along the path, tension limits), as the
-circle and the goals do; a move that fails it has its dwell pose removed and the
-motion is planned again.
+circle and the goals do, and its feedforward tensions stay ``tension_headroom``
+below f_max on the moves too; a move that fails has its dwell pose removed and
+the motion is planned again.
 """
 
 import math
 
 from cdpr_kinematics import calibration
 from cdpr_kinematics.planning.cable_trajectory import CableTrajectory, sample_cable_trajectory
-from cdpr_kinematics.planning.goal_check import check_cable_trajectory, GoalRejected
+from cdpr_kinematics.planning.goal_check import check_cable_trajectory, GoalRejected, Reason
 from cdpr_kinematics.planning.limits import MotionLimits
 from cdpr_kinematics.planning.point_to_point import (MIN_MOVE_DURATION, min_move_duration,
                                                      point_to_point)
@@ -49,17 +57,27 @@ from cdpr_kinematics.planning.pose_trajectory import TrajectoryError
 from cdpr_kinematics.validation import integer, real, real_array
 import numpy as np
 
-__all__ = ['EXCITATION_BOX', 'ExcitationError', 'SegmentedTrajectory', 'excitation_poses',
-           'plan_excitation']
+__all__ = ['DEFAULT_POSES', 'DEFAULT_TENSION_HEADROOM', 'EXCITATION_BOX', 'ExcitationError',
+           'SegmentedTrajectory', 'excitation_poses', 'plan_excitation']
 
 #: Sampled fields of a CableTrajectory (besides t, rate, name).
 _FIELDS = ('q', 'qd', 'qdd', 'lengths', 'velocities', 'accelerations', 'tensions',
            'tension_feasible', 'tension_margin')
 #: Name of the excitation trajectory.
 EXCITATION_NAME = 'excitation'
-#: Candidate box (low, high) of (x, y, z, psi, theta) [m, m, m, rad, rad].
-EXCITATION_BOX = ((-0.4, -0.4, -0.25, -1.2, math.radians(15.0)),
-                  (0.4, 0.4, 0.3, 1.2, math.radians(165.0)))
+#: Candidate box (low, high) of (x, y, z, psi, theta) [m, m, m, rad, rad], clipped to
+#: the frame (|x|, |y|, |z| <= L_A / 2) and to [theta_min, theta_max]; the feasibility
+#: filter cuts it to the workspace (the shipped robot: |x|, |y| <= 0.53 m,
+#: z in [-0.35, 0.31] m, |psi| <= 0.75 rad).
+EXCITATION_BOX = ((-0.6, -0.6, -0.45, -0.8, 0.0), (0.6, 0.6, 0.4, 0.8, math.pi))
+#: Default number of dwell poses: 120 (213 s of motion with the default limits and dwell).
+#: With 60, the weakest identified directions left 0.12-0.43 mm of static pose error on
+#: the circle in the geometry-3mm simulation, up to +38 % of its true Cartesian error.
+DEFAULT_POSES = 120
+#: Default number of quasi-random candidates (about 1900 of them feasible in the box).
+DEFAULT_CANDIDATES = 20000
+#: Default distance of the planned tensions below f_max [N] (module docstring).
+DEFAULT_TENSION_HEADROOM = 15.0
 #: Start and end of the motion: the home pose of the offline stack.
 DEFAULT_START_POSE = (0.0, 0.0, 0.1, 0.0, 0.5 * math.pi)
 
@@ -108,8 +126,10 @@ class SegmentedTrajectory(PoseTrajectory):
         return tuple(a.reshape(shape + (5,)) for a in (q, qd, qdd))
 
 
-def _candidates(params, n_candidates, seed, min_margin, box):
+def _candidates(params, n_candidates, seed, min_margin, box, headroom=0.0):
+    """Feasible candidates (C, 5) and their feedforward tensions at rest (C, 8) [N]."""
     from scipy.stats import qmc
+    from cdpr_kinematics.planning.cable_trajectory import feedforward_tensions
     from cdpr_kinematics.workspace import trajectory_feasibility
     low, high = (np.asarray(b, dtype=float) for b in box)
     high = high.copy()
@@ -123,11 +143,16 @@ def _candidates(params, n_candidates, seed, min_margin, box):
     zero = np.zeros_like(x)
     batch = trajectory_feasibility(x, zero, zero, params, clearance=params.cable_diameter)
     keep = batch.feasible & (batch.margin >= min_margin)
-    return x[keep]
+    x = x[keep]
+    zero = np.zeros_like(x)
+    tensions, feasible, _ = feedforward_tensions(x, zero, zero, params)
+    keep = feasible & np.all(tensions <= np.asarray(params.f_max) - headroom, axis=1)
+    return x[keep], tensions[keep]
 
 
-def excitation_poses(params, n_poses=60, n_candidates=3000, seed=0, min_margin=2.0,
-                     box=EXCITATION_BOX, start_pose=DEFAULT_START_POSE):
+def excitation_poses(params, n_poses=DEFAULT_POSES, n_candidates=DEFAULT_CANDIDATES, seed=0,
+                     min_margin=2.0, box=EXCITATION_BOX, start_pose=DEFAULT_START_POSE,
+                     tension_headroom=DEFAULT_TENSION_HEADROOM):
     """
     Choose the dwell poses: feasible at rest, greedy D-optimal, nearest-neighbour order.
 
@@ -147,6 +172,8 @@ def excitation_poses(params, n_poses=60, n_candidates=3000, seed=0, min_margin=2
         Candidate box (low, high) [m, m, m, rad, rad].
     start_pose : array_like, shape (5,)
         Where the tour starts.
+    tension_headroom : float
+        Smallest distance of the feedforward tensions at rest below f_max [N].
 
     Returns
     -------
@@ -164,11 +191,12 @@ def excitation_poses(params, n_poses=60, n_candidates=3000, seed=0, min_margin=2
     seed = integer('seed', seed, ExcitationError, low=0, high=2 ** 32 - 1)
     min_margin = real('min_margin', min_margin, ExcitationError, low=0.0)
     start = real_array('start_pose', start_pose, shape=(5,), error=ExcitationError)
-    pool = _candidates(params, n_candidates, seed, min_margin, box)
+    headroom = real('tension_headroom [N]', tension_headroom, ExcitationError, low=0.0)
+    pool, _ = _candidates(params, n_candidates, seed, min_margin, box, headroom)
     if len(pool) < n_poses:
         raise ExcitationError('only %d of %d candidates are feasible at rest with a %.1f N '
-                              'margin; %d poses asked' % (len(pool), n_candidates, min_margin,
-                                                          n_poses))
+                              'margin and tensions %.1f N below f_max; %d poses asked'
+                              % (len(pool), n_candidates, min_margin, headroom, n_poses))
     lengths, jac_q, jac_theta = calibration.model_jacobians(
         pool, np.zeros(calibration.N_PARAMETERS), params)
     gauges = calibration.gauge_basis(params)
@@ -244,8 +272,9 @@ def _sample(segments, params, rate):
     return CableTrajectory(t=np.arange(n) / rate, rate=rate, name=EXCITATION_NAME, **arrays)
 
 
-def plan_excitation(params, n_poses=60, dwell=0.8, seed=0, start_pose=DEFAULT_START_POSE,
-                    limits=None, min_margin=2.0, rate=1000.0, max_attempts=20):
+def plan_excitation(params, n_poses=DEFAULT_POSES, dwell=0.8, seed=0, start_pose=DEFAULT_START_POSE,
+                    limits=None, min_margin=2.0, rate=1000.0, max_attempts=20,
+                    tension_headroom=DEFAULT_TENSION_HEADROOM):
     """
     Plan the checked excitation motion of the self-calibration (module docstring).
 
@@ -255,7 +284,8 @@ def plan_excitation(params, n_poses=60, dwell=0.8, seed=0, start_pose=DEFAULT_ST
         Nominal model (the one the robot runs when it is calibrated).
     n_poses : int
         Number of dwell poses (56 parameters, 3 redundant lengths per pose: at
-        least 19 see every direction once; 40-80 average the noise down).
+        least 19 see every direction once; more average the noise down, the weak
+        directions with it: ``DEFAULT_POSES``).
     dwell : float
         Hold at each pose [s], in [0.2, 10] (the calibration averages the last 0.1 s).
     seed : int
@@ -270,6 +300,9 @@ def plan_excitation(params, n_poses=60, dwell=0.8, seed=0, start_pose=DEFAULT_ST
         Sample rate [Hz] (the control rate).
     max_attempts : int
         Dwell poses that may be dropped because a move fails the checks.
+    tension_headroom : float
+        Smallest distance of the feedforward tensions below f_max [N], at the dwell
+        poses and along the moves (module docstring).
 
     Returns
     -------
@@ -290,20 +323,37 @@ def plan_excitation(params, n_poses=60, dwell=0.8, seed=0, start_pose=DEFAULT_ST
         raise ExcitationError('limits must be MotionLimits, got %r' % (limits,))
     start = real_array('start_pose', start_pose, shape=(5,), error=ExcitationError)
     poses = list(excitation_poses(params, n_poses, seed=seed, min_margin=min_margin,
-                                  start_pose=start))
+                                  start_pose=start, tension_headroom=tension_headroom))
     rate = real('rate [Hz]', rate, ExcitationError, low=1.0, high=1e5)
+    cap = np.asarray(params.f_max, dtype=float) - tension_headroom
+    failed = -1
     for _ in range(max_attempts + 1):
         segments = _segments(start, poses, dwell, limits, rate)
         trajectory = SegmentedTrajectory(segments, name=EXCITATION_NAME)
         cable = _sample(segments, params, rate)
         try:
             check_cable_trajectory(cable, params)
-            return cable
+            over = np.flatnonzero(np.any(cable.tensions > cap, axis=1))
+            if not len(over):
+                return cable
+            raise GoalRejected(
+                Reason.TENSION_LIMITS, 'feedforward tension %.2f N at t = %.3f s: less than '
+                'the %.1f N headroom below f_max' % (np.max(cable.tensions[over[0]]),
+                                                     cable.t[over[0]], tension_headroom),
+                time=float(cable.t[over[0]]))
         except GoalRejected as rejection:
             if rejection.time is None or len(poses) <= 12:
                 raise
             k = int(np.searchsorted(trajectory.starts, rejection.time, side='right') - 1)
             # Segment 2j is the move to pose j, 2j + 1 its dwell, the last the return.
-            poses.pop(min(k // 2, len(poses) - 1))
+            # The move to pose j fails: drop pose j; if the move to its successor
+            # (now the same segment) fails too, the start of the move is the
+            # problem (a pose that every neighbour reaches through a cable
+            # collision): drop pose j - 1 instead.
+            j = min(k // 2, len(poses) - 1)
+            if j == failed and j > 0:
+                j -= 1
+            failed = j
+            poses.pop(j)
     raise ExcitationError('no excitation passed the checks after dropping %d poses'
                           % max_attempts)
