@@ -64,7 +64,7 @@ def main(argv=None):
     parser.add_argument('--dwell', type=float, default=0.8)
     parser.add_argument('--max-std', type=float, default=5e-5)
     parser.add_argument('--write-params', metavar='DIR', default=None,
-                        help='write each seed\'s calibrated parameter file to '
+                        help="write each seed's calibrated parameter file to "
                              'DIR/calibrated_seed<S>.yaml (for `cdpr sim circle --params`)')
     args = parser.parse_args(argv)
     from cdpr_control import offline_stack

@@ -132,3 +132,23 @@ def test_sim_excite_refuses_bad_arguments_before_any_motion(tmp_path, capsys):
     err = capsys.readouterr().err
     assert 'dwell' in err and 'nothing moved' in err and len(err.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_sim_excite_plans_the_default_dwell_poses(tmp_path, capsys, monkeypatch):
+    """Without --poses, the excitation has excitation.DEFAULT_POSES (120) dwell poses."""
+    from cdpr_kinematics.planning import excitation
+    asked = {}
+
+    def plan(params, n_poses, dwell, seed):
+        asked.update(n_poses=n_poses, dwell=dwell, seed=seed)
+        raise excitation.ExcitationError('stop before any motion')
+
+    monkeypatch.setattr(excitation, 'plan_excitation', plan)
+    out = tmp_path / 'excite'
+    assert main(['sim', 'excite', '--out', str(out)]) == 2
+    assert 'stop before any motion' in capsys.readouterr().err
+    assert asked == {'n_poses': excitation.DEFAULT_POSES, 'dwell': 0.8, 'seed': 0}
+    assert excitation.DEFAULT_POSES == 120
+    assert main(['sim', 'excite', '--poses', '60', '--out', str(out)]) == 2
+    assert asked['n_poses'] == 60
+    assert not out.exists()

@@ -300,4 +300,3 @@ def test_excitation_tension_headroom_bites(params):
     assert np.max(trajectory.tensions - params.f_max) <= -headroom
     with pytest.raises(excitation.ExcitationError, match='tension_headroom'):
         excitation.excitation_poses(params, 14, tension_headroom=-1.0)
-

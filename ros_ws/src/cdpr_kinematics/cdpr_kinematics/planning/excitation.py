@@ -272,9 +272,9 @@ def _sample(segments, params, rate):
     return CableTrajectory(t=np.arange(n) / rate, rate=rate, name=EXCITATION_NAME, **arrays)
 
 
-def plan_excitation(params, n_poses=DEFAULT_POSES, dwell=0.8, seed=0, start_pose=DEFAULT_START_POSE,
-                    limits=None, min_margin=2.0, rate=1000.0, max_attempts=20,
-                    tension_headroom=DEFAULT_TENSION_HEADROOM):
+def plan_excitation(params, n_poses=DEFAULT_POSES, dwell=0.8, seed=0,
+                    start_pose=DEFAULT_START_POSE, limits=None, min_margin=2.0, rate=1000.0,
+                    max_attempts=20, tension_headroom=DEFAULT_TENSION_HEADROOM):
     """
     Plan the checked excitation motion of the self-calibration (module docstring).
 
