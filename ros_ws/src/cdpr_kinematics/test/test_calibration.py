@@ -300,3 +300,36 @@ def test_excitation_tension_headroom_bites(params):
     assert np.max(trajectory.tensions - params.f_max) <= -headroom
     with pytest.raises(excitation.ExcitationError, match='tension_headroom'):
         excitation.excitation_poses(params, 14, tension_headroom=-1.0)
+
+
+def test_excitation_drops_the_start_of_a_move_that_fails_twice(params, monkeypatch):
+    """
+    A pose that every move out of it fails from loses its successor once, then itself.
+
+    The check rejects any move that starts at pose X (as a cable collision on the way
+    out of X would): the first rejection drops X's successor, the second, in the same
+    segment, drops X; the motion then passes with every other pose kept, in order.
+    """
+    poses = excitation.excitation_poses(params, 14, n_candidates=1500)
+    bad = poses[5]
+    monkeypatch.setattr(excitation, 'excitation_poses', lambda *a, **k: poses.copy())
+    rejected = []
+
+    def check(cable, params_):
+        at_bad = np.flatnonzero(np.all(np.abs(cable.q - bad) < 1e-12, axis=1))
+        if len(at_bad):
+            t = cable.t[at_bad[-1] + 1]
+            rejected.append(t)
+            raise excitation.GoalRejected(excitation.Reason.OUTSIDE_WORKSPACE, 'leaves X',
+                                          time=float(t))
+
+    monkeypatch.setattr(excitation, 'check_cable_trajectory', check)
+    trajectory = excitation.plan_excitation(params, dwell=0.3)
+    assert len(rejected) == 2
+    expected = np.delete(poses, [5, 6], axis=0)
+    at_rest = np.all(trajectory.qd == 0.0, axis=1)
+    held = [q for q in expected if np.any(np.all(np.abs(trajectory.q[at_rest] - q) < 1e-12,
+                                                 axis=1))]
+    assert len(held) == len(expected)
+    for dropped in (bad, poses[6]):
+        assert not np.any(np.all(np.abs(trajectory.q - dropped) < 1e-12, axis=1))
