@@ -568,7 +568,9 @@ class _GoalSupervision:
 
     def _at(self, k):
         self._now_ns = int(round(k * self._dt * 1e9))
-        newest = k - k % self._fk_every                # the newest FK cycle
+        # The newest FK cycle (a plant that stops in the last cycle ends at n_cycles).
+        newest = min(k, len(self._logs.fk_rms) - 1)
+        newest -= newest % self._fk_every
         if math.isfinite(self._logs.fk_rms[newest]):
             self._pose = self._logs.fk_pose[newest].copy()
 

@@ -113,6 +113,34 @@ def test_goal_for_a_stopped_controller_is_rejected_and_nothing_moves():
     np.testing.assert_array_equal(run.lengths[-1], run.lengths[60])   # held on the brakes
 
 
+@pytest.mark.parametrize('fail_at', ['middle', 'last'])
+def test_a_plant_that_stops_aborts_the_goal_with_the_reason(monkeypatch, fail_at):
+    from cdpr_simulation import simulated_robot
+    params = load_robot_params()
+    config = _short_config()
+    trajectory = offline_stack.plan_goal(params, GOAL, duration=0.6)
+    n_cycles = 100 + len(trajectory) + 200          # settle, motion, final hold (1 kHz)
+    fail_cycle = 400 if fail_at == 'middle' else n_cycles - 1
+    original, calls = simulated_robot.SimulatedRobot.step, []
+
+    def step(self, torques, dt, out=None):
+        calls.append(dt)
+        if len(calls) > fail_cycle:
+            raise simulated_robot.PlantStateError('injected at cycle %d' % fail_cycle)
+        return original(self, torques, dt, out)
+
+    monkeypatch.setattr(simulated_robot.SimulatedRobot, 'step', step)
+    run = offline_stack.run_offline(trajectory, params, sim_config=config, goal_id='g')
+    assert 'injected' in run.info['failure']
+    t, status, reason, message = run.goal_statuses[-1]
+    if fail_at == 'middle':          # during the motion: the goal ends with the plant
+        assert (status, reason) == (Status.ABORTED, Reason.FAULT) and 'injected' in message
+        assert t == pytest.approx((fail_cycle + 1) * 1e-3)
+    else:                            # in the final hold: the goal was reached before
+        assert (status, reason) == (Status.SUCCEEDED, Reason.NONE)
+        assert t < fail_cycle * 1e-3
+
+
 def test_feedforward_beats_pid_alone():
     params = load_robot_params()
     trajectory = offline_stack.plan_goal(params, GOAL, duration=0.6)
