@@ -95,10 +95,10 @@ def rosdep_key(module):
     return None
 
 
-def imported_modules(package_dir, module_name):
-    """Top-level modules imported by the package's Python code (tests and setup.py excluded)."""
+def _imports(paths, package_dir):
+    """Top-level modules imported by the files ``paths`` -> the first file (lazy included)."""
     found = {}
-    for path in sorted((package_dir / module_name).rglob('*.py')):
+    for path in paths:
         tree = ast.parse(path.read_text(encoding='utf-8'), filename=str(path))
         for node in ast.walk(tree):
             if isinstance(node, ast.Import):
@@ -110,6 +110,11 @@ def imported_modules(package_dir, module_name):
             for name in names:
                 found.setdefault(name.split('.')[0], str(path.relative_to(package_dir)))
     return found
+
+
+def imported_modules(package_dir, module_name):
+    """Top-level modules imported by the package's Python code (tests and setup.py excluded)."""
+    return _imports(sorted((package_dir / module_name).rglob('*.py')), package_dir)
 
 
 def _setup_arguments(package_dir):
@@ -277,19 +282,8 @@ def _closure(graph, name):
 
 def _test_imports(package_dir):
     """Top-level cdpr_* modules imported by a package's own tests, with a file each."""
-    found = {}
-    for path in sorted((package_dir / 'test').glob('*.py')):
-        for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
-            if isinstance(node, ast.Import):
-                names = [alias.name for alias in node.names]
-            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-                names = [node.module]
-            else:
-                continue
-            for name in names:
-                if name.startswith('cdpr_'):
-                    found.setdefault(name.split('.')[0], path.name)
-    return found
+    found = _imports(sorted((package_dir / 'test').glob('*.py')), package_dir)
+    return {name: where for name, where in found.items() if name.startswith('cdpr_')}
 
 
 def test_workspace_dependencies_run_one_way():
