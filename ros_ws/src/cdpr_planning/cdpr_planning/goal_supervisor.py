@@ -129,6 +129,12 @@ class Motion:
         """Return the planned time left at ``now`` [s], >= 0."""
         return float(max(0.0, self.trajectory.duration - self.elapsed(now)))
 
+    def position_error(self, pose):
+        """Return the distance of ``pose`` (5,) from the goal position [m]; inf for None."""
+        if pose is None:
+            return math.inf
+        return float(np.linalg.norm(np.asarray(pose)[:3] - self.goal_pose[:3]))
+
 
 class GoalSupervisor:
     """
@@ -397,9 +403,7 @@ class GoalSupervisor:
             duration = motion.trajectory.duration
             if elapsed < duration:
                 return
-            pose = self._current_pose()
-            error = (math.inf if pose is None
-                     else float(np.linalg.norm(np.asarray(pose)[:3] - motion.goal_pose[:3])))
+            error = motion.position_error(self._current_pose())
             report = self._controller
             if report is not None and report.state is State.TRACKING:
                 if elapsed < duration + self.start_timeout:

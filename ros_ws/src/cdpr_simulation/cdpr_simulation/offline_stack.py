@@ -600,9 +600,7 @@ class _GoalSupervision:
         self.update(last_cycle)
         motion = self.supervisor.motion
         if motion is not None:
-            pose = self._pose
-            error = (math.inf if pose is None
-                     else float(np.linalg.norm(np.asarray(pose)[:3] - motion.goal_pose[:3])))
+            error = motion.position_error(self._pose)
             self.supervisor.abort(Reason.TIMEOUT, (
                 'the run ended %.3f s after the planned end of the motion, before the goal '
                 'was reached (position error %.4g m, tolerance %g m)'
