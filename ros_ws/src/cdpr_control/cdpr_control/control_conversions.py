@@ -28,7 +28,7 @@ the end) that are interpolated back to the control rate
 import array
 import dataclasses
 
-from cdpr_common import names
+from cdpr_common import controller_status, names
 from cdpr_common.kinematics_conversions import (doubles, duration_seconds, header,
                                                 MessageConversionError)
 from cdpr_planning import waypoints
@@ -219,27 +219,15 @@ def controller_status_msg(stamp, controller, refusal=None):
     """
     from builtin_interfaces.msg import Time
     from cdpr_msgs.msg import ControllerStatus
-    events = controller.events
-    last = events[-1] if events else None   # appended by the loop thread, never removed
-    msg = ControllerStatus(
-        header=header(stamp, ''), state=int(controller.state), fault=int(controller.fault),
-        stop_latched=bool(controller.stop_latched), progress=float(controller.progress))
-    if last is None:
-        msg.last_event = ControllerStatus.EVENT_NONE
-        msg.last_event_cable = -1
-    else:
-        msg.last_event = int(last.event)
-        msg.last_event_message = str(last.message)
-        msg.last_event_cable = int(last.cable)
-    if refusal is None:
-        msg.refusal = ControllerStatus.REFUSAL_NONE
-    else:
-        kind, text, stamp_ns = refusal
-        msg.refusal = int(kind)
-        msg.refusal_message = str(text)
-        sec, nanosec = divmod(int(stamp_ns), 1_000_000_000)
-        msg.refused_stamp = Time(sec=sec, nanosec=nanosec)
-    return msg
+    report = controller_status.report_of(controller, refusal)   # the one reading rule
+    sec, nanosec = divmod(report.refused_stamp_ns, 1_000_000_000)
+    return ControllerStatus(
+        header=header(stamp, ''), state=int(report.state), fault=int(report.fault),
+        stop_latched=report.stop_latched, progress=report.progress,
+        last_event=int(report.last_event), last_event_message=report.last_event_message,
+        last_event_cable=report.last_event_cable, refusal=report.refusal,
+        refusal_message=report.refusal_message,
+        refused_stamp=Time(sec=sec, nanosec=nanosec))
 
 
 def key_samples(n, decimation):
