@@ -650,19 +650,36 @@ class Observer:
         return received[0]
 
     # ------------------------------------------------- requests from here
-    def call(self, srv_type, name, request=None, timeout=30.0):
-        """Call service ``name`` from the observer node; return the response."""
+    def call(self, srv_type, name, request=None, timeout=30.0, retry_after=None):
+        """
+        Call service ``name`` from the observer node; return the response.
+
+        ``retry_after`` [s], for idempotent queries only, sends the request again when
+        no response came within that time, until ``timeout``. A server whose process
+        has not yet discovered this client's response reader drops the response
+        ("failed to send response (timeout)", rmw_cyclonedds #74 and PR #187): a
+        discovery race that ``wait_for_service`` cannot rule out, seen on a loaded
+        machine in CI. A repeated request finds the reader discovered.
+        """
         client = self._clients.get(name)
         if client is None:
             client = self._clients[name] = self.node.create_client(srv_type, name)
         if not client.wait_for_service(timeout_sec=timeout):
             raise AssertionError('service %s not available within %g s' % (name, timeout))
-        future = client.call_async(request if request is not None else srv_type.Request())
-        done = threading.Event()
-        future.add_done_callback(lambda _: done.set())
-        if not done.wait(timeout):
-            raise AssertionError('no response from %s within %g s' % (name, timeout))
-        return future.result()
+        deadline = time.monotonic() + timeout
+        attempts = 0
+        while True:
+            attempts += 1
+            future = client.call_async(request if request is not None else srv_type.Request())
+            done = threading.Event()
+            future.add_done_callback(lambda _: done.set())
+            left = deadline - time.monotonic()
+            if done.wait(max(0.0, min(left, retry_after or left))):
+                return future.result()
+            client.remove_pending_request(future)
+            if time.monotonic() >= deadline:
+                raise AssertionError('no response from %s within %g s (%d request%s)'
+                                     % (name, timeout, attempts, 's' if attempts > 1 else ''))
 
     def trigger(self, name, timeout=30.0):
         """Call a std_srvs/Trigger service; return (success, message)."""
@@ -673,14 +690,14 @@ class Observer:
     def lifecycle_state(self, node='/drive_bridge'):
         """Return the label of a lifecycle node's state (its get_state service)."""
         from lifecycle_msgs.srv import GetState
-        return self.call(GetState, node + '/get_state').current_state.label
+        return self.call(GetState, node + '/get_state', retry_after=5.0).current_state.label
 
     def parameter(self, node, name):
         """Return a parameter's value (get_parameters service of ``node``)."""
         from rcl_interfaces.msg import ParameterType
         from rcl_interfaces.srv import GetParameters
         value = self.call(GetParameters, node + '/get_parameters',
-                          GetParameters.Request(names=[name])).values[0]
+                          GetParameters.Request(names=[name]), retry_after=5.0).values[0]
         if value.type == ParameterType.PARAMETER_DOUBLE:
             return value.double_value
         raise AssertionError('parameter %s of %s has type %d' % (name, node, value.type))

@@ -50,7 +50,10 @@ def _wait_lifecycle(stack, state, timeout=60.0):
     seen = []
 
     def reached():
-        seen.append(observer.lifecycle_state('/drive_bridge'))
+        try:
+            seen.append(observer.lifecycle_state('/drive_bridge'))
+        except AssertionError as error:  # no service or no response: say which
+            seen.append(str(error))
         return seen[-1] == state
     try:
         observer.wait_for(reached, timeout, '/drive_bridge %s' % state)
