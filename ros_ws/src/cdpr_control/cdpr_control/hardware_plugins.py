@@ -33,7 +33,7 @@ controller node creates it in its own process (:mod:`cdpr_control.controller_nod
 No ROS import here.
 """
 
-from importlib import metadata
+from cdpr_common import plugins
 
 #: Entry-point group of the hardware backends.
 HARDWARE_GROUP = 'cdpr_control.hardware'
@@ -43,16 +43,9 @@ class HardwarePluginError(ValueError):
     """No backend of that name, or one that does not load."""
 
 
-def _entry_points():
-    points = metadata.entry_points()
-    if hasattr(points, 'select'):           # Python >= 3.10
-        return list(points.select(group=HARDWARE_GROUP))
-    return list(points.get(HARDWARE_GROUP, ()))   # pragma: no cover (3.9)
-
-
 def available_hardware():
     """Return the names of the installed backends, sorted."""
-    return sorted({point.name for point in _entry_points()})
+    return plugins.plugin_names(HARDWARE_GROUP)
 
 
 def hardware_node_class(name):
@@ -65,13 +58,4 @@ def hardware_node_class(name):
         No such backend installed, or its module does not import.
 
     """
-    points = [point for point in _entry_points() if point.name == name]
-    if not points:
-        raise HardwarePluginError(
-            'no hardware backend %r in entry-point group %s; installed: %s'
-            % (name, HARDWARE_GROUP, ', '.join(available_hardware()) or 'none'))
-    try:
-        return points[0].load()
-    except (ImportError, AttributeError) as error:
-        raise HardwarePluginError('hardware backend %r (%s) does not load: %s'
-                                  % (name, points[0].value, error)) from None
+    return plugins.load_plugin(HARDWARE_GROUP, name, HardwarePluginError, 'hardware backend')

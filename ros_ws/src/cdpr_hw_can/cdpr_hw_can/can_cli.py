@@ -81,7 +81,7 @@ def sim_drives_command(args):
     buses = sim_can_robot.open_sim_buses(config, args.interface, channels)
     plant = winch_plant.WinchPlant(inertia=np.full(8, 1.2e-4), winch_radius=0.03,
                                    tension=10.0, viscous=5.3e-4)
-    robot = sim_can_robot.SimCanRobot(config, plant, buses)
+    robot = sim_can_robot.SimCanRobot(config, plant, buses, real_time=True)
     robot.start()
     print('simulated drives %s on %s (%s); Ctrl-C to stop'
           % ([d.node_id for d in config.drives], ', '.join(

@@ -159,7 +159,9 @@ class CanDriveHardware(HardwareInterface):
     def _make_simulator(self, config):
         from cdpr_hw_can import sim_can_robot
         plant = self.plant_factory(config.home_pose)
-        return sim_can_robot.SimCanRobot(config, plant, sim_can_robot.open_sim_buses(config))
+        # The loop runs at its real period: the plant keeps time through skipped cycles.
+        return sim_can_robot.SimCanRobot(config, plant, sim_can_robot.open_sim_buses(config),
+                                         real_time=True)
 
     def _poll_while(self):
         # Until the loop polls (or the simulator goes): then the loop's thread alone.

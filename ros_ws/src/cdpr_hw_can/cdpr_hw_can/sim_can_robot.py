@@ -19,7 +19,14 @@ as to the real ones (same buses, node ids, PDOs), through python-can's
 ``virtual`` interface in one process or ``udp_multicast`` across processes.
 At each SYNC the drives of that bus send their TPDOs and latch their torque;
 once every live bus has seen its SYNC of the cycle the plant advances by one
-control period with the drives' winch torques.  A drive that does not produce
+control period with the drives' winch torques. With ``real_time`` the plant also
+keeps time with the clock: the world does not wait for a late master. At the first
+SYNC of a cycle, before the drives sample their encoders for the TPDOs, the plant
+first integrates the periods for which no SYNC came (a loop cycle skipped after an
+overrun). During them, a drive applies the torque it applied last, as a drive
+without a new set point keeps it, and a braked winch gets its brake torque again
+each period. Without ``real_time`` the plant advances one period per SYNC, whatever
+the clock: the lock-step rigs of the tests and benchmarks.  A drive that does not produce
 torque (not OPERATION_ENABLED) holds its winch like a holding brake, modelled
 as the cable load torque -r_w f latched when torque stopped (the brake carries
 the load) plus a stiff PD on the winch angle latched then.
@@ -39,11 +46,11 @@ last one kept in ``last_drive_error``) and does not keep the frame from the
 others.
 """
 
-from importlib import metadata
 import threading
 import time
 
 import can
+from cdpr_common import plugins
 from cdpr_hw_can import can_config, cia402, objects as od
 from cdpr_hw_can.sim_cia402_drive import SimCia402Drive
 import numpy as np
@@ -51,6 +58,11 @@ import numpy as np
 #: Entry-point group of the robot plant that the simulated drives move
 #: (:func:`simulated_robot_plant`).
 PLANT_GROUP = 'cdpr_hw_can.plants'
+
+#: Longest catch-up of the plant (``real_time``), in periods (0.1 s): beyond it the
+#: rest of the gap is lost, counted in ``lagged`` (a master that stopped sending SYNC
+#: leaves the platform on its brakes, at rest).
+MAX_CATCH_UP_PERIODS = 100
 
 #: SocketCAN error-frame classes (linux/can/error.h), used by :meth:`inject_bus_off`.
 CAN_ERR_CRTL = 0x00000004
@@ -72,12 +84,8 @@ def simulated_robot_plant(params, initial_pose=None, seed=0, config=None):
         the drive bridge refuses, as any other (``configure`` fails, no motion).
 
     """
-    points = [point for point in metadata.entry_points(group=PLANT_GROUP)
-              if point.name == 'robot']
-    if not points:
-        raise ValueError('simulated drives need the robot plant of entry-point group %s '
-                         '(installed with cdpr_simulation); none is installed' % PLANT_GROUP)
-    plant_class = points[0].load()
+    plant_class = plugins.load_plugin(PLANT_GROUP, 'robot', what='robot plant',
+                                      installed_with='cdpr_simulation')
     return plant_class(params, config=config, initial_pose=initial_pose, seed=seed)
 
 
@@ -110,7 +118,7 @@ class SimCanRobot:
     """The simulated drives of a :class:`CanConfig`, on the given buses, driving ``plant``."""
 
     def __init__(self, config, plant, buses, hold_gains=None, rpdo_timeout_syncs=20,
-                 clock=time.monotonic, drive_options=None):
+                 clock=time.monotonic, drive_options=None, real_time=False):
         """
         Create the drives (NMT pre-operational, encoders counting from here).
 
@@ -128,10 +136,13 @@ class SimCanRobot:
         rpdo_timeout_syncs : int
             SYNCs without RPDO before a drive faults (EMCY 0x8250).
         clock : callable
-            Monotonic clock [s] for heartbeats.
+            Monotonic clock [s] for heartbeats (and the plant's time, ``real_time``).
         drive_options : dict, optional
             Joint index -> extra :class:`SimCia402Drive` arguments (``eds``,
             ``product_code``, ...): a drive of another identity.
+        real_time : bool
+            The plant integrates the periods without SYNC (module docstring): for
+            drives that a loop at its real period drives. Off for lock-step rigs.
 
         """
         self.config = config
@@ -141,6 +152,10 @@ class SimCanRobot:
         if missing:
             raise can_config.CanConfigError('no simulator bus for %s' % sorted(missing))
         self._clock = clock
+        self.real_time = bool(real_time)
+        self._plant_time = None          # clock time of the plant's state (real_time)
+        self.caught_up_periods = 0       # periods integrated without a SYNC
+        self.lagged = 0                  # gaps longer than MAX_CATCH_UP_PERIODS
         self._lock = threading.RLock()
         self.drives = []
         self._bus_of = []
@@ -181,6 +196,7 @@ class SimCanRobot:
         for sim in self.drives:
             sim.position_counts()        # the encoder starts counting now
         self.applied_torques = np.zeros(len(self.drives))
+        self._enabled = np.zeros(len(self.drives), dtype=bool)
         self._notifiers = []
         self._ticker = None
         self._running = False
@@ -280,6 +296,9 @@ class SimCanRobot:
                 return
             now = self._clock()
             data = bytes(msg.data)
+            is_sync = msg.arbitration_id == od.COB_SYNC and not data
+            if is_sync and not self._synced:
+                self._catch_up(now)      # before the drives sample for their TPDOs
             for sim in self._drives_on[bus_name]:
                 # Every drive sees the frame, whatever another one does with it.
                 try:
@@ -287,7 +306,7 @@ class SimCanRobot:
                 except Exception as error:   # noqa: B902 - a defect of one drive only
                     self.drive_errors += 1
                     self.last_drive_error = error
-            if msg.arbitration_id == od.COB_SYNC and not data:
+            if is_sync:
                 self._synced.add(bus_name)
                 if self._live_buses - self.bus_off <= self._synced:
                     self._synced.clear()
@@ -310,26 +329,62 @@ class SimCanRobot:
         return -self._winch_radius * f
 
     def _step(self):
+        # One period under the torques the drives latched at this SYNC.
         angles, velocities = self._sample_plant()
-        torques = np.empty(len(self.drives))
-        load = None
-        for k, sim in enumerate(self.drives):
-            if sim.torque_enabled:
-                torques[k] = sim.winch_torque
-                self._hold_angle[k] = angles[k]
-                self._hold_torque[k] = np.nan
-            else:
-                if np.isnan(self._hold_torque[k]):
-                    load = self._load_torques() if load is None else load
-                    self._hold_torque[k] = load[k]
-                torques[k] = (self._hold_torque[k]
-                              + self.hold_kp[k] * (self._hold_angle[k] - angles[k])
-                              - self.hold_kd[k] * velocities[k])
-        self.applied_torques = torques
-        self.plant.step(torques, self.config.period)
-        self._sample_plant()
+        enabled = np.array([sim.torque_enabled for sim in self.drives])
+        set_points = np.array([sim.winch_torque for sim in self.drives])
+        self._advance(enabled, set_points, angles, velocities)
+        if self._plant_time is not None:
+            self._plant_time += self.config.period
         self.cycles += 1
         self._cycle_done.notify_all()
+
+    def _advance(self, enabled, set_points, angles, velocities):
+        # One period: the drives' torques where enabled, the holding brakes elsewhere
+        # (the load torque latched when torque stopped, plus the PD on the angle).
+        torques = np.where(enabled, set_points, 0.0)
+        load = None
+        for k in range(len(self.drives)):
+            if enabled[k]:
+                self._hold_angle[k] = angles[k]
+                self._hold_torque[k] = np.nan
+                continue
+            if np.isnan(self._hold_torque[k]):
+                load = self._load_torques() if load is None else load
+                self._hold_torque[k] = load[k]
+            torques[k] = (self._hold_torque[k]
+                          + self.hold_kp[k] * (self._hold_angle[k] - angles[k])
+                          - self.hold_kd[k] * velocities[k])
+        self._enabled = enabled
+        self.applied_torques = torques
+        self.plant.step(torques, self.config.period)
+        return self._sample_plant()
+
+    def _catch_up(self, now):
+        # real_time: integrate the whole periods from the plant's time to ``now``
+        # under what the drives applied last (the enabled drives' set points held,
+        # the brakes recomputed each period). Whole periods: the SYNCs lie on the
+        # loop's grid of periods; a SYNC's jitter is no physical time to integrate.
+        if not self.real_time:
+            return
+        period = self.config.period
+        if self._plant_time is None:
+            self._plant_time = now
+            return
+        periods = int(round((now - self._plant_time) / period))
+        if periods <= 0:
+            return
+        if periods > MAX_CATCH_UP_PERIODS:
+            self.lagged += 1
+            periods = MAX_CATCH_UP_PERIODS
+            self._plant_time = now
+        else:
+            self._plant_time += periods * period
+        set_points = self.applied_torques.copy()
+        angles, velocities = self._sample_plant()
+        for _ in range(periods):
+            angles, velocities = self._advance(self._enabled, set_points, angles, velocities)
+        self.caught_up_periods += periods
 
     def wait_cycles(self, count, timeout=1.0):
         """Block until ``cycles`` reaches ``count``; return True if it did."""
