@@ -16,15 +16,12 @@
 import json
 
 from cdpr_hw_can import busload, can_config, units
-from cdpr_kinematics.cli_args import command_parser, run_command
+from cdpr_kinematics.testing import cdpr_command
 import numpy as np
 import pytest
 
 
-def main(argv):
-    """Run ``cdpr can`` with this package's subcommands, as ``cdpr`` does."""
-    parser = command_parser(('cdpr_hw_can.can_cli',), prog='cdpr')
-    return run_command(parser, argv)
+main = cdpr_command('cdpr_hw_can.can_cli')
 
 
 CPR = np.full(8, 131072)

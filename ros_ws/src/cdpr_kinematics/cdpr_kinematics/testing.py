@@ -52,3 +52,19 @@ def random_poses(rng, n, low=POSE_BOX_LOW, high=POSE_BOX_HIGH):
         raise ValueError('low and high must have 5 entries (x, y, z, phi, theta), got %d and %d'
                          % (len(low), len(high)))
     return np.column_stack([rng.uniform(lo, hi, n) for lo, hi in zip(low, high)])
+
+
+def cdpr_command(*modules):
+    """
+    Return ``main(argv)``: the ``cdpr`` command with only the subcommands of ``modules``.
+
+    What a package's CLI tests run instead of :func:`cdpr_bringup.cli.main`, which they
+    may not import (it is above every package): the same composition and error rule
+    (:func:`cdpr_kinematics.cli_args.command_parser`, :func:`~cdpr_kinematics.cli_args.
+    run_command`), with this package's modules.
+    """
+    from cdpr_kinematics.cli_args import command_parser, run_command
+
+    def main(argv):
+        return run_command(command_parser(modules, prog='cdpr'), argv)
+    return main

@@ -18,19 +18,16 @@ import json
 import math
 
 from cdpr_kinematics import model_cli
-from cdpr_kinematics.cli_args import command_parser, run_command
 from cdpr_kinematics.forward_kinematics import NoRealSolutionError
 from cdpr_kinematics.geometry import JOINT_NAMES
 from cdpr_kinematics.inverse_kinematics import cable_lengths
 from cdpr_kinematics.params import RobotParams
+from cdpr_kinematics.testing import cdpr_command
 import numpy as np
 import pytest
 
 
-def main(argv):
-    """Run ``cdpr model|ik|fk`` with this package's subcommands, as ``cdpr`` does."""
-    parser = command_parser(('cdpr_kinematics.model_cli',), prog='cdpr')
-    return run_command(parser, argv)
+main = cdpr_command('cdpr_kinematics.model_cli')
 
 
 PARAMS = RobotParams()

@@ -15,17 +15,14 @@
 
 import json
 
-from cdpr_kinematics.cli_args import command_parser, run_command
+from cdpr_kinematics.testing import cdpr_command
 from cdpr_kinematics.workspace import read_ply, read_stl
 from cdpr_kinematics.workspace.mesh_geometry import mesh_volume
 import numpy as np
 import pytest
 
 
-def main(argv):
-    """Run ``cdpr workspace`` with this package's subcommands, as ``cdpr`` does."""
-    parser = command_parser(('cdpr_kinematics.workspace_cli',), prog='cdpr')
-    return run_command(parser, argv)
+main = cdpr_command('cdpr_kinematics.workspace_cli')
 
 
 def test_json_gives_volume_fraction_and_time_per_scenario(capsys):

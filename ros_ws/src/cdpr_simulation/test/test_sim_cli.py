@@ -17,14 +17,11 @@ import json
 import pathlib
 import re
 
-from cdpr_kinematics.cli_args import command_parser, run_command
+from cdpr_kinematics.testing import cdpr_command
 import pytest
 
 
-def main(argv):
-    """Run ``cdpr sim|report`` with this package's subcommands, as ``cdpr`` does."""
-    parser = command_parser(('cdpr_simulation.sim_cli', 'cdpr_recording.report_cli'), prog='cdpr')
-    return run_command(parser, argv)
+main = cdpr_command('cdpr_simulation.sim_cli', 'cdpr_recording.report_cli')
 
 
 SHORT = """/**:

@@ -15,9 +15,9 @@
 
 import json
 
-from cdpr_kinematics.cli_args import command_parser, run_command
 from cdpr_kinematics.geometry import wrap_angle
 from cdpr_kinematics.params import load_robot_params
+from cdpr_kinematics.testing import cdpr_command
 from cdpr_recording.recording_reader import load_recording
 from cdpr_recording.report_metrics import true_errors
 from cdpr_simulation import robustness
@@ -29,10 +29,7 @@ import numpy as np
 import pytest
 
 
-def main(argv):
-    """Run ``cdpr sim|report`` with this package's subcommands, as ``cdpr`` does."""
-    parser = command_parser(('cdpr_simulation.sim_cli', 'cdpr_recording.report_cli'), prog='cdpr')
-    return run_command(parser, argv)
+main = cdpr_command('cdpr_simulation.sim_cli', 'cdpr_recording.report_cli')
 
 
 SHORT = """/**:
