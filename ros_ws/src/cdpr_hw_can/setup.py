@@ -48,5 +48,9 @@ setup(
         'cdpr_control.hardware': [
             'can = cdpr_hw_can.drive_bridge_node:DriveBridgeNode',
         ],
+        # python-can interface of the in-process simulated drives (loopback_bus).
+        'can.interface': [
+            'cdpr_loopback = cdpr_hw_can.loopback_bus:LoopbackBus',
+        ],
     },
 )

@@ -41,15 +41,17 @@ The slow transitions run on the executor thread and hold :attr:`lock`; the
 loop only *tries* the lock and skips the bus for a cycle when a transition
 holds it (no blocking lock in the 1 kHz path).
 
-``simulate_drives``: with the ``virtual`` python-can interface the bridge's
-buses exist only inside this process, so the simulated CiA 402 drives
+``simulate_drives``: with in-process channels (python-can interface
+``cdpr_loopback``, :mod:`cdpr_hw_can.loopback_bus`) the bridge's buses exist only
+inside this process, so the simulated CiA 402 drives
 (:class:`cdpr_hw_can.sim_can_robot.SimCanRobot`, driving the simulated robot
-at the configuration's home pose) run here, on private channels, for tests and
-demonstrations of the CAN path without hardware. They are polled by the loop
-thread itself after each write (:meth:`SimCanRobot.poll`: they answer the RPDOs
-and the SYNC within the cycle), not by threads of their own, which would contend
-with the loop for the interpreter lock; between cycles of a life-cycle
-transition (boot's SDO exchanges) the loop keeps polling them.
+at the configuration's home pose, in real time: ``real_time``) run here, on
+private channels, for tests and demonstrations of the CAN path without hardware.
+They are polled by the loop thread itself after each write
+(:meth:`SimCanRobot.poll`: they answer the RPDOs and the SYNC within the cycle),
+not by threads of their own, which would contend with the loop for the
+interpreter lock; between cycles of a life-cycle transition (boot's SDO
+exchanges) the loop keeps polling them.
 """
 
 import threading
@@ -117,7 +119,7 @@ class CanDriveHardware(HardwareInterface):
         interface : str, optional
             python-can interface instead of the configuration's.
         simulate_drives : bool
-            Start simulated CiA 402 drives on private ``virtual`` channels.
+            Start simulated CiA 402 drives on private in-process channels.
 
         Raises
         ------
@@ -130,8 +132,10 @@ class CanDriveHardware(HardwareInterface):
                 raise CanHardwareError('already configured: clean up first')
             if simulate_drives:
                 tag = uuid.uuid4().hex[:8]
+                # Private in-process channels (loopback_bus: virtual's semantics at
+                # a fraction of its cost per frame, for the 1 kHz loop thread).
                 config = config.replace(
-                    interface='virtual', sync_mode='bridge',
+                    interface='cdpr_loopback', sync_mode='bridge',
                     channels={name: 'cdpr-%s-%s' % (name, tag) for name in config.bus_names})
                 interface = None
             try:

@@ -342,19 +342,14 @@ class SimCanRobot:
     def _advance(self, enabled, set_points, angles, velocities):
         # One period: the drives' torques where enabled, the holding brakes elsewhere
         # (the load torque latched when torque stopped, plus the PD on the angle).
-        torques = np.where(enabled, set_points, 0.0)
-        load = None
-        for k in range(len(self.drives)):
-            if enabled[k]:
-                self._hold_angle[k] = angles[k]
-                self._hold_torque[k] = np.nan
-                continue
-            if np.isnan(self._hold_torque[k]):
-                load = self._load_torques() if load is None else load
-                self._hold_torque[k] = load[k]
-            torques[k] = (self._hold_torque[k]
-                          + self.hold_kp[k] * (self._hold_angle[k] - angles[k])
-                          - self.hold_kd[k] * velocities[k])
+        self._hold_angle[enabled] = angles[enabled]
+        self._hold_torque[enabled] = np.nan
+        latch = ~enabled & np.isnan(self._hold_torque)
+        if latch.any():
+            self._hold_torque[latch] = self._load_torques()[latch]
+        brakes = (self._hold_torque + self.hold_kp * (self._hold_angle - angles)
+                  - self.hold_kd * velocities)
+        torques = np.where(enabled, set_points, brakes)
         self._enabled = enabled
         self.applied_torques = torques
         self.plant.step(torques, self.config.period)
@@ -380,11 +375,17 @@ class SimCanRobot:
             self._plant_time = now
         else:
             self._plant_time += periods * period
+        self.caught_up_periods += periods
+        if self._enabled.all():
+            # Constant torques: one plant step over the gap (the plant sub-steps it),
+            # so that a late loop does not pay a step per period it missed.
+            self.plant.step(self.applied_torques, periods * period)
+            self._sample_plant()
+            return
         set_points = self.applied_torques.copy()
         angles, velocities = self._sample_plant()
         for _ in range(periods):
             angles, velocities = self._advance(self._enabled, set_points, angles, velocities)
-        self.caught_up_periods += periods
 
     def wait_cycles(self, count, timeout=1.0):
         """Block until ``cycles`` reaches ``count``; return True if it did."""

@@ -16,8 +16,9 @@ The simulated drives' plant keeps time (``real_time``): skipped SYNCs, on a fake
 
 A loop cycle skipped after an overrun sends no SYNC; the real platform moves on
 meanwhile. With ``real_time`` the plant integrates those periods at the next SYNC,
-before the drives sample their encoders: the enabled drives' set points held, the
-brakes recomputed each period. Checked against a twin plant stepped by hand.
+before the drives sample their encoders: the enabled drives' set points held (one
+plant step over the gap), the brakes recomputed each period. Checked against a twin
+plant stepped by hand.
 """
 
 import can
@@ -102,8 +103,8 @@ def test_skipped_syncs_are_integrated_under_the_held_set_points(tmp_path):
     clock.now += 5 * PERIOD
     encoder_before = [drive.angle for drive in robot.drives]
     run_cycles(robot, clock, 1, permille=200)
-    for _ in range(6):
-        twin.step(torques, PERIOD)
+    twin.step(torques, 5 * PERIOD)     # the gap in one step, then the cycle's own period
+    twin.step(torques, PERIOD)
     assert robot.caught_up_periods == 5 and robot.lagged == 0
     assert robot.cycles == 11
     np.testing.assert_array_equal(robot.plant.motor_angles, twin.motor_angles)
