@@ -28,7 +28,12 @@ Rows (median and p99 of one run):
   wakes the receiving threads: the transport, not the bridge, costs here),
   bridge write() -> RPDO of the last drive handled by the
   simulated drive (notifier thread), and the full round trip write() -> TPDOs
-  back in the bridge's read().
+  back in the bridge's read();
+- simulated CAN cycle on ``virtual`` and on ``cdpr_loopback``: what the loop thread
+  does with ``simulate_drives`` (bridge read + write, then the 8 simulated drives
+  polled: RPDOs and SYNCs handled, 16 TPDOs back, the winch plant stepped), in
+  interleaved rounds; the in-process interface of :mod:`cdpr_hw_can.loopback_bus`
+  against python-can's ``virtual``.
 
 Usage: ``python benchmarks/bench_can.py [--cycles N]``.
 """
@@ -256,6 +261,36 @@ def bench_virtual_hop(cycles):
     return out * 1e9
 
 
+def bench_simulated_cycle(cycles, interface):
+    """
+    Time one cycle of the simulated CAN path on ``interface``, in one thread, lock-step.
+
+    What the control loop thread does with ``simulate_drives``: bridge read() + write()
+    (8 RPDO1 + 4 SYNC) + the simulated drives' poll (the RPDOs and SYNCs handled by 8
+    CiA 402 drives, 16 TPDOs back, the stand-in winch plant stepped once). Interleaved
+    over the interfaces by the caller, so that both see the same machine load.
+    """
+    from cdpr_hardware_interface.hardware_interface import DriveMode
+    rig = sim_can_rig.Rig(sim_can_rig.virtual_config(tempfile.mkdtemp(), interface=interface))
+    out = np.empty(cycles)
+    try:
+        rig.boot_home_enable()
+        rig.sim.stop()                 # from here the cycle polls the drives itself
+        torque = rig.hold_torque()
+        for i in range(cycles):
+            t0 = time.perf_counter_ns()
+            rig.bridge.read()
+            rig.bridge.write(torque, DriveMode.TORQUE)
+            rig.sim.poll()
+            out[i] = time.perf_counter_ns() - t0
+        if rig.bridge.mode is not drive_bridge.BridgeMode.ENABLED:
+            raise RuntimeError('simulated drives left ENABLED on %s: %s'
+                               % (interface, rig.bridge.mode))
+    finally:
+        rig.close()
+    return out
+
+
 def main(argv=None):
     """Run the benchmark, print the table, return 0."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
@@ -275,11 +310,20 @@ def main(argv=None):
     rows.append(('virtual: write() call (8 RPDO + 4 SYNC sends)',) + median_p99_us(write_call))
     rows.append(('virtual: write() -> RPDO at drive 8',) + median_p99_us(to_drive))
     rows.append(('virtual: write() -> 8 TPDO1 back in read()',) + median_p99_us(round_trip))
+    simulated = {'virtual': [], 'cdpr_loopback': []}
+    for _ in range(5):                                    # interleaved rounds
+        for interface, samples in simulated.items():
+            samples.append(bench_simulated_cycle(max(args.cycles // 10, 100), interface))
+    for interface, samples in simulated.items():
+        rows.append(('simulated CAN cycle on %s' % interface,) + median_p99_us(
+            np.concatenate(samples)))
     print('%-46s %10s %10s %12s' % ('quantity', 'median us', 'p99 us', 'med/150us'))
     for label, med, p99 in rows:
         print('%-46s %10.2f %10.2f %12.3f' % (label, med, p99, med / BUDGET_US))
     print('canopen / hand-packed, medians: encode %.1fx, decode %.1fx'
           % (rows[2][1] / rows[1][1], rows[4][1] / rows[3][1]))
+    print('simulated CAN cycle (bridge + 8 simulated drives, one thread), medians: '
+          'virtual / cdpr_loopback %.1fx' % (rows[-2][1] / rows[-1][1]))
     print('budget: %.0f us bridge CPU per 1 kHz cycle for 8 drives; %d cycles timed'
           % (BUDGET_US, args.cycles))
     return 0
