@@ -25,8 +25,9 @@ SYNC of a cycle, before the drives sample their encoders for the TPDOs, the plan
 first integrates the periods for which no SYNC came (a loop cycle skipped after an
 overrun). During them, a drive applies the torque it applied last, as a drive
 without a new set point keeps it (one plant step over the gap when every drive
-produces torque), and a braked winch gets its brake torque again each period. Without ``real_time`` the plant advances one period per SYNC, whatever
-the clock: the lock-step rigs of the tests and benchmarks.  A drive that does not produce
+produces torque), and a braked winch gets its brake torque again each period.
+Without ``real_time`` the plant advances one period per SYNC, whatever the clock:
+the lock-step rigs of the tests and benchmarks. A drive that does not produce
 torque (not OPERATION_ENABLED) holds its winch like a holding brake, modelled
 as the cable load torque -r_w f latched when torque stopped (the brake carries
 the load) plus a stiff PD on the winch angle latched then.
