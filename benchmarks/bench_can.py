@@ -31,7 +31,7 @@ Rows (median and p99 of one run):
   back in the bridge's read();
 - simulated CAN cycle on ``virtual`` and on ``cdpr_loopback``: what the loop thread
   does with ``simulate_drives`` (bridge read + write, then the 8 simulated drives
-  polled: RPDOs and SYNCs handled, 16 TPDOs back, the winch plant stepped), in
+  polled: RPDOs and SYNCs handled, 16 TPDOs back, the simulated robot stepped), in
   interleaved rounds; the in-process interface of :mod:`cdpr_hw_can.loopback_bus`
   against python-can's ``virtual``.
 
@@ -46,6 +46,7 @@ import time
 import can
 import canopen
 from cdpr_hw_can import drive_bridge
+from cdpr_hw_can import homing
 from cdpr_hw_can import pdo
 from cdpr_hw_can import sim_can_rig
 import numpy as np
@@ -267,16 +268,27 @@ def bench_simulated_cycle(cycles, interface):
 
     What the control loop thread does with ``simulate_drives``: bridge read() + write()
     (8 RPDO1 + 4 SYNC) + the simulated drives' poll (the RPDOs and SYNCs handled by 8
-    CiA 402 drives, 16 TPDOs back, the stand-in winch plant stepped once). Interleaved
-    over the interfaces by the caller, so that both see the same machine load.
+    CiA 402 drives, 16 TPDOs back, the simulated robot stepped once: the plant of
+    ``simulate_drives``, compiled). Interleaved over the interfaces by the caller, so
+    that both see the same machine load.
     """
     from cdpr_hardware_interface.hardware_interface import DriveMode
-    rig = sim_can_rig.Rig(sim_can_rig.virtual_config(tempfile.mkdtemp(), interface=interface))
+    from cdpr_hw_can.sim_can_robot import simulated_robot_plant
+    from cdpr_kinematics.params import load_robot_params
+    params = load_robot_params()
+    config = sim_can_rig.virtual_config(tempfile.mkdtemp(), interface=interface)
+    plant = simulated_robot_plant(params, initial_pose=np.array(config.home_pose))
+    rig = sim_can_rig.Rig(config, plant)
     out = np.empty(cycles)
+    # Eq. (60) at rest: the torques that balance the cable tensions.
+    torque = -np.asarray(params.r_w) * np.asarray(plant.actuated_tensions)
     try:
-        rig.boot_home_enable()
+        rig.bridge.boot()
+        rig.cycle(count=60)            # parked: the brakes hold
+        rig.bridge.home(homing.home_cable_lengths(config.home_pose, params))
+        rig.bridge.enable()
+        rig.cycle(torque, count=6)
         rig.sim.stop()                 # from here the cycle polls the drives itself
-        torque = rig.hold_torque()
         for i in range(cycles):
             t0 = time.perf_counter_ns()
             rig.bridge.read()
