@@ -91,8 +91,15 @@ Bad time and implausible measurements, and why the reaction is safe:
   the platform at rest there with every cable tension from the tension
   distribution, within [f_min, f_max]: the cables stay taut and none is
   overloaded. No feedback enters the command, so the bad time or measurement
-  cannot, and the reference does not move: nothing jumps. The platform comes to
-  rest near that pose until :meth:`reset`.
+  cannot, and the reference does not move: nothing jumps. Measured, it does not
+  hold every mode: without feedback the relative rotation theta of the two
+  sub-platforms is not held by constant torques. After an e-stop with these torques
+  (``estop_mode: hold``) at 0.5 m/s on the circle, the offline plant came to rest
+  within 16 mm but 0.12 rad off in theta (``default`` mismatch). After a
+  TENSION_LIMIT fault on the simulated CAN path, cable 2 paid out 125 mm and cable
+  6 reeled in 132 mm within 0.2 s (0.30 rad). The drives' quick stop
+  (``estop_mode: zero``) holds the lengths instead. Making FAULT end on the brakes is
+  open work.
 
 The arithmetic of a cycle (measurement check, reference sample, stop ramp, PID,
 tension guard) runs in one compiled kernel, :func:`control_kernel.control_cycle`,
