@@ -20,9 +20,9 @@ thread carries both sides of every frame: about 12 frames out (8 RPDOs, 4 SYNCs)
 16 back (TPDOs) per 1 kHz cycle. python-can's ``virtual`` interface is made for tests
 across threads: every send deep-copies the frame for each receiver and passes it
 through a ``queue.Queue`` (a lock and a condition); on this 2-core machine that was
-about 30 us per frame sent and received, half of the simulated cycle, and the loop
-missed two deadlines in three under load (70 % overruns measured with the CAN path
-simulated, 2026-12-18).
+about 30 us per frame sent and received, about half of the simulated cycle, and the
+loop missed 60 % of its deadlines under load (the CAN path simulated, 2026-12-18;
+``benchmarks/bench_can.py`` times both interfaces).
 
 :class:`LoopbackBus` is the same channel semantics (every other bus on the channel
 receives each frame, in order; the sender does not, unless ``receive_own_messages``)

@@ -15,8 +15,9 @@
 Eight simulated CiA 402 drives on python-can buses, driving a plant.
 
 The "simulated over CAN" mode: the drive bridge talks to these drives exactly
-as to the real ones (same buses, node ids, PDOs), through python-can's
-``virtual`` interface in one process or ``udp_multicast`` across processes.
+as to the real ones (same buses, node ids, PDOs), through an in-process
+python-can interface (``cdpr_loopback`` of :mod:`cdpr_hw_can.loopback_bus`, or
+``virtual``) or ``udp_multicast`` across processes.
 At each SYNC the drives of that bus send their TPDOs and latch their torque;
 once every live bus has seen its SYNC of the cycle the plant advances by one
 control period with the drives' winch torques. With ``real_time`` the plant also
