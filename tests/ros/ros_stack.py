@@ -941,6 +941,12 @@ def assert_goal_succeeded(stack, goal_id, goal, since, timeout=60.0, tolerance=0
         ok = True
     except AssertionError as error:
         converged, ok = str(error), False
-    assert final[2] == SUCCEEDED and ok, '%s; %s. Timeline: %s' % (
-        describe_status(final), converged, goal_timeline(stack, goal_id, since))
+    if final[2] != SUCCEEDED or not ok:
+        # The loop's own account (a loop that misses its deadlines explains a fault).
+        values = stack.observer.controller_values() or {}
+        loop = {key: values[key] for key in ('cycles', 'overruns', 'overrun_ratio',
+                                             'compute_p50', 'compute_p99', 'sched_fifo')
+                if key in values}
+        raise AssertionError('%s; %s. Timeline: %s. Loop: %s' % (
+            describe_status(final), converged, goal_timeline(stack, goal_id, since), loop))
     return final
