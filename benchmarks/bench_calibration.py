@@ -42,7 +42,8 @@ reading the MCAP, which ``cdpr calibrate`` does). Per seed:
 - wall times of the run and of the calibration [s].
 
 Medians at the end. Usage: ``python benchmarks/bench_calibration.py [--seeds 20]
-[--preset geometry-3mm] [--poses 120] [--write-params DIR]``.
+[--preset geometry-3mm] [--poses 120] [--creep-speed 0.004] [--write-params DIR]``
+(``--creep-speed``: the creep excitation of :mod:`cdpr_planning.excitation`).
 """
 
 import argparse
@@ -63,18 +64,29 @@ def main(argv=None):
     parser.add_argument('--poses', type=int, default=DEFAULT_POSES)
     parser.add_argument('--dwell', type=float, default=0.8)
     parser.add_argument('--max-std', type=float, default=5e-5)
+    parser.add_argument('--creep-speed', type=float, default=None, metavar='M_PER_S',
+                        help='creep excitation: the fastest cable creeps at this rate '
+                             'through each pose, and the samples are the creeps '
+                             '(default: rest dwells)')
+    parser.add_argument('--model-friction', action='store_true',
+                        help="creep samples: take the model's K_c as it is (default: the "
+                             "statics fit each drive's Coulomb error)")
+    parser.add_argument('--creep-time', type=float, default=0.6,
+                        help='duration of each of the two creeps per pose [s]')
     parser.add_argument('--write-params', metavar='DIR', default=None,
                         help="write each seed's calibrated parameter file to "
-                             'DIR/calibrated_seed<S>.yaml (for `cdpr sim circle --params`)')
+                             'DIR/calibrated_seed<S>.yaml and its true geometry to '
+                             'DIR/truth_seed<S>.yaml (for `cdpr sim circle --params`)')
     args = parser.parse_args(argv)
     from cdpr_simulation import offline_stack
-    from cdpr_recording.calibrate_cli import calibrate
+    from cdpr_recording.calibrate_cli import calibrate, truth_vector
     from cdpr_kinematics import calibration
     from cdpr_kinematics.params import load_robot_params, write_robot_params
     from cdpr_planning.excitation import plan_excitation
     params = load_robot_params()
     tick = time.perf_counter()
-    trajectory = plan_excitation(params, n_poses=args.poses, dwell=args.dwell)
+    trajectory = plan_excitation(params, n_poses=args.poses, dwell=args.dwell,
+                                 creep_speed=args.creep_speed, creep_time=args.creep_time)
     print('excitation: %d poses, %.1f s of motion, planned in %.1f s'
           % (args.poses, trajectory.duration, time.perf_counter() - tick))
     header = ('seed  ident  cond  noise[um]  max|id-true|_ident[mm]  max|id-true|_all[mm]  '
@@ -90,14 +102,26 @@ def main(argv=None):
             't': run.t, 'lengths': run.lengths, 'velocities': run.velocities,
             'torques': run.torques, 'imu_t': run.t[run.imu_index], 'imu_yaw': run.imu_yaw,
             'desired_t': run.t, 'desired_pose': run.reference_pose, 'truth': run.truth}
-        out = calibrate(measurements, params, max_std=args.max_std)
+        out = calibrate(measurements, params, max_std=args.max_std,
+                        creep=args.creep_speed is not None,
+                        fit_friction=not args.model_friction)
         result, comparison = out['result'], out['comparison']
         if args.write_params:
             pathlib.Path(args.write_params).mkdir(parents=True, exist_ok=True)
             write_robot_params(out['calibrated_params'], pathlib.Path(args.write_params)
                                / ('calibrated_seed%d.yaml' % seed),
-                               comment='bench_calibration.py, %s seed %d, %d poses'
-                               % (args.preset, seed, args.poses))
+                               comment='bench_calibration.py, %s seed %d, %d poses%s'
+                               % (args.preset, seed, args.poses,
+                                  '' if args.creep_speed is None else ', creep %g m/s'
+                                  % args.creep_speed))
+            truth = calibration.split_parameters(truth_vector(run.truth))
+            write_robot_params(
+                calibration.nominal_params(params).replace(
+                    base_anchor_offsets=truth[0], platform_anchor_offsets=truth[1],
+                    length_offsets=truth[2]),
+                pathlib.Path(args.write_params) / ('truth_seed%d.yaml' % seed),
+                comment='bench_calibration.py, %s seed %d, the true geometry'
+                % (args.preset, seed))
         samples = out['samples']
         # True poses at the samples (simulation only: for this figure, not the calibration).
         used_t = samples.t[result.used]

@@ -205,18 +205,18 @@ def test_statics_remove_five_of_the_eight_dimensions_of_the_friction_error(param
                                np.tile([0.0, 0.0, -weight, 0.0, 0.0], (len(poses), 1)),
                                atol=1e-9)
     error = rng.uniform(-1.4, 1.4, f_true.shape)        # K_c / r_w of a drive at rest
-    balanced, fitted = cal.static_tensions(poses, f_true + error, params)
+    balanced, fitted, _ = cal.static_tensions(poses, f_true + error, params)
     assert abs(fitted - weight) < 0.05 * weight
     ratio = np.sqrt(np.mean((balanced - f_true) ** 2) / np.mean(error ** 2))
     assert 0.45 < ratio < 0.8                          # sqrt(3/8) = 0.61 expected
     np.testing.assert_allclose(np.einsum('nki,nk->ni', jac_q, balanced)[:, [0, 1, 3, 4]],
                                0.0, atol=1e-9)
     # Exact tensions stay exact; a cable taken as slack keeps its value.
-    same, _ = cal.static_tensions(poses, f_true, params)
+    same, _, _ = cal.static_tensions(poses, f_true, params)
     np.testing.assert_allclose(same, f_true, atol=1e-9)
     valid = np.ones(f_true.shape, dtype=bool)
     valid[:, 6] = False
-    kept, _ = cal.static_tensions(poses, f_true + error, params, valid=valid)
+    kept, _, _ = cal.static_tensions(poses, f_true + error, params, valid=valid)
     np.testing.assert_array_equal(kept[:, 6], (f_true + error)[:, 6])
 
 

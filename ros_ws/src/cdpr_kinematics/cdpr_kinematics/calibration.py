@@ -342,6 +342,8 @@ class DwellSamples:
         K_c / r_w is the uncertainty) [N].
     spread : ndarray, shape (N,)
         Largest range of a length within the window [m].
+    signs : ndarray, shape (N, 8)
+        Sign of each drive's rate in the window (creep samples), 0 at rest.
 
     """
 
@@ -349,6 +351,7 @@ class DwellSamples:
     lengths: np.ndarray
     tensions: np.ndarray
     spread: np.ndarray
+    signs: np.ndarray = None
 
     def __len__(self):
         """Return the number of samples N."""
@@ -356,9 +359,17 @@ class DwellSamples:
 
 
 def dwell_samples(t, lengths, velocities, torques, winch_radius, coulomb=None, viscous=None,
-                  window=0.1, min_dwell=0.3, speed_tolerance=2e-3, settle=0.02):
+                  window=0.1, min_dwell=0.3, speed_tolerance=2e-3, settle=0.02, creep=False,
+                  min_creep_rate=2e-4, max_creep_rate=1e-2):
     """
     Find the dwells (all 8 drives at rest) of a recording and average their ends.
+
+    With ``creep``, the samples are the ends of the creeps instead
+    (:mod:`cdpr_planning.excitation`): stretches in which every drive turns, at
+    ``min_creep_rate <= |rate| <= max_creep_rate`` (the moves between the poses
+    are faster but for a moment), with the same sign pattern of the 8 rates
+    throughout; the friction torque of Eq. (60) is then that of a sliding drive,
+    known to the error of ``coulomb`` and ``viscous``.
 
     Parameters
     ----------
@@ -383,6 +394,10 @@ def dwell_samples(t, lengths, velocities, torques, winch_radius, coulomb=None, v
         creep of a drive under integral action; the moves run at up to 0.5 m/s).
     settle : float
         Time left out at the end of a dwell (before the next move starts) [s].
+    creep : bool
+        Sample the creeps (every drive moving, one sign pattern) instead of the dwells.
+    min_creep_rate, max_creep_rate : float
+        Smallest and largest |rate| of a creeping drive [m/s] (with ``creep``).
 
     Returns
     -------
@@ -417,10 +432,22 @@ def dwell_samples(t, lengths, velocities, torques, winch_radius, coulomb=None, v
         friction -= real_array('viscous', viscous, shape=(8,), error=CalibrationError,
                                low=0.0) * omega
     tension = -(torques + friction) / r_w                                  # Eq. (59), rest
-    rest = np.all(np.abs(velocities) <= speed_tolerance, axis=1)
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], rest.astype(int), [0]])))
-    out_t, out_l, out_f, out_s = [], [], [], []
-    for start, stop in zip(edges[::2], edges[1::2]):
+    if creep:
+        min_creep_rate = real('min_creep_rate', min_creep_rate, CalibrationError, low=0.0,
+                              low_open=True)
+        max_creep_rate = real('max_creep_rate', max_creep_rate, CalibrationError,
+                              low=min_creep_rate)
+        # Label of a cycle: its sign pattern (1..255 + 1) if every drive creeps, else 0.
+        speed = np.abs(velocities)
+        moving = np.all((speed >= min_creep_rate) & (speed <= max_creep_rate), axis=1)
+        label = np.where(moving, 1 + (velocities > 0.0) @ (2 ** np.arange(8)), 0)
+    else:
+        label = np.all(np.abs(velocities) <= speed_tolerance, axis=1).astype(int)
+    change = np.flatnonzero(np.diff(label)) + 1
+    bounds = np.concatenate([[0], change, [m]])
+    stretches = [(a, b) for a, b in zip(bounds[:-1], bounds[1:]) if label[a]]
+    out_t, out_l, out_f, out_s, out_sign = [], [], [], [], []
+    for start, stop in stretches:
         t_end = t[stop - 1] - settle
         if t_end - t[start] < min_dwell - settle:
             continue
@@ -432,8 +459,10 @@ def dwell_samples(t, lengths, velocities, torques, winch_radius, coulomb=None, v
         out_l.append(lengths[pick].mean(axis=0))
         out_f.append(tension[pick].mean(axis=0))
         out_s.append(float(np.max(np.ptp(lengths[pick], axis=0))))
+        out_sign.append(np.sign(velocities[pick[-1]]) if creep else np.zeros(8))
     return DwellSamples(t=np.array(out_t), lengths=np.array(out_l).reshape(-1, 8),
-                        tensions=np.array(out_f).reshape(-1, 8), spread=np.array(out_s))
+                        tensions=np.array(out_f).reshape(-1, 8), spread=np.array(out_s),
+                        signs=np.array(out_sign).reshape(-1, 8))
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -576,7 +605,7 @@ def _batch_lstsq(jac, rhs):
     return np.einsum('nik,nk->ni', np.linalg.pinv(jac), rhs)
 
 
-def static_tensions(q, tensions, params, theta=None, valid=None):
+def static_tensions(q, tensions, params, theta=None, valid=None, signs=None):
     """
     Make the tensions of platforms at rest consistent with their statics (least change).
 
@@ -595,6 +624,13 @@ def static_tensions(q, tensions, params, theta=None, valid=None):
     taken as slack (``valid`` False) keep their tension, which still counts in the
     statics.
 
+    Samples of sliding drives (``signs``, the creeps of
+    :mod:`cdpr_planning.excitation`) are off by ``-s_k e_k`` instead, e_k the
+    drive's error of the model's Coulomb friction ``(K_c,true - K_c) / r_w``
+    (Eq. 59-60), the same in every sample: e (8,) is fitted with W (least
+    squares in the same metric; the signs vary over the samples, so that it is
+    observable), ``s_i e`` added to the tensions, and the rest corrected as above.
+
     Parameters
     ----------
     q : array_like, shape (N, 5)
@@ -607,6 +643,8 @@ def static_tensions(q, tensions, params, theta=None, valid=None):
         Geometry parameters (default zero).
     valid : array_like of bool, shape (N, 8), optional
         Cables taken as taut (default all).
+    signs : array_like, shape (N, 8), optional
+        Sign of each drive's rate, 0 at rest (default: all at rest).
 
     Returns
     -------
@@ -614,6 +652,8 @@ def static_tensions(q, tensions, params, theta=None, valid=None):
         The corrected tensions [N].
     weight : float
         The fitted weight W [N].
+    coulomb_error : ndarray, shape (8,)
+        The fitted e [N] (zero without ``signs``).
 
     """
     q = np.asarray(q, dtype=float)
@@ -621,14 +661,25 @@ def static_tensions(q, tensions, params, theta=None, valid=None):
     theta = np.zeros(N_PARAMETERS) if theta is None else np.asarray(theta, dtype=float)
     mask = np.ones(f.shape, dtype=bool) if valid is None else np.asarray(valid, dtype=bool)
     _, jac_q, _ = model_jacobians(q, theta, params)
-    generalised = np.einsum('nki,nk->ni', jac_q, f)          # J^T f, (N, 5): every cable
     jac_taut = jac_q * mask[..., None]                       # only taut cables are changed
     metric = np.linalg.inv(np.einsum('nki,nkj->nij', jac_taut, jac_taut))
-    weight = -np.sum(metric[:, 2] * generalised) / np.sum(metric[:, 2, 2])
-    imbalance = generalised
-    imbalance[:, 2] += weight
+    # Imbalance r_i = J_i^T (f_i + s_i e) + W e_z = A_i x + b_i, x = (e, W): minimise
+    # sum_i r_i^T M_i r_i (the squared size of the least changes below).
+    signs = np.zeros_like(f) if signs is None else np.asarray(signs, dtype=float)
+    fitted = np.any(signs != 0.0, axis=0)                    # drives seen sliding
+    columns = np.concatenate([(jac_q * signs[..., None]).transpose(0, 2, 1)[:, :, fitted],
+                              np.broadcast_to(np.eye(5)[2][None, :, None],
+                                              (len(f), 5, 1))], axis=2)    # A_i (5, m + 1)
+    generalised = np.einsum('nki,nk->ni', jac_q, f)          # b_i = J^T f, (N, 5)
+    normal = np.einsum('nia,nij,njb->ab', columns, metric, columns)
+    x = -np.linalg.solve(normal, np.einsum('nia,nij,nj->a', columns, metric, generalised))
+    coulomb_error = np.zeros(8)
+    coulomb_error[fitted] = x[:-1]
+    weight = x[-1]
+    f = f + signs * coulomb_error
+    imbalance = generalised + np.einsum('nia,a->ni', columns, x)
     corrected = f - np.einsum('nki,nij,nj->nk', jac_taut, metric, imbalance)
-    return corrected, float(weight)
+    return corrected, float(weight), coulomb_error
 
 
 def _initial_poses(measured, params, tensions, compliance, guesses=None):
@@ -674,7 +725,7 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
              dead_length=DEFAULT_DEAD_LENGTH, initial_poses=None, noise_std=None,
              max_std=DEFAULT_MAX_STD, min_tension=DEFAULT_MIN_TENSION, valid=None,
              max_iterations=30, tolerance=1e-10, prior_std=None, statics=True,
-             pose_guesses=None):
+             pose_guesses=None, signs=None):
     """
     Identify Da, Db, delta from quasi-static length samples (module docstring).
 
@@ -738,6 +789,10 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
         ``MAX_STATIC_CORRECTION`` or makes a taut cable's tension negative (its pose
         is doubtful) keeps its tensions.
         False: use them as given.
+    signs : array_like, shape (N, 8), optional
+        Sign of each drive's rate in each sample, 0 at rest (``DwellSamples.signs``):
+        the statics also fit each sliding drive's error of the model's Coulomb
+        friction (:func:`static_tensions`). None: all at rest.
     max_iterations : int
         Largest number of Gauss-Newton iterations.
     tolerance : float
@@ -795,7 +850,9 @@ def identify(lengths, params, tensions=None, cable_stiffness=DEFAULT_CABLE_STIFF
     theta = np.zeros(N_PARAMETERS)
     q, before = _solve_poses(q, measured, theta, params, tensions, compliance, weight)
     if tensions is not None and statics:
-        balanced, _ = static_tensions(q, tensions, params, valid=valid[used])
+        if signs is not None:
+            signs = real_array('signs', signs, shape=(n, 8), error=CalibrationError)[used]
+        balanced, _, _ = static_tensions(q, tensions, params, valid=valid[used], signs=signs)
         plausible = ((np.max(np.abs(balanced - tensions), axis=1) <= MAX_STATIC_CORRECTION)
                      & np.all((balanced >= 0.0) | ~valid[used], axis=1))
         tensions = np.where(plausible[:, None], balanced, tensions)

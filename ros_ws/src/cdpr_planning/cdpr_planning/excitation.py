@@ -42,6 +42,24 @@ The sampled motion passes :func:`~cdpr_planning.goal_check.check_cable_trajector
 circle and the goals do, and its feedforward tensions stay ``tension_headroom``
 below f_max on the moves too; a move that fails has its dwell pose removed and
 the motion is planned again.
+
+Creep samples (``creep_speed`` > 0)
+-----------------------------------
+At rest, a drive's friction torque is anywhere in the Coulomb band [-K_c, K_c]
+(Eq. 60), so the tension ``-tau / r_w`` is uncertain by up to ``K_c / r_w``. While
+the drive turns at a steady rate, its friction is ``K_c sign(w) + K_v w``, known
+to the error of the model's K_c and K_v. With ``creep_speed``, the dwell at each
+pose P is replaced by two creeps through it: at constant velocity from
+``P - h d`` to ``P + h d`` and back, ``creep_time`` seconds each
+(``h = creep_speed creep_time / 2``), where the direction d (:func:`creep_directions`)
+makes every one of the 8 cable rates ``J_q(P) d`` nonzero, with ``|J_q d|`` at
+most 1 and its smallest component as large as possible; the fastest cable
+creeps at ``creep_speed``. The velocity steps at the start and at the reversal
+are left to the position loop; the calibration samples the end of each creep,
+where the platform moves at a constant rate (no acceleration, so the statics of
+:func:`cdpr_kinematics.calibration.static_tensions` hold) and every drive
+slides in a known direction (:func:`cdpr_kinematics.calibration.dwell_samples`
+with ``creep=True``).
 """
 
 import math
@@ -55,8 +73,9 @@ from cdpr_planning.point_to_point import MIN_MOVE_DURATION, min_move_duration, p
 from cdpr_planning.pose_trajectory import HoldTrajectory, PoseTrajectory, TrajectoryError
 import numpy as np
 
-__all__ = ['DEFAULT_POSES', 'DEFAULT_TENSION_HEADROOM', 'EXCITATION_BOX', 'ExcitationError',
-           'SegmentedTrajectory', 'excitation_poses', 'plan_excitation']
+__all__ = ['CreepTrajectory', 'DEFAULT_POSES', 'DEFAULT_TENSION_HEADROOM', 'EXCITATION_BOX',
+           'ExcitationError', 'SegmentedTrajectory', 'creep_directions', 'excitation_poses',
+           'plan_excitation']
 
 #: Sampled fields of a CableTrajectory (besides t, rate, name).
 _FIELDS = ('q', 'qd', 'qdd', 'lengths', 'velocities', 'accelerations', 'tensions',
@@ -78,6 +97,38 @@ DEFAULT_CANDIDATES = 20000
 DEFAULT_TENSION_HEADROOM = 15.0
 #: Start and end of the motion: the home pose of the offline stack.
 DEFAULT_START_POSE = (0.0, 0.0, 0.1, 0.0, 0.5 * math.pi)
+#: Random directions tried per pose by :func:`creep_directions` before its linear program.
+CREEP_TRIALS = 4000
+
+
+class CreepTrajectory(PoseTrajectory):
+    """
+    Straight motion at a constant pose rate: ``q(t) = start + velocity t``.
+
+    Parameters
+    ----------
+    start : array_like, shape (5,)
+        Pose at t = 0 [m, m, m, rad, rad].
+    velocity : array_like, shape (5,)
+        Pose rate [m/s, m/s, m/s, rad/s, rad/s].
+    duration : float
+        [s].
+    name : str
+
+    """
+
+    def __init__(self, start, velocity, duration, name='excitation creep'):
+        """Store the start pose and the rate."""
+        super().__init__(duration, name)
+        self._start = real_array('creep start pose', start, shape=(5,), error=TrajectoryError)
+        self._velocity = real_array('creep velocity', velocity, shape=(5,),
+                                    error=TrajectoryError)
+
+    def _evaluate(self, t):
+        t = np.asarray(t, dtype=float)[..., None]
+        q = self._start + self._velocity * t
+        qd = np.broadcast_to(self._velocity, q.shape).copy()
+        return q, qd, np.zeros_like(q)
 
 
 class ExcitationError(ValueError):
@@ -231,20 +282,109 @@ def excitation_poses(params, n_poses=DEFAULT_POSES, n_candidates=DEFAULT_CANDIDA
     return poses[order]
 
 
-def _segments(start, poses, dwell, limits, rate):
-    """Return the moves and dwells, each lasting a whole number of samples at ``rate``."""
+def creep_directions(poses, params, trials=CREEP_TRIALS, seed=0, max_pose_rate=3.0):
+    """
+    Pose directions in which all 8 cables move, the slowest as fast as possible.
+
+    For each pose, the direction d maximises ``min_k s_k (J_q d)_k`` subject to
+    ``s_k (J_q d)_k <= 1`` (every cable rate at most 1 per unit rate along d, in
+    the sign pattern s) and ``|d_i| <= max_pose_rate`` (the platform does not move
+    far where the cables barely change), J_q (8, 5) the Jacobian of the cable lengths (Eq. 9, 30)
+    of the nominal model: the best of ``trials`` random directions picks s, a
+    linear program (scipy ``linprog``) refines d within it.
+
+    Parameters
+    ----------
+    poses : array_like, shape (N, 5)
+        [m, m, m, rad, rad].
+    params : RobotParams
+        Nominal model.
+    trials : int
+        Random directions per pose.
+    seed : int
+        Seed of the random directions.
+    max_pose_rate : float
+        Bound of each component of d before its scaling [m/m, rad/m].
+
+    Returns
+    -------
+    directions : ndarray, shape (N, 5)
+        d, with ``max_k |J_q d|_k = 1`` [m/m, rad/m].
+    slowest : ndarray, shape (N,)
+        ``min_k |J_q d|_k`` (the slowest cable relative to the fastest), in (0, 1].
+
+    Raises
+    ------
+    ExcitationError
+        Bad arguments, or a pose where no direction moves all 8 cables.
+
+    """
+    from scipy.optimize import linprog
+    poses = real_array('poses', poses, error=ExcitationError)
+    if poses.ndim != 2 or poses.shape[1] != 5:
+        raise ExcitationError('poses must have shape (N, 5), got %s' % (poses.shape,))
+    trials = integer('trials', trials, ExcitationError, low=1, high=10 ** 6)
+    bound = real('max_pose_rate', max_pose_rate, ExcitationError, low=0.0, low_open=True)
+    _, jac_q, _ = calibration.model_jacobians(poses, np.zeros(calibration.N_PARAMETERS),
+                                              params)
+    rng = np.random.default_rng(seed)
+    directions = np.empty_like(poses)
+    slowest = np.empty(len(poses))
+    for i, jac in enumerate(jac_q):
+        trial = rng.uniform(-bound, bound, (trials, 5))
+        rates = trial @ jac.T                                          # (T, 8)
+        score = np.min(np.abs(rates), axis=1) / np.max(np.abs(rates), axis=1)
+        signs = np.sign(rates[int(np.argmax(score))])
+        # Variables (d (5), m): maximise m, s_k (J d)_k >= m, s_k (J d)_k <= 1.
+        signed = signs[:, None] * jac
+        a_ub = np.block([[-signed, np.ones((8, 1))], [signed, np.zeros((8, 1))]])
+        b_ub = np.concatenate([np.zeros(8), np.ones(8)])
+        lp = linprog(np.r_[np.zeros(5), -1.0], A_ub=a_ub, b_ub=b_ub,
+                     bounds=[(-bound, bound)] * 5 + [(0.0, 1.0)], method='highs')
+        if not lp.success or lp.x[5] <= 1e-6:
+            raise ExcitationError('pose %d (%s): no direction moves all 8 cables'
+                                  % (i, np.array2string(poses[i], precision=3)))
+        d = lp.x[:5]
+        rate = np.abs(jac @ d)
+        directions[i] = d / np.max(rate)
+        slowest[i] = np.min(rate) / np.max(rate)
+    return directions, slowest
+
+
+def _segments(start, poses, dwell, limits, rate, creep=None):
+    """
+    Return the moves and dwells, each lasting a whole number of samples at ``rate``.
+
+    ``creep`` (directions (N, 5), speed [m/s], time [s]): the dwell at each pose is
+    two creeps through it instead (module docstring); the move goes to the
+    start of the first.
+    """
     def samples(duration):
         return max(1, int(math.ceil(duration * rate - 1e-6))) / rate
 
     segments = []
     current = start
-    for pose in list(poses) + [start]:
-        duration = samples(max(min_move_duration(current, pose, limits), MIN_MOVE_DURATION))
-        segments.append(point_to_point(current, pose, limits, duration=duration,
+    for j, pose in enumerate(list(poses) + [start]):
+        last = j == len(poses)
+        target = pose
+        if creep is not None and not last:
+            directions, speed, creep_time = creep
+            creep_time = samples(creep_time)
+            velocity = speed * directions[j]
+            target = pose - 0.5 * creep_time * velocity
+        duration = samples(max(min_move_duration(current, target, limits), MIN_MOVE_DURATION))
+        segments.append(point_to_point(current, target, limits, duration=duration,
                                        name='excitation move'))
-        if len(segments) < 2 * len(poses) + 1:
+        current = target
+        if last:
+            break
+        if creep is None:
             segments.append(HoldTrajectory(pose, samples(dwell), name='excitation dwell'))
-        current = pose
+            continue
+        forward = CreepTrajectory(target, velocity, creep_time)
+        segments.append(forward)
+        segments.append(CreepTrajectory(forward.end_pose, -velocity, creep_time))
+        current = segments[-1].end_pose
     return segments
 
 
@@ -272,7 +412,8 @@ def _sample(segments, params, rate):
 
 def plan_excitation(params, n_poses=DEFAULT_POSES, dwell=0.8, seed=0,
                     start_pose=DEFAULT_START_POSE, limits=None, min_margin=2.0, rate=1000.0,
-                    max_attempts=20, tension_headroom=DEFAULT_TENSION_HEADROOM):
+                    max_attempts=20, tension_headroom=DEFAULT_TENSION_HEADROOM,
+                    creep_speed=None, creep_time=0.6):
     """
     Plan the checked excitation motion of the self-calibration (module docstring).
 
@@ -301,6 +442,13 @@ def plan_excitation(params, n_poses=DEFAULT_POSES, dwell=0.8, seed=0,
     tension_headroom : float
         Smallest distance of the feedforward tensions below f_max [N], at the dwell
         poses and along the moves (module docstring).
+    creep_speed : float, optional
+        Rate of the fastest cable in the creeps through each pose [m/s], in
+        (0, 0.05]; None: rest dwells of ``dwell`` seconds (module docstring).
+    creep_time : float
+        Duration of each of the two creeps per pose [s], in [0.2, 10] (the
+        calibration averages the last 0.1 s; the position loop needs about 0.3 s
+        to settle into the creep after the velocity step).
 
     Returns
     -------
@@ -323,10 +471,17 @@ def plan_excitation(params, n_poses=DEFAULT_POSES, dwell=0.8, seed=0,
     poses = list(excitation_poses(params, n_poses, seed=seed, min_margin=min_margin,
                                   start_pose=start, tension_headroom=tension_headroom))
     rate = real('rate [Hz]', rate, ExcitationError, low=1.0, high=1e5)
+    if creep_speed is not None:
+        creep_speed = real('creep_speed [m/s]', creep_speed, ExcitationError, low=0.0,
+                           high=0.05, low_open=True)
+        creep_time = real('creep_time [s]', creep_time, ExcitationError, low=0.2, high=10.0)
+        directions = list(creep_directions(poses, params)[0])
+    per_pose = 2 if creep_speed is None else 3
     cap = np.asarray(params.f_max, dtype=float) - tension_headroom
     failed = -1
     for _ in range(max_attempts + 1):
-        segments = _segments(start, poses, dwell, limits, rate)
+        creep = None if creep_speed is None else (directions, creep_speed, creep_time)
+        segments = _segments(start, poses, dwell, limits, rate, creep)
         trajectory = SegmentedTrajectory(segments, name=EXCITATION_NAME)
         cable = _sample(segments, params, rate)
         try:
@@ -343,15 +498,17 @@ def plan_excitation(params, n_poses=DEFAULT_POSES, dwell=0.8, seed=0,
             if rejection.time is None or len(poses) <= 12:
                 raise
             k = int(np.searchsorted(trajectory.starts, rejection.time, side='right') - 1)
-            # Segment 2j is the move to pose j, 2j + 1 its dwell, the last the return.
-            # The move to pose j fails: drop pose j; if the move to its successor
-            # (now the same segment) fails too, the start of the move is the
-            # problem (a pose that every neighbour reaches through a cable
-            # collision): drop pose j - 1 instead.
-            j = min(k // 2, len(poses) - 1)
+            # Segment 2j is the move to pose j, 2j + 1 its dwell (3j: the move, 3j + 1,
+            # 3j + 2 its creeps), the last the return. The move to pose j fails: drop
+            # pose j; if the move to its successor (now the same segment) fails too,
+            # the start of the move is the problem (a pose that every neighbour
+            # reaches through a cable collision): drop pose j - 1 instead.
+            j = min(k // per_pose, len(poses) - 1)
             if j == failed and j > 0:
                 j -= 1
             failed = j
             poses.pop(j)
+            if creep_speed is not None:
+                directions.pop(j)
     raise ExcitationError('no excitation passed the checks after dropping %d poses'
                           % max_attempts)

@@ -100,6 +100,11 @@ def register(subparsers):
                         default=calibration.DEFAULT_MIN_TENSION, metavar='N',
                         help='cables below this tension are left out of a sample [N] '
                              '(default %g)' % calibration.DEFAULT_MIN_TENSION)
+    parser.add_argument('--creep', action='store_true',
+                        help='the recording is a creep excitation (`cdpr sim excite '
+                             '--creep-speed`): sample the ends of the creeps (every drive '
+                             "sliding) instead of the dwells, and fit each drive's error of "
+                             "the model's Coulomb friction with the statics")
     estimate = parser.add_mutually_exclusive_group()
     estimate.add_argument('--all-seen', action='store_true',
                           help='write the least-squares fit over every direction the lengths '
@@ -219,7 +224,7 @@ def _desired_at(measurements, t):
 def calibrate(measurements, params, cable_stiffness=calibration.DEFAULT_CABLE_STIFFNESS,
               dead_length=calibration.DEFAULT_DEAD_LENGTH, max_std=calibration.DEFAULT_MAX_STD,
               noise_std=None, min_tension=calibration.DEFAULT_MIN_TENSION, all_seen=False,
-              prior_std=calibration.DEFAULT_PRIOR_STD):
+              prior_std=calibration.DEFAULT_PRIOR_STD, creep=False, fit_friction=True):
     """
     Identify the calibration of a recording's measurements (see :func:`load_measurements`).
 
@@ -227,7 +232,12 @@ def calibrate(measurements, params, cable_stiffness=calibration.DEFAULT_CABLE_ST
     seen direction (``result.theta_fit``) instead of its identifiable projection;
     ``prior_std`` [m]: the maximum a posteriori estimate with that build tolerance
     (:func:`cdpr_kinematics.calibration.identify`); None: the projection on the
-    identifiable directions (the others nominal).
+    identifiable directions (the others nominal). ``creep``: the samples are the
+    ends of the creeps of a creep excitation (every drive sliding, its friction
+    from the model's K_c, K_v) instead of the ends of the dwells
+    (:func:`cdpr_kinematics.calibration.dwell_samples`); with ``fit_friction`` the
+    statics also fit each drive's error of the model's Coulomb friction
+    (:func:`cdpr_kinematics.calibration.static_tensions` with the rate signs).
 
     Returns
     -------
@@ -244,11 +254,13 @@ def calibrate(measurements, params, cable_stiffness=calibration.DEFAULT_CABLE_ST
         raise CalibrationInputError('%d length samples: not a recording of a motion' % len(t))
     samples = calibration.dwell_samples(t, measurements['lengths'], measurements['velocities'],
                                         measurements['torques'], nominal.r_w, nominal.K_c,
-                                        nominal.K_v)
+                                        nominal.K_v, creep=creep)
     if len(samples) < 12:
+        found = ('creeps found (all drives sliding at 0.2-10 mm/s, one direction, for >= '
+                 '0.3 s)' if creep else 'dwells found (drives within 2 mm/s for >= 0.3 s)')
         raise CalibrationInputError(
-            '%d quasi-static dwells found (drives within 2 mm/s for >= 0.3 s): at least 12 '
-            'are needed; record the excitation motion (cdpr sim excite)' % len(samples))
+            '%d quasi-static %s: at least 12 are needed; record the excitation motion (cdpr '
+            'sim excite%s)' % (len(samples), found, ' --creep-speed' if creep else ''))
     valid = samples.tensions >= min_tension
     guesses = _desired_at(measurements, samples.t)
     for _ in range(1 + OUTLIER_ROUNDS):
@@ -256,7 +268,8 @@ def calibrate(measurements, params, cable_stiffness=calibration.DEFAULT_CABLE_ST
                                       cable_stiffness=cable_stiffness, dead_length=dead_length,
                                       max_std=max_std, noise_std=noise_std,
                                       min_tension=min_tension, valid=valid,
-                                      prior_std=prior_std, pose_guesses=guesses)
+                                      prior_std=prior_std, pose_guesses=guesses,
+                                      signs=samples.signs if creep and fit_friction else None)
         # Outliers: a sample whose least-squares residual is far above the noise
         # (not at rest, a pose on another FK branch, an unmodelled contact) is
         # left out and the identification repeated.
@@ -384,7 +397,8 @@ def run_calibrate_command(args):
                         dead_length=args.dead_length, max_std=args.max_std,
                         noise_std=args.noise_std, min_tension=args.min_tension,
                         all_seen=args.all_seen,
-                        prior_std=None if args.projection else args.prior_std)
+                        prior_std=None if args.projection else args.prior_std,
+                        creep=args.creep)
     except (ValueError, OSError) as error:
         print('cdpr calibrate: error: %s' % one_line(error), file=sys.stderr)
         return 2

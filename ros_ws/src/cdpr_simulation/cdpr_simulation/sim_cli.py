@@ -35,7 +35,7 @@ import sys
 import time
 
 from cdpr_kinematics.cli_args import (add_parser, finite_float, integer_type, non_negative_float,
-                                      one_line)
+                                      one_line, positive_float)
 from cdpr_planning.excitation import DEFAULT_POSES as EXCITATION_POSES
 from cdpr_planning.goal_check import GoalRejected
 
@@ -116,6 +116,12 @@ def register(subparsers):
     excite.add_argument('--excitation-seed', type=integer_type(low=0, high=2 ** 32 - 1),
                         default=0, metavar='S',
                         help='seed of the candidate poses (default 0: the shipped motion)')
+    excite.add_argument('--creep-speed', type=positive_float, default=None, metavar='V',
+                        help='instead of the dwells, two creeps through each pose in which '
+                             'every drive slides, the fastest cable at V [m/s] (e.g. 0.004; '
+                             'calibrate with `cdpr calibrate --creep`)')
+    excite.add_argument('--creep-time', type=finite_float, default=1.0, metavar='T',
+                        help='duration of each creep [s] (default 1.0)')
     _common_sim_arguments(excite)
     excite.set_defaults(func=run_excite_command)
 
@@ -216,7 +222,8 @@ def run_excite_command(args):
     """Run ``cdpr sim excite``: the excitation motion, recorded for ``cdpr calibrate``."""
     from cdpr_planning.excitation import plan_excitation
     return _simulate(args, lambda params: plan_excitation(
-        params, n_poses=args.poses, dwell=args.dwell, seed=args.excitation_seed), 'excite')
+        params, n_poses=args.poses, dwell=args.dwell, seed=args.excitation_seed,
+        creep_speed=args.creep_speed, creep_time=args.creep_time), 'excite')
 
 
 def _robustness(args):
