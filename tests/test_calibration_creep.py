@@ -15,6 +15,7 @@
 
 from cdpr_kinematics import calibration as cal, inverse_kinematics
 from cdpr_kinematics.params import default_robot_params
+from cdpr_kinematics.testing import cdpr_command
 from cdpr_planning import excitation
 import numpy as np
 import pytest
@@ -66,7 +67,8 @@ def test_creep_excitation_slides_every_cable_in_one_direction(creep_run, params)
     assert np.max(trajectory.tensions - params.f_max) <= -excitation.DEFAULT_TENSION_HEADROOM
     creeping = np.all(trajectory.qdd == 0.0, axis=1) & np.any(trajectory.qd != 0.0, axis=1)
     edges = np.flatnonzero(np.diff(np.concatenate([[0], creeping.astype(int), [0]])))
-    stretches = list(zip(edges[::2], edges[1::2]))
+    # (A quintic move passes qdd = 0 at one sample of its middle.)
+    stretches = [(a, b) for a, b in zip(edges[::2], edges[1::2]) if b - a > 10]
     # The forward and the backward creep of a pose touch: one stretch per pose (a pose
     # whose move fails the checks is dropped).
     assert 12 <= len(stretches) <= POSES
@@ -75,7 +77,11 @@ def test_creep_excitation_slides_every_cable_in_one_direction(creep_run, params)
         half = (stop - start) // 2
         for part in (rates[:half - 1], rates[half + 1:]):
             assert np.all(np.abs(part) > 0.2 * SPEED)
-            assert np.all(np.abs(part) <= SPEED * (1.0 + 1e-2))
+            # (d is scaled at the pose; J_q changes along the creep.)
+            assert np.all(np.abs(part) <= SPEED * 1.1)
+        # Through the pose (the middle of each creep) the fastest cable runs at SPEED.
+        for k in (start + half // 2, start + half + half // 2):
+            assert abs(np.max(np.abs(trajectory.velocities[k])) - SPEED) < 0.02 * SPEED
             assert np.all(np.sign(part) == np.sign(part[0]))
         np.testing.assert_array_equal(np.sign(rates[0]), -np.sign(rates[-1]))
     assert np.sum(creeping) >= len(stretches) * (2 * CREEP_TIME * 1000 - 1)
@@ -96,7 +102,8 @@ def test_creep_samples_know_the_tensions_to_the_friction_error(creep_run, params
     # Two per pose; a creep the position loop interrupts (a drive's rate below 0.2 mm/s
     # for a moment) may be split into stretches too short to sample.
     assert 2 * 12 - 3 <= len(samples) <= 2 * POSES
-    pick = [np.flatnonzero(np.abs(run.t - t) <= 0.05) for t in samples.t]
+    centre = np.searchsorted(run.t, samples.t)
+    pick = [np.arange(k - 45, k + 45) for k in centre]                 # the windows, 90 ms
     # Every drive slides during every sample window, with one sign (the plant's rates).
     signs = np.array([np.sign(run.velocities[k]) for k in pick])          # (N, W, 8)
     assert np.all(signs != 0.0)
@@ -112,16 +119,23 @@ def test_creep_samples_know_the_tensions_to_the_friction_error(creep_run, params
     assert np.sqrt(np.mean(error ** 2)) < 0.05
     assert np.max(np.abs(error)) < 0.15
     np.testing.assert_array_equal(samples.signs, signs[:, -1])
-    # The statics fit the plant's Coulomb errors of the model (the true poses here).
+    # The statics fit the plant's Coulomb errors of the model (at the true poses and
+    # geometry here), and leave less than the plain statics correction.
+    from cdpr_recording.calibrate_cli import truth_vector
     true_q = np.array([run.true_pose[k].mean(axis=0) for k in pick])
-    balanced, _, fitted = cal.static_tensions(true_q, samples.tensions, params,
+    theta = truth_vector(run.truth)
+    balanced, _, fitted = cal.static_tensions(true_q, samples.tensions, params, theta=theta,
                                               signs=samples.signs)
     np.testing.assert_allclose(fitted, coulomb_error, atol=0.1 * np.max(np.abs(coulomb_error)))
-    assert np.sqrt(np.mean((balanced - true) ** 2)) < 0.2 * np.sqrt(np.mean(error_model ** 2))
-    # The creep excitation has no rest dwells (the settle at the start at most).
+    plain, _, _ = cal.static_tensions(true_q, samples.tensions, params, theta=theta)
+    rms = np.sqrt(np.mean((balanced - true) ** 2))
+    # Seen: 0.42 N with the model's K_c, 0.28 N after the plain statics, 0.06 N with e.
+    assert rms < 0.5 * np.sqrt(np.mean((plain - true) ** 2))
+    assert rms < 0.3 * np.sqrt(np.mean(error_model ** 2))
+    # The creep excitation has no rest dwells (the settle at the start and the final hold).
     rest = cal.dwell_samples(run.t, run.lengths, run.velocities, run.torques, params.r_w,
                              params.K_c, params.K_v)
-    assert len(rest) <= 1
+    assert len(rest) <= 2
 
 
 def test_creep_samples_of_a_synthetic_recording(params):
@@ -175,3 +189,47 @@ def test_statics_fit_the_coulomb_error_of_sliding_drives(params):
     # Signs at rest (all 0) are the plain correction.
     zero, _, _ = cal.static_tensions(poses, measured, params, signs=np.zeros_like(signs))
     np.testing.assert_allclose(zero, plain, atol=1e-12)
+
+
+def test_calibrate_a_creep_run(creep_run, params):
+    """
+    ``calibrate(creep=True)``: the fitted length noise is a few um, not the 16-22 um of rest.
+
+    At rest the tension is uncertain by the Coulomb band (1.4 N), through the cable
+    compliance ((1.7 m) / 5e4 N) tens of um of length; the creeps with the statics'
+    Coulomb fit leave about 0.06 N (2 um). Few poses here: the threshold is loose.
+    """
+    from cdpr_recording.calibrate_cli import calibrate
+    _, run = creep_run
+    measurements = {
+        't': run.t, 'lengths': run.lengths, 'velocities': run.velocities,
+        'torques': run.torques, 'imu_t': run.t[run.imu_index], 'imu_yaw': run.imu_yaw,
+        'desired_t': run.t, 'desired_pose': run.reference_pose, 'truth': run.truth}
+    fitted = calibrate(measurements, params, creep=True)
+    model = calibrate(measurements, params, creep=True, fit_friction=False)
+    assert np.sum(fitted['result'].used) >= 20
+    assert fitted['result'].noise_std < 8e-6
+    assert fitted['result'].noise_std < 0.6 * model['result'].noise_std
+    assert fitted['comparison']['max_error_projected'] < 2e-4
+    # A creep run has no dwells to calibrate from.
+    from cdpr_recording.calibrate_cli import CalibrationInputError
+    with pytest.raises(CalibrationInputError, match='dwells found'):
+        calibrate(measurements, params)
+
+
+def test_sim_excite_passes_the_creep_options(tmp_path, capsys, monkeypatch):
+    """``cdpr sim excite --creep-speed V --creep-time T`` plans the creep excitation."""
+    asked = {}
+
+    def plan(params, **kwargs):
+        asked.update(kwargs)
+        raise excitation.ExcitationError('stop before any motion')
+
+    monkeypatch.setattr(excitation, 'plan_excitation', plan)
+    main = cdpr_command('cdpr_simulation.sim_cli')
+    out = tmp_path / 'excite'
+    assert main(['sim', 'excite', '--creep-speed', '0.004', '--creep-time', '0.8',
+                 '--out', str(out)]) == 2
+    assert 'stop before any motion' in capsys.readouterr().err
+    assert asked['creep_speed'] == 0.004 and asked['creep_time'] == 0.8
+    assert not out.exists()

@@ -34,7 +34,11 @@ a motor at rest follows from Eq. (59): ``f_k = -tau_k / r_w``, off by the
 drive's unknown part of the Coulomb band; :func:`static_tensions` removes 5 of
 its 8 dimensions with the statics of the platform at rest (in the simulation,
 the tension error from 0.77 N to 0.37 N rms, the residual at the true
-parameters from 25 um to 12 um rms).
+parameters from 25 um to 12 um rms). Samples taken while every drive creeps in
+a known direction (:mod:`cdpr_planning.excitation` with ``creep_speed``;
+``dwell_samples(creep=True)``) have the friction of a sliding drive, ``K_c
+sign(w) + K_v w``, off by the error of the model's K_c only, which the statics
+fit per drive (``static_tensions`` with ``signs``).
 
 Identification: the lengths of N quasi-static samples; unknowns N poses and the
 56 parameters. Gauss-Newton with the poses eliminated (Schur complement): per
@@ -339,7 +343,8 @@ class DwellSamples:
     tensions : ndarray, shape (N, 8)
         Mean actuated tensions from the motor torques, ``-(tau + tau_f) / r_w``
         (Eq. 59 without acceleration; a stuck drive's part of the Coulomb band
-        K_c / r_w is the uncertainty) [N].
+        K_c / r_w is the uncertainty; for a sliding drive, the error of the model's
+        K_c) [N].
     spread : ndarray, shape (N,)
         Largest range of a length within the window [m].
     signs : ndarray, shape (N, 8)

@@ -221,9 +221,11 @@ def run_circle_command(args):
 def run_excite_command(args):
     """Run ``cdpr sim excite``: the excitation motion, recorded for ``cdpr calibrate``."""
     from cdpr_planning.excitation import plan_excitation
+    creep = ({} if args.creep_speed is None
+             else {'creep_speed': args.creep_speed, 'creep_time': args.creep_time})
     return _simulate(args, lambda params: plan_excitation(
-        params, n_poses=args.poses, dwell=args.dwell, seed=args.excitation_seed,
-        creep_speed=args.creep_speed, creep_time=args.creep_time), 'excite')
+        params, n_poses=args.poses, dwell=args.dwell, seed=args.excitation_seed, **creep),
+        'excite')
 
 
 def _robustness(args):
