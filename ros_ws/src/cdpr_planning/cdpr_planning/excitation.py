@@ -388,16 +388,23 @@ def _segments(start, poses, dwell, limits, rate, creep=None):
     return segments
 
 
-def _sample(segments, params, rate):
+def _sample(segments, params, rate, cache=None):
     """
     Sample the segments into one CableTrajectory on the grid k / rate.
 
     Each move is sampled on its own (its duration is a whole number of samples);
     a dwell repeats one sample, so that its tension distribution is solved once.
+    ``cache`` (dict) keeps each move's and creep's samples for the next attempt of
+    :func:`plan_excitation` (the segments away from a dropped pose are the same).
     """
     parts = []
+    cache = {} if cache is None else cache
     for k, segment in enumerate(segments):
-        if isinstance(segment, HoldTrajectory):
+        key = (type(segment).__name__, segment.start_pose.tobytes(),
+               segment.end_pose.tobytes(), segment.duration, k == 0)
+        if key in cache:
+            parts.append(cache[key])
+        elif isinstance(segment, HoldTrajectory):
             one = sample_cable_trajectory(HoldTrajectory(segment.start_pose, 0.0), params,
                                           rate=rate)
             count = int(round(segment.duration * rate))
@@ -405,6 +412,7 @@ def _sample(segments, params, rate):
         else:
             cable = sample_cable_trajectory(segment, params, rate=rate)
             parts.append({f: getattr(cable, f)[0 if k == 0 else 1:] for f in _FIELDS})
+        cache[key] = parts[-1]
     arrays = {f: np.concatenate([part[f] for part in parts]) for f in _FIELDS}
     n = len(arrays['q'])
     return CableTrajectory(t=np.arange(n) / rate, rate=rate, name=EXCITATION_NAME, **arrays)
@@ -479,11 +487,12 @@ def plan_excitation(params, n_poses=DEFAULT_POSES, dwell=0.8, seed=0,
     per_pose = 2 if creep_speed is None else 3
     cap = np.asarray(params.f_max, dtype=float) - tension_headroom
     failed = -1
+    cache = {}
     for _ in range(max_attempts + 1):
         creep = None if creep_speed is None else (directions, creep_speed, creep_time)
         segments = _segments(start, poses, dwell, limits, rate, creep)
         trajectory = SegmentedTrajectory(segments, name=EXCITATION_NAME)
-        cable = _sample(segments, params, rate)
+        cable = _sample(segments, params, rate, cache)
         try:
             check_cable_trajectory(cable, params)
             over = np.flatnonzero(np.any(cable.tensions > cap, axis=1))
