@@ -127,7 +127,12 @@ def test_activate_engages_the_controller(stack):
 def test_goal_over_the_can_path_converges(stack):
     ros_stack.make_ready_for_goal(stack)
     goal = (0.03, 0.0, 0.01, 0.0, 1.5708)
-    since = stack.observer.send_goal('can_goal', goal, 2.0)
+    # 4 s, not 2 s: the simulated drives run in the loop thread, and on the loaded 2-core
+    # CI machine they leave the loop at about 500 Hz (overrun ratio ~0.5, see the README's
+    # CAN section), where the gains tuned for 1 kHz oscillate near the tension guard's
+    # band on a brisk motion. This test checks the CAN path end to end, not the
+    # controller's margin at half its rate.
+    since = stack.observer.send_goal('can_goal', goal, 4.0)
     ros_stack.assert_goal_succeeded(stack, 'can_goal', goal, since)
 
 
