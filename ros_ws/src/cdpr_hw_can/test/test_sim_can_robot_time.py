@@ -41,26 +41,14 @@ class Clock:
         return self.now
 
 
-class RecordingBus:
-    """A python-can bus stand-in that records what the simulator sends."""
-
-    def __init__(self):
-        """Create an empty record."""
-        self.sent = []
-
-    def send(self, msg, timeout=None):
-        """Record (arbitration id, data)."""
-        self.sent.append((msg.arbitration_id, bytes(msg.data)))
-
-
 def make_robot(tmp_path, real_time=True):
     """Return (SimCanRobot on recording buses with the winch plant, its clock)."""
     config = sim_can_rig.virtual_config(tmp_path)
     assert config.period == PERIOD
     clock = Clock()
-    robot = sim_can_robot.SimCanRobot(
-        config, sim_can_rig.make_plant(), {name: RecordingBus() for name in config.bus_names},
-        clock=clock, real_time=real_time)
+    buses = {name: sim_can_rig.ScriptedBus() for name in config.bus_names}
+    robot = sim_can_robot.SimCanRobot(config, sim_can_rig.make_plant(), buses, clock=clock,
+                                      real_time=real_time)
     return robot, clock
 
 

@@ -58,26 +58,10 @@ def test_bridge_holds_the_platform_at_home_over_can(tmp_path):
         rig.close()
 
 
-class RecordingBus:
-    """A python-can bus stand-in that records the frames the simulator sends."""
-
-    def __init__(self):
-        """Create an empty record."""
-        self.sent = []
-
-    def send(self, msg, timeout=None):
-        """Record (arbitration id, data)."""
-        self.sent.append((msg.arbitration_id, bytes(msg.data)))
-
-    def recv(self, timeout=None):
-        """Nothing to receive."""
-        return None
-
-
 def sim_robot(tmp_path):
     """Return a SimCanRobot on recording buses with the stand-in winch plant."""
     config = sim_can_rig.virtual_config(tmp_path)
-    buses = {name: RecordingBus() for name in config.bus_names}
+    buses = {name: sim_can_rig.ScriptedBus() for name in config.bus_names}
     return sim_can_robot.SimCanRobot(config, sim_can_rig.make_plant(), buses), buses
 
 
